@@ -441,8 +441,10 @@ struct StageCtx<'a> {
 }
 
 /// A run of whole rows and the ring buffers it walks them with (see the module docs). Ring
-/// slots are indexed by row modulo the ring length.
+/// slots are indexed by row modulo the ring length. Aligned to two cache lines: neighbouring
+/// blocks run on different threads and swap their buffer handles every row.
 #[derive(Debug)]
+#[repr(align(128))]
 struct Block {
     rows: Range<usize>,
     /// Cell-centre states (h, η, u, v) of three consecutive rows.
