@@ -1,5 +1,7 @@
 //! The `driftwood` command: a thin layer over `driftcore` (parse arguments, call the core,
 //! print one line per error and exit non-zero).
+mod plot;
+
 use clap::{Parser, Subcommand};
 use driftcore::{Error, Scene, Simulation};
 use std::io::IsTerminal;
@@ -39,6 +41,8 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
     },
+    /// Draw a PNG figure from run files: plan view, accumulation rate, centreline profile.
+    Plot(plot::PlotArgs),
 }
 
 fn main() -> ExitCode {
@@ -51,6 +55,7 @@ fn main() -> ExitCode {
             quiet,
         } => run(&scene, output, &overrides, quiet),
         Command::Check { scene, overrides } => check(&scene, &overrides),
+        Command::Plot(args) => plot::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

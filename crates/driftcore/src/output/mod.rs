@@ -80,11 +80,13 @@
 //! See its docs for the details.
 
 mod hdf5;
+mod read;
 mod xdmf;
 
 pub use self::hdf5::{
     FlowFrame, GridData, LogFrame, LogLayout, OutputWriter, LAYOUT_VERSION, LOG_STATE_NAMES,
 };
+pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep, RunFile, Series};
 
 #[cfg(test)]
 mod tests {
