@@ -1,5 +1,7 @@
 //! Diagnostics written every output step (DESIGN §4): the water budget and the step size;
-//! the driftwood counts join them when a scene has logs.
+//! the driftwood counts join them when a scene has logs, and the backwater rise when the run
+//! carries a reference model (the same scene without logs, see
+//! [`crate::simulation::Simulation`]).
 use crate::model::Model;
 
 /// Names and units of the time series in `/diagnostics`, in the order of [`record`].
@@ -34,17 +36,25 @@ pub const DRIFTWOOD_SERIES: &[(&str, &str)] = &[
     ("log_momentum_y", "kg m s-1"),
 ];
 
-/// Names and units of every series the model records.
-pub fn series(model: &Model) -> Vec<(&'static str, &'static str)> {
+/// Series added when the run has a reference model without driftwood, in the order of
+/// [`record`]: the largest rise of the centreline water level over the reference's, and the
+/// centreline distance s where it occurs (see [`backwater`]).
+pub const BACKWATER_SERIES: &[(&str, &str)] = &[("backwater_rise", "m"), ("backwater_rise_s", "m")];
+
+/// Names and units of every series the model (and its reference, if any) records.
+pub fn series(model: &Model, reference: Option<&Model>) -> Vec<(&'static str, &'static str)> {
     let mut s = FLOW_SERIES.to_vec();
     if model.dem.is_some() {
         s.extend_from_slice(DRIFTWOOD_SERIES);
+    }
+    if reference.is_some() {
+        s.extend_from_slice(BACKWATER_SERIES);
     }
     s
 }
 
 /// One row of the diagnostics, matching [`series`].
-pub fn record(model: &Model, last_dt: f64) -> Vec<f64> {
+pub fn record(model: &Model, reference: Option<&Model>, last_dt: f64) -> Vec<f64> {
     let mut row = flow_record(model, last_dt);
     if let Some(d) = &model.dem {
         let states = d.slot_states();
@@ -84,7 +94,32 @@ pub fn record(model: &Model, last_dt: f64) -> Vec<f64> {
             p[1],
         ]);
     }
+    if let Some(r) = reference {
+        let (rise, s) = backwater(model, r);
+        row.extend_from_slice(&[rise, s]);
+    }
     row
+}
+
+/// Backwater against a reference run on the same grid: the largest rise of the centreline
+/// water level of `model` over that of `reference`, max over rows of (z_s − z_s,ref), where
+/// both are wet [m], and the centreline distance s of that row [m]. A jam raises the level
+/// upstream of itself and lowers it downstream, so the maximum sits upstream of the jam.
+/// (0, NaN) when no row is wet in both.
+pub fn backwater(model: &Model, reference: &Model) -> (f64, f64) {
+    let (s, level) = centreline_profile(model);
+    let (_, level_ref) = centreline_profile(reference);
+    let mut best = (f64::NEG_INFINITY, f64::NAN);
+    for ((&s, &a), &b) in s.iter().zip(&level).zip(&level_ref) {
+        if a.is_finite() && b.is_finite() && a - b > best.0 {
+            best = (a - b, s);
+        }
+    }
+    if best.0.is_finite() {
+        best
+    } else {
+        (0.0, f64::NAN)
+    }
 }
 
 fn flow_record(model: &Model, last_dt: f64) -> Vec<f64> {

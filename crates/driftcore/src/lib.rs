@@ -6,6 +6,7 @@ pub mod analytic;
 pub mod coupling;
 pub mod dem;
 pub mod diagnostics;
+pub mod ensemble;
 pub mod error;
 pub mod flow;
 pub mod grid;

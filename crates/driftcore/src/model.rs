@@ -4,6 +4,7 @@ use crate::coupling::Driftwood;
 use crate::error::{Error, Result};
 use crate::flow::{FlowSolver, FlowState};
 use crate::grid::Grid;
+use std::time::Instant;
 
 /// A bridge pier (an oriented rectangle) in world and channel coordinates.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,6 +42,17 @@ pub struct DerivedFields {
     pub v_contra: Vec<f64>,
 }
 
+/// Wall-clock seconds spent in each part of [`Model::step`] since the model was built.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepTiming {
+    /// The flow solver (all stages, sources, boundaries).
+    pub flow_s: f64,
+    /// The DEM sub-steps of the driftwood, drag sampling included.
+    pub dem_s: f64,
+    /// Handing the drag impulses back to the flow.
+    pub reaction_s: f64,
+}
+
 #[derive(Debug)]
 pub struct Model {
     pub grid: Grid,
@@ -58,6 +70,8 @@ pub struct Model {
     pub initial_volume_m3: f64,
     /// The driftwood, when the scene has logs (None: no DEM, no reaction term).
     pub dem: Option<Driftwood>,
+    /// Where [`Model::step`] spent its time.
+    pub timing: StepTiming,
 }
 
 impl Model {
@@ -84,6 +98,7 @@ impl Model {
             trees,
             initial_volume_m3,
             dem,
+            timing: StepTiming::default(),
         }
     }
 
@@ -99,12 +114,18 @@ impl Model {
         }
         let dry = self.solver.params.dry_depth;
         if let Some(d) = self.dem.as_mut() {
+            let t0 = Instant::now();
             d.advance(&self.grid, &self.state, dt, dry)?;
+            self.timing.dem_s += t0.elapsed().as_secs_f64();
         }
+        let t0 = Instant::now();
         self.solver
             .step(&self.grid, &mut self.state, dt, self.time_s)?;
+        self.timing.flow_s += t0.elapsed().as_secs_f64();
         if let Some(d) = self.dem.as_mut() {
+            let t0 = Instant::now();
             d.apply_reaction(&self.grid, &mut self.state, self.rho, dry);
+            self.timing.reaction_s += t0.elapsed().as_secs_f64();
         }
         self.time_s += dt;
         Ok(())
@@ -112,8 +133,10 @@ impl Model {
 
     /// Advances the flow alone (spin-up: the logs come after it).
     pub fn step_flow(&mut self, dt: f64) -> Result<()> {
+        let t0 = Instant::now();
         self.solver
             .step(&self.grid, &mut self.state, dt, self.time_s)?;
+        self.timing.flow_s += t0.elapsed().as_secs_f64();
         self.time_s += dt;
         Ok(())
     }
@@ -131,6 +154,7 @@ impl Model {
     /// Restarts the clock and the budgets (after a spin-up).
     pub fn reset_clock(&mut self) {
         self.time_s = 0.0;
+        self.timing = StepTiming::default();
         self.solver.volumes = Default::default();
         self.initial_volume_m3 = self.state.volume(&self.grid.metrics.area);
     }

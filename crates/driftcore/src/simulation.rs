@@ -2,8 +2,8 @@
 //! the run summary. The physics is in [`crate::model`].
 use crate::diagnostics;
 use crate::error::{Error, Result};
-use crate::model::{DerivedFields, Model};
-use crate::output::{FlowFrame, GridData, OutputWriter};
+use crate::model::{DerivedFields, Model, StepTiming};
+use crate::output::{CsvWriter, FlowFrame, GridData, OutputWriter};
 use crate::output_layout;
 use crate::scene::{build::build_model, Scene};
 use std::path::Path;
@@ -44,6 +44,10 @@ pub struct RunSummary {
     pub mass_error: f64,
     pub saved_steps: usize,
     pub spinup: Option<SpinupReport>,
+    /// Where the model's steps spent their wall time.
+    pub timing: StepTiming,
+    /// Wall time of the reference run without driftwood (backwater), if any [s].
+    pub reference_wall_s: Option<f64>,
 }
 
 impl std::fmt::Display for RunSummary {
@@ -64,7 +68,49 @@ impl std::fmt::Display for RunSummary {
             f,
             "cells {}  steps {}  simulated {:.3} s  wall {:.3} s  cell updates/s {:.3e}  mass error {:.2e}  saved steps {}",
             self.cells, self.steps, self.simulated_s, self.wall_s, self.cell_updates_per_s, self.mass_error, self.saved_steps
-        )
+        )?;
+        let t = &self.timing;
+        let pct = |x: f64| 100.0 * x / self.wall_s.max(1e-300);
+        write!(
+            f,
+            "\nwall time: flow {:.3} s ({:.0} %)",
+            t.flow_s,
+            pct(t.flow_s)
+        )?;
+        if t.dem_s > 0.0 || t.reaction_s > 0.0 {
+            write!(
+                f,
+                ", driftwood {:.3} s ({:.0} %), reaction {:.3} s ({:.0} %)",
+                t.dem_s,
+                pct(t.dem_s),
+                t.reaction_s,
+                pct(t.reaction_s)
+            )?;
+        }
+        if let Some(r) = self.reference_wall_s {
+            write!(
+                f,
+                ", reference run without logs {:.3} s ({:.0} %)",
+                r,
+                pct(r)
+            )?;
+        }
+        let other =
+            self.wall_s - t.flow_s - t.dem_s - t.reaction_s - self.reference_wall_s.unwrap_or(0.0);
+        write!(
+            f,
+            ", output and the rest {:.3} s ({:.0} %)",
+            other.max(0.0),
+            pct(other.max(0.0))
+        )?;
+        if self.simulated_s > 0.0 {
+            write!(
+                f,
+                "; {:.3} s wall per simulated second",
+                self.wall_s / self.simulated_s
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -81,8 +127,14 @@ pub struct Simulation {
     pub wall_s: f64,
     pub saved_steps: usize,
     pub spinup: Option<SpinupReport>,
+    /// Wall time spent on the reference run [s].
+    pub reference_wall_s: f64,
     last_dt: f64,
     derived: DerivedFields,
+    /// With driftwood and `output.backwater_reference`: the same scene without logs, flow only,
+    /// kept at the same time as `model`; the backwater rise is measured against it.
+    pub reference: Option<Model>,
+    csv: Option<CsvWriter>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -111,8 +163,11 @@ impl Simulation {
             wall_s: 0.0,
             saved_steps: 0,
             spinup: None,
+            reference_wall_s: 0.0,
             last_dt: 0.0,
             derived: DerivedFields::default(),
+            reference: None,
+            csv: None,
             model,
             scene,
         };
@@ -124,7 +179,71 @@ impl Simulation {
         sim.model
             .supply_initial_logs()
             .map_err(|e| sim.scene.locate_error(e))?;
+        if sim.model.dem.is_some() && sim.scene.file.output.backwater_reference {
+            sim.reference = Some(sim.reference_model()?);
+        }
         Ok(sim)
+    }
+
+    /// The scene without driftwood, in the flow state the model has now (after its spin-up,
+    /// which is flow only and so the same for both).
+    fn reference_model(&self) -> Result<Model> {
+        let mut scene = self.scene.clone();
+        scene.file.driftwood = None;
+        let mut r = build_model(&scene)?;
+        r.state.clone_from(&self.model.state);
+        r.reset_clock();
+        r.time_s = self.model.time_s;
+        Ok(r)
+    }
+
+    /// Brings the reference run to the model's time with its own stable steps.
+    fn advance_reference(&mut self) -> Result<()> {
+        let Some(r) = self.reference.as_mut() else {
+            return Ok(());
+        };
+        let started = Instant::now();
+        let target = self.model.time_s;
+        while r.time_s < target {
+            let dt = r.stable_dt().min(self.max_dt_s).min(target - r.time_s);
+            if !(dt > 0.0 && dt.is_finite()) {
+                break;
+            }
+            r.step_flow(dt).map_err(|e| match e {
+                Error::Numerical {
+                    time_s,
+                    i,
+                    j,
+                    message,
+                } => Error::Numerical {
+                    time_s,
+                    i,
+                    j,
+                    message: format!("in the reference run without driftwood: {message}"),
+                },
+                e => e,
+            })?;
+            if target - r.time_s <= 1e-12 * target.max(1.0) {
+                r.time_s = target;
+            }
+        }
+        self.reference_wall_s += started.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Names and units of the diagnostics this run records (its `/diagnostics` and CSV).
+    pub fn diagnostics_series(&self) -> Vec<(&'static str, &'static str)> {
+        diagnostics::series(&self.model, self.reference.as_ref())
+    }
+
+    /// The diagnostics now, matching [`Simulation::diagnostics_series`].
+    pub fn diagnostics_row(&self) -> Vec<f64> {
+        diagnostics::record(&self.model, self.reference.as_ref(), self.last_dt)
+    }
+
+    /// The last flow step taken [s] (0 before the first).
+    pub fn last_dt(&self) -> f64 {
+        self.last_dt
     }
 
     /// Parses a scene file and builds its simulation.
@@ -183,9 +302,30 @@ impl Simulation {
         })
     }
 
-    /// Opens the HDF5 output (and its XDMF sidecar) and writes the state at the current time.
-    /// Call after construction, so a bad scene never creates a file.
+    /// Opens the HDF5 output (and its XDMF sidecar) and the diagnostics CSV beside it
+    /// (`OUT.csv`), and writes the state at the current time. Call after construction, so a
+    /// bad scene never creates a file.
     pub fn open_output(&mut self, path: &Path) -> Result<()> {
+        let writer = self.create_writer(path)?;
+        self.csv = Some(CsvWriter::create(
+            &path.with_extension("csv"),
+            &self.diagnostics_series(),
+        )?);
+        self.writer = Some(writer);
+        self.next_output_s = self.model.time_s;
+        self.save()?;
+        Ok(())
+    }
+
+    /// Writes the state now to a new HDF5 file at `path` (one saved step, the same layout,
+    /// sidecar beside it) and closes it; the run's own output, if any, is not touched.
+    pub fn write_snapshot(&mut self, path: &Path) -> Result<()> {
+        let mut w = self.create_writer(path)?;
+        self.write_frame(&mut w)?;
+        w.close()
+    }
+
+    fn create_writer(&self, path: &Path) -> Result<OutputWriter> {
         let g = &self.model.grid;
         let grid = GridData {
             ni: g.ni,
@@ -202,25 +342,18 @@ impl Simulation {
             .dem
             .as_ref()
             .map(output_layout::LogLayoutData::new);
-        let names = diagnostics::series(&self.model);
-        let writer = OutputWriter::create(
+        OutputWriter::create(
             path,
             &grid,
             layout.as_ref().map(|l| l.layout()).as_ref(),
             &self.scene.text,
             env!("CARGO_PKG_VERSION"),
-            &names,
-        )?;
-        self.writer = Some(writer);
-        self.next_output_s = self.model.time_s;
-        self.save()?;
-        Ok(())
+            &self.diagnostics_series(),
+        )
     }
 
-    fn save(&mut self) -> Result<()> {
-        let Some(w) = self.writer.as_mut() else {
-            return Ok(());
-        };
+    /// Appends the flow, logs and diagnostics now to `w`; returns the diagnostics row.
+    fn write_frame(&mut self, w: &mut OutputWriter) -> Result<Vec<f64>> {
         self.model.derived(&mut self.derived);
         let d = &self.derived;
         w.write_flow(&FlowFrame {
@@ -236,10 +369,21 @@ impl Simulation {
             let f = output_layout::LogFrameData::new(dw);
             w.write_logs(&f.frame(self.model.time_s))?;
         }
-        w.write_diagnostics(
-            self.model.time_s,
-            &diagnostics::record(&self.model, self.last_dt),
-        )?;
+        let row = self.diagnostics_row();
+        w.write_diagnostics(self.model.time_s, &row)?;
+        Ok(row)
+    }
+
+    fn save(&mut self) -> Result<()> {
+        let Some(mut w) = self.writer.take() else {
+            return Ok(());
+        };
+        let written = self.write_frame(&mut w);
+        self.writer = Some(w);
+        let row = written?;
+        if let Some(c) = self.csv.as_mut() {
+            c.append(self.model.time_s, &row)?;
+        }
         self.saved_steps += 1;
         self.next_output_s += self.output_interval_s;
         Ok(())
@@ -277,6 +421,7 @@ impl Simulation {
         }
         let started = Instant::now();
         self.model.step(dt)?;
+        self.advance_reference()?;
         self.wall_s += started.elapsed().as_secs_f64();
         self.steps += 1;
         self.last_dt = dt;
@@ -327,8 +472,9 @@ impl Simulation {
         Ok(self.summary())
     }
 
-    /// Closes the output file (releasing HDF5's lock so other readers can open it).
+    /// Closes the output file (releasing HDF5's lock so other readers can open it) and the CSV.
     pub fn close_output(&mut self) -> Result<()> {
+        self.csv = None;
         match self.writer.take() {
             Some(w) => w.close(),
             None => Ok(()),
@@ -350,6 +496,8 @@ impl Simulation {
             mass_error: self.model.mass_error(),
             saved_steps: self.saved_steps,
             spinup: self.spinup,
+            timing: self.model.timing,
+            reference_wall_s: self.reference.as_ref().map(|_| self.reference_wall_s),
         }
     }
 
@@ -361,6 +509,10 @@ impl Simulation {
             let (s_m, level) = diagnostics::centreline_profile(&self.model);
             w.write_series("diagnostics", "centreline_s", "m", &s_m)?;
             w.write_series("diagnostics", "centreline_level", "m", &level)?;
+            if let Some(r) = &self.reference {
+                let (_, level_ref) = diagnostics::centreline_profile(r);
+                w.write_series("diagnostics", "centreline_level_reference", "m", &level_ref)?;
+            }
             w.flush()?;
         }
         Ok(())

@@ -26,7 +26,6 @@ use crate::grid::PyGrid;
 use crate::scene::PyScene;
 use driftcore::dem::Twist;
 use driftcore::model::DerivedFields;
-use driftcore::output::{FlowFrame, GridData, OutputWriter};
 use driftcore::output_layout::{LogFrameData, LogLayoutData};
 use driftcore::{diagnostics, Error, Progress, RunSummary, Simulation};
 use numpy::{PyArray1, PyArray2};
@@ -502,52 +501,8 @@ impl PySimulation {
     /// Writes the state now to a new HDF5 file at ``path`` (one saved step, the CLI's
     /// layout, sidecar ``.xmf`` beside it) and closes it, independent of ``open_output``.
     fn write(&mut self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        let model = &self.sim.model;
-        let text = &self.sim.scene.text;
-        let last_dt = self.last_dt;
-        let derived = &mut self.derived;
-        py.allow_threads(|| -> driftcore::Result<()> {
-            let g = &model.grid;
-            let grid = GridData {
-                ni: g.ni,
-                nj: g.nj,
-                x_nodes: &g.x,
-                y_nodes: &g.y,
-                z_bed: &g.z_bed,
-                area: &g.metrics.area,
-                x_cells: &g.metrics.xc,
-                y_cells: &g.metrics.yc,
-            };
-            let layout = model.dem.as_ref().map(LogLayoutData::new);
-            let series = diagnostics::series(model);
-            let mut w = OutputWriter::create(
-                &path,
-                &grid,
-                layout.as_ref().map(|l| l.layout()).as_ref(),
-                text,
-                env!("CARGO_PKG_VERSION"),
-                &series,
-            )?;
-            model.derived(derived);
-            let d = &*derived;
-            w.write_flow(&FlowFrame {
-                time_s: model.time_s,
-                depth: &model.state.h,
-                u: &d.u,
-                v: &d.v,
-                level: &d.level,
-                u_contra: &d.u_contra,
-                v_contra: &d.v_contra,
-            })?;
-            if let Some(dem) = &model.dem {
-                w.write_logs(&LogFrameData::new(dem).frame(model.time_s))?;
-            }
-            w.write_diagnostics(model.time_s, &diagnostics::record(model, last_dt))?;
-            w.close()
-        })
-        .py()?;
-        self.fields.derived_valid = true;
-        Ok(())
+        let sim = &mut self.sim;
+        py.allow_threads(|| sim.write_snapshot(&path)).py()
     }
 
     /// The scene this simulation was built from.
@@ -648,8 +603,8 @@ impl PySimulation {
     #[getter]
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let row = diagnostics::record(&self.sim.model, self.last_dt);
-        for ((name, _units), v) in diagnostics::series(&self.sim.model).iter().zip(row) {
+        let row = self.sim.diagnostics_row();
+        for ((name, _units), v) in self.sim.diagnostics_series().iter().zip(row) {
             d.set_item(*name, v)?;
         }
         Ok(d)
@@ -659,7 +614,7 @@ impl PySimulation {
     #[getter]
     fn diagnostics_units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, units) in diagnostics::series(&self.sim.model) {
+        for (name, units) in self.sim.diagnostics_series() {
             d.set_item(name, units)?;
         }
         Ok(d)
@@ -713,13 +668,32 @@ impl PySimulation {
     }
 
     /// Water level along the centreline: (s [m], level [m]), one value per cell row;
-    /// NaN where the centre is dry.
+    /// NaN where the centre is dry. ``reference=True``: that of the reference run without
+    /// driftwood (the backwater baseline; ``output.backwater_reference``), or a
+    /// ``DriftwoodError`` when this run has none.
+    #[pyo3(signature = (reference = false))]
     fn centreline_profile<'py>(
         &self,
         py: Python<'py>,
-    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
-        let (s, level) = diagnostics::centreline_profile(&self.sim.model);
-        (PyArray1::from_vec(py, s), PyArray1::from_vec(py, level))
+        reference: bool,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        let model = if reference {
+            self.sim
+                .reference
+                .as_ref()
+                .ok_or_else(|| {
+                    driftcore::Error::arg(
+                        "reference",
+                        "True",
+                        "a run with driftwood and output.backwater_reference = true",
+                    )
+                })
+                .py()?
+        } else {
+            &self.sim.model
+        };
+        let (s, level) = diagnostics::centreline_profile(model);
+        Ok((PyArray1::from_vec(py, s), PyArray1::from_vec(py, level)))
     }
 
     // ---- grid arrays (made once, read-only) -----------------------------------------------

@@ -371,12 +371,17 @@ pub struct OutputSection {
     /// Interval between saved steps [s]; 10.
     #[serde(default = "d_interval")]
     pub interval_s: f64,
+    /// With driftwood: also run the same scene without logs, flow only, in step, and record
+    /// the backwater rise against it (`backwater_rise`, `centreline_level_reference`); true.
+    #[serde(default = "d_true")]
+    pub backwater_reference: bool,
 }
 
 impl Default for OutputSection {
     fn default() -> Self {
         OutputSection {
             interval_s: d_interval(),
+            backwater_reference: true,
         }
     }
 }

@@ -1,0 +1,103 @@
+//! `driftwood compare`: each scene over several seeds, in parallel; mean and spread of the
+//! final accumulation rate and backwater rise per scene, one CSV row per run.
+use driftcore::ensemble::{self, RunOutcome, Spread};
+use driftcore::{Error, Scene};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+pub struct Args<'a> {
+    pub scenes: &'a [PathBuf],
+    pub seeds: usize,
+    pub first_seed: u64,
+    pub overrides: &'a [(String, String)],
+    pub output: Option<PathBuf>,
+    pub quiet: bool,
+}
+
+pub fn compare(a: Args, load: impl Fn(&Path) -> Result<Scene, Error>) -> Result<(), Error> {
+    if a.seeds == 0 {
+        return Err(Error::arg("--seeds", 0, "at least 1"));
+    }
+    let scenes: Vec<Scene> = a.scenes.iter().map(|p| load(p)).collect::<Result<_, _>>()?;
+    // Check every scene and override before the first (long) run starts.
+    for s in &scenes {
+        ensemble::scene_of(s, &ensemble::seed_specs(a.first_seed, 1, a.overrides)[0])?;
+    }
+    let specs = ensemble::seed_specs(a.first_seed, a.seeds, a.overrides);
+    let total = scenes.len() * specs.len();
+    let labels: Vec<String> = a
+        .scenes
+        .iter()
+        .map(|p| {
+            p.file_stem()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    // All runs of all scenes in one parallel pass.
+    let jobs: Vec<(&Scene, ensemble::RunSpec)> = scenes
+        .iter()
+        .flat_map(|s| specs.iter().cloned().map(move |spec| (s, spec)))
+        .collect();
+    let finished = AtomicUsize::new(0);
+    let outcomes = ensemble::run_many(&jobs, |k, o| {
+        let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
+        let label = &labels[k / specs.len()];
+        if !a.quiet {
+            match &o.error {
+                None => eprintln!(
+                    "[{n}/{total}] {label} seed {}: accumulation rate {:.3}, backwater rise {:.3} m, {:.1} s wall",
+                    o.seed, o.accumulation_rate, o.backwater_rise_m, o.wall_s
+                ),
+                Some(e) => eprintln!("[{n}/{total}] {label} seed {}: failed: {e}", o.seed),
+            }
+        }
+    });
+    let rows: Vec<(String, RunOutcome)> = outcomes
+        .into_iter()
+        .enumerate()
+        .map(|(k, o)| (labels[k / specs.len()].clone(), o))
+        .collect();
+    let mut means = Vec::new();
+    for (k, label) in labels.iter().enumerate() {
+        let mine: Vec<&RunOutcome> = rows
+            .iter()
+            .filter(|(l, _)| l == label)
+            .map(|(_, o)| o)
+            .collect();
+        let failed = mine.iter().filter(|o| o.error.is_some()).count();
+        let acc = Spread::of(mine.iter().map(|o| o.accumulation_rate));
+        let rise = Spread::of(mine.iter().map(|o| o.backwater_rise_m));
+        let trapped = Spread::of(mine.iter().map(|o| o.logs_trapped));
+        let passed = Spread::of(mine.iter().map(|o| o.logs_passed));
+        println!("{} ({}):", label, a.scenes[k].display());
+        println!("  accumulation rate    {acc:.3}");
+        println!("  backwater rise [m]   {rise:.3}");
+        println!("  logs trapped         {trapped:.1}");
+        println!("  logs passed          {passed:.1}");
+        if failed > 0 {
+            println!("  {failed} of {} runs failed (see the CSV)", mine.len());
+        }
+        means.push(acc.mean);
+    }
+    if means.len() == 2 && means[1] > 0.0 {
+        println!(
+            "ratio of mean accumulation rates {} / {}: {:.2}",
+            labels[0],
+            labels[1],
+            means[0] / means[1]
+        );
+    }
+    let out = a.output.unwrap_or_else(|| PathBuf::from("compare.csv"));
+    ensemble::write_csv(&out, &rows)?;
+    println!("wrote {} ({} runs)", out.display(), rows.len());
+    if rows.iter().all(|(_, o)| o.error.is_some()) {
+        return Err(Error::arg(
+            "runs",
+            "all failed",
+            "at least one run that completes (see the errors above)",
+        ));
+    }
+    Ok(())
+}

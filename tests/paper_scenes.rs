@@ -1,0 +1,235 @@
+//! Reduced versions of the paper's scenes (`scenes/paper/`): the same files with a shorter
+//! channel, a coarser grid, fewer logs and a shorter time, asserting the qualitative results
+//! of Shimizu & Osada (2008) §3 — logs are trapped at piers and trees, branched logs are
+//! trapped more than plain stems over a fixed set of seeds, the water upstream of a jam
+//! stands higher than without logs, and no log is dragged onto a dry cell or ends up inside
+//! a pier, a tree or another log.
+mod common;
+
+use driftcore::coupling::{STATE_NOT_SUPPLIED, STATE_PASSED, STATE_TRAPPED};
+use driftcore::ensemble::{self, RunSpec};
+use driftcore::{Scene, Simulation};
+
+/// The straight channel of Figs. 5–8, 300 m long, piers at s = 150 m, `logs` logs supplied
+/// over s = 10 … 100 m, run for `end_s`.
+fn straight(rel: &str, logs: usize, end_s: f64) -> Scene {
+    let mut o: Vec<(&str, String)> = vec![
+        ("grid.length_m", "300.0".into()),
+        ("grid.cells_along", "60".into()),
+        ("grid.cells_across", "10".into()),
+        ("driftwood.supply[0].count", logs.to_string()),
+        ("driftwood.supply[0].s_to_m", "100.0".into()),
+        ("time.end_s", end_s.to_string()),
+        ("output.interval_s", "10.0".into()),
+    ];
+    for k in [
+        "piers[0].s_m",
+        "piers[1].s_m",
+        "piers[2].s_m",
+        "piers[3].s_m",
+    ] {
+        o.push((k, "150.0".into()));
+    }
+    common::scene(rel, &o)
+}
+
+/// The meander of Figs. 3 and 4 with two bends of 400 m and short straight reaches; piers
+/// at s = 330 m (after the first bend); the logs start just upstream of the first bend.
+fn meander(rel: &str, logs: usize, end_s: f64, extra: &[(&str, String)]) -> Scene {
+    let mut o: Vec<(&str, String)> = vec![
+        ("grid.bends", "2".into()),
+        ("grid.wavelength_m", "400.0".into()),
+        ("grid.straight_in_m", "60.0".into()),
+        ("grid.straight_out_m", "60.0".into()),
+        ("grid.cells_along", "110".into()),
+        ("grid.cells_across", "10".into()),
+        ("driftwood.supply[0].count", logs.to_string()),
+        ("driftwood.supply[0].s_from_m", "10.0".into()),
+        ("driftwood.supply[0].s_to_m", "70.0".into()),
+        ("time.end_s", end_s.to_string()),
+    ];
+    for k in [
+        "piers[0].s_m",
+        "piers[1].s_m",
+        "piers[2].s_m",
+        "piers[3].s_m",
+    ] {
+        o.push((k, "330.0".into()));
+    }
+    o.extend(extra.iter().cloned());
+    common::scene(rel, &o)
+}
+
+fn run(scene: Scene) -> Simulation {
+    let mut sim = Simulation::new(scene).unwrap_or_else(|e| panic!("{e}"));
+    sim.run(|_| true).unwrap_or_else(|e| panic!("{e}"));
+    sim
+}
+
+fn diagnostic(sim: &Simulation, name: &str) -> f64 {
+    let names = sim.diagnostics_series();
+    let k = names
+        .iter()
+        .position(|(n, _)| *n == name)
+        .unwrap_or_else(|| panic!("no diagnostic {name}"));
+    sim.diagnostics_row()[k]
+}
+
+/// No supplied log on a dry cell, none inside an obstacle or another log beyond 5 % of d.
+fn assert_physical(sim: &Simulation) {
+    let d = sim.model.dem.as_ref().expect("driftwood");
+    let sys = &d.system;
+    let states = d.slot_states();
+    let dry = sim.model.solver.params.dry_depth;
+    let live: Vec<usize> = (0..sys.n_logs())
+        .filter(|&k| !matches!(states[k], STATE_PASSED | STATE_NOT_SUPPLIED))
+        .collect();
+    let mut worst_obstacle = 0.0f64;
+    for &k in &live {
+        for e in sys.element_range(k) {
+            let c = sys.element_cell(e);
+            assert!(
+                sim.model.state.h[c] > dry,
+                "log {k} element {e} sits on dry cell {c} (h = {:.2e} m)",
+                sim.model.state.h[c]
+            );
+            let p = sys.element_position(e);
+            let r = 0.5 * sys.element_diameter(e);
+            for ob in sys.obstacles() {
+                if let Some(t) = ob.contact(p, r) {
+                    worst_obstacle = worst_obstacle.max(t.overlap / (2.0 * r));
+                }
+            }
+        }
+    }
+    assert!(
+        worst_obstacle < 0.05,
+        "an element overlaps a pier or tree by {:.1} % of d",
+        100.0 * worst_obstacle
+    );
+    let elems: Vec<(usize, [f64; 2], f64)> = live
+        .iter()
+        .flat_map(|&k| {
+            sys.element_range(k)
+                .map(move |e| (k, sys.element_position(e), sys.element_diameter(e)))
+        })
+        .collect();
+    let mut worst_pair = 0.0f64;
+    for (a, &(ka, pa, da)) in elems.iter().enumerate() {
+        for &(kb, pb, db) in &elems[a + 1..] {
+            if ka == kb {
+                continue;
+            }
+            let gap = (pa[0] - pb[0]).hypot(pa[1] - pb[1]) - 0.5 * (da + db);
+            worst_pair = worst_pair.max(-gap / da.min(db));
+        }
+    }
+    assert!(
+        worst_pair < 0.05,
+        "two logs overlap by {:.1} % of d",
+        100.0 * worst_pair
+    );
+}
+
+#[test]
+fn straight_channel_piers_trap_logs_and_the_water_rises_upstream_of_the_jam() {
+    let sim = run(straight("paper/straight_piers_no_branches.toml", 20, 60.0));
+    let trapped = diagnostic(&sim, "logs_trapped");
+    let rise = diagnostic(&sim, "backwater_rise");
+    let at = diagnostic(&sim, "backwater_rise_s");
+    eprintln!(
+        "straight, 20 stems, 60 s: trapped {trapped}, backwater rise {rise:.4} m at s = {at} m"
+    );
+    assert!(trapped >= 2.0, "only {trapped} logs trapped at the piers");
+    assert!(rise > 0.01, "backwater rise {rise} m");
+    assert!(
+        (100.0..150.0).contains(&at),
+        "largest rise at s = {at} m, not upstream of the piers at 150 m"
+    );
+    // The reference run is the same flow without logs: its level at the rise is lower.
+    let (_, with) = driftcore::diagnostics::centreline_profile(&sim.model);
+    let (_, without) = driftcore::diagnostics::centreline_profile(sim.reference.as_ref().unwrap());
+    let upstream: f64 = (20..28).map(|i| with[i] - without[i]).sum::<f64>() / 8.0;
+    assert!(
+        upstream > 0.0,
+        "mean rise over s = 100 … 140 m is {upstream}"
+    );
+    assert_physical(&sim);
+}
+
+#[test]
+fn branched_logs_are_trapped_more_than_plain_stems_over_fixed_seeds() {
+    let seeds: Vec<RunSpec> = ensemble::seed_specs(1, 3, &[]);
+    let branched = straight("paper/straight_piers_branches.toml", 20, 50.0);
+    let plain = straight("paper/straight_piers_no_branches.toml", 20, 50.0);
+    let jobs: Vec<(&Scene, RunSpec)> = seeds
+        .iter()
+        .map(|s| (&branched, s.clone()))
+        .chain(seeds.iter().map(|s| (&plain, s.clone())))
+        .collect();
+    let out = ensemble::run_many(&jobs, |_, _| {});
+    for o in &out {
+        assert!(o.error.is_none(), "{:?}", o.error);
+    }
+    let mean = |r: &[ensemble::RunOutcome]| {
+        r.iter().map(|o| o.accumulation_rate).sum::<f64>() / r.len() as f64
+    };
+    let (b, p) = (mean(&out[..3]), mean(&out[3..]));
+    eprintln!(
+        "accumulation rate over seeds 1-3: branched {:?} (mean {b:.3}), plain {:?} (mean {p:.3})",
+        out[..3]
+            .iter()
+            .map(|o| o.accumulation_rate)
+            .collect::<Vec<_>>(),
+        out[3..]
+            .iter()
+            .map(|o| o.accumulation_rate)
+            .collect::<Vec<_>>()
+    );
+    assert!(b > p, "branched {b} not above plain {p}");
+    // The same seed run alone gives the same row (runs side by side do not interact).
+    let again = ensemble::run_one(&branched, &seeds[0]);
+    assert_eq!(again.accumulation_rate, out[0].accumulation_rate);
+    assert_eq!(again.backwater_rise_m, out[0].backwater_rise_m);
+}
+
+#[test]
+fn meander_piers_trap_logs() {
+    let sim = run(meander("paper/meander_piers.toml", 20, 100.0, &[]));
+    let states = sim.model.dem.as_ref().unwrap().slot_states();
+    let trapped = states.iter().filter(|&&s| s == STATE_TRAPPED).count();
+    eprintln!(
+        "meander, 20 stems, 100 s: trapped {trapped}, passed {}",
+        diagnostic(&sim, "logs_passed")
+    );
+    assert!(trapped >= 2, "only {trapped} logs trapped");
+    assert_physical(&sim);
+}
+
+#[test]
+fn riparian_trees_on_the_bar_trap_logs() {
+    // The tree zone of the scene (s = 350 … 550 m) moved onto the first bend's inner bank,
+    // upstream of the piers, so that trapping there is by the trees alone.
+    let extra: Vec<(&str, String)> = vec![
+        ("trees[0].s_from_m", "120.0".into()),
+        ("trees[0].s_to_m", "260.0".into()),
+        ("trees[0].n_from_m", "-25.0".into()),
+        ("trees[0].n_to_m", "-5.0".into()),
+    ];
+    let sim = run(meander("paper/meander_bar_trees.toml", 20, 80.0, &extra));
+    let d = sim.model.dem.as_ref().unwrap();
+    let states = d.slot_states();
+    // Trapped logs upstream of the piers (s < 320 m) can only be held by trees.
+    let by_trees = (0..d.system.n_logs())
+        .filter(|&k| states[k] == STATE_TRAPPED)
+        .filter(|&k| {
+            let p = d.system.pose(k);
+            let g = &sim.model.grid;
+            g.locate(p.x, p.y, 0)
+                .is_some_and(|(c, _, _)| g.cell_sn(c).0 < 320.0)
+        })
+        .count();
+    eprintln!("bar with trees, 20 stems, 80 s: {by_trees} logs trapped by the trees");
+    assert!(by_trees >= 1, "no log trapped by the trees");
+    assert_physical(&sim);
+}
