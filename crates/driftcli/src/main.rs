@@ -1,5 +1,6 @@
 //! The `driftwood` command: a thin layer over `driftcore` (parse arguments, call the core,
 //! print one line per error and exit non-zero).
+mod compare;
 mod plot;
 
 use clap::{Parser, Subcommand};
@@ -41,6 +42,27 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
     },
+    /// Run each scene over several seeds in parallel (no HDF5 output) and report the mean and
+    /// spread of the final accumulation rate and backwater rise; one CSV row per run.
+    Compare {
+        /// One or more scenes with driftwood (e.g. with and without branches).
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+        /// Number of seeds per scene (driftwood.seed = first-seed, first-seed + 1, ...).
+        #[arg(long, default_value_t = 4)]
+        seeds: usize,
+        #[arg(long, default_value_t = 1)]
+        first_seed: u64,
+        /// Override a scene key in every scene, e.g. --set time.end_s=120 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// CSV of the runs; default compare.csv.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// No line per finished run.
+        #[arg(short, long)]
+        quiet: bool,
+    },
     /// Draw a PNG figure from run files: plan view, accumulation rate, centreline profile.
     Plot(plot::PlotArgs),
 }
@@ -56,6 +78,26 @@ fn main() -> ExitCode {
         } => run(&scene, output, &overrides, quiet),
         Command::Check { scene, overrides } => check(&scene, &overrides),
         Command::Plot(args) => plot::run(args),
+        Command::Compare {
+            scenes,
+            seeds,
+            first_seed,
+            overrides,
+            output,
+            quiet,
+        } => parse_overrides(&overrides).and_then(|pairs| {
+            compare::compare(
+                compare::Args {
+                    scenes: &scenes,
+                    seeds,
+                    first_seed,
+                    overrides: &pairs,
+                    output,
+                    quiet,
+                },
+                |p| load(p, &[]),
+            )
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -70,13 +112,22 @@ fn main() -> ExitCode {
     }
 }
 
+/// `--set KEY=VALUE` arguments as (key, value) pairs.
+fn parse_overrides(overrides: &[String]) -> Result<Vec<(String, String)>, Error> {
+    overrides
+        .iter()
+        .map(|o| {
+            o.split_once('=')
+                .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+                .ok_or_else(|| Error::arg("--set", o, "KEY=VALUE, e.g. grid.cells_along=400"))
+        })
+        .collect()
+}
+
 fn load(path: &Path, overrides: &[String]) -> Result<Scene, Error> {
     let mut scene = Scene::from_path(path)?;
-    for o in overrides {
-        let (k, v) = o
-            .split_once('=')
-            .ok_or_else(|| Error::arg("--set", o, "KEY=VALUE, e.g. grid.cells_along=400"))?;
-        scene = scene.with_override(k.trim(), v.trim())?;
+    for (k, v) in parse_overrides(overrides)? {
+        scene = scene.with_override(&k, &v)?;
     }
     Ok(scene)
 }
@@ -170,10 +221,11 @@ fn run(
     sim.close_output()?;
     println!("{summary}");
     println!(
-        "wrote {} ({} saved steps) and {}",
+        "wrote {} ({} saved steps), {} and {}",
         out.display(),
         summary.saved_steps,
-        out.with_extension("xmf").display()
+        out.with_extension("xmf").display(),
+        out.with_extension("csv").display()
     );
     Ok(())
 }

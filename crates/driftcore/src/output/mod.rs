@@ -79,10 +79,12 @@
 //! all arguments have been checked; it refuses when another program holds the file open.
 //! See its docs for the details.
 
+mod csv;
 mod hdf5;
 mod read;
 mod xdmf;
 
+pub use self::csv::CsvWriter;
 pub use self::hdf5::{
     FlowFrame, GridData, LogFrame, LogLayout, OutputWriter, LAYOUT_VERSION, LOG_STATE_NAMES,
 };
