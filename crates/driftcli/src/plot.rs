@@ -11,7 +11,7 @@
 //! the data and checks the options. Every bad input is an [`Error`] (exit code 2).
 use std::path::{Path, PathBuf};
 
-use clap::{Args, Subcommand, ValueEnum};
+use clap::{Args, Subcommand};
 use driftcore::output::RunFile;
 use driftcore::Error;
 use driftplot::chart::{Axis, LineChart, Series, SeriesStyle};
@@ -31,19 +31,20 @@ enum Figure {
         run: PathBuf,
         /// Time [s] of a panel; the nearest saved step is drawn (repeatable; default: the
         /// last saved step).
-        #[arg(long = "time", value_name = "SECONDS")]
+        #[arg(long = "time", value_name = "SECONDS", allow_negative_numbers = true)]
         times: Vec<f64>,
-        /// Field to colour the cells with.
-        #[arg(long, value_enum, default_value_t = Field::Depth)]
-        field: Field,
+        /// Field to colour the cells with: depth [m], speed [m/s] or level (water surface,
+        /// [m]).
+        #[arg(long, default_value = "depth")]
+        field: String,
         /// Cells shallower than this [m] are drawn grey as dry.
         #[arg(long, value_name = "METRES", default_value_t = 0.001)]
         dry_depth: f64,
         /// Lower end of the colour bar (default: the smallest value drawn).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         min: Option<f64>,
         /// Upper end of the colour bar (default: the largest value drawn).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         max: Option<f64>,
         /// Figure width [px].
         #[arg(long, default_value_t = 1400)]
@@ -82,7 +83,7 @@ enum Figure {
     },
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Clone, Copy, PartialEq, Eq)]
 enum Field {
     /// Water depth h [m].
     Depth,
@@ -93,6 +94,15 @@ enum Field {
 }
 
 impl Field {
+    fn parse(s: &str) -> Result<Field, Error> {
+        match s {
+            "depth" => Ok(Field::Depth),
+            "speed" => Ok(Field::Speed),
+            "level" => Ok(Field::Level),
+            _ => Err(Error::arg("--field", s, "depth, speed or level")),
+        }
+    }
+
     fn name_unit(self) -> (&'static str, &'static str) {
         match self {
             Field::Depth => ("depth", "m"),
@@ -116,7 +126,7 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
         } => {
             let out = output_path(output, &run, "plan")?;
             let opts = PlanOptions {
-                field,
+                field: Field::parse(&field)?,
                 dry_depth,
                 range: (min, max),
                 width,
@@ -330,8 +340,9 @@ fn plan(run_path: &Path, times: &[f64], opts: &PlanOptions, out: &Path) -> Resul
             }
             logs = shapes.into_iter().flatten().collect();
         }
+        let drawn = logs.iter().filter(|l| l.state.colour().is_some()).count();
         println!(
-            "plan: --time {} s: saved step {k} at t = {} s{note}",
+            "plan: --time {} s: saved step {k} at t = {} s{note}, {drawn} logs in the channel",
             fmt_time(t),
             fmt_time(f.time_s)
         );
