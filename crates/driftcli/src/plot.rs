@@ -469,6 +469,15 @@ fn profile(runs: &[PathBuf], labels: &[String], bed: bool, out: &Path) -> Result
         }
         let reference = "/diagnostics/centreline_level_reference";
         let with_ref = run.has_dataset(reference);
+        println!(
+            "profile: {}: water level along the centreline{}",
+            path.display(),
+            if with_ref {
+                ", with and without driftwood"
+            } else {
+                " (no run without driftwood saved: set output.backwater_reference = true)"
+            }
+        );
         chart.series.push(
             Series::line(
                 &if with_ref {
@@ -493,7 +502,9 @@ fn profile(runs: &[PathBuf], labels: &[String], bed: bool, out: &Path) -> Result
                     r.values,
                 )
                 .with_style(SeriesStyle::Dashed)
-                .with_colour(colour),
+                // Darker than the run's colour, so the dashes show on top of the solid
+                // line where the two levels coincide.
+                .with_colour((colour.0 / 2, colour.1 / 2, colour.2 / 2)),
             );
         }
         if bed && k == 0 {

@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-/// 100 m × 20 m, 20 × 4 cells, a pier, two logs, 4 s saved every second.
+/// 100 m × 20 m, 20 × 4 cells, a pier, two logs, 4 s saved every second, and the same
+/// run without logs for the backwater (`centreline_level_reference`).
 const SCENE: &str = r#"
 title = "plot test channel"
 
@@ -38,6 +39,7 @@ end_s = 4.0
 
 [output]
 interval_s = 1.0
+backwater_reference = true
 
 [[piers]]
 s_m = 70.0
@@ -216,6 +218,8 @@ fn accumulation_and_profile_figures() {
     let prof = dir.path().join("profile.png");
     let o = plot(&["profile", run, "--bed", "-o", prof.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("with and without driftwood"), "{out}");
     let (w, h, rgb) = decode(&prof);
     assert_eq!((w, h), (1000, 650));
     assert!(count(&rgb, (120, 80, 40)) > 100, "bed line drawn");
