@@ -9,7 +9,7 @@ PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 
-.PHONY: run test build bench python clean-venv
+.PHONY: run test build bench python paper clean-venv
 
 $(STAMP): Makefile
 	python3 -m venv $(VENV)
@@ -37,6 +37,26 @@ python: $(STAMP)
 
 bench: $(STAMP)
 	cargo bench
+
+# Shimizu & Osada (2008) §3 reproduced (README "Reproducing Shimizu & Osada (2008)"): the four
+# paper scenes, their figures in docs/figures/, and branches against no branches over seeds.
+# PAPER_SET adds --set overrides to every run (e.g. PAPER_SET="--set time.end_s=120").
+PAPER_OUT ?= paper_runs
+PAPER_SEEDS ?= 4
+PAPER_SET ?=
+DRIFTWOOD := target/release/driftwood
+paper: $(STAMP)
+	cargo build --release -p driftcli
+	mkdir -p $(PAPER_OUT) docs/figures
+	for s in meander_piers meander_bar_trees straight_piers_branches straight_piers_no_branches; do \
+	  $(DRIFTWOOD) run scenes/paper/$$s.toml -o $(PAPER_OUT)/$$s.h5 -q $(PAPER_SET) || exit 1; done
+	$(DRIFTWOOD) plot plan $(PAPER_OUT)/meander_piers.h5 --time 60 --time 180 --time 300 --field speed -o docs/figures/fig3_meander_piers.png
+	$(DRIFTWOOD) plot plan $(PAPER_OUT)/meander_bar_trees.h5 --time 60 --time 180 --time 300 --field depth -o docs/figures/fig4_meander_bar_trees.png
+	$(DRIFTWOOD) plot plan $(PAPER_OUT)/straight_piers_branches.h5 --time 100 --time 300 --field speed -o docs/figures/fig6_with_branches.png
+	$(DRIFTWOOD) plot plan $(PAPER_OUT)/straight_piers_no_branches.h5 --time 100 --time 300 --field speed -o docs/figures/fig6_without_branches.png
+	$(DRIFTWOOD) plot accumulation $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" -o docs/figures/fig7_accumulation.png
+	$(DRIFTWOOD) plot profile $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" --bed -o docs/figures/fig8_backwater.png
+	$(DRIFTWOOD) compare scenes/paper/straight_piers_branches.toml scenes/paper/straight_piers_no_branches.toml --seeds $(PAPER_SEEDS) $(PAPER_SET) -o $(PAPER_OUT)/compare_branches.csv
 
 clean-venv:
 	rm -rf $(VENV)

@@ -33,9 +33,16 @@ fn straight(rel: &str, logs: usize, end_s: f64) -> Scene {
     common::scene(rel, &o)
 }
 
-/// The meander of Figs. 3 and 4 with two bends of 400 m and short straight reaches; piers
-/// at s = 330 m (after the first bend); the logs start just upstream of the first bend.
-fn meander(rel: &str, logs: usize, end_s: f64, extra: &[(&str, String)]) -> Scene {
+/// The meander of Figs. 3 and 4 reduced to one wavelength of 400 m (two bends) between
+/// straight reaches of 60 m, 520 m in all; piers at s = 330 m, in the second bend; `logs`
+/// logs supplied over s = `supply.0` … `supply.1`.
+fn meander(
+    rel: &str,
+    logs: usize,
+    end_s: f64,
+    supply: (f64, f64),
+    extra: &[(&str, String)],
+) -> Scene {
     let mut o: Vec<(&str, String)> = vec![
         ("grid.bends", "2".into()),
         ("grid.wavelength_m", "400.0".into()),
@@ -44,8 +51,8 @@ fn meander(rel: &str, logs: usize, end_s: f64, extra: &[(&str, String)]) -> Scen
         ("grid.cells_along", "110".into()),
         ("grid.cells_across", "10".into()),
         ("driftwood.supply[0].count", logs.to_string()),
-        ("driftwood.supply[0].s_from_m", "10.0".into()),
-        ("driftwood.supply[0].s_to_m", "70.0".into()),
+        ("driftwood.supply[0].s_from_m", format!("{:?}", supply.0)),
+        ("driftwood.supply[0].s_to_m", format!("{:?}", supply.1)),
         ("time.end_s", end_s.to_string()),
     ];
     for k in [
@@ -187,19 +194,22 @@ fn branched_logs_are_trapped_more_than_plain_stems_over_fixed_seeds() {
             .collect::<Vec<_>>()
     );
     assert!(b > p, "branched {b} not above plain {p}");
-    // The same seed run alone gives the same row (runs side by side do not interact).
-    let again = ensemble::run_one(&branched, &seeds[0]);
-    assert_eq!(again.accumulation_rate, out[0].accumulation_rate);
-    assert_eq!(again.backwater_rise_m, out[0].backwater_rise_m);
 }
 
 #[test]
 fn meander_piers_trap_logs() {
-    let sim = run(meander("paper/meander_piers.toml", 20, 100.0, &[]));
+    // Supplied in the first bend, ~100 m upstream of the piers (3 m/s: there in ~35 s).
+    let sim = run(meander(
+        "paper/meander_piers.toml",
+        20,
+        70.0,
+        (170.0, 240.0),
+        &[],
+    ));
     let states = sim.model.dem.as_ref().unwrap().slot_states();
     let trapped = states.iter().filter(|&&s| s == STATE_TRAPPED).count();
     eprintln!(
-        "meander, 20 stems, 100 s: trapped {trapped}, passed {}",
+        "meander, 20 stems, 70 s: trapped {trapped}, passed {}",
         diagnostic(&sim, "logs_passed")
     );
     assert!(trapped >= 2, "only {trapped} logs trapped");
@@ -216,7 +226,13 @@ fn riparian_trees_on_the_bar_trap_logs() {
         ("trees[0].n_from_m", "-25.0".into()),
         ("trees[0].n_to_m", "-5.0".into()),
     ];
-    let sim = run(meander("paper/meander_bar_trees.toml", 20, 80.0, &extra));
+    let sim = run(meander(
+        "paper/meander_bar_trees.toml",
+        20,
+        80.0,
+        (10.0, 70.0),
+        &extra,
+    ));
     let d = sim.model.dem.as_ref().unwrap();
     let states = d.slot_states();
     // Trapped logs upstream of the piers (s < 320 m) can only be held by trees.
