@@ -11,12 +11,19 @@
 //!   from water; it is kept in `rejected_impulse` so the budget stays closed.
 //! - Order within a step: the DEM sub-steps run with the flow frozen at the start of the step
 //!   (the paper's procedure (b)), then the flow step (c), then the reaction is applied.
-use crate::dem::{DemSystem, FluidField, FluidSample, LogState, StepReport};
+//! - The frozen flow is packed once per flow step into a per-cell table (velocity and dry
+//!   mask folded together, depth) that [`FrozenFlow`] reads at every element and sub-step,
+//!   searching from the element's last cell and local coordinates; it gives the samples of
+//!   [`FlowField`] up to round-off in the local coordinates.
+use crate::dem::{
+    DemSystem, DemTimings, FluidField, FluidSample, LogState, SampleHint, StepReport,
+};
 use crate::error::Result;
 use crate::flow::sources::apply_impulses;
 use crate::flow::FlowState;
-use crate::grid::locate::interpolate_cells;
+use crate::grid::locate::{interpolate_cells, interpolate_masked_pair, LOCATE_BATCH};
 use crate::grid::Grid;
+use std::time::Instant;
 
 /// The flow as the DEM sees it.
 pub struct FlowField<'a> {
@@ -47,6 +54,109 @@ impl FluidField for FlowField<'_> {
     }
 }
 
+/// One cell of the frozen flow: `[m u, m v, m, h]` with m = 1 on a wet cell (depth above the
+/// dry depth) and 0 on a dry one, u and v the cell's velocity (0 when dry), h its depth.
+pub type CellFlow = [f64; 4];
+
+/// Packs the flow into `table` (one [`CellFlow`] per cell).
+pub fn pack_flow(state: &FlowState, dry: f64, table: &mut Vec<CellFlow>) {
+    table.clear();
+    table.extend((0..state.h.len()).map(|c| {
+        let h = state.h[c];
+        let (u, v) = state.velocity(c, dry);
+        if h > dry {
+            [u, v, 1.0, h]
+        } else {
+            [0.0, 0.0, 0.0, h]
+        }
+    }));
+}
+
+/// The flow frozen for the DEM sub-steps of a flow step: the same samples as [`FlowField`]
+/// (up to round-off), from a packed per-cell table and with the element's last local
+/// coordinates as the start of the point location.
+pub struct FrozenFlow<'a> {
+    pub grid: &'a Grid,
+    /// One entry per cell ([`pack_flow`]).
+    pub cells: &'a [CellFlow],
+}
+
+impl FrozenFlow<'_> {
+    #[inline(always)]
+    fn at(&self, c: usize, a: f64, b: f64) -> FluidSample {
+        let (u, v) = interpolate_masked_pair(self.grid, c, a, b, self.cells).unwrap_or((0.0, 0.0));
+        FluidSample {
+            u,
+            v,
+            depth: self.cells[c][3],
+            bed: self.grid.z_bed[c],
+            cell: c,
+        }
+    }
+}
+
+impl FluidField for FrozenFlow<'_> {
+    fn sample(&self, x: f64, y: f64, hint: usize) -> Option<FluidSample> {
+        let (c, a, b) = self.grid.locate(x, y, hint)?;
+        Some(self.at(c, a, b))
+    }
+
+    #[inline]
+    fn sample_from(&self, x: f64, y: f64, hint: &mut SampleHint) -> Option<FluidSample> {
+        let g = self.grid;
+        let (c, a, b) = g
+            .locator
+            .locate_from(g, x, y, hint.cell, hint.xi, hint.eta)?;
+        *hint = SampleHint {
+            cell: c,
+            xi: a,
+            eta: b,
+        };
+        Some(self.at(c, a, b))
+    }
+
+    fn sample_many(
+        &self,
+        pts: &[[f64; 2]],
+        hints: &mut [SampleHint],
+        out: &mut [Option<FluidSample>],
+    ) {
+        const B: usize = LOCATE_BATCH;
+        let g = self.grid;
+        for ((p, h), o) in pts
+            .chunks(B)
+            .zip(hints.chunks_mut(B))
+            .zip(out.chunks_mut(B))
+        {
+            let n = p.len();
+            let mut loc = [(0usize, 0.0f64, 0.0f64); B];
+            let mut found = [false; B];
+            for k in 0..n {
+                loc[k] = (h[k].cell, h[k].xi, h[k].eta);
+            }
+            g.locator
+                .locate_from_many(g, p, &mut loc[..n], &mut found[..n]);
+            for k in 0..n {
+                o[k] = if found[k] {
+                    let (c, a, b) = loc[k];
+                    h[k] = SampleHint {
+                        cell: c,
+                        xi: a,
+                        eta: b,
+                    };
+                    Some(self.at(c, a, b))
+                } else {
+                    None
+                };
+            }
+        }
+    }
+
+    fn n_cells(&self) -> usize {
+        self.grid.n_cells()
+    }
+}
+
 /// Log states as stored in the output (`/logs/state`).
 pub const STATE_FLOATING: u8 = 0;
 pub const STATE_GROUNDED: u8 = 1;
@@ -59,8 +169,11 @@ pub struct Driftwood {
     pub system: DemSystem,
     /// Drag impulse the water gave the logs in each cell during the last step [N s].
     pub reaction: Vec<[f64; 2]>,
-    u: Vec<f64>,
-    v: Vec<f64>,
+    /// The frozen flow of the current step ([`pack_flow`]).
+    table: Vec<CellFlow>,
+    /// Wall time of the coupling done here: packing the flow, taking the reaction out of it.
+    pack_s: f64,
+    apply_s: f64,
     pub last_report: StepReport,
     /// Σ drag impulse water → logs since t = 0 [N s].
     pub drag_impulse_total: [f64; 2],
@@ -100,8 +213,9 @@ impl Driftwood {
         Driftwood {
             system,
             reaction: vec![[0.0; 2]; n_cells],
-            u: vec![0.0; n_cells],
-            v: vec![0.0; n_cells],
+            table: Vec::with_capacity(n_cells),
+            pack_s: 0.0,
+            apply_s: 0.0,
             last_report: StepReport::default(),
             drag_impulse_total: [0.0; 2],
             rejected_impulse: [0.0; 2],
@@ -113,23 +227,18 @@ impl Driftwood {
         }
     }
 
-    fn refresh_velocity(&mut self, state: &FlowState, dry: f64) {
-        for c in 0..state.h.len() {
-            let (u, v) = state.velocity(c, dry);
-            self.u[c] = u;
-            self.v[c] = v;
-        }
+    fn refresh_table(&mut self, state: &FlowState, dry: f64) {
+        let t0 = Instant::now();
+        pack_flow(state, dry, &mut self.table);
+        self.pack_s += t0.elapsed().as_secs_f64();
     }
 
     /// Supplies the logs that come at once (after the spin-up, into the spun-up flow).
     pub fn supply_initial(&mut self, grid: &Grid, state: &FlowState, dry: f64) -> Result<()> {
-        self.refresh_velocity(state, dry);
-        let field = FlowField {
+        self.refresh_table(state, dry);
+        let field = FrozenFlow {
             grid,
-            depth: &state.h,
-            u: &self.u,
-            v: &self.v,
-            dry_depth: dry,
+            cells: &self.table,
         };
         let supplies = std::mem::take(&mut self.initial_supply);
         for (placement, count, seed) in &supplies {
@@ -138,6 +247,16 @@ impl Driftwood {
         self.initial_supply = supplies;
         self.assign_slots();
         Ok(())
+    }
+
+    /// Wall seconds per DEM phase since the model was built ([`DemTimings`]): the DEM's own,
+    /// with the packing of the frozen flow counted as fluid sampling and
+    /// [`Driftwood::apply_reaction`] as reaction.
+    pub fn timings(&self) -> DemTimings {
+        let mut t = self.system.timings();
+        t.fluid_s += self.pack_s;
+        t.reaction_s += self.apply_s;
+        t
     }
 
     /// Gives each new DEM log the first free output slot of its class.
@@ -156,14 +275,11 @@ impl Driftwood {
 
     /// The DEM sub-steps of one flow step, with the flow of `state` frozen.
     pub fn advance(&mut self, grid: &Grid, state: &FlowState, dt: f64, dry: f64) -> Result<()> {
-        self.refresh_velocity(state, dry);
+        self.refresh_table(state, dry);
         self.reaction.iter_mut().for_each(|r| *r = [0.0; 2]);
-        let field = FlowField {
+        let field = FrozenFlow {
             grid,
-            depth: &state.h,
-            u: &self.u,
-            v: &self.v,
-            dry_depth: dry,
+            cells: &self.table,
         };
         self.last_report = self.system.advance(dt, &field, &mut self.reaction)?;
         self.assign_slots();
@@ -172,6 +288,7 @@ impl Driftwood {
 
     /// Takes the momentum the logs got from the water out of the water.
     pub fn apply_reaction(&mut self, grid: &Grid, state: &mut FlowState, rho: f64, dry: f64) {
+        let t0 = Instant::now();
         let rejected = apply_impulses(
             &self.reaction,
             &grid.metrics.area,
@@ -186,6 +303,7 @@ impl Driftwood {
         self.drag_impulse_total[1] += r[1];
         self.rejected_impulse[0] += rejected[0];
         self.rejected_impulse[1] += rejected[1];
+        self.apply_s += t0.elapsed().as_secs_f64();
     }
 
     /// Output state of every slot: floating, grounded, trapped, passed, not supplied.
@@ -230,5 +348,270 @@ impl Driftwood {
         }
         c[4] = states.iter().filter(|&&s| s != STATE_NOT_SUPPLIED).count();
         c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::generators::Planform;
+    use crate::grid::{BedSpec, GridSpec};
+
+    /// The paper scene's planform, with interior nodes distorted (skewed, non-parallelogram
+    /// cells) and smaller cells across.
+    fn meander_grid(distortion: f64) -> Grid {
+        let spec = GridSpec::Channel {
+            planform: Planform::Meander {
+                theta0_rad: 30f64.to_radians(),
+                wavelength_m: 500.0,
+                bends: 2,
+            },
+            straight_in_m: 50.0,
+            straight_out_m: 50.0,
+            width_m: 50.0,
+            cells_along: 140,
+            cells_across: 20,
+            distortion,
+            origin_m: [0.0, 0.0],
+        };
+        Grid::build(&spec, &BedSpec::default(), 9.81).unwrap()
+    }
+
+    /// A smooth flow with some dry cells (a band along the left bank, scattered cells).
+    fn flow(g: &Grid, dry: f64) -> FlowState {
+        let mut st = FlowState::zeros(g.n_cells());
+        for c in 0..g.n_cells() {
+            let (x, y) = (g.metrics.xc[c], g.metrics.yc[c]);
+            let (i, j) = (c / g.nj, c % g.nj);
+            let h = if j == 0 || (i * 7 + j * 3) % 23 == 0 {
+                0.5 * dry
+            } else {
+                1.0 + 0.3 * (0.02 * x).sin() * (0.03 * y).cos()
+            };
+            st.h[c] = h;
+            st.hu[c] = h * (1.5 + 0.4 * (0.05 * y).sin());
+            st.hv[c] = h * (0.3 * (0.04 * x).cos() - 0.1);
+        }
+        st
+    }
+
+    fn rnd(s: &mut u64) -> f64 {
+        *s ^= *s << 13;
+        *s ^= *s >> 7;
+        *s ^= *s << 17;
+        (*s >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()))
+    }
+
+    fn assert_same(p: [f64; 2], fast: Option<FluidSample>, full: Option<FluidSample>) {
+        match (fast, full) {
+            (None, None) => {}
+            (Some(f), Some(r)) => {
+                assert_eq!(f.cell, r.cell, "cell at {p:?}");
+                assert!(
+                    close(f.u, r.u) && close(f.v, r.v),
+                    "velocity at {p:?}: {f:?} vs {r:?}"
+                );
+                assert_eq!(f.depth, r.depth);
+                assert_eq!(f.bed, r.bed);
+            }
+            _ => panic!("inside/outside differ at {p:?}: {fast:?} vs {full:?}"),
+        }
+    }
+
+    /// Points walked through the grid in small random steps (as DEM elements move: crossing
+    /// cell edges, dry cells, and leaving through the banks and the ends), each sampled from
+    /// its last location by the frozen flow, one by one and in batches, against the full
+    /// search of `FlowField`; the local coordinates against `Grid::locate`.
+    #[test]
+    fn frozen_flow_samples_equal_the_full_search() {
+        for distortion in [0.0, 0.25] {
+            let g = meander_grid(distortion);
+            let dry = 1e-3;
+            let st = flow(&g, dry);
+            let (mut u, mut v) = (vec![0.0; g.n_cells()], vec![0.0; g.n_cells()]);
+            for c in 0..g.n_cells() {
+                (u[c], v[c]) = st.velocity(c, dry);
+            }
+            let full = FlowField {
+                grid: &g,
+                depth: &st.h,
+                u: &u,
+                v: &v,
+                dry_depth: dry,
+            };
+            let mut table = Vec::new();
+            pack_flow(&st, dry, &mut table);
+            let fast = FrozenFlow {
+                grid: &g,
+                cells: &table,
+            };
+            let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+            let n = 40;
+            let mut pts: Vec<[f64; 2]> = (0..n)
+                .map(|k| {
+                    let c = (k * 97 + 13) % g.n_cells();
+                    [g.metrics.xc[c], g.metrics.yc[c]]
+                })
+                .collect();
+            let mut hints = vec![SampleHint::NONE; n];
+            let mut hints_b = vec![SampleHint::NONE; n];
+            let (mut crossings, mut outside, mut steps) = (0, 0, 0);
+            for step in 0..3000 {
+                // mostly DEM-sized steps, sometimes a jump of a cell or more
+                let scale = if step % 97 == 0 { 10.0 } else { 0.05 };
+                for p in pts.iter_mut() {
+                    p[0] += scale * (rnd(&mut seed) - 0.45);
+                    p[1] += scale * (rnd(&mut seed) - 0.5);
+                }
+                let mut out_b = vec![None; n];
+                for k0 in (0..n).step_by(16) {
+                    let r = k0..n.min(k0 + 16);
+                    fast.sample_many(&pts[r.clone()], &mut hints_b[r.clone()], &mut out_b[r]);
+                }
+                for k in 0..n {
+                    let p = pts[k];
+                    let before = hints[k].cell;
+                    let f = fast.sample_from(p[0], p[1], &mut hints[k]);
+                    let r = full.sample(p[0], p[1], before);
+                    assert_same(p, f, r);
+                    assert_same(p, out_b[k], r);
+                    assert_eq!(hints[k], hints_b[k]);
+                    steps += 1;
+                    match f {
+                        Some(s) => {
+                            crossings += usize::from(s.cell != before && before != usize::MAX);
+                            let (c, a, b) = g.locate(p[0], p[1], before).unwrap();
+                            assert_eq!(hints[k].cell, c);
+                            assert!(
+                                (hints[k].xi - a).abs() < 1e-12 && (hints[k].eta - b).abs() < 1e-12,
+                                "local coordinates at {p:?}: {:?} vs {a}, {b}",
+                                hints[k]
+                            );
+                        }
+                        None => {
+                            outside += 1;
+                            // lost: start again from a cell centre
+                            let c = (k * 31 + step) % g.n_cells();
+                            pts[k] = [g.metrics.xc[c], g.metrics.yc[c]];
+                        }
+                    }
+                }
+            }
+            assert!(
+                crossings > 500 && outside > 10,
+                "{crossings} crossings, {outside} outside in {steps}"
+            );
+        }
+    }
+
+    /// Throughput of the sampling alone: 5 000 points drifting 1.6·10⁻⁴ m per sub-step, as
+    /// the paper scene's elements (`cargo test --release -p driftcore -- --ignored
+    /// sampling_throughput --nocapture`).
+    #[test]
+    #[ignore]
+    fn sampling_throughput() {
+        let g = meander_grid(0.0);
+        let dry = 1e-3;
+        let st = flow(&g, dry);
+        let mut table = Vec::new();
+        pack_flow(&st, dry, &mut table);
+        let fast = FrozenFlow {
+            grid: &g,
+            cells: &table,
+        };
+        let n = 5000;
+        let mut pts: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let c = (k * 7) % g.n_cells();
+                [g.metrics.xc[c], g.metrics.yc[c]]
+            })
+            .collect();
+        let mut hints = vec![SampleHint::NONE; n];
+        let mut out = vec![None; n];
+        let steps = 2000;
+        let t0 = Instant::now();
+        let mut acc = 0.0;
+        for _ in 0..steps {
+            for p in pts.iter_mut() {
+                p[0] += 1.6e-4;
+            }
+            for k0 in (0..n).step_by(16) {
+                let r = k0..n.min(k0 + 16);
+                fast.sample_many(&pts[r.clone()], &mut hints[r.clone()], &mut out[r]);
+            }
+            acc += out[17].map_or(0.0, |s| s.u);
+        }
+        let dt = t0.elapsed().as_secs_f64();
+        println!("{:.1} ns per sample ({acc})", 1e9 * dt / (steps * n) as f64);
+        // the reference: full search from the last cell, two interpolations
+        let (mut uu, mut vv) = (vec![0.0; g.n_cells()], vec![0.0; g.n_cells()]);
+        for c in 0..g.n_cells() {
+            (uu[c], vv[c]) = st.velocity(c, dry);
+        }
+        let full = FlowField {
+            grid: &g,
+            depth: &st.h,
+            u: &uu,
+            v: &vv,
+            dry_depth: dry,
+        };
+        let mut cells: Vec<usize> = hints.iter().map(|h| h.cell).collect();
+        let t0 = Instant::now();
+        for _ in 0..steps / 4 {
+            for p in pts.iter_mut() {
+                p[0] += 1.6e-4;
+            }
+            for k in 0..n {
+                let s = full.sample(pts[k][0], pts[k][1], cells[k]);
+                cells[k] = s.map_or(cells[k], |s| s.cell);
+                out[k] = s;
+            }
+            acc += out[17].map_or(0.0, |s| s.u);
+        }
+        let dt = t0.elapsed().as_secs_f64();
+        println!(
+            "{:.1} ns per sample of FlowField ({acc})",
+            1e9 * dt / (steps / 4 * n) as f64
+        );
+        for k in 0..n {
+            hints[k].cell = cells[k];
+        }
+        // the location alone
+        let mut loc: Vec<(usize, f64, f64)> = hints.iter().map(|h| (h.cell, h.xi, h.eta)).collect();
+        let mut found = vec![false; n];
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            for p in pts.iter_mut() {
+                p[0] += 1.6e-4;
+            }
+            for k0 in (0..n).step_by(8) {
+                let r = k0..n.min(k0 + 8);
+                g.locator
+                    .locate_from_many(&g, &pts[r.clone()], &mut loc[r.clone()], &mut found[r]);
+            }
+            acc += loc[17].1;
+        }
+        let dt = t0.elapsed().as_secs_f64();
+        println!(
+            "{:.1} ns per location ({acc})",
+            1e9 * dt / (steps * n) as f64
+        );
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            for k in 0..n {
+                let (c, a, b) = loc[k];
+                out[k] = Some(fast.at(c, a, b));
+            }
+            acc += out[17].map_or(0.0, |s| s.u);
+        }
+        let dt = t0.elapsed().as_secs_f64();
+        println!(
+            "{:.1} ns per interpolation ({acc})",
+            1e9 * dt / (steps * n) as f64
+        );
     }
 }

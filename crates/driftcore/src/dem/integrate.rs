@@ -20,8 +20,11 @@
 //!      logs, then the pose (`θ` integrated; symplectic Euler: positions from the new
 //!      velocity);
 //!    * its elements: drag impulse of the sub-step (kept per cell for the reaction),
-//!      positions and velocities rebuilt from the pose (eq. 10 — no shape drift), and the
-//!      fluid sampled at the new positions (this sample serves the next sub-step);
+//!      positions and velocities rebuilt from the pose (eq. 10 — no shape drift);
+//!    * then, chunk by chunk after its logs, the fluid sampled at the new positions (this
+//!      sample serves the next sub-step), a log's elements in batches through
+//!      [`FluidField::sample_many`], each from its last cell and local coordinates
+//!      ([`super::SampleHint`]);
 //! 5. logs that stepped an element onto a dry cell, whose elements left the domain or whose
 //!    pose is not finite are dealt with (sequentially, in log order; rare).
 //!
@@ -192,6 +195,12 @@ struct PassStats {
     max_step: f64,
     /// OR of the log flags.
     flags: u8,
+    /// Thread seconds of the log pass spent on the bodies and on sampling the fluid (for
+    /// `DemTimings`; summed over chunks, never read by the physics).
+    cpu_bodies: f64,
+    cpu_fluid: f64,
+    /// Elements advanced.
+    elements: usize,
 }
 
 impl Default for PassStats {
@@ -205,6 +214,9 @@ impl Default for PassStats {
             reaction_overflow: 0,
             max_step: 0.0,
             flags: 0,
+            cpu_bodies: 0.0,
+            cpu_fluid: 0.0,
+            elements: 0,
         }
     }
 }
@@ -220,6 +232,9 @@ impl PassStats {
             reaction_overflow: a.reaction_overflow + b.reaction_overflow,
             max_step: a.max_step.max(b.max_step),
             flags: a.flags | b.flags,
+            cpu_bodies: a.cpu_bodies + b.cpu_bodies,
+            cpu_fluid: a.cpu_fluid + b.cpu_fluid,
+            elements: a.elements + b.elements,
         }
     }
 }
@@ -822,9 +837,16 @@ fn pass_chunks<F: FluidField>(
     if c1 - c0 <= 1 {
         let mut m = m;
         let mut stats = PassStats::default();
+        let t0 = std::time::Instant::now();
         for l in 0..m.bodies.len() {
             step_log(sh, &mut m, l, &mut stats);
         }
+        let t1 = std::time::Instant::now();
+        for l in 0..m.bodies.len() {
+            sample_log(sh, &mut m, l, &mut stats);
+        }
+        stats.cpu_bodies = (t1 - t0).as_secs_f64();
+        stats.cpu_fluid = t1.elapsed().as_secs_f64();
         return stats;
     }
     let mid = (c0 + c1) / 2;
@@ -838,9 +860,9 @@ fn pass_chunks<F: FluidField>(
 }
 
 /// One log's sub-step: the contact forces on its elements, the rigid-body velocity update
-/// with implicit drag and bed friction, the pose; then its elements rebuilt from the pose,
-/// their drag impulse added to the reaction and the fluid sampled at the new positions.
-/// Reads only the start-of-step state of other logs, writes only its own.
+/// with implicit drag and bed friction, the pose; then its elements rebuilt from the pose
+/// and their drag impulse added to the reaction (the fluid at the new positions is sampled
+/// by [`sample_log`]). Reads only the start-of-step state of other logs, writes only its own.
 #[inline]
 fn step_log<F: FluidField>(
     sh: &Shared<'_, F>,
@@ -861,6 +883,7 @@ fn step_log<F: FluidField>(
         m.hist_n[le..le + n].fill(0);
         return;
     }
+    stats.elements += n;
     let shape = &sh.shapes[b.class as usize];
     let own = &sh.partner[k];
     let (dt, dry) = (sh.dt, sh.dry);
@@ -991,7 +1014,55 @@ fn step_log<F: FluidField>(
             oy,
         };
         m.kin[le + i] = kin;
-        let next = ElemFluid::from_sample(sh.fluid.sample(kin.x, kin.y, f.hint()), f.cell);
+    }
+    b.state = if sc.grounded {
+        LogState::Grounded
+    } else {
+        LogState::Floating
+    };
+    sc.flags = flags;
+    stats.flags |= flags;
+}
+
+/// The fluid at the new positions of log `l`'s elements (after [`step_log`]; this sample
+/// serves the next sub-step), each searched from the element's last location, and the flags
+/// it raises (went dry, outside, not finite).
+#[inline]
+fn sample_log<F: FluidField>(
+    sh: &Shared<'_, F>,
+    m: &mut PassMut<'_>,
+    l: usize,
+    stats: &mut PassStats,
+) {
+    let b = &m.bodies[l];
+    if b.state == LogState::Passed {
+        return;
+    }
+    let first = b.first as usize;
+    let n = b.n as usize;
+    let le = first - m.e0;
+    let dry = sh.dry;
+    let mut flags = 0u8;
+    const B: usize = super::SAMPLE_BATCH;
+    let mut pts = [[0.0f64; 2]; B];
+    let mut hints = [super::SampleHint::NONE; B];
+    let mut out: [Option<super::FluidSample>; B] = [None; B];
+    for i0 in (0..n).step_by(B) {
+        let nb = B.min(n - i0);
+        for k in 0..nb {
+            let kin = &m.kin[le + i0 + k];
+            pts[k] = [kin.x, kin.y];
+            hints[k] = sh.fluid_cur[first + i0 + k].sample_hint();
+        }
+        sh.fluid
+            .sample_many(&pts[..nb], &mut hints[..nb], &mut out[..nb]);
+        for k in 0..nb {
+            m.fluid_next[le + i0 + k] = ElemFluid::from_sample(out[k], hints[k]);
+        }
+    }
+    for i in 0..n {
+        let f = &sh.fluid_cur[first + i];
+        let next = m.fluid_next[le + i];
         if went_dry(f, &next, dry) {
             flags |= FLAG_DRY;
         }
@@ -1000,14 +1071,8 @@ fn step_log<F: FluidField>(
         } else if !(next.u.is_finite() && next.v.is_finite() && next.h.is_finite()) {
             flags |= FLAG_BAD_FLUID;
         }
-        m.fluid_next[le + i] = next;
     }
-    b.state = if sc.grounded {
-        LogState::Grounded
-    } else {
-        LogState::Floating
-    };
-    sc.flags = flags;
+    m.bsc[l].flags |= flags;
     stats.flags |= flags;
 }
 
@@ -1035,7 +1100,13 @@ impl DemSystem {
         // Run the whole step on a worker thread of the current rayon pool: the parallel loops
         // below are then forked from inside the pool, instead of each one being injected from
         // the caller's thread and waited for with a lock (two context switches per loop).
-        rayon::scope(|_| self.advance_in_pool(dt_flow, fluid, reaction))
+        let started = std::time::Instant::now();
+        let before = self.timings;
+        let result = rayon::scope(|_| self.advance_in_pool(dt_flow, fluid, reaction));
+        // what the phases did not measure: supplies, the dry-cell rule, exits, pool entry
+        let measured = self.timings.total_s() - before.total_s();
+        self.timings.other_s += (started.elapsed().as_secs_f64() - measured).max(0.0);
+        result
     }
 
     fn advance_in_pool(
@@ -1064,6 +1135,7 @@ impl DemSystem {
             self.time_s = t0 + (s + 1) as f64 * dt;
         }
         self.time_s = t0 + dt_flow;
+        let t_react = std::time::Instant::now();
         // reaction and momentum sums, in element order then time order
         let mut drag = [0.0, 0.0];
         let mut bnd = [0.0, 0.0];
@@ -1096,6 +1168,7 @@ impl DemSystem {
             bnd[1] += sc.boundary_impulse[1];
             sc.boundary_impulse = [0.0, 0.0];
         }
+        self.timings.reaction_s += t_react.elapsed().as_secs_f64();
         rep.drag_impulse = drag;
         rep.boundary_impulse = bnd;
         rep.bed_impulse = bed;
@@ -1110,10 +1183,13 @@ impl DemSystem {
 
     fn substep(&mut self, dt: f64, fluid: &impl FluidField, rep: &mut StepReport) -> Result<()> {
         // 2. cell list and neighbour list, when the list may miss a contact
+        let t0 = std::time::Instant::now();
         if self.nbr.needs_rebuild(self.stat.len()) {
             self.rebuild_neighbours();
             rep.neighbour_rebuilds += 1;
         }
+        let t1 = std::time::Instant::now();
+        self.timings.neighbours_s += (t1 - t0).as_secs_f64();
         // 3. pairs: element–element contact forces, once per pair
         let pair_stats = {
             let sh = PairShared {
@@ -1136,6 +1212,8 @@ impl DemSystem {
                 &mut self.nbr.force[..n_own],
             )
         };
+        let t2 = std::time::Instant::now();
+        self.timings.contacts_s += (t2 - t1).as_secs_f64();
         // 4. logs: contact sums, bodies, elements
         let stats = {
             let sh = Shared {
@@ -1172,6 +1250,18 @@ impl DemSystem {
             };
             pass_chunks(&sh, 0, self.chunks.len() - 1, m)
         };
+        // the pass's wall time, split by the chunks' own times of the two parts
+        let wall = t2.elapsed().as_secs_f64();
+        let cpu = stats.cpu_bodies + stats.cpu_fluid;
+        let fluid_share = if cpu > 0.0 {
+            stats.cpu_fluid / cpu
+        } else {
+            0.0
+        };
+        self.timings.fluid_s += wall * fluid_share;
+        self.timings.bodies_s += wall * (1.0 - fluid_share);
+        self.timings.substeps += 1;
+        self.timings.element_substeps += stats.elements as u64;
         self.nbr.moved += stats.max_step;
         self.last_contacts = (pair_stats.ee, stats.eb);
         rep.max_overlap_ratio = rep.max_overlap_ratio.max(pair_stats.max_ee);
@@ -1269,11 +1359,7 @@ impl DemSystem {
                 ox,
                 oy,
             };
-            let f = self.fluid_cur[e];
-            self.fluid_next[e] = ElemFluid::from_sample(
-                fluid.sample(self.kin[e].x, self.kin[e].y, f.hint()),
-                f.cell,
-            );
+            self.fluid_next[e] = self.fluid_cur[e].resample(fluid, self.kin[e].x, self.kin[e].y);
         }
     }
 

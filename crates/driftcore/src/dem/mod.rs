@@ -101,6 +101,7 @@ pub mod obstacles;
 pub mod params;
 pub mod supply;
 pub mod system;
+pub mod timing;
 
 #[cfg(test)]
 mod tests;
@@ -111,6 +112,7 @@ pub use obstacles::{bank_walls, polyline_walls, Obstacle, Wall, WallSide};
 pub use params::{DampingMass, DemParams};
 pub use supply::{Orientation, Placement, RateSupply, Region, Rng, SupplyVelocity};
 pub use system::{Clusters, DemSystem, ExitPredicate, LogState, Pose, Twist};
+pub use timing::DemTimings;
 
 /// What the DEM needs to know about the water at a point.
 #[derive(Clone, Copy, Debug)]
@@ -127,10 +129,62 @@ pub struct FluidSample {
     pub cell: usize,
 }
 
+/// Where an element was last found, kept by the DEM from one sub-step to the next as the start
+/// of the next search: the cell and local coordinates (ξ, η) in it. The coordinates mean what
+/// the [`FluidField`] makes them mean (the DEM only stores them); a field that does not use
+/// them leaves them alone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleHint {
+    /// Last cell (`usize::MAX` if none).
+    pub cell: usize,
+    /// Local coordinates in it.
+    pub xi: f64,
+    /// See `xi`.
+    pub eta: f64,
+}
+
+impl SampleHint {
+    /// No known location.
+    pub const NONE: SampleHint = SampleHint {
+        cell: usize::MAX,
+        xi: 0.5,
+        eta: 0.5,
+    };
+}
+
 /// The water as the DEM sees it.
 pub trait FluidField: Sync {
     /// Fluid velocity [m/s], depth \[m\], bed elevation \[m\] at point (x, y) \[m\]; `hint` is the last known cell of this element (usize::MAX if none), used as the starting guess of the search. None when the point is outside the domain.
     fn sample(&self, x: f64, y: f64, hint: usize) -> Option<FluidSample>;
     /// Number of flow cells (for the reaction accumulation array).
     fn n_cells(&self) -> usize;
+    /// [`FluidField::sample`] from the element's last location, which it updates when the
+    /// point is inside (left as it is otherwise). This is the call of every element and
+    /// sub-step; a field that can use the local coordinates as the start of its search
+    /// overrides it, and must give the same sample as `sample` up to round-off. The default
+    /// calls `sample` with the cell.
+    #[inline]
+    fn sample_from(&self, x: f64, y: f64, hint: &mut SampleHint) -> Option<FluidSample> {
+        let s = self.sample(x, y, hint.cell)?;
+        hint.cell = s.cell;
+        Some(s)
+    }
+    /// [`FluidField::sample_from`] of each point in turn (`out[k]` for `pts[k]` and
+    /// `hints[k]`; the three have the same length, at most [`SAMPLE_BATCH`]). The DEM samples
+    /// the elements of a log this way; a field may override it to overlap the work of the
+    /// independent points, with the same results.
+    #[inline]
+    fn sample_many(
+        &self,
+        pts: &[[f64; 2]],
+        hints: &mut [SampleHint],
+        out: &mut [Option<FluidSample>],
+    ) {
+        for ((p, h), o) in pts.iter().zip(hints.iter_mut()).zip(out.iter_mut()) {
+            *o = self.sample_from(p[0], p[1], h);
+        }
+    }
 }
+
+/// Most points the DEM passes to one [`FluidField::sample_many`].
+pub const SAMPLE_BATCH: usize = 16;

@@ -130,13 +130,17 @@ pub(crate) struct ElemKin {
     pub oy: f64,
 }
 
-/// The fluid seen by an element at its position (32 bytes). `cell` is the last known cell
-/// (the search hint; `NO_CELL32` if none), meaningful for the reaction only when `inside`.
+/// The fluid seen by an element at its position (48 bytes). `cell` is the last known cell
+/// (the search hint; `NO_CELL32` if none), meaningful for the reaction only when `inside`;
+/// `xi`, `eta` are the local coordinates the field gave with it (the start of the next search,
+/// see [`super::SampleHint`]).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ElemFluid {
     pub u: f64,
     pub v: f64,
     pub h: f64,
+    pub xi: f64,
+    pub eta: f64,
     pub cell: u32,
     pub inside: bool,
 }
@@ -149,12 +153,14 @@ impl ElemFluid {
     /// not fit 32 bits (4·10⁹ cells) is kept as `u32::MAX − 1` and fails the reaction's
     /// index check at the end of the flow step.
     #[inline]
-    pub fn from_sample(s: Option<super::FluidSample>, hint: u32) -> Self {
+    pub fn from_sample(s: Option<super::FluidSample>, hint: super::SampleHint) -> Self {
         match s {
             Some(s) => ElemFluid {
                 u: s.u,
                 v: s.v,
                 h: s.depth,
+                xi: hint.xi,
+                eta: hint.eta,
                 cell: u32::try_from(s.cell)
                     .unwrap_or(NO_CELL32 - 1)
                     .min(NO_CELL32 - 1),
@@ -164,7 +170,15 @@ impl ElemFluid {
                 u: 0.0,
                 v: 0.0,
                 h: 0.0,
-                cell: hint,
+                xi: hint.xi,
+                eta: hint.eta,
+                cell: if hint.cell == usize::MAX {
+                    NO_CELL32
+                } else {
+                    u32::try_from(hint.cell)
+                        .unwrap_or(NO_CELL32 - 1)
+                        .min(NO_CELL32 - 1)
+                },
                 inside: false,
             },
         }
@@ -178,6 +192,22 @@ impl ElemFluid {
             self.cell as usize
         }
     }
+    /// This element's last location as the start of the next search.
+    #[inline]
+    pub fn sample_hint(&self) -> super::SampleHint {
+        super::SampleHint {
+            cell: self.hint(),
+            xi: self.xi,
+            eta: self.eta,
+        }
+    }
+    /// The fluid at (x, y) sampled from this element's last location (`FluidField::sample_from`).
+    #[inline]
+    pub fn resample(&self, fluid: &impl FluidField, x: f64, y: f64) -> Self {
+        let mut hint = self.sample_hint();
+        let s = fluid.sample_from(x, y, &mut hint);
+        ElemFluid::from_sample(s, hint)
+    }
 }
 
 impl Default for ElemFluid {
@@ -186,6 +216,8 @@ impl Default for ElemFluid {
             u: 0.0,
             v: 0.0,
             h: 0.0,
+            xi: 0.5,
+            eta: 0.5,
             cell: NO_CELL32,
             inside: false,
         }
@@ -354,6 +386,8 @@ pub struct DemSystem {
     /// Scratch of the dry-cell rule: (element, offset, normal).
     pub(crate) dry_scratch: Vec<(usize, [f64; 2], [f64; 2])>,
     pub(crate) n_passed_total: usize,
+    /// Wall time per phase (`timing`).
+    pub(crate) timings: super::DemTimings,
 }
 
 impl std::fmt::Debug for DemSystem {
@@ -468,6 +502,7 @@ impl DemSystem {
             last_contacts: (0, 0),
             dry_scratch: Vec::new(),
             n_passed_total: 0,
+            timings: Default::default(),
         })
     }
 
@@ -586,7 +621,7 @@ impl DemSystem {
         }
         for e in self.sampled_upto..self.stat.len() {
             let k = &self.kin[e];
-            let f = ElemFluid::from_sample(fluid.sample(k.x, k.y, usize::MAX), NO_CELL32);
+            let f = ElemFluid::default().resample(fluid, k.x, k.y);
             self.fluid_cur[e] = f;
             self.fluid_next[e] = f;
         }
@@ -717,6 +752,11 @@ impl DemSystem {
     /// Last known flow cell of element `e` (`usize::MAX` if never inside).
     pub fn element_cell(&self, e: usize) -> usize {
         self.fluid_cur[e].hint()
+    }
+    /// Wall seconds spent per phase since the system was built, and the work done
+    /// ([`super::DemTimings`]).
+    pub fn timings(&self) -> super::DemTimings {
+        self.timings
     }
     /// Element–element contact pairs and element–obstacle/wall contacts after the last sub-step.
     pub fn contact_count(&self) -> (usize, usize) {

@@ -1566,3 +1566,51 @@ fn a_log_following_a_passed_log_does_not_hit_it() {
         "the follower was stopped by the passed log: vx = {slowest_after_pass}"
     );
 }
+
+// ----- phase timings -----------------------------------------------------------------------
+
+#[test]
+fn phase_timings_count_the_work_and_add_up_to_the_wall_time() {
+    let field = Field::new([-50.0, -50.0], [50.0, 50.0], 1.0, |_, _| (1.0, 0.2, 2.0));
+    let class = LogClass::stem("log", 2.0, 0.2, 0.7);
+    let mut dem = DemSystem::new(DemParams::default(), vec![class], vec![], vec![]).unwrap();
+    for k in 0..30 {
+        let pose = Pose {
+            x: -20.0 + 3.0 * (k % 10) as f64,
+            y: -10.0 + 5.0 * (k / 10) as f64,
+            theta: 0.1 * k as f64,
+        };
+        dem.add_log(0, pose, Twist::default()).unwrap();
+    }
+    assert_eq!(dem.timings(), DemTimings::default());
+    let n_el = dem.n_elements() as u64;
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let started = std::time::Instant::now();
+    let mut substeps = 0;
+    for _ in 0..5 {
+        substeps += dem.advance(0.01, &field, &mut reaction).unwrap().substeps as u64;
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let t = dem.timings();
+    assert_eq!(t.substeps, substeps);
+    assert_eq!(t.element_substeps, substeps * n_el);
+    for (name, s) in t.phases() {
+        assert!(s >= 0.0 && s.is_finite(), "{name}: {s}");
+    }
+    assert!(
+        t.fluid_s > 0.0 && t.bodies_s > 0.0 && t.neighbours_s > 0.0,
+        "{t:?}"
+    );
+    // the phases are measured inside advance and cover all of it
+    assert!(
+        t.total_s() <= wall * (1.0 + 1e-9),
+        "{} > {wall}",
+        t.total_s()
+    );
+    assert!(t.total_s() > 0.5 * wall, "{} of {wall}", t.total_s());
+    assert!(t.element_substeps_per_s() > 0.0);
+    assert!(t.summary().contains("fluid sampling"));
+    let d = dem.timings() - t;
+    assert_eq!(d.substeps, 0);
+    assert_eq!(d.total_s(), 0.0);
+}

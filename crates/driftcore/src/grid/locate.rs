@@ -4,7 +4,25 @@
 //! Newton's method. The search tries the hint cell and its eight neighbours first (elements
 //! move less than a cell per DEM sub-step), then the cells listed in a uniform bin grid laid
 //! over the cells' bounding boxes, so a lookup without a hint is O(1) on average too.
+//!
+//! [`Locator::locate_from`] is the fast path of the DEM, which samples the flow at every
+//! element and sub-step while an element moves ~10⁻⁴ m per sub-step on cells of metres: it
+//! starts Newton from the element's last cell *and* local coordinates, with the cell's
+//! bilinear map stored as coefficients (`p = p₀₀ + a e + b f + a b g`, one cache line per
+//! cell), and stops once a Newton step is below 10⁻⁹ (the remaining error is then of the
+//! order of the step squared, below round-off): two steps in the usual case instead of four
+//! to six from the cell centre. A point that is not in the last cell goes through
+//! [`Locator::locate`], so the cell chosen is the same as without the start coordinates.
 use super::curvilinear::Grid;
+
+/// Local coordinates within this margin outside [0, 1] still count as inside the cell.
+const INSIDE_EPS: f64 = 1e-9;
+/// The fast path stops when both components of a Newton step are below this.
+const FAST_STEP_TOL: f64 = 1e-9;
+/// Newton steps the fast path tries before handing over to the full search.
+const FAST_MAX_STEPS: usize = 4;
+/// Points [`Locator::locate_from_many`] takes at once.
+pub(crate) const LOCATE_BATCH: usize = 8;
 
 #[derive(Clone, Debug)]
 pub(crate) struct Locator {
@@ -16,6 +34,9 @@ pub(crate) struct Locator {
     /// CSR lists of the cells whose bounding box overlaps each bin.
     start: Vec<u32>,
     cells: Vec<u32>,
+    /// Bilinear map of each cell, `p(a, b) = p₀₀ + a e + b f + a b g`:
+    /// [x₀₀, y₀₀, e_x, e_y, f_x, f_y, g_x, g_y].
+    quads: Vec<[f64; 8]>,
 }
 
 impl Locator {
@@ -73,6 +94,23 @@ impl Locator {
                 }
             }
         }
+        let quads = (0..nc)
+            .map(|c| {
+                let (i, j) = (c / nj, c % nj);
+                let (k00, k01) = (i * nn + j, i * nn + j + 1);
+                let (k10, k11) = ((i + 1) * nn + j, (i + 1) * nn + j + 1);
+                [
+                    x[k00],
+                    y[k00],
+                    x[k10] - x[k00],
+                    y[k10] - y[k00],
+                    x[k01] - x[k00],
+                    y[k01] - y[k00],
+                    (x[k11] - x[k10]) - (x[k01] - x[k00]),
+                    (y[k11] - y[k10]) - (y[k01] - y[k00]),
+                ]
+            })
+            .collect();
         Locator {
             x0: xmin,
             y0: ymin,
@@ -81,6 +119,85 @@ impl Locator {
             nby,
             start: count,
             cells,
+            quads,
+        }
+    }
+
+    /// Locates (x, y) starting from cell `cell` and local coordinates (a0, b0) there (the
+    /// point's last location): Newton from (a0, b0) on the stored bilinear map; if the point
+    /// is not in that cell, or Newton does not settle within a few steps, the full search
+    /// [`Locator::locate`] with `cell` as the hint. The result is the cell `locate` gives,
+    /// with local coordinates equal to its up to round-off (the root of the same equations).
+    #[inline]
+    pub(crate) fn locate_from(
+        &self,
+        g: &Grid,
+        x: f64,
+        y: f64,
+        cell: usize,
+        a0: f64,
+        b0: f64,
+    ) -> Option<(usize, f64, f64)> {
+        if let Some(q) = self.quads.get(cell) {
+            let (a, b, ok) = newton_near(q, x, y, a0, b0);
+            let ab = if ok {
+                Some((a, b))
+            } else {
+                newton_from(q, x, y, a0, b0)
+            };
+            if let Some((a, b)) = ab {
+                if inside(a) && inside(b) {
+                    return Some((cell, a.clamp(0.0, 1.0), b.clamp(0.0, 1.0)));
+                }
+            }
+        }
+        self.locate(g, x, y, cell)
+    }
+
+    /// [`Locator::locate_from`] of up to [`LOCATE_BATCH`] points: `loc[k]` holds the start
+    /// (cell, a, b) of point k on entry and its location on exit when `found[k]` (else it is
+    /// left as it was). The common case, a point still in its cell, runs as one straight
+    /// loop over the points, so their long dependent chains (a division, three Newton
+    /// solves) overlap; the rest goes through `locate_from` point by point. Same results as
+    /// `locate_from` point by point.
+    #[inline]
+    pub(crate) fn locate_from_many(
+        &self,
+        g: &Grid,
+        pts: &[[f64; 2]],
+        loc: &mut [(usize, f64, f64)],
+        found: &mut [bool],
+    ) {
+        const B: usize = LOCATE_BATCH;
+        let n = pts.len().min(B);
+        assert!(loc.len() >= n && found.len() >= n);
+        let mut res = [(0.0f64, 0.0f64, false); B];
+        let dummy = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0];
+        for k in 0..n {
+            let (c, a0, b0) = loc[k];
+            let (q, known) = match self.quads.get(c) {
+                Some(q) => (q, true),
+                None => (&dummy, false),
+            };
+            let (a, b, ok) = newton_near(q, pts[k][0], pts[k][1], a0, b0);
+            res[k] = (a, b, ok & known & inside(a) & inside(b));
+        }
+        for k in 0..n {
+            let (a, b, ok) = res[k];
+            if ok {
+                loc[k].1 = a.clamp(0.0, 1.0);
+                loc[k].2 = b.clamp(0.0, 1.0);
+                found[k] = true;
+            } else {
+                let (c, a0, b0) = loc[k];
+                match self.locate_from(g, pts[k][0], pts[k][1], c, a0, b0) {
+                    Some(l) => {
+                        loc[k] = l;
+                        found[k] = true;
+                    }
+                    None => found[k] = false,
+                }
+            }
         }
     }
 
@@ -132,6 +249,70 @@ impl Locator {
     }
 }
 
+/// The local coordinates of (x, y) on the bilinear map `q` of a cell, from a start (a, b)
+/// close to them (the point's location a sub-step ago): one Newton step d₀ = J⁻¹r, then two
+/// steps with the same J⁻¹ on the exact residuals left (for a bilinear map the residual after
+/// a step d is `g d_a d_b` plus the cross terms, known without evaluating the map again).
+/// The error left is of the order of |d₀| times the last step; the flag is false unless that
+/// step is below 10⁻¹² and |d₀| below 10⁻² (the caller then runs the full Newton).
+#[inline(always)]
+fn newton_near(q: &[f64; 8], x: f64, y: f64, a: f64, b: f64) -> (f64, f64, bool) {
+    let [x00, y00, ex, ey, fx, fy, gx, gy] = *q;
+    let (jax, jay) = (ex + b * gx, ey + b * gy);
+    let (jbx, jby) = (fx + a * gx, fy + a * gy);
+    let rx = (x00 - x) + a * jax + b * fx;
+    let ry = (y00 - y) + a * jay + b * fy;
+    let det = jax * jby - jbx * jay;
+    let inv = 1.0 / det;
+    let solve = |rx: f64, ry: f64| ((rx * jby - ry * jbx) * inv, (jax * ry - jay * rx) * inv);
+    let (d0a, d0b) = solve(rx, ry);
+    // residual after d₀: p(a − d₀) − x = r − J d₀ + g d₀a d₀b = g d₀a d₀b
+    let p0 = d0a * d0b;
+    let (d1a, d1b) = solve(gx * p0, gy * p0);
+    // after d₁ (with the J of the start, J' = J − g ⊗ d₀ at the new point):
+    // r'' = g (d₀b d₁a + d₀a d₁b + d₁a d₁b)
+    let p1 = d0b * d1a + d0a * d1b + d1a * d1b;
+    let (d2a, d2b) = solve(gx * p1, gy * p1);
+    let ok =
+        (d2a.abs() <= 1e-12) & (d2b.abs() <= 1e-12) & (d0a.abs() <= 1e-2) & (d0b.abs() <= 1e-2);
+    (a - d0a - d1a - d2a, b - d0b - d1b - d2b, ok)
+}
+
+/// Whether a local coordinate is in [0, 1] within the margin.
+#[inline(always)]
+fn inside(t: f64) -> bool {
+    (t >= -INSIDE_EPS) & (t <= 1.0 + INSIDE_EPS)
+}
+
+/// Newton on the bilinear map `q` of a cell from (a, b) towards the point (x, y), stopping at
+/// a step below `FAST_STEP_TOL`; None if it does not within `FAST_MAX_STEPS` steps, meets a
+/// singular Jacobian or produces a non-finite value (the caller then searches afresh).
+#[inline]
+fn newton_from(q: &[f64; 8], x: f64, y: f64, a: f64, b: f64) -> Option<(f64, f64)> {
+    let [x00, y00, ex, ey, fx, fy, gx, gy] = *q;
+    let (mut a, mut b) = (a, b);
+    for _ in 0..FAST_MAX_STEPS {
+        // ∂p/∂a = e + b g, ∂p/∂b = f + a g; p = p₀₀ + a ∂p/∂a + b f
+        let (jax, jay) = (ex + b * gx, ey + b * gy);
+        let (jbx, jby) = (fx + a * gx, fy + a * gy);
+        let rx = (x00 - x) + a * jax + b * fx;
+        let ry = (y00 - y) + a * jay + b * fy;
+        let det = jax * jby - jbx * jay;
+        if !(det.abs() >= 1e-300) {
+            return None;
+        }
+        let inv = 1.0 / det;
+        let da = (rx * jby - ry * jbx) * inv;
+        let db = (jax * ry - jay * rx) * inv;
+        a -= da;
+        b -= db;
+        if da.abs() < FAST_STEP_TOL && db.abs() < FAST_STEP_TOL {
+            return Some((a, b));
+        }
+    }
+    None
+}
+
 /// Local coordinates (a along i, b along j) of (x, y) in cell c, if inside (with a 1e-9 margin).
 pub fn local_coords(g: &Grid, c: usize, x: f64, y: f64) -> Option<(f64, f64)> {
     let (i, j) = (c / g.nj, c % g.nj);
@@ -169,7 +350,7 @@ pub fn local_coords(g: &Grid, c: usize, x: f64, y: f64) -> Option<(f64, f64)> {
             return None;
         }
     }
-    let eps = 1e-9;
+    let eps = INSIDE_EPS;
     if a >= -eps && a <= 1.0 + eps && b >= -eps && b <= 1.0 + eps {
         Some((a.clamp(0.0, 1.0), b.clamp(0.0, 1.0)))
     } else {
@@ -189,18 +370,7 @@ pub fn interpolate_cells(
     field: &[f64],
     mask: impl Fn(usize) -> bool,
 ) -> Option<f64> {
-    let (i, j) = ((c / g.nj) as f64, (c % g.nj) as f64);
-    let fi = (i + a - 0.5).clamp(0.0, (g.ni - 1) as f64);
-    let fj = (j + b - 0.5).clamp(0.0, (g.nj - 1) as f64);
-    let (i0, j0) = (fi.floor() as usize, fj.floor() as usize);
-    let (i1, j1) = ((i0 + 1).min(g.ni - 1), (j0 + 1).min(g.nj - 1));
-    let (ta, tb) = (fi - i0 as f64, fj - j0 as f64);
-    let corners = [
-        (i0 * g.nj + j0, (1.0 - ta) * (1.0 - tb)),
-        (i1 * g.nj + j0, ta * (1.0 - tb)),
-        (i0 * g.nj + j1, (1.0 - ta) * tb),
-        (i1 * g.nj + j1, ta * tb),
-    ];
+    let corners = stencil(g, c, a, b);
     let (mut sum, mut wsum) = (0.0, 0.0);
     for (k, w) in corners {
         if mask(k) {
@@ -212,6 +382,76 @@ pub fn interpolate_cells(
         Some(sum / wsum)
     } else if mask(c) {
         Some(field[c])
+    } else {
+        None
+    }
+}
+
+/// The four cell centres around local coordinates (a, b) of cell c in index space, with their
+/// bilinear weights (clamped at the boundaries).
+#[inline]
+fn stencil(g: &Grid, c: usize, a: f64, b: f64) -> [(usize, f64); 4] {
+    let (i, j) = (c / g.nj, c % g.nj);
+    let fi = (i as f64 + a - 0.5).clamp(0.0, (g.ni - 1) as f64);
+    let fj = (j as f64 + b - 0.5).clamp(0.0, (g.nj - 1) as f64);
+    // fi, fj ≥ 0: truncation is floor (and NaN goes to 0 as floor's NaN would)
+    let (i0, j0) = (fi as usize, fj as usize);
+    let (i1, j1) = ((i0 + 1).min(g.ni - 1), (j0 + 1).min(g.nj - 1));
+    let (ta, tb) = (fi - i0 as f64, fj - j0 as f64);
+    [
+        (i0 * g.nj + j0, (1.0 - ta) * (1.0 - tb)),
+        (i1 * g.nj + j0, ta * (1.0 - tb)),
+        (i0 * g.nj + j1, (1.0 - ta) * tb),
+        (i1 * g.nj + j1, ta * tb),
+    ]
+}
+
+/// [`interpolate_cells`] of two fields at once with the mask folded into a packed table:
+/// `cells[k] = [m u, m v, m, …]` with m = 1 where the mask is true and 0 where it is false
+/// (and then m u = m v = 0), for local coordinates (a, b) ∈ [0, 1]² as [`Locator`] gives
+/// them. Gives the values of `interpolate_cells` for u and v with that mask up to
+/// round-off; None when all four cells are masked and c too.
+#[inline(always)]
+pub fn interpolate_masked_pair(
+    g: &Grid,
+    c: usize,
+    a: f64,
+    b: f64,
+    cells: &[[f64; 4]],
+) -> Option<(f64, f64)> {
+    let (ni, nj) = (g.ni, g.nj);
+    let (i, j) = (c / nj, c % nj);
+    // The stencil of `stencil` without the float-to-index conversions and without branches:
+    // for (a, b) ∈ [0, 1]² the lower corner along i is this cell when a ≥ ½ and the previous
+    // one otherwise, at the fraction a − ½ or a + ½; at the ends of the grid both corners are
+    // this cell, so the fraction does not matter. (The fraction is exact where `stencil`
+    // rounds i + a − ½, and a corner counted twice sums its weights: the values agree with
+    // `interpolate_cells` to round-off.)
+    let nji = nj as isize;
+    let down_i = if i > 0 { -nji } else { 0 };
+    let up_i = if i + 1 < ni { nji } else { 0 };
+    let down_j = if j > 0 { -1 } else { 0 };
+    let up_j = if j + 1 < nj { 1 } else { 0 };
+    let (hi_a, hi_b) = (a >= 0.5, b >= 0.5);
+    let (oi0, oi1) = if hi_a { (0, up_i) } else { (down_i, 0) };
+    let (oj0, oj1) = if hi_b { (0, up_j) } else { (down_j, 0) };
+    let ta = if hi_a { a - 0.5 } else { a + 0.5 };
+    let tb = if hi_b { b - 0.5 } else { b + 0.5 };
+    let at = |o: isize| &cells[c.wrapping_add_signed(o)];
+    let (t00, t10, t01, t11) = (at(oi0 + oj0), at(oi1 + oj0), at(oi0 + oj1), at(oi1 + oj1));
+    let (w00, w10) = ((1.0 - ta) * (1.0 - tb), ta * (1.0 - tb));
+    let (w01, w11) = ((1.0 - ta) * tb, ta * tb);
+    // a masked cell adds exactly 0 (w ≥ 0, m u = m v = m = 0)
+    let su = w00 * t00[0] + w10 * t10[0] + w01 * t01[0] + w11 * t11[0];
+    let sv = w00 * t00[1] + w10 * t10[1] + w01 * t01[1] + w11 * t11[1];
+    let wsum = w00 * t00[2] + w10 * t10[2] + w01 * t01[2] + w11 * t11[2];
+    if (t00[2] + t10[2]) + (t01[2] + t11[2]) == 4.0 {
+        // all four wet: Σw = 1 up to round-off, no renormalisation
+        Some((su, sv))
+    } else if wsum > 1e-12 {
+        Some((su / wsum, sv / wsum))
+    } else if cells[c][2] != 0.0 {
+        Some((cells[c][0], cells[c][1]))
     } else {
         None
     }
