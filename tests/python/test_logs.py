@@ -79,3 +79,21 @@ def test_set_log_velocity_errors():
     plain = dw.Simulation(UNIFORM)
     with pytest.raises(dw.ArgumentError, match="no driftwood"):
         plain.set_log_velocity(0, 0.0, 0.0)
+
+
+def test_reference_run_without_logs_gives_the_backwater():
+    sim = one_log_in_uniform_flow()
+    sim.step(20)
+    s, level = sim.centreline_profile()
+    s_ref, level_ref = sim.centreline_profile(reference=True)
+    np.testing.assert_array_equal(s, s_ref)
+    # One floating log drifting at the flow speed barely touches the water: the two levels
+    # agree to well under a millimetre, but they are two runs, not one array twice.
+    assert np.nanmax(np.abs(level - level_ref)) < 1e-3
+    d = sim.diagnostics
+    assert d["backwater_rise"] == pytest.approx(np.nanmax(level - level_ref), abs=1e-12)
+    assert sim.diagnostics_units["backwater_rise"] == "m"
+    plain = dw.Simulation(UNIFORM)
+    assert "backwater_rise" not in plain.diagnostics
+    with pytest.raises(dw.ArgumentError, match="backwater_reference"):
+        plain.centreline_profile(reference=True)

@@ -48,6 +48,8 @@ pub struct RunSummary {
     pub timing: StepTiming,
     /// Wall time of the reference run without driftwood (backwater), if any [s].
     pub reference_wall_s: Option<f64>,
+    /// The driftwood's own phases (sampling, neighbour list, contacts, bodies, ...), if any.
+    pub dem: Option<crate::dem::DemTimings>,
 }
 
 impl std::fmt::Display for RunSummary {
@@ -498,6 +500,7 @@ impl Simulation {
             spinup: self.spinup,
             timing: self.model.timing,
             reference_wall_s: self.reference.as_ref().map(|_| self.reference_wall_s),
+            dem: self.model.dem.as_ref().map(|d| d.timings()),
         }
     }
 
