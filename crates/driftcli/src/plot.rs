@@ -77,6 +77,10 @@ enum Figure {
         /// Also draw the bed along the centreline (of the first run).
         #[arg(long)]
         bed: bool,
+        /// Draw the rise of the level over the run without driftwood (backwater, z_s −
+        /// z_s,ref) instead of the two levels; needs centreline_level_reference in every file.
+        #[arg(long, conflicts_with = "bed")]
+        rise: bool,
         /// Output PNG; default: the first run's file name with _profile.png.
         #[arg(short, long)]
         output: Option<PathBuf>,
@@ -146,10 +150,11 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
             runs,
             labels,
             bed,
+            rise,
             output,
         } => {
             let out = output_path(output, &runs[0], "profile")?;
-            profile(&runs, &labels, bed, &out)
+            profile(&runs, &labels, bed, rise, &out)
         }
     }
 }
@@ -442,13 +447,27 @@ fn capitalised(s: &str) -> String {
     }
 }
 
-fn profile(runs: &[PathBuf], labels: &[String], bed: bool, out: &Path) -> Result<(), Error> {
+fn profile(
+    runs: &[PathBuf],
+    labels: &[String],
+    bed: bool,
+    rise: bool,
+    out: &Path,
+) -> Result<(), Error> {
     let labels = labels_for(runs, labels)?;
-    let mut chart = LineChart::new(
-        "Water level along the centreline",
-        Axis::new("distance along the centreline s", "m"),
-        Axis::new("water level", "m"),
-    );
+    let mut chart = if rise {
+        LineChart::new(
+            "Backwater: rise of the centreline level over the run without driftwood",
+            Axis::new("distance along the centreline s", "m"),
+            Axis::new("level rise", "m"),
+        )
+    } else {
+        LineChart::new(
+            "Water level along the centreline",
+            Axis::new("distance along the centreline s", "m"),
+            Axis::new("water level", "m"),
+        )
+    };
     for (k, (path, label)) in runs.iter().zip(&labels).enumerate() {
         let run = RunFile::open(path)?;
         let s = run.series("/diagnostics/centreline_s")?;
@@ -469,6 +488,38 @@ fn profile(runs: &[PathBuf], labels: &[String], bed: bool, out: &Path) -> Result
         }
         let reference = "/diagnostics/centreline_level_reference";
         let with_ref = run.has_dataset(reference);
+        if rise {
+            if !with_ref {
+                return Err(Error::Output {
+                    path: path.clone(),
+                    message: format!(
+                        "--rise needs {reference} (a run with driftwood and output.backwater_reference = true)"
+                    ),
+                });
+            }
+            let r = run.series(reference)?;
+            if r.values.len() != s.values.len() {
+                return Err(mismatch(reference, r.values.len()));
+            }
+            let d: Vec<f64> = level
+                .values
+                .iter()
+                .zip(&r.values)
+                .map(|(a, b)| a - b)
+                .collect();
+            println!(
+                "profile: {}: largest rise {:.4} m",
+                path.display(),
+                d.iter()
+                    .copied()
+                    .filter(|x| x.is_finite())
+                    .fold(f64::NEG_INFINITY, f64::max)
+            );
+            chart
+                .series
+                .push(Series::line(label, s.values.clone(), d).with_colour(colour));
+            continue;
+        }
         println!(
             "profile: {}: water level along the centreline{}",
             path.display(),

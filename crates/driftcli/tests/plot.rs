@@ -223,6 +223,12 @@ fn accumulation_and_profile_figures() {
     let (w, h, rgb) = decode(&prof);
     assert_eq!((w, h), (1000, 650));
     assert!(count(&rgb, (120, 80, 40)) > 100, "bed line drawn");
+
+    let o = plot(&["profile", run, "--rise", "-o", prof.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("largest rise"), "{out}");
+    assert_eq!(decode(&prof).0, 1000);
 }
 
 #[test]
