@@ -55,7 +55,7 @@ paper: $(STAMP)
 	$(DRIFTWOOD) plot plan $(PAPER_OUT)/straight_piers_branches.h5 --time 100 --time 300 --field speed -o docs/figures/fig6_with_branches.png
 	$(DRIFTWOOD) plot plan $(PAPER_OUT)/straight_piers_no_branches.h5 --time 100 --time 300 --field speed -o docs/figures/fig6_without_branches.png
 	$(DRIFTWOOD) plot accumulation $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" -o docs/figures/fig7_accumulation.png
-	$(DRIFTWOOD) plot profile $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" --bed -o docs/figures/fig8_backwater.png
+	$(DRIFTWOOD) plot profile $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" --rise -o docs/figures/fig8_backwater.png
 	$(DRIFTWOOD) compare scenes/paper/straight_piers_branches.toml scenes/paper/straight_piers_no_branches.toml --seeds $(PAPER_SEEDS) $(PAPER_SET) -o $(PAPER_OUT)/compare_branches.csv
 
 clean-venv:
