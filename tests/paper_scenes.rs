@@ -198,21 +198,23 @@ fn branched_logs_are_trapped_more_than_plain_stems_over_fixed_seeds() {
 
 #[test]
 fn meander_piers_trap_logs() {
-    // Supplied in the first bend, ~100 m upstream of the piers (3 m/s: there in ~35 s).
+    // A lump of 40 logs supplied in the first bend, 80–160 m upstream of the piers (3 m/s:
+    // there from ~30 s). Fewer logs, spread out, mostly pass one by one: the paper's jam is
+    // a lump of logs caught together.
     let sim = run(meander(
         "paper/meander_piers.toml",
-        20,
-        70.0,
-        (170.0, 240.0),
+        40,
+        60.0,
+        (170.0, 250.0),
         &[],
     ));
     let states = sim.model.dem.as_ref().unwrap().slot_states();
     let trapped = states.iter().filter(|&&s| s == STATE_TRAPPED).count();
     eprintln!(
-        "meander, 20 stems, 70 s: trapped {trapped}, passed {}",
+        "meander, 40 stems, 60 s: trapped {trapped}, passed {}",
         diagnostic(&sim, "logs_passed")
     );
-    assert!(trapped >= 2, "only {trapped} logs trapped");
+    assert!(trapped >= 3, "only {trapped} logs trapped");
     assert_physical(&sim);
 }
 
