@@ -2,6 +2,7 @@
 //! print one line per error and exit non-zero).
 mod compare;
 mod plot;
+mod verify;
 
 use clap::{Parser, Subcommand};
 use driftcore::{Error, Scene, Simulation};
@@ -65,6 +66,9 @@ enum Command {
     },
     /// Draw a PNG figure from run files: plan view, accumulation rate, centreline profile.
     Plot(plot::PlotArgs),
+    /// Run the analytic cases at doubling resolutions: error, order and wall time per level;
+    /// writes verify.csv and a work-precision PNG.
+    Verify(verify::VerifyArgs),
 }
 
 fn main() -> ExitCode {
@@ -78,6 +82,7 @@ fn main() -> ExitCode {
         } => run(&scene, output, &overrides, quiet),
         Command::Check { scene, overrides } => check(&scene, &overrides),
         Command::Plot(args) => plot::run(args),
+        Command::Verify(args) => verify::run(args),
         Command::Compare {
             scenes,
             seeds,

@@ -15,6 +15,7 @@ pub mod output;
 pub mod output_layout;
 pub mod scene;
 pub mod simulation;
+pub mod verify;
 
 pub use error::{Error, Result};
 pub use model::Model;

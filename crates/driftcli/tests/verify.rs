@@ -1,0 +1,124 @@
+//! `driftwood verify`: the table, one CSV row per level, a PNG of the expected size, and an
+//! unknown case name is exit 2 with the valid names.
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn driftwood(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_driftwood"))
+        .args(args)
+        .output()
+        .expect("the driftwood binary runs")
+}
+
+fn png_size(path: &Path) -> (u32, u32) {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().expect("a PNG header");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("PNG data that decodes");
+    (info.width, info.height)
+}
+
+#[test]
+fn quick_verify_writes_one_csv_row_per_level_and_a_work_precision_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let o = driftwood(&[
+        "verify",
+        "--quick",
+        "--case",
+        "stoker",
+        "--case",
+        "thacker",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // the table: a header and one line per level (quick: 3 Stoker, 2 Thacker levels)
+    assert!(
+        stdout.lines().next().unwrap().starts_with("case"),
+        "{stdout}"
+    );
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("stoker ")).count(),
+        3
+    );
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("thacker ")).count(),
+        2
+    );
+    let csv = std::fs::read_to_string(out.join("verify.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + 3 + 2, "{csv}");
+    let header: Vec<&str> = lines[0].split(',').collect();
+    for col in [
+        "case",
+        "scheme",
+        "level",
+        "cells_or_elements",
+        "steps",
+        "wall_s",
+        "l1",
+        "linf",
+        "order_l1",
+    ] {
+        assert!(header.contains(&col), "no column {col}: {}", lines[0]);
+    }
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    // errors fall with resolution within each case; the order is measured from level 1 on
+    for case in ["stoker", "thacker"] {
+        let rows: Vec<Vec<&str>> = lines[1..]
+            .iter()
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[0] == case)
+            .collect();
+        let l1: Vec<f64> = rows.iter().map(|f| f[col("l1")].parse().unwrap()).collect();
+        assert!(l1.windows(2).all(|w| w[1] < w[0]), "{case}: {l1:?}");
+        assert!(rows[0][col("order_l1")].is_empty());
+        for f in &rows[1..] {
+            let p: f64 = f[col("order_l1")].parse().unwrap();
+            assert!(p > 0.5, "{case}: order {p}");
+        }
+    }
+    assert_eq!(png_size(&out.join("work_precision.png")), (1000, 650));
+    // no temporary file left behind
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn unknown_case_exits_2_naming_the_valid_cases_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let o = driftwood(&[
+        "verify",
+        "--quick",
+        "--case",
+        "stokr",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("stokr"), "{stderr}");
+    for name in [
+        "lake_at_rest",
+        "stoker",
+        "macdonald",
+        "thacker",
+        "collision_restitution",
+        "drag_relaxation",
+        "rigid_rotation",
+        "coupled_momentum",
+    ] {
+        assert!(stderr.contains(name), "{stderr} does not name {name}");
+    }
+    assert!(!out.exists(), "nothing written for a bad case name");
+}

@@ -1,0 +1,543 @@
+//! The flow cases: the scenes of `scenes/verification/` (compiled in, so the command works from
+//! any directory), the overrides of each level, and the measurement of each against its exact
+//! solution from [`crate::analytic`] (SWASHES: Delestre et al. 2013).
+//!
+//! The set-ups are public so that `tests/flow_validation.rs` runs exactly these levels and
+//! asserts its bounds on what they measure.
+use super::{Case, CaseKind, LevelOutcome};
+use crate::analytic;
+use crate::error::Result;
+use crate::{Scene, Simulation};
+use std::path::Path;
+use std::time::Instant;
+
+/// Gravity of the verification scenes [m/s²] (the scene default).
+pub const G: f64 = 9.81;
+
+/// The verification scenes, compiled in: (file name, text).
+const SCENES: &[(&str, &str)] = &[
+    (
+        "lake_at_rest.toml",
+        include_str!("../../../../scenes/verification/lake_at_rest.toml"),
+    ),
+    (
+        "stoker.toml",
+        include_str!("../../../../scenes/verification/stoker.toml"),
+    ),
+    (
+        "ritter.toml",
+        include_str!("../../../../scenes/verification/ritter.toml"),
+    ),
+    (
+        "bump_subcritical.toml",
+        include_str!("../../../../scenes/verification/bump_subcritical.toml"),
+    ),
+    (
+        "bump_transcritical.toml",
+        include_str!("../../../../scenes/verification/bump_transcritical.toml"),
+    ),
+    (
+        "macdonald.toml",
+        include_str!("../../../../scenes/verification/macdonald.toml"),
+    ),
+    (
+        "thacker.toml",
+        include_str!("../../../../scenes/verification/thacker.toml"),
+    ),
+    (
+        "uniform_straight.toml",
+        include_str!("../../../../scenes/verification/uniform_straight.toml"),
+    ),
+    (
+        "uniform_meander.toml",
+        include_str!("../../../../scenes/verification/uniform_meander.toml"),
+    ),
+];
+
+/// The verification scene `file` (e.g. `stoker.toml`) with `key = value` overrides.
+///
+/// # Panics
+/// If `file` is not one of the compiled-in scenes (a programming error).
+pub fn scene(file: &str, overrides: &[(&str, String)]) -> Result<Scene> {
+    let text = SCENES
+        .iter()
+        .find(|(name, _)| *name == file)
+        .map(|(_, text)| *text)
+        .unwrap_or_else(|| panic!("no verification scene {file}"));
+    let mut s = Scene::from_toml(
+        text,
+        &format!("scenes/verification/{file}"),
+        Path::new("scenes/verification"),
+    )?;
+    for (k, v) in overrides {
+        s = s.with_override(k, v)?;
+    }
+    Ok(s)
+}
+
+/// A built and finished run with its total wall time (spin-up included) and steps.
+pub struct Run {
+    pub sim: Simulation,
+    pub wall_s: f64,
+    pub steps: u64,
+}
+
+/// Builds (and spins up) the scene and runs it to its end time.
+pub fn run_scene(file: &str, overrides: &[(&str, String)]) -> Result<Run> {
+    let started = Instant::now();
+    let mut sim = Simulation::new(scene(file, overrides)?)?;
+    sim.run(|_| true)?;
+    let steps = sim.steps + sim.spinup.map_or(0, |s| s.steps);
+    Ok(Run {
+        sim,
+        wall_s: started.elapsed().as_secs_f64(),
+        steps,
+    })
+}
+
+/// Area-weighted L1 and L∞ of numeric − exact over the cells where `mask` holds.
+pub fn l1_linf(
+    numeric: &[f64],
+    exact: &[f64],
+    area: &[f64],
+    mask: impl Fn(usize) -> bool,
+) -> (f64, f64) {
+    let w: Vec<f64> = (0..area.len())
+        .map(|c| if mask(c) { area[c] } else { 0.0 })
+        .collect();
+    analytic::norms(numeric, exact, &w)
+}
+
+// ----- lake at rest -------------------------------------------------------------------------
+
+/// Flow steps of the lake at rest.
+pub const LAKE_STEPS: usize = 1000;
+
+/// Lake at rest around an emerged island on a distorted meander grid (well-balancing), `n`
+/// cells along and n/5 across, [`LAKE_STEPS`] steps: L1 (over wet cells) and L∞ of the change
+/// of the free-surface level [m]; extras `max_speed_ms` and `dry_cells` (of the initial state).
+pub fn lake_at_rest(n: usize) -> Result<LevelOutcome> {
+    let started = Instant::now();
+    let mut sim = Simulation::new(scene(
+        "lake_at_rest.toml",
+        &[
+            ("grid.cells_along", n.to_string()),
+            ("grid.cells_across", (n / 5).to_string()),
+        ],
+    )?)?;
+    let m = &sim.model;
+    let dry_cells = (0..m.grid.n_cells())
+        .filter(|&c| m.state.h[c] == 0.0)
+        .count();
+    let level0: Vec<f64> = (0..m.grid.n_cells())
+        .map(|c| m.state.h[c] + m.grid.z_bed[c])
+        .collect();
+    for _ in 0..LAKE_STEPS {
+        sim.step()?;
+    }
+    let wall_s = started.elapsed().as_secs_f64();
+    let m = &sim.model;
+    let dry = m.solver.params.dry_depth;
+    let level: Vec<f64> = (0..m.grid.n_cells())
+        .map(|c| m.state.h[c] + m.grid.z_bed[c])
+        .collect();
+    let (l1, linf) = l1_linf(&level, &level0, &m.grid.metrics.area, |c| {
+        m.state.h[c] > 0.0
+    });
+    let max_speed = (0..m.grid.n_cells())
+        .map(|c| {
+            let (u, v) = m.state.velocity(c, dry);
+            u.hypot(v)
+        })
+        .fold(0.0, f64::max);
+    Ok(LevelOutcome {
+        cells_or_elements: m.grid.n_cells(),
+        steps: sim.steps,
+        wall_s,
+        l1,
+        linf,
+        extra: vec![("max_speed_ms", max_speed), ("dry_cells", dry_cells as f64)],
+    })
+}
+
+// ----- dam breaks ---------------------------------------------------------------------------
+
+/// Depths of the dam breaks [m]: left, and right (Stoker; Ritter's is 0), dam at 5 m in 10 m.
+pub const DAM_H_LEFT: f64 = 0.005;
+pub const STOKER_H_RIGHT: f64 = 0.001;
+const DAM_X: f64 = 5.0;
+const DAM_LENGTH: f64 = 10.0;
+
+/// A dam break (`stoker.toml` with `h_right > 0`, else `ritter.toml`) at `n` cells, t = 6 s:
+/// L1 and L∞ of the depth [m]; extra `front_cells`, the distance of the front (the shock at
+/// the mean of h_m and h_r; the dry front at 1 % of h_l) from the exact one, in cells.
+pub fn dam_break(n: usize, h_right: f64) -> Result<LevelOutcome> {
+    let file = if h_right > 0.0 {
+        "stoker.toml"
+    } else {
+        "ritter.toml"
+    };
+    let run = run_scene(file, &[("grid.cells_along", n.to_string())])?;
+    let m = &run.sim.model;
+    let t = m.time_s;
+    let h_left = DAM_H_LEFT;
+    let exact_h = |x: f64| {
+        if h_right > 0.0 {
+            analytic::stoker(x, t, DAM_X, h_left, h_right, G).0
+        } else {
+            analytic::ritter(x, t, DAM_X, h_left, G).0
+        }
+    };
+    let exact: Vec<f64> = m.grid.metrics.xc.iter().map(|&x| exact_h(x)).collect();
+    let (l1, linf) = l1_linf(&m.state.h, &exact, &m.grid.metrics.area, |_| true);
+    let dx = DAM_LENGTH / n as f64;
+    let threshold = if h_right > 0.0 {
+        0.5 * (analytic::stoker_state(h_left, h_right, G).h_m + h_right)
+    } else {
+        1e-2 * h_left
+    };
+    // Downstream-most crossing of the threshold, linearly interpolated between cell centres.
+    let mut front = f64::NAN;
+    for c in 0..m.grid.n_cells() - 1 {
+        let (a, b) = (m.state.h[c], m.state.h[c + 1]);
+        if a >= threshold && b < threshold {
+            let (xa, xb) = (m.grid.metrics.xc[c], m.grid.metrics.xc[c + 1]);
+            front = xa + (a - threshold) / (a - b) * (xb - xa);
+        }
+    }
+    // The exact crossing on a fine sampling of the analytic profile.
+    let fine = 100_000;
+    let mut exact_front = f64::NAN;
+    for k in 0..fine {
+        let xa = DAM_LENGTH * k as f64 / fine as f64;
+        let xb = DAM_LENGTH * (k + 1) as f64 / fine as f64;
+        if exact_h(xa) >= threshold && exact_h(xb) < threshold {
+            exact_front = xa;
+        }
+    }
+    Ok(LevelOutcome {
+        cells_or_elements: m.grid.n_cells(),
+        steps: run.steps,
+        wall_s: run.wall_s,
+        l1,
+        linf,
+        extra: vec![("front_cells", (front - exact_front).abs() / dx)],
+    })
+}
+
+// ----- steady cases -------------------------------------------------------------------------
+
+/// Unit discharges of the steady cases [m²/s].
+pub const SUBCRITICAL_Q: f64 = 4.42;
+pub const SUBCRITICAL_H_OUT: f64 = 2.0;
+pub const MACDONALD_Q: f64 = 2.0;
+
+/// The MacDonald case of `macdonald.toml`: L = 1000 m, q = 2 m²/s, n = 0.033, depth × 1.5.
+pub fn macdonald_solution() -> analytic::MacDonald {
+    analytic::MacDonald::with_depth_scale(1000.0, MACDONALD_Q, 0.033, G, 1.5)
+}
+
+/// A steady case spun up to its steady state at `n` cells with the given scheme order: L1 and
+/// L∞ of the depth [m] against `exact_h(x)`; extras `l1_q` (L1 of the unit discharge against
+/// `q` [m²/s]) and `converged` (1 if the spin-up met its tolerance).
+pub fn steady(
+    file: &str,
+    n: usize,
+    order: u8,
+    exact_h: impl Fn(f64) -> f64,
+    q: f64,
+) -> Result<LevelOutcome> {
+    let run = run_scene(
+        file,
+        &[
+            ("grid.cells_along", n.to_string()),
+            ("flow.order", order.to_string()),
+        ],
+    )?;
+    let m = &run.sim.model;
+    let he: Vec<f64> = m.grid.metrics.xc.iter().map(|&x| exact_h(x)).collect();
+    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
+    let (l1q, _) = l1_linf(
+        &m.state.hu,
+        &vec![q; he.len()],
+        &m.grid.metrics.area,
+        |_| true,
+    );
+    let converged = run.sim.spinup.is_some_and(|s| s.converged);
+    Ok(LevelOutcome {
+        cells_or_elements: m.grid.n_cells(),
+        steps: run.steps,
+        wall_s: run.wall_s,
+        l1,
+        linf,
+        extra: vec![("l1_q", l1q), ("converged", f64::from(u8::from(converged)))],
+    })
+}
+
+/// Subcritical flow over a bump (SWASHES 3.1.3), second order.
+pub fn subcritical_bump(n: usize) -> Result<LevelOutcome> {
+    steady(
+        "bump_subcritical.toml",
+        n,
+        2,
+        |x| analytic::subcritical_bump(x, SUBCRITICAL_Q, SUBCRITICAL_H_OUT, G),
+        SUBCRITICAL_Q,
+    )
+}
+
+/// MacDonald's steady flow with Manning friction, scheme order 2.
+pub fn macdonald_2(n: usize) -> Result<LevelOutcome> {
+    let mac = macdonald_solution();
+    steady("macdonald.toml", n, 2, |x| mac.depth(x), MACDONALD_Q)
+}
+
+/// The same, first order.
+pub fn macdonald_1(n: usize) -> Result<LevelOutcome> {
+    let mac = macdonald_solution();
+    steady("macdonald.toml", n, 1, |x| mac.depth(x), MACDONALD_Q)
+}
+
+/// Unit discharge and outlet depth of the transcritical bump [m²/s, m].
+pub const TRANSCRITICAL_Q: f64 = 0.18;
+pub const TRANSCRITICAL_H_OUT: f64 = 0.33;
+
+/// Transcritical flow over a bump with a shock (SWASHES 3.1.3) at `n` cells. The error of a
+/// shock concentrates in the cell that straddles it and does not converge in L1; so L1 and L∞
+/// of the depth [m] are taken *away from the jump* (more than 3 cells from it); extras
+/// `l1_all` (L1 over every cell), `l1_q_away` (L1 of q away from the jump) and `jump_cells`
+/// (distance of the jump from the exact one, in cells).
+pub fn transcritical_bump(n: usize) -> Result<LevelOutcome> {
+    let tb = analytic::TranscriticalBump::new(TRANSCRITICAL_Q, TRANSCRITICAL_H_OUT, G);
+    let xs = tb.jump_position();
+    let (h1, h2) = tb.jump_depths();
+    let run = run_scene(
+        "bump_transcritical.toml",
+        &[("grid.cells_along", n.to_string())],
+    )?;
+    let m = &run.sim.model;
+    let xc = &m.grid.metrics.xc;
+    let dx = analytic::BUMP_CHANNEL_LENGTH_M / n as f64;
+    let he: Vec<f64> = xc.iter().map(|&x| tb.depth(x)).collect();
+    let away = |c: usize| (xc[c] - xs).abs() > 3.0 * dx;
+    let (l1_all, _) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
+    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, away);
+    let (l1q, _) = l1_linf(
+        &m.state.hu,
+        &vec![TRANSCRITICAL_Q; he.len()],
+        &m.grid.metrics.area,
+        away,
+    );
+    let mid = 0.5 * (h1 + h2);
+    let jump = (0..m.grid.n_cells() - 1)
+        .find(|&c| xc[c] > 10.0 && m.state.h[c] < mid && m.state.h[c + 1] >= mid)
+        .map(|c| {
+            let (a, b) = (m.state.h[c], m.state.h[c + 1]);
+            xc[c] + (mid - a) / (b - a) * dx
+        })
+        .unwrap_or(f64::NAN);
+    Ok(LevelOutcome {
+        cells_or_elements: m.grid.n_cells(),
+        steps: run.steps,
+        wall_s: run.wall_s,
+        l1,
+        linf,
+        extra: vec![
+            ("l1_all", l1_all),
+            ("l1_q_away", l1q),
+            ("jump_cells", (jump - xs).abs() / dx),
+        ],
+    })
+}
+
+// ----- Thacker --------------------------------------------------------------------------------
+
+/// Thacker's planar surface in a paraboloid (SWASHES 4.2.2) on n × n cells after one period:
+/// L1 and L∞ of the depth [m]; extra `mass_error` (relative volume error of the closed basin).
+pub fn thacker(n: usize) -> Result<LevelOutcome> {
+    let th = analytic::ThackerPlanar::default_swashes(G);
+    let run = run_scene(
+        "thacker.toml",
+        &[
+            ("grid.cells_along", n.to_string()),
+            ("grid.cells_across", n.to_string()),
+        ],
+    )?;
+    let m = &run.sim.model;
+    let t = m.time_s;
+    let he: Vec<f64> = (0..m.grid.n_cells())
+        .map(|c| th.state(m.grid.metrics.xc[c], m.grid.metrics.yc[c], t).0)
+        .collect();
+    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
+    Ok(LevelOutcome {
+        cells_or_elements: m.grid.n_cells(),
+        steps: run.steps,
+        wall_s: run.wall_s,
+        l1,
+        linf,
+        extra: vec![("mass_error", m.mass_error())],
+    })
+}
+
+// ----- uniform flow ---------------------------------------------------------------------------
+
+/// Normal depth of the uniform-flow scenes [m]: Q = 200 m³/s, W = 50 m, S = 0.01, n = 0.04,
+/// wide-channel Manning.
+pub fn uniform_normal_depth() -> f64 {
+    analytic::normal_depth_rectangular(200.0, 50.0, 0.01, 0.04, true)
+}
+
+/// Uniform flow at normal depth (`uniform_straight.toml` or `uniform_meander.toml`), `n` cells
+/// along and n/10 across (n/20 in the meander): relative deviation of the section-mean depth
+/// from the normal depth over the rows of the middle 60 % of the channel, L1 = mean over the
+/// rows, L∞ = worst row [-]; extra `mass_error`.
+pub fn uniform_flow(file: &str, n: usize, across: usize) -> Result<LevelOutcome> {
+    let run = run_scene(
+        file,
+        &[
+            ("grid.cells_along", n.to_string()),
+            ("grid.cells_across", across.to_string()),
+        ],
+    )?;
+    let m = &run.sim.model;
+    let hn = uniform_normal_depth();
+    let (ni, nj) = (m.grid.ni, m.grid.nj);
+    let (mut worst, mut sum, mut rows): (f64, f64, usize) = (0.0, 0.0, 0);
+    for i in ni / 5..ni - ni / 5 {
+        let (mut a, mut ha) = (0.0, 0.0);
+        for j in 0..nj {
+            let c = i * nj + j;
+            a += m.grid.metrics.area[c];
+            ha += m.grid.metrics.area[c] * m.state.h[c];
+        }
+        let dev = (ha / a - hn).abs() / hn;
+        worst = worst.max(dev);
+        sum += dev;
+        rows += 1;
+    }
+    Ok(LevelOutcome {
+        cells_or_elements: m.grid.n_cells(),
+        steps: run.steps,
+        wall_s: run.wall_s,
+        l1: sum / rows as f64,
+        linf: worst,
+        extra: vec![("mass_error", m.mass_error())],
+    })
+}
+
+/// The flow cases of the table.
+pub fn cases() -> Vec<Case> {
+    let flow =
+        |name, scheme, measures, resolution, levels, quick_levels, has_order, run_level| Case {
+            name,
+            scheme,
+            kind: CaseKind::Flow,
+            measures,
+            resolution,
+            levels,
+            quick_levels,
+            has_order,
+            run_level,
+        };
+    vec![
+        flow(
+            "lake_at_rest",
+            "order 2",
+            "change of the free-surface level after 1000 steps [m], wet cells (round-off)",
+            "cells along",
+            &[80, 160],
+            &[80],
+            false,
+            lake_at_rest,
+        ),
+        flow(
+            "stoker",
+            "order 2",
+            "depth at t = 6 s [m]",
+            "cells along",
+            &[100, 200, 400, 800],
+            &[100, 200, 400],
+            true,
+            |n| dam_break(n, STOKER_H_RIGHT),
+        ),
+        flow(
+            "ritter",
+            "order 2",
+            "depth at t = 6 s [m]",
+            "cells along",
+            &[100, 200, 400, 800],
+            &[100, 200, 400],
+            true,
+            |n| dam_break(n, 0.0),
+        ),
+        flow(
+            "bump_subcritical",
+            "order 2",
+            "steady depth [m]",
+            "cells along",
+            &[50, 100, 200],
+            &[25, 50, 100],
+            true,
+            subcritical_bump,
+        ),
+        flow(
+            "bump_transcritical",
+            "order 2",
+            "steady depth more than 3 cells from the jump [m]",
+            "cells along",
+            &[50, 100, 200, 400],
+            &[50, 100, 200],
+            true,
+            transcritical_bump,
+        ),
+        flow(
+            "macdonald",
+            "order 1",
+            "steady depth [m]",
+            "cells along",
+            &[25, 50, 100, 200],
+            &[25, 50, 100],
+            true,
+            macdonald_1,
+        ),
+        flow(
+            "macdonald",
+            "order 2",
+            "steady depth [m]",
+            "cells along",
+            &[25, 50, 100, 200],
+            &[25, 50, 100],
+            true,
+            macdonald_2,
+        ),
+        flow(
+            "thacker",
+            "order 2",
+            "depth after one period [m]",
+            "cells along (and across)",
+            &[25, 50, 100],
+            &[25, 50],
+            true,
+            thacker,
+        ),
+        flow(
+            "uniform_straight",
+            "order 2",
+            "relative deviation of section-mean depth from normal depth [-]",
+            "cells along",
+            &[100, 200],
+            &[50],
+            false,
+            |n| uniform_flow("uniform_straight.toml", n, n / 10),
+        ),
+        flow(
+            "uniform_meander",
+            "order 2",
+            "relative deviation of section-mean depth from normal depth [-]",
+            "cells along",
+            &[200, 400],
+            &[100],
+            false,
+            |n| uniform_flow("uniform_meander.toml", n, n / 20),
+        ),
+    ]
+}
