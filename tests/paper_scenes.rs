@@ -11,14 +11,15 @@ use driftcore::ensemble::{self, RunSpec};
 use driftcore::{Scene, Simulation};
 
 /// The straight channel of Figs. 5–8, 300 m long, piers at s = 150 m, `logs` logs supplied
-/// over s = 10 … 100 m, run for `end_s`.
-fn straight(rel: &str, logs: usize, end_s: f64) -> Scene {
+/// over s = `supply.0` … `supply.1`, run for `end_s`.
+fn straight(rel: &str, logs: usize, end_s: f64, supply: (f64, f64)) -> Scene {
     let mut o: Vec<(&str, String)> = vec![
         ("grid.length_m", "300.0".into()),
         ("grid.cells_along", "60".into()),
         ("grid.cells_across", "10".into()),
         ("driftwood.supply[0].count", logs.to_string()),
-        ("driftwood.supply[0].s_to_m", "100.0".into()),
+        ("driftwood.supply[0].s_from_m", format!("{:?}", supply.0)),
+        ("driftwood.supply[0].s_to_m", format!("{:?}", supply.1)),
         ("time.end_s", end_s.to_string()),
         ("output.interval_s", "10.0".into()),
     ];
@@ -166,9 +167,23 @@ fn straight_channel_piers_trap_logs_and_the_water_rises_upstream_of_the_jam() {
 
 #[test]
 fn branched_logs_are_trapped_more_than_plain_stems_over_fixed_seeds() {
+    // A lump of 40 logs 30–110 m upstream of the piers, seeds 1–3 of each kind (the paper:
+    // branched logs "easily form lumps and are trapped by obstacles"). With 20 logs spread
+    // over 90 m the two kinds were trapped alike (0.60 vs 0.50, then 0.50 vs 0.50 after a
+    // round-off-level change): too few meet each other.
     let seeds: Vec<RunSpec> = ensemble::seed_specs(1, 3, &[]);
-    let branched = straight("paper/straight_piers_branches.toml", 20, 50.0);
-    let plain = straight("paper/straight_piers_no_branches.toml", 20, 50.0);
+    let branched = straight(
+        "paper/straight_piers_branches.toml",
+        40,
+        50.0,
+        (40.0, 120.0),
+    );
+    let plain = straight(
+        "paper/straight_piers_no_branches.toml",
+        40,
+        50.0,
+        (40.0, 120.0),
+    );
     let jobs: Vec<(&Scene, RunSpec)> = seeds
         .iter()
         .map(|s| (&branched, s.clone()))
@@ -178,22 +193,23 @@ fn branched_logs_are_trapped_more_than_plain_stems_over_fixed_seeds() {
     for o in &out {
         assert!(o.error.is_none(), "{:?}", o.error);
     }
-    let mean = |r: &[ensemble::RunOutcome]| {
-        r.iter().map(|o| o.accumulation_rate).sum::<f64>() / r.len() as f64
+    let mean = |r: &[ensemble::RunOutcome], f: fn(&ensemble::RunOutcome) -> f64| {
+        r.iter().map(f).sum::<f64>() / r.len() as f64
     };
-    let (b, p) = (mean(&out[..3]), mean(&out[3..]));
+    let acc = |o: &ensemble::RunOutcome| o.accumulation_rate;
+    let rise = |o: &ensemble::RunOutcome| o.backwater_rise_m;
+    let (b, p) = (mean(&out[..3], acc), mean(&out[3..], acc));
+    let (rb, rp) = (mean(&out[..3], rise), mean(&out[3..], rise));
     eprintln!(
-        "accumulation rate over seeds 1-3: branched {:?} (mean {b:.3}), plain {:?} (mean {p:.3})",
-        out[..3]
-            .iter()
-            .map(|o| o.accumulation_rate)
-            .collect::<Vec<_>>(),
-        out[3..]
-            .iter()
-            .map(|o| o.accumulation_rate)
-            .collect::<Vec<_>>()
+        "seeds 1-3, 40 logs, 50 s: accumulation rate branched {:?} (mean {b:.3}), plain {:?} (mean {p:.3}); backwater rise branched {rb:.3} m, plain {rp:.3} m",
+        out[..3].iter().map(acc).collect::<Vec<_>>(),
+        out[3..].iter().map(acc).collect::<Vec<_>>()
     );
-    assert!(b > p, "branched {b} not above plain {p}");
+    assert!(b > p, "accumulation rate: branched {b} not above plain {p}");
+    assert!(
+        rb > rp,
+        "backwater rise: branched {rb} m not above plain {rp} m"
+    );
 }
 
 #[test]
