@@ -17,6 +17,7 @@ mod errors;
 mod grid;
 mod scene;
 mod simulation;
+mod verify;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -33,5 +34,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::PyRunSummary>()?;
     errors::register(m)?;
     analytic::register(m)?;
+    verify::register(m)?;
     Ok(())
 }

@@ -31,6 +31,8 @@ from ._core import (
     SceneError,
     Simulation,
     __version__,
+    verify,
+    verify_cases,
 )
 from . import analytic
 
@@ -52,4 +54,6 @@ __all__ = [
     "Simulation",
     "__version__",
     "analytic",
+    "verify",
+    "verify_cases",
 ]
