@@ -141,7 +141,12 @@ fn assert_physical(sim: &Simulation) {
 
 #[test]
 fn straight_channel_piers_trap_logs_and_the_water_rises_upstream_of_the_jam() {
-    let sim = run(straight("paper/straight_piers_no_branches.toml", 20, 60.0));
+    let sim = run(straight(
+        "paper/straight_piers_no_branches.toml",
+        20,
+        60.0,
+        (10.0, 100.0),
+    ));
     let trapped = diagnostic(&sim, "logs_trapped");
     let rise = diagnostic(&sim, "backwater_rise");
     let at = diagnostic(&sim, "backwater_rise_s");
