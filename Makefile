@@ -50,10 +50,10 @@ paper: $(STAMP)
 	mkdir -p $(PAPER_OUT) docs/figures
 	for s in meander_piers meander_bar_trees straight_piers_branches straight_piers_no_branches; do \
 	  $(DRIFTWOOD) run scenes/paper/$$s.toml -o $(PAPER_OUT)/$$s.h5 -q $(PAPER_SET) || exit 1; done
-	$(DRIFTWOOD) plot plan $(PAPER_OUT)/meander_piers.h5 --time 60 --time 180 --time 300 --field speed -o docs/figures/fig3_meander_piers.png
-	$(DRIFTWOOD) plot plan $(PAPER_OUT)/meander_bar_trees.h5 --time 60 --time 180 --time 300 --field depth -o docs/figures/fig4_meander_bar_trees.png
-	$(DRIFTWOOD) plot plan $(PAPER_OUT)/straight_piers_branches.h5 --time 100 --time 300 --field speed -o docs/figures/fig6_with_branches.png
-	$(DRIFTWOOD) plot plan $(PAPER_OUT)/straight_piers_no_branches.h5 --time 100 --time 300 --field speed -o docs/figures/fig6_without_branches.png
+	$(DRIFTWOOD) plot plan $(PAPER_OUT)/meander_piers.h5 --time 120 --time 240 --time 360 --field speed -o docs/figures/fig3_meander_piers.png
+	$(DRIFTWOOD) plot plan $(PAPER_OUT)/meander_bar_trees.h5 --time 120 --time 240 --time 360 --field depth -o docs/figures/fig4_meander_bar_trees.png
+	$(DRIFTWOOD) plot plan $(PAPER_OUT)/straight_piers_branches.h5 --time 60 --time 120 --time 180 --field speed -o docs/figures/fig6_with_branches.png
+	$(DRIFTWOOD) plot plan $(PAPER_OUT)/straight_piers_no_branches.h5 --time 60 --time 120 --time 180 --field speed -o docs/figures/fig6_without_branches.png
 	$(DRIFTWOOD) plot accumulation $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" -o docs/figures/fig7_accumulation.png
 	$(DRIFTWOOD) plot profile $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" --rise -o docs/figures/fig8_backwater.png
 	$(DRIFTWOOD) compare scenes/paper/straight_piers_branches.toml scenes/paper/straight_piers_no_branches.toml --seeds $(PAPER_SEEDS) $(PAPER_SET) -o $(PAPER_OUT)/compare_branches.csv
