@@ -301,9 +301,12 @@ fn plan(run_path: &Path, times: &[f64], opts: &PlanOptions, out: &Path) -> Resul
         Some(t) if !t.trim().is_empty() => t,
         _ => run_path.display().to_string(),
     };
-    match pier_footprints(&run) {
-        Ok(p) => view.piers = p,
-        Err(why) => eprintln!("driftwood: note: piers not drawn ({why})"),
+    match obstacles(&run) {
+        Ok((piers, trees)) => {
+            view.piers = piers;
+            view.trees = trees;
+        }
+        Err(why) => eprintln!("driftwood: note: piers and trees not drawn ({why})"),
     }
     for (&t, &k) in wanted.iter().zip(&steps) {
         let f = run.flow_frame(k)?;
@@ -362,35 +365,33 @@ fn plan(run_path: &Path, times: &[f64], opts: &PlanOptions, out: &Path) -> Resul
     Ok(())
 }
 
-/// Pier footprints (four corners each) from the scene stored in the file, placed on the
-/// grid rebuilt from that scene (the same construction the run used).
-fn pier_footprints(run: &RunFile) -> Result<Vec<[[f64; 2]; 4]>, String> {
+/// The obstacles of the run: pier footprints (four corners each) and riparian trees (centre,
+/// radius), from the model rebuilt from the scene stored in the file (the same construction,
+/// seeds included, that the run used; nothing is run).
+fn obstacles(run: &RunFile) -> Result<Obstacles, String> {
     let Some(text) = run.scene_text() else {
         return Err("the file has no scene text".into());
     };
     let base = run.path().parent().unwrap_or(Path::new("."));
     let scene =
         driftcore::Scene::from_toml(text, "the stored scene", base).map_err(|e| e.to_string())?;
-    if scene.file.piers.is_empty() {
-        return Ok(vec![]);
+    if scene.file.piers.is_empty() && scene.file.trees.is_empty() {
+        return Ok((vec![], vec![]));
     }
-    let f = &scene.file;
-    let spec = driftcore::scene::build::grid_spec(&f.grid, &scene).map_err(|e| e.to_string())?;
-    let bed = driftcore::scene::build::bed_spec(&f.bed).map_err(|e| e.to_string())?;
-    let grid = driftcore::grid::Grid::build(&spec, &bed, 9.81).map_err(|e| e.to_string())?;
-    if (grid.ni, grid.nj) != (run.grid().ni, run.grid().nj) {
+    let model = driftcore::scene::build::build_model(&scene).map_err(|e| e.to_string())?;
+    if (model.grid.ni, model.grid.nj) != (run.grid().ni, run.grid().nj) {
         return Err("the stored scene does not rebuild the stored grid".into());
     }
-    Ok(f.piers
+    let piers = model
+        .piers
         .iter()
         .map(|p| {
-            let c = grid.channel_to_world(p.s_m, p.n_m);
-            let t = grid.tangent_at(p.s_m);
+            let t = [p.angle_rad.cos(), p.angle_rad.sin()];
             let (hl, hw) = (0.5 * p.length_m, 0.5 * p.width_m);
             let corner = |a: f64, b: f64| {
                 [
-                    c[0] + a * hl * t[0] - b * hw * t[1],
-                    c[1] + a * hl * t[1] + b * hw * t[0],
+                    p.x + a * hl * t[0] - b * hw * t[1],
+                    p.y + a * hl * t[1] + b * hw * t[0],
                 ]
             };
             [
@@ -400,8 +401,21 @@ fn pier_footprints(run: &RunFile) -> Result<Vec<[[f64; 2]; 4]>, String> {
                 corner(-1.0, 1.0),
             ]
         })
-        .collect())
+        .collect();
+    let trees = model.dem.as_ref().map_or_else(Vec::new, |d| {
+        d.system
+            .obstacles()
+            .iter()
+            .filter_map(|o| match *o {
+                driftcore::dem::Obstacle::Circle { centre, radius } => Some((centre, radius)),
+                _ => None,
+            })
+            .collect()
+    });
+    Ok((piers, trees))
 }
+
+type Obstacles = (Vec<[[f64; 2]; 4]>, Vec<([f64; 2], f64)>);
 
 fn accumulation(
     runs: &[PathBuf],

@@ -23,6 +23,8 @@ use crate::label_with_unit;
 pub const DRY_COLOUR: (u8, u8, u8) = (205, 205, 205);
 /// Colour of piers.
 pub const PIER_COLOUR: (u8, u8, u8) = (60, 60, 60);
+/// Colour of riparian trees.
+pub const TREE_COLOUR: (u8, u8, u8) = (30, 110, 40);
 
 /// The state of a log, as stored in `/logs/state`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -107,6 +109,8 @@ pub struct PlanView {
     pub range: Option<(f64, f64)>,
     /// Pier footprints: four corners each [m].
     pub piers: Vec<[[f64; 2]; 4]>,
+    /// Riparian trees: centre and radius [m].
+    pub trees: Vec<([f64; 2], f64)>,
     /// Figure width [px].
     pub width: u32,
     pub colormap: Colormap,
@@ -126,6 +130,7 @@ impl PlanView {
             panels: vec![],
             range: None,
             piers: vec![],
+            trees: vec![],
             width: 1400,
             colormap: Colormap::default(),
         }
@@ -368,6 +373,15 @@ fn draw_panel(
         c.draw_series([Polygon::new(pts, rgb(PIER_COLOUR).filled())])
             .map_err(draw_err)?;
     }
+    for &(centre, radius) in &view.trees {
+        let r = ((radius * px_per_m).round() as i32).max(1);
+        c.draw_series([Circle::new(
+            (centre[0], centre[1]),
+            r,
+            rgb(TREE_COLOUR).filled(),
+        )])
+        .map_err(draw_err)?;
+    }
     // Logs: trapped last, so they show on top.
     for state in [LogState::Floating, LogState::Grounded, LogState::Trapped] {
         let colour = rgb(state.colour().expect("drawn states have a colour"));
@@ -477,6 +491,9 @@ fn draw_key(
     entries.push((DRY_COLOUR, "dry", false));
     if !view.piers.is_empty() {
         entries.push((PIER_COLOUR, "pier", false));
+    }
+    if !view.trees.is_empty() {
+        entries.push((TREE_COLOUR, "tree", false));
     }
     area.draw(&Text::new(
         "logs:",

@@ -1,7 +1,9 @@
 //! Figures decoded back from PNG: sizes, colours where they must be, and points where the
 //! axes say they are.
 use driftplot::chart::{self, Axis, LineChart, Series, SeriesStyle};
-use driftplot::plan::{self, LogShape, LogState, PlanPanel, PlanView, DRY_COLOUR, PIER_COLOUR};
+use driftplot::plan::{
+    self, LogShape, LogState, PlanPanel, PlanView, DRY_COLOUR, PIER_COLOUR, TREE_COLOUR,
+};
 use driftplot::Colormap;
 use std::path::PathBuf;
 
@@ -196,6 +198,7 @@ fn plan_view_has_colour_bar_ends_dry_cells_piers_and_logs_where_they_are() {
         .collect();
     v.piers
         .push([[60.0, -1.0], [62.0, -1.0], [62.0, 1.0], [60.0, 1.0]]);
+    v.trees.push(([80.0, -5.0], 0.5));
     let log = |x0: f64, state| LogShape {
         elements: (0..20).map(|k| [x0 + 0.5 * k as f64, 5.0]).collect(),
         diameter_m: 0.3,
@@ -240,6 +243,10 @@ fn plan_view_has_colour_bar_ends_dry_cells_piers_and_logs_where_they_are() {
     // The pier.
     let (x, y) = p.to_pixel(61.0, 0.0);
     assert_eq!(img.pixel(x, y), PIER_COLOUR);
+    // The tree (0.5 m radius at (80, -5)), and its key swatch.
+    let (x, y) = p.to_pixel(80.0, -5.0);
+    assert_eq!(img.pixel(x, y), TREE_COLOUR);
+    assert!(img.count(TREE_COLOUR) > 2 * 40, "tree and key swatch");
     // The trapped log in panel 0 at x 20..29.5, y = 5; the passed one (x 40..49.5) is
     // not drawn; in panel 1 the floating log at x 30..39.5.
     let red = LogState::Trapped.colour().unwrap();
