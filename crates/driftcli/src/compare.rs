@@ -21,7 +21,7 @@ pub fn compare(a: Args, load: impl Fn(&Path) -> Result<Scene, Error>) -> Result<
     let scenes: Vec<Scene> = a.scenes.iter().map(|p| load(p)).collect::<Result<_, _>>()?;
     // Check every scene and override before the first (long) run starts.
     for s in &scenes {
-        ensemble::scene_of(s, &ensemble::seed_specs(a.first_seed, 1, a.overrides)[0])?;
+        ensemble::check(s, &ensemble::seed_specs(a.first_seed, 1, a.overrides)[0])?;
     }
     let specs = ensemble::seed_specs(a.first_seed, a.seeds, a.overrides);
     let total = scenes.len() * specs.len();
@@ -60,12 +60,9 @@ pub fn compare(a: Args, load: impl Fn(&Path) -> Result<Scene, Error>) -> Result<
         .map(|(k, o)| (labels[k / specs.len()].clone(), o))
         .collect();
     let mut means = Vec::new();
-    for (k, label) in labels.iter().enumerate() {
-        let mine: Vec<&RunOutcome> = rows
-            .iter()
-            .filter(|(l, _)| l == label)
-            .map(|(_, o)| o)
-            .collect();
+    // Rows are scene after scene, `specs.len()` each (two scenes may share a file stem).
+    for (k, (label, runs)) in labels.iter().zip(rows.chunks(specs.len())).enumerate() {
+        let mine: Vec<&RunOutcome> = runs.iter().map(|(_, o)| o).collect();
         let failed = mine.iter().filter(|o| o.error.is_some()).count();
         let acc = Spread::of(mine.iter().map(|o| o.accumulation_rate));
         let rise = Spread::of(mine.iter().map(|o| o.backwater_rise_m));

@@ -204,8 +204,6 @@ pub struct PySimulation {
     grid: Py<PyGrid>,
     fields: FieldCache,
     derived: DerivedFields,
-    /// The last flow step [s], for the diagnostics row.
-    last_dt: f64,
 }
 
 impl PySimulation {
@@ -285,7 +283,7 @@ impl PySimulation {
             end_time,
             start_time,
             steps: self.sim.steps,
-            dt: self.last_dt,
+            dt: self.sim.last_dt(),
             wall_time: self.sim.wall_s,
         }
     }
@@ -352,7 +350,6 @@ impl PySimulation {
             grid,
             fields: FieldCache::default(),
             derived: DerivedFields::default(),
-            last_dt: 0.0,
         })
     }
 
@@ -396,19 +393,14 @@ impl PySimulation {
                 let mut this = slf.borrow_mut();
                 let this = &mut *this;
                 let sim = &mut this.sim;
-                let mut last_dt = this.last_dt;
                 let outcome = py.allow_threads(|| {
                     let started = Instant::now();
-                    match sim.run_until(end, |p: &Progress| {
-                        last_dt = p.dt_s;
-                        started.elapsed() < SLICE
-                    }) {
+                    match sim.run_until(end, |_: &Progress| started.elapsed() < SLICE) {
                         Ok(summary) => Slice::Done(summary),
                         Err(Error::Interrupted { .. }) => Slice::Continue,
                         Err(e) => Slice::Failed(e),
                     }
                 });
-                this.last_dt = last_dt;
                 this.changed();
                 outcome
             };
@@ -462,11 +454,10 @@ impl PySimulation {
             let mut this = slf.borrow_mut();
             let this = &mut *this;
             let sim = &mut this.sim;
-            let mut last_dt = this.last_dt;
             let result = py.allow_threads(|| -> driftcore::Result<()> {
                 let started = Instant::now();
                 while done < n && sim.model.time_s < sim.end_s {
-                    last_dt = sim.step()?;
+                    sim.step()?;
                     done += 1;
                     if started.elapsed() >= SLICE {
                         break;
@@ -474,11 +465,10 @@ impl PySimulation {
                 }
                 Ok(())
             });
-            this.last_dt = last_dt;
             this.changed();
             result.py()?;
         }
-        Ok(slf.borrow().last_dt)
+        Ok(slf.borrow().sim.last_dt())
     }
 
     /// Opens the HDF5 output at ``path`` (and its XDMF sidecar ``.xmf``), in the CLI's layout,
@@ -552,7 +542,7 @@ impl PySimulation {
     /// The last flow step [s] (0 before the first).
     #[getter]
     fn dt(&self) -> f64 {
-        self.last_dt
+        self.sim.last_dt()
     }
 
     /// The largest stable flow step now [s] (CFL limit).
