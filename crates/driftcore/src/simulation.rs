@@ -139,6 +139,42 @@ pub struct Simulation {
     csv: Option<CsvWriter>,
 }
 
+/// The flow of a scene after its spin-up, shared by runs that differ only in their driftwood
+/// (the seeds of an ensemble, a sweep over log length): each starts from it instead of
+/// spinning up again.
+#[derive(Clone, Debug)]
+pub struct FlowStart {
+    key: String,
+    state: crate::flow::FlowState,
+    pub spinup: Option<SpinupReport>,
+}
+
+impl FlowStart {
+    /// Builds the scene's flow alone and spins it up.
+    pub fn of(scene: &Scene) -> Result<FlowStart> {
+        let mut flow_only = scene.clone();
+        flow_only.file.driftwood = None;
+        let sim = Simulation::new(flow_only)?;
+        Ok(FlowStart {
+            key: FlowStart::key(scene),
+            state: sim.model.state,
+            spinup: sim.spinup,
+        })
+    }
+
+    /// Scenes with the same key have the same spin-up: the scene text without its
+    /// `[driftwood]` table (and the directory its paths are read from).
+    pub fn key(scene: &Scene) -> String {
+        let mut doc: toml::Table = toml::from_str(&scene.text).unwrap_or_default();
+        doc.remove("driftwood");
+        format!(
+            "{}\n{}",
+            scene.base_dir.display(),
+            toml::to_string(&doc).unwrap_or_default()
+        )
+    }
+}
+
 impl std::fmt::Debug for Simulation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
@@ -152,6 +188,24 @@ impl std::fmt::Debug for Simulation {
 impl Simulation {
     /// Builds the model of a scene (all validation happens here) and runs its spin-up.
     pub fn new(scene: Scene) -> Result<Simulation> {
+        Simulation::start(scene, None)
+    }
+
+    /// Like [`Simulation::new`], but starts from a spin-up already made for a scene that
+    /// differs from this one only in its `[driftwood]` table (e.g. the seed): the result is
+    /// bitwise the same as spinning up again, since the spin-up is flow only.
+    pub fn from_flow_start(scene: Scene, start: &FlowStart) -> Result<Simulation> {
+        if FlowStart::key(&scene) != start.key {
+            return Err(Error::arg(
+                "flow start",
+                &scene.source,
+                "a scene that differs from the spun-up one only in [driftwood]",
+            ));
+        }
+        Simulation::start(scene, Some(start))
+    }
+
+    fn start(scene: Scene, flow_start: Option<&FlowStart>) -> Result<Simulation> {
         let model = build_model(&scene)?;
         let t = &scene.file.time;
         let mut sim = Simulation {
@@ -174,7 +228,11 @@ impl Simulation {
             scene,
         };
         let spin = sim.scene.file.initial.spinup_s;
-        if spin > 0.0 {
+        if let Some(start) = flow_start {
+            sim.model.state.clone_from(&start.state);
+            sim.model.reset_clock();
+            sim.spinup = start.spinup;
+        } else if spin > 0.0 {
             let tol = sim.scene.file.initial.spinup_tolerance_ms;
             sim.spinup = Some(sim.spin_up(spin, tol)?);
         }

@@ -1,0 +1,271 @@
+//! Statistics over the runs of an ensemble: mean and spread of a quantity, and the trapping
+//! probability of a log with a Wilson score interval, per parameter point.
+use super::RunOutcome;
+use crate::error::{Error, Result};
+
+/// Mean, sample standard deviation and range of the finite values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spread {
+    pub n: usize,
+    pub mean: f64,
+    /// Sample standard deviation (n − 1 in the denominator); NaN for n < 2.
+    pub sd: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Spread {
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Spread {
+        let v: Vec<f64> = values.into_iter().filter(|x| x.is_finite()).collect();
+        let n = v.len();
+        let mean = v.iter().sum::<f64>() / n as f64;
+        let sd = if n >= 2 {
+            (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+        } else {
+            f64::NAN
+        };
+        Spread {
+            n,
+            mean,
+            sd,
+            min: v.iter().copied().fold(f64::INFINITY, f64::min),
+            max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+impl std::fmt::Display for Spread {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let p = f.precision().unwrap_or(3);
+        write!(
+            f,
+            "{:.p$} ± {:.p$} (range {:.p$} .. {:.p$}, n = {})",
+            self.mean, self.sd, self.min, self.max, self.n
+        )
+    }
+}
+
+/// The standard normal quantile Φ⁻¹(p), 0 < p < 1 (Acklam's rational approximation, relative
+/// error < 1.2e-9).
+pub fn normal_quantile(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969683028665376e1,
+        2.209460984245205e2,
+        -2.759285104469687e2,
+        1.383_577_518_672_69e2,
+        -3.066479806614716e1,
+        2.506628277459239,
+    ];
+    const B: [f64; 5] = [
+        -5.447609879822406e1,
+        1.615858368580409e2,
+        -1.556989798598866e2,
+        6.680131188771972e1,
+        -1.328068155288572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784894002430293e-3,
+        -3.223964580411365e-1,
+        -2.400758277161838,
+        -2.549732539343734,
+        4.374664141464968,
+        2.938163982698783,
+    ];
+    const D: [f64; 4] = [
+        7.784695709041462e-3,
+        3.224671290700398e-1,
+        2.445134137142996,
+        3.754408661907416,
+    ];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
+}
+
+/// The Wilson score interval of a proportion: `k` successes in `n` trials, two-sided at
+/// `confidence` (e.g. 0.95). Unlike the normal (Wald) interval it stays inside [0, 1] and is
+/// not empty at k = 0 or k = n.
+pub fn wilson(k: f64, n: f64, confidence: f64) -> Result<(f64, f64)> {
+    if !(confidence > 0.0 && confidence < 1.0) {
+        return Err(Error::arg(
+            "confidence",
+            confidence,
+            "a number in (0, 1), e.g. 0.95",
+        ));
+    }
+    if !(n > 0.0 && n.is_finite() && k >= 0.0 && k <= n) {
+        return Err(Error::arg(
+            "trials",
+            format!("{k} of {n}"),
+            "0 <= successes <= trials, trials > 0",
+        ));
+    }
+    let z = normal_quantile(0.5 + confidence / 2.0);
+    let p = k / n;
+    let z2n = z * z / n;
+    let centre = (p + z2n / 2.0) / (1.0 + z2n);
+    let half = z / (1.0 + z2n) * (p * (1.0 - p) / n + z2n / (4.0 * n)).sqrt();
+    Ok(((centre - half).max(0.0), (centre + half).min(1.0)))
+}
+
+/// One parameter point of an ensemble, over its seeds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointSummary {
+    /// The scene keys set at this point.
+    pub overrides: Vec<(String, String)>,
+    pub runs: usize,
+    pub failed: usize,
+    /// Logs supplied and trapped at the end, summed over the completed runs.
+    pub logs_supplied: f64,
+    pub logs_trapped: f64,
+    /// Trapped / supplied: the probability that a log is trapped. Logs of one run are not
+    /// independent (a jam traps the next log), so with several logs per run the interval is
+    /// narrower than the truth; with one log per run it is exact in its assumptions.
+    pub trap_probability: f64,
+    pub ci_low: f64,
+    pub ci_high: f64,
+    pub confidence: f64,
+    pub accumulation_rate: Spread,
+    pub backwater_rise_m: Spread,
+    pub wall_s: Spread,
+}
+
+/// Groups the outcomes by their overrides (in the order the points first appear) and
+/// summarises each group; failed runs are counted, not used.
+pub fn summarise(outcomes: &[RunOutcome], confidence: f64) -> Result<Vec<PointSummary>> {
+    wilson(0.0, 1.0, confidence)?;
+    let mut groups: Vec<(Vec<(String, String)>, Vec<&RunOutcome>)> = Vec::new();
+    for o in outcomes {
+        match groups.iter_mut().find(|(k, _)| *k == o.overrides) {
+            Some((_, g)) => g.push(o),
+            None => groups.push((o.overrides.clone(), vec![o])),
+        }
+    }
+    groups
+        .into_iter()
+        .map(|(overrides, runs)| {
+            let ok: Vec<&RunOutcome> = runs.iter().copied().filter(|o| o.error.is_none()).collect();
+            let supplied: f64 = ok.iter().map(|o| o.logs_supplied).sum();
+            let trapped: f64 = ok.iter().map(|o| o.logs_trapped).sum();
+            let (p, (lo, hi)) = if supplied > 0.0 {
+                (trapped / supplied, wilson(trapped, supplied, confidence)?)
+            } else {
+                (f64::NAN, (f64::NAN, f64::NAN))
+            };
+            Ok(PointSummary {
+                overrides,
+                runs: runs.len(),
+                failed: runs.len() - ok.len(),
+                logs_supplied: supplied,
+                logs_trapped: trapped,
+                trap_probability: p,
+                ci_low: lo,
+                ci_high: hi,
+                confidence,
+                accumulation_rate: Spread::of(ok.iter().map(|o| o.accumulation_rate)),
+                backwater_rise_m: Spread::of(ok.iter().map(|o| o.backwater_rise_m)),
+                wall_s: Spread::of(ok.iter().map(|o| o.wall_s)),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spread_of_known_values() {
+        let s = Spread::of([1.0, 2.0, 3.0, 4.0, f64::NAN]);
+        assert_eq!(s.n, 4);
+        assert_eq!(s.mean, 2.5);
+        assert!((s.sd - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
+        assert_eq!((s.min, s.max), (1.0, 4.0));
+        assert!(Spread::of([7.0]).sd.is_nan());
+    }
+
+    #[test]
+    fn normal_quantiles_match_tables() {
+        // Φ⁻¹ to 9 digits (Abramowitz & Stegun table 26.5 / scipy.stats.norm.ppf).
+        for (p, z) in [
+            (0.975, 1.959963985),
+            (0.95, 1.644853627),
+            (0.995, 2.575829304),
+            (0.5, 0.0),
+            (0.01, -2.326347874),
+            (1e-6, -4.753424309),
+        ] {
+            assert!(
+                (normal_quantile(p) - z).abs() < 1e-8,
+                "p {p}: {}",
+                normal_quantile(p)
+            );
+        }
+    }
+
+    #[test]
+    fn wilson_interval_matches_the_formula_values() {
+        // Wilson (1927) 95 %: 0 of 10 -> [0, 0.2775]; 5 of 10 -> [0.2366, 0.7634];
+        // 10 of 10 -> [0.7225, 1]; 8 of 50 -> [0.0834, 0.2852] (R: prop.test(correct = FALSE)).
+        let close =
+            |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-4 && (a.1 - b.1).abs() < 1e-4;
+        assert!(close(wilson(0.0, 10.0, 0.95).unwrap(), (0.0, 0.2775)));
+        assert!(close(wilson(5.0, 10.0, 0.95).unwrap(), (0.2366, 0.7634)));
+        assert!(close(wilson(10.0, 10.0, 0.95).unwrap(), (0.7225, 1.0)));
+        assert!(close(wilson(8.0, 50.0, 0.95).unwrap(), (0.0834, 0.2852)));
+        let wide = wilson(5.0, 10.0, 0.99).unwrap();
+        assert!(wide.0 < 0.2366 && wide.1 > 0.7634);
+        assert!(wilson(1.0, 2.0, 1.0)
+            .unwrap_err()
+            .to_string()
+            .contains("confidence"));
+        assert!(wilson(3.0, 2.0, 0.95).is_err());
+    }
+
+    fn outcome(seed: u64, point: &str, trapped: f64, error: bool) -> RunOutcome {
+        RunOutcome {
+            seed,
+            overrides: vec![("k".into(), point.into())],
+            accumulation_rate: trapped,
+            logs_supplied: 1.0,
+            logs_trapped: trapped,
+            logs_passed: 1.0 - trapped,
+            backwater_rise_m: 0.0,
+            backwater_rise_s_m: 0.0,
+            simulated_s: 1.0,
+            wall_s: 1.0,
+            spinup_wall_s: 0.0,
+            error: error.then(|| "bad".to_string()),
+        }
+    }
+
+    #[test]
+    fn summary_groups_by_point_and_skips_failed_runs() {
+        let runs = [
+            outcome(1, "a", 1.0, false),
+            outcome(1, "b", 0.0, false),
+            outcome(2, "a", 0.0, false),
+            outcome(2, "b", f64::NAN, true),
+            outcome(3, "a", 1.0, false),
+        ];
+        let s = summarise(&runs, 0.95).unwrap();
+        assert_eq!(s.len(), 2);
+        assert_eq!(s[0].overrides[0].1, "a");
+        assert_eq!((s[0].runs, s[0].failed, s[0].logs_trapped), (3, 0, 2.0));
+        assert!((s[0].trap_probability - 2.0 / 3.0).abs() < 1e-15);
+        assert_eq!((s[0].ci_low, s[0].ci_high), wilson(2.0, 3.0, 0.95).unwrap());
+        assert_eq!((s[1].runs, s[1].failed, s[1].logs_supplied), (2, 1, 1.0));
+        assert_eq!(s[1].trap_probability, 0.0);
+    }
+}
