@@ -3,7 +3,6 @@
 use driftcore::ensemble::{self, RunOutcome, Spread};
 use driftcore::{Error, Scene};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub struct Args<'a> {
     pub scenes: &'a [PathBuf],
@@ -24,7 +23,6 @@ pub fn compare(a: Args, load: impl Fn(&Path) -> Result<Scene, Error>) -> Result<
         ensemble::check(s, &ensemble::seed_specs(a.first_seed, 1, a.overrides)[0])?;
     }
     let specs = ensemble::seed_specs(a.first_seed, a.seeds, a.overrides);
-    let total = scenes.len() * specs.len();
     let labels: Vec<String> = a
         .scenes
         .iter()
@@ -40,20 +38,7 @@ pub fn compare(a: Args, load: impl Fn(&Path) -> Result<Scene, Error>) -> Result<
         .iter()
         .flat_map(|s| specs.iter().cloned().map(move |spec| (s, spec)))
         .collect();
-    let finished = AtomicUsize::new(0);
-    let outcomes = ensemble::run_many(&jobs, |k, o| {
-        let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
-        let label = &labels[k / specs.len()];
-        if !a.quiet {
-            match &o.error {
-                None => eprintln!(
-                    "[{n}/{total}] {label} seed {}: accumulation rate {:.3}, backwater rise {:.3} m, {:.1} s wall",
-                    o.seed, o.accumulation_rate, o.backwater_rise_m, o.wall_s
-                ),
-                Some(e) => eprintln!("[{n}/{total}] {label} seed {}: failed: {e}", o.seed),
-            }
-        }
-    });
+    let outcomes = crate::runs::run_jobs(&jobs, |k| labels[k / specs.len()].clone(), a.quiet);
     let rows: Vec<(String, RunOutcome)> = outcomes
         .into_iter()
         .enumerate()

@@ -1,7 +1,9 @@
 //! The `driftwood` command: a thin layer over `driftcore` (parse arguments, call the core,
 //! print one line per error and exit non-zero).
 mod compare;
+mod ensemble;
 mod plot;
+mod runs;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -64,6 +66,10 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
+    /// One scene over many seeds and a sweep of scene keys, in parallel: the trapping
+    /// probability per parameter point with its confidence interval; CSV of the runs and of
+    /// the points, PNG of probability against the swept key.
+    Ensemble(ensemble::EnsembleArgs),
     /// Draw a PNG figure from run files: plan view, accumulation rate, centreline profile.
     Plot(plot::PlotArgs),
     /// Run the analytic cases at doubling resolutions: error, order and wall time per level;
@@ -83,6 +89,9 @@ fn main() -> ExitCode {
         Command::Check { scene, overrides } => check(&scene, &overrides),
         Command::Plot(args) => plot::run(args),
         Command::Verify(args) => verify::run(args),
+        Command::Ensemble(args) => {
+            parse_overrides(&args.sets).and_then(|sets| ensemble::run(args, &sets))
+        }
         Command::Compare {
             scenes,
             seeds,

@@ -359,3 +359,22 @@ pub fn render(chart: &LineChart) -> Result<(Image, ChartFrame)> {
         frame,
     ))
 }
+
+/// A probability (0 … 1) against a parameter: one series per curve, markers joined by lines,
+/// with a vertical bar from `ci` (lower, upper) at each point.
+pub fn probability_chart(
+    title: &str,
+    x: Axis,
+    y_name: &str,
+    curves: Vec<(String, Vec<f64>, Vec<f64>, Vec<(f64, f64)>)>,
+) -> LineChart {
+    let mut chart = LineChart::new(title, x, Axis::new(y_name, "1").range(-0.02, 1.02));
+    for (name, xs, p, ci) in curves {
+        chart.series.push(
+            Series::line(&name, xs, p)
+                .with_style(SeriesStyle::LineMarkers)
+                .with_errors(ci),
+        );
+    }
+    chart
+}

@@ -14,7 +14,9 @@ pub mod stats;
 pub mod sweep;
 pub mod table;
 
-pub use stats::{normal_quantile, summarise, wilson, PointSummary, Spread};
+pub use stats::{
+    normal_quantile, probability_curves, summarise, wilson, Curve, PointSummary, Spread,
+};
 pub use sweep::{split_values, Sweep};
 pub use table::{write_csv, write_summary_csv, CSV_COLUMNS, SUMMARY_COLUMNS};
 

@@ -181,6 +181,82 @@ pub fn summarise(outcomes: &[RunOutcome], confidence: f64) -> Result<Vec<PointSu
         .collect()
 }
 
+/// Trapping probability against one swept parameter: one curve per combination of the other
+/// swept keys (named after them), points in increasing x.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    pub name: String,
+    pub x: Vec<f64>,
+    pub p: Vec<f64>,
+    pub ci_low: Vec<f64>,
+    pub ci_high: Vec<f64>,
+}
+
+/// The curves of [`Curve`] with `x_key` on the x axis; `swept` are the keys that vary
+/// between points. Points without a probability (every run failed) are left out.
+pub fn probability_curves(
+    points: &[PointSummary],
+    x_key: &str,
+    swept: &[&str],
+) -> Result<Vec<Curve>> {
+    let mut curves: Vec<Curve> = Vec::new();
+    for pt in points {
+        let Some((_, xv)) = pt.overrides.iter().find(|(k, _)| k == x_key) else {
+            return Err(Error::arg(
+                "--x",
+                x_key,
+                &format!("one of the swept keys: {}", swept.join(", ")),
+            ));
+        };
+        let x: f64 = xv.trim().parse().map_err(|_| {
+            Error::arg(
+                x_key,
+                xv,
+                "a number, to be drawn on the x axis of the probability plot",
+            )
+        })?;
+        if !pt.trap_probability.is_finite() {
+            continue;
+        }
+        let others: Vec<String> = pt
+            .overrides
+            .iter()
+            .filter(|(k, _)| k != x_key && swept.contains(&k.as_str()))
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
+        let name = if others.is_empty() {
+            format!("{:.0} % Wilson interval", 100.0 * pt.confidence)
+        } else {
+            others.join(", ")
+        };
+        let c = match curves.iter_mut().position(|c| c.name == name) {
+            Some(k) => &mut curves[k],
+            None => {
+                curves.push(Curve {
+                    name,
+                    x: vec![],
+                    p: vec![],
+                    ci_low: vec![],
+                    ci_high: vec![],
+                });
+                curves.last_mut().expect("pushed")
+            }
+        };
+        c.x.push(x);
+        c.p.push(pt.trap_probability);
+        c.ci_low.push(pt.ci_low);
+        c.ci_high.push(pt.ci_high);
+    }
+    for c in &mut curves {
+        let mut order: Vec<usize> = (0..c.x.len()).collect();
+        order.sort_by(|&a, &b| c.x[a].total_cmp(&c.x[b]));
+        let pick = |v: &[f64]| order.iter().map(|&k| v[k]).collect::<Vec<f64>>();
+        (c.x, c.p, c.ci_low, c.ci_high) =
+            (pick(&c.x), pick(&c.p), pick(&c.ci_low), pick(&c.ci_high));
+    }
+    Ok(curves)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -267,5 +343,50 @@ mod tests {
         assert_eq!((s[0].ci_low, s[0].ci_high), wilson(2.0, 3.0, 0.95).unwrap());
         assert_eq!((s[1].runs, s[1].failed, s[1].logs_supplied), (2, 1, 1.0));
         assert_eq!(s[1].trap_probability, 0.0);
+    }
+
+    #[test]
+    fn curves_follow_the_swept_key_and_refuse_a_word_on_the_x_axis() {
+        let pt = |l: &str, q: &str, p: f64| PointSummary {
+            overrides: vec![
+                ("l".into(), l.into()),
+                ("q".into(), q.into()),
+                ("fixed".into(), "1".into()),
+            ],
+            runs: 10,
+            failed: 0,
+            logs_supplied: 10.0,
+            logs_trapped: 10.0 * p,
+            trap_probability: p,
+            ci_low: p / 2.0,
+            ci_high: p.max(0.5),
+            confidence: 0.95,
+            accumulation_rate: Spread::of([p]),
+            backwater_rise_m: Spread::of([]),
+            wall_s: Spread::of([1.0]),
+        };
+        let pts = [
+            pt("4.0", "10", 0.5),
+            pt("2", "10", 0.1),
+            pt("4.0", "20", 0.7),
+        ];
+        let c = probability_curves(&pts, "l", &["l", "q"]).unwrap();
+        assert_eq!(c.len(), 2);
+        assert_eq!(c[0].name, "q = 10");
+        assert_eq!(
+            (c[0].x.clone(), c[0].p.clone()),
+            (vec![2.0, 4.0], vec![0.1, 0.5])
+        );
+        assert_eq!(c[0].ci_low, vec![0.05, 0.25]);
+        assert_eq!(c[1].x, vec![4.0]);
+        let e = probability_curves(&pts, "nope", &["l", "q"])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("nope") && e.contains("l, q"), "{e}");
+        let words = [pt("long", "10", 0.5)];
+        let e = probability_curves(&words, "l", &["l"])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("long"), "{e}");
     }
 }
