@@ -1,0 +1,114 @@
+//! `driftwood ensemble`: one row per run and per point, the probability of each point from
+//! its runs with the Wilson interval, a PNG, failed runs in their rows, bad arguments refused
+//! before any run.
+use std::path::Path;
+use std::process::Command;
+
+fn scene() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/tests/pier_pair_small.toml")
+}
+
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    // The override column is quoted only when it holds a comma; these have none.
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (head, rows)
+}
+
+#[test]
+fn a_sweep_gives_a_row_per_run_and_point_and_a_failed_point_keeps_its_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let prefix = dir.path().join("out/pp");
+    let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
+        .arg("ensemble")
+        .arg(scene())
+        .args(["--seeds", "3", "--first-seed", "5", "-q"])
+        .args(["--set", "driftwood.classes[0].length_m=1.0,-2.0,4.0"])
+        .args(["--set", "time.end_s=6.0", "-o"])
+        .arg(&prefix)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (head, runs) = csv(&dir.path().join("out/pp_runs.csv"));
+    let col = |name: &str| head.iter().position(|h| h == name).unwrap();
+    assert_eq!(runs.len(), 9);
+    let seeds: Vec<&str> = runs.iter().map(|r| r[col("seed")].as_str()).collect();
+    assert_eq!(seeds, ["5", "6", "7", "5", "6", "7", "5", "6", "7"]);
+    for r in &runs {
+        let bad = r[col("overrides")].contains("=-2.0");
+        assert_eq!(!r[col("error")].is_empty(), bad, "{r:?}");
+        if bad {
+            assert!(r[col("error")].contains("length_m"), "{r:?}");
+        } else {
+            assert_eq!(r[col("logs_supplied")], "1");
+            assert_eq!(r[col("simulated_s")].parse::<f64>().unwrap(), 6.0);
+        }
+    }
+    let (shead, points) = csv(&dir.path().join("out/pp_summary.csv"));
+    let scol = |name: &str| shead.iter().position(|h| h == name).unwrap();
+    assert_eq!(points.len(), 3);
+    assert_eq!(points[1][scol("failed")], "3");
+    assert_eq!(points[1][scol("trap_probability")], "NaN");
+    for (p, rows) in [(0, &runs[0..3]), (2, &runs[6..9])] {
+        let trapped: f64 = rows
+            .iter()
+            .map(|r| r[col("logs_trapped")].parse::<f64>().unwrap())
+            .sum();
+        let pt = &points[p];
+        assert_eq!(pt[scol("logs_trapped")].parse::<f64>().unwrap(), trapped);
+        let prob: f64 = pt[scol("trap_probability")].parse().unwrap();
+        assert!((prob - trapped / 3.0).abs() < 1e-12);
+        let (lo, hi): (f64, f64) = (
+            pt[scol("ci_low")].parse().unwrap(),
+            pt[scol("ci_high")].parse().unwrap(),
+        );
+        assert!(lo <= prob && prob <= hi && hi - lo > 0.3, "{pt:?}");
+    }
+    let png = std::fs::read(dir.path().join("out/pp.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    assert!(stdout.contains("P(trap)"), "{stdout}");
+}
+
+#[test]
+fn bad_arguments_are_refused_before_any_run() {
+    for (args, expect) in [
+        (vec!["--seeds", "0"], "--seeds"),
+        (vec!["--confidence", "1.5"], "--confidence"),
+        (
+            vec![
+                "--set",
+                "driftwood.classes[0].length_m=1,2",
+                "--x",
+                "time.end_s",
+            ],
+            "one of the swept keys",
+        ),
+        (vec!["--set", "a=1", "--set", "a=2"], "each key once"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
+            .arg("ensemble")
+            .arg(scene())
+            .args(&args)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(expect), "{args:?}: {stderr}");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "{args:?}"
+        );
+    }
+}
