@@ -42,7 +42,10 @@ pub struct DerivedFields {
     pub v_contra: Vec<f64>,
 }
 
-/// Wall-clock seconds spent in each part of [`Model::step`] since the model was built.
+/// Wall-clock seconds spent in each part of [`Model::step`] since the model was built, and
+/// how often each part was entered (so that a test can tell a part that never ran from one
+/// that ran fast, without timing anything). The flow solver's own terms are counted in
+/// [`crate::flow::SourceWork`]; [`Model::term_work`] puts both together.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepTiming {
     /// The flow solver (all stages, sources, boundaries).
@@ -51,6 +54,12 @@ pub struct StepTiming {
     pub dem_s: f64,
     /// Handing the drag impulses back to the flow.
     pub reaction_s: f64,
+    /// Calls of the flow solver's step.
+    pub flow_calls: u64,
+    /// Calls of the driftwood's advance (one per coupled step).
+    pub dem_calls: u64,
+    /// Calls of the reaction hand-back.
+    pub reaction_calls: u64,
 }
 
 #[derive(Debug)]
@@ -117,15 +126,18 @@ impl Model {
             let t0 = Instant::now();
             d.advance(&self.grid, &self.state, dt, dry)?;
             self.timing.dem_s += t0.elapsed().as_secs_f64();
+            self.timing.dem_calls += 1;
         }
         let t0 = Instant::now();
         self.solver
             .step(&self.grid, &mut self.state, dt, self.time_s)?;
         self.timing.flow_s += t0.elapsed().as_secs_f64();
+        self.timing.flow_calls += 1;
         if let Some(d) = self.dem.as_mut() {
             let t0 = Instant::now();
             d.apply_reaction(&self.grid, &mut self.state, self.rho, dry);
             self.timing.reaction_s += t0.elapsed().as_secs_f64();
+            self.timing.reaction_calls += 1;
         }
         self.time_s += dt;
         Ok(())
@@ -137,6 +149,7 @@ impl Model {
         self.solver
             .step(&self.grid, &mut self.state, dt, self.time_s)?;
         self.timing.flow_s += t0.elapsed().as_secs_f64();
+        self.timing.flow_calls += 1;
         self.time_s += dt;
         Ok(())
     }
@@ -191,6 +204,48 @@ impl Model {
         }
     }
 
+    /// The work of every term this model evaluates, since it was built (the spin-up included:
+    /// the solver's counters are not reset with the clock), as (name, count, unit): the
+    /// shallow-water update and each term the solver holds in cell evaluations (cells ×
+    /// stages), the driftwood in element sub-steps and the reaction in calls. A term that the
+    /// scene does not have is not listed, because it is not built.
+    pub fn term_work(&self) -> Vec<(String, u64, &'static str)> {
+        let w = &self.solver.work;
+        let cells = self.grid.n_cells() as u64;
+        let mut out = vec![(
+            "shallow water".to_string(),
+            w.stages * cells,
+            "cell evaluations",
+        )];
+        for (k, d) in self.solver.drag.iter().enumerate() {
+            out.push((
+                d.name().to_string(),
+                w.drag_cells.get(k).copied().unwrap_or(0),
+                "cell evaluations",
+            ));
+        }
+        if self.solver.eddy.is_some() {
+            out.push((
+                "eddy viscosity".to_string(),
+                w.eddy_cells,
+                "cell evaluations",
+            ));
+        }
+        if let Some(d) = &self.dem {
+            out.push((
+                "driftwood DEM".to_string(),
+                d.timings().element_substeps,
+                "element sub-steps",
+            ));
+            out.push((
+                "driftwood reaction".to_string(),
+                self.timing.reaction_calls,
+                "calls",
+            ));
+        }
+        out
+    }
+
     /// Names of the physics terms that this model evaluates each step.
     pub fn active_terms(&self) -> Vec<String> {
         let mut t = vec![format!(
@@ -225,5 +280,149 @@ impl Model {
             t.push("driftwood reaction on the flow (eqs. 18-20, first term)".into());
         }
         t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! "Leave out what the scene does not need" (DESIGN §5): a scene without logs, trees, piers
+    //! or eddy viscosity builds none of them and never enters them. Asserted on what was built
+    //! and on call and work counters, never on time.
+    use crate::{Scene, Simulation};
+
+    const LEAN: &str = r#"
+title = "flow only: Manning friction, no eddy viscosity, no trees, no piers, no logs"
+[grid]
+kind = "meander"
+width_m = 50.0
+cells_along = 60
+cells_across = 10
+theta0_deg = 30.0
+wavelength_m = 500.0
+bends = 1
+straight_in_m = 100.0
+straight_out_m = 100.0
+[bed]
+slope = 0.01
+[flow]
+manning_n = 0.04
+[initial]
+kind = "normal_depth"
+spinup_s = 0.0
+[boundaries.upstream]
+kind = "discharge"
+discharge_m3s = 200.0
+[boundaries.downstream]
+kind = "normal_depth"
+[time]
+end_s = 1000.0
+"#;
+
+    /// The same channel with every optional flow term.
+    fn full() -> String {
+        let mut s = LEAN.replace(
+            "[flow]\nmanning_n = 0.04\n",
+            "[flow]\nmanning_n = 0.04\n[flow.eddy_viscosity]\nalpha = 0.07\n",
+        );
+        s.push_str(
+            r#"
+[[piers]]
+s_m = 350.0
+n_m = 0.0
+width_m = 1.0
+length_m = 5.0
+[[trees]]
+s_from_m = 150.0
+s_to_m = 300.0
+n_from_m = -25.0
+n_to_m = -12.0
+stem_diameter_m = 0.3
+density_per_m2 = 0.04
+"#,
+        );
+        s
+    }
+
+    fn run(text: &str, steps: u64) -> Simulation {
+        let scene = Scene::from_toml(text, "<test>", std::path::Path::new(".")).expect("scene");
+        let mut sim = Simulation::new(scene).expect("builds");
+        for _ in 0..steps {
+            sim.step().expect("step");
+        }
+        sim
+    }
+
+    fn drag_names(sim: &Simulation) -> Vec<&'static str> {
+        sim.model.solver.drag.iter().map(|d| d.name()).collect()
+    }
+
+    #[test]
+    fn a_flow_only_scene_builds_and_enters_nothing_else() {
+        let steps = 25;
+        let sim = run(LEAN, steps);
+        let m = &sim.model;
+        let cells = m.grid.n_cells() as u64;
+        // not built
+        assert!(m.dem.is_none(), "no logs: no DEM");
+        assert!(
+            m.solver.eddy.is_none(),
+            "eddy viscosity off: no diffusion pass"
+        );
+        assert_eq!(
+            drag_names(&sim),
+            ["bed friction (Manning)"],
+            "no tree or pier term"
+        );
+        assert!(m.trees.is_empty() && m.piers.is_empty());
+        let terms = m.active_terms().join("\n");
+        for absent in ["eddy", "trees", "pier", "driftwood"] {
+            assert!(!terms.contains(absent), "{absent} in {terms}");
+        }
+        // never entered: zero calls, zero work, and not a single clock reading
+        let t = m.timing;
+        assert_eq!((t.dem_calls, t.reaction_calls), (0, 0));
+        assert_eq!((t.dem_s, t.reaction_s), (0.0, 0.0));
+        assert_eq!(t.flow_calls, steps);
+        let w = &m.solver.work;
+        assert_eq!(w.stages, 2 * steps, "second order: two stages a step");
+        assert_eq!(w.eddy_cells, 0);
+        // friction sees every cell once per stage, nothing else is listed
+        assert_eq!(w.drag_cells, [2 * steps * cells]);
+        let summary = sim.summary();
+        assert!(summary.dem.is_none());
+        let names: Vec<&str> = summary.terms.iter().map(|t| t.0.as_str()).collect();
+        assert_eq!(names, ["shallow water", "bed friction (Manning)"]);
+        assert_eq!(summary.terms[0].1, 2 * steps * cells);
+        let text = summary.to_string();
+        assert!(
+            !text.contains("driftwood") && !text.contains("eddy"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn the_same_channel_with_every_flow_term_counts_each() {
+        // the counterpart: the counters above are zero because the terms are absent, not
+        // because nothing is counted
+        let steps = 10;
+        let sim = run(&full(), steps);
+        let m = &sim.model;
+        let cells = m.grid.n_cells() as u64;
+        assert_eq!(
+            drag_names(&sim),
+            [
+                "bed friction (Manning)",
+                "riparian trees (vegetation drag)",
+                "pier drag"
+            ]
+        );
+        let w = &m.solver.work;
+        assert_eq!(w.drag_cells, vec![2 * steps * cells; 3]);
+        // every cell's stresses at least once per stage (a block recomputes one row upstream)
+        assert!(w.eddy_cells >= 2 * steps * cells, "{}", w.eddy_cells);
+        let names: Vec<String> = sim.summary().terms.into_iter().map(|t| t.0).collect();
+        assert_eq!(names.len(), 5, "{names:?}");
+        assert_eq!(names[4], "eddy viscosity");
+        assert!(m.dem.is_none() && m.timing.dem_calls == 0);
     }
 }

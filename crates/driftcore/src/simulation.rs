@@ -50,6 +50,9 @@ pub struct RunSummary {
     pub reference_wall_s: Option<f64>,
     /// The driftwood's own phases (sampling, neighbour list, contacts, bodies, ...), if any.
     pub dem: Option<crate::dem::DemTimings>,
+    /// Work of every term the model evaluates, spin-up included (`Model::term_work`): terms
+    /// the scene does not have are not built and not listed.
+    pub terms: Vec<(String, u64, &'static str)>,
 }
 
 impl std::fmt::Display for RunSummary {
@@ -110,6 +113,18 @@ impl std::fmt::Display for RunSummary {
                 f,
                 "; {:.3} s wall per simulated second",
                 self.wall_s / self.simulated_s
+            )?;
+        }
+        if !self.terms.is_empty() {
+            let parts: Vec<String> = self
+                .terms
+                .iter()
+                .map(|(name, n, unit)| format!("{name} {:.3e} {unit}", *n as f64))
+                .collect();
+            write!(
+                f,
+                "\nterms evaluated (spin-up included): {}",
+                parts.join(", ")
             )?;
         }
         Ok(())
@@ -559,6 +574,7 @@ impl Simulation {
             timing: self.model.timing,
             reference_wall_s: self.reference.as_ref().map(|_| self.reference_wall_s),
             dem: self.model.dem.as_ref().map(|d| d.timings()),
+            terms: self.model.term_work(),
         }
     }
 

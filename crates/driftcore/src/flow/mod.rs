@@ -15,5 +15,5 @@ pub mod state;
 
 pub use boundary::{Downstream, Hydrograph, Upstream};
 pub use reconstruction::Limiter;
-pub use solver::{BoundaryVolumes, FlowParams, FlowSolver, Order};
+pub use solver::{BoundaryVolumes, FlowParams, FlowSolver, Order, SourceWork};
 pub use state::FlowState;

@@ -124,6 +124,21 @@ struct Scratch {
     parallel: bool,
 }
 
+/// Work done by the optional terms since the solver was built: cell evaluations (cells ×
+/// stages; rows a block recomputes from its upstream neighbour included), counted per row
+/// where the term is entered, so a term that is not in the scene shows no work at all. The
+/// counts are integers added per row, so they cost nothing measurable and do not depend on
+/// the number of threads (every block is counted once per stage).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SourceWork {
+    /// Stages run (two per step at second order, one at first).
+    pub stages: u64,
+    /// Cells passed to each drag term, in the order of [`FlowSolver::drag`].
+    pub drag_cells: Vec<u64>,
+    /// Cells whose eddy stresses were evaluated (0 without eddy viscosity).
+    pub eddy_cells: u64,
+}
+
 /// Water volume crossing the open boundaries [m³], accumulated over the run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BoundaryVolumes {
@@ -140,6 +155,8 @@ pub struct FlowSolver {
     pub drag: Vec<Box<dyn DragTerm>>,
     pub eddy: Option<EddyViscosity>,
     pub volumes: BoundaryVolumes,
+    /// What the optional terms did ([`SourceWork`]).
+    pub work: SourceWork,
     scratch: Scratch,
 }
 
@@ -181,6 +198,7 @@ impl FlowSolver {
             drag,
             eddy,
             volumes: BoundaryVolumes::default(),
+            work: SourceWork::default(),
             scratch,
         };
         let blocks = (grid.n_cells().div_ceil(BLOCK_CELLS)).clamp(1, MAX_BLOCKS);
@@ -384,6 +402,15 @@ impl FlowSolver {
                 .zip(out.hv.chunks_mut(cells))
                 .for_each(|(((b, h), hu), hv)| b.advance::<SECOND>(&ctx, h, hu, hv));
         }
+        let work = &mut self.work;
+        work.stages += 1;
+        work.drag_cells.resize(self.drag.len(), 0);
+        for b in blocks.iter() {
+            work.eddy_cells += b.eddy_cells;
+            for n in work.drag_cells.iter_mut() {
+                *n += b.drag_cells;
+            }
+        }
         if let Some(eddy) = self.eddy.as_mut() {
             eddy.set_dt_limit(
                 blocks
@@ -470,6 +497,10 @@ struct Block {
     inflow: f64,
     outflow: f64,
     dt_diffusion: f64,
+    /// Cells of the last stage passed to the drag terms and whose eddy stresses were
+    /// evaluated ([`SourceWork`]).
+    drag_cells: u64,
+    eddy_cells: u64,
 }
 
 impl Block {
@@ -489,6 +520,8 @@ impl Block {
             inflow: 0.0,
             outflow: 0.0,
             dt_diffusion: f64::INFINITY,
+            drag_cells: 0,
+            eddy_cells: 0,
         }
     }
 
@@ -515,6 +548,8 @@ impl Block {
         self.inflow = 0.0;
         self.outflow = 0.0;
         self.dt_diffusion = f64::INFINITY;
+        self.drag_cells = 0;
+        self.eddy_cells = 0;
         // The rows upstream of the block that its first face row needs (recomputed here rather
         // than shared: the same functions of the same input give the same bits).
         for r in r0.saturating_sub(if wide { 2 } else { 1 })..=r0 {
@@ -644,6 +679,7 @@ impl Block {
         let eddy = s
             .eddy
             .expect("stresses are computed with eddy viscosity only");
+        self.eddy_cells += s.grid.nj as u64;
         let west = if r > 0 {
             Some(&self.centre[(r - 1) % 3][..])
         } else {
@@ -823,6 +859,7 @@ impl Block {
             residual,
             drag_k,
             first_bad,
+            drag_cells,
             ..
         } = self;
         // Every row cut to its length, so that indices below it need no bounds check.
@@ -942,6 +979,7 @@ impl Block {
             zero_dry(h, hu, hv, dry);
         } else {
             drag_k.fill(0.0);
+            *drag_cells += nj as u64;
             for term in s.drag {
                 term.add_coefficient(cells.start, h, drag_k);
             }
