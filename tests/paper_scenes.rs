@@ -6,7 +6,7 @@
 //! a pier, a tree or another log.
 mod common;
 
-use driftcore::coupling::{STATE_NOT_SUPPLIED, STATE_PASSED, STATE_TRAPPED};
+use driftcore::coupling::STATE_TRAPPED;
 use driftcore::ensemble::{self, RunSpec};
 use driftcore::{Scene, Simulation};
 
@@ -83,62 +83,6 @@ fn diagnostic(sim: &Simulation, name: &str) -> f64 {
     sim.diagnostics_row()[k]
 }
 
-/// No supplied log on a dry cell, none inside an obstacle or another log beyond 5 % of d.
-fn assert_physical(sim: &Simulation) {
-    let d = sim.model.dem.as_ref().expect("driftwood");
-    let sys = &d.system;
-    let states = d.slot_states();
-    let dry = sim.model.solver.params.dry_depth;
-    let live: Vec<usize> = (0..sys.n_logs())
-        .filter(|&k| !matches!(states[k], STATE_PASSED | STATE_NOT_SUPPLIED))
-        .collect();
-    let mut worst_obstacle = 0.0f64;
-    for &k in &live {
-        for e in sys.element_range(k) {
-            let c = sys.element_cell(e);
-            assert!(
-                sim.model.state.h[c] > dry,
-                "log {k} element {e} sits on dry cell {c} (h = {:.2e} m)",
-                sim.model.state.h[c]
-            );
-            let p = sys.element_position(e);
-            let r = 0.5 * sys.element_diameter(e);
-            for ob in sys.obstacles() {
-                if let Some(t) = ob.contact(p, r) {
-                    worst_obstacle = worst_obstacle.max(t.overlap / (2.0 * r));
-                }
-            }
-        }
-    }
-    assert!(
-        worst_obstacle < 0.05,
-        "an element overlaps a pier or tree by {:.1} % of d",
-        100.0 * worst_obstacle
-    );
-    let elems: Vec<(usize, [f64; 2], f64)> = live
-        .iter()
-        .flat_map(|&k| {
-            sys.element_range(k)
-                .map(move |e| (k, sys.element_position(e), sys.element_diameter(e)))
-        })
-        .collect();
-    let mut worst_pair = 0.0f64;
-    for (a, &(ka, pa, da)) in elems.iter().enumerate() {
-        for &(kb, pb, db) in &elems[a + 1..] {
-            if ka == kb {
-                continue;
-            }
-            let gap = (pa[0] - pb[0]).hypot(pa[1] - pb[1]) - 0.5 * (da + db);
-            worst_pair = worst_pair.max(-gap / da.min(db));
-        }
-    }
-    assert!(
-        worst_pair < 0.05,
-        "two logs overlap by {:.1} % of d",
-        100.0 * worst_pair
-    );
-}
-
 #[test]
 fn straight_channel_piers_trap_logs_and_the_water_rises_upstream_of_the_jam() {
     let sim = run(straight(
@@ -167,7 +111,7 @@ fn straight_channel_piers_trap_logs_and_the_water_rises_upstream_of_the_jam() {
         upstream > 0.0,
         "mean rise over s = 100 … 140 m is {upstream}"
     );
-    assert_physical(&sim);
+    common::assert_physical(&sim);
 }
 
 #[test]
@@ -236,7 +180,7 @@ fn meander_piers_trap_logs() {
         diagnostic(&sim, "logs_passed")
     );
     assert!(trapped >= 3, "only {trapped} logs trapped");
-    assert_physical(&sim);
+    common::assert_physical(&sim);
 }
 
 #[test]
@@ -270,5 +214,5 @@ fn riparian_trees_on_the_bar_trap_logs() {
         .count();
     eprintln!("bar with trees, 20 stems, 80 s: {by_trees} logs trapped by the trees");
     assert!(by_trees >= 1, "no log trapped by the trees");
-    assert_physical(&sim);
+    common::assert_physical(&sim);
 }

@@ -1,5 +1,7 @@
-//! Shared helpers of the validation tests: load a scene from `scenes/`, override keys, run.
+//! Shared helpers of the validation tests: load a scene from `scenes/`, override keys, run;
+//! the physical checks of a driftwood state.
 #![allow(dead_code)]
+use driftcore::coupling::{STATE_NOT_SUPPLIED, STATE_PASSED};
 use driftcore::{Scene, Simulation};
 use std::path::PathBuf;
 
@@ -43,4 +45,95 @@ pub fn l1_linf(
         .map(|c| if mask(c) { area[c] } else { 0.0 })
         .collect();
     driftcore::analytic::norms(numeric, exact, &w)
+}
+
+/// The largest overlaps of a driftwood state, as fractions of the element diameter.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Overlaps {
+    /// Element inside a pier or a tree (over its diameter d).
+    pub obstacle: f64,
+    /// Elements of two different logs (over the smaller d).
+    pub pair: f64,
+}
+
+/// No supplied log on a dry cell, none inside an obstacle or another log beyond 5 % of d.
+/// Returns the largest overlaps found.
+pub fn assert_physical(sim: &Simulation) -> Overlaps {
+    let d = sim.model.dem.as_ref().expect("driftwood");
+    let sys = &d.system;
+    let states = d.slot_states();
+    let dry = sim.model.solver.params.dry_depth;
+    // Slots and DEM logs differ in order: a log's slot is `slot_of_log`.
+    let live: Vec<usize> = (0..sys.n_logs())
+        .filter(|&k| {
+            let slot = d.slot_of_log[k];
+            slot != usize::MAX && !matches!(states[slot], STATE_PASSED | STATE_NOT_SUPPLIED)
+        })
+        .collect();
+    let mut worst_obstacle = 0.0f64;
+    for &k in &live {
+        for e in sys.element_range(k) {
+            let c = sys.element_cell(e);
+            assert!(
+                sim.model.state.h[c] > dry,
+                "log {k} element {e} sits on dry cell {c} (h = {:.2e} m) at t = {} s",
+                sim.model.state.h[c],
+                sim.model.time_s
+            );
+            let p = sys.element_position(e);
+            let r = 0.5 * sys.element_diameter(e);
+            for ob in sys.obstacles() {
+                if let Some(t) = ob.contact(p, r) {
+                    worst_obstacle = worst_obstacle.max(t.overlap / (2.0 * r));
+                }
+            }
+        }
+    }
+    assert!(
+        worst_obstacle < 0.05,
+        "an element overlaps a pier or tree by {:.1} % of d",
+        100.0 * worst_obstacle
+    );
+    let elems: Vec<(usize, [f64; 2], f64)> = live
+        .iter()
+        .flat_map(|&k| {
+            sys.element_range(k)
+                .map(move |e| (k, sys.element_position(e), sys.element_diameter(e)))
+        })
+        .collect();
+    // Pairs through a uniform bucket grid of the largest diameter: O(n) for a jam of 10⁴ elements.
+    let cell = elems.iter().map(|e| e.2).fold(0.0f64, f64::max).max(1e-9);
+    let key = |p: [f64; 2]| ((p[0] / cell).floor() as i64, (p[1] / cell).floor() as i64);
+    let mut buckets: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+    for (a, e) in elems.iter().enumerate() {
+        buckets.entry(key(e.1)).or_default().push(a);
+    }
+    let mut worst_pair = 0.0f64;
+    for (a, &(ka, pa, da)) in elems.iter().enumerate() {
+        let (ci, cj) = key(pa);
+        for di in -1..=1 {
+            for dj in -1..=1 {
+                let Some(v) = buckets.get(&(ci + di, cj + dj)) else {
+                    continue;
+                };
+                for &b in v {
+                    let (kb, pb, db) = elems[b];
+                    if b <= a || ka == kb {
+                        continue;
+                    }
+                    let gap = (pa[0] - pb[0]).hypot(pa[1] - pb[1]) - 0.5 * (da + db);
+                    worst_pair = worst_pair.max(-gap / da.min(db));
+                }
+            }
+        }
+    }
+    assert!(
+        worst_pair < 0.05,
+        "two logs overlap by {:.1} % of d",
+        100.0 * worst_pair
+    );
+    Overlaps {
+        obstacle: worst_obstacle,
+        pair: worst_pair,
+    }
 }
