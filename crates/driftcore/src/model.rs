@@ -113,7 +113,7 @@ impl Model {
 
     /// Largest stable flow step now [s].
     pub fn stable_dt(&self) -> f64 {
-        self.solver.stable_dt(&self.grid, &self.state)
+        self.solver.stable_dt(&self.grid, &self.state, self.time_s)
     }
 
     /// Advances the whole physics by `dt` [s].
@@ -123,6 +123,17 @@ impl Model {
         }
         let dry = self.solver.params.dry_depth;
         if let Some(d) = self.dem.as_mut() {
+            // The flow solver checks the state it starts from, but the logs sample it first:
+            // a NaN or negative depth put into the state from outside is reported here, with
+            // its cell, rather than as whatever it does to the logs.
+            if let Some(c) = self.state.first_invalid() {
+                return Err(crate::flow::solver::invalid_state_error(
+                    &self.state,
+                    c,
+                    self.grid.nj,
+                    self.time_s,
+                ));
+            }
             let t0 = Instant::now();
             d.advance(&self.grid, &self.state, dt, dry)?;
             self.timing.dem_s += t0.elapsed().as_secs_f64();

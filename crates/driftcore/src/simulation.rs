@@ -257,7 +257,27 @@ impl Simulation {
         if sim.model.dem.is_some() && sim.scene.file.output.backwater_reference {
             sim.reference = Some(sim.reference_model()?);
         }
+        // A fixed step above the CFL limit of the initial state is a scene error, before any
+        // output is opened; [`Simulation::step`] checks it again every step as the flow changes.
+        sim.check_fixed_dt()?;
         Ok(sim)
+    }
+
+    /// `time.fixed_dt_s`, if set, against the CFL limit of the state now.
+    fn check_fixed_dt(&self) -> Result<()> {
+        let Some(fixed) = self.fixed_dt_s else {
+            return Ok(());
+        };
+        let stable = self.model.stable_dt();
+        if fixed > stable * (1.0 + 1e-12) {
+            let t = self.model.time_s;
+            return Err(self.scene.locate_error(Error::arg(
+                "time.fixed_dt_s",
+                fixed,
+                &format!("at most the CFL limit, {stable:.4e} s at t = {t:.3} s (or remove it for the adaptive step)"),
+            )));
+        }
+        Ok(())
     }
 
     /// The scene without driftwood, in the flow state the model has now (after its spin-up,
@@ -470,13 +490,7 @@ impl Simulation {
         let stable = self.model.stable_dt();
         let mut dt = match self.fixed_dt_s {
             Some(fixed) => {
-                if fixed > stable * (1.0 + 1e-12) {
-                    return Err(self.scene.locate_error(Error::arg(
-                        "time.fixed_dt_s",
-                        fixed,
-                        &format!("at most the CFL limit, {stable:.4e} s at t = {t:.3} s (or remove it for the adaptive step)"),
-                    )));
-                }
+                self.check_fixed_dt()?;
                 fixed
             }
             None => stable.min(self.max_dt_s),

@@ -21,7 +21,8 @@
 //!
 //! Time: SSP-RK2 (Heun) or forward Euler (first order), the point-implicit drag terms after
 //! each stage, so steady states do not depend on dt. Adaptive step
-//! dt = C min_wet A / Σ_f L_f (|u·n_f| + √(g h)), and the diffusion limit with eddy viscosity.
+//! dt = C min A / Σ_f L_f (|u·n_f| + √(g h)) over the cells holding water (u = 0 below the dry
+//! depth) and the inflow ghosts of dry inlet cells, and the diffusion limit with eddy viscosity.
 //!
 //! Implementation: a stage is one pass over the grid. The grid is cut into blocks of whole rows
 //! (i constant). A block walks its rows downstream, keeping what it needs in small ring buffers
@@ -117,6 +118,9 @@ struct Scratch {
     inflow_q: Vec<f64>,
     /// 1 / cell area [1/m²]: the updates and the CFL step multiply instead of dividing.
     inv_area: Vec<f64>,
+    /// √(g |∇z_b| / ℓ) per cell [1/s], ℓ = A / Σ_f L_f: the inverse of the time in which the
+    /// bed slope alone accelerates water across the cell (see [`FlowSolver::stable_dt`]).
+    inv_dt_gravity: Vec<f64>,
     blocks: Vec<Block>,
     /// Rows per block (the last one may have fewer).
     block_rows: usize,
@@ -187,6 +191,7 @@ impl FlowSolver {
             q2: FlowState::zeros(nc),
             inflow_q: vec![0.0; grid.nj],
             inv_area: grid.metrics.area.iter().map(|a| 1.0 / a).collect(),
+            inv_dt_gravity: inverse_gravity_times(grid, params.g),
             blocks: vec![],
             block_rows: 0,
             parallel: nc >= PARALLEL_MIN_CELLS,
@@ -217,15 +222,17 @@ impl FlowSolver {
             .collect();
     }
 
-    /// Largest stable time step for the current state [s] (∞ for a dry domain).
-    pub fn stable_dt(&self, grid: &Grid, state: &FlowState) -> f64 {
+    /// Largest stable time step for the state at time `time_s` [s] (∞ for a domain without
+    /// water and without inflow).
+    pub fn stable_dt(&self, grid: &Grid, state: &FlowState, time_s: f64) -> f64 {
         let (nj, g, dry) = (grid.nj, self.params.g, self.params.dry_depth);
         let m = &grid.metrics;
         let inv_area = &self.scratch.inv_area;
+        let inv_dt_gravity = &self.scratch.inv_dt_gravity;
         // The largest inverse limit Σ_f L_f (|u·n_f| + √(g h)) / A of the cells of row i: dt
         // without a division per cell. Every array is sliced to the row first, so the loop has
         // no bounds checks.
-        let row_rate = |i: usize| -> f64 {
+        let row_rate = |i: usize| -> (f64, f64) {
             let (c, w, e, s) = (i * nj, i * nj, (i + 1) * nj, i * (nj + 1));
             let (h, hu, hv, inv_a) = (
                 &state.h[c..c + nj],
@@ -248,42 +255,85 @@ impl FlowSolver {
                 )
             };
             let faces = [xi(w), xi(e), eta(s), eta(s + 1)];
-            let mut max: f64 = 0.0;
+            let inv_g = &inv_dt_gravity[c..c + nj];
+            let (mut max, mut max_g): (f64, f64) = (0.0, 0.0);
             for j in 0..nj {
-                let inv_h = 1.0 / h[j];
+                // A cell at or below the dry depth keeps its water and sends it downhill
+                // through the hydrostatic reconstruction at the celerity √(g h), with u = v = 0
+                // as in the stages: it counts too (negligible next to any wet cell, but a
+                // domain of thin films left on a slope must not get an unbounded step).
+                let inv_h = if h[j] > dry { 1.0 / h[j] } else { 0.0 };
                 let (u, v) = (hu[j] * inv_h, hv[j] * inv_h);
                 let cw = (g * h[j]).sqrt();
                 let mut sum = 0.0;
                 for (nx, ny, len) in &faces {
                     sum += len[j] * ((u * nx[j] + v * ny[j]).abs() + cw);
                 }
-                if h[j] > dry {
-                    max = max.max(sum * inv_a[j]);
+                max = max.max(sum * inv_a[j]);
+                if h[j] > 0.0 {
+                    max_g = max_g.max(inv_g[j]);
                 }
             }
-            max
+            (max, max_g)
         };
-        // The maximum is exact in any order, so the split does not change the result.
-        let rows_rate = |rows: &Range<usize>| rows.clone().map(row_rate).fold(0.0, f64::max);
+        // The maxima are exact in any order, so the split does not change the result.
+        let both_max = |a: (f64, f64), b: (f64, f64)| (a.0.max(b.0), a.1.max(b.1));
+        let rows_rate = |rows: &Range<usize>| rows.clone().map(row_rate).fold((0.0, 0.0), both_max);
         let blocks = &self.scratch.blocks;
-        let rate = if self.scratch.parallel {
+        let (rate, rate_g) = if self.scratch.parallel {
             blocks
                 .par_iter()
                 .map(|b| rows_rate(&b.rows))
-                .reduce(|| 0.0, f64::max)
+                .reduce(|| (0.0, 0.0), both_max)
         } else {
             blocks
                 .iter()
                 .map(|b| rows_rate(&b.rows))
-                .fold(0.0, f64::max)
+                .fold((0.0, 0.0), both_max)
         };
+        // A dry inlet cell under a discharge inflow: the inflow ghost's wave speed |u_b| + c_b
+        // at its face (on a wet inlet the ghost is tied to the cell by the Riemann invariant
+        // and the cell's own speed bounds it). Without it a discharge into a dry channel would
+        // get an unbounded first step.
+        let mut rate = rate;
+        if let Upstream::Discharge {
+            hydrograph,
+            manning_n,
+        } = &self.upstream
+        {
+            if (0..nj).any(|j| state.h[j] <= dry) {
+                let q_total = hydrograph.at(time_s);
+                let weight = |j: usize| state.h[j].max(1e-3).powf(5.0 / 3.0) / manning_n;
+                let sum: f64 = (0..nj).map(|j| weight(j) * m.xi_len[j]).sum();
+                for j in (0..nj).filter(|&j| state.h[j] <= dry) {
+                    let q = q_total * weight(j) / sum;
+                    if q > 0.0 {
+                        let hb = inflow_depth(q, state.h[j], 0.0, g);
+                        let speed = q / hb + (g * hb).sqrt();
+                        rate = rate.max(m.xi_len[j] * speed * inv_area[j]);
+                    }
+                }
+            }
+        }
         let dt_wave = if rate > 0.0 {
             1.0 / rate
         } else {
             f64::INFINITY
         };
         let dt_diff = self.eddy.as_ref().map_or(f64::INFINITY, |e| e.dt_limit());
-        (self.params.cfl * dt_wave).min(dt_diff)
+        // The bed slope accelerates water by g |∇z_b| within the step, which the wave speeds
+        // of the state at its start do not see: a film at rest (u = 0, c ≈ 0) on a steep bed
+        // gets a step of minutes, leaves the predictor at u* = g |∇z_b| dt and the corrector
+        // then moves u* dt ≫ ℓ of water out of its cell (a negative depth; found by the
+        // stability suite with films of ~1e-6 m left on a 1/10 slope). So also
+        // g |∇z_b| dt² ≤ C ℓ in every cell holding water; in a flowing river this is far
+        // above the CFL step (metres of water: c dt ≈ C ℓ with g |∇z_b| dt ≪ c).
+        let dt_gravity = if rate_g > 0.0 {
+            self.params.cfl.sqrt() / rate_g
+        } else {
+            f64::INFINITY
+        };
+        (self.params.cfl * dt_wave).min(dt_diff).min(dt_gravity)
     }
 
     /// Advances the state by `dt` from time `time_s` (boundary values are taken at the stage
@@ -339,6 +389,7 @@ impl FlowSolver {
             blocks,
             block_rows,
             parallel,
+            ..
         } = &mut self.scratch;
         let (input, base, out): (&FlowState, Option<&FlowState>, &mut FlowState) = match stage {
             Stage::Predictor => (state, None, q1),
@@ -419,6 +470,16 @@ impl FlowSolver {
                     .fold(f64::INFINITY, f64::min),
             );
         }
+        // The state the step started from: a NaN or a negative depth there did not come from
+        // this solver (its own output is checked below before it is accepted) but from outside
+        // it — a caller writing the state, or a source added after the step. Each block reports
+        // the lowest bad cell of the rows it loaded, every row is loaded by its own block, so
+        // the minimum is the lowest bad cell of the grid.
+        if stage == Stage::Predictor {
+            if let Some(c) = blocks.iter().filter_map(|b| b.bad_input).min() {
+                return Err(invalid_state_error(input, c, nj, time_s));
+            }
+        }
         // Blocks are in row order and each reports its first bad cell: the first found is the
         // lowest index.
         if let Some(c) = blocks.iter().find_map(|b| b.first_bad) {
@@ -494,6 +555,8 @@ struct Block {
     /// Results of the last stage: first bad cell, boundary mass fluxes Σ_j F L [m³/s] (of the
     /// first and the last block), smallest diffusion limit of the block's rows [s].
     first_bad: Option<usize>,
+    /// Lowest cell of the rows loaded in the stage whose input is NaN or has a negative depth.
+    bad_input: Option<usize>,
     inflow: f64,
     outflow: f64,
     dt_diffusion: f64,
@@ -517,6 +580,7 @@ impl Block {
             residual: vec![[0.0; 3]; nj],
             drag_k: vec![0.0; nj],
             first_bad: None,
+            bad_input: None,
             inflow: 0.0,
             outflow: 0.0,
             dt_diffusion: f64::INFINITY,
@@ -545,6 +609,7 @@ impl Block {
         let eddy = s.eddy.is_some();
         let wide = SECOND || eddy;
         self.first_bad = None;
+        self.bad_input = None;
         self.inflow = 0.0;
         self.outflow = 0.0;
         self.dt_diffusion = f64::INFINITY;
@@ -599,17 +664,22 @@ impl Block {
         }
     }
 
-    /// Cell-centre states of row `r` (u = v = 0 in dry cells).
+    /// Cell-centre states of row `r` (u = v = 0 in dry cells); notes the row's first cell with
+    /// a NaN or a negative depth in `bad_input` (the values are read here anyway).
     fn load_centres(&mut self, s: &StageCtx, r: usize) {
         let nj = s.grid.nj;
         let q = s.input;
         let cells = r * nj..(r + 1) * nj;
+        let cells_start = cells.start;
+        let mut bad = false;
         let rows = q.h[cells.clone()]
             .iter()
             .zip(&q.hu[cells.clone()])
             .zip(&q.hv[cells.clone()])
             .zip(&s.grid.z_bed[cells]);
         for (p, (((&h, &hu), &hv), &z)) in self.centre[r % 3].iter_mut().zip(rows) {
+            // `FlowState::is_valid`, on the values at hand (`!(h >= 0)` holds for a NaN too).
+            bad |= !(h >= 0.0 && h < f64::INFINITY && hu.is_finite() && hv.is_finite());
             let (u, v) = if h > s.dry {
                 let inv_h = 1.0 / h;
                 (hu * inv_h, hv * inv_h)
@@ -621,6 +691,13 @@ impl Block {
                 eta: h + z,
                 u,
                 v,
+            };
+        }
+        if bad {
+            let first = (cells_start..cells_start + nj).find(|&c| !q.is_valid(c));
+            self.bad_input = match (self.bad_input, first) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
             };
         }
     }
@@ -1012,6 +1089,66 @@ impl Block {
     }
 }
 
+/// √(g |∇z_b| / ℓ) of every cell [1/s]: |∇z_b| the steepest bed difference to a neighbour over
+/// the distance between the centres, ℓ = A / Σ_f L_f the cell's CFL length.
+fn inverse_gravity_times(grid: &Grid, g: f64) -> Vec<f64> {
+    let (ni, nj) = (grid.ni, grid.nj);
+    let m = &grid.metrics;
+    let z = &grid.z_bed;
+    (0..ni * nj)
+        .map(|c| {
+            let (i, j) = (c / nj, c % nj);
+            let mut nb = Vec::with_capacity(4);
+            if i > 0 {
+                nb.push(c - nj);
+            }
+            if i + 1 < ni {
+                nb.push(c + nj);
+            }
+            if j > 0 {
+                nb.push(c - 1);
+            }
+            if j + 1 < nj {
+                nb.push(c + 1);
+            }
+            let slope = nb
+                .iter()
+                .map(|&k| {
+                    let d = (m.xc[k] - m.xc[c]).hypot(m.yc[k] - m.yc[c]);
+                    (z[k] - z[c]).abs() / d
+                })
+                .fold(0.0, f64::max);
+            let perimeter = m.xi_len[c]
+                + m.xi_len[c + nj]
+                + m.eta_len[i * (nj + 1) + j]
+                + m.eta_len[i * (nj + 1) + j + 1];
+            let ell = m.area[c] / perimeter;
+            (g * slope / ell).sqrt()
+        })
+        .collect()
+}
+
+/// The error for cell `c` of a state that holds a NaN or a negative depth at the start of a
+/// step, at time `time_s` (see [`FlowState::first_invalid`]).
+pub(crate) fn invalid_state_error(state: &FlowState, c: usize, nj: usize, time_s: f64) -> Error {
+    let (h, qx, qy) = (state.h[c], state.hu[c], state.hv[c]);
+    let what = if !(h.is_finite() && qx.is_finite() && qy.is_finite()) {
+        format!("NaN or infinite state (h = {h}, hu = {qx}, hv = {qy})")
+    } else {
+        format!("negative depth h = {h:.3e} m")
+    };
+    Error::Numerical {
+        time_s,
+        i: c / nj,
+        j: c % nj,
+        message: format!(
+            "{what} in the state at the start of the step (not produced by the flow solver, \
+             whose every step is checked: written into the state from outside, or by a source \
+             applied after the step)"
+        ),
+    }
+}
+
 /// Limited slopes [h, η, u, v] of cell `q` between its neighbours `a` (backward) and `b`.
 #[inline]
 fn limited(lim: Limiter, a: &FaceSide, q: &FaceSide, b: &FaceSide) -> [f64; 4] {
@@ -1276,6 +1413,40 @@ length_m = 5.0
                     &format!("order {order}, blocks of {rows} rows"),
                 );
             }
+        }
+    }
+
+    #[test]
+    fn a_bad_state_written_from_outside_is_reported_with_its_cell_and_time() {
+        let text = MEANDER.replace("ORDER", "2");
+        let scene = Scene::from_toml(&text, "<test meander>", std::path::Path::new(".")).unwrap();
+        let mut sim = Simulation::new(scene).unwrap();
+        let m = &mut sim.model;
+        let nj = m.grid.nj;
+        for (i, j, h, hu) in [(40, 7, -0.01, 0.0), (3, 20, 1.0, f64::NAN)] {
+            let c = i * nj + j;
+            let kept = (m.state.h[c], m.state.hu[c]);
+            (m.state.h[c], m.state.hu[c]) = (h, hu);
+            let before = m.state.clone();
+            let t = m.time_s;
+            let err = m.step(1e-3).unwrap_err();
+            match &err {
+                Error::Numerical {
+                    time_s,
+                    i: ei,
+                    j: ej,
+                    message,
+                } => {
+                    assert_eq!((*ei, *ej), (i, j), "{err}");
+                    assert_eq!(*time_s, t, "{err}");
+                    assert!(message.contains("start of the step"), "{err}");
+                }
+                e => panic!("{e}"),
+            }
+            assert_eq!(m.state.h.len(), before.h.len());
+            assert!(m.state.h[c] == h || h.is_nan());
+            (m.state.h[c], m.state.hu[c]) = kept;
+            m.step(1e-3).unwrap();
         }
     }
 
