@@ -8,11 +8,13 @@
 //! - [`grid`]: `Grid` from the generators, a scene, a node file or numpy node arrays;
 //! - [`simulation`]: `Simulation` (run, step, output, fields as numpy arrays, diagnostics);
 //! - [`analytic`]: the exact solutions of `driftcore::analytic`, vectorised over numpy arrays;
+//! - [`ensemble`]: batches of seeded runs (rayon), the Wilson interval, the probability PNG;
 //! - [`arrays`]: numpy arrays from the core's flat vectors.
 use pyo3::prelude::*;
 
 mod analytic;
 mod arrays;
+mod ensemble;
 mod errors;
 mod grid;
 mod scene;
@@ -35,5 +37,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     analytic::register(m)?;
     verify::register(m)?;
+    ensemble::register(m)?;
     Ok(())
 }

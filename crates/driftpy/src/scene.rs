@@ -264,6 +264,18 @@ impl PyScene {
         })
     }
 
+    /// Pickling (e.g. to send a scene to Dask workers): the scene is its text, name and base
+    /// directory, rebuilt with ``Scene.from_toml`` (a grid from ``with_grid`` is a file path in
+    /// the text, readable only on this machine).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(PyObject, (String, String, PathBuf))> {
+        let s = &slf.get().scene;
+        let from_toml = slf.get_type().getattr("from_toml")?.unbind();
+        Ok((
+            from_toml,
+            (s.text.clone(), s.source.clone(), s.base_dir.clone()),
+        ))
+    }
+
     /// The scene's TOML text (for a dict scene, the text it was written as).
     #[getter]
     fn text(&self) -> &str {

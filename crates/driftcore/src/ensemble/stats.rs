@@ -116,7 +116,18 @@ pub fn wilson(k: f64, n: f64, confidence: f64) -> Result<(f64, f64)> {
     let z2n = z * z / n;
     let centre = (p + z2n / 2.0) / (1.0 + z2n);
     let half = z / (1.0 + z2n) * (p * (1.0 - p) / n + z2n / (4.0 * n)).sqrt();
-    Ok(((centre - half).max(0.0), (centre + half).min(1.0)))
+    // At k = 0 (k = n) the bound is 0 (1) exactly; the formula leaves round-off there.
+    let lo = if k == 0.0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let hi = if k == n {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
+    Ok((lo, hi))
 }
 
 /// One parameter point of an ensemble, over its seeds.
@@ -300,6 +311,11 @@ mod tests {
         assert!(close(wilson(5.0, 10.0, 0.95).unwrap(), (0.2366, 0.7634)));
         assert!(close(wilson(10.0, 10.0, 0.95).unwrap(), (0.7225, 1.0)));
         assert!(close(wilson(8.0, 50.0, 0.95).unwrap(), (0.0834, 0.2852)));
+        for n in 1..200 {
+            let n = n as f64;
+            assert_eq!(wilson(0.0, n, 0.9).unwrap().0, 0.0, "0 of {n}");
+            assert_eq!(wilson(n, n, 0.9).unwrap().1, 1.0, "{n} of {n}");
+        }
         let wide = wilson(5.0, 10.0, 0.99).unwrap();
         assert!(wide.0 < 0.2366 && wide.1 > 0.7634);
         assert!(wilson(1.0, 2.0, 1.0)

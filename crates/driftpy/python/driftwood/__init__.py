@@ -35,6 +35,7 @@ from ._core import (
     verify_cases,
 )
 from . import analytic
+from .ensemble import ensemble, plot_trapping_probability, trapping_probability
 
 __all__ = [
     "ArgumentError",
@@ -54,6 +55,9 @@ __all__ = [
     "Simulation",
     "__version__",
     "analytic",
+    "ensemble",
+    "plot_trapping_probability",
+    "trapping_probability",
     "verify",
     "verify_cases",
 ]

@@ -1,0 +1,106 @@
+//! The compiled half of `driftwood.ensemble`: runs a batch of (seed, overrides) of one scene
+//! through `driftcore::ensemble::run_many` (rayon, shared spin-ups, GIL released), the
+//! Wilson interval, and the probability PNG (driftplot). Building the table, the sweep and
+//! the Dask submission are in `python/driftwood/ensemble.py`.
+use crate::errors::{to_py, CoreResultExt};
+use crate::scene::{to_toml, PyScene};
+use driftcore::ensemble::{self, RunSpec};
+use driftcore::Error;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::PathBuf;
+
+/// Runs ``runs`` — a list of ``(seed, [(key, value), ...])`` — of ``scene`` in parallel on
+/// all cores and returns one dict per run, in order: seed, accumulation_rate, logs_supplied,
+/// logs_trapped, logs_passed, backwater_rise_m, backwater_rise_s_m, simulated_s, wall_s,
+/// spinup_wall_s, error (None, or the message of the run that failed: a failed run does
+/// not stop the others). Runs that differ only in ``[driftwood]`` share one spin-up.
+#[pyfunction]
+fn run_ensemble(
+    py: Python<'_>,
+    scene: &Bound<'_, PyScene>,
+    runs: &Bound<'_, PyList>,
+) -> PyResult<Vec<PyObject>> {
+    let mut specs = Vec::with_capacity(runs.len());
+    for run in runs.iter() {
+        let (seed, overrides): (u64, Vec<(String, Bound<'_, PyAny>)>) =
+            run.extract().map_err(|_| {
+                to_py(Error::arg(
+                    "runs",
+                    run.repr().map(|r| r.to_string()).unwrap_or_default(),
+                    "a list of (seed, [(key, value), ...]) with seed an int >= 0",
+                ))
+            })?;
+        let overrides = overrides
+            .iter()
+            .map(|(k, v)| Ok((k.clone(), to_toml(v, k)?.to_string())))
+            .collect::<PyResult<Vec<_>>>()?;
+        specs.push(RunSpec { seed, overrides });
+    }
+    let base = &scene.get().scene;
+    let outcomes = py.allow_threads(|| {
+        let jobs: Vec<_> = specs.iter().map(|s| (base, s.clone())).collect();
+        ensemble::run_many(&jobs, |_, _| {})
+    });
+    outcomes
+        .iter()
+        .map(|o| {
+            let d = PyDict::new(py);
+            d.set_item("seed", o.seed)?;
+            d.set_item("accumulation_rate", o.accumulation_rate)?;
+            d.set_item("logs_supplied", o.logs_supplied)?;
+            d.set_item("logs_trapped", o.logs_trapped)?;
+            d.set_item("logs_passed", o.logs_passed)?;
+            d.set_item("backwater_rise_m", o.backwater_rise_m)?;
+            d.set_item("backwater_rise_s_m", o.backwater_rise_s_m)?;
+            d.set_item("simulated_s", o.simulated_s)?;
+            d.set_item("wall_s", o.wall_s)?;
+            d.set_item("spinup_wall_s", o.spinup_wall_s)?;
+            d.set_item("error", o.error.as_deref())?;
+            Ok(d.into_any().unbind())
+        })
+        .collect()
+}
+
+/// The Wilson score interval ``(low, high)`` of ``k`` successes in ``n`` trials at
+/// ``confidence`` (two-sided).
+#[pyfunction]
+#[pyo3(signature = (k, n, confidence = 0.95))]
+fn wilson_interval(k: f64, n: f64, confidence: f64) -> PyResult<(f64, f64)> {
+    ensemble::wilson(k, n, confidence).py()
+}
+
+/// Draws probability curves to a PNG: ``curves`` is a list of ``(name, x, p, low, high)``.
+#[pyfunction]
+#[pyo3(signature = (path, curves, x_label, title = ""))]
+fn probability_png(
+    path: PathBuf,
+    curves: Vec<(String, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)>,
+    x_label: &str,
+    title: &str,
+) -> PyResult<()> {
+    let chart = driftplot::chart::probability_chart(
+        title,
+        driftplot::Axis::new(x_label, ""),
+        "trapping probability",
+        curves
+            .into_iter()
+            .map(|(name, x, p, lo, hi)| (name, x, p, lo.into_iter().zip(hi).collect()))
+            .collect(),
+    );
+    driftplot::chart::line_chart(&chart, &path)
+        .map(|_| ())
+        .map_err(|e| {
+            to_py(Error::Output {
+                path,
+                message: e.to_string(),
+            })
+        })
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(run_ensemble, m)?)?;
+    m.add_function(wrap_pyfunction!(wilson_interval, m)?)?;
+    m.add_function(wrap_pyfunction!(probability_png, m)?)?;
+    Ok(())
+}

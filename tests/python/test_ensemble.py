@@ -1,0 +1,126 @@
+"""Ensembles from Python: one row per point and seed, failed runs in their rows, the same
+rows on a Dask cluster as in one local call, trapping probability with the Wilson interval,
+the PNG."""
+
+from __future__ import annotations
+
+import math
+import pickle
+
+import pytest
+
+import driftwood as dw
+from conftest import SCENES
+
+PAIR = SCENES / "tests" / "pier_pair_small.toml"
+LENGTH = "driftwood.classes[0].length_m"
+
+
+def _scene(end_s: float = 15.0):
+    return dw.Scene(PAIR).with_override("time.end_s", end_s)
+
+
+def test_a_sweep_gives_one_row_per_point_and_seed():
+    runs = dw.ensemble(_scene(4.0), seeds=3, first_seed=7, sweep={LENGTH: [1.0, 4.0]})
+    assert list(runs.columns[:2]) == [LENGTH, "seed"]
+    assert runs.attrs["parameters"] == [LENGTH]
+    assert len(runs) == 6
+    assert list(runs[LENGTH]) == [1.0, 1.0, 1.0, 4.0, 4.0, 4.0]
+    assert list(runs["seed"]) == [7, 8, 9, 7, 8, 9]
+    assert runs["error"].isna().all(), runs["error"].tolist()
+    assert (runs["logs_supplied"] == 1).all()
+    assert (runs["simulated_s"] == 4.0).all()
+    assert (runs["wall_s"] > 0).all()
+    # Points that change together, combined with the sweep: 2 x 2 points, 1 seed.
+    both = dw.ensemble(
+        _scene(1.0),
+        seeds=1,
+        sweep={LENGTH: [1.0, 2.0]},
+        points=[{"piers[0].n_m": -1.5, "piers[1].n_m": 1.5}, {"piers[0].n_m": -2.0, "piers[1].n_m": 2.0}],
+    )
+    assert len(both) == 4
+    assert list(both.columns[:3]) == [LENGTH, "piers[0].n_m", "piers[1].n_m"]
+    assert list(both["piers[1].n_m"]) == [1.5, 2.0, 1.5, 2.0]
+    ds = dw.ensemble(_scene(1.0), seeds=2, sweep={LENGTH: [1.0, 2.0]}, output="xarray")
+    assert dict(ds.sizes) == {LENGTH: 2, "seed": 2}
+    assert ds["logs_supplied"].values.tolist() == [[1.0, 1.0], [1.0, 1.0]]
+
+
+def test_a_failing_run_is_reported_in_its_row_and_the_others_go_on():
+    runs = dw.ensemble(_scene(2.0), seeds=2, sweep={LENGTH: [2.0, -1.0, "long"]})
+    assert len(runs) == 6
+    bad = runs[runs[LENGTH].astype(str) != "2.0"]
+    good = runs[runs[LENGTH].astype(str) == "2.0"]
+    assert good["error"].isna().all()
+    assert bad["error"].notna().all()
+    assert all("length_m" in e for e in bad["error"]), bad["error"].tolist()
+    assert bad["logs_supplied"].isna().all()
+    p = dw.trapping_probability(runs)
+    assert list(p["failed"]) == [0, 2, 2]
+    assert math.isnan(p["trap_probability"].iloc[1])
+
+
+def test_bad_arguments_raise_argument_error_naming_them():
+    for kwargs, word in [
+        ({"output": "csv"}, "output"),
+        ({"seeds": 0}, "seeds"),
+        ({"sweep": {LENGTH: 2.0}}, LENGTH),
+        ({"sweep": {LENGTH: [1.0]}, "points": [{LENGTH: 2.0}]}, "also in sweep"),
+    ]:
+        with pytest.raises(dw.ArgumentError, match=word.replace("[", r"\[").replace("]", r"\]")):
+            dw.ensemble(_scene(1.0), **kwargs)
+
+
+def test_trapping_probability_and_its_interval_come_from_the_runs(tmp_path):
+    runs = dw.ensemble(_scene(), seeds=6, sweep={LENGTH: [1.0, 4.0]})
+    assert runs["error"].isna().all(), runs["error"].tolist()
+    p = dw.trapping_probability(runs, confidence=0.9)
+    assert list(p[LENGTH]) == [1.0, 4.0]
+    for _, row in p.iterrows():
+        mine = runs[runs[LENGTH] == row[LENGTH]]
+        trapped = mine["logs_trapped"].sum()
+        assert row["runs"] == 6 and row["logs_supplied"] == 6
+        assert row["logs_trapped"] == trapped
+        assert row["trap_probability"] == pytest.approx(trapped / 6, abs=1e-15)
+        assert (row["ci_low"], row["ci_high"]) == dw._core.wilson_interval(trapped, 6, 0.9)
+        assert row["ci_low"] <= row["trap_probability"] <= row["ci_high"]
+    # The short log goes through the 2 m gap; the 4 m one is held across it at least once.
+    assert p["logs_trapped"].iloc[0] == 0
+    assert p["logs_trapped"].iloc[1] >= 1
+    # Known Wilson values (95 %): 0 of 10 -> [0, 0.2775], 5 of 10 -> [0.2366, 0.7634].
+    assert dw._core.wilson_interval(0, 10) == pytest.approx((0.0, 0.2775), abs=1e-4)
+    assert dw._core.wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)
+    p["L/B"] = p[LENGTH] / 2.0
+    png = tmp_path / "p.png"
+    dw.plot_trapping_probability(p, x="L/B", path=png, title="test")
+    assert png.read_bytes()[1:4] == b"PNG"
+    with pytest.raises(dw.ArgumentError, match="nope"):
+        dw.plot_trapping_probability(p, x="nope", path=png)
+
+
+def test_a_scene_pickles_to_the_same_scene():
+    s = _scene()
+    t = pickle.loads(pickle.dumps(s))
+    assert (t.text, t.source, t.base_dir) == (s.text, s.source, s.base_dir)
+
+
+def test_a_dask_cluster_gives_exactly_the_rows_of_the_serial_run():
+    distributed = pytest.importorskip("distributed")
+    scene = _scene()
+    sweep = {LENGTH: [1.0, 4.0, -3.0]}
+    serial = dw.ensemble(scene, seeds=3, sweep=sweep)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster, distributed.Client(cluster) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        remote = dw.ensemble(scene, seeds=3, sweep=sweep, client=client, runs_per_task=2)
+        pids = set(client.run(lambda: __import__("os").getpid()).values())
+    assert len(pids) == 2
+    assert len(remote) == len(serial) == 9
+    keep = [c for c in serial.columns if c not in ("wall_s", "spinup_wall_s")]
+    for c in keep:
+        a, b = serial[c].tolist(), remote[c].tolist()
+        same = [x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y)) for x, y in zip(a, b)]
+        assert all(same), (c, a, b)
+    assert serial["error"].notna().sum() == 3
+    assert serial["logs_trapped"].sum() >= 1
