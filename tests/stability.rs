@@ -676,3 +676,317 @@ fn contact_stiffness_1e9_with_automatic_dt_dem() {
         m.max_boundary_overlap
     );
 }
+
+/// Live (supplied, not passed) DEM logs.
+fn live_logs(sim: &Simulation) -> Vec<usize> {
+    let d = sim.model.dem.as_ref().unwrap();
+    let states = d.slot_states();
+    (0..d.system.n_logs())
+        .filter(|&k| {
+            let slot = d.slot_of_log[k];
+            slot != usize::MAX && !matches!(states[slot], STATE_PASSED | STATE_NOT_SUPPLIED)
+        })
+        .collect()
+}
+
+/// No element of a live log on a cell at or below the dry depth; returns how many elements
+/// were checked.
+fn assert_no_log_on_dry_cells(sim: &Simulation, name: &str) -> usize {
+    let d = sim.model.dem.as_ref().unwrap();
+    let dry = sim.model.solver.params.dry_depth;
+    let mut n = 0;
+    for k in live_logs(sim) {
+        for e in d.system.element_range(k) {
+            let c = d.system.element_cell(e);
+            assert!(
+                sim.model.state.h[c] > dry,
+                "{name}: log {k} element {e} on dry cell {c} (h = {:.2e} m) at t = {} s",
+                sim.model.state.h[c],
+                sim.model.time_s
+            );
+            n += 1;
+        }
+    }
+    n
+}
+
+#[test]
+fn logs_supplied_over_a_dry_bar() {
+    // The reduced meander of the paper scenes with a point bar 6 m high on the inner bank of
+    // each bend, so that the bar stands out of the water (normal depth 1.3 m). Twenty 5 m logs are
+    // supplied over the whole width of the first bend, bar included: the supply may only
+    // place them on wet cells (dem/supply.rs), and the dry-cell rule (dem/mod.rs) must keep
+    // every element off dry cells afterwards, however the logs drift along the bar's shore.
+    let o: Vec<(&str, String)> = vec![
+        ("grid.bends", "2".into()),
+        ("grid.wavelength_m", "400.0".into()),
+        ("grid.straight_in_m", "60.0".into()),
+        ("grid.straight_out_m", "60.0".into()),
+        ("grid.cells_along", "110".into()),
+        ("grid.cells_across", "10".into()),
+        ("bed.point_bar", "{ height_m = 6.0, extent = 0.5 }".into()),
+        ("initial.spinup_s", "300.0".into()),
+        ("driftwood.supply[0].count", "20".into()),
+        ("driftwood.classes[0].length_m", "5.0".into()),
+        ("driftwood.supply[0].s_from_m", "100.0".into()),
+        ("driftwood.supply[0].s_to_m", "240.0".into()),
+        ("driftwood.supply[0].n_from_m", "-24.0".into()),
+        ("driftwood.supply[0].n_to_m", "24.0".into()),
+        ("time.end_s", "30.0".into()),
+    ];
+    let mut s = common::scene("paper/meander_piers.toml", &o);
+    s.file.piers.clear();
+    let mut sim = Simulation::new(s).unwrap_or_else(|e| panic!("dry bar: {e}"));
+    // The supply region has dry cells (else the test would prove nothing).
+    let g = &sim.model.grid;
+    let dry = sim.model.solver.params.dry_depth;
+    let dry_in_region = (0..g.n_cells())
+        .filter(|&c| {
+            let (s, n) = g.cell_sn(c);
+            (100.0..240.0).contains(&s) && (-24.0..24.0).contains(&n) && sim.model.state.h[c] <= dry
+        })
+        .count();
+    assert!(
+        dry_in_region > 10,
+        "only {dry_in_region} dry cells in the supply region"
+    );
+    let placed = assert_no_log_on_dry_cells(&sim, "dry bar, at supply");
+    let bound = 3.0 * (G * 3.0).sqrt();
+    let mut checked = 0;
+    let m = drive(
+        &mut sim,
+        "dry bar",
+        f64::INFINITY,
+        |_| bound,
+        |sim| {
+            checked += assert_no_log_on_dry_cells(sim, "dry bar");
+        },
+    );
+    m.print(
+        "20 logs supplied over a dry point bar, meander 110×10 cells, 30 s",
+        &format!("bound 3 √(g · 3 m) = {bound:.1} m/s"),
+    );
+    let o = common::assert_physical(&sim);
+    eprintln!(
+        "  {dry_in_region} dry cells in the supply region; {placed} elements placed, all on wet cells; {checked} element-steps checked; dry-cell stops {}; overlaps at the end {:.2e} d (logs), {:.2e} d (obstacles)",
+        m.dry_stops, o.pair, o.obstacle
+    );
+}
+
+#[test]
+fn logs_leave_through_the_outflow_boundary() {
+    // Thirty 4 m logs supplied 10–35 m above the outlet of a 100 m channel (1.7 m/s): every
+    // one must leave, be counted as passed, and nothing may stay stuck at the outlet.
+    let text = log_channel(30, 4.0, 65.0, 90.0, "", 30.0).replace("s_m = 60.0", "s_m = 20.0");
+    let mut sim = build("outflow", &text);
+    let supplied = diagnostic(&sim, "logs_supplied");
+    assert_eq!(supplied, 30.0);
+    let m = drive(&mut sim, "outflow", f64::INFINITY, |_| 3.0, |_| {});
+    m.print(
+        "30 logs leaving through the outlet, 50×10 cells, 30 s",
+        "bound 3 m/s",
+    );
+    let passed = diagnostic(&sim, "logs_passed");
+    let left = live_logs(&sim);
+    eprintln!(
+        "  supplied {supplied}, passed {passed}, still in the domain {}",
+        left.len()
+    );
+    assert_eq!(passed, 30.0, "logs passed");
+    assert!(left.is_empty(), "logs stuck in the domain: {left:?}");
+    let d = sim.model.dem.as_ref().unwrap();
+    assert!(d.slot_states().iter().all(|&s| s == STATE_PASSED));
+}
+
+#[test]
+fn a_step_above_the_stability_limit_is_a_scene_error() {
+    // time.fixed_dt_s far above the CFL limit: refused when the simulation is built (before
+    // any output), naming the key, the value and the limit.
+    let base = straight_channel(0.04, "discharge_m3s = 200.0", "", 10.0);
+    let text = base.replace("end_s = 10.0", "end_s = 10.0\nfixed_dt_s = 5.0");
+    let err = Simulation::new(scene("fixed dt", &text)).unwrap_err();
+    let msg = err.to_string();
+    eprintln!("  time.fixed_dt_s = 5: {msg}");
+    assert!(matches!(err, Error::SceneValue { .. }), "{err:?}");
+    assert!(
+        msg.contains("time.fixed_dt_s")
+            && msg.contains("= 5")
+            && msg.contains("at most the CFL limit"),
+        "{msg}"
+    );
+    // A fixed step below the limit runs (the check is not stricter than the limit).
+    let stable = build("adaptive", &base).model.stable_dt();
+    let ok = base.replace(
+        "end_s = 10.0",
+        &format!("end_s = 10.0\nfixed_dt_s = {:?}", 0.5 * stable),
+    );
+    let mut sim = build("fixed dt ok", &ok);
+    let m = drive(&mut sim, "fixed dt ok", 2.0, |_| 10.0, |_| {});
+    assert!(m.steps > 0);
+    // dem.dt_s above the explicit limit for k_n = 1e9: refused with the limit.
+    let text = log_channel(
+        5,
+        4.0,
+        30.0,
+        50.0,
+        "normal_stiffness_n_per_m = 1e9\ndt_s = 1e-3",
+        1.0,
+    );
+    let err = Simulation::new(scene("dem dt", &text)).unwrap_err();
+    let msg = err.to_string();
+    eprintln!("  dem.dt_s = 1e-3 at k_n = 1e9: {msg}");
+    assert!(matches!(err, Error::SceneValue { .. }), "{err:?}");
+    assert!(
+        msg.contains("dem.dt_s")
+            && msg.contains("0.001")
+            && msg.contains("at most the stability limit"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_state_broken_on_purpose_stops_with_cell_and_time_and_the_output_stays_readable() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("broken.h5");
+    let text = straight_channel(
+        0.04,
+        "discharge_m3s = 200.0",
+        "[output]\ninterval_s = 0.5",
+        10.0,
+    );
+    let mut sim = build("broken", &text);
+    sim.open_output(&path).unwrap();
+    sim.run_until(2.0, |_| true).unwrap();
+    let saved = sim.saved_steps;
+    let (i, j) = (17, 4);
+    let c = sim.model.grid.cell(i, j);
+    let t_break = sim.model.time_s;
+    sim.model.state.h[c] = -0.25;
+    let err = sim.run(|_| true).unwrap_err();
+    let msg = err.to_string();
+    eprintln!("  h = -0.25 m forced into cell (i={i}, j={j}) at t = {t_break} s: {msg}");
+    match &err {
+        Error::Numerical {
+            time_s,
+            i: ei,
+            j: ej,
+            ..
+        } => {
+            assert_eq!((*ei, *ej), (i, j), "{msg}");
+            assert_eq!(*time_s, t_break, "{msg}");
+        }
+        e => panic!("not a numerical failure: {e}"),
+    }
+    assert!(
+        msg.contains("negative depth") && msg.contains("(i=17, j=4)"),
+        "{msg}"
+    );
+    assert_eq!(sim.saved_steps, saved, "nothing saved after the failure");
+    drop(sim);
+    let f = driftcore::output::RunFile::open(&path).expect("the output stays readable");
+    let times = f.flow_times().to_vec();
+    eprintln!("  {} saved steps readable: {times:?}", times.len());
+    assert_eq!(times.len(), saved);
+    assert!((times[times.len() - 1] - 2.0).abs() < 1e-9, "{times:?}");
+    for k in 0..times.len() {
+        let fr = f.flow_frame(k).unwrap();
+        assert!(fr.depth.iter().all(|h| h.is_finite() && *h >= 0.0));
+    }
+}
+
+#[test]
+fn two_thousand_logs_jam_against_piers() {
+    // 2,000 logs 3 m × 0.3 m (10 elements each, 20,000 elements, 35 % of the area) supplied
+    // over s = 20 … 195 m of a 30 m channel (h_n = 1.47 m, 1.36 m/s), eleven piers 1 m wide
+    // at s = 200 m with gaps of 1.5 m. Contact stiffness 1e6 N/m (as the DEM's own jam test;
+    // the default 1e7 takes 3.2 × the sub-steps). The full case is 120 s:
+    // STABILITY_JAM_SECONDS=120 runs it (about 10 min on 2 cores); by default 10 s, in which
+    // the front of the supply packs against the piers.
+    let seconds: f64 = std::env::var("STABILITY_JAM_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10.0);
+    let piers: String = (0..11)
+        .map(|k| {
+            format!(
+                "[[piers]]\ns_m = 200.0\nn_m = {:?}\nwidth_m = 1.0\nlength_m = 1.0\n",
+                -12.5 + 2.5 * k as f64
+            )
+        })
+        .collect();
+    let text = format!(
+        r#"
+[grid]
+kind = "straight"
+length_m = 300.0
+width_m = 30.0
+cells_along = 150
+cells_across = 15
+[bed]
+slope = 0.001
+[flow]
+manning_n = 0.03
+[initial]
+kind = "normal_depth"
+spinup_s = 200.0
+[boundaries.upstream]
+kind = "discharge"
+discharge_m3s = 60.0
+[boundaries.downstream]
+kind = "normal_depth"
+[time]
+end_s = {seconds:?}
+{piers}
+[driftwood]
+seed = 11
+[[driftwood.classes]]
+name = "stem"
+length_m = 3.0
+diameter_m = 0.3
+[[driftwood.supply]]
+class = "stem"
+count = 2000
+s_from_m = 20.0
+s_to_m = 195.0
+n_from_m = -14.5
+n_to_m = 14.5
+[dem]
+normal_stiffness_n_per_m = 1e6
+"#
+    );
+    let started = Instant::now();
+    let mut sim = build("jam", &text);
+    let build_s = started.elapsed().as_secs_f64();
+    let d = sim.model.dem.as_ref().unwrap();
+    assert_eq!(d.system.n_logs(), 2000);
+    eprintln!(
+        "  jam: running {seconds} s (STABILITY_JAM_SECONDS; full case 120 s); {} elements, dt_dem {:.3e} s; built and spun up in {build_s:.1} s",
+        d.system.n_elements(),
+        d.system.dt_dem()
+    );
+    let bound = 3.0;
+    let m = drive(&mut sim, "jam", f64::INFINITY, |_| bound, |_| {});
+    m.print(
+        &format!("2,000 logs jammed against piers, 150×15 cells, {seconds} s"),
+        &format!("bound {bound} m/s"),
+    );
+    let o = common::assert_physical(&sim);
+    let d = sim.model.dem.as_ref().unwrap();
+    let jam = diagnostic(&sim, "largest_jam");
+    eprintln!(
+        "  trapped {}, passed {}, largest jam {jam} logs, contacts {}; overlaps at the end {:.2e} d (logs), {:.2e} d (piers); backwater rise {:.3} m",
+        diagnostic(&sim, "logs_trapped"),
+        diagnostic(&sim, "logs_passed"),
+        d.last_report.contacts,
+        o.pair,
+        o.obstacle,
+        diagnostic(&sim, "backwater_rise")
+    );
+    assert!(jam >= 20.0, "largest jam at the piers only {jam} logs");
+    assert!(
+        m.max_overlap < 0.05 && m.max_boundary_overlap < 0.05,
+        "overlaps over the run {} (logs), {} (piers/walls) of d",
+        m.max_overlap,
+        m.max_boundary_overlap
+    );
+}
