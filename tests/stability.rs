@@ -970,17 +970,19 @@ normal_stiffness_n_per_m = 1e6
         &format!("2,000 logs jammed against piers, 150×15 cells, {seconds} s"),
         &format!("bound {bound} m/s"),
     );
-    let o = common::assert_physical(&sim);
     let d = sim.model.dem.as_ref().unwrap();
     let jam = diagnostic(&sim, "largest_jam");
     eprintln!(
-        "  trapped {}, passed {}, largest jam {jam} logs, contacts {}; overlaps at the end {:.2e} d (logs), {:.2e} d (piers); backwater rise {:.3} m",
+        "  trapped {}, passed {}, largest jam {jam} logs, contacts {}; backwater rise {:.3} m",
         diagnostic(&sim, "logs_trapped"),
         diagnostic(&sim, "logs_passed"),
         d.last_report.contacts,
-        o.pair,
-        o.obstacle,
         diagnostic(&sim, "backwater_rise")
+    );
+    let o = common::assert_physical(&sim);
+    eprintln!(
+        "  overlaps at the end {:.2e} d (logs), {:.2e} d (piers)",
+        o.pair, o.obstacle
     );
     assert!(jam >= 20.0, "largest jam at the piers only {jam} logs");
     assert!(
