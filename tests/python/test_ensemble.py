@@ -124,3 +124,21 @@ def test_a_dask_cluster_gives_exactly_the_rows_of_the_serial_run():
         assert all(same), (c, a, b)
     assert serial["error"].notna().sum() == 3
     assert serial["logs_trapped"].sum() >= 1
+
+
+def test_ctrl_c_stops_an_ensemble_with_keyboard_interrupt():
+    import _thread
+    import threading
+
+    # Four runs of 2000 simulated seconds: minutes of work, stopped after 1 s.
+    scene = _scene(2000.0)
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            dw.ensemble(scene, seeds=4)
+    finally:
+        timer.cancel()
+    # The machinery is usable afterwards.
+    again = dw.ensemble(_scene(1.0), seeds=1)
+    assert again["error"].isna().all()

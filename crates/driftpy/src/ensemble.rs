@@ -9,12 +9,14 @@ use driftcore::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Runs ``runs`` — a list of ``(seed, [(key, value), ...])`` — of ``scene`` in parallel on
 /// all cores and returns one dict per run, in order: seed, accumulation_rate, logs_supplied,
 /// logs_trapped, logs_passed, backwater_rise_m, backwater_rise_s_m, simulated_s, wall_s,
 /// spinup_wall_s, error (None, or the message of the run that failed: a failed run does
 /// not stop the others). Runs that differ only in ``[driftwood]`` share one spin-up.
+/// Ctrl-C stops the runs after their current step and raises ``KeyboardInterrupt``.
 #[pyfunction]
 fn run_ensemble(
     py: Python<'_>,
@@ -38,10 +40,33 @@ fn run_ensemble(
         specs.push(RunSpec { seed, overrides });
     }
     let base = &scene.get().scene;
-    let outcomes = py.allow_threads(|| {
-        let jobs: Vec<_> = specs.iter().map(|s| (base, s.clone())).collect();
-        ensemble::run_many(&jobs, |_, _| {})
+    let jobs: Vec<_> = specs.iter().map(|s| (base, s.clone())).collect();
+    // The runs go on worker threads; this thread waits for them, checking for Ctrl-C every
+    // 50 ms (signals reach only the main thread): on one, the runs stop after their current
+    // step and KeyboardInterrupt is raised.
+    let stop = AtomicBool::new(false);
+    let finished = AtomicBool::new(false);
+    let mut signal: Option<PyErr> = None;
+    let outcomes = std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            let o = ensemble::run_many_until(&jobs, |_, _| {}, &stop);
+            finished.store(true, Ordering::Release);
+            o
+        });
+        while !finished.load(Ordering::Acquire) {
+            py.allow_threads(|| std::thread::sleep(std::time::Duration::from_millis(50)));
+            if signal.is_none() {
+                if let Err(e) = py.check_signals() {
+                    signal = Some(e);
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
+        }
+        py.allow_threads(|| worker.join().expect("the ensemble thread does not panic"))
     });
+    if let Some(e) = signal {
+        return Err(e);
+    }
     outcomes
         .iter()
         .map(|o| {

@@ -24,6 +24,7 @@ use crate::error::{Error, Result};
 use crate::scene::Scene;
 use crate::simulation::{FlowStart, Simulation};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// One run: the seed (`driftwood.seed`) and scene keys to set before it (`--set` syntax:
@@ -104,13 +105,18 @@ pub fn check(scene: &Scene, spec: &RunSpec) -> Result<()> {
 /// Runs one spec to the scene's end time, with its own spin-up, without output.
 pub fn run_one(scene: &Scene, spec: &RunSpec) -> RunOutcome {
     let started = Instant::now();
-    match scene_of(scene, spec).and_then(|s| run_scene(s, spec, None)) {
+    match scene_of(scene, spec).and_then(|s| run_scene(s, spec, None, &AtomicBool::new(false))) {
         Ok(o) => o,
         Err(e) => RunOutcome::failed(spec, started.elapsed().as_secs_f64(), &e),
     }
 }
 
-fn run_scene(scene: Scene, spec: &RunSpec, start: Option<&FlowStart>) -> Result<RunOutcome> {
+fn run_scene(
+    scene: Scene,
+    spec: &RunSpec,
+    start: Option<&FlowStart>,
+    stop: &AtomicBool,
+) -> Result<RunOutcome> {
     let started = Instant::now();
     let mut sim = match start {
         Some(st) => Simulation::from_flow_start(scene, st)?,
@@ -118,7 +124,7 @@ fn run_scene(scene: Scene, spec: &RunSpec, start: Option<&FlowStart>) -> Result<
     };
     let spinup_wall_s = sim.spinup.map_or(0.0, |s| s.wall_s);
     let own_spinup = if start.is_some() { 0.0 } else { spinup_wall_s };
-    sim.run(|_| true)?;
+    sim.run(|_| !stop.load(Ordering::Relaxed))?;
     let names = sim.diagnostics_series();
     let row = sim.diagnostics_row();
     let get = |name: &str| {
@@ -151,6 +157,17 @@ pub fn run_many(
     jobs: &[(&Scene, RunSpec)],
     done: impl Fn(usize, &RunOutcome) + Sync,
 ) -> Vec<RunOutcome> {
+    run_many_until(jobs, done, &AtomicBool::new(false))
+}
+
+/// [`run_many`] that stops when `stop` is set (e.g. on Ctrl-C, from another thread): the
+/// running runs end after their current step and the rest do not start; their rows carry
+/// an "interrupted" error.
+pub fn run_many_until(
+    jobs: &[(&Scene, RunSpec)],
+    done: impl Fn(usize, &RunOutcome) + Sync,
+    stop: &AtomicBool,
+) -> Vec<RunOutcome> {
     let scenes: Vec<Result<Scene>> = jobs.par_iter().map(|(s, spec)| scene_of(s, spec)).collect();
     // One spin-up per distinct flow.
     let mut keys: Vec<String> = Vec::new();
@@ -177,10 +194,10 @@ pub fn run_many(
             let started = Instant::now();
             let failed = |e: &Error| RunOutcome::failed(spec, started.elapsed().as_secs_f64(), e);
             let o = match (&scenes[k], flow_of[k]) {
+                _ if stop.load(Ordering::Relaxed) => failed(&Error::Interrupted { time_s: 0.0 }),
                 (Ok(scene), Some(f)) => match &starts[f] {
-                    Ok(start) => {
-                        run_scene(scene.clone(), spec, Some(start)).unwrap_or_else(|e| failed(&e))
-                    }
+                    Ok(start) => run_scene(scene.clone(), spec, Some(start), stop)
+                        .unwrap_or_else(|e| failed(&e)),
                     Err(e) => failed(e),
                 },
                 (Err(e), _) => failed(e),
