@@ -20,6 +20,11 @@ pub struct EnsembleArgs {
     /// --set driftwood.classes[0].length_m=2,4,6,8 (repeatable).
     #[arg(long = "set", value_name = "KEY=V1,V2,...")]
     pub sets: Vec<String>,
+    /// The swept keys change together, the k-th values of each making point k (e.g. both
+    /// piers' positions for a gap: --set piers[0].n_m=-2,-3 --set piers[1].n_m=2,3 --zip),
+    /// instead of every combination.
+    #[arg(long)]
+    pub zip: bool,
     /// The swept key on the x axis of the PNG; default the first swept key.
     #[arg(long, value_name = "KEY")]
     pub x: Option<String>,
@@ -47,7 +52,10 @@ pub fn run(a: EnsembleArgs, sets: &[(String, String)]) -> Result<(), Error> {
         )
     })?;
     let scene = Scene::from_path(&a.scene)?;
-    let sweep = Sweep::from_pairs(sets)?;
+    let sweep = match Sweep::from_pairs(sets)? {
+        s if a.zip => s.zipped()?,
+        s => s,
+    };
     let swept = sweep.swept();
     let x_key = match (&a.x, swept.first()) {
         (Some(x), _) if !swept.contains(&x.as_str()) => {
@@ -108,7 +116,13 @@ pub fn run(a: EnsembleArgs, sets: &[(String, String)]) -> Result<(), Error> {
     );
     match x_key {
         Some(x) => {
-            draw(&points, &x, &swept, &scene.file.title, a.seeds, &png)?;
+            // Zipped keys change together: one curve, not one per value of the others.
+            let grouping: Vec<&str> = if sweep.zipped {
+                vec![x.as_str()]
+            } else {
+                swept.clone()
+            };
+            draw(&points, &x, &grouping, &scene.file.title, a.seeds, &png)?;
             println!(" and {}", png.display());
         }
         None => {

@@ -112,3 +112,53 @@ fn bad_arguments_are_refused_before_any_run() {
         );
     }
 }
+
+#[test]
+fn zipped_keys_make_one_point_per_value_pair() {
+    let dir = tempfile::tempdir().unwrap();
+    let prefix = dir.path().join("gap");
+    let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
+        .arg("ensemble")
+        .arg(scene())
+        .args(["--seeds", "2", "-q", "--zip"])
+        .args([
+            "--set",
+            "piers[0].n_m=-1.5,-3.0",
+            "--set",
+            "piers[1].n_m=1.5,3.0",
+        ])
+        .args(["--set", "time.end_s=1.0", "-o"])
+        .arg(&prefix)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (head, points) = csv(&dir.path().join("gap_summary.csv"));
+    let c = head.iter().position(|h| h == "overrides").unwrap();
+    let sets: Vec<&str> = points.iter().map(|p| p[c].as_str()).collect();
+    assert_eq!(
+        sets,
+        [
+            "piers[0].n_m=-1.5;piers[1].n_m=1.5;time.end_s=1.0",
+            "piers[0].n_m=-3.0;piers[1].n_m=3.0;time.end_s=1.0"
+        ]
+    );
+    let bad = Command::new(env!("CARGO_BIN_EXE_driftwood"))
+        .arg("ensemble")
+        .arg(scene())
+        .args([
+            "--zip",
+            "--set",
+            "piers[0].n_m=-1,-2",
+            "--set",
+            "piers[1].n_m=1,2,3",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("same number of values"));
+}

@@ -124,6 +124,17 @@ fn probability_png(
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // The keys of run_ensemble's dicts: the columns of the runs CSV but the overrides (which
+    // the Python table spreads over one column per key).
+    let columns: Vec<&str> = ensemble::CSV_COLUMNS
+        .iter()
+        .copied()
+        .filter(|c| *c != "overrides")
+        .collect();
+    m.add(
+        "ENSEMBLE_COLUMNS",
+        pyo3::types::PyTuple::new(m.py(), columns)?,
+    )?;
     m.add_function(wrap_pyfunction!(run_ensemble, m)?)?;
     m.add_function(wrap_pyfunction!(wilson_interval, m)?)?;
     m.add_function(wrap_pyfunction!(probability_png, m)?)?;

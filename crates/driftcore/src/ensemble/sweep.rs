@@ -1,6 +1,6 @@
 //! Sweeps: scene keys given several values (`--set key=v1,v2,...`, or a Python dict of
 //! lists) and the parameter points they make — the cartesian product of the values of every
-//! key, the first key varying slowest.
+//! key, the first key varying slowest, or (`--zip`) the k-th values of every key together.
 use super::RunSpec;
 use crate::error::{Error, Result};
 
@@ -33,6 +33,9 @@ pub fn split_values(text: &str) -> Vec<String> {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Sweep {
     pub keys: Vec<(String, Vec<String>)>,
+    /// The swept keys change together (the k-th values of each make point k: both piers'
+    /// positions for a gap), instead of every combination.
+    pub zipped: bool,
 }
 
 impl Sweep {
@@ -57,7 +60,30 @@ impl Sweep {
             }
             keys.push((k.clone(), values));
         }
-        Ok(Sweep { keys })
+        Ok(Sweep {
+            keys,
+            zipped: false,
+        })
+    }
+
+    /// The same keys, swept together: every swept key must have the same number of values.
+    pub fn zipped(mut self) -> Result<Sweep> {
+        let counts: Vec<(String, usize)> = self
+            .keys
+            .iter()
+            .filter(|(_, v)| v.len() > 1)
+            .map(|(k, v)| (k.clone(), v.len()))
+            .collect();
+        if counts.windows(2).any(|w| w[0].1 != w[1].1) {
+            let said: Vec<String> = counts.iter().map(|(k, n)| format!("{k}: {n}")).collect();
+            return Err(Error::arg(
+                "--zip",
+                said.join(", "),
+                "the same number of values for every swept key",
+            ));
+        }
+        self.zipped = true;
+        Ok(self)
     }
 
     /// The keys with more than one value (the swept parameters).
@@ -71,6 +97,17 @@ impl Sweep {
 
     /// Every parameter point: one (key, value) per key, the first key varying slowest.
     pub fn points(&self) -> Vec<Vec<(String, String)>> {
+        if self.zipped {
+            let n = self.keys.iter().map(|(_, v)| v.len()).max().unwrap_or(1);
+            return (0..n)
+                .map(|k| {
+                    self.keys
+                        .iter()
+                        .map(|(key, v)| (key.clone(), v[if v.len() > 1 { k } else { 0 }].clone()))
+                        .collect()
+                })
+                .collect();
+        }
         let mut points = vec![Vec::new()];
         for (key, values) in &self.keys {
             points = points
@@ -132,6 +169,22 @@ mod tests {
             Sweep::default().points(),
             vec![Vec::<(String, String)>::new()]
         );
+    }
+
+    #[test]
+    fn zipped_keys_change_together() {
+        let s = Sweep::from_pairs(&pairs(&[("a", "-2,-3"), ("b", "x"), ("c", "2,3")]))
+            .unwrap()
+            .zipped()
+            .unwrap();
+        let p = s.points();
+        assert_eq!(p.len(), 2);
+        assert_eq!(p[1], pairs(&[("a", "-3"), ("b", "x"), ("c", "3")]));
+        let e = Sweep::from_pairs(&pairs(&[("a", "1,2"), ("c", "1,2,3")]))
+            .unwrap()
+            .zipped()
+            .unwrap_err();
+        assert!(e.to_string().contains("a: 2, c: 3"), "{e}");
     }
 
     #[test]

@@ -387,3 +387,4 @@ def probability_png(
     x_label: str,
     title: str = "",
 ) -> None: ...
+ENSEMBLE_COLUMNS: tuple[str, ...]

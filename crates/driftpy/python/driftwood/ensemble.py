@@ -26,20 +26,9 @@ from typing import Any, Iterable, Mapping, Sequence
 
 from . import _core
 
-#: Columns of the run table after the parameter columns, in order.
-RUN_COLUMNS = (
-    "seed",
-    "accumulation_rate",
-    "logs_supplied",
-    "logs_trapped",
-    "logs_passed",
-    "backwater_rise_m",
-    "backwater_rise_s_m",
-    "simulated_s",
-    "wall_s",
-    "spinup_wall_s",
-    "error",
-)
+#: Columns of the run table after the parameter columns, in order (those of the runs CSV of
+#: ``driftwood ensemble`` but its overrides column).
+RUN_COLUMNS = tuple(_core.ENSEMBLE_COLUMNS)
 
 
 def _points(
