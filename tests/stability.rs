@@ -992,3 +992,88 @@ normal_stiffness_n_per_m = 1e6
         m.max_boundary_overlap
     );
 }
+
+#[test]
+fn logs_driven_onto_an_island_stop_at_its_shore() {
+    // An island (a Gaussian hill 3 m high, radius 6 m, in water 1 m deep) in the middle of a
+    // straight 30 m channel, and 15 logs supplied right upstream of it, aimed at it along the
+    // flow: they reach the shore, where the water thins below their draft (grounding) and the
+    // cells are dry. The dry-cell rule (dem/mod.rs) must hold every element on wet cells.
+    let text = r#"
+[grid]
+kind = "straight"
+length_m = 120.0
+width_m = 30.0
+cells_along = 60
+cells_across = 15
+[bed]
+slope = 0.002
+[[bed.features]]
+kind = "gaussian_hill"
+s_m = 70.0
+n_m = 0.0
+radius_m = 6.0
+height_m = 3.0
+[flow]
+manning_n = 0.03
+[initial]
+kind = "normal_depth"
+spinup_s = 300.0
+[boundaries.upstream]
+kind = "discharge"
+discharge_m3s = 45.0
+[boundaries.downstream]
+kind = "normal_depth"
+[time]
+end_s = 20.0
+[driftwood]
+seed = 5
+[[driftwood.classes]]
+name = "stem"
+length_m = 4.0
+diameter_m = 0.2
+[[driftwood.supply]]
+class = "stem"
+count = 15
+s_from_m = 35.0
+s_to_m = 58.0
+n_from_m = -4.0
+n_to_m = 4.0
+orientation = "along_flow"
+"#;
+    let mut sim = build("island", text);
+    let dry = sim.model.solver.params.dry_depth;
+    let island = (0..sim.model.grid.n_cells())
+        .filter(|&c| sim.model.state.h[c] <= dry)
+        .count();
+    assert!(island >= 4, "the island has only {island} dry cells");
+    assert_no_log_on_dry_cells(&sim, "island, at supply");
+    let mut grounded = 0.0f64;
+    // Bound: u_n + 2 c_n of the approach flow (h_n = 1.0 m, u_n = 1.5 m/s): the water that
+    // runs off the island's flanks is faster than the stream but cannot outrun that.
+    let h_n = normal_depth(1.5, 0.03, 0.002);
+    let bound = 1.5 / h_n + 2.0 * (G * h_n).sqrt();
+    let m = drive(
+        &mut sim,
+        "island",
+        f64::INFINITY,
+        |_| bound,
+        |sim| {
+            assert_no_log_on_dry_cells(sim, "island");
+            grounded = grounded.max(diagnostic(sim, "logs_grounded"));
+        },
+    );
+    m.print(
+        "15 logs driven onto an island, 60×15 cells, 20 s",
+        &format!("bound u_n + 2 c_n = {bound:.2} m/s"),
+    );
+    let o = common::assert_physical(&sim);
+    eprintln!(
+        "  {island} dry cells; at most {grounded} logs grounded at once; dry-cell stops {}; overlaps at the end {:.2e} d (logs), {:.2e} d (obstacles)",
+        m.dry_stops, o.pair, o.obstacle
+    );
+    assert!(
+        m.dry_stops > 0 || grounded > 0.0,
+        "no log reached the island's shore"
+    );
+}
