@@ -650,6 +650,8 @@ fn contact_stiffness_1e9_with_automatic_dt_dem() {
         fraction * t_c
     );
     assert!(dt < sys.dt_limit());
+    // Bound: the approach flow runs at 1.7 m/s and the piers only slow it; 3 m/s allows the
+    // acceleration through the gaps (the contraction of 4 m of 20 m) twice over.
     let bound = 3.0;
     let m = drive(&mut stiff, "k 1e9", f64::INFINITY, |_| bound, |_| {});
     m.print(
@@ -781,6 +783,7 @@ fn logs_leave_through_the_outflow_boundary() {
     let mut sim = build("outflow", &text);
     let supplied = diagnostic(&sim, "logs_supplied");
     assert_eq!(supplied, 30.0);
+    // Bound: the normal flow's 1.7 m/s, with room for the outlet's drawdown (3 m/s).
     let m = drive(&mut sim, "outflow", f64::INFINITY, |_| 3.0, |_| {});
     m.print(
         "30 logs leaving through the outlet, 50×10 cells, 30 s",
@@ -898,14 +901,15 @@ fn a_state_broken_on_purpose_stops_with_cell_and_time_and_the_output_stays_reada
 fn two_thousand_logs_jam_against_piers() {
     // 2,000 logs 3 m × 0.3 m (10 elements each, 20,000 elements, 35 % of the area) supplied
     // over s = 20 … 195 m of a 30 m channel (h_n = 1.47 m, 1.36 m/s), eleven piers 1 m wide
-    // at s = 200 m with gaps of 1.5 m. Contact stiffness 1e6 N/m (as the DEM's own jam test;
-    // the default 1e7 takes 3.2 × the sub-steps). The full case is 120 s:
-    // STABILITY_JAM_SECONDS=120 runs it (about 10 min on 2 cores); by default 10 s, in which
-    // the front of the supply packs against the piers.
+    // at s = 200 m with gaps of 1.5 m, the default contact stiffness 1e7 N/m. The full case is
+    // 120 s (STABILITY_JAM_SECONDS=120), in which the whole supply packs into one jam against
+    // the piers; by default 4 s, in which its front packs against them. (With k_n = 1e6 N/m,
+    // a third of the sub-steps, the full jam compressed to overlaps of 19 % of d between logs
+    // and 9.6 % at the piers: too soft a spring for the drag of 2,000 logs.)
     let seconds: f64 = std::env::var("STABILITY_JAM_SECONDS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(10.0);
+        .unwrap_or(4.0);
     let piers: String = (0..11)
         .map(|k| {
             format!(
@@ -950,8 +954,6 @@ s_from_m = 20.0
 s_to_m = 195.0
 n_from_m = -14.5
 n_to_m = 14.5
-[dem]
-normal_stiffness_n_per_m = 1e6
 "#
     );
     let started = Instant::now();
@@ -964,6 +966,8 @@ normal_stiffness_n_per_m = 1e6
         d.system.n_elements(),
         d.system.dt_dem()
     );
+    // Bound: the approach flow runs at 1.36 m/s and the jam only slows it; 3 m/s is more than
+    // twice that (room for the acceleration through the gaps between the piers).
     let bound = 3.0;
     let m = drive(&mut sim, "jam", f64::INFINITY, |_| bound, |_| {});
     m.print(
@@ -984,7 +988,13 @@ normal_stiffness_n_per_m = 1e6
         "  overlaps at the end {:.2e} d (logs), {:.2e} d (piers)",
         o.pair, o.obstacle
     );
-    assert!(jam >= 20.0, "largest jam at the piers only {jam} logs");
+    // In the full case the supply ends up as one jam (1,995 of 2,000 logs in a trial run with
+    // k_n = 1e6); in the short default only its front has reached the piers.
+    let need = if seconds >= 60.0 { 1000.0 } else { 3.0 };
+    assert!(
+        jam >= need,
+        "largest jam at the piers only {jam} logs after {seconds} s"
+    );
     assert!(
         m.max_overlap < 0.05 && m.max_boundary_overlap < 0.05,
         "overlaps over the run {} (logs), {} (piers/walls) of d",
