@@ -46,8 +46,11 @@ def test_a_sweep_gives_one_row_per_point_and_seed():
     assert ds["logs_supplied"].values.tolist() == [[1.0, 1.0], [1.0, 1.0]]
 
 
-def test_a_failing_run_is_reported_in_its_row_and_the_others_go_on():
-    runs = dw.ensemble(_scene(2.0), seeds=2, sweep={LENGTH: [2.0, -1.0, "long"]})
+def test_a_failing_run_is_reported_in_its_row_and_the_others_go_on(capfd):
+    runs = dw.ensemble(
+        _scene(2.0), seeds=2, sweep={LENGTH: [2.0, -1.0, "long"]}, progress=True
+    )
+    assert "ensemble: 6 / 6 runs done" in capfd.readouterr().err
     assert len(runs) == 6
     bad = runs[runs[LENGTH].astype(str) != "2.0"]
     good = runs[runs[LENGTH].astype(str) == "2.0"]

@@ -9,7 +9,8 @@ use driftcore::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
 
 /// Runs ``runs`` — a list of ``(seed, [(key, value), ...])`` — of ``scene`` in parallel on
 /// all cores and returns one dict per run, in order: seed, accumulation_rate, logs_supplied,
@@ -17,11 +18,15 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// spinup_wall_s, error (None, or the message of the run that failed: a failed run does
 /// not stop the others). Runs that differ only in ``[driftwood]`` share one spin-up.
 /// Ctrl-C stops the runs after their current step and raises ``KeyboardInterrupt``.
+/// With ``progress``, a line "ensemble: k / n runs done, ... s" goes to ``sys.stderr`` as
+/// runs finish (at most every 2 s, and at the end).
 #[pyfunction]
+#[pyo3(signature = (scene, runs, progress = false))]
 fn run_ensemble(
     py: Python<'_>,
     scene: &Bound<'_, PyScene>,
     runs: &Bound<'_, PyList>,
+    progress: bool,
 ) -> PyResult<Vec<PyObject>> {
     let mut specs = Vec::with_capacity(runs.len());
     for run in runs.iter() {
@@ -46,14 +51,40 @@ fn run_ensemble(
     // step and KeyboardInterrupt is raised.
     let stop = AtomicBool::new(false);
     let finished = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
     let mut signal: Option<PyErr> = None;
+    let started = Instant::now();
+    let (mut shown, mut shown_at) = (0, Instant::now());
     let outcomes = std::thread::scope(|scope| {
         let worker = scope.spawn(|| {
-            let o = ensemble::run_many_until(&jobs, |_, _| {}, &stop);
+            let o = ensemble::run_many_until(
+                &jobs,
+                |_, _| {
+                    done.fetch_add(1, Ordering::Relaxed);
+                },
+                &stop,
+            );
             finished.store(true, Ordering::Release);
             o
         });
-        while !finished.load(Ordering::Acquire) {
+        loop {
+            let over = finished.load(Ordering::Acquire);
+            let n = done.load(Ordering::Relaxed);
+            if progress && n != shown && (over || shown_at.elapsed().as_secs_f64() >= 2.0) {
+                let line = format!(
+                    "ensemble: {n} / {} runs done, {:.0} s\n",
+                    jobs.len(),
+                    started.elapsed().as_secs_f64()
+                );
+                let _ = py
+                    .import("sys")
+                    .and_then(|sys| sys.getattr("stderr"))
+                    .and_then(|err| err.call_method1("write", (line,)));
+                (shown, shown_at) = (n, Instant::now());
+            }
+            if over {
+                break;
+            }
             py.allow_threads(|| std::thread::sleep(std::time::Duration::from_millis(50)));
             if signal.is_none() {
                 if let Err(e) = py.check_signals() {

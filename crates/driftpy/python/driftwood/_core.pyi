@@ -374,7 +374,9 @@ def verify(quick: bool = False, cases: list[str] | None = None) -> list[dict[str
 
 def verify_cases() -> list[str]: ...
 
-def run_ensemble(scene: Scene, runs: list[tuple[int, list[tuple[str, Any]]]]) -> list[dict[str, Any]]:
+def run_ensemble(
+    scene: Scene, runs: list[tuple[int, list[tuple[str, Any]]]], progress: bool = False
+) -> list[dict[str, Any]]:
     """Runs (seed, [(key, value), ...]) of scene in parallel; one dict per run: seed,
     accumulation_rate, logs_supplied, logs_trapped, logs_passed, backwater_rise_m,
     backwater_rise_s_m, simulated_s, wall_s, spinup_wall_s, error (None or the message)."""

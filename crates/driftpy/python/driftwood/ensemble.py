@@ -77,6 +77,7 @@ def ensemble(
     client=None,
     runs_per_task: int | None = None,
     output: str = "pandas",
+    progress: bool = False,
 ):
     """Runs ``scene`` for seeds ``first_seed .. first_seed + seeds - 1`` at every parameter
     point and returns one row per run.
@@ -97,6 +98,8 @@ def ensemble(
     runs_per_task : int, optional
         Runs per Dask task (all of one point, so they share a spin-up); default: a point's
         seeds split so that there are about four tasks per worker.
+    progress : bool
+        Locally: a line on stderr as runs finish (at most every 2 s).
     output : "pandas" or "xarray"
         A ``pandas.DataFrame`` (one row per run: a column per parameter key, then
         ``RUN_COLUMNS``; ``df.attrs["parameters"]`` lists the keys), or an
@@ -116,7 +119,9 @@ def ensemble(
     seed_list = list(range(first_seed, first_seed + seeds))
     by_point = [[(s, list(p.items())) for s in seed_list] for p in pts]
     if client is None:
-        results = _core.run_ensemble(scene, [r for runs in by_point for r in runs])
+        results = _core.run_ensemble(
+            scene, [r for runs in by_point for r in runs], progress=progress
+        )
     else:
         if runs_per_task is None:
             workers = max(1, len(client.scheduler_info().get("workers", {})))
@@ -215,14 +220,21 @@ def plot_trapping_probability(
 ):
     """Draws ``trap_probability`` against column ``x`` of a :func:`trapping_probability`
     table to a PNG, with the intervals as bars; one curve per value of the ``group`` columns
-    (default: the other parameters). ``x`` may be any numeric column, e.g. one computed from
+    (default: the parameters that take more than one value at one x). ``x`` may be any numeric column, e.g. one computed from
     the parameters (``summary["L/B"] = summary[key] / gap``)."""
     if x not in summary.columns:
         raise _core.ArgumentError(
             f"x: no column {x!r}; the table has {', '.join(map(str, summary.columns))}"
         )
     params = list(summary.attrs.get("parameters", []))
-    group = [c for c in params if c != x and summary[c].nunique() > 1] if group is None else list(group)
+    if group is None:
+        # The parameters that vary at one x (not those x is made from, like L for L/B).
+        group = [
+            c
+            for c in params
+            if c != x and summary.groupby(x, dropna=False)[c].nunique(dropna=False).max() > 1
+        ]
+    group = list(group)
     data = summary[summary["trap_probability"].notna()].sort_values(x)
     parts = data.groupby(group, sort=False) if group else [((), data)]
     curves = []
