@@ -120,7 +120,9 @@ fn main() {
     println!("| case | threads | sizes | exponent p (CPU time per step ∝ size^p) | exponent p (wall time) |");
     println!("|---|---|---|---|---|");
     let mut series = vec![];
-    for (k, ((kind, threads), g)) in groups.iter().enumerate() {
+    let mut kinds: Vec<&str> = vec![];
+    let (mut y_lo, mut y_hi) = (f64::INFINITY, 0.0f64);
+    for ((kind, threads), g) in groups.iter() {
         let (Some(pc), Some(pw)) = (
             exponent(g, |r| r.cpu_per_step),
             exponent(g, |r| r.wall_per_step),
@@ -133,7 +135,19 @@ fn main() {
             "| {kind} | {threads} | {lo:.0} – {hi:.0} {}s | {pc:.3} | {pw:.3} |",
             g[0].unit
         );
+        // one colour per kind, solid with markers for 1 thread, dashed for 2
+        let colour = match kinds.iter().position(|k| k == kind) {
+            Some(c) => c,
+            None => {
+                kinds.push(kind);
+                kinds.len() - 1
+            }
+        };
         let mut pts: Vec<(f64, f64)> = g.iter().map(|r| (r.size, r.cpu_per_step)).collect();
+        for p in &pts {
+            y_lo = y_lo.min(p.1);
+            y_hi = y_hi.max(p.1);
+        }
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (x, y) = pts.into_iter().unzip();
         let style = if *threads == 1 {
@@ -151,7 +165,7 @@ fn main() {
                 y,
             )
             .with_style(style)
-            .with_colour(PALETTE[(k / 2) % PALETTE.len()]),
+            .with_colour(PALETTE[colour % PALETTE.len()]),
         );
     }
     if series.is_empty() {
@@ -161,7 +175,10 @@ fn main() {
     let mut chart = LineChart::new(
         "Cost per step against size (CPU time of the process; flow: cells, DEM: elements)",
         Axis::new("cells or elements", "").log(),
-        Axis::new("CPU time per step", "s").log(),
+        // headroom above the data for the legend
+        Axis::new("CPU time per step", "s")
+            .log()
+            .range(y_lo / 2.0, y_hi * 60.0),
     );
     chart.series = series;
     line_chart(&chart, Path::new(png)).unwrap_or_else(|e| panic!("{png}: {e}"));

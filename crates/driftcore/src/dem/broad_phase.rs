@@ -370,6 +370,9 @@ pub(crate) struct NeighbourList {
     pub mirror_start: Vec<u32>,
     /// Index in `own` of each pair listed by the partner.
     pub mirror: Vec<u32>,
+    /// The lower element of each pair in `own` and its log, `[i, log_i]` (the pair pass walks
+    /// the pairs as one flat array instead of element by element).
+    pub owner: Vec<[u32; 2]>,
     old_start: Vec<u32>,
     old_own: Vec<Pair>,
     /// Upper bound of the distance any element has moved since the build \[m\].
@@ -387,6 +390,7 @@ impl NeighbourList {
             force: vec![[0.0, 0.0]],
             mirror_start: vec![0],
             mirror: Vec::new(),
+            owner: Vec::new(),
             old_start: Vec::new(),
             old_own: Vec::new(),
             moved: 0.0,
@@ -503,6 +507,15 @@ impl NeighbourList {
             });
         };
         fill_blocks(0, n, 0, &mut self.mirror, &self.mirror_start, &fill_mirror);
+        self.owner.clear();
+        self.owner.resize(n_own, [0, 0]);
+        for e in 0..n {
+            let (a, b) = (self.own_start[e] as usize, self.own_start[e + 1] as usize);
+            if a < b {
+                let log = pos(e).map_or(0, |p| p.3);
+                self.owner[a..b].fill([e as u32, log]);
+            }
+        }
         self.moved = 0.0;
         self.stale = false;
     }

@@ -383,10 +383,11 @@ fn went_dry(cur: &ElemFluid, next: &ElemFluid, dry: f64) -> bool {
 
 /// What the pair pass reads.
 struct PairShared<'a> {
-    bodies: &'a [Body],
     kin: &'a [ElemKin],
     partner: &'a [PartnerConst],
     own_start: &'a [u32],
+    /// `[i, log_i]` of each pair (`NeighbourList::owner`).
+    owner: &'a [[u32; 2]],
     chunks: &'a [(u32, u32)],
     law: ContactLaw,
     mode: DampingMass,
@@ -471,11 +472,12 @@ fn pair_force(
 /// two in SIMD registers).
 const PAIR_BATCH: usize = 8;
 
-/// Inputs of up to [`PAIR_BATCH`] listed pairs (i, j): i's offset from j, radii sum, relative
-/// velocity, spring, damping-mass terms, and where the pair is kept.
+/// Inputs of up to [`PAIR_BATCH`] consecutive listed pairs (i, j): i's offset from j, radii
+/// sum, relative velocity, spring, damping-mass terms, and where the first pair is kept.
 struct PairBatch {
     n: usize,
-    k: [u32; PAIR_BATCH],
+    /// Index in the pair list of lane 0 (lane b holds pair `first + b`).
+    first: usize,
     dx: [f64; PAIR_BATCH],
     dy: [f64; PAIR_BATCH],
     d2: [f64; PAIR_BATCH],
@@ -493,7 +495,7 @@ impl PairBatch {
         // padding lanes are far apart (not touching) and have no zero to divide by
         PairBatch {
             n: 0,
-            k: [0; B],
+            first: 0,
             dx: [1.0; B],
             dy: [0.0; B],
             d2: [1.0; B],
@@ -522,7 +524,10 @@ impl PairBatch {
         let dx = pj.x - me.x;
         let dy = pj.y - me.y;
         let d2 = dx * dx + dy * dy;
-        self.k[b] = k as u32;
+        if b == 0 {
+            self.first = k;
+        }
+        debug_assert_eq!(k, self.first + b, "a batch holds consecutive pairs");
         self.dx[b] = dx;
         self.dy[b] = dy;
         self.d2[b] = d2;
@@ -540,8 +545,11 @@ impl PairBatch {
         self.n += 1;
     }
 
-    /// Evaluates the batch, exactly as [`pair_force`] would pair by pair, and empties it.
-    /// Pairs with coincident centres (never in practice) go through [`pair_force`].
+    /// Evaluates the batch as [`pair_force`] would pair by pair (up to the rounding of the
+    /// normal and of √m*, see below), and empties it. Pairs with coincident centres (never in
+    /// practice) go through [`pair_force`]. The largest overlap ratio δ/(r_i + r_j) of the
+    /// touching pairs is tracked as the pair (δ, r_i + r_j) in `best`, compared by cross
+    /// multiplication, so that no lane divides for a statistic.
     #[inline(always)]
     fn run(
         &mut self,
@@ -550,36 +558,60 @@ impl PairBatch {
         own: &mut [Pair],
         force: &mut [[f64; 2]],
         stats: &mut PassStats,
+        best: &mut (f64, f64),
     ) {
         const B: usize = PAIR_BATCH;
         let body = sh.mode == DampingMass::Body;
+        // padding lanes of a partial batch: far apart (not touching), no zero to divide by
+        for b in self.n..B {
+            self.dx[b] = 1.0;
+            self.dy[b] = 0.0;
+            self.d2[b] = 1.0;
+            self.rs[b] = 0.0;
+            self.vx[b] = 0.0;
+            self.vy[b] = 0.0;
+            self.spring[b] = 0.0;
+            self.mass[b] = 1.0;
+        }
         let mut dist = [0.0f64; B];
+        let mut inv_dist = [0.0f64; B];
         let mut sqrt_m = [0.0f64; B];
         for b in 0..B {
-            dist[b] = self.d2[b].sqrt();
-            sqrt_m[b] = if body {
-                self.mass[b].sqrt()
+            let d = self.d2[b].sqrt();
+            dist[b] = d;
+            if body {
+                // one division for both 1/|d| and √m* = |d| / √(A|d|² + B):
+                // q = 1 / (|d| √(A|d|² + B)), 1/|d| = √(A|d|² + B) q, √m* = |d|² q
+                let s = self.mass[b].sqrt();
+                let q = 1.0 / (d * s);
+                inv_dist[b] = s * q;
+                sqrt_m[b] = self.d2[b] * q;
             } else {
-                self.mass[b]
-            };
+                inv_dist[b] = 1.0 / d;
+                sqrt_m[b] = self.mass[b];
+            }
         }
-        let (mut fx, mut fy, mut es, mut ratio) =
-            ([0.0f64; B], [0.0f64; B], [0.0f64; B], [0.0f64; B]);
+        let (mut fx, mut fy, mut es) = ([0.0f64; B], [0.0f64; B], [0.0f64; B]);
         let law = sh.law;
         for b in 0..B {
-            let nx = self.dx[b] / dist[b];
-            let ny = self.dy[b] / dist[b];
-            let sm = if body { dist[b] / sqrt_m[b] } else { sqrt_m[b] };
+            let nx = self.dx[b] * inv_dist[b];
+            let ny = self.dy[b] * inv_dist[b];
             let vn = self.vx[b] * nx + self.vy[b] * ny;
             let vt = -self.vx[b] * ny + self.vy[b] * nx;
-            let cf = law.force_sqrt_m(self.rs[b] - dist[b], vn, vt, sm, self.spring[b], sh.dt);
+            let cf = law.force_sqrt_m(
+                self.rs[b] - dist[b],
+                vn,
+                vt,
+                sqrt_m[b],
+                self.spring[b],
+                sh.dt,
+            );
             fx[b] = -cf.f_n * nx + cf.f_s * ny;
             fy[b] = -cf.f_n * ny - cf.f_s * nx;
             es[b] = cf.spring;
-            ratio[b] = (self.rs[b] - dist[b]) / self.rs[b];
         }
         for b in 0..self.n {
-            let k = self.k[b] as usize - k0;
+            let k = self.first + b - k0;
             let p = &mut own[k];
             let log_j = p.log & !TOUCHING;
             if self.d2[b] >= self.rs[b] * self.rs[b] {
@@ -598,19 +630,18 @@ impl PairBatch {
                 };
                 force[k] = [fx[b], fy[b]];
                 stats.ee += 1;
-                stats.max_ee = stats.max_ee.max(ratio[b]);
+                let delta = self.rs[b] - dist[b];
+                if delta * best.1 > best.0 * self.rs[b] {
+                    *best = (delta, self.rs[b]);
+                }
             } else {
-                // coincident centres: the scalar path picks a direction; the batch does not
-                // know i, so it is found again from the pair
-                let i = sh
-                    .own_start
-                    .partition_point(|&s| s as usize <= self.k[b] as usize)
-                    - 1;
-                let li = sh.bodies.partition_point(|bd| bd.first as usize <= i) - 1;
+                // coincident centres: the scalar path picks a direction
+                let [i, li] = sh.owner[self.first + b];
+                let (i, li) = (i as usize, li as usize);
                 pair_force(&sh.kin[i], &sh.partner[li], p, &mut force[k], sh, stats);
             }
         }
-        *self = PairBatch::new();
+        self.n = 0;
     }
 }
 
@@ -626,31 +657,33 @@ fn pair_chunks(
 ) -> PassStats {
     if c1 - c0 <= 1 {
         let mut stats = PassStats::default();
-        let (l0, l1) = (sh.chunks[c0].0 as usize, sh.chunks[c1].0 as usize);
         let body = sh.mode == DampingMass::Body;
         let mut batch = PairBatch::new();
-        for (l, b) in sh.bodies[l0..l1].iter().enumerate() {
-            let mine = &sh.partner[l0 + l];
-            // passed logs have no pairs (the list is rebuilt when a log passes)
-            for e in b.first as usize..(b.first + b.n) as usize {
-                let (ka, kb) = (sh.own_start[e] as usize, sh.own_start[e + 1] as usize);
-                if ka == kb {
-                    continue;
-                }
-                let me = &sh.kin[e];
-                for k in ka..kb {
-                    let p = own[k - k0];
-                    let bj = &sh.partner[(p.log & !TOUCHING) as usize];
-                    batch.push(k, &p, me, mine, &sh.kin[p.j as usize], bj, body);
-                    if batch.n == PAIR_BATCH {
-                        batch.run(sh, k0, own, force, &mut stats);
-                    }
-                }
+        let mut best = (0.0f64, 1.0f64);
+        // the chunks' pairs are one run of the flat list (pairs are listed by their lower
+        // element, elements by log): walk it in batches, each pair with its owner
+        // (passed logs have no pairs: the list is rebuilt when a log passes)
+        let owner = &sh.owner[k0..k0 + own.len()];
+        for k in 0..owner.len() {
+            let (p, [i, li]) = (own[k], owner[k]);
+            let bj = &sh.partner[(p.log & !TOUCHING) as usize];
+            batch.push(
+                k0 + k,
+                &p,
+                &sh.kin[i as usize],
+                &sh.partner[li as usize],
+                &sh.kin[p.j as usize],
+                bj,
+                body,
+            );
+            if batch.n == PAIR_BATCH {
+                batch.run(sh, k0, own, force, &mut stats, &mut best);
             }
         }
         if batch.n > 0 {
-            batch.run(sh, k0, own, force, &mut stats);
+            batch.run(sh, k0, own, force, &mut stats, &mut best);
         }
+        stats.max_ee = stats.max_ee.max(best.0 / best.1);
         return stats;
     }
     let mid = (c0 + c1) / 2;
@@ -1057,19 +1090,17 @@ fn sample_log<F: FluidField>(
         sh.fluid
             .sample_many(&pts[..nb], &mut hints[..nb], &mut out[..nb]);
         for k in 0..nb {
-            m.fluid_next[le + i0 + k] = ElemFluid::from_sample(out[k], hints[k]);
-        }
-    }
-    for i in 0..n {
-        let f = &sh.fluid_cur[first + i];
-        let next = m.fluid_next[le + i];
-        if went_dry(f, &next, dry) {
-            flags |= FLAG_DRY;
-        }
-        if !next.inside {
-            flags |= FLAG_OUTSIDE;
-        } else if !(next.u.is_finite() && next.v.is_finite() && next.h.is_finite()) {
-            flags |= FLAG_BAD_FLUID;
+            let next = ElemFluid::from_sample(out[k], hints[k]);
+            if went_dry(&sh.fluid_cur[first + i0 + k], &next, dry) {
+                flags |= FLAG_DRY;
+            }
+            if !next.inside {
+                flags |= FLAG_OUTSIDE;
+            } else if (next.u * 0.0 + next.v * 0.0 + next.h * 0.0) != 0.0 {
+                // x · 0 is 0 for a finite x and NaN for ±∞ or NaN: all three finite in one test
+                flags |= FLAG_BAD_FLUID;
+            }
+            m.fluid_next[le + i0 + k] = next;
         }
     }
     m.bsc[l].flags |= flags;
@@ -1193,10 +1224,10 @@ impl DemSystem {
         // 3. pairs: element–element contact forces, once per pair
         let pair_stats = {
             let sh = PairShared {
-                bodies: &self.bodies,
                 kin: &self.kin,
                 partner: &self.partner,
                 own_start: &self.nbr.own_start,
+                owner: &self.nbr.owner,
                 chunks: &self.chunks,
                 law: self.law,
                 mode: self.params.damping_mass,
