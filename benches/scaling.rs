@@ -369,7 +369,7 @@ fn lean_case(rows: &mut Vec<Row>) {
             let mut one_b = Tally::default();
             one_b.time(steps, || {
                 for _ in 0..steps {
-                    let dt = solver.stable_dt(&grid, &state);
+                    let dt = solver.stable_dt(&grid, &state, time_s);
                     solver
                         .step(&grid, &mut state, dt, time_s)
                         .expect("solver step");
