@@ -902,7 +902,7 @@ fn two_thousand_logs_jam_against_piers() {
     // 2,000 logs 3 m × 0.3 m (10 elements each, 20,000 elements, 35 % of the area) supplied
     // over s = 20 … 195 m of a 30 m channel (h_n = 1.47 m, 1.36 m/s), eleven piers 1 m wide
     // at s = 200 m with gaps of 1.5 m, the default contact stiffness 1e7 N/m. The full case is
-    // 120 s (STABILITY_JAM_SECONDS=120), in which the whole supply packs into one jam against
+    // 120 s (STABILITY_JAM_SECONDS=120, ~30 min), in which the whole supply packs into one jam against
     // the piers; by default 4 s, in which its front packs against them. (With k_n = 1e6 N/m,
     // a third of the sub-steps, the full jam compressed to overlaps of 19 % of d between logs
     // and 9.6 % at the piers: too soft a spring for the drag of 2,000 logs.)
@@ -988,8 +988,9 @@ n_to_m = 14.5
         "  overlaps at the end {:.2e} d (logs), {:.2e} d (piers)",
         o.pair, o.obstacle
     );
-    // In the full case the supply ends up as one jam (1,995 of 2,000 logs in a trial run with
-    // k_n = 1e6); in the short default only its front has reached the piers.
+    // In the full case the supply ends up as one jam (1,992 of 2,000 logs, 8 passed, largest
+    // overlap 2.5 % of d, in 32 min of wall time on a loaded 2-core machine); in the short
+    // default only its front has reached the piers.
     let need = if seconds >= 60.0 { 1000.0 } else { 3.0 };
     assert!(
         jam >= need,
