@@ -112,7 +112,7 @@ impl DemParams {
         pos("dem.rho", self.rho)?;
         pos("dem.gravity", self.gravity)?;
         if let Some(dt) = self.dt_dem {
-            pos("dem.dt_dem", dt)?;
+            pos("dem.dt_s", dt)?;
         }
         if !(self.dt_fraction.is_finite() && self.dt_fraction > 0.0 && self.dt_fraction <= 0.2) {
             return Err(Error::arg(

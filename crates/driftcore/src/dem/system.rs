@@ -454,7 +454,7 @@ impl DemSystem {
         let dt_dem = match params.dt_dem {
             Some(dt) if dt > dt_limit => {
                 return Err(Error::arg(
-                    "dem.dt_dem",
+                    "dem.dt_s",
                     dt,
                     &format!(
                         "at most the explicit stability limit 2(√(1+ζ²)−ζ)·√(m*/k_n) = {dt_limit:.4e} s \

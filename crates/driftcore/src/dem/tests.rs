@@ -1120,7 +1120,7 @@ fn invalid_parameters_are_errors_that_name_them() {
                 dt_dem: Some(-1e-4),
                 ..Default::default()
             },
-            "dem.dt_dem",
+            "dem.dt_s",
         ),
         (
             DemParams {
@@ -1185,7 +1185,7 @@ fn dt_above_the_stability_limit_is_an_error_that_names_the_limit() {
     };
     match DemSystem::new(p, class.clone(), vec![], vec![]) {
         Err(Error::InvalidArgument { name, allowed, .. }) => {
-            assert_eq!(name, "dem.dt_dem");
+            assert_eq!(name, "dem.dt_s");
             assert!(allowed.contains(&format!("{limit:.4e}")), "{allowed}");
         }
         other => panic!("{other:?}"),
