@@ -68,69 +68,85 @@ impl EddyViscosity {
             &mut stress[..nj],
         );
         let mut rate_max: f64 = 0.0;
-        // Cells in lane groups, each lane the same branch-free arithmetic (see
-        // `crate::flow::riemann::LANES`): the compiler puts the lanes in SIMD registers.
-        for j0 in (0..nj).step_by(LANES) {
-            let mut out = [[0.0; 3]; LANES];
-            let mut rate = [0.0; LANES];
-            for (k, j) in lane_group(j0, nj).into_iter().enumerate() {
+        // In chunks of CHUNK cells: first the per-cell factors that depend on the cell alone
+        // (1/A, D and k, whose inverse cube root and square root form a long dependency chain),
+        // in a short loop whose iterations the CPU overlaps; then the face sums. The same
+        // operations in the same order as one loop, so the same bits.
+        const CHUNK: usize = 32;
+        for c0 in (0..nj).step_by(CHUNK) {
+            let c1 = (c0 + CHUNK).min(nj);
+            let mut inv_a = [0.0; CHUNK];
+            let mut d_c = [0.0; CHUNK];
+            let mut kt_c = [0.0; CHUNK];
+            for (k, j) in (c0..c1).enumerate() {
                 let centre = &row[j];
                 let hc = centre.h;
-                // Green–Gauss gradients of u and v, the face value the mean of the two cells.
-                let (mut gux, mut guy, mut gvx, mut gvy) = (0.0, 0.0, 0.0, 0.0);
-                let mut add = |nb: &FaceSide, nx: f64, ny: f64, len: f64, sign: f64| {
-                    let (fu, fv) = (0.5 * (centre.u + nb.u), 0.5 * (centre.v + nb.v));
-                    gux += sign * fu * nx * len;
-                    guy += sign * fu * ny * len;
-                    gvx += sign * fv * nx * len;
-                    gvy += sign * fv * ny * len;
-                };
-                add(&west[j], f.w_nx[j], f.w_ny[j], f.w_len[j], -1.0);
-                add(&east[j], f.e_nx[j], f.e_ny[j], f.e_len[j], 1.0);
-                add(
-                    &row[j.saturating_sub(1)],
-                    f.s_nx[j],
-                    f.s_ny[j],
-                    f.s_len[j],
-                    -1.0,
-                );
-                add(
-                    &row[(j + 1).min(nj - 1)],
-                    f.s_nx[j + 1],
-                    f.s_ny[j + 1],
-                    f.s_len[j + 1],
-                    1.0,
-                );
-                let inv_area = 1.0 / area[j];
-                let (gu, gv) = (
-                    [gux * inv_area, guy * inv_area],
-                    [gvx * inv_area, gvy * inv_area],
-                );
+                inv_a[k] = 1.0 / area[j];
                 let speed2 = centre.u * centre.u + centre.v * centre.v;
                 let ustar2 = g_n2[j] * speed2 * inv_cbrt(hc);
-                let d = self.alpha * hc * ustar2.sqrt();
-                let kt = 2.07 * ustar2;
-                let t = [
-                    hc * (2.0 * d * gu[0] - 2.0 / 3.0 * kt),
-                    hc * d * (gu[1] + gv[0]),
-                    hc * (2.0 * d * gv[1] - 2.0 / 3.0 * kt),
-                ];
-                // The limit A² / (2 ν Σ L²) through its inverse: no division per cell.
-                let l2 = f.w_len[j].powi(2)
-                    + f.e_len[j].powi(2)
-                    + f.s_len[j].powi(2)
-                    + f.s_len[j + 1].powi(2);
-                let wet = hc > dry;
-                out[k] = if wet { t } else { [0.0; 3] };
-                rate[k] = if wet {
-                    2.0 * d * l2 * inv_area * inv_area
-                } else {
-                    0.0
-                };
+                d_c[k] = self.alpha * hc * ustar2.sqrt();
+                kt_c[k] = 2.07 * ustar2;
             }
-            for k in 0..LANES.min(nj - j0) {
-                stress[j0 + k] = out[k];
-                rate_max = rate_max.max(rate[k]);
+            // Cells in lane groups, each lane the same branch-free arithmetic (see
+            // `crate::flow::riemann::LANES`).
+            for j0 in (c0..c1).step_by(LANES) {
+                let mut out = [[0.0; 3]; LANES];
+                let mut rate = [0.0; LANES];
+                for (k, j) in lane_group(j0, c1).into_iter().enumerate() {
+                    let centre = &row[j];
+                    let hc = centre.h;
+                    let (inv_area, d, kt) = (inv_a[j - c0], d_c[j - c0], kt_c[j - c0]);
+                    // Green–Gauss gradients of u and v, the face value the mean of the two cells.
+                    let (mut gux, mut guy, mut gvx, mut gvy) = (0.0, 0.0, 0.0, 0.0);
+                    let mut add = |nb: &FaceSide, nx: f64, ny: f64, len: f64, sign: f64| {
+                        let (fu, fv) = (0.5 * (centre.u + nb.u), 0.5 * (centre.v + nb.v));
+                        gux += sign * fu * nx * len;
+                        guy += sign * fu * ny * len;
+                        gvx += sign * fv * nx * len;
+                        gvy += sign * fv * ny * len;
+                    };
+                    add(&west[j], f.w_nx[j], f.w_ny[j], f.w_len[j], -1.0);
+                    add(&east[j], f.e_nx[j], f.e_ny[j], f.e_len[j], 1.0);
+                    add(
+                        &row[j.saturating_sub(1)],
+                        f.s_nx[j],
+                        f.s_ny[j],
+                        f.s_len[j],
+                        -1.0,
+                    );
+                    add(
+                        &row[(j + 1).min(nj - 1)],
+                        f.s_nx[j + 1],
+                        f.s_ny[j + 1],
+                        f.s_len[j + 1],
+                        1.0,
+                    );
+                    let (gu, gv) = (
+                        [gux * inv_area, guy * inv_area],
+                        [gvx * inv_area, gvy * inv_area],
+                    );
+                    let t = [
+                        hc * (2.0 * d * gu[0] - 2.0 / 3.0 * kt),
+                        hc * d * (gu[1] + gv[0]),
+                        hc * (2.0 * d * gv[1] - 2.0 / 3.0 * kt),
+                    ];
+                    // The limit A² / (2 ν Σ L²) through its inverse: no division per cell.
+                    let l2 = f.w_len[j].powi(2)
+                        + f.e_len[j].powi(2)
+                        + f.s_len[j].powi(2)
+                        + f.s_len[j + 1].powi(2);
+                    let wet = hc > dry;
+                    out[k] = if wet { t } else { [0.0; 3] };
+                    rate[k] = if wet {
+                        2.0 * d * l2 * inv_area * inv_area
+                    } else {
+                        0.0
+                    };
+                }
+                for k in 0..LANES.min(c1 - j0) {
+                    stress[j0 + k] = out[k];
+                    rate_max = rate_max.max(rate[k]);
+                }
             }
         }
         if rate_max > 0.0 {
