@@ -66,20 +66,32 @@ pub fn apply_implicit_drag(
     dt: f64,
     dry_depth: f64,
 ) {
-    // Written with selects instead of branches so that the loop runs on SIMD registers; the
-    // values of a case that does not apply (a dry cell's a = ∞) are never used.
-    for (((&k, &h), qx), qy) in k.iter().zip(depth).zip(hu.iter_mut()).zip(hv.iter_mut()) {
-        let a = dt * k / (h * h);
-        // |q| without `hypot`: no overflow is possible at physical discharges.
-        let q = (*qx * *qx + *qy * *qy).sqrt();
-        let factor = if k <= 0.0 {
-            1.0
-        } else {
-            2.0 / (1.0 + (1.0 + 4.0 * a * q).sqrt())
-        };
-        let wet = h > dry_depth;
-        *qx = if wet { *qx * factor } else { 0.0 };
-        *qy = if wet { *qy * factor } else { 0.0 };
+    // Written with selects instead of branches so that the loops run on SIMD registers; the
+    // values of a case that does not apply (a dry cell's a = ∞) are never used. In chunks: the
+    // factors first (two divisions and a square root per cell, in a loop of independent
+    // iterations), then the update; the same operations as one loop, so the same bits.
+    const CHUNK: usize = 32;
+    // As many cells as the shortest slice (as a zip of the four would take).
+    let n = k.len().min(depth.len()).min(hu.len()).min(hv.len());
+    let (depth, hu, hv) = (&depth[..n], &mut hu[..n], &mut hv[..n]);
+    for c0 in (0..n).step_by(CHUNK) {
+        let c1 = (c0 + CHUNK).min(n);
+        let mut factor = [0.0; CHUNK];
+        for (f, j) in factor.iter_mut().zip(c0..c1) {
+            let (k, h, qx, qy) = (k[j], depth[j], hu[j], hv[j]);
+            let a = dt * k / (h * h);
+            // |q| without `hypot`: no overflow is possible at physical discharges.
+            let q = (qx * qx + qy * qy).sqrt();
+            // Computed in every cell and then selected: a branch here would keep the loop off
+            // the SIMD registers.
+            let implicit = 2.0 / (1.0 + (1.0 + 4.0 * a * q).sqrt());
+            *f = if k <= 0.0 { 1.0 } else { implicit };
+        }
+        for (f, j) in factor.iter().zip(c0..c1) {
+            let wet = depth[j] > dry_depth;
+            hu[j] = if wet { hu[j] * f } else { 0.0 };
+            hv[j] = if wet { hv[j] * f } else { 0.0 };
+        }
     }
 }
 
