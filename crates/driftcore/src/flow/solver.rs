@@ -894,8 +894,10 @@ impl Block {
                 let idx = lane_group(j, nj);
                 let lanes = |v: &[f64]| idx.map(|j| v[j]);
                 let (a, b) = (
-                    idx.map(|j| side(f - 1, j, true)),
-                    idx.map(|j| side(f, j, false)),
+                    // `from_fn` rather than `map`: the map's per-lane closure call stayed out
+                    // of line (some 3 % of a step).
+                    std::array::from_fn::<_, LANES, _>(|k| side(f - 1, idx[k], true)),
+                    std::array::from_fn::<_, LANES, _>(|k| side(f, idx[k], false)),
                 );
                 let recs = faces::<SECOND>(
                     &a,
@@ -998,7 +1000,10 @@ impl Block {
             // Face j between cells j − 1 and j, for j = 1 .. nj − 1.
             let idx = lane_group(j - 1, nj - 1).map(|k| k + 1);
             let lanes = |v: &[f64]| idx.map(|j| v[j]);
-            let (a, b) = (idx.map(|j| side(j - 1, true)), idx.map(|j| side(j, false)));
+            let (a, b) = (
+                std::array::from_fn::<_, LANES, _>(|k| side(idx[k] - 1, true)),
+                std::array::from_fn::<_, LANES, _>(|k| side(idx[k], false)),
+            );
             let recs = faces::<SECOND>(
                 &a,
                 &b,
