@@ -33,7 +33,9 @@ impl Limiter {
     /// of them and the extremum test selects a value instead of branching around its
     /// computation, so the variables share SIMD registers (and the sign of b·f, which flips
     /// from cell to cell where a velocity component is near zero, costs no misprediction).
-    #[inline]
+    // Always inlined: called once per cell and direction, where an out-of-line call (with its
+    // arrays through memory) cost more than the limiter itself.
+    #[inline(always)]
     pub fn slopes<const N: usize>(self, backward: [f64; N], forward: [f64; N]) -> [f64; N] {
         let limited: [f64; N] = match self {
             Limiter::Minmod => std::array::from_fn(|k| {

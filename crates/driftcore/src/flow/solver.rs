@@ -1155,7 +1155,7 @@ pub(crate) fn invalid_state_error(state: &FlowState, c: usize, nj: usize, time_s
 }
 
 /// Limited slopes [h, η, u, v] of cell `q` between its neighbours `a` (backward) and `b`.
-#[inline]
+#[inline(always)]
 fn limited(lim: Limiter, a: &FaceSide, q: &FaceSide, b: &FaceSide) -> [f64; 4] {
     lim.slopes(
         [q.h - a.h, q.eta - a.eta, q.u - a.u, q.v - a.v],
