@@ -44,6 +44,10 @@ def test_a_sweep_gives_one_row_per_point_and_seed():
     ds = dw.ensemble(_scene(1.0), seeds=2, sweep={LENGTH: [1.0, 2.0]}, output="xarray")
     assert dict(ds.sizes) == {LENGTH: 2, "seed": 2}
     assert ds["logs_supplied"].values.tolist() == [[1.0, 1.0], [1.0, 1.0]]
+    # The probability table from a Dataset is the one from the same runs as a DataFrame.
+    from_ds = dw.trapping_probability(ds)
+    assert list(from_ds[LENGTH]) == [1.0, 2.0]
+    assert list(from_ds["runs"]) == [2, 2] and list(from_ds["logs_supplied"]) == [2.0, 2.0]
 
 
 def test_a_failing_run_is_reported_in_its_row_and_the_others_go_on(capfd):

@@ -180,13 +180,16 @@ impl FlowStart {
     /// Scenes with the same key have the same spin-up: the scene text without its
     /// `[driftwood]` table (and the directory its paths are read from).
     pub fn key(scene: &Scene) -> String {
-        let mut doc: toml::Table = toml::from_str(&scene.text).unwrap_or_default();
-        doc.remove("driftwood");
-        format!(
-            "{}\n{}",
-            scene.base_dir.display(),
-            toml::to_string(&doc).unwrap_or_default()
-        )
+        // A scene's text always parses (it was parsed to build the scene); if it did not, the
+        // whole text is the key, so that it can share a spin-up only with itself.
+        let flow = toml::from_str::<toml::Table>(&scene.text)
+            .ok()
+            .and_then(|mut doc| {
+                doc.remove("driftwood");
+                toml::to_string(&doc).ok()
+            })
+            .unwrap_or_else(|| scene.text.clone());
+        format!("{}\n{flow}", scene.base_dir.display())
     }
 }
 
