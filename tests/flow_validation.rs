@@ -68,12 +68,10 @@ fn ritter_dam_break_converges_and_places_the_dry_front() {
             e
         );
     }
-    // The tip of the rarefaction lags (a known property of finite-volume schemes at a dry
-    // front): within 2 cells from 400 cells on, within 3 below (measured 2.6, 2.5, 1.6, 1.7).
+    // The 1 %-depth front (measured 1.77, 1.37, 0.61, 0.65 cells behind with superbee).
     for &(n, _, f, _) in &e {
-        let allowed = if n >= 400 { 2.0 } else { 3.0 };
         assert!(
-            f <= allowed,
+            f <= 2.0,
             "wet/dry front {f:.2} cells from the analytic one at n = {n}"
         );
     }

@@ -20,6 +20,9 @@ pub enum Limiter {
     VanLeer,
     /// Monotonised central.
     Mc,
+    /// Roe's superbee: the most compressive TVD limiter, for discontinuities (dam breaks,
+    /// fronts); it steepens smooth profiles, so smooth flows are better served by the others.
+    Superbee,
 }
 
 impl Limiter {
@@ -53,6 +56,10 @@ impl Limiter {
                 let c = 0.5 * (b + f);
                 let m = (2.0 * b).abs().min((2.0 * f).abs()).min(c.abs());
                 m * c.signum()
+            }),
+            Limiter::Superbee => std::array::from_fn(|k| {
+                let (b, f) = (backward[k].abs(), forward[k].abs());
+                (2.0 * b).min(f).max(b.min(2.0 * f)) * backward[k].signum()
             }),
         };
         std::array::from_fn(|k| {
@@ -92,12 +99,21 @@ mod tests {
 
     #[test]
     fn limiters_are_zero_at_extrema_and_bounded() {
-        for l in [Limiter::Minmod, Limiter::VanLeer, Limiter::Mc] {
+        for l in [
+            Limiter::Minmod,
+            Limiter::VanLeer,
+            Limiter::Mc,
+            Limiter::Superbee,
+        ] {
             assert_eq!(l.slope(1.0, -1.0), 0.0);
             let s = l.slope(1.0, 3.0);
             assert!(s > 0.0 && s <= 2.0, "{l:?} {s}");
         }
         assert_eq!(Limiter::Minmod.slope(1.0, 3.0), 1.0);
+        // Superbee: max(min(2b, f), min(b, 2f)).
+        assert_eq!(Limiter::Superbee.slope(1.0, 3.0), 2.0);
+        assert_eq!(Limiter::Superbee.slope(1.0, 1.5), 1.5);
+        assert_eq!(Limiter::Superbee.slope(-1.0, -0.25), -0.5);
     }
 
     #[test]

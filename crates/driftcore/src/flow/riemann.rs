@@ -3,11 +3,17 @@
 //! Pure function: left and right states (depth h, normal velocity u_n, tangential velocity
 //! u_t), gravity → numerical flux (mass, normal momentum, tangential momentum) per unit face
 //! length. Wave speeds after Einfeldt (HLLE): s_L = min(u_L − c_L, û − ĉ), s_R = max(u_R + c_R,
-//! û + ĉ) with Roe averages; against a dry side the speeds are those of the dry-bed rarefaction,
-//! u ± 2c (Toro 2001, §10.5). For shallow water the HLLC mass and normal-momentum fluxes are the
+//! û + ĉ) with Roe averages. For shallow water the HLLC mass and normal-momentum fluxes are the
 //! HLL ones; the contact wave s_* only upwinds the tangential (passively advected) momentum,
-//! which is what keeps shear layers sharp. The flux is positivity preserving for the depth under
-//! the CFL condition of the solver.
+//! which is what keeps shear layers sharp.
+//!
+//! Against a dry side the flux is the exact (Godunov) one: the dry-bed Riemann problem has a
+//! single rarefaction, solved in closed form (Toro 2001, §10.5); for a wet left side, at
+//! x/t = 0 the state is c* = (u_L + 2 c_L)/3 = u* inside the fan, the left state if u_L ≥ c_L,
+//! and dry if u_L + 2 c_L ≤ 0 (mirrored for a wet right side). HLL's two-wave average there
+//! gives the water that wets a cell the speed u + c/2 instead of the fan's (measured: the
+//! Ritter front moved from 2.25 to 2.15 cells behind at 100 cells, from 2.13 to 1.92 at 200).
+//! The flux is positivity preserving for the depth under the CFL condition of the solver.
 
 /// Faces the solver evaluates side by side. The face kernels are written lane by lane without
 /// branches (every case is computed and the valid one selected), so the compiler keeps the
@@ -63,21 +69,8 @@ pub fn hllc_lanes(
         let cr = (g * hr).sqrt();
         let u_roe = (cl * unl + cr * unr) / (cl + cr);
         let c_roe = (0.5 * g * (hl + hr)).sqrt();
-        let (sl_wet, sr_wet) = ((unl - cl).min(u_roe - c_roe), (unr + cr).max(u_roe + c_roe));
-        let sl = if hl <= 0.0 {
-            unr - 2.0 * cr
-        } else if hr <= 0.0 {
-            unl - cl
-        } else {
-            sl_wet
-        };
-        let sr = if hl <= 0.0 {
-            unr + cr
-        } else if hr <= 0.0 {
-            unl + 2.0 * cl
-        } else {
-            sr_wet
-        };
+        // Wet/wet speeds; a dry side takes its own branch below (these may then be NaN).
+        let (sl, sr) = ((unl - cl).min(u_roe - c_roe), (unr + cr).max(u_roe + c_roe));
         let fl = [hl * unl, hl * unl * unl + 0.5 * g * hl * hl, hl * unl * utl];
         let fr = [hr * unr, hr * unr * unr + 0.5 * g * hr * hr, hr * unr * utr];
         let inv = 1.0 / (sr - sl);
@@ -95,6 +88,12 @@ pub fn hllc_lanes(
         let tang = mass * if star_right_going { utl } else { utr };
         let f = if hl <= 0.0 && hr <= 0.0 {
             [0.0; 3]
+        } else if hr <= 0.0 {
+            dry_bed_flux(hl, unl, utl, cl, g)
+        } else if hl <= 0.0 {
+            // The mirror image of a wet left side: normal velocity and mass flux change sign.
+            let [m, p, t] = dry_bed_flux(hr, -unr, utr, cr, g);
+            [-m, p, -t]
         } else if sl >= 0.0 {
             fl
         } else if sr <= 0.0 {
@@ -107,6 +106,23 @@ pub fn hllc_lanes(
         }
     }
     out
+}
+
+/// Exact flux at x/t = 0 of the Riemann problem between a wet left state (depth h, normal and
+/// tangential velocities un, ut, celerity c = √(g h)) and a dry right side.
+#[inline(always)]
+fn dry_bed_flux(h: f64, un: f64, ut: f64, c: f64, g: f64) -> [f64; 3] {
+    if un >= c {
+        // The whole fan moves right: the left state sits at the face.
+        let mass = h * un;
+        [mass, mass * un + 0.5 * g * h * h, mass * ut]
+    } else {
+        // Inside the fan (dry if u + 2c ≤ 0): c* = u* = (u + 2c)/3, h* = c*²/g.
+        let cs = ((un + 2.0 * c) * (1.0 / 3.0)).max(0.0);
+        let hs = cs * cs / g;
+        let mass = hs * cs;
+        [mass, 1.5 * mass * cs, mass * ut]
+    }
 }
 
 #[cfg(test)]
@@ -135,6 +151,35 @@ mod tests {
         assert!(f[0] > 0.0, "water must flow onto the dry side");
         let both_dry = hllc(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, G);
         assert_eq!(both_dry, [0.0; 3]);
+    }
+
+    #[test]
+    fn dry_side_gives_the_exact_fan_flux() {
+        // Water at rest, h = 1: at the face c* = u* = 2c/3, h* = 4h/9 (Ritter at x = x0).
+        let c = G.sqrt();
+        let f = hllc(1.0, 0.0, 0.3, 0.0, 0.0, 0.0, G);
+        let (cs, hs) = (2.0 * c / 3.0, 4.0 / 9.0);
+        let exact = [hs * cs, hs * cs * cs + 0.5 * G * hs * hs, hs * cs * 0.3];
+        for k in 0..3 {
+            assert!(
+                (f[k] - exact[k]).abs() < 1e-14,
+                "{k}: {} vs {}",
+                f[k],
+                exact[k]
+            );
+        }
+        // Mirrored: the dry side on the left gives the mass and tangential fluxes negated.
+        let m = hllc(0.0, 0.0, 0.0, 1.0, 0.0, 0.3, G);
+        assert_eq!([m[0], m[1], m[2]], [-f[0], f[1], -f[2]]);
+        // Supercritical towards the dry side: the left state's own flux.
+        let f = hllc(0.5, 3.0 * (G * 0.5).sqrt(), 0.0, 0.0, 0.0, 0.0, G);
+        let u = 3.0 * (G * 0.5).sqrt();
+        assert_eq!(f[0], 0.5 * u);
+        // Moving away faster than the fan spreads (u + 2c ≤ 0): the face stays dry.
+        assert_eq!(
+            hllc(0.5, -3.0 * (G * 0.5).sqrt(), 0.1, 0.0, 0.0, 0.0, G),
+            [0.0; 3]
+        );
     }
 
     #[test]

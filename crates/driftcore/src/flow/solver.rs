@@ -712,7 +712,7 @@ impl Block {
         if r > 0 && r + 1 < ni {
             let (a, b) = (&self.centre[(r - 1) % 3], &self.centre[(r + 1) % 3]);
             for j in 0..nj {
-                out[j] = half(limited(lim, &a[j], &q[j], &b[j]));
+                out[j] = half(limited(lim, &a[j], &q[j], &b[j], s.dry));
             }
         } else if ni > 1 && r == 0 && s.open_up {
             // Inflow cell: limited slopes of h and η against the inflow ghost (its depth from
@@ -953,7 +953,8 @@ impl Block {
             half_slope_j[0] = [0.0; 4];
             half_slope_j[nj - 1] = [0.0; 4];
             for j in 1..nj.saturating_sub(1) {
-                half_slope_j[j] = limited(s.limiter, &p[j - 1], &p[j], &p[j + 1]).map(|x| 0.5 * x);
+                half_slope_j[j] =
+                    limited(s.limiter, &p[j - 1], &p[j], &p[j + 1], dry).map(|x| 0.5 * x);
             }
         }
         // The side of cell (r, j) towards +η or −η.
@@ -1155,12 +1156,28 @@ pub(crate) fn invalid_state_error(state: &FlowState, c: usize, nj: usize, time_s
 }
 
 /// Limited slopes [h, η, u, v] of cell `q` between its neighbours `a` (backward) and `b`.
+///
+/// A dry neighbour's velocity is no velocity (it is set to zero), so next to one the velocity
+/// slopes are the one-sided differences towards the wet neighbour, or zero if both are dry.
+/// Limited against the zero, the velocity at a flooding front would be a false extremum,
+/// reconstructed flat: the water wetting the next cell would run at the cell's mean velocity
+/// instead of the higher one towards the front (measured: the Ritter front moved from 2.56 to
+/// 2.25 cells behind at 100 cells).
 #[inline(always)]
-fn limited(lim: Limiter, a: &FaceSide, q: &FaceSide, b: &FaceSide) -> [f64; 4] {
-    lim.slopes(
+fn limited(lim: Limiter, a: &FaceSide, q: &FaceSide, b: &FaceSide, dry: f64) -> [f64; 4] {
+    let mut s = lim.slopes(
         [q.h - a.h, q.eta - a.eta, q.u - a.u, q.v - a.v],
         [b.h - q.h, b.eta - q.eta, b.u - q.u, b.v - q.v],
-    )
+    );
+    let (a_dry, b_dry) = (a.h <= dry, b.h <= dry);
+    if (a_dry || b_dry) && q.h > dry {
+        [s[2], s[3]] = match (a_dry, b_dry) {
+            (true, true) => [0.0, 0.0],
+            (true, false) => [b.u - q.u, b.v - q.v],
+            _ => [q.u - a.u, q.v - a.v],
+        };
+    }
+    s
 }
 
 /// Zeroes the momentum of dry cells.

@@ -231,8 +231,9 @@ pub struct FlowSection {
     /// 1 (first order, Euler) or 2 (MUSCL + SSP-RK2); 2.
     #[serde(default = "d_order")]
     pub order: u8,
-    /// Slope limiter of the second-order scheme: minmod, van_leer or mc; van_leer (sharper
-    /// wetting fronts than minmod: the Ritter front within 2 cells instead of 4–16).
+    /// Slope limiter of the second-order scheme: minmod, van_leer, mc or superbee; van_leer
+    /// (sharper wetting fronts than minmod, smooth profiles kept). superbee is the sharpest,
+    /// for dam breaks and fronts; it steepens smooth profiles.
     #[serde(default)]
     pub limiter: Option<crate::flow::Limiter>,
     /// Courant number (0, 1]; 0.45.
