@@ -768,7 +768,6 @@ impl Block {
             None
         };
         eddy.stress_row(
-            s.grid,
             r,
             west,
             &self.centre[r % 3],
@@ -1038,7 +1037,7 @@ impl Block {
             } else {
                 None
             };
-            eddy.add_divergence_row(s.grid, r, west, &stress[r % 3], east, residual);
+            eddy.add_divergence_row(r, west, &stress[r % 3], east, residual);
         }
         let cells = r * nj..(r + 1) * nj;
         let q = s.input;

@@ -660,7 +660,7 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
                 manning_n,
                 "Manning n [s m^-1/3] (eddy viscosity uses u* from bed friction)",
             )?;
-            Some(EddyViscosity::new(e.alpha, &n_cells, params.g))
+            Some(EddyViscosity::new(e.alpha, &n_cells, params.g, &grid))
         }
     };
     let t = &f.time;

@@ -7,13 +7,17 @@
 //! conserves momentum. At boundary faces T is that of the interior cell (zero gradient). The
 //! explicit diffusion limits the step to dt ≤ A² / (2 ν Σ_f L_f²) (≈ Δx²/8ν on squares).
 //!
+//! Both face sums use the metric identity Σ_f n_f L_f = 0 of a closed cell: the cell's own half
+//! of every face mean, ½ φ_K Σ_f n_f L_f, is zero, so Σ_f ½ (φ_K + φ_f) n_f L_f = ½ Σ_f φ_f
+//! n_f L_f over the neighbours' values alone (equal up to round-off, half the arithmetic). The
+//! face vectors n L, 1/(2A) and 2 Σ L²/A² are computed once from the grid.
+//!
 //! The solver evaluates the term row by row inside its fused stage pass (see
 //! [`crate::flow::solver`]): [`EddyViscosity::stress_row`] from the cell-centre states of three
 //! rows, then [`EddyViscosity::add_divergence_row`] from the stresses of three rows. Nothing is
 //! kept per cell between stages except the diffusion limit of the last evaluation.
 use super::inv_cbrt;
 use crate::flow::reconstruction::FaceSide;
-use crate::flow::riemann::{lane_group, LANES};
 use crate::grid::Grid;
 
 /// Depth-integrated turbulent stress of a cell, [T_xx, T_xy, T_yy] [m³/s²].
@@ -25,15 +29,92 @@ pub struct EddyViscosity {
     pub alpha: f64,
     /// g n² per cell, for u*.
     g_n2: Vec<f64>,
+    geometry: Geometry,
     /// Diffusion limit of the state of the last stress evaluation [s]; ∞ before the first.
     dt_limit_s: f64,
 }
 
+/// What the face sums need of the grid, computed once.
+#[derive(Clone, Debug)]
+struct Geometry {
+    nj: usize,
+    /// n L of the ξ-faces ((ni + 1) nj) and η-faces (ni (nj + 1)) [m], components apart.
+    xi_sx: Vec<f64>,
+    xi_sy: Vec<f64>,
+    eta_sx: Vec<f64>,
+    eta_sy: Vec<f64>,
+    /// 1 / (2 A) per cell [1/m²].
+    half_inv_area: Vec<f64>,
+    /// 2 Σ_f L_f² / A² per cell [1/m²]: the diffusion rate per unit ν.
+    rate_per_nu: Vec<f64>,
+}
+
+impl Geometry {
+    fn new(grid: &Grid) -> Self {
+        let (ni, nj, m) = (grid.ni, grid.nj, &grid.metrics);
+        let times = |n: &[f64], len: &[f64]| -> Vec<f64> {
+            n.iter().zip(len).map(|(n, l)| n * l).collect()
+        };
+        let cells = (0..ni).flat_map(|i| (0..nj).map(move |j| (i, j)));
+        Geometry {
+            nj,
+            xi_sx: times(&m.xi_nx, &m.xi_len),
+            xi_sy: times(&m.xi_ny, &m.xi_len),
+            eta_sx: times(&m.eta_nx, &m.eta_len),
+            eta_sy: times(&m.eta_ny, &m.eta_len),
+            half_inv_area: m.area.iter().map(|a| 0.5 / a).collect(),
+            rate_per_nu: cells
+                .map(|(i, j)| {
+                    let (c, s) = (i * nj + j, i * (nj + 1) + j);
+                    let l2 = m.xi_len[c].powi(2)
+                        + m.xi_len[c + nj].powi(2)
+                        + m.eta_len[s].powi(2)
+                        + m.eta_len[s + 1].powi(2);
+                    2.0 * l2 / (m.area[c] * m.area[c])
+                })
+                .collect(),
+        }
+    }
+
+    /// The face vectors around the cells of row `i`, sliced to their exact lengths so that the
+    /// cell loops index them without bounds checks: the west and east ξ-faces of cell j are
+    /// `w[j]`, `e[j]`, its south and north η-faces `s[j]`, `s[j + 1]`; each as (x, y).
+    #[inline(always)]
+    fn row(&self, i: usize) -> RowFaces<'_> {
+        let nj = self.nj;
+        let (w, e, s) = (i * nj, (i + 1) * nj, i * (nj + 1));
+        RowFaces {
+            w: (&self.xi_sx[w..][..nj], &self.xi_sy[w..][..nj]),
+            e: (&self.xi_sx[e..][..nj], &self.xi_sy[e..][..nj]),
+            s: (&self.eta_sx[s..][..nj + 1], &self.eta_sy[s..][..nj + 1]),
+        }
+    }
+}
+
+struct RowFaces<'a> {
+    w: (&'a [f64], &'a [f64]),
+    e: (&'a [f64], &'a [f64]),
+    s: (&'a [f64], &'a [f64]),
+}
+
+impl<'a> RowFaces<'a> {
+    /// Σ_f ± φ_f n_f L_f around cell j from the values west, east, south and north of it
+    /// (outward normals: minus on the west and south faces).
+    #[inline(always)]
+    fn sum(&self, j: usize, [w, e, s, n]: [f64; 4]) -> [f64; 2] {
+        [
+            e * self.e.0[j] - w * self.w.0[j] + n * self.s.0[j + 1] - s * self.s.0[j],
+            e * self.e.1[j] - w * self.w.1[j] + n * self.s.1[j + 1] - s * self.s.1[j],
+        ]
+    }
+}
+
 impl EddyViscosity {
-    pub fn new(alpha: f64, manning_n: &[f64], g: f64) -> Self {
+    pub fn new(alpha: f64, manning_n: &[f64], g: f64, grid: &Grid) -> Self {
         EddyViscosity {
             alpha,
             g_n2: manning_n.iter().map(|m| g * m * m).collect(),
+            geometry: Geometry::new(grid),
             dt_limit_s: f64::INFINITY,
         }
     }
@@ -42,10 +123,8 @@ impl EddyViscosity {
     /// of rows i−1 (`west`, None at the inflow end), i (`row`) and i+1 (`east`, None at the
     /// outflow end); dry cells (h ≤ `dry`) have none. Returns the smallest diffusion limit
     /// A² / (2 ν Σ_f L_f²) of the row's cells [s] (∞ where ν = 0).
-    #[allow(clippy::too_many_arguments)]
     pub fn stress_row(
         &self,
-        grid: &Grid,
         i: usize,
         west: Option<&[FaceSide]>,
         row: &[FaceSide],
@@ -53,8 +132,9 @@ impl EddyViscosity {
         dry: f64,
         stress: &mut [Stress],
     ) -> f64 {
-        let nj = grid.nj;
-        let f = RowFaces::new(grid, i);
+        let geo = &self.geometry;
+        let nj = geo.nj;
+        let f = geo.row(i);
         // A missing neighbour is the cell itself: the face value ½ (φ + φ) is then φ exactly,
         // the zero-gradient boundary value.
         let (west, row, east) = (
@@ -62,91 +142,41 @@ impl EddyViscosity {
             &row[..nj],
             &east.unwrap_or(row)[..nj],
         );
-        let (area, g_n2, stress) = (
-            &grid.metrics.area[i * nj..][..nj],
+        let (half_inv_a, rate_per_nu, g_n2, stress) = (
+            &geo.half_inv_area[i * nj..][..nj],
+            &geo.rate_per_nu[i * nj..][..nj],
             &self.g_n2[i * nj..][..nj],
             &mut stress[..nj],
         );
         let mut rate_max: f64 = 0.0;
-        // In chunks of CHUNK cells: first the per-cell factors that depend on the cell alone
-        // (1/A, D and k, whose inverse cube root and square root form a long dependency chain),
-        // in a short loop whose iterations the CPU overlaps; then the face sums. The same
-        // operations in the same order as one loop, so the same bits.
+        // In chunks of CHUNK cells: first D and k, which depend on the cell alone (an inverse
+        // cube root and a square root: a long dependency chain), in a short loop that the
+        // compiler vectorises and whose iterations the CPU overlaps; then the face sums.
         const CHUNK: usize = 32;
         for c0 in (0..nj).step_by(CHUNK) {
             let c1 = (c0 + CHUNK).min(nj);
-            let mut inv_a = [0.0; CHUNK];
-            let mut d_c = [0.0; CHUNK];
-            let mut kt_c = [0.0; CHUNK];
+            let (mut d_c, mut kt_c) = ([0.0; CHUNK], [0.0; CHUNK]);
             for (k, j) in (c0..c1).enumerate() {
-                let centre = &row[j];
-                let hc = centre.h;
-                inv_a[k] = 1.0 / area[j];
-                let speed2 = centre.u * centre.u + centre.v * centre.v;
-                let ustar2 = g_n2[j] * speed2 * inv_cbrt(hc);
-                d_c[k] = self.alpha * hc * ustar2.sqrt();
+                let c = &row[j];
+                let ustar2 = g_n2[j] * (c.u * c.u + c.v * c.v) * inv_cbrt(c.h);
+                d_c[k] = self.alpha * c.h * ustar2.sqrt();
                 kt_c[k] = 2.07 * ustar2;
             }
-            // Cells in lane groups, each lane the same branch-free arithmetic (see
-            // `crate::flow::riemann::LANES`).
-            for j0 in (c0..c1).step_by(LANES) {
-                let mut out = [[0.0; 3]; LANES];
-                let mut rate = [0.0; LANES];
-                for (k, j) in lane_group(j0, c1).into_iter().enumerate() {
-                    let centre = &row[j];
-                    let hc = centre.h;
-                    let (inv_area, d, kt) = (inv_a[j - c0], d_c[j - c0], kt_c[j - c0]);
-                    // Green–Gauss gradients of u and v, the face value the mean of the two cells.
-                    let (mut gux, mut guy, mut gvx, mut gvy) = (0.0, 0.0, 0.0, 0.0);
-                    let mut add = |nb: &FaceSide, nx: f64, ny: f64, len: f64, sign: f64| {
-                        let (fu, fv) = (0.5 * (centre.u + nb.u), 0.5 * (centre.v + nb.v));
-                        gux += sign * fu * nx * len;
-                        guy += sign * fu * ny * len;
-                        gvx += sign * fv * nx * len;
-                        gvy += sign * fv * ny * len;
-                    };
-                    add(&west[j], f.w_nx[j], f.w_ny[j], f.w_len[j], -1.0);
-                    add(&east[j], f.e_nx[j], f.e_ny[j], f.e_len[j], 1.0);
-                    add(
-                        &row[j.saturating_sub(1)],
-                        f.s_nx[j],
-                        f.s_ny[j],
-                        f.s_len[j],
-                        -1.0,
-                    );
-                    add(
-                        &row[(j + 1).min(nj - 1)],
-                        f.s_nx[j + 1],
-                        f.s_ny[j + 1],
-                        f.s_len[j + 1],
-                        1.0,
-                    );
-                    let (gu, gv) = (
-                        [gux * inv_area, guy * inv_area],
-                        [gvx * inv_area, gvy * inv_area],
-                    );
-                    let t = [
-                        hc * (2.0 * d * gu[0] - 2.0 / 3.0 * kt),
-                        hc * d * (gu[1] + gv[0]),
-                        hc * (2.0 * d * gv[1] - 2.0 / 3.0 * kt),
-                    ];
-                    // The limit A² / (2 ν Σ L²) through its inverse: no division per cell.
-                    let l2 = f.w_len[j].powi(2)
-                        + f.e_len[j].powi(2)
-                        + f.s_len[j].powi(2)
-                        + f.s_len[j + 1].powi(2);
-                    let wet = hc > dry;
-                    out[k] = if wet { t } else { [0.0; 3] };
-                    rate[k] = if wet {
-                        2.0 * d * l2 * inv_area * inv_area
-                    } else {
-                        0.0
-                    };
-                }
-                for k in 0..LANES.min(c1 - j0) {
-                    stress[j0 + k] = out[k];
-                    rate_max = rate_max.max(rate[k]);
-                }
+            for (k, j) in (c0..c1).enumerate() {
+                let (d, kt, hc) = (d_c[k], kt_c[k], row[j].h);
+                let (s, n) = (&row[j.saturating_sub(1)], &row[(j + 1).min(nj - 1)]);
+                let (w, e) = (&west[j], &east[j]);
+                let gu = f.sum(j, [w.u, e.u, s.u, n.u]);
+                let gv = f.sum(j, [w.v, e.v, s.v, n.v]);
+                let (hd2, hk) = (2.0 * hc * d * half_inv_a[j], hc * 2.0 / 3.0 * kt);
+                let t = [
+                    hd2 * gu[0] - hk,
+                    0.5 * hd2 * (gu[1] + gv[0]),
+                    hd2 * gv[1] - hk,
+                ];
+                let wet = hc > dry;
+                stress[j] = if wet { t } else { [0.0; 3] };
+                rate_max = rate_max.max(if wet { d * rate_per_nu[j] } else { 0.0 });
             }
         }
         if rate_max > 0.0 {
@@ -160,15 +190,14 @@ impl EddyViscosity {
     /// residuals (A dq/dt, `res[j][1]` and `res[j][2]`), from the stresses of rows i−1, i, i+1.
     pub fn add_divergence_row(
         &self,
-        grid: &Grid,
         i: usize,
         west: Option<&[Stress]>,
         row: &[Stress],
         east: Option<&[Stress]>,
         res: &mut [[f64; 3]],
     ) {
-        let nj = grid.nj;
-        let f = RowFaces::new(grid, i);
+        let nj = self.geometry.nj;
+        let f = self.geometry.row(i);
         // As in `stress_row`: a missing neighbour is the cell itself, ½ (T + T) = T exactly.
         let (west, row, east, res) = (
             &west.unwrap_or(row)[..nj],
@@ -176,43 +205,18 @@ impl EddyViscosity {
             &east.unwrap_or(row)[..nj],
             &mut res[..nj],
         );
-        for j0 in (0..nj).step_by(LANES) {
-            let mut out = [[0.0; 2]; LANES];
-            for (k, j) in lane_group(j0, nj).into_iter().enumerate() {
-                let t = &row[j];
-                let mut fx = 0.0;
-                let mut fy = 0.0;
-                let mut add = |n: &Stress, nx: f64, ny: f64, len: f64, sign: f64| {
-                    let (a, b, d) = (
-                        0.5 * (t[0] + n[0]),
-                        0.5 * (t[1] + n[1]),
-                        0.5 * (t[2] + n[2]),
-                    );
-                    fx += sign * (a * nx + b * ny) * len;
-                    fy += sign * (b * nx + d * ny) * len;
-                };
-                add(&west[j], f.w_nx[j], f.w_ny[j], f.w_len[j], -1.0);
-                add(&east[j], f.e_nx[j], f.e_ny[j], f.e_len[j], 1.0);
-                add(
-                    &row[j.saturating_sub(1)],
-                    f.s_nx[j],
-                    f.s_ny[j],
-                    f.s_len[j],
-                    -1.0,
-                );
-                add(
-                    &row[(j + 1).min(nj - 1)],
-                    f.s_nx[j + 1],
-                    f.s_ny[j + 1],
-                    f.s_len[j + 1],
-                    1.0,
-                );
-                out[k] = [fx, fy];
-            }
-            for k in 0..LANES.min(nj - j0) {
-                res[j0 + k][1] += out[k][0];
-                res[j0 + k][2] += out[k][1];
-            }
+        for j in 0..nj {
+            let (s, n) = (&row[j.saturating_sub(1)], &row[(j + 1).min(nj - 1)]);
+            let (w, e) = (&west[j], &east[j]);
+            // (T_xx, T_xy) · n L and (T_xy, T_yy) · n L; the unused halves of the sums are
+            // never computed once inlined.
+            let (xx, xy, yy) = (
+                f.sum(j, [w[0], e[0], s[0], n[0]]),
+                f.sum(j, [w[1], e[1], s[1], n[1]]),
+                f.sum(j, [w[2], e[2], s[2], n[2]]),
+            );
+            res[j][1] += 0.5 * (xx[0] + xy[1]);
+            res[j][2] += 0.5 * (xy[0] + yy[1]);
         }
     }
 
@@ -228,36 +232,212 @@ impl EddyViscosity {
     }
 }
 
-/// The face metrics around the cells of one row, sliced once to their exact lengths so that
-/// the cell loops index them without bounds checks: the west and east ξ-faces of cell j are
-/// `w_*[j]`, `e_*[j]`, its south and north η-faces `s_*[j]`, `s_*[j + 1]`.
-struct RowFaces<'a> {
-    w_nx: &'a [f64],
-    w_ny: &'a [f64],
-    w_len: &'a [f64],
-    e_nx: &'a [f64],
-    e_ny: &'a [f64],
-    e_len: &'a [f64],
-    s_nx: &'a [f64],
-    s_ny: &'a [f64],
-    s_len: &'a [f64],
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Scene, Simulation};
 
-impl<'a> RowFaces<'a> {
-    #[inline(always)]
-    fn new(grid: &'a Grid, i: usize) -> Self {
-        let (nj, m) = (grid.nj, &grid.metrics);
-        let (w, e, s) = (i * nj, (i + 1) * nj, i * (nj + 1));
-        RowFaces {
-            w_nx: &m.xi_nx[w..][..nj],
-            w_ny: &m.xi_ny[w..][..nj],
-            w_len: &m.xi_len[w..][..nj],
-            e_nx: &m.xi_nx[e..][..nj],
-            e_ny: &m.xi_ny[e..][..nj],
-            e_len: &m.xi_len[e..][..nj],
-            s_nx: &m.eta_nx[s..][..nj + 1],
-            s_ny: &m.eta_ny[s..][..nj + 1],
-            s_len: &m.eta_len[s..][..nj + 1],
+    const MEANDER: &str = r#"
+[grid]
+kind = "meander"
+width_m = 50.0
+cells_along = 40
+cells_across = 12
+theta0_deg = 40.0
+wavelength_m = 300.0
+bends = 1
+
+[flow]
+manning_n = 0.04
+
+[boundaries.upstream]
+kind = "discharge"
+discharge_m3s = 200.0
+
+[boundaries.downstream]
+kind = "free"
+
+[initial]
+kind = "depth"
+depth_m = 1.0
+
+[time]
+end_s = 1.0
+"#;
+
+    /// The stress and its divergence on a distorted meander grid, for a velocity field with
+    /// gradients in every direction and a few dry cells, against the literal finite-volume
+    /// sums (face value the mean of the two cells, the cell's own half included, every
+    /// metric from the grid's face normals and lengths): equal up to round-off.
+    #[test]
+    fn stress_and_divergence_match_the_literal_face_sums() {
+        let scene = Scene::from_toml(MEANDER, "<test meander>", std::path::Path::new(".")).unwrap();
+        let grid = Simulation::new(scene).unwrap().model.grid;
+        let (ni, nj, m) = (grid.ni, grid.nj, &grid.metrics);
+        let n = ni * nj;
+        let manning = vec![0.04; n];
+        let (alpha, g, dry) = (0.07, 9.81, 1e-6);
+        let eddy = EddyViscosity::new(alpha, &manning, g, &grid);
+        let state: Vec<FaceSide> = (0..n)
+            .map(|c| {
+                let (x, y) = (m.xc[c], m.yc[c]);
+                let h = if c % 37 == 5 {
+                    0.0
+                } else {
+                    1.0 + 0.3 * (0.02 * x).sin()
+                };
+                FaceSide {
+                    h,
+                    eta: h,
+                    u: if h > 0.0 {
+                        1.5 + 0.4 * (0.03 * x + 0.1 * y).sin()
+                    } else {
+                        0.0
+                    },
+                    v: if h > 0.0 {
+                        0.2 * (0.05 * y).cos() * (0.01 * x).sin()
+                    } else {
+                        0.0
+                    },
+                }
+            })
+            .collect();
+        let row = |i: usize| &state[i * nj..(i + 1) * nj];
+        let mut stress = vec![[0.0; 3]; n];
+        let mut dt_min = f64::INFINITY;
+        for i in 0..ni {
+            let (w, e) = (
+                (i > 0).then(|| row(i - 1)),
+                (i + 1 < ni).then(|| row(i + 1)),
+            );
+            let dt = eddy.stress_row(i, w, row(i), e, dry, &mut stress[i * nj..(i + 1) * nj]);
+            dt_min = dt_min.min(dt);
         }
+        let mut res = vec![[0.0; 3]; n];
+        for i in 0..ni {
+            let srow = |i: usize| &stress[i * nj..(i + 1) * nj];
+            let (w, e) = (
+                (i > 0).then(|| srow(i - 1)),
+                (i + 1 < ni).then(|| srow(i + 1)),
+            );
+            eddy.add_divergence_row(i, w, srow(i), e, &mut res[i * nj..(i + 1) * nj]);
+        }
+
+        // The literal sums: (neighbour cell, face nx, ny, len, outward sign) of cell (i, j).
+        let faces = |i: usize, j: usize| {
+            let c = i * nj + j;
+            let (w, e) = (i * nj + j, (i + 1) * nj + j);
+            let (s, nn) = (i * (nj + 1) + j, i * (nj + 1) + j + 1);
+            [
+                (
+                    if i > 0 { c - nj } else { c },
+                    m.xi_nx[w],
+                    m.xi_ny[w],
+                    m.xi_len[w],
+                    -1.0,
+                ),
+                (
+                    if i + 1 < ni { c + nj } else { c },
+                    m.xi_nx[e],
+                    m.xi_ny[e],
+                    m.xi_len[e],
+                    1.0,
+                ),
+                (
+                    if j > 0 { c - 1 } else { c },
+                    m.eta_nx[s],
+                    m.eta_ny[s],
+                    m.eta_len[s],
+                    -1.0,
+                ),
+                (
+                    if j + 1 < nj { c + 1 } else { c },
+                    m.eta_nx[nn],
+                    m.eta_ny[nn],
+                    m.eta_len[nn],
+                    1.0,
+                ),
+            ]
+        };
+        let mut ref_stress = vec![[0.0; 3]; n];
+        let mut ref_dt = f64::INFINITY;
+        for i in 0..ni {
+            for j in 0..nj {
+                let c = i * nj + j;
+                let p = &state[c];
+                let mut grad = [0.0; 4];
+                let mut l2 = 0.0;
+                for (nb, nx, ny, len, sign) in faces(i, j) {
+                    let (fu, fv) = (0.5 * (p.u + state[nb].u), 0.5 * (p.v + state[nb].v));
+                    grad[0] += sign * fu * nx * len / m.area[c];
+                    grad[1] += sign * fu * ny * len / m.area[c];
+                    grad[2] += sign * fv * nx * len / m.area[c];
+                    grad[3] += sign * fv * ny * len / m.area[c];
+                    l2 += len * len;
+                }
+                if p.h <= dry {
+                    continue;
+                }
+                let ustar = (g * 0.04 * 0.04 * (p.u * p.u + p.v * p.v) / p.h.cbrt()).sqrt();
+                let (d, k) = (alpha * p.h * ustar, 2.07 * ustar * ustar);
+                ref_stress[c] = [
+                    p.h * (2.0 * d * grad[0] - 2.0 / 3.0 * k),
+                    p.h * d * (grad[1] + grad[2]),
+                    p.h * (2.0 * d * grad[3] - 2.0 / 3.0 * k),
+                ];
+                ref_dt = ref_dt.min(m.area[c] * m.area[c] / (2.0 * d * l2));
+            }
+        }
+        let scale_t = ref_stress
+            .iter()
+            .flatten()
+            .fold(0.0f64, |a, t| a.max(t.abs()));
+        for c in 0..n {
+            for k in 0..3 {
+                let err = (stress[c][k] - ref_stress[c][k]).abs();
+                assert!(
+                    err <= 1e-9 * scale_t,
+                    "cell {c} T[{k}]: {} vs {}",
+                    stress[c][k],
+                    ref_stress[c][k]
+                );
+            }
+        }
+        assert!(
+            (dt_min - ref_dt).abs() <= 1e-12 * ref_dt,
+            "{dt_min} vs {ref_dt}"
+        );
+        let mut scale_r: f64 = 0.0;
+        for i in 0..ni {
+            for j in 0..nj {
+                let c = i * nj + j;
+                let t = &ref_stress[c];
+                let mut f = [0.0; 2];
+                for (nb, nx, ny, len, sign) in faces(i, j) {
+                    let u = &ref_stress[nb];
+                    let (a, b, d) = (
+                        0.5 * (t[0] + u[0]),
+                        0.5 * (t[1] + u[1]),
+                        0.5 * (t[2] + u[2]),
+                    );
+                    f[0] += sign * (a * nx + b * ny) * len;
+                    f[1] += sign * (b * nx + d * ny) * len;
+                }
+                scale_r = scale_r.max(f[0].abs()).max(f[1].abs());
+                for k in 0..2 {
+                    let err = (res[c][k + 1] - f[k]).abs();
+                    assert!(
+                        err <= 1e-9 * scale_t * m.xi_len[c],
+                        "cell {c} div[{k}]: {} vs {}",
+                        res[c][k + 1],
+                        f[k]
+                    );
+                }
+            }
+        }
+        assert!(
+            scale_r > 1e-6 * scale_t,
+            "the divergence must not vanish: {scale_r:e}"
+        );
     }
 }
