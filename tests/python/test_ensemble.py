@@ -149,3 +149,22 @@ def test_ctrl_c_stops_an_ensemble_with_keyboard_interrupt():
     # The machinery is usable afterwards.
     again = dw.ensemble(_scene(1.0), seeds=1)
     assert again["error"].isna().all()
+
+
+def test_ctrl_c_stops_the_shared_spin_up_of_an_ensemble():
+    import _thread
+    import threading
+    import time
+
+    # A spin-up of 10^7 s to a tolerance it never meets: hours, stopped after 1 s.
+    scene = _scene(1.0).with_override("initial.spinup_s", 1e7)
+    scene = scene.with_override("initial.spinup_tolerance_ms", 1e-300)
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    started = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            dw.ensemble(scene, seeds=2)
+    finally:
+        timer.cancel()
+    assert time.monotonic() - started < 10.0

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import driftwood as dw
-from conftest import UNIFORM
+from conftest import SCENES, UNIFORM
 
 
 def bits(a):
@@ -149,3 +149,28 @@ def test_step_stops_at_the_end_time():
     sim.end_time = 2.0
     sim.step()
     assert 1.0 < sim.time <= 2.0
+
+
+def endless_spinup():
+    """The meander channel with a spin-up of 10^7 s to a tolerance it never meets (the
+    uniform-flow scene would: its depth does not change at all)."""
+    return (
+        dw.Scene(SCENES / "meander_channel.toml")
+        .with_override("initial.spinup_s", 1e7)
+        .with_override("initial.spinup_tolerance_ms", 1e-300)
+    )
+
+
+def test_ctrl_c_during_the_spin_up_of_a_new_simulation():
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    started = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        dw.Simulation(endless_spinup())
+    stopped_after = time.monotonic() - started
+    timer.join()
+    assert stopped_after < 5.0, stopped_after
+    # Nothing is left running: a new simulation builds and runs.
+    sim = dw.Simulation(dw.Scene(UNIFORM).with_override("time.end_s", 1.0))
+    sim.run()
+    assert sim.time == 1.0

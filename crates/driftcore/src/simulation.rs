@@ -7,6 +7,7 @@ use crate::output::{CsvWriter, FlowFrame, GridData, OutputWriter};
 use crate::output_layout;
 use crate::scene::{build::build_model, Scene};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// What the progress callback sees after each step.
@@ -167,9 +168,14 @@ pub struct FlowStart {
 impl FlowStart {
     /// Builds the scene's flow alone and spins it up.
     pub fn of(scene: &Scene) -> Result<FlowStart> {
+        FlowStart::of_until(scene, &AtomicBool::new(false))
+    }
+
+    /// [`FlowStart::of`] whose spin-up stops when `stop` is set ([`Simulation::new_until`]).
+    pub fn of_until(scene: &Scene, stop: &AtomicBool) -> Result<FlowStart> {
         let mut flow_only = scene.clone();
         flow_only.file.driftwood = None;
-        let sim = Simulation::new(flow_only)?;
+        let sim = Simulation::new_until(flow_only, stop)?;
         Ok(FlowStart {
             key: FlowStart::key(scene),
             state: sim.model.state,
@@ -206,7 +212,14 @@ impl std::fmt::Debug for Simulation {
 impl Simulation {
     /// Builds the model of a scene (all validation happens here) and runs its spin-up.
     pub fn new(scene: Scene) -> Result<Simulation> {
-        Simulation::start(scene, None)
+        Simulation::new_until(scene, &AtomicBool::new(false))
+    }
+
+    /// [`Simulation::new`] whose spin-up stops when `stop` is set (e.g. on Ctrl-C, from another
+    /// thread), checked every flow step: then `Error::Interrupted` with the spin-up time
+    /// reached, and no simulation.
+    pub fn new_until(scene: Scene, stop: &AtomicBool) -> Result<Simulation> {
+        Simulation::start(scene, None, stop)
     }
 
     /// Like [`Simulation::new`], but starts from a spin-up already made for a scene that
@@ -220,10 +233,14 @@ impl Simulation {
                 "a scene that differs from the spun-up one only in [driftwood]",
             ));
         }
-        Simulation::start(scene, Some(start))
+        Simulation::start(scene, Some(start), &AtomicBool::new(false))
     }
 
-    fn start(scene: Scene, flow_start: Option<&FlowStart>) -> Result<Simulation> {
+    fn start(
+        scene: Scene,
+        flow_start: Option<&FlowStart>,
+        stop: &AtomicBool,
+    ) -> Result<Simulation> {
         let model = build_model(&scene)?;
         let t = &scene.file.time;
         let mut sim = Simulation {
@@ -252,7 +269,7 @@ impl Simulation {
             sim.spinup = start.spinup;
         } else if spin > 0.0 {
             let tol = sim.scene.file.initial.spinup_tolerance_ms;
-            sim.spinup = Some(sim.spin_up(spin, tol)?);
+            sim.spinup = Some(sim.spin_up(spin, tol, stop)?);
         }
         sim.model
             .supply_initial_logs()
@@ -350,8 +367,8 @@ impl Simulation {
     }
 
     /// Runs the flow alone until max |∂h/∂t| < `tol` and |Q_out − Q_in| < 0.1 % Q_in, or for
-    /// `max_s`; then restarts the clock at 0.
-    fn spin_up(&mut self, max_s: f64, tol: f64) -> Result<SpinupReport> {
+    /// `max_s`; then restarts the clock at 0. Stops with `Error::Interrupted` when `stop` is set.
+    fn spin_up(&mut self, max_s: f64, tol: f64, stop: &AtomicBool) -> Result<SpinupReport> {
         let mut t = 0.0;
         let mut steps = 0;
         let mut prev = self.model.state.h.clone();
@@ -359,6 +376,9 @@ impl Simulation {
         let mut converged = false;
         let started = Instant::now();
         while t < max_s {
+            if stop.load(Ordering::Relaxed) {
+                return Err(Error::Interrupted { time_s: t });
+            }
             let dt = self.model.stable_dt().min(self.max_dt_s).min(max_s - t);
             let (vin, vout) = (
                 self.model.solver.volumes.inflow_m3,
@@ -699,4 +719,51 @@ pub fn describe(sim: &Simulation) -> String {
         sim.output_interval_s
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The meander channel with a spin-up that would take hours (a tolerance it never meets).
+    fn endless_spinup() -> Scene {
+        Scene::from_path(Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../scenes/meander_channel.toml"
+        )))
+        .and_then(|s| s.with_override("initial.spinup_s", "1e7"))
+        .and_then(|s| s.with_override("initial.spinup_tolerance_ms", "1e-300"))
+        .unwrap()
+    }
+
+    #[test]
+    fn a_spin_up_stops_when_asked() {
+        // Set before: nothing is stepped.
+        let stop = AtomicBool::new(true);
+        match Simulation::new_until(endless_spinup(), &stop) {
+            Err(Error::Interrupted { time_s }) => assert_eq!(time_s, 0.0),
+            other => panic!("expected an interrupt, got {:?}", other.map(|_| ())),
+        }
+        // Set from another thread while it runs; the shared spin-up of an ensemble the same.
+        for shared in [false, true] {
+            let stop = AtomicBool::new(false);
+            let result = std::thread::scope(|scope| {
+                scope.spawn(|| {
+                    std::thread::sleep(std::time::Duration::from_millis(300));
+                    stop.store(true, Ordering::Relaxed);
+                });
+                if shared {
+                    FlowStart::of_until(&endless_spinup(), &stop).map(|_| ())
+                } else {
+                    Simulation::new_until(endless_spinup(), &stop).map(|_| ())
+                }
+            });
+            match result {
+                Err(Error::Interrupted { time_s }) => {
+                    assert!(time_s > 0.0 && time_s < 1e7, "stopped at {time_s} s")
+                }
+                other => panic!("expected an interrupt, got {other:?}"),
+            }
+        }
+    }
 }

@@ -3,13 +3,14 @@
 //! Wilson interval, and the probability PNG (driftplot). Building the table, the sweep and
 //! the Dask submission are in `python/driftwood/ensemble.py`.
 use crate::errors::{to_py, CoreResultExt};
+use crate::interrupt::interruptible;
 use crate::scene::{to_toml, PyScene};
 use driftcore::ensemble::{self, RunSpec};
 use driftcore::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Runs ``runs`` — a list of ``(seed, [(key, value), ...])`` — of ``scene`` in parallel on
@@ -17,7 +18,8 @@ use std::time::Instant;
 /// logs_trapped, logs_passed, backwater_rise_m, backwater_rise_s_m, simulated_s, wall_s,
 /// spinup_wall_s, error (None, or the message of the run that failed: a failed run does
 /// not stop the others). Runs that differ only in ``[driftwood]`` share one spin-up.
-/// Ctrl-C stops the runs after their current step and raises ``KeyboardInterrupt``.
+/// Ctrl-C stops the runs (and spin-ups) after their current step and raises
+/// ``KeyboardInterrupt``.
 /// With ``progress``, a line "ensemble: k / n runs done, ... s" goes to ``sys.stderr`` as
 /// runs finish (at most every 2 s, and at the end).
 #[pyfunction]
@@ -46,29 +48,23 @@ fn run_ensemble(
     }
     let base = &scene.get().scene;
     let jobs: Vec<_> = specs.iter().map(|s| (base, s.clone())).collect();
-    // The runs go on worker threads; this thread waits for them, checking for Ctrl-C every
-    // 50 ms (signals reach only the main thread): on one, the runs stop after their current
-    // step and KeyboardInterrupt is raised.
-    let stop = AtomicBool::new(false);
-    let finished = AtomicBool::new(false);
+    // The runs go on worker threads; Ctrl-C stops them after their current step (spin-ups
+    // included) and raises KeyboardInterrupt (see `crate::interrupt`).
     let done = AtomicUsize::new(0);
-    let mut signal: Option<PyErr> = None;
     let started = Instant::now();
     let (mut shown, mut shown_at) = (0, Instant::now());
-    let outcomes = std::thread::scope(|scope| {
-        let worker = scope.spawn(|| {
-            let o = ensemble::run_many_until(
+    let outcomes = interruptible(
+        py,
+        |stop| {
+            ensemble::run_many_until(
                 &jobs,
                 |_, _| {
                     done.fetch_add(1, Ordering::Relaxed);
                 },
-                &stop,
-            );
-            finished.store(true, Ordering::Release);
-            o
-        });
-        loop {
-            let over = finished.load(Ordering::Acquire);
+                stop,
+            )
+        },
+        |py, over| {
             let n = done.load(Ordering::Relaxed);
             if progress && n != shown && (over || shown_at.elapsed().as_secs_f64() >= 2.0) {
                 let line = format!(
@@ -82,22 +78,8 @@ fn run_ensemble(
                     .and_then(|err| err.call_method1("write", (line,)));
                 (shown, shown_at) = (n, Instant::now());
             }
-            if over {
-                break;
-            }
-            py.allow_threads(|| std::thread::sleep(std::time::Duration::from_millis(50)));
-            if signal.is_none() {
-                if let Err(e) = py.check_signals() {
-                    signal = Some(e);
-                    stop.store(true, Ordering::Relaxed);
-                }
-            }
-        }
-        py.allow_threads(|| worker.join().expect("the ensemble thread does not panic"))
-    });
-    if let Some(e) = signal {
-        return Err(e);
-    }
+        },
+    )?;
     outcomes
         .iter()
         .map(|o| {

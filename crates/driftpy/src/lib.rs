@@ -17,6 +17,7 @@ mod arrays;
 mod ensemble;
 mod errors;
 mod grid;
+mod interrupt;
 mod scene;
 mod simulation;
 mod verify;

@@ -10,6 +10,8 @@
 //! handlers (`check_signals`: Ctrl-C raises `KeyboardInterrupt` there) and call the progress
 //! callback. An exception from either leaves the simulation after a completed step: time,
 //! step count and output are consistent, and `run` or `step` may be called again.
+//! Construction runs the scene's spin-up, which Ctrl-C stops as well ([`crate::interrupt`]):
+//! `KeyboardInterrupt`, and no simulation.
 //!
 //! The `Simulation` object is not borrowed while the callback runs, so the callback may read
 //! its properties (`sim.time`, `sim.h`, ...). While a slice runs without the GIL, another
@@ -23,6 +25,7 @@
 use crate::arrays::readonly_2d;
 use crate::errors::{to_py, CoreResultExt};
 use crate::grid::PyGrid;
+use crate::interrupt::interruptible;
 use crate::scene::PyScene;
 use driftcore::dem::Twist;
 use driftcore::model::DerivedFields;
@@ -341,8 +344,14 @@ impl PySimulation {
             Err(_) => Bound::new(py, PyScene::from_any(scene)?)?,
         };
         let core_scene = scene.get().scene.clone();
-        // Validation and the spin-up; no Python object is touched meanwhile.
-        let sim = py.allow_threads(move || Simulation::new(core_scene)).py()?;
+        // Validation and the spin-up, which Ctrl-C stops (KeyboardInterrupt); no Python object
+        // is touched meanwhile.
+        let sim = interruptible(
+            py,
+            |stop| Simulation::new_until(core_scene, stop),
+            |_, _| {},
+        )?
+        .py()?;
         let grid = Py::new(py, PyGrid::new(sim.model.grid.clone(), None))?;
         Ok(PySimulation {
             sim,

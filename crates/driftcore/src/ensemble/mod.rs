@@ -120,7 +120,7 @@ fn run_scene(
     let started = Instant::now();
     let mut sim = match start {
         Some(st) => Simulation::from_flow_start(scene, st)?,
-        None => Simulation::new(scene)?,
+        None => Simulation::new_until(scene, stop)?,
     };
     let spinup_wall_s = sim.spinup.map_or(0.0, |s| s.wall_s);
     let own_spinup = if start.is_some() { 0.0 } else { spinup_wall_s };
@@ -161,8 +161,8 @@ pub fn run_many(
 }
 
 /// [`run_many`] that stops when `stop` is set (e.g. on Ctrl-C, from another thread): the
-/// running runs end after their current step and the rest do not start; their rows carry
-/// an "interrupted" error.
+/// running spin-ups and runs end after their current step and the rest do not start; their
+/// rows carry an "interrupted" error.
 pub fn run_many_until(
     jobs: &[(&Scene, RunSpec)],
     done: impl Fn(usize, &RunOutcome) + Sync,
@@ -186,7 +186,7 @@ pub fn run_many_until(
         .collect();
     let starts: Vec<Result<FlowStart>> = first
         .par_iter()
-        .map(|&k| FlowStart::of(scenes[k].as_ref().expect("keyed scenes built")))
+        .map(|&k| FlowStart::of_until(scenes[k].as_ref().expect("keyed scenes built"), stop))
         .collect();
     jobs.par_iter()
         .enumerate()
