@@ -362,7 +362,8 @@ pub fn bed_friction_update(
 
 #[inline]
 fn drag_beta(shape: &LogShape, fl: &ElemFluid, kin: &ElemKin, dry: f64) -> f64 {
-    if !fl.inside || fl.h.is_nan() || fl.h < dry {
+    // outside, below the dry depth or NaN: no drag
+    if !wet(fl, dry) {
         return 0.0;
     }
     let wx = fl.u - kin.ux;
@@ -378,7 +379,8 @@ fn wet(f: &ElemFluid, dry: f64) -> bool {
 
 #[inline]
 fn went_dry(cur: &ElemFluid, next: &ElemFluid, dry: f64) -> bool {
-    wet(cur, dry) && next.inside && (next.h.is_nan() || next.h < dry)
+    // inside but not wet: a NaN depth counts as dry (the comparison in `wet` is false)
+    wet(cur, dry) && next.inside && !wet(next, dry)
 }
 
 /// What the pair pass reads.
@@ -473,11 +475,8 @@ fn pair_force(
 const PAIR_BATCH: usize = 8;
 
 /// Inputs of up to [`PAIR_BATCH`] consecutive listed pairs (i, j): i's offset from j, radii
-/// sum, relative velocity, spring, damping-mass terms, and where the first pair is kept.
+/// sum, relative velocity, spring, damping-mass terms.
 struct PairBatch {
-    n: usize,
-    /// Index in the pair list of lane 0 (lane b holds pair `first + b`).
-    first: usize,
     dx: [f64; PAIR_BATCH],
     dy: [f64; PAIR_BATCH],
     d2: [f64; PAIR_BATCH],
@@ -494,8 +493,6 @@ impl PairBatch {
         const B: usize = PAIR_BATCH;
         // padding lanes are far apart (not touching) and have no zero to divide by
         PairBatch {
-            n: 0,
-            first: 0,
             dx: [1.0; B],
             dy: [0.0; B],
             d2: [1.0; B],
@@ -507,12 +504,12 @@ impl PairBatch {
         }
     }
 
-    /// Adds pair `k` (element `me` of log constants `mine`, partner `pj` of `bj`).
+    /// Sets lane `b` to pair `p` (element `me` of log constants `mine`, partner `pj` of `bj`).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn push(
+    fn set(
         &mut self,
-        k: usize,
+        b: usize,
         p: &Pair,
         me: &ElemKin,
         mine: &PartnerConst,
@@ -520,14 +517,9 @@ impl PairBatch {
         bj: &PartnerConst,
         body: bool,
     ) {
-        let b = self.n;
         let dx = pj.x - me.x;
         let dy = pj.y - me.y;
         let d2 = dx * dx + dy * dy;
-        if b == 0 {
-            self.first = k;
-        }
-        debug_assert_eq!(k, self.first + b, "a batch holds consecutive pairs");
         self.dx[b] = dx;
         self.dy[b] = dy;
         self.d2[b] = d2;
@@ -542,19 +534,19 @@ impl PairBatch {
         } else {
             (mine.m_el * bj.m_el / (mine.m_el + bj.m_el)).sqrt()
         };
-        self.n += 1;
     }
 
-    /// Evaluates the batch as [`pair_force`] would pair by pair (up to the rounding of the
-    /// normal and of √m*, see below), and empties it. Pairs with coincident centres (never in
-    /// practice) go through [`pair_force`]. The largest overlap ratio δ/(r_i + r_j) of the
-    /// touching pairs is tracked as the pair (δ, r_i + r_j) in `best`, compared by cross
+    /// Evaluates the first `own.len()` lanes, pairs `first..` of the list (`own` and `force`
+    /// are theirs, one per lane), as [`pair_force`] would pair by pair (up to the rounding of
+    /// the normal and of √m*, see below). Pairs with coincident centres (never in practice)
+    /// go through [`pair_force`]. The largest overlap ratio δ/(r_i + r_j) of the touching
+    /// pairs is tracked as the pair (δ, r_i + r_j) in `best`, compared by cross
     /// multiplication, so that no lane divides for a statistic.
     #[inline(always)]
     fn run(
         &mut self,
         sh: &PairShared<'_>,
-        k0: usize,
+        first: usize,
         own: &mut [Pair],
         force: &mut [[f64; 2]],
         stats: &mut PassStats,
@@ -562,8 +554,9 @@ impl PairBatch {
     ) {
         const B: usize = PAIR_BATCH;
         let body = sh.mode == DampingMass::Body;
+        let n = own.len();
         // padding lanes of a partial batch: far apart (not touching), no zero to divide by
-        for b in self.n..B {
+        for b in n..B {
             self.dx[b] = 1.0;
             self.dy[b] = 0.0;
             self.d2[b] = 1.0;
@@ -610,9 +603,7 @@ impl PairBatch {
             fy[b] = -cf.f_n * ny - cf.f_s * nx;
             es[b] = cf.spring;
         }
-        for b in 0..self.n {
-            let k = self.first + b - k0;
-            let p = &mut own[k];
+        for (b, (p, f)) in own.iter_mut().zip(force.iter_mut()).enumerate() {
             let log_j = p.log & !TOUCHING;
             if self.d2[b] >= self.rs[b] * self.rs[b] {
                 // open: the history is dropped
@@ -621,14 +612,14 @@ impl PairBatch {
                     j: p.j,
                     log: log_j,
                 };
-                force[k] = [0.0, 0.0];
+                *f = [0.0, 0.0];
             } else if dist[b] > 0.0 {
                 *p = Pair {
                     spring: es[b],
                     j: p.j,
                     log: log_j | TOUCHING,
                 };
-                force[k] = [fx[b], fy[b]];
+                *f = [fx[b], fy[b]];
                 stats.ee += 1;
                 let delta = self.rs[b] - dist[b];
                 if delta * best.1 > best.0 * self.rs[b] {
@@ -636,12 +627,11 @@ impl PairBatch {
                 }
             } else {
                 // coincident centres: the scalar path picks a direction
-                let [i, li] = sh.owner[self.first + b];
+                let [i, li] = sh.owner[first + b];
                 let (i, li) = (i as usize, li as usize);
-                pair_force(&sh.kin[i], &sh.partner[li], p, &mut force[k], sh, stats);
+                pair_force(&sh.kin[i], &sh.partner[li], p, f, sh, stats);
             }
         }
-        self.n = 0;
     }
 }
 
@@ -661,27 +651,21 @@ fn pair_chunks(
         let mut batch = PairBatch::new();
         let mut best = (0.0f64, 1.0f64);
         // the chunks' pairs are one run of the flat list (pairs are listed by their lower
-        // element, elements by log): walk it in batches, each pair with its owner
-        // (passed logs have no pairs: the list is rebuilt when a log passes)
+        // element, elements by log): walk it in batches of consecutive pairs, each pair with
+        // its owner (passed logs have no pairs: the list is rebuilt when a log passes)
         let owner = &sh.owner[k0..k0 + own.len()];
-        for k in 0..owner.len() {
-            let (p, [i, li]) = (own[k], owner[k]);
-            let bj = &sh.partner[(p.log & !TOUCHING) as usize];
-            batch.push(
-                k0 + k,
-                &p,
-                &sh.kin[i as usize],
-                &sh.partner[li as usize],
-                &sh.kin[p.j as usize],
-                bj,
-                body,
-            );
-            if batch.n == PAIR_BATCH {
-                batch.run(sh, k0, own, force, &mut stats, &mut best);
+        let batches = own
+            .chunks_mut(PAIR_BATCH)
+            .zip(force.chunks_mut(PAIR_BATCH))
+            .zip(owner.chunks(PAIR_BATCH));
+        for (k, ((own_b, force_b), owner_b)) in batches.enumerate() {
+            for (b, (p, &[i, li])) in own_b.iter().zip(owner_b).enumerate() {
+                let bj = &sh.partner[(p.log & !TOUCHING) as usize];
+                let (me, mine) = (&sh.kin[i as usize], &sh.partner[li as usize]);
+                batch.set(b, p, me, mine, &sh.kin[p.j as usize], bj, body);
             }
-        }
-        if batch.n > 0 {
-            batch.run(sh, k0, own, force, &mut stats, &mut best);
+            let first = k0 + k * PAIR_BATCH;
+            batch.run(sh, first, own_b, force_b, &mut stats, &mut best);
         }
         stats.max_ee = stats.max_ee.max(best.0 / best.1);
         return stats;
@@ -697,13 +681,15 @@ fn pair_chunks(
     PassStats::merge(a, b)
 }
 
-/// Contact forces on element `e` at the start of the sub-step: its pairs' forces (own pairs,
-/// then mirrored ones with the sign reversed, in list order), then obstacles and walls from the
-/// static grid (history in `hist`). Returns (total force, obstacle/wall part).
+/// Contact forces on an element at the start of the sub-step: its pairs' forces (the pairs
+/// `own_pairs` it lists, then the pairs `mirrored` its partners list, those with the sign
+/// reversed, in list order), then obstacles and walls from the static grid (history in
+/// `hist`). Returns (total force, obstacle/wall part).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn element_contacts(
-    e: usize,
+    own_pairs: std::ops::Range<u32>,
+    mirrored: std::ops::Range<u32>,
     me: &ElemKin,
     own: &PartnerConst,
     near_static: bool,
@@ -713,11 +699,11 @@ fn element_contacts(
     stats: &mut PassStats,
 ) -> ([f64; 2], [f64; 2]) {
     let (mut fx, mut fy) = (0.0f64, 0.0f64);
-    for f in &sh.force[sh.own_start[e] as usize..sh.own_start[e + 1] as usize] {
+    for f in &sh.force[own_pairs.start as usize..own_pairs.end as usize] {
         fx += f[0];
         fy += f[1];
     }
-    for &k in &sh.mirror[sh.mirror_start[e] as usize..sh.mirror_start[e + 1] as usize] {
+    for &k in &sh.mirror[mirrored.start as usize..mirrored.end as usize] {
         let f = &sh.force[k as usize];
         fx -= f[0];
         fy -= f[1];
@@ -730,6 +716,24 @@ fn element_contacts(
     if items.is_empty() && *hist_n == 0 {
         return ([fx, fy], [0.0, 0.0]);
     }
+    let [bx, by] = static_contacts(items, me, own, sh, hist_n, hist, stats);
+    ([fx + bx, fy + by], [bx, by])
+}
+
+/// The obstacle and wall part of [`element_contacts`]: the force of the `items` touching
+/// the element, with the tangential springs of its history (rebuilt in the order found).
+/// Few elements get here: kept out of line so that the hot loop over the elements stays
+/// small (fewer spilled registers).
+#[inline(never)]
+fn static_contacts(
+    items: &[u32],
+    me: &ElemKin,
+    own: &PartnerConst,
+    sh: &Shared<'_, impl FluidField>,
+    hist_n: &mut u8,
+    hist: &mut History,
+    stats: &mut PassStats,
+) -> [f64; 2] {
     let law = sh.law;
     let dt = sh.dt;
     let a_self = |nx: f64, ny: f64| -> f64 {
@@ -776,7 +780,7 @@ fn element_contacts(
     hist.partner[..nn].copy_from_slice(&np[..nn]);
     hist.spring[..nn].copy_from_slice(&ns[..nn]);
     *hist_n = nn as u8;
-    ([fx + bx, fy + by], [bx, by])
+    [bx, by]
 }
 
 /// What every log reads during the sub-step pass (nothing here is written by the pass).
@@ -933,25 +937,33 @@ fn step_log<F: FluidField>(
         [b.pose.x - hx, b.pose.y - hy],
         [b.pose.x + hx, b.pose.y + hy],
     );
+    // this log's elements (slices of length n: no bounds checks inside the loops)
+    let els = first..first + n;
+    let kin = &mut m.kin[le..le + n];
+    let fluid = &sh.fluid_cur[els.clone()];
+    let drag = &mut m.drag[le..le + n];
+    let (hist_n, history) = (&mut m.hist_n[le..le + n], &mut m.history[le..le + n]);
+    let own_start = &sh.own_start[first..=first + n];
+    let mirror_start = &sh.mirror_start[first..=first + n];
     for i in 0..n {
-        let e = first + i;
-        let me = &m.kin[le + i];
+        let me = &kin[i];
         let (f, fb) = element_contacts(
-            e,
+            own_start[i]..own_start[i + 1],
+            mirror_start[i]..mirror_start[i + 1],
             me,
             own,
             near_static,
             sh,
-            &mut m.hist_n[le + i],
-            &mut m.history[le + i],
+            &mut hist_n[i],
+            &mut history[i],
             stats,
         );
         boundary[0] += fb[0];
         boundary[1] += fb[1];
         acc.add_force([me.ox, me.oy], f);
-        let fl = &sh.fluid_cur[e];
+        let fl = &fluid[i];
         let beta = drag_beta(shape, fl, me, dry);
-        m.drag[le + i].beta = beta;
+        drag[i].beta = beta;
         if beta > 0.0 {
             acc.add_drag([me.ox, me.oy], beta, [fl.u, fl.v]);
         }
@@ -968,7 +980,7 @@ fn step_log<F: FluidField>(
     let mut q = q_star;
     sc.grounded = n_bed > 0.0;
     if n_bed > 0.0 {
-        let (kin, fl) = (&m.kin[le..le + n], &sh.fluid_cur[first..first + n]);
+        let (kin, fl) = (&*kin, fluid);
         q = bed_friction_update(
             q_star,
             shape.body_mass,
@@ -1017,12 +1029,13 @@ fn step_log<F: FluidField>(
         .max((dxg * dxg + dyg * dyg).sqrt() + (b.pose.theta - sc.old.theta).abs() * b.r_max);
     // its elements (eq. 10), their drag impulse and the fluid at the new positions
     let (pose, t) = (b.pose, b.twist);
+    let stat = &sh.stat[els];
+    let react = &mut m.react[le..le + n];
     for i in 0..n {
-        let e = first + i;
-        let st = &sh.stat[e];
-        let old = m.kin[le + i];
-        let f = &sh.fluid_cur[e];
-        let drag = &mut m.drag[le + i];
+        let st = &stat[i];
+        let old = kin[i];
+        let f = &fluid[i];
+        let drag = &mut drag[i];
         let beta = drag.beta;
         if beta > 0.0 {
             let ux = q_star[0] - q_star[2] * old.oy;
@@ -1031,14 +1044,14 @@ fn step_log<F: FluidField>(
                 f.cell as usize,
                 dt * beta * (f.u - ux),
                 dt * beta * (f.v - uy),
-                &mut m.react[le + i],
+                &mut react[i],
             ) {
                 stats.reaction_overflow += 1;
             }
         }
         let ox = c * st.bx - s * st.by;
         let oy = s * st.bx + c * st.by;
-        let kin = ElemKin {
+        let new = ElemKin {
             x: pose.x + ox,
             y: pose.y + oy,
             ux: t.vx - t.omega * oy,
@@ -1046,7 +1059,7 @@ fn step_log<F: FluidField>(
             ox,
             oy,
         };
-        m.kin[le + i] = kin;
+        kin[i] = new;
     }
     b.state = if sc.grounded {
         LogState::Grounded
@@ -1080,18 +1093,20 @@ fn sample_log<F: FluidField>(
     let mut pts = [[0.0f64; 2]; B];
     let mut hints = [super::SampleHint::NONE; B];
     let mut out: [Option<super::FluidSample>; B] = [None; B];
-    for i0 in (0..n).step_by(B) {
-        let nb = B.min(n - i0);
+    let kin = m.kin[le..le + n].chunks(B);
+    let cur = sh.fluid_cur[first..first + n].chunks(B);
+    let next = m.fluid_next[le..le + n].chunks_mut(B);
+    for ((kin, cur), next_b) in kin.zip(cur).zip(next) {
+        let nb = kin.len();
         for k in 0..nb {
-            let kin = &m.kin[le + i0 + k];
-            pts[k] = [kin.x, kin.y];
-            hints[k] = sh.fluid_cur[first + i0 + k].sample_hint();
+            pts[k] = [kin[k].x, kin[k].y];
+            hints[k] = cur[k].sample_hint();
         }
         sh.fluid
             .sample_many(&pts[..nb], &mut hints[..nb], &mut out[..nb]);
         for k in 0..nb {
             let next = ElemFluid::from_sample(out[k], hints[k]);
-            if went_dry(&sh.fluid_cur[first + i0 + k], &next, dry) {
+            if went_dry(&cur[k], &next, dry) {
                 flags |= FLAG_DRY;
             }
             if !next.inside {
@@ -1100,7 +1115,7 @@ fn sample_log<F: FluidField>(
                 // x · 0 is 0 for a finite x and NaN for ±∞ or NaN: all three finite in one test
                 flags |= FLAG_BAD_FLUID;
             }
-            m.fluid_next[le + i0 + k] = next;
+            next_b[k] = next;
         }
     }
     m.bsc[l].flags |= flags;

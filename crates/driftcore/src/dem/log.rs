@@ -390,10 +390,11 @@ impl LogShape {
     /// leaves. (The paper applies A₂d² to every element; it has no grounded logs.)
     #[inline]
     pub fn drag_depth_factor(&self, h: f64) -> f64 {
-        let h_ref = self.draft_m.min(self.diameter_m);
-        if h >= h_ref {
+        // h ≥ min(draft, d), without the NaN-aware min on this path of every element
+        if h >= self.draft_m || h >= self.diameter_m {
             return 1.0;
         }
+        let h_ref = self.draft_m.min(self.diameter_m);
         if h <= 0.0 {
             return 0.0;
         }

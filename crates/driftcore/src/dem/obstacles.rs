@@ -400,10 +400,11 @@ pub(crate) const STATIC_WALL: u32 = 0x8000_0000;
 pub(crate) struct StaticGrid {
     inv_cell: f64,
     dense: bool,
-    x0: i64,
-    y0: i64,
+    /// Dense: the cell (x0, y0) at the grid corner and the grid's `nx` × `ny` cells, as
+    /// floats (exact) for the query's bounds test, and `nx` for its cell index.
+    corner: [f64; 2],
+    extent: [f64; 2],
     nx: i64,
-    ny: i64,
     /// Dense: item range of cell `(cy − y0)·nx + (cx − x0)` is `start[c]..start[c + 1]`.
     start: Vec<u32>,
     mask: usize,
@@ -523,10 +524,9 @@ impl StaticGrid {
         if nx.saturating_mul(ny) <= DENSE_STATIC_CELLS {
             // pairs are sorted by (cy, cx, id), i.e. by dense cell index
             g.dense = true;
-            g.x0 = x0;
-            g.y0 = y0;
+            g.corner = [x0 as f64, y0 as f64];
+            g.extent = [nx as f64, ny as f64];
             g.nx = nx;
-            g.ny = ny;
             let n_cells = (nx * ny) as usize;
             let mut start = vec![0u32; n_cells + 1];
             for &(cy, cx, _) in &pairs {
@@ -603,9 +603,9 @@ impl StaticGrid {
         }
         if self.dense {
             // relative to the grid corner: a truncation, no floor, and one bounds test each
-            let fx = p[0] * self.inv_cell - self.x0 as f64;
-            let fy = p[1] * self.inv_cell - self.y0 as f64;
-            if !(fx >= 0.0 && fy >= 0.0 && fx < self.nx as f64 && fy < self.ny as f64) {
+            let fx = p[0] * self.inv_cell - self.corner[0];
+            let fy = p[1] * self.inv_cell - self.corner[1];
+            if !(fx >= 0.0 && fy >= 0.0 && fx < self.extent[0] && fy < self.extent[1]) {
                 return &[];
             }
             let c = (fy as i64 * self.nx + fx as i64) as usize;
