@@ -14,6 +14,7 @@ pub mod model;
 pub mod output;
 pub mod output_layout;
 pub mod scene;
+pub mod simd;
 pub mod simulation;
 pub mod verify;
 

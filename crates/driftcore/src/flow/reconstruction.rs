@@ -82,7 +82,7 @@ pub struct FaceSide {
 }
 
 /// Hydrostatic reconstruction: depths h*_L, h*_R at the face.
-#[inline]
+#[inline(always)]
 pub fn hydrostatic(left: &FaceSide, right: &FaceSide) -> (f64, f64) {
     let zl = left.eta - left.h;
     let zr = right.eta - right.h;

@@ -596,8 +596,40 @@ impl Block {
     /// and, at second order, their ξ-slopes, which need rows f−2 ..= f+1; with eddy viscosity
     /// the stresses of row f need rows f−1 ..= f+1. So at face row f the block loads row f+1,
     /// then computes the slopes and stresses of row f, the fluxes of face row f, and finishes
-    /// row f−1, whose west and east faces are now known.
+    /// row f−1, whose west and east faces are now known. Runs compiled with AVX2 where the
+    /// CPU has it ([`crate::simd`]; the same bits).
     fn advance<const SECOND: bool>(
+        &mut self,
+        s: &StageCtx,
+        h: &mut [f64],
+        hu: &mut [f64],
+        hv: &mut [f64],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::wide() {
+            // SAFETY: `wide` has checked that the CPU has AVX2.
+            return unsafe { self.advance_avx2::<SECOND>(s, h, hu, hv) };
+        }
+        self.advance_body::<SECOND>(s, h, hu, hv)
+    }
+
+    /// [`Block::advance_body`] compiled with AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn advance_avx2<const SECOND: bool>(
+        &mut self,
+        s: &StageCtx,
+        h: &mut [f64],
+        hu: &mut [f64],
+        hv: &mut [f64],
+    ) {
+        self.advance_body::<SECOND>(s, h, hu, hv)
+    }
+
+    /// The stage pass of the block (see [`Block::advance`]); inlined into both entry points,
+    /// with the helpers it calls.
+    #[inline(always)]
+    fn advance_body<const SECOND: bool>(
         &mut self,
         s: &StageCtx,
         h: &mut [f64],
@@ -666,6 +698,7 @@ impl Block {
 
     /// Cell-centre states of row `r` (u = v = 0 in dry cells); notes the row's first cell with
     /// a NaN or a negative depth in `bad_input` (the values are read here anyway).
+    #[inline(always)]
     fn load_centres(&mut self, s: &StageCtx, r: usize) {
         let nj = s.grid.nj;
         let q = s.input;
@@ -703,6 +736,7 @@ impl Block {
     }
 
     /// Half the limited ξ-slopes of row `r`.
+    #[inline(always)]
     fn slope_row(&mut self, s: &StageCtx, r: usize) {
         let (ni, nj) = (s.grid.ni, s.grid.nj);
         let (g, lim, z, m) = (s.g, s.limiter, &s.grid.z_bed, &s.grid.metrics);
@@ -751,6 +785,7 @@ impl Block {
     }
 
     /// Eddy stresses of row `r`; returns the row's smallest diffusion limit [s].
+    #[inline(always)]
     fn stress_row(&mut self, s: &StageCtx, r: usize) -> f64 {
         let ni = s.grid.ni;
         let eddy = s
@@ -778,6 +813,7 @@ impl Block {
     }
 
     /// Fluxes of ξ-face row `f` into `self.east`.
+    #[inline(always)]
     fn face_row<const SECOND: bool>(&mut self, s: &StageCtx, f: usize) {
         let (ni, nj, g) = (s.grid.ni, s.grid.nj, s.g);
         let (m, z) = (&s.grid.metrics, &s.grid.z_bed);
@@ -917,6 +953,7 @@ impl Block {
 
     /// Row `r`: η-faces, residual, Euler update, drag, RK average and check, into the row's
     /// part of the output.
+    #[inline(always)]
     fn finish_row<const SECOND: bool>(
         &mut self,
         s: &StageCtx,
@@ -1253,7 +1290,7 @@ fn faces<const SECOND: bool>(
 }
 
 /// One face through [`faces`] (boundary faces, a few per row): the same arithmetic as a lane.
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn face<const SECOND: bool>(
     a: &FaceSide,
@@ -1281,7 +1318,7 @@ fn face<const SECOND: bool>(
 
 /// Ghost side from the interior side `a`: depth h_g over bed z_g, normal velocity un_g,
 /// tangential velocity kept.
-#[inline]
+#[inline(always)]
 fn ghost(a: &FaceSide, h_g: f64, z_g: f64, un_g: f64, nx: f64, ny: f64) -> FaceSide {
     let ut = -a.u * ny + a.v * nx;
     FaceSide {
@@ -1294,7 +1331,7 @@ fn ghost(a: &FaceSide, h_g: f64, z_g: f64, un_g: f64, nx: f64, ny: f64) -> FaceS
 
 /// Slip wall: the face between side `a` of the cell with centre state `cell` and its mirror
 /// state over the same bed; `interior_right` when the cell is on the +normal side.
-#[inline]
+#[inline(always)]
 fn wall<const SECOND: bool>(
     a: &FaceSide,
     cell: &FaceSide,
@@ -1418,6 +1455,17 @@ length_m = 5.0
             let two = run(order, 2, 5);
             assert!(one.hu.iter().any(|&q| q != 0.0), "the flow must move");
             assert_bitwise_equal(&one, &two, &format!("order {order}, 1 vs 2 threads"));
+        }
+    }
+
+    #[test]
+    fn results_are_bitwise_identical_with_and_without_the_avx2_kernels() {
+        // On a CPU without AVX2 both runs take the baseline kernels (and the helper checks
+        // that the AVX2 ones are not chosen there).
+        for order in [1, 2] {
+            let (wide, narrow) = crate::simd::with_and_without_wide(|| run(order, 1, 5));
+            assert!(wide.hu.iter().any(|&q| q != 0.0), "the flow must move");
+            assert_bitwise_equal(&wide, &narrow, &format!("order {order}, AVX2 vs baseline"));
         }
     }
 

@@ -26,8 +26,26 @@ impl DragTerm for ManningFriction {
     }
     fn add_coefficient(&self, first_cell: usize, depth: &[f64], k: &mut [f64]) {
         let g_n2 = &self.g_n2[first_cell..first_cell + depth.len()];
-        for ((k, &h), &gn2) in k.iter_mut().zip(depth).zip(g_n2) {
-            *k += gn2 * inv_cbrt(h.max(self.dry_depth));
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::wide() {
+            // SAFETY: `wide` has checked that the CPU has AVX2.
+            return unsafe { add_manning_avx2(g_n2, depth, self.dry_depth, k) };
         }
+        add_manning(g_n2, depth, self.dry_depth, k)
     }
+}
+
+/// K += g n² / h^{1/3} per cell (a loop the compiler vectorises).
+#[inline(always)]
+fn add_manning(g_n2: &[f64], depth: &[f64], dry_depth: f64, k: &mut [f64]) {
+    for ((k, &h), &gn2) in k.iter_mut().zip(depth).zip(g_n2) {
+        *k += gn2 * inv_cbrt(h.max(dry_depth));
+    }
+}
+
+/// [`add_manning`] compiled with AVX2 ([`crate::simd`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn add_manning_avx2(g_n2: &[f64], depth: &[f64], dry_depth: f64, k: &mut [f64]) {
+    add_manning(g_n2, depth, dry_depth, k)
 }

@@ -28,7 +28,7 @@ pub use vegetation::{VegetationDrag, VegetationZone};
 /// need one per cell and stage, both as a divisor; `1.0 / x.cbrt()` costs about twice as much
 /// (a correctly rounded `cbrt` and a division) and does not vectorise, and the last bit does
 /// not matter for a roughness law.
-#[inline]
+#[inline(always)]
 pub(crate) fn inv_cbrt(x: f64) -> f64 {
     let x = x.max(f64::MIN_POSITIVE);
     // 0x553E… ≈ (4/3) · bits(1.0): minus a third of the exponent, as a first guess.
@@ -58,6 +58,7 @@ pub trait DragTerm: Send + Sync + std::fmt::Debug {
 
 /// Applies the combined implicit drag to the discharges of a run of cells (see module docs):
 /// `k`, `depth`, `hu` and `hv` are the same cells. Dry cells lose their momentum.
+#[inline(always)]
 pub fn apply_implicit_drag(
     k: &[f64],
     depth: &[f64],

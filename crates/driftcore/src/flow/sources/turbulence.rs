@@ -123,6 +123,7 @@ impl EddyViscosity {
     /// of rows i−1 (`west`, None at the inflow end), i (`row`) and i+1 (`east`, None at the
     /// outflow end); dry cells (h ≤ `dry`) have none. Returns the smallest diffusion limit
     /// A² / (2 ν Σ_f L_f²) of the row's cells [s] (∞ where ν = 0).
+    #[inline(always)]
     pub fn stress_row(
         &self,
         i: usize,
@@ -188,6 +189,7 @@ impl EddyViscosity {
 
     /// Adds the stress divergence Σ_f T_f n_f L_f of the cells of row `i` to their momentum
     /// residuals (A dq/dt, `res[j][1]` and `res[j][2]`), from the stresses of rows i−1, i, i+1.
+    #[inline(always)]
     pub fn add_divergence_row(
         &self,
         i: usize,
