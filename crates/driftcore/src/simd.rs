@@ -2,9 +2,10 @@
 //!
 //! The hot kernels (the flow stage, the DEM sub-step) are written so that the compiler keeps
 //! them on SIMD registers; built for the x86-64 baseline they get SSE2 (2 doubles). Where the
-//! CPU has AVX2, the same source compiled with AVX2 enabled runs about 20 % faster (the flow
-//! stage on the 2000 × 100 meander: 4.1e6 → 4.9e6 cell updates per second on one core): wider
-//! registers in the vectorised loops and three-operand instructions everywhere. FMA is *not*
+//! CPU has AVX2, the same source compiled with AVX2 enabled runs faster (one core: the flow
+//! stage on the 2000 × 100 meander 4.1e6 → 4.9e6 cell updates per second, the DEM jam of 5,000
+//! elements 1.61–1.64e7 → 1.69–1.71e7 element sub-steps per second): wider registers in the
+//! vectorised loops and three-operand instructions everywhere. FMA is *not*
 //! enabled: a fused multiply–add rounds once where a multiply and an add round twice, so it
 //! would change results between machines. Without it every operation is the same IEEE
 //! operation on the same operands in the same order, so both builds give the same bits

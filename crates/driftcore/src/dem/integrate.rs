@@ -276,6 +276,7 @@ impl BodyAccum {
 /// solves `(diag(M, M, I) + dt Σβ GᵀG) q' = diag(M, M, I) q + dt f`. With no drag (Σβ = 0) it
 /// is `T' = T + dt ΣF/M`, `ω' = ω + dt Σ r×F / I`. A single-element body (`I = 0`) does not
 /// rotate. Pure function.
+#[inline(always)]
 pub fn rigid_velocity_update(
     q: [f64; 3],
     mass: f64,
@@ -301,6 +302,7 @@ pub fn rigid_velocity_update(
 /// Bed friction on one body (Coulomb with a static regime, see the module docs).
 /// `elems(i)` gives the offset r_i and the bed normal force N_i of element i < n.
 /// Returns the new velocity.
+#[inline(always)]
 pub fn bed_friction_update(
     q: [f64; 3],
     mass: f64,
@@ -360,7 +362,7 @@ pub fn bed_friction_update(
     q
 }
 
-#[inline]
+#[inline(always)]
 fn drag_beta(shape: &LogShape, fl: &ElemFluid, kin: &ElemKin, dry: f64) -> f64 {
     // outside, below the dry depth or NaN: no drag
     if !wet(fl, dry) {
@@ -372,12 +374,12 @@ fn drag_beta(shape: &LogShape, fl: &ElemFluid, kin: &ElemKin, dry: f64) -> f64 {
     shape.drag_factor * phi * (wx * wx + wy * wy).sqrt()
 }
 
-#[inline]
+#[inline(always)]
 fn wet(f: &ElemFluid, dry: f64) -> bool {
     f.inside && f.h >= dry
 }
 
-#[inline]
+#[inline(always)]
 fn went_dry(cur: &ElemFluid, next: &ElemFluid, dry: f64) -> bool {
     // inside but not wet: a NaN depth counts as dry (the comparison in `wet` is false)
     wet(cur, dry) && next.inside && !wet(next, dry)
@@ -399,7 +401,7 @@ struct PairShared<'a> {
 /// Element–element contact of a listed pair (i, p.j), i < j, at the start of the
 /// sub-step (eqs. 3–5): stores the force on i in `force` (j gets −f) and updates the spring
 /// and the contact flag. Pure apart from reading the shared state.
-#[inline]
+#[inline(always)]
 fn pair_force(
     me: &ElemKin,
     own: &PartnerConst,
@@ -646,29 +648,12 @@ fn pair_chunks(
     force: &mut [[f64; 2]],
 ) -> PassStats {
     if c1 - c0 <= 1 {
-        let mut stats = PassStats::default();
-        let body = sh.mode == DampingMass::Body;
-        let mut batch = PairBatch::new();
-        let mut best = (0.0f64, 1.0f64);
-        // the chunks' pairs are one run of the flat list (pairs are listed by their lower
-        // element, elements by log): walk it in batches of consecutive pairs, each pair with
-        // its owner (passed logs have no pairs: the list is rebuilt when a log passes)
-        let owner = &sh.owner[k0..k0 + own.len()];
-        let batches = own
-            .chunks_mut(PAIR_BATCH)
-            .zip(force.chunks_mut(PAIR_BATCH))
-            .zip(owner.chunks(PAIR_BATCH));
-        for (k, ((own_b, force_b), owner_b)) in batches.enumerate() {
-            for (b, (p, &[i, li])) in own_b.iter().zip(owner_b).enumerate() {
-                let bj = &sh.partner[(p.log & !TOUCHING) as usize];
-                let (me, mine) = (&sh.kin[i as usize], &sh.partner[li as usize]);
-                batch.set(b, p, me, mine, &sh.kin[p.j as usize], bj, body);
-            }
-            let first = k0 + k * PAIR_BATCH;
-            batch.run(sh, first, own_b, force_b, &mut stats, &mut best);
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::wide() {
+            // SAFETY: `wide` has checked that the CPU has AVX2.
+            return unsafe { pair_leaf_avx2(sh, k0, own, force) };
         }
-        stats.max_ee = stats.max_ee.max(best.0 / best.1);
-        return stats;
+        return pair_leaf(sh, k0, own, force);
     }
     let mid = (c0 + c1) / 2;
     let km = sh.own_start[sh.chunks[mid].1 as usize] as usize;
@@ -681,11 +666,56 @@ fn pair_chunks(
     PassStats::merge(a, b)
 }
 
+/// [`pair_leaf`] compiled with AVX2 ([`crate::simd`]; the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn pair_leaf_avx2(
+    sh: &PairShared<'_>,
+    k0: usize,
+    own: &mut [Pair],
+    force: &mut [[f64; 2]],
+) -> PassStats {
+    pair_leaf(sh, k0, own, force)
+}
+
+/// The pair pass of one chunk, whose pairs start at pair `k0`.
+#[inline(always)]
+fn pair_leaf(
+    sh: &PairShared<'_>,
+    k0: usize,
+    own: &mut [Pair],
+    force: &mut [[f64; 2]],
+) -> PassStats {
+    let mut stats = PassStats::default();
+    let body = sh.mode == DampingMass::Body;
+    let mut batch = PairBatch::new();
+    let mut best = (0.0f64, 1.0f64);
+    // the chunks' pairs are one run of the flat list (pairs are listed by their lower
+    // element, elements by log): walk it in batches of consecutive pairs, each pair with
+    // its owner (passed logs have no pairs: the list is rebuilt when a log passes)
+    let owner = &sh.owner[k0..k0 + own.len()];
+    let batches = own
+        .chunks_mut(PAIR_BATCH)
+        .zip(force.chunks_mut(PAIR_BATCH))
+        .zip(owner.chunks(PAIR_BATCH));
+    for (k, ((own_b, force_b), owner_b)) in batches.enumerate() {
+        for (b, (p, &[i, li])) in own_b.iter().zip(owner_b).enumerate() {
+            let bj = &sh.partner[(p.log & !TOUCHING) as usize];
+            let (me, mine) = (&sh.kin[i as usize], &sh.partner[li as usize]);
+            batch.set(b, p, me, mine, &sh.kin[p.j as usize], bj, body);
+        }
+        let first = k0 + k * PAIR_BATCH;
+        batch.run(sh, first, own_b, force_b, &mut stats, &mut best);
+    }
+    stats.max_ee = stats.max_ee.max(best.0 / best.1);
+    stats
+}
+
 /// Contact forces on an element at the start of the sub-step: its pairs' forces (the pairs
 /// `own_pairs` it lists, then the pairs `mirrored` its partners list, those with the sign
 /// reversed, in list order), then obstacles and walls from the static grid (history in
 /// `hist`). Returns (total force, obstacle/wall part).
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn element_contacts(
     own_pairs: std::ops::Range<u32>,
@@ -872,19 +902,12 @@ fn pass_chunks<F: FluidField>(
     m: PassMut<'_>,
 ) -> PassStats {
     if c1 - c0 <= 1 {
-        let mut m = m;
-        let mut stats = PassStats::default();
-        let t0 = std::time::Instant::now();
-        for l in 0..m.bodies.len() {
-            step_log(sh, &mut m, l, &mut stats);
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::wide() {
+            // SAFETY: `wide` has checked that the CPU has AVX2.
+            return unsafe { pass_leaf_avx2(sh, m) };
         }
-        let t1 = std::time::Instant::now();
-        for l in 0..m.bodies.len() {
-            sample_log(sh, &mut m, l, &mut stats);
-        }
-        stats.cpu_bodies = (t1 - t0).as_secs_f64();
-        stats.cpu_fluid = t1.elapsed().as_secs_f64();
-        return stats;
+        return pass_leaf(sh, m);
     }
     let mid = (c0 + c1) / 2;
     let (log, e) = sh.chunks[mid];
@@ -896,11 +919,35 @@ fn pass_chunks<F: FluidField>(
     PassStats::merge(a, b)
 }
 
+/// [`pass_leaf`] compiled with AVX2 ([`crate::simd`]; the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn pass_leaf_avx2<F: FluidField>(sh: &Shared<'_, F>, m: PassMut<'_>) -> PassStats {
+    pass_leaf(sh, m)
+}
+
+/// The sub-step of the logs of one chunk, then the fluid at their new element positions.
+#[inline(always)]
+fn pass_leaf<F: FluidField>(sh: &Shared<'_, F>, mut m: PassMut<'_>) -> PassStats {
+    let mut stats = PassStats::default();
+    let t0 = std::time::Instant::now();
+    for l in 0..m.bodies.len() {
+        step_log(sh, &mut m, l, &mut stats);
+    }
+    let t1 = std::time::Instant::now();
+    for l in 0..m.bodies.len() {
+        sample_log(sh, &mut m, l, &mut stats);
+    }
+    stats.cpu_bodies = (t1 - t0).as_secs_f64();
+    stats.cpu_fluid = t1.elapsed().as_secs_f64();
+    stats
+}
+
 /// One log's sub-step: the contact forces on its elements, the rigid-body velocity update
 /// with implicit drag and bed friction, the pose; then its elements rebuilt from the pose
 /// and their drag impulse added to the reaction (the fluid at the new positions is sampled
 /// by [`sample_log`]). Reads only the start-of-step state of other logs, writes only its own.
-#[inline]
+#[inline(always)]
 fn step_log<F: FluidField>(
     sh: &Shared<'_, F>,
     m: &mut PassMut<'_>,
@@ -1073,7 +1120,7 @@ fn step_log<F: FluidField>(
 /// The fluid at the new positions of log `l`'s elements (after [`step_log`]; this sample
 /// serves the next sub-step), each searched from the element's last location, and the flags
 /// it raises (went dry, outside, not finite).
-#[inline]
+#[inline(always)]
 fn sample_log<F: FluidField>(
     sh: &Shared<'_, F>,
     m: &mut PassMut<'_>,

@@ -736,6 +736,11 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
     assert!(ca > 100, "the test needs contacts ({ca})");
     assert_eq!((ca, na), (cb, nb));
     assert!(a == b, "poses differ between 1 and 2 threads");
+    // The same with the AVX2 kernels off (on a CPU without AVX2 both runs take the baseline
+    // ones, and the helper checks that the AVX2 ones are not chosen there).
+    let (wide, narrow) = crate::simd::with_and_without_wide(|| run_with(2));
+    assert!(wide.1 > 100, "the test needs contacts ({})", wide.1);
+    assert!(wide == narrow, "poses differ between the AVX2 and baseline kernels");
 }
 
 // ----- grounding and dry cells ---------------------------------------------------------------
