@@ -17,9 +17,11 @@
 
 /// Faces the solver evaluates side by side. The face kernels are written lane by lane without
 /// branches (every case is computed and the valid one selected), so the compiler keeps the
-/// lanes in one SIMD register; each lane's arithmetic is exactly that of a lone face, so the
-/// result does not depend on which faces share a call.
-pub const LANES: usize = 2;
+/// lanes in SIMD registers; each lane's arithmetic is exactly that of a lone face, so the
+/// result does not depend on which faces share a call. Four lanes fill an AVX2 register (or
+/// two SSE2 ones; see [`crate::simd`]): 2000 × 100 meander, 2nd order, one core, 4.7e6 → 5.3e6
+/// cell updates/s with eddy viscosity and 5.6e6 → 6.7e6 without, against two lanes.
+pub const LANES: usize = 4;
 /// One value per lane.
 pub type Lanes = [f64; LANES];
 
