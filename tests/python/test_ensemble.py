@@ -133,38 +133,34 @@ def test_a_dask_cluster_gives_exactly_the_rows_of_the_serial_run():
     assert serial["logs_trapped"].sum() >= 1
 
 
-def test_ctrl_c_stops_an_ensemble_with_keyboard_interrupt():
+def _ensemble_interrupted_after(seconds, scene, seeds):
+    """Runs an ensemble that Ctrl-C (SIGINT to the main thread) hits after `seconds`; asserts
+    KeyboardInterrupt and returns the wall time until it came."""
     import _thread
     import threading
+    import time
 
-    # Four runs of 2000 simulated seconds: minutes of work, stopped after 1 s.
-    scene = _scene(2000.0)
-    timer = threading.Timer(1.0, _thread.interrupt_main)
+    timer = threading.Timer(seconds, _thread.interrupt_main)
+    started = time.monotonic()
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            dw.ensemble(scene, seeds=4)
+            dw.ensemble(scene, seeds=seeds)
     finally:
         timer.cancel()
+    return time.monotonic() - started
+
+
+def test_ctrl_c_stops_an_ensemble_with_keyboard_interrupt():
+    # Four runs of 2000 simulated seconds: minutes of work, stopped after 1 s.
+    _ensemble_interrupted_after(1.0, _scene(2000.0), seeds=4)
     # The machinery is usable afterwards.
     again = dw.ensemble(_scene(1.0), seeds=1)
     assert again["error"].isna().all()
 
 
 def test_ctrl_c_stops_the_shared_spin_up_of_an_ensemble():
-    import _thread
-    import threading
-    import time
-
     # A spin-up of 10^7 s to a tolerance it never meets: hours, stopped after 1 s.
     scene = _scene(1.0).with_override("initial.spinup_s", 1e7)
     scene = scene.with_override("initial.spinup_tolerance_ms", 1e-300)
-    timer = threading.Timer(1.0, _thread.interrupt_main)
-    started = time.monotonic()
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            dw.ensemble(scene, seeds=2)
-    finally:
-        timer.cancel()
-    assert time.monotonic() - started < 10.0
+    assert _ensemble_interrupted_after(1.0, scene, seeds=2) < 10.0

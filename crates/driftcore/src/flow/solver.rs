@@ -1351,13 +1351,13 @@ fn wall<const SECOND: bool>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::{Scene, Simulation};
 
     /// A small meander (2,304 cells) with every term a scene can switch on: Manning friction,
-    /// eddy viscosity, riparian trees and piers.
-    const MEANDER: &str = r#"
+    /// eddy viscosity, riparian trees and piers; `ORDER` stands for the scheme order.
+    pub(crate) const MEANDER: &str = r#"
 [grid]
 kind = "meander"
 width_m = 50.0

@@ -239,41 +239,14 @@ mod tests {
     use super::*;
     use crate::{Scene, Simulation};
 
-    const MEANDER: &str = r#"
-[grid]
-kind = "meander"
-width_m = 50.0
-cells_along = 40
-cells_across = 12
-theta0_deg = 40.0
-wavelength_m = 300.0
-bends = 1
-
-[flow]
-manning_n = 0.04
-
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 200.0
-
-[boundaries.downstream]
-kind = "free"
-
-[initial]
-kind = "depth"
-depth_m = 1.0
-
-[time]
-end_s = 1.0
-"#;
-
     /// The stress and its divergence on a distorted meander grid, for a velocity field with
     /// gradients in every direction and a few dry cells, against the literal finite-volume
     /// sums (face value the mean of the two cells, the cell's own half included, every
     /// metric from the grid's face normals and lengths): equal up to round-off.
     #[test]
     fn stress_and_divergence_match_the_literal_face_sums() {
-        let scene = Scene::from_toml(MEANDER, "<test meander>", std::path::Path::new(".")).unwrap();
+        let text = crate::flow::solver::tests::MEANDER.replace("ORDER", "2");
+        let scene = Scene::from_toml(&text, "<test meander>", std::path::Path::new(".")).unwrap();
         let grid = Simulation::new(scene).unwrap().model.grid;
         let (ni, nj, m) = (grid.ni, grid.nj, &grid.metrics);
         let n = ni * nj;
