@@ -740,7 +740,10 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
     // ones, and the helper checks that the AVX2 ones are not chosen there).
     let (wide, narrow) = crate::simd::with_and_without_wide(|| run_with(2));
     assert!(wide.1 > 100, "the test needs contacts ({})", wide.1);
-    assert!(wide == narrow, "poses differ between the AVX2 and baseline kernels");
+    assert!(
+        wide == narrow,
+        "poses differ between the AVX2 and baseline kernels"
+    );
 }
 
 // ----- grounding and dry cells ---------------------------------------------------------------
