@@ -804,6 +804,7 @@ impl Block {
         };
         eddy.stress_row(
             r,
+            &s.inv_area[r * s.grid.nj..],
             west,
             &self.centre[r % 3],
             east,

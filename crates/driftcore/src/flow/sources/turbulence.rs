@@ -10,7 +10,7 @@
 //! Both face sums use the metric identity Σ_f n_f L_f = 0 of a closed cell: the cell's own half
 //! of every face mean, ½ φ_K Σ_f n_f L_f, is zero, so Σ_f ½ (φ_K + φ_f) n_f L_f = ½ Σ_f φ_f
 //! n_f L_f over the neighbours' values alone (equal up to round-off, half the arithmetic). The
-//! face vectors n L, 1/(2A) and 2 Σ L²/A² are computed once from the grid.
+//! face vectors n L and 2 Σ L²/A² are computed once from the grid (1/A is the solver's).
 //!
 //! The solver evaluates the term row by row inside its fused stage pass (see
 //! [`crate::flow::solver`]): [`EddyViscosity::stress_row`] from the cell-centre states of three
@@ -43,8 +43,6 @@ struct Geometry {
     xi_sy: Vec<f64>,
     eta_sx: Vec<f64>,
     eta_sy: Vec<f64>,
-    /// 1 / (2 A) per cell [1/m²].
-    half_inv_area: Vec<f64>,
     /// 2 Σ_f L_f² / A² per cell [1/m²]: the diffusion rate per unit ν.
     rate_per_nu: Vec<f64>,
 }
@@ -62,7 +60,6 @@ impl Geometry {
             xi_sy: times(&m.xi_ny, &m.xi_len),
             eta_sx: times(&m.eta_nx, &m.eta_len),
             eta_sy: times(&m.eta_ny, &m.eta_len),
-            half_inv_area: m.area.iter().map(|a| 0.5 / a).collect(),
             rate_per_nu: cells
                 .map(|(i, j)| {
                     let (c, s) = (i * nj + j, i * (nj + 1) + j);
@@ -122,11 +119,14 @@ impl EddyViscosity {
     /// Stresses of the cells of row `i` into `stress` (nj values), from the cell-centre states
     /// of rows i−1 (`west`, None at the inflow end), i (`row`) and i+1 (`east`, None at the
     /// outflow end); dry cells (h ≤ `dry`) have none. Returns the smallest diffusion limit
-    /// A² / (2 ν Σ_f L_f²) of the row's cells [s] (∞ where ν = 0).
+    /// A² / (2 ν Σ_f L_f²) of the row's cells [s] (∞ where ν = 0). `inv_area` is 1/A of the
+    /// row's cells.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub fn stress_row(
         &self,
         i: usize,
+        inv_area: &[f64],
         west: Option<&[FaceSide]>,
         row: &[FaceSide],
         east: Option<&[FaceSide]>,
@@ -143,8 +143,8 @@ impl EddyViscosity {
             &row[..nj],
             &east.unwrap_or(row)[..nj],
         );
-        let (half_inv_a, rate_per_nu, g_n2, stress) = (
-            &geo.half_inv_area[i * nj..][..nj],
+        let (inv_a, rate_per_nu, g_n2, stress) = (
+            &inv_area[..nj],
             &geo.rate_per_nu[i * nj..][..nj],
             &self.g_n2[i * nj..][..nj],
             &mut stress[..nj],
@@ -169,11 +169,12 @@ impl EddyViscosity {
                 let (w, e) = (&west[j], &east[j]);
                 let gu = f.sum(j, [w.u, e.u, s.u, n.u]);
                 let gv = f.sum(j, [w.v, e.v, s.v, n.v]);
-                let (hd2, hk) = (2.0 * hc * d * half_inv_a[j], hc * 2.0 / 3.0 * kt);
+                // 2 h D ∂u/∂x = h D (Σ ± u_f n L) / A: the ½ of the face means and the 2 cancel.
+                let (hd_a, hk) = (hc * d * inv_a[j], hc * 2.0 / 3.0 * kt);
                 let t = [
-                    hd2 * gu[0] - hk,
-                    0.5 * hd2 * (gu[1] + gv[0]),
-                    hd2 * gv[1] - hk,
+                    hd_a * gu[0] - hk,
+                    0.5 * hd_a * (gu[1] + gv[0]),
+                    hd_a * gv[1] - hk,
                 ];
                 let wet = hc > dry;
                 stress[j] = if wet { t } else { [0.0; 3] };
@@ -285,7 +286,19 @@ mod tests {
                 (i > 0).then(|| row(i - 1)),
                 (i + 1 < ni).then(|| row(i + 1)),
             );
-            let dt = eddy.stress_row(i, w, row(i), e, dry, &mut stress[i * nj..(i + 1) * nj]);
+            let inv_a: Vec<f64> = m.area[i * nj..(i + 1) * nj]
+                .iter()
+                .map(|a| 1.0 / a)
+                .collect();
+            let dt = eddy.stress_row(
+                i,
+                &inv_a,
+                w,
+                row(i),
+                e,
+                dry,
+                &mut stress[i * nj..(i + 1) * nj],
+            );
             dt_min = dt_min.min(dt);
         }
         let mut res = vec![[0.0; 3]; n];
