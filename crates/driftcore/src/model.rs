@@ -249,6 +249,11 @@ impl Model {
                 "element sub-steps",
             ));
             out.push((
+                "driftwood DEM, free logs' long steps".to_string(),
+                d.timings().free_element_steps,
+                "element steps",
+            ));
+            out.push((
                 "driftwood reaction".to_string(),
                 self.timing.reaction_calls,
                 "calls",

@@ -95,6 +95,7 @@ use super::contact::{self, ContactLaw, History, OBSTACLE_ID, WALL_ID};
 use super::log::LogShape;
 use super::obstacles::STATIC_WALL;
 use super::params::DampingMass;
+use super::schedule::PassMode;
 use super::system::{
     chunk_logs, Body, BodyScratch, DemSystem, ElemDrag, ElemFluid, ElemKin, ElemStatic, LogState,
     PartnerConst, Pose, ReactionAcc, Twist,
@@ -175,6 +176,10 @@ pub struct StepReport {
     pub dry_stops: usize,
     /// Sub-steps that rebuilt the cell list and the neighbour list (`broad_phase`).
     pub neighbour_rebuilds: usize,
+    /// Logs that took long steps instead of the contact sub-steps (`schedule`).
+    pub free_logs: usize,
+    /// Long steps they took.
+    pub free_steps: usize,
 }
 
 /// What a sub-step pass found, merged over chunks: only order-independent reductions
@@ -830,6 +835,8 @@ struct Shared<'a, F: FluidField> {
     fluid: &'a F,
     law: ContactLaw,
     mode: DampingMass,
+    /// Which logs this pass advances (`schedule`).
+    pass: PassMode,
     dt: f64,
     dry: f64,
     mu_b: f64,
@@ -967,6 +974,13 @@ fn step_log<F: FluidField>(
         m.hist_n[le..le + n].fill(0);
         return;
     }
+    if sh.pass.skips(sc.free) {
+        // sits this pass out, writing neither fluid buffer (`DemSystem::sync_skipped`)
+        return;
+    }
+    // a free log's pairs are out of reach: their forces are not read (the pair pass does
+    // not run during the long steps)
+    let pairs = sh.pass != PassMode::Free;
     stats.elements += n;
     let shape = &sh.shapes[b.class as usize];
     let own = &sh.partner[k];
@@ -990,13 +1004,28 @@ fn step_log<F: FluidField>(
     let fluid = &sh.fluid_cur[els.clone()];
     let drag = &mut m.drag[le..le + n];
     let (hist_n, history) = (&mut m.hist_n[le..le + n], &mut m.history[le..le + n]);
-    let own_start = &sh.own_start[first..=first + n];
-    let mirror_start = &sh.mirror_start[first..=first + n];
+    // (during the long steps the neighbour list may not list these elements at all)
+    let (own_start, mirror_start): (&[u32], &[u32]) = if pairs {
+        (
+            &sh.own_start[first..=first + n],
+            &sh.mirror_start[first..=first + n],
+        )
+    } else {
+        (&[], &[])
+    };
     for i in 0..n {
         let me = &kin[i];
+        let (own_pairs, mirrored) = if pairs {
+            (
+                own_start[i]..own_start[i + 1],
+                mirror_start[i]..mirror_start[i + 1],
+            )
+        } else {
+            (0..0, 0..0)
+        };
         let (f, fb) = element_contacts(
-            own_start[i]..own_start[i + 1],
-            mirror_start[i]..mirror_start[i + 1],
+            own_pairs,
+            mirrored,
             me,
             own,
             near_static,
@@ -1128,7 +1157,7 @@ fn sample_log<F: FluidField>(
     stats: &mut PassStats,
 ) {
     let b = &m.bodies[l];
-    if b.state == LogState::Passed {
+    if b.state == LogState::Passed || sh.pass.skips(m.bsc[l].free) {
         return;
     }
     let first = b.first as usize;
@@ -1216,16 +1245,50 @@ impl DemSystem {
             ..Default::default()
         };
         let t0 = self.time_s;
-        for s in 0..n_sub {
-            rep.supplied += self.run_rate_supplies(fluid)?;
-            if self.n_passed_total == self.bodies.len() && self.supplies.iter().all(|s| s.done()) {
-                // nothing to move and nothing will come: a scene pays nothing for an empty DEM
-                break;
+        // the flow step in blocks of whole sub-steps; in each, which logs take the contact
+        // sub-steps and which take long steps (`schedule`)
+        // logs added since the last step are sampled before they are split
+        self.sample_new_elements(fluid);
+        let n_blocks = self.blocks_for_step(dt_flow).min(n_sub);
+        let mut s_done = 0;
+        'blocks: for blk in 0..n_blocks {
+            let s_end = (blk + 1) * n_sub / n_blocks;
+            let dt_block = (s_end - s_done) as f64 * dt;
+            let split = self.split_for_step(dt_block);
+            let contact_pass = if split.free > 0 {
+                PassMode::Contact
+            } else {
+                PassMode::All
+            };
+            rep.free_logs = rep.free_logs.max(split.free);
+            if split.contact > 0 || split.supply_due {
+                self.sync_skipped(contact_pass);
+                for s in s_done..s_end {
+                    rep.supplied += self.run_rate_supplies(fluid)?;
+                    if self.n_passed_total == self.bodies.len()
+                        && self.supplies.iter().all(|s| s.done())
+                    {
+                        // nothing to move and nothing will come: a scene pays nothing for an
+                        // empty DEM
+                        break 'blocks;
+                    }
+                    self.sample_new_elements(fluid);
+                    self.substep(dt, fluid, &mut rep, contact_pass)?;
+                    rep.substeps += 1;
+                    self.time_s = t0 + (s + 1) as f64 * dt;
+                }
             }
-            self.sample_new_elements(fluid);
-            self.substep(dt, fluid, &mut rep)?;
-            rep.substeps += 1;
-            self.time_s = t0 + (s + 1) as f64 * dt;
+            self.time_s = t0 + s_end as f64 * dt;
+            if split.free > 0 {
+                // the free logs' long steps, ending with the block's contact sub-steps
+                self.sync_skipped(PassMode::Free);
+                let dt_free = dt_block / split.free_steps as f64;
+                for _ in 0..split.free_steps {
+                    self.substep(dt_free, fluid, &mut rep, PassMode::Free)?;
+                    rep.free_steps += 1;
+                }
+            }
+            s_done = s_end;
         }
         self.time_s = t0 + dt_flow;
         let t_react = std::time::Instant::now();
@@ -1274,17 +1337,27 @@ impl DemSystem {
         Ok(rep)
     }
 
-    fn substep(&mut self, dt: f64, fluid: &impl FluidField, rep: &mut StepReport) -> Result<()> {
-        // 2. cell list and neighbour list, when the list may miss a contact
+    fn substep(
+        &mut self,
+        dt: f64,
+        fluid: &impl FluidField,
+        rep: &mut StepReport,
+        pass: PassMode,
+    ) -> Result<()> {
+        // 2. cell list and neighbour list, when the list may miss a contact (free logs,
+        // out of every contact's reach, need neither)
         let t0 = std::time::Instant::now();
-        if self.nbr.needs_rebuild(self.stat.len()) {
+        let contacts = pass != PassMode::Free;
+        if contacts && self.nbr.needs_rebuild(self.stat.len()) {
             self.rebuild_neighbours();
             rep.neighbour_rebuilds += 1;
         }
         let t1 = std::time::Instant::now();
         self.timings.neighbours_s += (t1 - t0).as_secs_f64();
         // 3. pairs: element–element contact forces, once per pair
-        let pair_stats = {
+        let pair_stats = if !contacts {
+            PassStats::default()
+        } else {
             let sh = PairShared {
                 kin: &self.kin,
                 partner: &self.partner,
@@ -1325,6 +1398,7 @@ impl DemSystem {
                 fluid,
                 law: self.law,
                 mode: self.params.damping_mass,
+                pass,
                 dt,
                 dry: self.params.dry_depth,
                 mu_b: self.params.bed_friction,
@@ -1353,10 +1427,18 @@ impl DemSystem {
         };
         self.timings.fluid_s += wall * fluid_share;
         self.timings.bodies_s += wall * (1.0 - fluid_share);
-        self.timings.substeps += 1;
-        self.timings.element_substeps += stats.elements as u64;
-        self.nbr.moved += stats.max_step;
-        self.last_contacts = (pair_stats.ee, stats.eb);
+        if contacts {
+            self.timings.substeps += 1;
+            self.timings.element_substeps += stats.elements as u64;
+            self.last_contacts = (pair_stats.ee, stats.eb);
+        } else {
+            self.timings.free_steps += 1;
+            self.timings.free_element_steps += stats.elements as u64;
+        }
+        if contacts {
+            // free logs are not in the neighbour list: their long steps do not age it
+            self.nbr.moved += stats.max_step;
+        }
         rep.max_overlap_ratio = rep.max_overlap_ratio.max(pair_stats.max_ee);
         rep.max_boundary_overlap_ratio = rep.max_boundary_overlap_ratio.max(stats.max_eb);
         rep.history_overflow += stats.overflow;
@@ -1420,10 +1502,13 @@ impl DemSystem {
         let stat = &self.stat;
         let kin = &self.kin;
         let bodies = &self.bodies;
+        let bsc = &self.bscratch;
+        // free logs are out of every contact's reach for the flow step (`schedule`): they
+        // join the list when they stop being free, which marks it stale
         let pos = |e: usize| {
             let s = &stat[e];
             let b = &bodies[s.log as usize];
-            if b.state == LogState::Passed {
+            if b.state == LogState::Passed || bsc[s.log as usize].free {
                 None
             } else {
                 Some((kin[e].x, kin[e].y, b.r, s.log))

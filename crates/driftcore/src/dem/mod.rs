@@ -99,6 +99,7 @@ pub mod integrate;
 pub mod log;
 pub mod obstacles;
 pub mod params;
+mod schedule;
 pub mod supply;
 pub mod system;
 pub mod timing;

@@ -54,6 +54,22 @@ pub struct DemParams {
     pub dry_depth: f64,
     /// Mass used in the restitution damping; default [`DampingMass::Body`].
     pub damping_mass: DampingMass,
+    /// Local time stepping (`schedule`): a log out of every contact's reach for a whole flow
+    /// step takes a few long steps instead of the `dt_dem` sub-steps; default on. Off, every
+    /// log takes every sub-step (the uniform reference).
+    pub local_steps: bool,
+    /// Furthest a free log moves in one of its long steps \[m\]; default 0.5. A scene sets it
+    /// to `dem.free_step_cells` × the flow grid's smallest cell size: the fluid sample, taken
+    /// once per step, is the accuracy limit.
+    pub free_step_m: f64,
+    /// Length of the blocks a flow step is cut into for local time stepping, as the reach
+    /// `S dt_block` in element diameters (`schedule`); default 1. Shorter blocks free more
+    /// logs that drift close together, at the cost of a split and a long step per block.
+    pub split_reach_diameters: f64,
+    /// Longest long step of a free log as a fraction of the shortest drag time m/β of its
+    /// elements (`schedule`); default 0.02, which keeps a log released at rest in a current
+    /// within 1 % of the exact drag relaxation.
+    pub free_step_drag_time: f64,
 }
 
 impl Default for DemParams {
@@ -70,6 +86,10 @@ impl Default for DemParams {
             dt_fraction: 1.0 / 20.0,
             dry_depth: 1.0e-3,
             damping_mass: DampingMass::Body,
+            local_steps: true,
+            free_step_m: 0.5,
+            split_reach_diameters: 1.0,
+            free_step_drag_time: 0.02,
         }
     }
 }
@@ -122,6 +142,9 @@ impl DemParams {
             ));
         }
         pos("dem.dry_depth", self.dry_depth)?;
+        pos("dem.free_step_m", self.free_step_m)?;
+        pos("dem.split_reach_diameters", self.split_reach_diameters)?;
+        pos("dem.free_step_drag_time", self.free_step_drag_time)?;
         Ok(())
     }
 }

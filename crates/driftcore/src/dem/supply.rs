@@ -337,6 +337,15 @@ impl RateState {
     pub(crate) fn done(&self) -> bool {
         self.placed >= self.total
     }
+    /// Whether this supply may place a log at some time in `[t0, t1]` (a log that is due
+    /// and waits for room counts).
+    pub(crate) fn may_place_in(&self, _t0: f64, t1: f64) -> bool {
+        !self.done() && t1 >= self.supply.t_start_s
+    }
+    /// Bounding box of the region the log centres are placed in.
+    pub(crate) fn region_bbox(&self) -> ([f64; 2], [f64; 2]) {
+        self.supply.placement.region.bbox()
+    }
 }
 
 type Occupancy = HashMap<(i64, i64), Vec<[f64; 3]>>;

@@ -108,6 +108,9 @@ pub(crate) struct BodyScratch {
     /// Element flags of the sub-step OR-ed (`integrate`: went dry, outside, bad fluid
     /// sample, non-finite pose).
     pub flags: u8,
+    /// Free for the current flow step: out of every contact's reach, it takes long steps
+    /// instead of the contact sub-steps (`schedule`).
+    pub free: bool,
 }
 
 /// Per-element data that does not change.

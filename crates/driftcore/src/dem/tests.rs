@@ -1259,7 +1259,11 @@ fn a_non_finite_fluid_sample_is_an_error_naming_the_log() {
 #[test]
 fn advance_checks_its_arguments() {
     let mut dem = DemSystem::new(
-        DemParams::default(),
+        // the uniform sub-steps are what this test counts
+        DemParams {
+            local_steps: false,
+            ..DemParams::default()
+        },
         vec![LogClass::stem("log", 1.0, 0.2, 0.7)],
         vec![],
         vec![],
@@ -1582,7 +1586,12 @@ fn a_log_following_a_passed_log_does_not_hit_it() {
 fn phase_timings_count_the_work_and_add_up_to_the_wall_time() {
     let field = Field::new([-50.0, -50.0], [50.0, 50.0], 1.0, |_, _| (1.0, 0.2, 2.0));
     let class = LogClass::stem("log", 2.0, 0.2, 0.7);
-    let mut dem = DemSystem::new(DemParams::default(), vec![class], vec![], vec![]).unwrap();
+    // every element in every sub-step: the uniform reference
+    let params = DemParams {
+        local_steps: false,
+        ..DemParams::default()
+    };
+    let mut dem = DemSystem::new(params, vec![class], vec![], vec![]).unwrap();
     for k in 0..30 {
         let pose = Pose {
             x: -20.0 + 3.0 * (k % 10) as f64,

@@ -34,6 +34,10 @@ pub struct DemTimings {
     pub substeps: u64,
     /// Elements advanced × sub-steps (passed logs' elements not counted).
     pub element_substeps: u64,
+    /// Long steps of free logs (`schedule`), and elements advanced × long steps.
+    pub free_steps: u64,
+    /// See `free_steps`.
+    pub free_element_steps: u64,
 }
 
 impl DemTimings {
@@ -79,10 +83,12 @@ impl DemTimings {
             .map(|(n, s)| format!("{n} {s:.3} s ({:.1} %)", pct(*s)))
             .collect();
         format!(
-            "DEM {t:.3} s: {}; {} sub-steps, {:.3e} element sub-steps/s",
+            "DEM {t:.3} s: {}; {} sub-steps, {:.3e} element sub-steps/s; {} long steps of free logs ({:.3e} element steps)",
             parts.join(", "),
             self.substeps,
-            self.element_substeps_per_s()
+            self.element_substeps_per_s(),
+            self.free_steps,
+            self.free_element_steps as f64
         )
     }
 }
@@ -100,6 +106,8 @@ impl std::ops::Sub for DemTimings {
             reaction_s: self.reaction_s - o.reaction_s,
             substeps: self.substeps - o.substeps,
             element_substeps: self.element_substeps - o.element_substeps,
+            free_steps: self.free_steps - o.free_steps,
+            free_element_steps: self.free_element_steps - o.free_element_steps,
         }
     }
 }

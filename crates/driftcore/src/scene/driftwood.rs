@@ -19,7 +19,7 @@ fn pos(key: &str, v: f64, what: &str) -> Result<f64> {
 }
 
 /// DEM parameters of the scene; `dt_dem` is checked later against the classes' limit.
-fn dem_params(d: &DemSection, rho: f64, g: f64) -> Result<DemParams> {
+fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams> {
     pos(
         "dem.normal_stiffness_n_per_m",
         d.normal_stiffness_n_per_m,
@@ -57,6 +57,14 @@ fn dem_params(d: &DemSection, rho: f64, g: f64) -> Result<DemParams> {
     if let Some(dt) = d.dt_s {
         pos("dem.dt_s", dt, "DEM sub-step [s]")?;
     }
+    if !(d.free_step_cells > 0.0 && d.free_step_cells <= 1.0) {
+        return Err(Error::arg(
+            "dem.free_step_cells",
+            d.free_step_cells,
+            "a fraction of a cell in (0, 1]",
+        ));
+    }
+    let cell_m = grid.metrics.area.iter().copied().fold(f64::MAX, f64::min).sqrt();
     Ok(DemParams {
         k_n: d.normal_stiffness_n_per_m,
         k_s_ratio: d.stiffness_ratio,
@@ -67,6 +75,8 @@ fn dem_params(d: &DemSection, rho: f64, g: f64) -> Result<DemParams> {
         gravity: g,
         dt_dem: None,
         dt_fraction: d.dt_fraction,
+        local_steps: d.local_steps,
+        free_step_m: d.free_step_cells * cell_m,
         ..DemParams::default()
     })
 }
@@ -297,7 +307,7 @@ pub fn build(
     rho: f64,
     g: f64,
 ) -> Result<Driftwood> {
-    let params = dem_params(d, rho, g)?;
+    let params = dem_params(d, rho, g, grid)?;
     let classes = classes(w)?;
     if !(w.trapped_speed_ms.is_finite() && w.trapped_speed_ms >= 0.0) {
         return Err(Error::arg(

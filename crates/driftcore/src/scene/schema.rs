@@ -454,6 +454,9 @@ fn d_bed_friction() -> f64 {
 fn d_dt_fraction() -> f64 {
     0.05
 }
+fn d_free_step_cells() -> f64 {
+    0.1
+}
 fn d_orientation() -> String {
     "random".into()
 }
@@ -590,6 +593,15 @@ pub struct DemSection {
     /// Fraction of the contact duration used as the automatic sub-step; 0.05 (1/20).
     #[serde(default = "d_dt_fraction")]
     pub dt_fraction: f64,
+    /// Local time stepping: a log out of every contact's reach for a whole flow step takes a
+    /// few long steps instead of the contact sub-steps; true. false = every log takes every
+    /// sub-step (the uniform reference).
+    #[serde(default = "d_true")]
+    pub local_steps: bool,
+    /// Furthest a free log moves in one long step, in cells (√ of the smallest cell area);
+    /// 0.1.
+    #[serde(default = "d_free_step_cells")]
+    pub free_step_cells: f64,
 }
 
 impl Default for DemSection {

@@ -1,0 +1,381 @@
+//! Doing only the work that changes the answer: which logs of a flow step need the contact
+//! sub-steps and which may take long steps of their own (local time stepping).
+//!
+//! The contact law needs `dt_dem` ≈ 1/20 of a contact duration (~10⁻⁴ s), but a log that
+//! touches nothing feels only drag, bed friction and the dry-cell rule, which the log update
+//! integrates semi-implicitly at any step (`integrate`). So at the start of each flow step
+//! the logs are split:
+//!
+//! * a log is **free** for the flow step when, over the whole step, nothing can come within
+//!   contact reach of it: its capsule (the segment along its axis through its body box,
+//!   radius the box's half width, so every element is inside) stays further than
+//!   `2 S dt_flow + skin` from every other live log's capsule, its box enlarged by
+//!   `S dt_flow + skin` lists no pier, tree or bank in the static grid, and it is not near a
+//!   rate supply that may place a log during the step. `S` bounds the speed of every element
+//!   during the step: twice the largest of the logs' speeds (|v| + |ω| r_max) and 1.25 times
+//!   the fluid speed sampled at any element (drag relaxes a log towards the water, contacts
+//!   redistribute momentum between logs; the factor 2 covers a light log struck by a heavy
+//!   one). A pair of free logs, or a free log and any other, therefore cannot touch during
+//!   the step, whatever the others do.
+//! * the other logs take the `ceil(dt_flow / dt_dem)` contact sub-steps as before (the
+//!   reference), while the free logs wait;
+//! * then the free logs advance together in `m` equal steps of `dt_flow / m`, where `m` is
+//!   the smallest count for which no free log moves more than `free_step_m` per step (a
+//!   fraction of a flow cell: the fluid sample is the accuracy limit) and no step is longer
+//!   than `free_step_drag_time` of the shortest drag time `m/β` of a free element (the
+//!   backward-Euler drag is stable at any step but first-order accurate in `dt/τ`) — a few
+//!   steps per flow step in the paper's scenes instead of ~950.
+//!
+//! Both groups end the flow step at the same time, so nothing needs bringing to a common
+//! time. The split is a function of the state only (never of the threads), so results stay
+//! bitwise identical for any number of threads. With `DemParams::local_steps` off every log
+//! takes every sub-step: the uniform reference the tests and benches compare against.
+use super::system::{DemSystem, LogState};
+
+/// Most blocks a flow step is cut into.
+const MAX_BLOCKS: usize = 64;
+
+/// Which logs a pass of the sub-step advances.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum PassMode {
+    /// Every live log (local time stepping off, or no log free).
+    All,
+    /// The logs that are not free: the contact sub-steps.
+    Contact,
+    /// The free logs only: their long steps (no pair pass).
+    Free,
+}
+
+impl PassMode {
+    /// Whether a log marked `free` sits this pass out.
+    #[inline(always)]
+    pub(crate) fn skips(self, free: bool) -> bool {
+        match self {
+            PassMode::All => false,
+            PassMode::Contact => free,
+            PassMode::Free => !free,
+        }
+    }
+}
+
+/// The split of one flow step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Split {
+    /// Live logs that take the contact sub-steps.
+    pub contact: usize,
+    /// Logs that take long steps.
+    pub free: usize,
+    /// Long steps of the free logs in this flow step.
+    pub free_steps: usize,
+    /// Whether a rate supply may place a log during the step.
+    pub supply_due: bool,
+}
+
+/// Squared distance between the segments `a0 a1` and `b0 b1` (2-D).
+fn segment_distance2(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2]) -> f64 {
+    let cross = |o: [f64; 2], p: [f64; 2], q: [f64; 2]| {
+        (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
+    };
+    let (d1, d2) = (cross(b0, b1, a0), cross(b0, b1, a1));
+    let (d3, d4) = (cross(a0, a1, b0), cross(a0, a1, b1));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return 0.0;
+    }
+    let point_seg = |p: [f64; 2], s0: [f64; 2], s1: [f64; 2]| {
+        let (ex, ey) = (s1[0] - s0[0], s1[1] - s0[1]);
+        let l2 = ex * ex + ey * ey;
+        let t = if l2 > 0.0 {
+            (((p[0] - s0[0]) * ex + (p[1] - s0[1]) * ey) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (dx, dy) = (s0[0] + t * ex - p[0], s0[1] + t * ey - p[1]);
+        dx * dx + dy * dy
+    };
+    point_seg(a0, b0, b1)
+        .min(point_seg(a1, b0, b1))
+        .min(point_seg(b0, a0, a1))
+        .min(point_seg(b1, a0, a1))
+}
+
+/// A log's capsule: segment ends and radius, and its axis-aligned box.
+#[derive(Clone, Copy, Debug)]
+struct Capsule {
+    a: [f64; 2],
+    b: [f64; 2],
+    r: f64,
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
+impl DemSystem {
+    fn capsule(&self, k: usize) -> Capsule {
+        let b = &self.bodies[k];
+        let (s, c) = b.pose.theta.sin_cos();
+        let [ha, hb] = b.half_extent;
+        let (ax, ay) = (c * ha, s * ha);
+        let ex = c.abs() * ha + s.abs() * hb;
+        let ey = s.abs() * ha + c.abs() * hb;
+        Capsule {
+            a: [b.pose.x - ax, b.pose.y - ay],
+            b: [b.pose.x + ax, b.pose.y + ay],
+            r: hb,
+            lo: [b.pose.x - ex, b.pose.y - ey],
+            hi: [b.pose.x + ex, b.pose.y + ey],
+        }
+    }
+
+    /// Bound S of the speed of any element during a flow step (module docs) [m/s].
+    fn speed_bound(&self) -> f64 {
+        let mut s = 0.0f64;
+        for b in self.bodies.iter().filter(|b| b.state != LogState::Passed) {
+            let t = b.twist;
+            s = s.max(t.vx.hypot(t.vy) + t.omega.abs() * b.r_max);
+            for f in &self.fluid_cur[b.first as usize..(b.first + b.n) as usize] {
+                if f.inside {
+                    s = s.max(1.25 * f.u.hypot(f.v));
+                }
+            }
+        }
+        2.0 * s
+    }
+
+    /// Blocks a flow step is cut into, each split anew (module docs): as many as make the
+    /// reach `S dt_block` at most `dem.split_reach_diameters` element diameters, at most
+    /// [`MAX_BLOCKS`]; one with local steps off.
+    pub(crate) fn blocks_for_step(&self, dt_flow: f64) -> usize {
+        if !self.params.local_steps {
+            return 1;
+        }
+        let b = (self.speed_bound() * dt_flow / (self.params.split_reach_diameters * self.d_max)).ceil();
+        if b.is_finite() {
+            (b as usize).clamp(1, MAX_BLOCKS)
+        } else {
+            1
+        }
+    }
+
+    /// Splits the live logs for the block `[time_s, time_s + dt_flow]` of a flow step (module docs): sets
+    /// each log's `free` mark and returns the counts. With local steps off, every mark is
+    /// cleared.
+    pub(crate) fn split_for_step(&mut self, dt_flow: f64) -> Split {
+        let n = self.bodies.len();
+        let live = |b: &super::system::Body| b.state != LogState::Passed;
+        let t0 = self.time_s;
+        let supply_due = self
+            .supplies
+            .iter()
+            .any(|s| s.may_place_in(t0, t0 + dt_flow));
+        let mut split = Split {
+            supply_due,
+            ..Default::default()
+        };
+        let n_live = self.bodies.iter().filter(|b| live(b)).count();
+        if !self.params.local_steps || n_live == 0 {
+            self.mark_free(&vec![false; n]);
+            split.contact = n_live;
+            return split;
+        }
+        let s_any = self.speed_bound();
+        // per log: centre velocity, and the bound W of how far any element's velocity may
+        // depart from it during the step if the log touches nothing (its spin, and drag
+        // pulling it towards the water at its elements, with a margin for the water it
+        // moves into); the bound S of any element's speed whatever happens
+        let mut vel = vec![[0.0f64; 2]; n];
+        let mut w_free = vec![0.0f64; n];
+        for (k, b) in self.bodies.iter().enumerate().filter(|(_, b)| live(b)) {
+            let t = b.twist;
+            vel[k] = [t.vx, t.vy];
+            let spin = t.omega.abs() * b.r_max;
+            let (mut slip, mut u_max) = (0.0f64, 0.0f64);
+            let els = b.first as usize..(b.first + b.n) as usize;
+            for (f, kin) in self.fluid_cur[els.clone()].iter().zip(&self.kin[els]) {
+                if f.inside {
+                    slip = slip.max((f.u - kin.ux).hypot(f.v - kin.uy));
+                    u_max = u_max.max(f.u.hypot(f.v));
+                }
+            }
+            w_free[k] = 1.5 * (spin + slip) + 0.1 * u_max + 0.02;
+        }
+        if !(s_any.is_finite() && w_free.iter().all(|w| w.is_finite())) {
+            self.mark_free(&vec![false; n]);
+            split.contact = n_live;
+            return split;
+        }
+        let skin = super::system::NEIGHBOUR_SKIN * self.d_max;
+        // supply regions that may receive a log during the step, enlarged by the largest log
+        let mut supply_boxes: Vec<([f64; 2], [f64; 2])> = vec![];
+        if supply_due {
+            let grow = self
+                .shapes
+                .iter()
+                .map(|s| {
+                    s.offsets.iter().map(|o| o[0].hypot(o[1])).fold(0.0, f64::max)
+                        + s.diameter_m
+                })
+                .fold(0.0, f64::max)
+                + 2.0 * s_any * dt_flow
+                + skin;
+            for s in self
+                .supplies
+                .iter()
+                .filter(|s| s.may_place_in(t0, t0 + dt_flow))
+            {
+                let (lo, hi) = s.region_bbox();
+                supply_boxes.push(([lo[0] - grow, lo[1] - grow], [hi[0] + grow, hi[1] + grow]));
+            }
+        }
+        let caps: Vec<Option<Capsule>> = (0..n)
+            .map(|k| live(&self.bodies[k]).then(|| self.capsule(k)))
+            .collect();
+        // static obstacles, walls and supplies: a log that may reach one takes the sub-steps
+        let reach_static = s_any * dt_flow + skin;
+        let mut free = vec![false; n];
+        for k in 0..n {
+            let Some(c) = caps[k] else { continue };
+            let lo = [c.lo[0] - reach_static, c.lo[1] - reach_static];
+            let hi = [c.hi[0] + reach_static, c.hi[1] + reach_static];
+            let overlaps = |(slo, shi): &([f64; 2], [f64; 2])| {
+                lo[0] <= shi[0] && slo[0] <= hi[0] && lo[1] <= shi[1] && slo[1] <= hi[1]
+            };
+            free[k] =
+                !(self.static_grid.may_touch_box(lo, hi) || supply_boxes.iter().any(overlaps));
+        }
+        // pairs of live logs that may come within reach of each other (sweep along x), with
+        // their gap and relative velocity
+        let w_max = w_free.iter().copied().fold(0.0, f64::max);
+        let reach_max = 2.0 * (s_any + w_max) * dt_flow + skin;
+        let mut order: Vec<usize> = (0..n).filter(|&k| caps[k].is_some()).collect();
+        order.sort_by(|&a, &b| {
+            let (ca, cb) = (caps[a].unwrap(), caps[b].unwrap());
+            ca.lo[0].total_cmp(&cb.lo[0]).then(a.cmp(&b))
+        });
+        let mut near: Vec<(usize, usize, f64)> = vec![];
+        for (p, &i) in order.iter().enumerate() {
+            let ci = caps[i].unwrap();
+            for &j in &order[p + 1..] {
+                let cj = caps[j].unwrap();
+                if cj.lo[0] > ci.hi[0] + reach_max {
+                    break;
+                }
+                if cj.lo[1] > ci.hi[1] + reach_max || ci.lo[1] > cj.hi[1] + reach_max {
+                    continue;
+                }
+                let gap = segment_distance2(ci.a, ci.b, cj.a, cj.b).sqrt() - ci.r - cj.r;
+                if !(gap > reach_max) {
+                    near.push((i, j, gap));
+                }
+            }
+        }
+        // a pair of free logs moves apart by at most |v_i − v_j| dt + (W_i + W_j) dt; a log
+        // that takes the sub-steps may move anywhere within S dt. Logs that cannot stay
+        // free make their neighbours' reach larger: repeat until nothing changes.
+        loop {
+            let mut changed = false;
+            for &(i, j, gap) in &near {
+                if !free[i] && !free[j] {
+                    continue;
+                }
+                let dv = (vel[i][0] - vel[j][0]).hypot(vel[i][1] - vel[j][1]);
+                let wi = if free[i] { w_free[i] } else { s_any };
+                let wj = if free[j] { w_free[j] } else { s_any };
+                let reach = (dv + wi + wj) * dt_flow + skin;
+                if !(gap > reach) {
+                    changed |= free[i] || free[j];
+                    free[i] = false;
+                    free[j] = false;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        // the long steps: no free log moves more than free_step_m per step, and none is
+        // longer than free_step_drag_time of the shortest drag time m/β of a free element
+        let mut s_free = 0.0f64;
+        let mut inv_tau = 0.0f64;
+        for k in (0..n).filter(|&k| free[k]) {
+            let b = &self.bodies[k];
+            let t = b.twist;
+            s_free = s_free.max(t.vx.hypot(t.vy) + w_free[k]);
+            let shape = &self.shapes[b.class as usize];
+            let els = b.first as usize..(b.first + b.n) as usize;
+            for (f, kin) in self.fluid_cur[els.clone()].iter().zip(&self.kin[els]) {
+                if f.inside {
+                    let w = (f.u - kin.ux).hypot(f.v - kin.uy);
+                    inv_tau = inv_tau.max(shape.drag_factor * w / shape.element_mass);
+                }
+            }
+        }
+        self.mark_free(&free);
+        for (k, f) in free.iter().enumerate() {
+            if *f {
+                split.free += 1;
+            } else if caps[k].is_some() {
+                split.contact += 1;
+            }
+        }
+        if split.free > 0 {
+            let m = (s_free * dt_flow / self.params.free_step_m)
+                .max(inv_tau * dt_flow / self.params.free_step_drag_time)
+                .ceil();
+            split.free_steps = if m.is_finite() {
+                m.clamp(1.0, 1e6) as usize
+            } else {
+                1
+            };
+        }
+        split
+    }
+
+    /// Sets each log's `free` mark. A log that was free is not in the neighbour list
+    /// (`integrate`): when one stops being free the list is marked stale.
+    fn mark_free(&mut self, free: &[bool]) {
+        for (sc, &f) in self.bscratch.iter_mut().zip(free) {
+            if sc.free && !f {
+                self.nbr.stale = true;
+            }
+            sc.free = f;
+        }
+    }
+
+    /// Makes the next-sub-step fluid buffer of every log that sits out the coming pass
+    /// equal to its current one, so that the swap at the end of each sub-step leaves it as
+    /// it is (a log that a pass skips writes neither buffer).
+    pub(crate) fn sync_skipped(&mut self, mode: PassMode) {
+        if mode == PassMode::All {
+            return;
+        }
+        for (b, sc) in self.bodies.iter().zip(self.bscratch.iter()) {
+            if mode.skips(sc.free) {
+                let r = b.first as usize..(b.first + b.n) as usize;
+                self.fluid_next[r.clone()].copy_from_slice(&self.fluid_cur[r]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::segment_distance2;
+
+    #[test]
+    fn segment_distance_cases() {
+        // crossing
+        assert_eq!(segment_distance2([0.0, 0.0], [2.0, 2.0], [0.0, 2.0], [2.0, 0.0]), 0.0);
+        // parallel, 1 apart
+        let d = segment_distance2([0.0, 0.0], [2.0, 0.0], [0.5, 1.0], [1.5, 1.0]);
+        assert!((d - 1.0).abs() < 1e-15, "{d}");
+        // end to end, collinear, 3 apart
+        let d = segment_distance2([0.0, 0.0], [1.0, 0.0], [4.0, 0.0], [5.0, 0.0]);
+        assert!((d - 9.0).abs() < 1e-12, "{d}");
+        // T: end of one 0.5 from the middle of the other
+        let d = segment_distance2([0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [1.0, 3.0]);
+        assert!((d - 0.25).abs() < 1e-15, "{d}");
+        // a point
+        let d = segment_distance2([0.0, 0.0], [0.0, 0.0], [3.0, -1.0], [3.0, 1.0]);
+        assert!((d - 9.0).abs() < 1e-12, "{d}");
+    }
+}

@@ -1,0 +1,112 @@
+//! Local time stepping of the DEM (`dem.local_steps`, `driftcore::dem` `schedule`) against
+//! the uniform sub-step reference it replaces: the same scene run both ways in the same test,
+//! with the bounds of the coupled-speed issue.
+mod common;
+
+use driftcore::Simulation;
+
+fn run(rel: &str, overrides: &[(&str, String)], local_steps: bool) -> Simulation {
+    let mut o = overrides.to_vec();
+    o.push(("dem.local_steps", local_steps.to_string()));
+    common::run(rel, &o)
+}
+
+fn diagnostic(sim: &Simulation, name: &str) -> f64 {
+    let names = sim.diagnostics_series();
+    let k = names
+        .iter()
+        .position(|(n, _)| *n == name)
+        .unwrap_or_else(|| panic!("no diagnostic {name}"));
+    sim.diagnostics_row()[k]
+}
+
+#[test]
+fn a_lone_log_drifting_through_the_meander_stays_within_a_thousandth_of_its_length() {
+    // One 10 m stem released along the flow on the centreline of the paper's meander, no
+    // piers: 60 s of drift through the first bend.
+    let o: Vec<(&str, String)> = vec![
+        ("initial.spinup_s", "200.0".into()),
+        ("time.end_s", "60.0".into()),
+        ("piers", "[]".into()),
+        ("driftwood.supply[0].count", "1".into()),
+        ("driftwood.supply[0].s_from_m", "100.0".into()),
+        ("driftwood.supply[0].s_to_m", "100.5".into()),
+        ("driftwood.supply[0].n_from_m", "-0.5".into()),
+        ("driftwood.supply[0].n_to_m", "0.5".into()),
+        ("driftwood.supply[0].orientation", "\"along_flow\"".into()),
+    ];
+    let reference = run("paper/meander_piers.toml", &o, false);
+    let local = run("paper/meander_piers.toml", &o, true);
+    let (dr, dl) = (
+        reference.model.dem.as_ref().unwrap(),
+        local.model.dem.as_ref().unwrap(),
+    );
+    let (pr, pl) = (dr.system.pose(0), dl.system.pose(0));
+    let (p0x, p0y) = (dr.system.pose(0).x, dr.system.pose(0).y);
+    let err = (pr.x - pl.x).hypot(pr.y - pl.y);
+    let (tr, tl) = (dr.timings(), dl.timings());
+    eprintln!(
+        "lone log after 60 s: reference ({:.4}, {:.4}) θ {:.5}, local steps ({:.4}, {:.4}) θ {:.5}: \
+         {err:.3e} m apart ({:.2e} of its length); element sub-steps {} vs {} (+ {} long steps)",
+        pr.x, pr.y, pr.theta, pl.x, pl.y, pl.theta, err / 10.0, tr.element_substeps,
+        tl.element_substeps, tl.free_element_steps
+    );
+    assert!(
+        (p0x, p0y) != (0.0, 0.0) && tl.free_steps > 0,
+        "the log never took long steps"
+    );
+    assert!(
+        tl.element_substeps * 20 < tr.element_substeps,
+        "local steps saved too little: {} vs {} element sub-steps",
+        tl.element_substeps,
+        tr.element_substeps
+    );
+    assert!(
+        err < 1e-3 * 10.0,
+        "positions {err} m apart after 60 s (bound 1e-3 of the 10 m length)"
+    );
+    assert!((pr.theta - pl.theta).abs() < 1e-3, "angles {} vs {}", pr.theta, pl.theta);
+}
+
+#[test]
+fn a_jam_at_the_piers_traps_and_backs_up_the_water_as_the_reference() {
+    // The reduced straight paper scene of `paper_scenes.rs`: 20 stems caught by the piers.
+    let mut o: Vec<(&str, String)> = vec![
+        ("grid.length_m", "300.0".into()),
+        ("grid.cells_along", "60".into()),
+        ("grid.cells_across", "10".into()),
+        ("driftwood.supply[0].count", "20".into()),
+        ("driftwood.supply[0].s_from_m", "10.0".into()),
+        ("driftwood.supply[0].s_to_m", "100.0".into()),
+        ("time.end_s", "60".into()),
+        ("output.interval_s", "10.0".into()),
+    ];
+    for k in ["piers[0].s_m", "piers[1].s_m", "piers[2].s_m", "piers[3].s_m"] {
+        o.push((k, "150.0".into()));
+    }
+    let reference = run("paper/straight_piers_no_branches.toml", &o, false);
+    let local = run("paper/straight_piers_no_branches.toml", &o, true);
+    let names = ["logs_trapped", "largest_jam", "backwater_rise", "logs_passed"];
+    let r: Vec<f64> = names.iter().map(|n| diagnostic(&reference, n)).collect();
+    let l: Vec<f64> = names.iter().map(|n| diagnostic(&local, n)).collect();
+    let (tr, tl) = (
+        reference.model.dem.as_ref().unwrap().timings(),
+        local.model.dem.as_ref().unwrap().timings(),
+    );
+    eprintln!(
+        "straight jam, 20 stems, 60 s: {names:?} reference {r:?}, local steps {l:?}; element sub-steps {} vs {} (+ {} long steps)",
+        tr.element_substeps, tl.element_substeps, tl.free_element_steps
+    );
+    assert!(r[0] >= 2.0, "the reference traps only {} logs", r[0]);
+    for k in 0..3 {
+        assert!(
+            (l[k] - r[k]).abs() <= 0.02 * r[k].abs(),
+            "{}: {} with local steps, {} in the reference (bound 2 %)",
+            names[k],
+            l[k],
+            r[k]
+        );
+    }
+    assert!(tl.free_steps > 0, "no log took long steps");
+    common::assert_physical(&local);
+}
