@@ -21,9 +21,10 @@ $(STAMP): Makefile
 build: $(STAMP)
 	cargo build --release --workspace
 
-# The main job: the paper's meandering channel to an HDF5 file (+ XDMF sidecar for ParaView).
+# The main job: the paper's meandering channel with four piers and 100 logs (Fig. 3) to an
+# HDF5 file (+ XDMF sidecar for ParaView). The flow-only meander is scenes/meander_channel.toml.
 run: $(STAMP)
-	cargo run --release -p driftcli -- run scenes/meander_channel.toml -o meander_channel.h5
+	cargo run --release -p driftcli -- run scenes/paper/meander_piers.toml -o meander_piers.h5
 
 # The whole test suite: Rust unit, validation and CLI tests, then the Python package
 # (built and installed into .venv with HDF5 linked in) and its pytest suite.

@@ -1,17 +1,21 @@
 //! The coupled paper scene, `scenes/paper/meander_piers.toml` (meandering channel, four piers,
-//! 100 logs of 10 m × 0.2 m, 5 000 elements), run after its spin-up for a few simulated
-//! seconds on 1 and 2 threads. Prints per run: wall and CPU seconds (user + system, all
-//! threads: the honest number on a shared machine) per simulated second of the coupled run
-//! (spin-up excluded), the DEM's share, element sub-steps per wall second, and the DEM phases
-//! (`driftcore::dem::DemTimings`). Not a criterion bench: one run per thread count, as the
-//! run summary of the CLI would give it.
+//! 100 logs of 10 m × 0.2 m, 5 000 elements), run after its spin-up for some simulated
+//! seconds on 1 and 2 threads, with the DEM's savings (local time steps and sleeping
+//! islands, `dem.local_steps` and `dem.sleep`, the defaults) and, in the same run, without
+//! them (the uniform sub-step reference). Prints per run: wall and CPU seconds (user +
+//! system, all threads: the honest number on a shared machine) per simulated second of the
+//! coupled run (spin-up excluded), the DEM's share, element sub-steps per wall second, the
+//! DEM phases (`driftcore::dem::DemTimings`), then the speed-up over the reference and the
+//! final diagnostics of both. Not a criterion bench: one run per case, as the run summary of
+//! the CLI would give it.
 //!
 //!   cargo bench --bench coupled
 //!
-//! Environment: `DRIFTWOOD_BENCH_COUPLED_S` simulated seconds after the spin-up (default 3),
-//! `DRIFTWOOD_BENCH_THREADS` thread counts (default `1,2`), `DRIFTWOOD_BENCH_SPINUP_S`
-//! overrides the scene's spin-up (e.g. a short one under callgrind),
-//! `DRIFTWOOD_BENCH_SCENE` another scene file.
+//! Environment: `DRIFTWOOD_BENCH_COUPLED_S` simulated seconds after the spin-up (default 10;
+//! `end` = the scene's own end time), `DRIFTWOOD_BENCH_THREADS` thread counts (default
+//! `1,2`), `DRIFTWOOD_BENCH_SPINUP_S` overrides the scene's spin-up (e.g. a short one under
+//! callgrind), `DRIFTWOOD_BENCH_SCENE` other scene files (comma-separated),
+//! `DRIFTWOOD_BENCH_REFERENCE=0` skips the reference runs.
 use driftcore::{Scene, Simulation};
 use std::time::Instant;
 
@@ -35,84 +39,135 @@ fn env_or(key: &str, default: &str) -> String {
 fn main() {
     // `cargo bench` passes `--bench` (and maybe a filter): nothing to select here
     let root = env!("CARGO_MANIFEST_DIR");
-    let path = env_or(
+    let paths = env_or(
         "DRIFTWOOD_BENCH_SCENE",
         &format!("{root}/scenes/paper/meander_piers.toml"),
     );
-    let secs: f64 = env_or("DRIFTWOOD_BENCH_COUPLED_S", "3")
-        .parse()
-        .expect("DRIFTWOOD_BENCH_COUPLED_S: seconds");
+    let secs = env_or("DRIFTWOOD_BENCH_COUPLED_S", "10");
     let threads: Vec<usize> = env_or("DRIFTWOOD_BENCH_THREADS", "1,2")
         .split(',')
         .map(|t| t.trim().parse().expect("DRIFTWOOD_BENCH_THREADS: e.g. 1,2"))
         .collect();
     let spinup = std::env::var("DRIFTWOOD_BENCH_SPINUP_S").ok();
-    for &n in &threads {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .expect("thread pool");
-        pool.install(|| {
-            let mut scene = Scene::from_path(std::path::Path::new(&path))
-                .unwrap_or_else(|e| panic!("{path}: {e}"));
-            scene = scene
-                .with_override("time.end_s", &format!("{secs:?}"))
-                .expect("time.end_s");
-            if let Some(s) = &spinup {
-                scene = scene
-                    .with_override("initial.spinup_s", s)
-                    .expect("initial.spinup_s");
+    let reference = env_or("DRIFTWOOD_BENCH_REFERENCE", "1") != "0";
+    for path in paths.split(',').map(str::trim) {
+        for &n in &threads {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .expect("thread pool");
+            let fast = pool.install(|| one_run(path, &secs, spinup.as_deref(), n, true));
+            if !reference {
+                continue;
             }
-            let setup = Instant::now();
-            let mut sim = Simulation::new(scene).unwrap_or_else(|e| panic!("{path}: {e}"));
-            let setup_s = setup.elapsed().as_secs_f64();
-            let dem0 = sim
-                .model
-                .dem
-                .as_ref()
-                .map(|d| d.timings())
-                .unwrap_or_default();
-            let flow0 = sim.model.timing.flow_s;
-            let (cpu0, wall0) = (process_cpu_seconds(), Instant::now());
-            let t_start = sim.model.time_s;
-            while sim.model.time_s < secs - 1e-9 {
-                sim.step().unwrap_or_else(|e| panic!("{path}: {e}"));
+            let slow = pool.install(|| one_run(path, &secs, spinup.as_deref(), n, false));
+            eprintln!(
+                "  {path} {n} thread(s): {:.4} s wall per simulated s with the savings, {:.4} without: speed-up {:.2}x (CPU {:.4} vs {:.4}: {:.2}x)",
+                fast.wall_per_s,
+                slow.wall_per_s,
+                slow.wall_per_s / fast.wall_per_s,
+                fast.cpu_per_s,
+                slow.cpu_per_s,
+                slow.cpu_per_s / fast.cpu_per_s
+            );
+            for ((name, a), (_, b)) in fast.diagnostics.iter().zip(&slow.diagnostics) {
+                eprintln!("    {name}: {a} with the savings, {b} without");
             }
-            let wall = wall0.elapsed().as_secs_f64();
-            let cpu = process_cpu_seconds() - cpu0;
-            let sim_s = sim.model.time_s - t_start;
-            let dem = sim
-                .model
-                .dem
-                .as_ref()
-                .map(|d| d.timings())
-                .unwrap_or_default()
-                - dem0;
-            let flow = sim.model.timing.flow_s - flow0;
-            let n_el = sim
-                .model
-                .dem
-                .as_ref()
-                .map_or(0, |d| d.system.n_elements());
-            eprintln!(
-                "coupled/{n}thread: {sim_s:.2} s simulated, {} flow steps, {n_el} elements (setup and spin-up {setup_s:.1} s wall)",
-                sim.steps
-            );
-            eprintln!(
-                "  wall {wall:.3} s = {:.3} s per simulated s; CPU {cpu:.3} s = {:.3} per simulated s; flow {:.3} s, DEM {:.3} s ({:.1} %)",
-                wall / sim_s,
-                cpu / sim_s,
-                flow,
-                dem.total_s(),
-                100.0 * dem.total_s() / wall
-            );
-            eprintln!(
-                "  {:.3e} element sub-steps per wall s ({} sub-steps, {:.3e} element sub-steps)",
-                dem.element_substeps as f64 / wall,
-                dem.substeps,
-                dem.element_substeps as f64
-            );
-            eprintln!("  {}", dem.summary());
-        });
+        }
+    }
+}
+
+/// What one run measured.
+struct Measured {
+    wall_per_s: f64,
+    cpu_per_s: f64,
+    diagnostics: Vec<(String, f64)>,
+}
+
+fn one_run(path: &str, secs: &str, spinup: Option<&str>, n: usize, savings: bool) -> Measured {
+    let mut scene =
+        Scene::from_path(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
+    if secs != "end" {
+        scene = scene.with_override("time.end_s", secs).expect("time.end_s");
+    }
+    if let Some(s) = spinup {
+        scene = scene
+            .with_override("initial.spinup_s", s)
+            .expect("initial.spinup_s");
+    }
+    for key in ["dem.local_steps", "dem.sleep"] {
+        scene = scene
+            .with_override(key, &savings.to_string())
+            .expect("dem switches");
+    }
+    let setup = Instant::now();
+    let mut sim = Simulation::new(scene).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let setup_s = setup.elapsed().as_secs_f64();
+    let end = sim.end_s;
+    let dem0 = sim
+        .model
+        .dem
+        .as_ref()
+        .map(|d| d.timings())
+        .unwrap_or_default();
+    let flow0 = sim.model.timing.flow_s;
+    let (cpu0, wall0) = (process_cpu_seconds(), Instant::now());
+    let t_start = sim.model.time_s;
+    while sim.model.time_s < end - 1e-9 {
+        sim.step().unwrap_or_else(|e| panic!("{path}: {e}"));
+    }
+    let wall = wall0.elapsed().as_secs_f64();
+    let cpu = process_cpu_seconds() - cpu0;
+    let sim_s = sim.model.time_s - t_start;
+    let dem = sim
+        .model
+        .dem
+        .as_ref()
+        .map(|d| d.timings())
+        .unwrap_or_default()
+        - dem0;
+    let flow = sim.model.timing.flow_s - flow0;
+    let n_el = sim.model.dem.as_ref().map_or(0, |d| d.system.n_elements());
+    let tag = if savings { "savings" } else { "reference" };
+    eprintln!(
+        "coupled/{n}thread/{tag}: {path}: {sim_s:.2} s simulated, {} flow steps, {n_el} elements (setup and spin-up {setup_s:.1} s wall)",
+        sim.steps
+    );
+    eprintln!(
+        "  wall {wall:.3} s = {:.4} s per simulated s; CPU {cpu:.3} s = {:.4} per simulated s; flow {:.3} s, DEM {:.3} s ({:.1} %)",
+        wall / sim_s,
+        cpu / sim_s,
+        flow,
+        dem.total_s(),
+        100.0 * dem.total_s() / wall
+    );
+    eprintln!(
+        "  {:.3e} element sub-steps per wall s ({} sub-steps, {:.3e} element sub-steps)",
+        dem.element_substeps as f64 / wall,
+        dem.substeps,
+        dem.element_substeps as f64
+    );
+    eprintln!("  {}", dem.summary());
+    let names = sim.diagnostics_series();
+    let row = sim.diagnostics_row();
+    let diagnostics = names
+        .iter()
+        .zip(row)
+        .filter(|((n, _), _)| {
+            [
+                "logs_trapped",
+                "logs_passed",
+                "largest_jam",
+                "accumulation_rate",
+                "backwater_rise",
+            ]
+            .contains(n)
+        })
+        .map(|((n, _), v)| (n.to_string(), v))
+        .collect();
+    Measured {
+        wall_per_s: wall / sim_s,
+        cpu_per_s: cpu / sim_s,
+        diagnostics,
     }
 }

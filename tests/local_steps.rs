@@ -65,48 +65,83 @@ fn a_lone_log_drifting_through_the_meander_stays_within_a_thousandth_of_its_leng
         err < 1e-3 * 10.0,
         "positions {err} m apart after 60 s (bound 1e-3 of the 10 m length)"
     );
-    assert!((pr.theta - pl.theta).abs() < 1e-3, "angles {} vs {}", pr.theta, pl.theta);
+    assert!(
+        (pr.theta - pl.theta).abs() < 1e-3,
+        "angles {} vs {}",
+        pr.theta,
+        pl.theta
+    );
 }
 
 #[test]
-fn a_jam_at_the_piers_traps_and_backs_up_the_water_as_the_reference() {
-    // The reduced straight paper scene of `paper_scenes.rs`: 20 stems caught by the piers.
+fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
+    // The reduced straight paper scene of `paper_scenes.rs`: stems caught by the piers at
+    // s = 150 m. Default: 12 stems supplied 40–90 m upstream, 40 s; DRIFTWOOD_LONG=1: 20
+    // stems over 10–100 m, 60 s (a jam of 8).
+    let long = std::env::var_os("DRIFTWOOD_LONG").is_some();
+    let (count, from, to, end) = if long {
+        (20, 10.0, 100.0, 60.0)
+    } else {
+        (12, 60.0, 110.0, 40.0)
+    };
     let mut o: Vec<(&str, String)> = vec![
         ("grid.length_m", "300.0".into()),
         ("grid.cells_along", "60".into()),
         ("grid.cells_across", "10".into()),
-        ("driftwood.supply[0].count", "20".into()),
-        ("driftwood.supply[0].s_from_m", "10.0".into()),
-        ("driftwood.supply[0].s_to_m", "100.0".into()),
-        ("time.end_s", "60".into()),
+        ("driftwood.supply[0].count", count.to_string()),
+        ("driftwood.supply[0].s_from_m", format!("{from:?}")),
+        ("driftwood.supply[0].s_to_m", format!("{to:?}")),
+        ("time.end_s", format!("{end:?}")),
         ("output.interval_s", "10.0".into()),
     ];
-    for k in ["piers[0].s_m", "piers[1].s_m", "piers[2].s_m", "piers[3].s_m"] {
+    for k in [
+        "piers[0].s_m",
+        "piers[1].s_m",
+        "piers[2].s_m",
+        "piers[3].s_m",
+    ] {
         o.push((k, "150.0".into()));
     }
-    let reference = run("paper/straight_piers_no_branches.toml", &o, false);
-    let local = run("paper/straight_piers_no_branches.toml", &o, true);
-    let names = ["logs_trapped", "largest_jam", "backwater_rise", "logs_passed"];
+    let rel = "paper/straight_piers_no_branches.toml";
+    let with = |local: bool, sleep: bool| {
+        let mut o = o.clone();
+        o.push(("dem.local_steps", local.to_string()));
+        o.push(("dem.sleep", sleep.to_string()));
+        common::run(rel, &o)
+    };
+    let names = [
+        "logs_trapped",
+        "largest_jam",
+        "backwater_rise",
+        "logs_passed",
+    ];
+    let reference = with(false, false);
     let r: Vec<f64> = names.iter().map(|n| diagnostic(&reference, n)).collect();
-    let l: Vec<f64> = names.iter().map(|n| diagnostic(&local, n)).collect();
-    let (tr, tl) = (
-        reference.model.dem.as_ref().unwrap().timings(),
-        local.model.dem.as_ref().unwrap().timings(),
-    );
+    let tr = reference.model.dem.as_ref().unwrap().timings();
     eprintln!(
-        "straight jam, 20 stems, 60 s: {names:?} reference {r:?}, local steps {l:?}; element sub-steps {} vs {} (+ {} long steps)",
-        tr.element_substeps, tl.element_substeps, tl.free_element_steps
+        "{count} stems, {end} s: {names:?} reference {r:?} ({} element sub-steps)",
+        tr.element_substeps
     );
     assert!(r[0] >= 2.0, "the reference traps only {} logs", r[0]);
-    for k in 0..3 {
-        assert!(
-            (l[k] - r[k]).abs() <= 0.02 * r[k].abs(),
-            "{}: {} with local steps, {} in the reference (bound 2 %)",
-            names[k],
-            l[k],
-            r[k]
+    for (local, sleep) in [(true, false), (true, true)] {
+        let sim = with(local, sleep);
+        let l: Vec<f64> = names.iter().map(|n| diagnostic(&sim, n)).collect();
+        let t = sim.model.dem.as_ref().unwrap().timings();
+        eprintln!(
+            "  local steps {local}, sleep {sleep}: {l:?} ({} element sub-steps + {} long steps)",
+            t.element_substeps, t.free_element_steps
         );
+        for k in 0..3 {
+            assert!(
+                (l[k] - r[k]).abs() <= 0.02 * r[k].abs(),
+                "{}: {} with local steps {local}, sleep {sleep}; {} in the reference (bound 2 %)",
+                names[k],
+                l[k],
+                r[k]
+            );
+        }
+        assert!(t.free_steps > 0, "no log took long steps");
+        assert!(t.element_substeps < tr.element_substeps, "no saving");
+        common::assert_physical(&sim);
     }
-    assert!(tl.free_steps > 0, "no log took long steps");
-    common::assert_physical(&local);
 }

@@ -180,6 +180,8 @@ pub struct StepReport {
     pub free_logs: usize,
     /// Long steps they took.
     pub free_steps: usize,
+    /// Logs asleep in islands at rest (`schedule`).
+    pub asleep_logs: usize,
 }
 
 /// What a sub-step pass found, merged over chunks: only order-independent reductions
@@ -368,7 +370,7 @@ pub fn bed_friction_update(
 }
 
 #[inline(always)]
-fn drag_beta(shape: &LogShape, fl: &ElemFluid, kin: &ElemKin, dry: f64) -> f64 {
+pub(super) fn drag_beta(shape: &LogShape, fl: &ElemFluid, kin: &ElemKin, dry: f64) -> f64 {
     // outside, below the dry depth or NaN: no drag
     if !wet(fl, dry) {
         return 0.0;
@@ -974,7 +976,7 @@ fn step_log<F: FluidField>(
         m.hist_n[le..le + n].fill(0);
         return;
     }
-    if sh.pass.skips(sc.free) {
+    if sh.pass.skips(sc) {
         // sits this pass out, writing neither fluid buffer (`DemSystem::sync_skipped`)
         return;
     }
@@ -1157,7 +1159,7 @@ fn sample_log<F: FluidField>(
     stats: &mut PassStats,
 ) {
     let b = &m.bodies[l];
-    if b.state == LogState::Passed || sh.pass.skips(m.bsc[l].free) {
+    if b.state == LogState::Passed || sh.pass.skips(&m.bsc[l]) {
         return;
     }
     let first = b.first as usize;
@@ -1249,6 +1251,8 @@ impl DemSystem {
         // sub-steps and which take long steps (`schedule`)
         // logs added since the last step are sampled before they are split
         self.sample_new_elements(fluid);
+        // islands at rest fall asleep, sleeping ones whose water changed wake
+        self.update_islands(dt_flow, fluid);
         let n_blocks = self.blocks_for_step(dt_flow).min(n_sub);
         let mut s_done = 0;
         'blocks: for blk in 0..n_blocks {
@@ -1261,6 +1265,10 @@ impl DemSystem {
                 PassMode::All
             };
             rep.free_logs = rep.free_logs.max(split.free);
+            rep.asleep_logs = rep.asleep_logs.max(split.asleep);
+            if split.asleep > 0 {
+                rep.reaction_overflow += self.sleeping_drag(dt_block);
+            }
             if split.contact > 0 || split.supply_due {
                 self.sync_skipped(contact_pass);
                 for s in s_done..s_end {

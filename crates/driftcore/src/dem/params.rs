@@ -70,6 +70,17 @@ pub struct DemParams {
     /// elements (`schedule`); default 0.02, which keeps a log released at rest in a current
     /// within 1 % of the exact drag relaxation.
     pub free_step_drag_time: f64,
+    /// Sleeping islands (`schedule`): a contact cluster held by obstacles, walls or the bed
+    /// whose logs all stay below `sleep_speed_ms` for `sleep_after_s` takes no step until it
+    /// is woken; default on.
+    pub sleep: bool,
+    /// Speed |v| + |ω| r_max below which a log counts as at rest [m/s]; default 0.01.
+    pub sleep_speed_ms: f64,
+    /// Time an island must stay at rest before it sleeps \[s\]; default 2.
+    pub sleep_after_s: f64,
+    /// Relative change of the water velocity or depth at an element of a sleeping island
+    /// that wakes it [-]; default 0.05 (of at least 0.1 m/s and 0.01 m).
+    pub wake_flow_change: f64,
 }
 
 impl Default for DemParams {
@@ -90,6 +101,10 @@ impl Default for DemParams {
             free_step_m: 0.5,
             split_reach_diameters: 1.0,
             free_step_drag_time: 0.02,
+            sleep: true,
+            sleep_speed_ms: 0.01,
+            sleep_after_s: 2.0,
+            wake_flow_change: 0.05,
         }
     }
 }
@@ -145,6 +160,9 @@ impl DemParams {
         pos("dem.free_step_m", self.free_step_m)?;
         pos("dem.split_reach_diameters", self.split_reach_diameters)?;
         pos("dem.free_step_drag_time", self.free_step_drag_time)?;
+        nonneg("dem.sleep_speed_ms", self.sleep_speed_ms)?;
+        nonneg("dem.sleep_after_s", self.sleep_after_s)?;
+        pos("dem.wake_flow_change", self.wake_flow_change)?;
         Ok(())
     }
 }

@@ -30,7 +30,8 @@
 //! time. The split is a function of the state only (never of the threads), so results stay
 //! bitwise identical for any number of threads. With `DemParams::local_steps` off every log
 //! takes every sub-step: the uniform reference the tests and benches compare against.
-use super::system::{DemSystem, LogState};
+use super::system::{BodyScratch, DemSystem, LogState};
+use super::FluidField;
 
 /// Most blocks a flow step is cut into.
 const MAX_BLOCKS: usize = 64;
@@ -47,14 +48,16 @@ pub(crate) enum PassMode {
 }
 
 impl PassMode {
-    /// Whether a log marked `free` sits this pass out.
+    /// Whether a log sits this pass out: a sleeping one always, a free one in the contact
+    /// sub-steps, the others in the long steps.
     #[inline(always)]
-    pub(crate) fn skips(self, free: bool) -> bool {
-        match self {
-            PassMode::All => false,
-            PassMode::Contact => free,
-            PassMode::Free => !free,
-        }
+    pub(crate) fn skips(self, sc: &BodyScratch) -> bool {
+        sc.asleep
+            || match self {
+                PassMode::All => false,
+                PassMode::Contact => sc.free,
+                PassMode::Free => !sc.free,
+            }
     }
 }
 
@@ -69,6 +72,8 @@ pub(crate) struct Split {
     pub free_steps: usize,
     /// Whether a rate supply may place a log during the step.
     pub supply_due: bool,
+    /// Logs asleep in islands at rest.
+    pub asleep: usize,
 }
 
 /// Squared distance between the segments `a0 a1` and `b0 b1` (2-D).
@@ -149,7 +154,8 @@ impl DemSystem {
         if !self.params.local_steps {
             return 1;
         }
-        let b = (self.speed_bound() * dt_flow / (self.params.split_reach_diameters * self.d_max)).ceil();
+        let b = (self.speed_bound() * dt_flow / (self.params.split_reach_diameters * self.d_max))
+            .ceil();
         if b.is_finite() {
             (b as usize).clamp(1, MAX_BLOCKS)
         } else {
@@ -172,10 +178,13 @@ impl DemSystem {
             supply_due,
             ..Default::default()
         };
+        let mut asleep: Vec<bool> = self.bscratch.iter().map(|sc| sc.asleep).collect();
         let n_live = self.bodies.iter().filter(|b| live(b)).count();
         if !self.params.local_steps || n_live == 0 {
             self.mark_free(&vec![false; n]);
-            split.contact = n_live;
+            self.wake_near_awake(dt_flow, &mut asleep);
+            split.asleep = asleep.iter().filter(|a| **a).count();
+            split.contact = n_live - split.asleep;
             return split;
         }
         let s_any = self.speed_bound();
@@ -201,6 +210,11 @@ impl DemSystem {
         }
         if !(s_any.is_finite() && w_free.iter().all(|w| w.is_finite())) {
             self.mark_free(&vec![false; n]);
+            for k in 0..n {
+                if asleep[k] {
+                    self.wake_island(self.bscratch[k].island);
+                }
+            }
             split.contact = n_live;
             return split;
         }
@@ -212,7 +226,10 @@ impl DemSystem {
                 .shapes
                 .iter()
                 .map(|s| {
-                    s.offsets.iter().map(|o| o[0].hypot(o[1])).fold(0.0, f64::max)
+                    s.offsets
+                        .iter()
+                        .map(|o| o[0].hypot(o[1]))
+                        .fold(0.0, f64::max)
                         + s.diameter_m
                 })
                 .fold(0.0, f64::max)
@@ -240,8 +257,13 @@ impl DemSystem {
             let overlaps = |(slo, shi): &([f64; 2], [f64; 2])| {
                 lo[0] <= shi[0] && slo[0] <= hi[0] && lo[1] <= shi[1] && slo[1] <= hi[1]
             };
-            free[k] =
-                !(self.static_grid.may_touch_box(lo, hi) || supply_boxes.iter().any(overlaps));
+            let near = self.static_grid.may_touch_box(lo, hi) || supply_boxes.iter().any(overlaps);
+            if asleep[k] && supply_boxes.iter().any(overlaps) {
+                // a log may land on the island
+                self.wake_island(self.bscratch[k].island);
+                asleep = self.bscratch.iter().map(|sc| sc.asleep).collect();
+            }
+            free[k] = !near && !asleep[k];
         }
         // pairs of live logs that may come within reach of each other (sweep along x), with
         // their gap and relative velocity
@@ -275,6 +297,24 @@ impl DemSystem {
         loop {
             let mut changed = false;
             for &(i, j, gap) in &near {
+                if asleep[i] || asleep[j] {
+                    if asleep[i] && asleep[j] {
+                        continue;
+                    }
+                    // an awake log that may reach a sleeping island wakes it: the island's
+                    // logs take the contact sub-steps from this block on
+                    let (a, o) = if asleep[i] { (i, j) } else { (j, i) };
+                    let wo = if free[o] { w_free[o] } else { s_any };
+                    let reach = (vel[o][0].hypot(vel[o][1]) + wo) * dt_flow + skin;
+                    if !(gap > reach) {
+                        self.wake_island(self.bscratch[a].island);
+                        for (k, sc) in self.bscratch.iter().enumerate() {
+                            asleep[k] = sc.asleep;
+                        }
+                        changed = true;
+                    }
+                    continue;
+                }
                 if !free[i] && !free[j] {
                     continue;
                 }
@@ -313,6 +353,8 @@ impl DemSystem {
         for (k, f) in free.iter().enumerate() {
             if *f {
                 split.free += 1;
+            } else if asleep[k] {
+                split.asleep += 1;
             } else if caps[k].is_some() {
                 split.contact += 1;
             }
@@ -345,15 +387,187 @@ impl DemSystem {
     /// equal to its current one, so that the swap at the end of each sub-step leaves it as
     /// it is (a log that a pass skips writes neither buffer).
     pub(crate) fn sync_skipped(&mut self, mode: PassMode) {
-        if mode == PassMode::All {
-            return;
-        }
         for (b, sc) in self.bodies.iter().zip(self.bscratch.iter()) {
-            if mode.skips(sc.free) {
+            if mode.skips(sc) {
                 let r = b.first as usize..(b.first + b.n) as usize;
                 self.fluid_next[r.clone()].copy_from_slice(&self.fluid_cur[r]);
             }
         }
+    }
+}
+
+impl DemSystem {
+    /// Wakes every log of island `id`: it takes steps again, at rest, with its contact
+    /// springs as they were held.
+    pub(crate) fn wake_island(&mut self, id: u32) {
+        for sc in self.bscratch.iter_mut() {
+            if sc.asleep && sc.island == id {
+                sc.asleep = false;
+                sc.calm_s = 0.0;
+            }
+        }
+    }
+
+    /// With local steps off: a sleeping island that a log may reach within `dt` (any log
+    /// moves at most `S dt`) wakes. `asleep` is updated.
+    fn wake_near_awake(&mut self, dt: f64, asleep: &mut [bool]) {
+        if !asleep.iter().any(|a| *a) {
+            return;
+        }
+        let reach = self.speed_bound() * dt + super::system::NEIGHBOUR_SKIN * self.d_max;
+        let n = self.bodies.len();
+        let caps: Vec<Option<Capsule>> = (0..n)
+            .map(|k| (self.bodies[k].state != LogState::Passed).then(|| self.capsule(k)))
+            .collect();
+        for a in 0..n {
+            if !asleep[a] {
+                continue;
+            }
+            let ca = caps[a].unwrap();
+            let hit = (0..n).any(|o| {
+                caps[o].is_some_and(|co| {
+                    !asleep[o]
+                        && segment_distance2(ca.a, ca.b, co.a, co.b).sqrt() - ca.r - co.r <= reach
+                })
+            });
+            if hit {
+                self.wake_island(self.bscratch[a].island);
+                for (k, sc) in self.bscratch.iter().enumerate() {
+                    asleep[k] = sc.asleep;
+                }
+            }
+        }
+    }
+
+    /// Once per flow step, before it is split (module docs): the fluid at the elements of
+    /// sleeping logs is sampled anew, and an island where the water changed by more than
+    /// `wake_flow_change` (or an element left the water) wakes; then the calm time of every
+    /// awake log is updated, and each contact island held by an obstacle, a wall or the bed
+    /// whose logs have all been calm for `sleep_after_s` falls asleep (velocities zeroed).
+    pub(crate) fn update_islands(&mut self, dt_flow: f64, fluid: &impl FluidField) {
+        if !self.params.sleep {
+            return;
+        }
+        let n = self.bodies.len();
+        let tol = self.params.wake_flow_change;
+        let dry = self.params.dry_depth;
+        let mut wake = vec![];
+        for k in 0..n {
+            if !self.bscratch[k].asleep {
+                continue;
+            }
+            let b = self.bodies[k];
+            let mut changed = false;
+            for e in b.first as usize..(b.first + b.n) as usize {
+                let f = self.fluid_cur[e].resample(fluid, self.kin[e].x, self.kin[e].y);
+                let f0 = self.fluid_at_sleep[e];
+                changed |= !f.inside
+                    || !(f.u - f0.u)
+                        .hypot(f.v - f0.v)
+                        .le(&(tol * f0.u.hypot(f0.v).max(0.1)))
+                    || !(f.h - f0.h).abs().le(&(tol * f0.h.max(0.01)))
+                    || (f.h >= dry) != (f0.h >= dry);
+                self.fluid_cur[e] = f;
+                self.fluid_next[e] = f;
+            }
+            if changed {
+                wake.push(self.bscratch[k].island);
+            }
+        }
+        for id in wake {
+            self.wake_island(id);
+        }
+        let v_rest = self.params.sleep_speed_ms;
+        for (b, sc) in self.bodies.iter().zip(self.bscratch.iter_mut()) {
+            if sc.asleep || b.state == LogState::Passed {
+                continue;
+            }
+            let t = b.twist;
+            let speed = t.vx.hypot(t.vy) + t.omega.abs() * b.r_max;
+            sc.calm_s = if speed < v_rest {
+                sc.calm_s + dt_flow
+            } else {
+                0.0
+            };
+        }
+        let cl = self.contact_clusters();
+        let n_cl = cl.size.len();
+        // per cluster: every member awake and calm long enough, and whether all are grounded
+        let mut ready = vec![true; n_cl];
+        let mut grounded = vec![true; n_cl];
+        for k in 0..n {
+            let c = cl.cluster_of[k];
+            if c == usize::MAX {
+                continue;
+            }
+            let sc = &self.bscratch[k];
+            ready[c] &= !sc.asleep && !sc.free && sc.calm_s >= self.params.sleep_after_s;
+            grounded[c] &= self.bodies[k].state == LogState::Grounded;
+        }
+        let mut island_of = vec![u32::MAX; n_cl];
+        for k in 0..n {
+            let c = cl.cluster_of[k];
+            if c == usize::MAX {
+                continue;
+            }
+            let held = cl.touches_obstacle[c] || cl.touches_wall[c];
+            if !(ready[c] && (held || grounded[c])) {
+                continue;
+            }
+            if island_of[c] == u32::MAX {
+                island_of[c] = k as u32;
+            }
+            let sc = &mut self.bscratch[k];
+            sc.asleep = true;
+            sc.island = island_of[c];
+            sc.held_by_bed = !held;
+            let b = &mut self.bodies[k];
+            b.twist = super::system::Twist::default();
+            for e in b.first as usize..(b.first + b.n) as usize {
+                self.kin[e].ux = 0.0;
+                self.kin[e].uy = 0.0;
+                self.fluid_at_sleep[e] = self.fluid_cur[e];
+                self.fluid_next[e] = self.fluid_cur[e];
+            }
+        }
+    }
+
+    /// The drag of the water on sleeping logs over `dt` \[s\] (at rest: `β u` at each
+    /// element), handed to the flow like any drag impulse and booked as held by the
+    /// island's obstacles, walls or bed. Returns the reaction slots that overflowed.
+    pub(crate) fn sleeping_drag(&mut self, dt: f64) -> usize {
+        let dry = self.params.dry_depth;
+        let mut overflow = 0;
+        for k in 0..self.bodies.len() {
+            let sc = self.bscratch[k];
+            if !sc.asleep {
+                continue;
+            }
+            let b = self.bodies[k];
+            let shape = &self.shapes[b.class as usize];
+            let mut held = [0.0f64; 2];
+            for e in b.first as usize..(b.first + b.n) as usize {
+                let fl = &self.fluid_cur[e];
+                let beta = super::integrate::drag_beta(shape, fl, &self.kin[e], dry);
+                if beta > 0.0 {
+                    let (ix, iy) = (dt * beta * fl.u, dt * beta * fl.v);
+                    if !self.drag[e].add(fl.cell as usize, ix, iy, &mut self.react[e]) {
+                        overflow += 1;
+                    }
+                    held[0] -= ix;
+                    held[1] -= iy;
+                }
+            }
+            let out = &mut self.bscratch[k];
+            let acc = if sc.held_by_bed {
+                &mut out.bed_impulse
+            } else {
+                &mut out.boundary_impulse
+            };
+            acc[0] += held[0];
+            acc[1] += held[1];
+        }
+        overflow
     }
 }
 
@@ -364,7 +578,10 @@ mod tests {
     #[test]
     fn segment_distance_cases() {
         // crossing
-        assert_eq!(segment_distance2([0.0, 0.0], [2.0, 2.0], [0.0, 2.0], [2.0, 0.0]), 0.0);
+        assert_eq!(
+            segment_distance2([0.0, 0.0], [2.0, 2.0], [0.0, 2.0], [2.0, 0.0]),
+            0.0
+        );
         // parallel, 1 apart
         let d = segment_distance2([0.0, 0.0], [2.0, 0.0], [0.5, 1.0], [1.5, 1.0]);
         assert!((d - 1.0).abs() < 1e-15, "{d}");

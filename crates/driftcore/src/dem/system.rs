@@ -111,6 +111,16 @@ pub(crate) struct BodyScratch {
     /// Free for the current flow step: out of every contact's reach, it takes long steps
     /// instead of the contact sub-steps (`schedule`).
     pub free: bool,
+    /// Asleep: part of a contact island at rest, it takes no step until the island wakes
+    /// (`schedule`).
+    pub asleep: bool,
+    /// Id of its island while asleep (the island's lowest log index).
+    pub island: u32,
+    /// Held by the bed (grounded island touching no obstacle or wall) rather than by
+    /// obstacles and walls, while asleep: where its drag impulse is booked.
+    pub held_by_bed: bool,
+    /// Time it has stayed below the sleep speed \[s\].
+    pub calm_s: f64,
 }
 
 /// Per-element data that does not change.
@@ -368,6 +378,9 @@ pub struct DemSystem {
     pub(crate) kin: Vec<ElemKin>,
     pub(crate) fluid_cur: Vec<ElemFluid>,
     pub(crate) fluid_next: Vec<ElemFluid>,
+    /// The fluid at each element when its log fell asleep (`schedule`: the island wakes when
+    /// the water there changes).
+    pub(crate) fluid_at_sleep: Vec<ElemFluid>,
     /// Drag scratch of each element (β, running impulse of the current cell).
     pub(crate) drag: Vec<ElemDrag>,
     /// Obstacle and wall contacts of each element (element–element springs live in `nbr`).
@@ -492,6 +505,7 @@ impl DemSystem {
             kin: Vec::new(),
             fluid_cur: Vec::new(),
             fluid_next: Vec::new(),
+            fluid_at_sleep: Vec::new(),
             drag: Vec::new(),
             history: Vec::new(),
             hist_n: Vec::new(),
@@ -575,6 +589,7 @@ impl DemSystem {
             self.kin.push(kin);
             self.fluid_cur.push(ElemFluid::default());
             self.fluid_next.push(ElemFluid::default());
+            self.fluid_at_sleep.push(ElemFluid::default());
             self.drag.push(ElemDrag::default());
             self.history.push(History::default());
             self.hist_n.push(0);
@@ -791,6 +806,9 @@ impl DemSystem {
     }
     /// Sets the velocity of log `k`; element velocities follow (eq. 10).
     pub fn set_twist(&mut self, k: usize, twist: Twist) {
+        if self.bscratch[k].asleep {
+            self.wake_island(self.bscratch[k].island);
+        }
         self.bodies[k].twist = twist;
         let r = self.element_range(k);
         for e in r {

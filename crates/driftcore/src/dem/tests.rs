@@ -495,6 +495,66 @@ fn log_pushed_against_a_pier_comes_to_rest_without_penetrating() {
 }
 
 #[test]
+fn a_log_at_rest_against_a_pier_sleeps_keeps_loading_the_flow_and_wakes_when_the_water_speeds_up() {
+    let speed = std::sync::atomic::AtomicU64::new(1.0f64.to_bits());
+    let field = Field::new([-10.0, -10.0], [50.0, 20.0], 1.0, |_, _| {
+        (
+            f64::from_bits(speed.load(std::sync::atomic::Ordering::Relaxed)),
+            0.0,
+            2.0,
+        )
+    });
+    let class = LogClass::stem("log", 2.0, 0.2, 0.7);
+    let params = DemParams {
+        k_n: 1e6,
+        ..DemParams::default()
+    };
+    let pier = Obstacle::circle([10.0, 5.0], 0.25);
+    let mut dem = DemSystem::new(params, vec![class], vec![pier], vec![]).unwrap();
+    let pose = Pose {
+        x: 7.0,
+        y: 5.0,
+        theta: std::f64::consts::FRAC_PI_2,
+    };
+    dem.add_log(0, pose, Twist::default()).unwrap();
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let mut asleep_at = None;
+    let mut last = StepReport::default();
+    for k in 0..600 {
+        reaction.iter_mut().for_each(|r| *r = [0.0; 2]);
+        last = dem.advance(0.05, &field, &mut reaction).unwrap();
+        if last.asleep_logs == 1 && asleep_at.is_none() {
+            asleep_at = Some(k);
+        }
+        if asleep_at.is_some_and(|a| k > a + 20) {
+            break;
+        }
+    }
+    let a = asleep_at.expect("the log at rest against the pier never fell asleep");
+    // asleep: no sub-step, the pose held, the drag of the water on a log at rest still
+    // handed to the flow (and booked as held by the pier)
+    assert_eq!(last.substeps, 0, "a sleeping log took sub-steps");
+    assert_eq!(last.free_steps, 0);
+    let held = dem.pose(0);
+    let shape = dem.shapes()[0].clone();
+    let expected = 0.05 * shape.drag_factor * 1.0 * shape.n_elements as f64;
+    let got: f64 = reaction.iter().map(|r| r[0]).sum();
+    assert!(
+        (got - expected).abs() < 1e-9 * expected,
+        "drag on the sleeping log {got} N s, expected β u dt = {expected}"
+    );
+    assert!((last.boundary_impulse[0] + got).abs() < 1e-9 * expected);
+    eprintln!("asleep after {:.2} s at the pier", 0.05 * a as f64);
+    // the water speeds up by 20 %: the island wakes and the log moves again
+    speed.store(1.2f64.to_bits(), std::sync::atomic::Ordering::Relaxed);
+    let r = dem.advance(0.05, &field, &mut reaction).unwrap();
+    assert_eq!(r.asleep_logs, 0, "did not wake");
+    assert!(r.substeps > 0);
+    assert!(dem.pose(0) != held, "woken log did not move");
+    assert!(dem.contact_clusters().touches_obstacle[0]);
+}
+
+#[test]
 fn rotating_log_keeps_its_shape_exactly() {
     let class = LogClass::stem("tree", 4.0, 0.2, 0.7)
         .with_branch(BranchPosition::Fraction(0.8), 35.0, 1.2)

@@ -64,7 +64,27 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
             "a fraction of a cell in (0, 1]",
         ));
     }
-    let cell_m = grid.metrics.area.iter().copied().fold(f64::MAX, f64::min).sqrt();
+    if !(d.sleep_speed_ms.is_finite() && d.sleep_speed_ms >= 0.0 && d.sleep_speed_ms <= 1.0) {
+        return Err(Error::arg(
+            "dem.sleep_speed_ms",
+            d.sleep_speed_ms,
+            "a speed in [0, 1] m/s",
+        ));
+    }
+    if !(d.sleep_after_s.is_finite() && d.sleep_after_s >= 0.0) {
+        return Err(Error::arg(
+            "dem.sleep_after_s",
+            d.sleep_after_s,
+            "a time >= 0 [s]",
+        ));
+    }
+    let cell_m = grid
+        .metrics
+        .area
+        .iter()
+        .copied()
+        .fold(f64::MAX, f64::min)
+        .sqrt();
     Ok(DemParams {
         k_n: d.normal_stiffness_n_per_m,
         k_s_ratio: d.stiffness_ratio,
@@ -77,6 +97,9 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         dt_fraction: d.dt_fraction,
         local_steps: d.local_steps,
         free_step_m: d.free_step_cells * cell_m,
+        sleep: d.sleep,
+        sleep_speed_ms: d.sleep_speed_ms,
+        sleep_after_s: d.sleep_after_s,
         ..DemParams::default()
     })
 }

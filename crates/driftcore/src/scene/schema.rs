@@ -457,6 +457,12 @@ fn d_dt_fraction() -> f64 {
 fn d_free_step_cells() -> f64 {
     0.1
 }
+fn d_sleep_speed() -> f64 {
+    0.01
+}
+fn d_sleep_after() -> f64 {
+    2.0
+}
 fn d_orientation() -> String {
     "random".into()
 }
@@ -602,6 +608,17 @@ pub struct DemSection {
     /// 0.1.
     #[serde(default = "d_free_step_cells")]
     pub free_step_cells: f64,
+    /// Sleeping islands: a contact cluster held by piers, trees, banks or the bed whose logs
+    /// all stay below `sleep_speed_ms` for `sleep_after_s` takes no step until a log comes
+    /// near, the water at it changes by 5 % or a supply lands near it; true.
+    #[serde(default = "d_true")]
+    pub sleep: bool,
+    /// Speed |v| + |ω| r_max below which a log is at rest [m/s]; 0.01.
+    #[serde(default = "d_sleep_speed")]
+    pub sleep_speed_ms: f64,
+    /// Time an island stays at rest before it sleeps [s]; 2.
+    #[serde(default = "d_sleep_after")]
+    pub sleep_after_s: f64,
 }
 
 impl Default for DemSection {
