@@ -11,15 +11,6 @@ fn run(rel: &str, overrides: &[(&str, String)], local_steps: bool) -> Simulation
     common::run(rel, &o)
 }
 
-fn diagnostic(sim: &Simulation, name: &str) -> f64 {
-    let names = sim.diagnostics_series();
-    let k = names
-        .iter()
-        .position(|(n, _)| *n == name)
-        .unwrap_or_else(|| panic!("no diagnostic {name}"));
-    sim.diagnostics_row()[k]
-}
-
 #[test]
 fn a_lone_log_drifting_through_the_meander_stays_within_a_thousandth_of_its_length() {
     // One 10 m stem released along the flow on the centreline of the paper's meander, no
@@ -116,7 +107,10 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
         "logs_passed",
     ];
     let reference = with(false, false);
-    let r: Vec<f64> = names.iter().map(|n| diagnostic(&reference, n)).collect();
+    let r: Vec<f64> = names
+        .iter()
+        .map(|n| common::diagnostic(&reference, n))
+        .collect();
     let tr = reference.model.dem.as_ref().unwrap().timings();
     eprintln!(
         "{count} stems, {end} s: {names:?} reference {r:?} ({} element sub-steps)",
@@ -125,7 +119,7 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
     assert!(r[0] >= 2.0, "the reference traps only {} logs", r[0]);
     for (local, sleep) in [(true, false), (true, true)] {
         let sim = with(local, sleep);
-        let l: Vec<f64> = names.iter().map(|n| diagnostic(&sim, n)).collect();
+        let l: Vec<f64> = names.iter().map(|n| common::diagnostic(&sim, n)).collect();
         let t = sim.model.dem.as_ref().unwrap().timings();
         eprintln!(
             "  local steps {local}, sleep {sleep}: {l:?} ({} element sub-steps + {} long steps)",

@@ -74,15 +74,6 @@ fn run(scene: Scene) -> Simulation {
     sim
 }
 
-fn diagnostic(sim: &Simulation, name: &str) -> f64 {
-    let names = sim.diagnostics_series();
-    let k = names
-        .iter()
-        .position(|(n, _)| *n == name)
-        .unwrap_or_else(|| panic!("no diagnostic {name}"));
-    sim.diagnostics_row()[k]
-}
-
 #[test]
 fn straight_channel_piers_trap_logs_and_the_water_rises_upstream_of_the_jam() {
     let sim = run(straight(
@@ -91,9 +82,9 @@ fn straight_channel_piers_trap_logs_and_the_water_rises_upstream_of_the_jam() {
         60.0,
         (10.0, 100.0),
     ));
-    let trapped = diagnostic(&sim, "logs_trapped");
-    let rise = diagnostic(&sim, "backwater_rise");
-    let at = diagnostic(&sim, "backwater_rise_s");
+    let trapped = common::diagnostic(&sim, "logs_trapped");
+    let rise = common::diagnostic(&sim, "backwater_rise");
+    let at = common::diagnostic(&sim, "backwater_rise_s");
     eprintln!(
         "straight, 20 stems, 60 s: trapped {trapped}, backwater rise {rise:.4} m at s = {at} m"
     );
@@ -177,7 +168,7 @@ fn meander_piers_trap_logs() {
     let trapped = states.iter().filter(|&&s| s == STATE_TRAPPED).count();
     eprintln!(
         "meander, 40 stems, 60 s: trapped {trapped}, passed {}",
-        diagnostic(&sim, "logs_passed")
+        common::diagnostic(&sim, "logs_passed")
     );
     assert!(trapped >= 3, "only {trapped} logs trapped");
     common::assert_physical(&sim);

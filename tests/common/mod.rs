@@ -29,6 +29,16 @@ pub fn run(rel: &str, overrides: &[(&str, String)]) -> Simulation {
     sim
 }
 
+/// The last value of the diagnostic series `name`.
+pub fn diagnostic(sim: &Simulation, name: &str) -> f64 {
+    let names = sim.diagnostics_series();
+    let k = names
+        .iter()
+        .position(|(n, _)| *n == name)
+        .unwrap_or_else(|| panic!("no diagnostic {name}"));
+    sim.diagnostics_row()[k]
+}
+
 /// Observed orders between successive levels of a doubling refinement.
 pub fn orders(errors: &[f64]) -> Vec<f64> {
     errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect()

@@ -293,6 +293,16 @@ impl Model {
                     c.name, c.length_m, c.diameter_m, shape.n_elements, c.density_ratio, shape.body_mass, shape.draft_m, c.drag_coefficient
                 ));
             }
+            let p = sys.params();
+            let on = |b: bool| if b { "on" } else { "off" };
+            t.push(format!(
+                "  DEM savings: local time steps {} (long steps of at most {:.3} m, dem.local_steps), sleeping islands {} (below {} m/s for {} s, dem.sleep); both off = the uniform sub-step reference",
+                on(p.local_steps),
+                p.free_step_m,
+                on(p.sleep),
+                p.sleep_speed_ms,
+                p.sleep_after_s
+            ));
             t.push("driftwood reaction on the flow (eqs. 18-20, first term)".into());
         }
         t
