@@ -259,3 +259,193 @@ fn closed_basin_conserves_volume() {
     println!("closed basin: 500 steps, relative volume error {err:.2e}");
     assert!(err.abs() <= 1e-12, "{err:e}");
 }
+
+/// Levels of the steep cases: the default test keeps its wall time small; DRIFTWOOD_LONG=1
+/// adds the finer levels.
+fn levels(short: &[usize], long: &[usize]) -> Vec<usize> {
+    if std::env::var("DRIFTWOOD_LONG").is_ok_and(|v| v == "1") {
+        long.to_vec()
+    } else {
+        short.to_vec()
+    }
+}
+
+#[test]
+fn macdonald_supercritical_converges_at_second_order() {
+    // Discharge and depth given at the inflow (Froude 1.00004 there), free outflow.
+    let e = steady_errors(
+        "MacDonald supercritical",
+        &levels(&[50, 100, 200], &[50, 100, 200, 400, 800]),
+        flow::macdonald_supercritical,
+    );
+    let o = orders(&e.iter().map(|r| r.1).collect::<Vec<_>>());
+    println!("MacDonald supercritical observed L1(h) orders {o:?}");
+    assert!(o.iter().all(|&p| p > 1.7), "orders {o:?}");
+    assert!(
+        e.last().unwrap().1 < 1e-4,
+        "L1(h) {:.3e}",
+        e.last().unwrap().1
+    );
+}
+
+#[test]
+fn macdonald_near_critical_ends_converge() {
+    // The SWASHES depth itself: both ends at Froude 0.987, a stage outlet.
+    let e = steady_errors(
+        "MacDonald Froude 0.987 at both ends",
+        &levels(&[50, 100], &[50, 100, 200, 400]),
+        flow::macdonald_near_critical,
+    );
+    let o = orders(&e.iter().map(|r| r.1).collect::<Vec<_>>());
+    println!("MacDonald near-critical observed L1(h) orders {o:?}");
+    assert!(o.iter().all(|&p| p > 1.5), "orders {o:?}");
+    assert!(
+        e.last().unwrap().1 < 1e-3,
+        "L1(h) {:.3e}",
+        e.last().unwrap().1
+    );
+}
+
+#[test]
+fn macdonald_jump_settles_with_the_jump_in_place() {
+    let mut away = vec![];
+    for n in levels(&[100, 200], &[100, 200, 400, 800]) {
+        let r = flow::macdonald_jump(n).unwrap();
+        let (jump, residual) = (r.get("jump_cells"), r.get("residual_ms"));
+        println!("MacDonald jump: n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  L1(h) away = {:.3e}  L1(q) away = {:.3e}  jump {jump:.2} cells off  residual {residual:.2e} m/s (converged {})", r.steps, r.wall_s, r.get("l1_all"), r.l1, r.get("l1_q_away"), r.get("converged") == 1.0);
+        assert!(jump <= 1.0, "jump {jump:.2} cells off at n = {n}");
+        assert!(
+            r.get("converged") == 1.0,
+            "no steady state at n = {n}: residual {residual:e}"
+        );
+        away.push(r.l1);
+    }
+    for w in away.windows(2) {
+        assert!(
+            w[1] < 0.7 * w[0],
+            "L1(h) away from the jump must fall: {away:?}"
+        );
+    }
+}
+
+/// The builder's error for the scene `rel` with `overrides`.
+fn scene_error(rel: &str, overrides: &[(&str, String)]) -> String {
+    match Simulation::new(scene(rel, overrides)) {
+        Ok(_) => panic!("{rel} {overrides:?}: accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn boundaries_that_give_the_wrong_number_of_conditions_are_refused() {
+    // A depth at a subcritical inflow: one condition too many.
+    let e = scene_error(
+        "verification/macdonald_jump.toml",
+        &[("boundaries.upstream.depth_m", "1.0".into())],
+    );
+    assert!(
+        e.contains("boundaries.upstream.depth_m") && e.contains("subcritical"),
+        "{e}"
+    );
+    // A supercritical inflow on a bed without a normal depth and without a depth: one too few.
+    let e = scene_error(
+        "verification/macdonald_supercritical.toml",
+        &[("boundaries.upstream.depth_m", "nan".into())],
+    );
+    assert!(e.contains("boundaries.upstream.depth_m"), "{e}");
+    let mut s = scene("verification/macdonald_supercritical.toml", &[]);
+    s.file.boundaries.upstream.depth_m = None;
+    let e = Simulation::new(s).err().expect("accepted").to_string();
+    assert!(
+        e.contains("boundaries.upstream.depth_m") && e.contains("supercritical"),
+        "{e}"
+    );
+    // A stage at a supercritical outflow: one too many.
+    let e = scene_error(
+        "verification/macdonald_supercritical.toml",
+        &[
+            ("boundaries.downstream.kind", "\"stage\"".into()),
+            ("boundaries.downstream.level_m", "0.7".into()),
+        ],
+    );
+    assert!(
+        e.contains("boundaries.downstream.kind") && e.contains("supercritical"),
+        "{e}"
+    );
+    // And `driftwood check` states both regimes.
+    let sim = Simulation::new(scene(
+        "verification/macdonald_supercritical.toml",
+        &[("initial.spinup_s", "0.0".into())],
+    ))
+    .unwrap();
+    let text = driftcore::simulation::describe(&sim);
+    assert!(text.contains("regime upstream: supercritical"), "{text}");
+    assert!(text.contains("regime downstream: supercritical"), "{text}");
+}
+
+#[test]
+fn lake_at_rest_with_steps_in_the_bed_stays_at_rest() {
+    // Three steps (up, down, and one that emerges above the water) and the island, on the
+    // distorted meander: the hydrostatic reconstruction keeps the lake at rest exactly.
+    let mut sim = Simulation::new(scene(
+        "verification/lake_at_rest.toml",
+        &[(
+            "bed.features",
+            "[{kind = \"gaussian_hill\", s_m = 200.0, n_m = 5.0, radius_m = 15.0, height_m = 4.5}, \
+              {kind = \"step\", s_m = 80.0, height_m = 0.6}, \
+              {kind = \"step\", s_m = 130.0, height_m = -1.1}, \
+              {kind = \"step\", s_m = 300.0, height_m = 3.5}]"
+                .into(),
+        )],
+    ))
+    .unwrap();
+    let m = &sim.model;
+    let dry = (0..m.grid.n_cells())
+        .filter(|&c| m.state.h[c] == 0.0)
+        .count();
+    for _ in 0..500 {
+        sim.step().unwrap();
+    }
+    let m = &sim.model;
+    let umax = (0..m.grid.n_cells())
+        .map(|c| {
+            let (u, v) = m.state.velocity(c, m.solver.params.dry_depth);
+            u.hypot(v)
+        })
+        .fold(0.0, f64::max);
+    println!("lake at rest with steps: 500 steps, {dry} dry cells, max |u| = {umax:.2e} m/s");
+    assert!(dry > 100, "the last step must emerge: {dry} dry cells");
+    assert!(umax < 1e-12, "max |u| = {umax:e}");
+}
+
+#[test]
+fn dam_break_over_a_step() {
+    let ex = flow::step_dam_break_solution();
+    println!(
+        "dam break over a step, exact: h1 = {:.5} u1 = {:.5} h2 = {:.5} u2 = {:.5} shock {:.4} m/s",
+        ex.h1, ex.u1, ex.h2, ex.u2, ex.shock_speed
+    );
+    let mut e = vec![];
+    for n in levels(&[100, 200, 400], &[100, 200, 400, 800, 1600]) {
+        let r = flow::step_dam_break(n).unwrap();
+        println!("dam break over a step: n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  h1 error {:+.2e}  h2 error {:+.2e}  shock {:.2} cells off", r.steps, r.wall_s, r.l1, r.get("h1_error"), r.get("h2_error"), r.get("shock_cells"));
+        e.push((r.l1, r.get("shock_cells"), r.get("h2_error")));
+    }
+    for w in e.windows(2) {
+        assert!(
+            w[1].0 < 0.75 * w[0].0,
+            "L1 must fall with resolution: {e:?}"
+        );
+    }
+    // The states either side of the step: the hydrostatic reconstruction converges to a
+    // contact that does not conserve the energy across the step, so these errors do not fall
+    // with resolution (measured +5.6e-4 / +6.2e-4 / +6.6e-4 m left of the step at 100 / 200 /
+    // 400 cells): bounded here, to be made to converge (docs/verification.md).
+    for &(_, s, dh2) in &e {
+        assert!(s <= 2.0, "shock {s:.2} cells off: {e:?}");
+        assert!(
+            dh2.abs() < 1e-3,
+            "state right of the step off by {dh2:.2e} m: {e:?}"
+        );
+    }
+}

@@ -23,6 +23,7 @@ mod bump;
 mod channel;
 mod dam_break;
 mod macdonald;
+mod step;
 mod thacker;
 
 pub use bump::{
@@ -32,7 +33,8 @@ pub use bump::{
 };
 pub use channel::{critical_depth, normal_depth_rectangular};
 pub use dam_break::{ritter, ritter_front, stoker, stoker_state, StokerState};
-pub use macdonald::MacDonald;
+pub use macdonald::{MacDonald, MacDonaldProfile};
+pub use step::StepDamBreak;
 pub use thacker::ThackerPlanar;
 
 /// Depth of a lake at rest: `h = max(0, level − z)`.

@@ -666,6 +666,21 @@ pub fn describe(sim: &Simulation) -> String {
         "boundaries: upstream {:?}; downstream {:?}",
         m.solver.upstream, m.solver.downstream
     );
+    let (ru, rd) = crate::scene::build::boundary_regimes(
+        g,
+        &m.state,
+        &m.solver.upstream,
+        &m.solver.downstream,
+        f.bed.slope,
+        f.flow.manning_n,
+        m.solver.params.g,
+        m.solver.params.dry_depth,
+    );
+    for (name, r) in [("upstream", ru), ("downstream", rd)] {
+        if let Some(r) = r {
+            let _ = writeln!(s, "regime {name}: {} {}", r.regime, r.basis);
+        }
+    }
     let _ = writeln!(
         s,
         "initial: {:?}, water volume {:.3} m³{}",

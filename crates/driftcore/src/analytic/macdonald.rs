@@ -39,9 +39,39 @@ pub struct MacDonald {
     /// h₀ in h(x) = h₀ (1 + ½ e^{−16(x/L − ½)²}): the critical depth (q²/g)^{1/3} times a
     /// scale (1 in SWASHES, where the ends sit at Froude 0.987).
     critical_depth: f64,
+    /// Which depth profile (the SWASHES family member).
+    profile: MacDonaldProfile,
     /// z at x_i = i L / N, i = 0..=N; the last entry is 0.
     bed_at_nodes: Vec<f64>,
 }
+
+/// The depth profiles of the family (h_c = (q²/g)^{1/3}, r = x/L; the bed follows from each).
+///
+/// - `Subcritical` (SWASHES long channel, 1000 m): h = s h_c (1 + ½ exp(−16 (r − ½)²)), s the
+///   depth scale; both ends at Froude 0.987 for s = 1.
+/// - `Supercritical` (SWASHES short domain, 100 m): h = s h_c (1 − ⅕ exp(−36 (r − ½)²)),
+///   supercritical everywhere (Froude 1.00004 at the ends, 1.40 in the middle for s = 1).
+///   Boundary conditions: depth and discharge at the inflow, free outflow.
+/// - `SubSuperSubJump` (MacDonald et al. 1997, the SWASHES short-domain case with a shock,
+///   n = 0.0328): subcritical inflow, a smooth transition through critical depth, supercritical
+///   down to a hydraulic jump at r_s = 2/3, subcritical after it:
+///   h = h_c (4/3 − r) − 0.9 r (r − 2/3) [m] for r ≤ 2/3, and with ρ = r − 2/3,
+///   h = h_c (a₁ ρ⁴ + a₁ ρ³ − a₂ ρ² + a₃ ρ + a₄), (a₁ … a₄) = (0.674202, 21.7112, 14.492,
+///   1.4305), for r > 2/3 (the depth scale is not used). The depths either side of the jump,
+///   ⅔ h_c and 1.4305 h_c, are conjugate (Bélanger) to 1e-4 for q = 2 m²/s. The bed is
+///   continuous across the jump (its slope is not).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MacDonaldProfile {
+    Subcritical,
+    Supercritical,
+    SubSuperSubJump,
+}
+
+/// Polynomial coefficients of the subcritical branch after the jump (see [`MacDonaldProfile`]).
+const JUMP_A: [f64; 4] = [0.674202, 21.7112, 14.492, 1.4305];
+/// Position of the jump as a fraction of L.
+const JUMP_R: f64 = 2.0 / 3.0;
 
 /// Number of panels of the precomputed bed table (panel ≈ L/4096; accuracy
 /// is at round-off long before this, the size only bounds the work per call).
@@ -91,18 +121,42 @@ impl MacDonald {
         g: f64,
         depth_scale: f64,
     ) -> Self {
+        Self::with_profile(
+            length_m,
+            q,
+            manning_n,
+            g,
+            depth_scale,
+            MacDonaldProfile::Subcritical,
+        )
+    }
+
+    /// The member `profile` of the family ([`MacDonaldProfile`]) with depth scale
+    /// `depth_scale` (1 = SWASHES).
+    pub fn with_profile(
+        length_m: f64,
+        q: f64,
+        manning_n: f64,
+        g: f64,
+        depth_scale: f64,
+        profile: MacDonaldProfile,
+    ) -> Self {
         let mut case = MacDonald {
             length_m,
             q,
             manning_n,
             g,
             critical_depth: depth_scale * (q * q / g).cbrt(),
+            profile,
             bed_at_nodes: vec![0.0; BED_TABLE_INTERVALS + 1],
         };
+        if profile == MacDonaldProfile::SubSuperSubJump {
+            case.critical_depth = (q * q / g).cbrt();
+        }
         // Integrate upstream from z(L) = 0 with Neumaier-compensated sums.
         let (mut sum, mut compensation) = (0.0_f64, 0.0_f64);
         for i in (0..BED_TABLE_INTERVALS).rev() {
-            let rise = -gauss_legendre_8(|x| case.bed_slope(x), case.node(i), case.node(i + 1));
+            let rise = -case.integrate_slope(case.node(i), case.node(i + 1));
             let t = sum + rise;
             compensation += if sum.abs() >= rise.abs() {
                 (sum - t) + rise
@@ -113,6 +167,28 @@ impl MacDonald {
             case.bed_at_nodes[i] = sum + compensation;
         }
         case
+    }
+
+    /// ∫ₐᵇ z'(s) ds by 8-point Gauss–Legendre, split at the jump when it lies inside (z' is
+    /// discontinuous there).
+    fn integrate_slope(&self, a: f64, b: f64) -> f64 {
+        let f = |x| self.bed_slope(x);
+        match self.jump_position() {
+            Some(xs) if (a - xs) * (b - xs) < 0.0 => {
+                gauss_legendre_8(f, a, xs) + gauss_legendre_8(f, xs, b)
+            }
+            _ => gauss_legendre_8(f, a, b),
+        }
+    }
+
+    /// Position of the hydraulic jump x_s [m] (the `SubSuperSubJump` profile), else None.
+    pub fn jump_position(&self) -> Option<f64> {
+        (self.profile == MacDonaldProfile::SubSuperSubJump).then_some(JUMP_R * self.length_m)
+    }
+
+    /// The profile of the family.
+    pub fn profile(&self) -> MacDonaldProfile {
+        self.profile
     }
 
     /// The SWASHES long-channel subcritical case: L = 1000 m, q = 2 m²/s,
@@ -141,18 +217,51 @@ impl MacDonald {
         self.g
     }
 
-    /// Exact depth h(x) (m), formula on the type. Defined for any x; the case
+    /// Exact depth h(x) (m), formulas on [`MacDonaldProfile`]. Defined for any x; the case
     /// is posed on [0, L].
     pub fn depth(&self, x: f64) -> f64 {
-        let s = x / self.length_m - 0.5;
-        self.critical_depth * (1.0 + 0.5 * (-16.0 * s * s).exp())
+        let r = x / self.length_m;
+        let hc = self.critical_depth;
+        match self.profile {
+            MacDonaldProfile::Subcritical => hc * (1.0 + 0.5 * (-16.0 * (r - 0.5).powi(2)).exp()),
+            MacDonaldProfile::Supercritical => hc * (1.0 - 0.2 * (-36.0 * (r - 0.5).powi(2)).exp()),
+            MacDonaldProfile::SubSuperSubJump => {
+                if r <= JUMP_R {
+                    hc * (4.0 / 3.0 - r) - 0.9 * r * (r - JUMP_R)
+                } else {
+                    let p = r - JUMP_R;
+                    let [a1, a2, a3, a4] = JUMP_A;
+                    hc * ((((a1 * p + a1) * p - a2) * p + a3) * p + a4)
+                }
+            }
+        }
     }
 
-    /// Analytic derivative h'(x) = −16 h_c (x/L − ½) exp(−16 (x/L − ½)²) / L
-    /// (m/m).
+    /// Analytic derivative h'(x) [m/m] of [`MacDonald::depth`] (one-sided at the jump: the
+    /// upstream branch at x_s).
     pub fn depth_slope(&self, x: f64) -> f64 {
-        let s = x / self.length_m - 0.5;
-        -16.0 * self.critical_depth * s * (-16.0 * s * s).exp() / self.length_m
+        let l = self.length_m;
+        let r = x / l;
+        let hc = self.critical_depth;
+        match self.profile {
+            MacDonaldProfile::Subcritical => {
+                let s = r - 0.5;
+                -16.0 * hc * s * (-16.0 * s * s).exp() / l
+            }
+            MacDonaldProfile::Supercritical => {
+                let s = r - 0.5;
+                0.2 * 72.0 * hc * s * (-36.0 * s * s).exp() / l
+            }
+            MacDonaldProfile::SubSuperSubJump => {
+                if r <= JUMP_R {
+                    (-hc - 0.9 * (2.0 * r - JUMP_R)) / l
+                } else {
+                    let p = r - JUMP_R;
+                    let [a1, a2, a3, _] = JUMP_A;
+                    hc * (((4.0 * a1 * p + 3.0 * a1) * p - 2.0 * a2) * p + a3) / l
+                }
+            }
+        }
     }
 
     /// Bed slope z'(x) (m/m) from the steady equation (module docs):
@@ -175,7 +284,7 @@ impl MacDonald {
         if x == x_node {
             return self.bed_at_nodes[nearest];
         }
-        self.bed_at_nodes[nearest] + gauss_legendre_8(|s| self.bed_slope(s), x_node, x)
+        self.bed_at_nodes[nearest] + self.integrate_slope(x_node, x)
     }
 
     /// Outlet depth h(L) (m), the downstream boundary condition.
@@ -183,7 +292,7 @@ impl MacDonald {
         self.depth(self.length_m)
     }
 
-    /// Upstream depth h(0) (m); equals h(L) by symmetry of the profile.
+    /// Upstream depth h(0) (m); equals h(L) for the symmetric profiles.
     pub fn upstream_depth(&self) -> f64 {
         self.depth(0.0)
     }
@@ -304,5 +413,76 @@ mod tests {
             let h = case.depth(x);
             assert!(case.q() / (h * (G * h).sqrt()) < 1.0);
         }
+    }
+
+    fn profiles() -> Vec<MacDonald> {
+        vec![
+            MacDonald::swashes_long_subcritical(G),
+            MacDonald::with_profile(100.0, 2.0, 0.033, G, 1.0, MacDonaldProfile::Supercritical),
+            MacDonald::with_profile(
+                100.0,
+                2.0,
+                0.0328,
+                G,
+                1.0,
+                MacDonaldProfile::SubSuperSubJump,
+            ),
+        ]
+    }
+
+    #[test]
+    fn every_profile_has_its_slope_and_satisfies_the_steady_equation() {
+        for case in profiles() {
+            let (q, n, l) = (case.q(), case.manning_n(), case.length_m());
+            let delta = 1e-4 * l;
+            let momentum = |h: f64| q * q / h + 0.5 * G * h * h;
+            for i in 0..=97 {
+                let x = (delta + 0.0103 * l * i as f64).min(l - delta);
+                if case
+                    .jump_position()
+                    .is_some_and(|xs| (x - xs).abs() < 2.0 * delta)
+                {
+                    continue;
+                }
+                let fd = (case.depth(x + delta) - case.depth(x - delta)) / (2.0 * delta);
+                assert!(
+                    (fd - case.depth_slope(x)).abs() < 1e-8,
+                    "{:?} x={x}",
+                    case.profile()
+                );
+                let h = case.depth(x);
+                let dm = (momentum(case.depth(x + delta)) - momentum(case.depth(x - delta)))
+                    / (2.0 * delta);
+                let dz = (case.bed(x + delta) - case.bed(x - delta)) / (2.0 * delta);
+                let residual = (dm + G * h * dz + G * n * n * q * q / h.powf(7.0 / 3.0)) / (G * h);
+                assert!(
+                    residual.abs() < 1e-7,
+                    "{:?} x={x}: {residual}",
+                    case.profile()
+                );
+            }
+            assert_eq!(case.bed(l), 0.0);
+        }
+    }
+
+    #[test]
+    fn regimes_of_the_short_profiles() {
+        let fr = |c: &MacDonald, x: f64| c.q() / (c.depth(x) * (G * c.depth(x)).sqrt());
+        let [_, sup, jump] = &profiles()[..] else {
+            unreachable!()
+        };
+        for i in 0..=100 {
+            assert!(fr(sup, i as f64) > 1.0, "x = {i}: Fr {}", fr(sup, i as f64));
+        }
+        let xs = jump.jump_position().unwrap();
+        assert!(fr(jump, 0.0) < 1.0 && fr(jump, xs - 1e-9) > 1.0 && fr(jump, xs + 1e-9) < 1.0);
+        assert!(fr(jump, 100.0) < 1.0);
+        // The depths either side of the jump are conjugate (Bélanger) to 1e-4.
+        let (h1, h2) = (jump.depth(xs), jump.depth(xs + 1e-12));
+        let f1 = fr(jump, xs);
+        let conjugate = 0.5 * h1 * ((1.0 + 8.0 * f1 * f1).sqrt() - 1.0);
+        assert!((conjugate - h2).abs() < 1e-4 * h2, "{conjugate} vs {h2}");
+        // The bed is continuous across the jump.
+        assert!((jump.bed(xs - 1e-9) - jump.bed(xs + 1e-9)).abs() < 1e-8);
     }
 }

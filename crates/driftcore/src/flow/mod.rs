@@ -13,7 +13,7 @@ pub mod solver;
 pub mod sources;
 pub mod state;
 
-pub use boundary::{Downstream, Hydrograph, Upstream};
+pub use boundary::{Downstream, Hydrograph, InflowDepth, Regime, Upstream};
 pub use reconstruction::Limiter;
 pub use solver::{BoundaryVolumes, FlowParams, FlowSolver, Order, SourceWork};
 pub use state::FlowState;

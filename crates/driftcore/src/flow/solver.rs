@@ -39,7 +39,7 @@
 //! kernels, each lane exactly the arithmetic of a lone face. The stages write to scratch
 //! states that are swapped with the caller's when the step succeeds: a failed step leaves the
 //! state untouched, and nothing is copied. Small grids run on the calling thread.
-use super::boundary::{inflow_depth, outflow_velocity, Downstream, Upstream};
+use super::boundary::{inflow_ghost_depth, outflow_ghost, Downstream, InflowDepth, Upstream};
 use super::reconstruction::{hydrostatic, FaceSide, Limiter};
 use super::riemann::{hllc_lanes, lane_group, Lanes, LANES};
 use super::sources::turbulence::Stress;
@@ -299,6 +299,7 @@ impl FlowSolver {
         if let Upstream::Discharge {
             hydrograph,
             manning_n,
+            depth,
         } = &self.upstream
         {
             if (0..nj).any(|j| state.h[j] <= dry) {
@@ -308,7 +309,9 @@ impl FlowSolver {
                 for j in (0..nj).filter(|&j| state.h[j] <= dry) {
                     let q = q_total * weight(j) / sum;
                     if q > 0.0 {
-                        let hb = inflow_depth(q, state.h[j], 0.0, g);
+                        let z_face = inlet_face_bed(grid, j);
+                        let given = depth.map(|d| d.at(q, z_face));
+                        let hb = inflow_ghost_depth(q, state.h[j], 0.0, g, given);
                         let speed = q / hb + (g * hb).sqrt();
                         rate = rate.max(m.xi_len[j] * speed * inv_area[j]);
                     }
@@ -400,6 +403,7 @@ impl FlowSolver {
             Upstream::Discharge {
                 hydrograph,
                 manning_n,
+                ..
             } => {
                 // Conveyance weights K_j = h^{5/3}/n of the inlet cells (nj values per stage,
                 // so `powf` costs nothing here).
@@ -429,6 +433,10 @@ impl FlowSolver {
             open_up: inflow_q.is_some(),
             open_down: !matches!(self.downstream, Downstream::Wall),
             inflow_q,
+            inflow_depth: match &self.upstream {
+                Upstream::Discharge { depth, .. } => *depth,
+                Upstream::Wall => None,
+            },
             downstream: &self.downstream,
             drag: &self.drag,
             eddy: self.eddy.as_ref(),
@@ -517,6 +525,8 @@ struct StageCtx<'a> {
     open_up: bool,
     open_down: bool,
     inflow_q: Option<&'a [f64]>,
+    /// The inflow's given depth (supercritical inflow), if any.
+    inflow_depth: Option<InflowDepth>,
     downstream: &'a Downstream,
     drag: &'a [Box<dyn DragTerm>],
     eddy: Option<&'a EddyViscosity>,
@@ -757,9 +767,11 @@ impl Block {
                 let (q, nb, c) = (&q[j], &nb[j], j);
                 let q_in = s.inflow_q.map_or(0.0, |v| v[j]);
                 let (nx, ny) = (m.xi_nx[j], m.xi_ny[j]);
-                let hb = inflow_depth(q_in, q.h, q.u * nx + q.v * ny, g);
+                let z_face = z[c] + 0.5 * (z[c] - z[c + nj]);
+                let given = s.inflow_depth.map(|d| d.at(q_in, z_face));
+                let hb = inflow_ghost_depth(q_in, q.h, q.u * nx + q.v * ny, g, given);
                 // Ghost centre level from the face value: η_g = 2 η_face − η_0.
-                let eta_g = 2.0 * (hb + z[c] + 0.5 * (z[c] - z[c + nj])) - q.eta;
+                let eta_g = 2.0 * (hb + z_face) - q.eta;
                 out[j] = half([
                     lim.slope(q.h - hb, nb.h - q.h),
                     lim.slope(q.eta - eta_g, nb.eta - q.eta),
@@ -868,18 +880,26 @@ impl Block {
                     None => wall::<SECOND>(&a, cell, true, nx, ny, len, g),
                     Some(q) => {
                         let un = a.u * nx + a.v * ny;
-                        let hb = inflow_depth(q[j], a.h, un, g);
-                        let ub = if hb > 0.0 { q[j] / hb } else { 0.0 };
                         let zg = face_bed(j, if ni > 1 { Some(j + nj) } else { None });
+                        let given = s.inflow_depth.map(|d| d.at(q[j], zg));
+                        let hb = inflow_ghost_depth(q[j], a.h, un, g, given);
+                        let ub = if hb > 0.0 { q[j] / hb } else { 0.0 };
                         let mut gs = ghost(&a, hb, zg, ub, nx, ny);
                         // Inflow enters along the face normal.
                         gs.u = ub * nx;
                         gs.v = ub * ny;
-                        // The mass flux is the prescribed discharge exactly; momentum takes the
+                        // The mass flux is the prescribed discharge exactly. A supercritical
+                        // inflow (the given depth taken) has every wave entering: the flux is
+                        // the physical flux of the ghost state. Otherwise momentum takes the
                         // HLLC flux against the ghost state, whose dissipation damps the
                         // odd-even mode that a purely physical boundary flux leaves near the
                         // inlet.
-                        let mut rec = face::<SECOND>(&gs, &a, None, Some(cell), nx, ny, len, g);
+                        let supercritical = given == Some(hb);
+                        let mut rec = if supercritical {
+                            physical_inflow::<SECOND>(&gs, &a, cell, nx, ny, len, g)
+                        } else {
+                            face::<SECOND>(&gs, &a, None, Some(cell), nx, ny, len, g)
+                        };
                         rec[0] = q[j] * len;
                         rec
                     }
@@ -893,29 +913,27 @@ impl Block {
                 let (a, cell) = (side(ni - 1, j, true), &centre[(ni - 1) % 3][j]);
                 let zg = face_bed(c, if ni > 1 { Some(c - nj) } else { None });
                 let un = a.u * nx + a.v * ny;
-                let given_depth = match s.downstream {
+                let outflow = |given: Option<f64>| {
+                    let (hb, ub) = outflow_ghost(given, a.h, un, g);
+                    ghost(&a, hb, zg, ub, nx, ny)
+                };
+                let gs = match s.downstream {
                     Downstream::Wall => {
                         east[j] = wall::<SECOND>(&a, cell, false, nx, ny, len, g);
                         continue;
                     }
-                    Downstream::Free => None,
-                    Downstream::Stage { level_m } => Some((level_m - zg).max(0.0)),
+                    // Zero gradient of depth and velocity (transmissive).
+                    Downstream::Free => ghost(&a, a.h, zg, un, nx, ny),
+                    Downstream::Stage { level_m } => outflow(Some((level_m - zg).max(0.0))),
                     Downstream::NormalDepth { slope, manning_n } => {
                         let q = a.h * un;
-                        Some(if q > 0.0 {
+                        outflow(Some(if q > 0.0 {
                             (manning_n * q / slope.sqrt()).powf(0.6)
                         } else {
                             a.h
-                        })
+                        }))
                     }
-                };
-                let supercritical = un >= (g * a.h).sqrt();
-                let gs = match given_depth {
-                    Some(hg) if !supercritical => {
-                        ghost(&a, hg, zg, outflow_velocity(hg, a.h, un, g), nx, ny)
-                    }
-                    // Free or supercritical outflow: zero gradient of depth and velocity.
-                    _ => ghost(&a, a.h, zg, un, nx, ny),
+                    Downstream::Critical => outflow(None),
                 };
                 east[j] = face::<SECOND>(&a, &gs, Some(cell), None, nx, ny, len, g);
             }
@@ -1132,6 +1150,17 @@ impl Block {
     }
 }
 
+/// Bed at the inlet face of column `j` [m]: linearly extrapolated from the first two rows, as
+/// in the stages.
+fn inlet_face_bed(grid: &Grid, j: usize) -> f64 {
+    let z = &grid.z_bed;
+    if grid.ni > 1 {
+        z[j] + 0.5 * (z[j] - z[j + grid.nj])
+    } else {
+        z[j]
+    }
+}
+
 /// √(g |∇z_b| / ℓ) of every cell [1/s]: |∇z_b| the steepest bed difference to a neighbour over
 /// the distance between the centres, ℓ = A / Σ_f L_f the cell's CFL length.
 fn inverse_gravity_times(grid: &Grid, g: f64) -> Vec<f64> {
@@ -1328,6 +1357,41 @@ fn ghost(a: &FaceSide, h_g: f64, z_g: f64, un_g: f64, nx: f64, ny: f64) -> FaceS
         u: un_g * nx - ut * ny,
         v: un_g * ny + ut * nx,
     }
+}
+
+/// A supercritical inflow face: the physical flux of the ghost `gs` (normal velocity along
+/// (nx, ny)) into the cell with side `a` and centre state `cell`, with the same hydrostatic
+/// and centred bed terms as [`faces`].
+#[inline(always)]
+fn physical_inflow<const SECOND: bool>(
+    gs: &FaceSide,
+    a: &FaceSide,
+    cell: &FaceSide,
+    nx: f64,
+    ny: f64,
+    len: f64,
+    g: f64,
+) -> FaceRecord {
+    let (_, hr) = hydrostatic(gs, a);
+    let un = gs.u * nx + gs.v * ny;
+    let ut = -gs.u * ny + gs.v * nx;
+    let mass = gs.h * un;
+    let (fn_, ft) = (mass * un + 0.5 * g * gs.h * gs.h, mass * ut);
+    let (fx, fy) = (fn_ * nx - ft * ny, fn_ * ny + ft * nx);
+    let pr = 0.5 * g * hr * hr;
+    let mut rec = [
+        mass * len,
+        0.0,
+        0.0,
+        (fx - pr * nx) * len,
+        (fy - pr * ny) * len,
+    ];
+    if SECOND {
+        let cc = g * cell.h * (a.eta - cell.eta);
+        rec[3] += cc * nx * len;
+        rec[4] += cc * ny * len;
+    }
+    rec
 }
 
 /// Slip wall: the face between side `a` of the cell with centre state `cell` and its mirror

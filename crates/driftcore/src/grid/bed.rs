@@ -5,7 +5,7 @@
 //! the left bank). The longitudinal slope S is measured along the centreline, so a meander has
 //! the same bed slope along its axis as a straight channel (its valley slope is S / sinuosity).
 //! The features are the beds of the verification cases (a parabolic bump, a Gaussian hill, the
-//! MacDonald bed, Thacker's paraboloid); they make analytic cases scenes like any other.
+//! MacDonald bed, a step, Thacker's paraboloid); they make analytic cases scenes like any other.
 use crate::analytic;
 
 /// A point bar on the inner bank of each bend (DESIGN §2).
@@ -45,7 +45,11 @@ pub enum BedFeature {
         unit_discharge_m2s: f64,
         manning_n: f64,
         depth_scale: f64,
+        profile: analytic::MacDonaldProfile,
     },
+    /// A step in the bed: z += height for s ≥ s_m (a sill or a drop; negative height steps
+    /// down). Evaluated at cell centres, so the step lies on the face nearest to s_m.
+    Step { s_m: f64, height_m: f64 },
     /// Thacker's paraboloid z = −h0 (1 − r²/a²) around (x, y).
     Paraboloid {
         x_m: f64,
@@ -110,12 +114,14 @@ impl BedSpec {
                     unit_discharge_m2s,
                     manning_n,
                     depth_scale,
-                } => Some(analytic::MacDonald::with_depth_scale(
+                    profile,
+                } => Some(analytic::MacDonald::with_profile(
                     length_m,
                     unit_discharge_m2s,
                     manning_n,
                     g,
                     depth_scale,
+                    profile,
                 )),
                 _ => None,
             })
@@ -154,6 +160,13 @@ impl BedSpec {
                             height_m * (-r2).exp()
                         }
                         BedFeature::MacDonald { .. } => mac.as_ref().map_or(0.0, |m| m.bed(p.s)),
+                        BedFeature::Step { s_m, height_m } => {
+                            if p.s >= s_m {
+                                height_m
+                            } else {
+                                0.0
+                            }
+                        }
                         BedFeature::Paraboloid {
                             x_m,
                             y_m,

@@ -7,7 +7,8 @@ use crate::flow::sources::{
     VegetationZone,
 };
 use crate::flow::{
-    Downstream, FlowParams, FlowSolver, FlowState, Hydrograph, Limiter, Order, Upstream,
+    Downstream, FlowParams, FlowSolver, FlowState, Hydrograph, InflowDepth, Limiter, Order, Regime,
+    Upstream,
 };
 use crate::grid::generators::Planform;
 use crate::grid::{BedFeature, BedSpec, Grid, GridSpec, PointBar};
@@ -161,7 +162,9 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 unit_discharge_m2s,
                 manning_n,
                 depth_scale,
+                profile,
             } => BedFeature::MacDonald {
+                profile: profile.unwrap_or(crate::analytic::MacDonaldProfile::Subcritical),
                 depth_scale: finite_pos(&key("depth_scale"), depth_scale, "depth scale [-]")?,
                 length_m: finite_pos(&key("length_m"), length_m, "reach length [m]")?,
                 unit_discharge_m2s: finite_pos(
@@ -170,6 +173,10 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                     "unit discharge [m²/s]",
                 )?,
                 manning_n: finite_pos(&key("manning_n"), manning_n, "Manning n [s m^-1/3]")?,
+            },
+            BedFeatureSection::Step { s_m, height_m } => BedFeature::Step {
+                s_m: finite(&key("s_m"), s_m)?,
+                height_m: finite(&key("height_m"), height_m)?,
             },
             BedFeatureSection::Paraboloid {
                 x_m,
@@ -227,7 +234,17 @@ fn boundaries(
     manning_n: f64,
 ) -> Result<(Upstream, Downstream)> {
     let up = match b.upstream.kind {
-        UpstreamKind::Wall => Upstream::Wall,
+        UpstreamKind::Wall => {
+            for (key, v) in [
+                ("boundaries.upstream.depth_m", b.upstream.depth_m),
+                ("boundaries.upstream.level_m", b.upstream.level_m),
+            ] {
+                if let Some(v) = v {
+                    return Err(Error::arg(key, v, "only with kind = \"discharge\""));
+                }
+            }
+            Upstream::Wall
+        }
         UpstreamKind::Discharge => {
             let hydrograph = match (&b.upstream.discharge_m3s, &b.upstream.hydrograph) {
                 (Some(q), None) => Hydrograph::Constant(*q),
@@ -256,10 +273,30 @@ fn boundaries(
             if let Hydrograph::Constant(q) = hydrograph {
                 finite_pos(key, q, "discharge [m³/s]")?;
             }
+            let depth = match (b.upstream.depth_m, b.upstream.level_m) {
+                (Some(d), None) => Some(InflowDepth::Depth(finite_pos(
+                    "boundaries.upstream.depth_m",
+                    d,
+                    "inflow depth [m]",
+                )?)),
+                (None, Some(l)) => Some(InflowDepth::Level(finite(
+                    "boundaries.upstream.level_m",
+                    l,
+                )?)),
+                (Some(_), Some(_)) => {
+                    return Err(Error::arg(
+                        "boundaries.upstream.level_m",
+                        "given with depth_m",
+                        "either depth_m or level_m, not both",
+                    ))
+                }
+                (None, None) => None,
+            };
             // Conveyance weights need some n; without friction the section shares by h^{5/3}.
             Upstream::Discharge {
                 hydrograph,
                 manning_n: if manning_n > 0.0 { manning_n } else { 1.0 },
+                depth,
             }
         }
     };
@@ -267,6 +304,7 @@ fn boundaries(
     let down = match d.kind {
         DownstreamKind::Wall => Downstream::Wall,
         DownstreamKind::Free => Downstream::Free,
+        DownstreamKind::Critical => Downstream::Critical,
         DownstreamKind::Stage => Downstream::Stage {
             level_m: finite(
                 "boundaries.downstream.level_m",
@@ -292,6 +330,184 @@ fn boundaries(
         }
     };
     Ok((up, down))
+}
+
+/// The regime of a boundary and what it was judged from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundaryRegime {
+    pub regime: Regime,
+    /// E.g. "at the mean depth 0.500 m of the boundary row, q = 2.000 m²/s".
+    pub basis: String,
+}
+
+/// The regimes of the open boundaries (None for a wall) for the state `st`: at the inflow from
+/// the given depth if there is one, else from the mean depth of the first row (or, on a dry
+/// inlet, the Manning normal depth) carrying the inflow's unit discharge Q(0)/W; at the outflow
+/// from the mean depth and discharge of the last row (the inflow's Q(0)/W where it is at rest;
+/// the normal depth where it is dry).
+#[allow(clippy::too_many_arguments)]
+pub fn boundary_regimes(
+    grid: &Grid,
+    st: &FlowState,
+    up: &Upstream,
+    down: &Downstream,
+    slope: f64,
+    manning_n: f64,
+    g: f64,
+    dry: f64,
+) -> (Option<BoundaryRegime>, Option<BoundaryRegime>) {
+    let (ni, nj) = (grid.ni, grid.nj);
+    let m = &grid.metrics;
+    let width = |f0: usize| -> f64 { (0..nj).map(|j| m.xi_len[f0 + j]).sum() };
+    // Mean depth, unit discharge along the face normals of row i (faces f0..f0+nj).
+    let row = |i: usize, f0: usize| -> (f64, f64) {
+        let (mut a, mut ha, mut q) = (0.0, 0.0, 0.0);
+        for j in 0..nj {
+            let c = i * nj + j;
+            a += m.area[c];
+            ha += m.area[c] * st.h[c];
+            q += (st.hu[c] * m.xi_nx[f0 + j] + st.hv[c] * m.xi_ny[f0 + j]) * m.xi_len[f0 + j];
+        }
+        (ha / a, q / width(f0))
+    };
+    let normal = |q: f64| -> Option<f64> {
+        (slope > 0.0 && manning_n > 0.0 && q > 0.0)
+            .then(|| (manning_n * q / slope.sqrt()).powf(0.6))
+    };
+    let judge = |h: Option<f64>, q: f64, what: &str| -> BoundaryRegime {
+        match h {
+            Some(h) => BoundaryRegime {
+                regime: Regime::of(h, q, g),
+                basis: format!("{what} {h:.4} m, q = {q:.4} m²/s"),
+            },
+            None => BoundaryRegime {
+                regime: Regime::Unknown,
+                basis: "dry, and no normal depth (flat or frictionless bed)".into(),
+            },
+        }
+    };
+    let q_in = match up {
+        Upstream::Discharge { hydrograph, .. } => Some(hydrograph.at(0.0) / width(0)),
+        Upstream::Wall => None,
+    };
+    let upstream = match up {
+        Upstream::Wall => None,
+        Upstream::Discharge { depth, .. } => {
+            let q = q_in.unwrap_or(0.0);
+            Some(match depth {
+                Some(d) => {
+                    let z_face: f64 = (0..nj)
+                        .map(|j| {
+                            let z = &grid.z_bed;
+                            if ni > 1 {
+                                z[j] + 0.5 * (z[j] - z[j + nj])
+                            } else {
+                                z[j]
+                            }
+                        })
+                        .sum::<f64>()
+                        / nj as f64;
+                    judge(Some(d.at(q, z_face)), q, "at the given depth")
+                }
+                None => {
+                    let (h, _) = row(0, 0);
+                    if h > dry {
+                        judge(Some(h), q, "at the mean depth of the first row")
+                    } else {
+                        judge(normal(q), q, "at the normal depth")
+                    }
+                }
+            })
+        }
+    };
+    let downstream = match down {
+        Downstream::Wall => None,
+        _ => {
+            let f0 = ni * nj;
+            let (h, q_row) = row(ni - 1, f0);
+            let q = if q_row.abs() > 1e-12 {
+                q_row
+            } else {
+                q_in.map_or(0.0, |q| q * width(0) / width(f0))
+            };
+            Some(if h > dry {
+                judge(Some(h), q, "at the mean depth of the last row")
+            } else {
+                judge(normal(q), q, "at the normal depth")
+            })
+        }
+    };
+    (upstream, downstream)
+}
+
+/// Checks that each open boundary gives as many conditions as its regime takes (module docs of
+/// [`crate::flow::boundary`]), from the initial state; a supercritical discharge inflow without
+/// a depth takes the normal depth where the bed slopes and has friction.
+#[allow(clippy::too_many_arguments)]
+fn check_boundary_conditions(
+    b: &BoundariesSection,
+    grid: &Grid,
+    st: &FlowState,
+    up: &mut Upstream,
+    down: &Downstream,
+    slope: f64,
+    manning_n: f64,
+    g: f64,
+    dry: f64,
+) -> Result<()> {
+    let (ru, rd) = boundary_regimes(grid, st, up, down, slope, manning_n, g, dry);
+    if let (Some(r), Upstream::Discharge { depth, .. }) = (&ru, &mut *up) {
+        match (r.regime, depth.is_some()) {
+            (Regime::Subcritical { .. }, true) => {
+                let key = if b.upstream.depth_m.is_some() {
+                    "boundaries.upstream.depth_m"
+                } else {
+                    "boundaries.upstream.level_m"
+                };
+                let value = b
+                    .upstream
+                    .depth_m
+                    .or(b.upstream.level_m)
+                    .unwrap_or(f64::NAN);
+                return Err(Error::arg(
+                    key,
+                    value,
+                    &format!(
+                        "no depth for this inflow: it is {} {}, and a subcritical inflow takes                          one condition, the discharge (a depth is the second condition of a                          supercritical inflow, below the critical depth)",
+                        r.regime, r.basis
+                    ),
+                ));
+            }
+            (Regime::Supercritical { .. }, false) => {
+                if slope > 0.0 && manning_n > 0.0 {
+                    *depth = Some(InflowDepth::Normal { slope, manning_n });
+                } else {
+                    return Err(Error::arg(
+                        "boundaries.upstream.depth_m",
+                        "missing",
+                        &format!(
+                            "a depth (or level_m) with the discharge: the inflow is {} {}, and                              a supercritical inflow takes two conditions (without them, on a                              sloping bed with friction, the normal depth is used)",
+                            r.regime, r.basis
+                        ),
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    if let (Some(r), Downstream::Stage { level_m }) = (&rd, down) {
+        if let Regime::Supercritical { .. } = r.regime {
+            return Err(Error::arg(
+                "boundaries.downstream.kind",
+                format!("\"stage\" (level_m = {level_m})"),
+                &format!(
+                    "no stage for this outflow: it is {} {}, and a supercritical outflow takes                      no condition; use kind = \"free\" or \"critical\"",
+                    r.regime, r.basis
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Pier geometry and its drag footprint.
@@ -528,6 +744,46 @@ fn initial_state(
             }
             return Ok(st);
         }
+        InitialKind::Macdonald => {
+            let Some(BedFeature::MacDonald {
+                length_m,
+                unit_discharge_m2s,
+                manning_n,
+                depth_scale,
+                profile,
+            }) = bed
+                .features
+                .iter()
+                .find(|f| matches!(f, BedFeature::MacDonald { .. }))
+                .cloned()
+            else {
+                return Err(Error::arg(
+                    "initial.kind",
+                    "\"macdonald\"",
+                    "a [[bed.features]] of kind = \"macdonald\" to take the state from",
+                ));
+            };
+            let mac = crate::analytic::MacDonald::with_profile(
+                length_m,
+                unit_discharge_m2s,
+                manning_n,
+                g,
+                depth_scale,
+                profile,
+            );
+            for c in 0..nc {
+                let (s, _) = grid.cell_sn(c);
+                let (i, j) = (c / grid.nj, c % grid.nj);
+                let (fw, fe) = (i * grid.nj + j, (i + 1) * grid.nj + j);
+                let m = &grid.metrics;
+                let (tx, ty) = (m.xi_nx[fw] + m.xi_nx[fe], m.xi_ny[fw] + m.xi_ny[fe]);
+                let tl = tx.hypot(ty);
+                st.h[c] = mac.depth(s);
+                st.hu[c] = unit_discharge_m2s * tx / tl;
+                st.hv[c] = unit_discharge_m2s * ty / tl;
+            }
+            return Ok(st);
+        }
         InitialKind::NormalDepth => {
             let q = match up {
                 Upstream::Discharge { hydrograph, .. } => hydrograph.at(0.0),
@@ -687,6 +943,18 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
         "spin-up tolerance on max |∂h/∂t| [m/s]",
     )?;
     let state = initial_state(&f.initial, &grid, &up, &bed, manning_n, params.g)?;
+    let mut up = up;
+    check_boundary_conditions(
+        &f.boundaries,
+        &grid,
+        &state,
+        &mut up,
+        &down,
+        bed.slope,
+        manning_n,
+        params.g,
+        params.dry_depth,
+    )?;
     let dem = match &f.driftwood {
         Some(w) => Some(super::driftwood::build(
             w,

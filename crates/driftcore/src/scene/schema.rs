@@ -206,7 +206,13 @@ pub enum BedFeatureSection {
         /// Depth scale s of h(x) (1 = SWASHES); see `analytic::MacDonald::with_depth_scale`.
         #[serde(default = "d_one")]
         depth_scale: f64,
+        /// Which member of the family: subcritical (1000 m SWASHES), supercritical (100 m),
+        /// sub_super_sub_jump (100 m, a jump at 2/3 L); subcritical.
+        #[serde(default)]
+        profile: Option<crate::analytic::MacDonaldProfile>,
     },
+    /// A step in the bed: +height_m [m] for s ≥ s_m [m] along the centreline.
+    Step { s_m: f64, height_m: f64 },
     Paraboloid {
         x_m: f64,
         y_m: f64,
@@ -306,6 +312,9 @@ pub enum InitialKind {
     NormalDepth,
     DamBreak,
     ThackerPlanar,
+    /// The exact steady state of the scene's MacDonald bed feature (h(s) and q along the
+    /// channel), which the spin-up then takes to the discrete steady state.
+    Macdonald,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -331,6 +340,12 @@ pub struct UpstreamSection {
     pub discharge_m3s: Option<f64>,
     /// Hydrograph: [[time_s, discharge_m3s], ...], linear in between.
     pub hydrograph: Option<Vec<[f64; 2]>>,
+    /// Supercritical inflow: the depth at the inflow face [m] (the second condition with the
+    /// discharge). Only for an inflow that is supercritical; default for one: the normal depth
+    /// (bed.slope and flow.manning_n > 0), else an error.
+    pub depth_m: Option<f64>,
+    /// Or the water level at the inflow face [m].
+    pub level_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
@@ -340,6 +355,8 @@ pub enum DownstreamKind {
     Free,
     Stage,
     NormalDepth,
+    /// Critical depth of the outgoing flow (a free overfall, a weir crest).
+    Critical,
 }
 
 /// `[boundaries.downstream]`.

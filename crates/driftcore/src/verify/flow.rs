@@ -41,6 +41,22 @@ const SCENES: &[(&str, &str)] = &[
         include_str!("../../../../scenes/verification/macdonald.toml"),
     ),
     (
+        "macdonald_supercritical.toml",
+        include_str!("../../../../scenes/verification/macdonald_supercritical.toml"),
+    ),
+    (
+        "macdonald_jump.toml",
+        include_str!("../../../../scenes/verification/macdonald_jump.toml"),
+    ),
+    (
+        "macdonald_near_critical.toml",
+        include_str!("../../../../scenes/verification/macdonald_near_critical.toml"),
+    ),
+    (
+        "dam_break_step.toml",
+        include_str!("../../../../scenes/verification/dam_break_step.toml"),
+    ),
+    (
         "thacker.toml",
         include_str!("../../../../scenes/verification/thacker.toml"),
     ),
@@ -225,6 +241,58 @@ pub fn dam_break(n: usize, h_right: f64) -> Result<LevelOutcome> {
     })
 }
 
+/// The dam break over a step of `dam_break_step.toml`: still water at level 1 m over z = 0 left
+/// of x = 10 m, at level 0.6 m over the 0.1 m step right of it.
+pub fn step_dam_break_solution() -> analytic::StepDamBreak {
+    analytic::StepDamBreak::new(1.0, 0.0, 0.5, 0.1, G)
+}
+
+/// Position of the step and the dam of `dam_break_step.toml` [m].
+pub const STEP_X: f64 = 10.0;
+
+/// The dam break over a step at `n` cells, t = 1.5 s: L1 and L∞ of the depth [m]; extras
+/// `h1_error`, `h2_error` (the depths of the two cells either side of the step against the
+/// exact states 1 and 2 [m]) and `shock_cells` (distance of the shock, where the depth crosses
+/// the mean of h₂ and h_R, from the exact one, in cells).
+pub fn step_dam_break(n: usize) -> Result<LevelOutcome> {
+    let ex = step_dam_break_solution();
+    let run = run_scene(
+        "dam_break_step.toml",
+        &[("grid.cells_along", n.to_string())],
+    )?;
+    let m = &run.sim.model;
+    let t = m.time_s;
+    let xc = &m.grid.metrics.xc;
+    let exact: Vec<f64> = xc.iter().map(|&x| ex.sample(x, t, STEP_X).0).collect();
+    let (l1, linf) = l1_linf(&m.state.h, &exact, &m.grid.metrics.area, |_| true);
+    let dx = 20.0 / n as f64;
+    // The cells a few cells either side of the step (the states are constant there).
+    let left = xc.iter().position(|&x| x > STEP_X - 2.5 * dx).unwrap_or(0);
+    let right = xc.iter().position(|&x| x > STEP_X + 2.0 * dx).unwrap_or(0);
+    let mid = 0.5 * (ex.h2 + ex.h_right);
+    let shock = (0..m.grid.n_cells() - 1)
+        .rev()
+        .find(|&c| m.state.h[c] >= mid && m.state.h[c + 1] < mid)
+        .map(|c| {
+            let (a, b) = (m.state.h[c], m.state.h[c + 1]);
+            xc[c] + (a - mid) / (a - b) * (xc[c + 1] - xc[c])
+        })
+        .unwrap_or(f64::NAN);
+    let exact_shock = STEP_X + ex.shock_speed * t;
+    Ok(LevelOutcome {
+        cells_or_elements: m.grid.n_cells(),
+        steps: run.steps,
+        wall_s: run.wall_s,
+        l1,
+        linf,
+        extra: vec![
+            ("h1_error", m.state.h[left] - ex.h1),
+            ("h2_error", m.state.h[right] - ex.h2),
+            ("shock_cells", (shock - exact_shock).abs() / dx),
+        ],
+    })
+}
+
 // ----- steady cases -------------------------------------------------------------------------
 
 /// Unit discharges of the steady cases [m²/s].
@@ -264,13 +332,142 @@ pub fn steady(
         |_| true,
     );
     let converged = run.sim.spinup.is_some_and(|s| s.converged);
+    let residual = run.sim.spinup.map_or(f64::NAN, |s| s.max_dhdt_ms);
     Ok(LevelOutcome {
         cells_or_elements: m.grid.n_cells(),
         steps: run.steps,
         wall_s: run.wall_s,
         l1,
         linf,
-        extra: vec![("l1_q", l1q), ("converged", f64::from(u8::from(converged)))],
+        extra: vec![
+            ("l1_q", l1q),
+            ("converged", f64::from(u8::from(converged))),
+            ("residual_ms", residual),
+        ],
+    })
+}
+
+/// The supercritical MacDonald case of `macdonald_supercritical.toml`: L = 100 m, q = 2 m²/s,
+/// n = 0.033, the SWASHES short-domain profile with the depth × 0.8 (Froude 1.40 to 1.95).
+pub fn macdonald_supercritical_solution() -> analytic::MacDonald {
+    analytic::MacDonald::with_profile(
+        100.0,
+        MACDONALD_Q,
+        0.033,
+        G,
+        0.8,
+        analytic::MacDonaldProfile::Supercritical,
+    )
+}
+
+/// The MacDonald case with a jump of `macdonald_jump.toml`: L = 100 m, q = 2 m²/s,
+/// n = 0.0328, jump at 200/3 m.
+pub fn macdonald_jump_solution() -> analytic::MacDonald {
+    analytic::MacDonald::with_profile(
+        100.0,
+        MACDONALD_Q,
+        0.0328,
+        G,
+        1.0,
+        analytic::MacDonaldProfile::SubSuperSubJump,
+    )
+}
+
+/// The SWASHES long channel itself (depth scale 1, both ends at Froude 0.987).
+pub fn macdonald_near_critical_solution() -> analytic::MacDonald {
+    analytic::MacDonald::new(1000.0, MACDONALD_Q, 0.033, G)
+}
+
+/// Supercritical MacDonald flow (discharge and depth in, free outflow), scheme order 2.
+pub fn macdonald_supercritical(n: usize) -> Result<LevelOutcome> {
+    let mac = macdonald_supercritical_solution();
+    steady(
+        "macdonald_supercritical.toml",
+        n,
+        2,
+        |x| mac.depth(x),
+        MACDONALD_Q,
+    )
+}
+
+/// MacDonald flow with both ends at Froude 0.987, scheme order 2.
+pub fn macdonald_near_critical(n: usize) -> Result<LevelOutcome> {
+    let mac = macdonald_near_critical_solution();
+    steady(
+        "macdonald_near_critical.toml",
+        n,
+        2,
+        |x| mac.depth(x),
+        MACDONALD_Q,
+    )
+}
+
+/// The steady jump of `macdonald_jump.toml` at `n` cells: L1 and L∞ of the depth [m] more than
+/// 3 cells from the jump; extras `l1_all`, `l1_q_away`, `jump_cells` (distance of the numerical
+/// jump — where the depth crosses the mean of the two conjugate depths — from the exact one, in
+/// cells), `converged` and `residual_ms` (max |∂h/∂t| at the end of the spin-up).
+pub fn macdonald_jump(n: usize) -> Result<LevelOutcome> {
+    let mac = macdonald_jump_solution();
+    let xs = mac.jump_position().expect("the jump profile has a jump");
+    let (h1, h2) = (mac.depth(xs), mac.depth(xs + 1e-9));
+    let run = run_scene(
+        "macdonald_jump.toml",
+        &[("grid.cells_along", n.to_string())],
+    )?;
+    jump_outcome(
+        &run,
+        n,
+        mac.length_m(),
+        xs,
+        0.5 * (h1 + h2),
+        MACDONALD_Q,
+        |x| mac.depth(x),
+    )
+}
+
+/// Measures a steady run with a jump at `xs` [m] (depth rising through `mid` [m]) against
+/// `exact_h`: see [`macdonald_jump`].
+fn jump_outcome(
+    run: &Run,
+    n: usize,
+    length_m: f64,
+    xs: f64,
+    mid: f64,
+    q: f64,
+    exact_h: impl Fn(f64) -> f64,
+) -> Result<LevelOutcome> {
+    let m = &run.sim.model;
+    let xc = &m.grid.metrics.xc;
+    let dx = length_m / n as f64;
+    let he: Vec<f64> = xc.iter().map(|&x| exact_h(x)).collect();
+    let away = |c: usize| (xc[c] - xs).abs() > 3.0 * dx;
+    let (l1_all, _) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
+    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, away);
+    let (l1q, _) = l1_linf(&m.state.hu, &vec![q; he.len()], &m.grid.metrics.area, away);
+    // The crossing nearest to the exact jump.
+    let jump = (0..m.grid.n_cells() - 1)
+        .filter(|&c| m.state.h[c] < mid && m.state.h[c + 1] >= mid)
+        .map(|c| {
+            let (a, b) = (m.state.h[c], m.state.h[c + 1]);
+            xc[c] + (mid - a) / (b - a) * (xc[c + 1] - xc[c])
+        })
+        .min_by(|a, b| (a - xs).abs().total_cmp(&(b - xs).abs()))
+        .unwrap_or(f64::NAN);
+    let converged = run.sim.spinup.is_some_and(|s| s.converged);
+    let residual = run.sim.spinup.map_or(f64::NAN, |s| s.max_dhdt_ms);
+    Ok(LevelOutcome {
+        cells_or_elements: m.grid.n_cells(),
+        steps: run.steps,
+        wall_s: run.wall_s,
+        l1,
+        linf,
+        extra: vec![
+            ("l1_all", l1_all),
+            ("l1_q_away", l1q),
+            ("jump_cells", (jump - xs).abs() / dx),
+            ("converged", f64::from(u8::from(converged))),
+            ("residual_ms", residual),
+        ],
     })
 }
 
@@ -508,6 +705,46 @@ pub fn cases() -> Vec<Case> {
             &[25, 50, 100],
             true,
             macdonald_2,
+        ),
+        flow(
+            "macdonald_supercritical",
+            "order 2",
+            "steady depth [m] (supercritical, depth and discharge in, free out)",
+            "cells along",
+            &[50, 100, 200, 400],
+            &[50, 100, 200],
+            true,
+            macdonald_supercritical,
+        ),
+        flow(
+            "macdonald_near_critical",
+            "order 2",
+            "steady depth [m] (both ends at Froude 0.987, stage out)",
+            "cells along",
+            &[50, 100, 200, 400],
+            &[50, 100],
+            true,
+            macdonald_near_critical,
+        ),
+        flow(
+            "macdonald_jump",
+            "order 2",
+            "steady depth more than 3 cells from the jump [m] (sub, super, jump, sub)",
+            "cells along",
+            &[100, 200, 400],
+            &[100, 200],
+            true,
+            macdonald_jump,
+        ),
+        flow(
+            "dam_break_step",
+            "order 2",
+            "depth at t = 1.5 s [m] (dam break over a 0.1 m step)",
+            "cells along",
+            &[100, 200, 400, 800],
+            &[100, 200, 400],
+            true,
+            step_dam_break,
         ),
         flow(
             "thacker",
