@@ -336,8 +336,11 @@ fn boundaries(
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoundaryRegime {
     pub regime: Regime,
-    /// E.g. "at the mean depth 0.500 m of the boundary row, q = 2.000 m²/s".
+    /// E.g. "at the mean depth of the first row 0.5000 m, q = 2.0000 m²/s".
     pub basis: String,
+    /// Judged from water in the domain or a given depth (false: from the normal depth of a dry
+    /// boundary row, or unknown).
+    pub from_water: bool,
 }
 
 /// The regimes of the open boundaries (None for a wall) for the state `st`: at the inflow from
@@ -379,10 +382,12 @@ pub fn boundary_regimes(
             Some(h) => BoundaryRegime {
                 regime: Regime::of(h, q, g),
                 basis: format!("{what} {h:.4} m, q = {q:.4} m²/s"),
+                from_water: what != "at the normal depth",
             },
             None => BoundaryRegime {
                 regime: Regime::Unknown,
                 basis: "dry, and no normal depth (flat or frictionless bed)".into(),
+                from_water: false,
             },
         }
     };
@@ -478,6 +483,10 @@ fn check_boundary_conditions(
                     ),
                 ));
             }
+            // A dry inlet judged supercritical at its normal depth: the water arrives as a
+            // front; its depth follows from the outgoing invariant (as on a dry bed) until the
+            // domain fills, so the discharge alone is accepted (give depth_m to impose one).
+            (Regime::Supercritical { .. }, false) if !r.from_water => {}
             (Regime::Supercritical { .. }, false) => {
                 if slope > 0.0 && manning_n > 0.0 {
                     *depth = Some(InflowDepth::Normal { slope, manning_n });

@@ -341,8 +341,9 @@ pub struct UpstreamSection {
     /// Hydrograph: [[time_s, discharge_m3s], ...], linear in between.
     pub hydrograph: Option<Vec<[f64; 2]>>,
     /// Supercritical inflow: the depth at the inflow face [m] (the second condition with the
-    /// discharge). Only for an inflow that is supercritical; default for one: the normal depth
-    /// (bed.slope and flow.manning_n > 0), else an error.
+    /// discharge). Only for an inflow that is supercritical; default for one that is wet at
+    /// t = 0: the normal depth (bed.slope and flow.manning_n > 0), else an error; a dry inlet
+    /// takes the discharge alone (docs/verification.md).
     pub depth_m: Option<f64>,
     /// Or the water level at the inflow face [m].
     pub level_m: Option<f64>,
