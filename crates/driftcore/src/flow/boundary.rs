@@ -164,7 +164,7 @@ impl Regime {
     /// as subcritical: one characteristic is stationary, one condition is needed at the outflow
     /// and at most one may be given at the inflow).
     pub fn of(h: f64, q: f64, g: f64) -> Regime {
-        if !(h > 0.0) || !q.is_finite() {
+        if h.is_nan() || h <= 0.0 || !q.is_finite() {
             return Regime::Unknown;
         }
         let froude = q.abs() / (h * (g * h).sqrt());
