@@ -732,7 +732,7 @@ pub fn cases() -> Vec<Case> {
             "steady depth more than 3 cells from the jump [m] (sub, super, jump, sub)",
             "cells along",
             &[100, 200, 400],
-            &[100],
+            &[50, 100],
             true,
             macdonald_jump,
         ),
