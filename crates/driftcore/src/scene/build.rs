@@ -478,7 +478,9 @@ fn check_boundary_conditions(
                     key,
                     value,
                     &format!(
-                        "no depth for this inflow: it is {} {}, and a subcritical inflow takes                          one condition, the discharge (a depth is the second condition of a                          supercritical inflow, below the critical depth)",
+                        "no depth for this inflow: it is {} {}, and a subcritical inflow takes \
+                         one condition, the discharge (a depth is the second condition of a \
+                         supercritical inflow, below the critical depth)",
                         r.regime, r.basis
                     ),
                 ));
@@ -495,7 +497,9 @@ fn check_boundary_conditions(
                         "boundaries.upstream.depth_m",
                         "missing",
                         &format!(
-                            "a depth (or level_m) with the discharge: the inflow is {} {}, and                              a supercritical inflow takes two conditions (without them, on a                              sloping bed with friction, the normal depth is used)",
+                            "a depth (or level_m) with the discharge: the inflow is {} {}, and a \
+                             supercritical inflow takes two conditions (on a sloping bed with \
+                             friction the normal depth is used without one)",
                             r.regime, r.basis
                         ),
                     ));
@@ -510,7 +514,8 @@ fn check_boundary_conditions(
                 "boundaries.downstream.kind",
                 format!("\"stage\" (level_m = {level_m})"),
                 &format!(
-                    "no stage for this outflow: it is {} {}, and a supercritical outflow takes                      no condition; use kind = \"free\" or \"critical\"",
+                    "no stage for this outflow: it is {} {}, and a supercritical outflow takes \
+                     no condition; use kind = \"free\" or \"critical\"",
                     r.regime, r.basis
                 ),
             ));
