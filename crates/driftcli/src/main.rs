@@ -162,7 +162,15 @@ fn run(
     let out = output.unwrap_or_else(|| {
         PathBuf::from(path.file_stem().unwrap_or_default()).with_extension("h5")
     });
-    // Build (validate, spin up) before touching the output file.
+    // Every output path checked against the inputs and each other before the spin-up and
+    // before anything is written; then the scene is built (validated, spun up).
+    let mut inputs = vec![path.to_path_buf()];
+    if let (driftcore::scene::schema::GridKind::File, Some(p)) =
+        (scene.file.grid.kind, scene.file.grid.path.as_ref())
+    {
+        inputs.push(scene.base_dir.join(p));
+    }
+    driftcore::output::check_output_paths(&out, &inputs)?;
     let mut sim = Simulation::new(scene)?;
     if !quiet {
         if let Some(s) = sim.spinup {

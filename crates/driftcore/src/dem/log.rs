@@ -240,6 +240,23 @@ impl LogClass {
                 ));
             }
         }
+        // Counted in f64 before any element is placed, so a huge length or a tiny spacing is
+        // this error, not a capacity overflow.
+        let estimate = crate::scene::limits::elements_per_log(
+            self.length_m,
+            s,
+            self.branches.iter().map(|b| b.length_m),
+            self.root_wad
+                .as_ref()
+                .map(|w| (w.radius_m, w.shape == RootWadShape::Ring)),
+        );
+        if !(estimate <= 2.0 * MAX_ELEMENTS_PER_LOG as f64) {
+            return Err(Error::arg(
+                &self.key("length_m"),
+                self.length_m,
+                &format!("a shape of at most {MAX_ELEMENTS_PER_LOG} elements (this one needs about {estimate:.3e}); use a larger spacing or shorter parts"),
+            ));
+        }
         let n = self.element_offsets_raw().len();
         if n > MAX_ELEMENTS_PER_LOG {
             return Err(Error::arg(

@@ -29,7 +29,19 @@ impl Grid {
     /// flow solution (MacDonald).
     pub fn build(spec: &GridSpec, bed: &BedSpec, g: f64) -> Result<Grid> {
         let nodes = spec.generate()?;
-        Grid::from_generated(nodes, bed, g)
+        let grid = Grid::from_generated(nodes, bed, g);
+        match spec {
+            // A node file's grid errors name the file.
+            GridSpec::File { path } => grid.map_err(|e| match e {
+                Error::Grid { i, j, message } => Error::Grid {
+                    i,
+                    j,
+                    message: format!("{}: {message}", path.display()),
+                },
+                other => other,
+            }),
+            GridSpec::Channel { .. } => grid,
+        }
     }
 
     /// Builds a grid from user node arrays (a surveyed reach): `x`, `y`, `z_nodes` of length

@@ -288,7 +288,71 @@ impl GridSpec {
     }
 }
 
-/// Reads the node file described in the module docs.
+/// The `ni nj` header of a node file, read without reading the nodes (so that the size of
+/// the grid is checked before anything of that size is allocated). Errors name the file and
+/// line.
+pub fn read_grid_header(path: &Path) -> Result<(usize, usize)> {
+    use std::io::BufRead;
+    let file = std::fs::File::open(path).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let reader = std::io::BufReader::new(file);
+    for (k, line) in reader.lines().enumerate() {
+        let line = line.map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let l = line.split('#').next().unwrap_or("").trim();
+        if !l.is_empty() {
+            return parse_header(path, k + 1, l);
+        }
+        if k > 1_000_000 {
+            break;
+        }
+    }
+    Err(Error::SceneSyntax {
+        file: path.display().to_string(),
+        line: 1,
+        message: "empty grid file; expected a first line `ni nj`".into(),
+    })
+}
+
+fn parse_header(path: &Path, line: usize, header: &str) -> Result<(usize, usize)> {
+    let bad = |message: String| Error::SceneSyntax {
+        file: path.display().to_string(),
+        line,
+        message,
+    };
+    let dims: Vec<usize> = header
+        .split_whitespace()
+        .map(|t| t.parse::<usize>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| {
+            bad(format!(
+                "expected `ni nj` (two whole numbers), found `{header}`"
+            ))
+        })?;
+    if dims.len() != 2 || dims[0] == 0 || dims[1] == 0 {
+        return Err(bad(format!(
+            "expected `ni nj` (two whole numbers ≥ 1), found `{header}`"
+        )));
+    }
+    let max = crate::scene::limits::MAX_CELLS_PER_DIRECTION;
+    if dims[0] > max
+        || dims[1] > max
+        || (dims[0] as f64) * (dims[1] as f64) > crate::scene::limits::MAX_CELLS as f64
+    {
+        return Err(bad(format!(
+            "`ni nj` = `{header}`: at most {max} cells in either direction and {} in all",
+            crate::scene::limits::MAX_CELLS
+        )));
+    }
+    Ok((dims[0], dims[1]))
+}
+
+/// Reads the node file described in the module docs. Errors name the file, the line and,
+/// for a node line, the node (i, j) and the quantity (x, y or z_b).
 pub fn read_grid_file(path: &Path) -> Result<GeneratedNodes> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
         path: path.to_path_buf(),
@@ -307,45 +371,43 @@ pub fn read_grid_file(path: &Path) -> Result<GeneratedNodes> {
     let (hl, header) = rows
         .next()
         .ok_or_else(|| bad(1, "empty grid file; expected a first line `ni nj`".into()))?;
-    let dims: Vec<usize> = header
-        .split_whitespace()
-        .map(|t| t.parse::<usize>())
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|_| {
-            bad(
-                hl,
-                format!("expected `ni nj` (two whole numbers), found `{header}`"),
-            )
-        })?;
-    if dims.len() != 2 || dims[0] == 0 || dims[1] == 0 {
-        return Err(bad(
-            hl,
-            format!("expected `ni nj` (two whole numbers ≥ 1), found `{header}`"),
-        ));
-    }
-    let (ni, nj) = (dims[0], dims[1]);
+    let (ni, nj) = parse_header(path, hl, header)?;
     let nn = (ni + 1) * (nj + 1);
+    // Never more than the file has lines: the header alone does not size an allocation.
+    let cap = nn.min(text.len() / 6 + 1);
     let (mut x, mut y, mut z) = (
-        Vec::with_capacity(nn),
-        Vec::with_capacity(nn),
-        Vec::with_capacity(nn),
+        Vec::with_capacity(cap),
+        Vec::with_capacity(cap),
+        Vec::with_capacity(cap),
     );
+    let limit = crate::scene::limits::MAX_COORDINATE_M;
     for (ln, l) in rows {
-        let v: Vec<f64> = l
-            .split_whitespace()
-            .map(|t| t.parse::<f64>())
-            .collect::<std::result::Result<_, _>>()
-            .map_err(|_| {
-                bad(
-                    ln,
-                    format!("expected `x y z_b` (three numbers), found `{l}`"),
-                )
-            })?;
-        if v.len() != 3 || v.iter().any(|a| !a.is_finite()) {
+        let k = x.len();
+        let node = format!("node (i={}, j={})", k / (nj + 1), k % (nj + 1));
+        if k >= nn {
             return Err(bad(
                 ln,
-                format!("expected `x y z_b` (three finite numbers), found `{l}`"),
+                format!("more node lines than (ni+1)(nj+1) = {nn} for ni = {ni}, nj = {nj}"),
             ));
+        }
+        let fields: Vec<&str> = l.split_whitespace().collect();
+        if fields.len() != 3 {
+            return Err(bad(
+                ln,
+                format!("{node}: expected `x y z_b` (three numbers), found `{l}`"),
+            ));
+        }
+        let mut v = [0.0; 3];
+        for (q, (name, t)) in ["x", "y", "z_b"].iter().zip(&fields).enumerate() {
+            v[q] = match t.parse::<f64>() {
+                Ok(a) if a.is_finite() && a.abs() <= limit => a,
+                _ => {
+                    return Err(bad(
+                        ln,
+                        format!("{node}: {name} = `{t}`: a finite number within ±{limit:e} m"),
+                    ))
+                }
+            };
         }
         x.push(v[0]);
         y.push(v[1]);
@@ -353,10 +415,12 @@ pub fn read_grid_file(path: &Path) -> Result<GeneratedNodes> {
     }
     if x.len() != nn {
         return Err(bad(
-            0,
+            hl,
             format!(
-                "{} node lines for ni = {ni}, nj = {nj}; expected (ni+1)(nj+1) = {nn}",
-                x.len()
+                "{} node lines for ni = {ni}, nj = {nj}; expected (ni+1)(nj+1) = {nn} (the first missing is node (i={}, j={}))",
+                x.len(),
+                x.len() / (nj + 1),
+                x.len() % (nj + 1)
             ),
         ));
     }

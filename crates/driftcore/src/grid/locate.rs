@@ -51,7 +51,19 @@ impl Locator {
         }
         let nc = ni * nj;
         let area = ((xmax - xmin) * (ymax - ymin)).max(1e-300);
-        let bin = (area / nc as f64).sqrt().max(1e-9) * 1.5;
+        let mut bin = (area / nc as f64).sqrt().max(1e-9) * 1.5;
+        // At most about 4 bins per cell (counted in f64): a long and thin, or a tiny, domain
+        // coarsens its bins instead of allocating by its extent. Bounded: doubling from 1e-9
+        // passes any finite extent in fewer than 1100 steps.
+        let max_bins = 4.0 * nc as f64 + 64.0;
+        for _ in 0..1100 {
+            let bins =
+                ((xmax - xmin) / bin).ceil().max(1.0) * ((ymax - ymin) / bin).ceil().max(1.0);
+            if bins <= max_bins {
+                break;
+            }
+            bin *= 2.0;
+        }
         let nbx = (((xmax - xmin) / bin).ceil() as usize).max(1);
         let nby = (((ymax - ymin) / bin).ceil() as usize).max(1);
         let bbox = |c: usize| {

@@ -78,9 +78,17 @@
 //! [`OutputWriter::create`] overwrites an existing file at the path (and its sidecar), once
 //! all arguments have been checked; it refuses when another program holds the file open.
 //! See its docs for the details.
+//!
+//! A run checks all its output paths first, with [`check_output_paths`], before the spin-up
+//! and before anything is written: the `.h5`, `.xmf` and `.csv` must be three different files,
+//! none of them an input (the scene, its node file), none a directory, each in an existing
+//! directory where it can be written. So a run that fails on its scene or its paths leaves
+//! every existing file as it was. Once the run has started, the output is its record: a
+//! failure or a kill leaves the steps saved so far (not the old file).
 
 mod csv;
 mod hdf5;
+mod paths;
 mod read;
 mod xdmf;
 
@@ -88,6 +96,7 @@ pub use self::csv::CsvWriter;
 pub use self::hdf5::{
     FlowFrame, GridData, LogFrame, LogLayout, OutputWriter, LAYOUT_VERSION, LOG_STATE_NAMES,
 };
+pub use self::paths::{check_output_paths, OutputPaths};
 pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep, RunFile, Series};
 
 #[cfg(test)]

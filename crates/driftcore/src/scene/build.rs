@@ -1,4 +1,5 @@
 //! Scene → model: every value is checked here, once, with the key that holds it.
+use super::limits::{self, in_range, positive_up_to};
 use super::schema::*;
 use super::Scene;
 use crate::error::{Error, Result};
@@ -21,14 +22,6 @@ fn finite_pos(key: &str, v: f64, what: &str) -> Result<f64> {
     }
 }
 
-fn finite_nonneg(key: &str, v: f64, what: &str) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::arg(key, v, &format!("{what}: a finite number ≥ 0")))
-    }
-}
-
 fn finite(key: &str, v: f64) -> Result<f64> {
     if v.is_finite() {
         Ok(v)
@@ -43,27 +36,38 @@ fn required<T: Copy>(key: &str, v: Option<T>, when: &str) -> Result<T> {
 
 /// The grid spec of a scene.
 pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
+    if s.kind == GridKind::Meander || s.kind == GridKind::Kinoshita {
+        positive_up_to(
+            "grid.wavelength_m",
+            s.wavelength_m,
+            limits::MAX_CHANNEL_LENGTH_M,
+            "meander wavelength [m]",
+        )?;
+        if s.bends > limits::MAX_BENDS || s.bends > s.cells_along / 2 {
+            return Err(Error::arg(
+                "grid.bends",
+                s.bends,
+                &format!(
+                    "at most {} bends and at most one bend per 2 cells along (grid.cells_along = {})",
+                    limits::MAX_BENDS,
+                    s.cells_along
+                ),
+            ));
+        }
+    }
     let planform = match s.kind {
         GridKind::Straight => Planform::Straight,
         GridKind::Meander => Planform::Meander {
             theta0_rad: finite("grid.theta0_deg", s.theta0_deg)?.to_radians(),
-            wavelength_m: finite_pos(
-                "grid.wavelength_m",
-                s.wavelength_m,
-                "meander wavelength [m]",
-            )?,
+            wavelength_m: s.wavelength_m,
             bends: s.bends,
         },
         GridKind::Kinoshita => Planform::Kinoshita {
             theta0_rad: finite("grid.theta0_deg", s.theta0_deg)?.to_radians(),
-            wavelength_m: finite_pos(
-                "grid.wavelength_m",
-                s.wavelength_m,
-                "meander wavelength [m]",
-            )?,
+            wavelength_m: s.wavelength_m,
             bends: s.bends,
-            skewness: finite("grid.skewness", s.skewness)?,
-            flatness: finite("grid.flatness", s.flatness)?,
+            skewness: in_range("grid.skewness", s.skewness, -10.0, 10.0, "skewness J_s [-]")?,
+            flatness: in_range("grid.flatness", s.flatness, -10.0, 10.0, "flatness J_f [-]")?,
         },
         GridKind::File => {
             let p = s.path.as_ref().ok_or_else(|| {
@@ -78,37 +82,117 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
             });
         }
     };
-    finite_pos("grid.width_m", s.width_m, "channel width [m]")?;
+    positive_up_to(
+        "grid.width_m",
+        s.width_m,
+        limits::MAX_CHANNEL_WIDTH_M,
+        "channel width [m]",
+    )?;
     if s.cells_along == 0 {
         return Err(Error::arg("grid.cells_along", 0, "at least 1 cell"));
     }
     if s.cells_across == 0 {
         return Err(Error::arg("grid.cells_across", 0, "at least 1 cell"));
     }
+    limits::grid_cells(&scene.file)?;
     if s.kind != GridKind::Straight && s.bends == 0 {
         return Err(Error::arg("grid.bends", 0, "at least 1 bend"));
     }
     let straight_in = if s.kind == GridKind::Straight {
         let l = required("grid.length_m", s.length_m, "for kind = \"straight\"")?;
-        finite_pos("grid.length_m", l, "channel length [m]")?
-            + finite_nonneg("grid.straight_in_m", s.straight_in_m, "length [m]")?
+        positive_up_to(
+            "grid.length_m",
+            l,
+            limits::MAX_CHANNEL_LENGTH_M,
+            "channel length [m]",
+        )? + in_range(
+            "grid.straight_in_m",
+            s.straight_in_m,
+            0.0,
+            limits::MAX_CHANNEL_LENGTH_M,
+            "length [m]",
+        )?
     } else {
         if s.length_m.is_some() {
             return Err(Error::arg("grid.length_m", s.length_m.unwrap(), "not used by a meander: its length is bends × wavelength / 2 + straight_in_m + straight_out_m"));
         }
-        finite_nonneg("grid.straight_in_m", s.straight_in_m, "length [m]")?
+        in_range(
+            "grid.straight_in_m",
+            s.straight_in_m,
+            0.0,
+            limits::MAX_CHANNEL_LENGTH_M,
+            "length [m]",
+        )?
     };
+    let straight_out = in_range(
+        "grid.straight_out_m",
+        s.straight_out_m,
+        0.0,
+        limits::MAX_CHANNEL_LENGTH_M,
+        "length [m]",
+    )?;
+    let curved = match s.kind {
+        GridKind::Straight => 0.0,
+        _ => s.bends as f64 * s.wavelength_m / 2.0,
+    };
+    let length = straight_in + straight_out + curved;
+    let length_key = match s.kind {
+        GridKind::Straight => "grid.length_m",
+        _ => "grid.wavelength_m",
+    };
+    if length > limits::MAX_CHANNEL_LENGTH_M {
+        return Err(Error::arg(
+            length_key,
+            if s.kind == GridKind::Straight {
+                straight_in
+            } else {
+                s.wavelength_m
+            },
+            &format!(
+                "a channel at most {:e} m long in all (this one is {length:.4e} m)",
+                limits::MAX_CHANNEL_LENGTH_M
+            ),
+        ));
+    }
+    for (key, size, n, what) in [
+        ("grid.cells_along", length, s.cells_along, "along"),
+        ("grid.cells_across", s.width_m, s.cells_across, "across"),
+    ] {
+        if size / n as f64 <= limits::MIN_CELL_SIZE_M {
+            return Err(Error::arg(
+                key,
+                n,
+                &format!(
+                    "cells at least {} m {what} the channel (this gives {:.3e} m)",
+                    limits::MIN_CELL_SIZE_M,
+                    size / n as f64
+                ),
+            ));
+        }
+    }
     Ok(GridSpec::Channel {
         planform,
         straight_in_m: straight_in,
-        straight_out_m: finite_nonneg("grid.straight_out_m", s.straight_out_m, "length [m]")?,
+        straight_out_m: straight_out,
         width_m: s.width_m,
         cells_along: s.cells_along,
         cells_across: s.cells_across,
         distortion: s.distortion,
         origin_m: [
-            finite("grid.origin_m", s.origin_m[0])?,
-            finite("grid.origin_m", s.origin_m[1])?,
+            in_range(
+                "grid.origin_m",
+                s.origin_m[0],
+                -limits::MAX_COORDINATE_M,
+                limits::MAX_COORDINATE_M,
+                "a coordinate [m]",
+            )?,
+            in_range(
+                "grid.origin_m",
+                s.origin_m[1],
+                -limits::MAX_COORDINATE_M,
+                limits::MAX_COORDINATE_M,
+                "a coordinate [m]",
+            )?,
         ],
     })
 }
@@ -118,7 +202,13 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
     let point_bar = match &b.point_bar {
         None => None,
         Some(p) => {
-            finite_nonneg("bed.point_bar.height_m", p.height_m, "bar height [m]")?;
+            in_range(
+                "bed.point_bar.height_m",
+                p.height_m,
+                0.0,
+                limits::MAX_DEPTH_M,
+                "bar height [m]",
+            )?;
             if !(p.extent > 0.0 && p.extent <= 1.0) {
                 return Err(Error::arg(
                     "bed.point_bar.extent",
@@ -185,8 +275,20 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
         });
     }
     Ok(BedSpec {
-        slope: finite("bed.slope", b.slope)?,
-        outlet_elevation_m: finite("bed.outlet_elevation_m", b.outlet_elevation_m)?,
+        slope: in_range(
+            "bed.slope",
+            b.slope,
+            -limits::MAX_SLOPE,
+            limits::MAX_SLOPE,
+            "bed slope [-]",
+        )?,
+        outlet_elevation_m: in_range(
+            "bed.outlet_elevation_m",
+            b.outlet_elevation_m,
+            -limits::MAX_ELEVATION_M,
+            limits::MAX_ELEVATION_M,
+            "elevation [m]",
+        )?,
         point_bar,
         features,
     })
@@ -212,12 +314,28 @@ fn flow_params(f: &FlowSection) -> Result<FlowParams> {
         ));
     }
     Ok(FlowParams {
-        g: finite_pos("flow.gravity_ms2", f.gravity_ms2, "gravity [m/s²]")?,
+        g: in_range(
+            "flow.gravity_ms2",
+            f.gravity_ms2,
+            limits::GRAVITY_MS2.0,
+            limits::GRAVITY_MS2.1,
+            "gravity [m/s²]",
+        )?,
         cfl: f.cfl,
         order,
         limiter: f.limiter.unwrap_or(Limiter::VanLeer),
-        dry_depth: finite_pos("flow.dry_depth_m", f.dry_depth_m, "dry depth threshold [m]")?,
-        max_speed: finite_pos("flow.max_speed_ms", f.max_speed_ms, "velocity limit [m/s]")?,
+        dry_depth: positive_up_to(
+            "flow.dry_depth_m",
+            f.dry_depth_m,
+            limits::MAX_DRY_DEPTH_M,
+            "dry depth threshold [m]",
+        )?,
+        max_speed: positive_up_to(
+            "flow.max_speed_ms",
+            f.max_speed_ms,
+            limits::MAX_SPEED_MS,
+            "velocity limit [m/s]",
+        )?,
     })
 }
 
@@ -253,8 +371,32 @@ fn boundaries(
                 "boundaries.upstream.hydrograph"
             };
             hydrograph.validate(key)?;
-            if let Hydrograph::Constant(q) = hydrograph {
-                finite_pos(key, q, "discharge [m³/s]")?;
+            match &hydrograph {
+                Hydrograph::Constant(q) => {
+                    positive_up_to(key, *q, limits::MAX_DISCHARGE_M3S, "discharge [m³/s]")?;
+                }
+                Hydrograph::Table(tab) => {
+                    for &(t, q) in tab {
+                        if !(t.abs() <= limits::MAX_TIME_S && q <= limits::MAX_DISCHARGE_M3S) {
+                            return Err(Error::arg(
+                                key,
+                                format!("[{t}, {q}]"),
+                                &format!(
+                                    "rows [time_s, discharge_m3s] with |time| ≤ {:e} s and discharges in [0, {:e}] m³/s",
+                                    limits::MAX_TIME_S,
+                                    limits::MAX_DISCHARGE_M3S
+                                ),
+                            ));
+                        }
+                    }
+                    if tab.iter().all(|&(_, q)| q == 0.0) {
+                        return Err(Error::arg(
+                            key,
+                            "all discharges 0",
+                            "a hydrograph with some discharge > 0 (for no inflow use kind = \"wall\")",
+                        ));
+                    }
+                }
             }
             // Conveyance weights need some n; without friction the section shares by h^{5/3}.
             Upstream::Discharge {
@@ -268,19 +410,23 @@ fn boundaries(
         DownstreamKind::Wall => Downstream::Wall,
         DownstreamKind::Free => Downstream::Free,
         DownstreamKind::Stage => Downstream::Stage {
-            level_m: finite(
+            level_m: in_range(
                 "boundaries.downstream.level_m",
                 required(
                     "boundaries.downstream.level_m",
                     d.level_m,
                     "for kind = \"stage\"",
                 )?,
+                -limits::MAX_ELEVATION_M,
+                limits::MAX_ELEVATION_M,
+                "water level [m]",
             )?,
         },
         DownstreamKind::NormalDepth => {
-            let slope = finite_pos(
+            let slope = positive_up_to(
                 "boundaries.downstream.slope",
                 d.slope.unwrap_or(bed.slope),
+                limits::MAX_SLOPE,
                 "energy slope [-] (defaults to bed.slope, which must then be > 0)",
             )?;
             finite_pos(
@@ -302,24 +448,61 @@ fn piers(p: &[PierSection], grid: &Grid) -> Result<(Vec<Pier>, Vec<PierFootprint
         let key = |n: &str| format!("piers[{k}].{n}");
         finite(&key("s_m"), s.s_m)?;
         finite(&key("n_m"), s.n_m)?;
-        finite_pos(&key("width_m"), s.width_m, "pier width across the flow [m]")?;
-        finite_pos(
+        let (left, right) = (grid.n_cols[0], grid.n_cols[grid.nj]);
+        let width = left - right;
+        if !(s.width_m.is_finite() && s.width_m > 0.0 && s.width_m < width) {
+            return Err(Error::arg(
+                &key("width_m"),
+                s.width_m,
+                &format!(
+                    "a pier width across the flow > 0 and narrower than the channel ({width:.3} m)"
+                ),
+            ));
+        }
+        positive_up_to(
             &key("length_m"),
             s.length_m,
-            "pier length along the flow [m]",
+            0.5 * grid.length(),
+            "pier length along the flow [m], at most half the channel length",
         )?;
-        finite_nonneg(
+        in_range(
             &key("drag_coefficient"),
             s.drag_coefficient,
+            0.0,
+            limits::MAX_COEFFICIENT,
             "drag coefficient C_Db [-]",
         )?;
-        if s.s_m < 0.0 || s.s_m > grid.length() {
+        let half_l = 0.5 * s.length_m;
+        if s.s_m - half_l < 0.0 || s.s_m + half_l > grid.length() {
             return Err(Error::arg(
                 &key("s_m"),
                 s.s_m,
                 &format!(
-                    "a position along the centreline in [0, {:.3}] m",
+                    "a pier inside the channel: s_m ± length_m/2 within [0, {:.3}] m",
                     grid.length()
+                ),
+            ));
+        }
+        let half_w = 0.5 * s.width_m;
+        if s.n_m + half_w > left || s.n_m - half_w < right {
+            return Err(Error::arg(
+                &key("n_m"),
+                s.n_m,
+                &format!(
+                    "a pier inside the channel: n_m ± width_m/2 within [{right:.3}, {left:.3}] m (+ = left bank)"
+                ),
+            ));
+        }
+        if let Some(o) = p[..k].iter().position(|o| {
+            (o.s_m - s.s_m).abs() < 0.5 * (o.length_m + s.length_m)
+                && (o.n_m - s.n_m).abs() < 0.5 * (o.width_m + s.width_m)
+        }) {
+            return Err(Error::arg(
+                &key("s_m"),
+                format!("{}, n_m = {}", s.s_m, s.n_m),
+                &format!(
+                    "a pier that does not overlap another: it overlaps piers[{o}] at s_m = {}, n_m = {}",
+                    p[o].s_m, p[o].n_m
                 ),
             ));
         }
@@ -404,19 +587,27 @@ fn trees(t: &[TreeSection], grid: &Grid) -> Result<(Vec<TreeZone>, Vec<Vegetatio
                 &format!("greater than n_from_m = {}", s.n_from_m),
             ));
         }
-        finite_pos(
+        positive_up_to(
             &key("stem_diameter_m"),
             s.stem_diameter_m,
+            limits::MAX_STEM_DIAMETER_M,
             "stem diameter [m]",
         )?;
-        finite_pos(
+        // Stems on a lattice of spacing 1/√density must not overlap: density × d² ≤ 1.
+        positive_up_to(
             &key("density_per_m2"),
             s.density_per_m2,
-            "stems per m² [1/m²]",
+            1.0 / (s.stem_diameter_m * s.stem_diameter_m),
+            &format!(
+                "stems per m² [1/m²] that do not overlap (at most 1/d² for stem_diameter_m = {})",
+                s.stem_diameter_m
+            ),
         )?;
-        finite_nonneg(
+        in_range(
             &key("drag_coefficient"),
             s.drag_coefficient,
+            0.0,
+            limits::MAX_COEFFICIENT,
             "drag coefficient C_Dv [-]",
         )?;
         let cells: Vec<usize> = (0..grid.n_cells())
@@ -458,17 +649,27 @@ fn initial_state(
     bed: &BedSpec,
     manning_n: f64,
     g: f64,
+    max_speed: f64,
 ) -> Result<FlowState> {
     let nc = grid.n_cells();
     let mut st = FlowState::zeros(nc);
     let [u0, v0] = ini.velocity_ms;
-    finite("initial.velocity_ms", u0)?;
-    finite("initial.velocity_ms", v0)?;
+    for v in [u0, v0] {
+        in_range(
+            "initial.velocity_ms",
+            v,
+            -max_speed,
+            max_speed,
+            "a velocity [m/s] within flow.max_speed_ms",
+        )?;
+    }
     match ini.kind {
         InitialKind::Depth => {
-            let d = finite_nonneg(
+            let d = in_range(
                 "initial.depth_m",
                 required("initial.depth_m", ini.depth_m, "for kind = \"depth\"")?,
+                0.0,
+                limits::MAX_DEPTH_M,
                 "depth [m]",
             )?;
             for c in 0..nc {
@@ -476,10 +677,14 @@ fn initial_state(
             }
         }
         InitialKind::Level => {
-            let l = finite(
+            let l = in_range(
                 "initial.level_m",
                 required("initial.level_m", ini.level_m, "for kind = \"level\"")?,
+                -limits::MAX_ELEVATION_M,
+                limits::MAX_ELEVATION_M,
+                "water level [m]",
             )?;
+            check_level_depth("initial.level_m", l, grid)?;
             for c in 0..nc {
                 st.h[c] = (l - grid.z_bed[c]).max(0.0);
             }
@@ -505,6 +710,8 @@ fn initial_state(
                     "for kind = \"dam_break\"",
                 )?,
             )?;
+            check_level_depth("initial.level_left_m", ll, grid)?;
+            check_level_depth("initial.level_right_m", lr, grid)?;
             for c in 0..nc {
                 let (s, _) = grid.cell_sn(c);
                 let l = if s < s0 { ll } else { lr };
@@ -549,7 +756,13 @@ fn initial_state(
                 manning_n,
                 "Manning n [s m^-1/3] (initial.kind = \"normal_depth\" needs friction)",
             )?;
-            normal_depth_state(grid, q, bed.slope, manning_n, &mut st);
+            normal_depth_state(grid, q, bed.slope, manning_n, &mut st).ok_or_else(|| {
+                Error::arg(
+                    "boundaries.upstream.discharge_m3s",
+                    q,
+                    &format!("a discharge whose normal depth is at most {:e} m on this bed (bed.slope, flow.manning_n)", limits::MAX_DEPTH_M),
+                )
+            })?;
             return Ok(st);
         }
     }
@@ -560,10 +773,33 @@ fn initial_state(
     Ok(st)
 }
 
+/// A level `l` [m] may not stand more than `MAX_DEPTH_M` above the lowest bed.
+fn check_level_depth(key: &str, l: f64, grid: &Grid) -> Result<()> {
+    let zmin = grid.z_bed.iter().copied().fold(f64::MAX, f64::min);
+    if l - zmin > limits::MAX_DEPTH_M {
+        return Err(Error::arg(
+            key,
+            l,
+            &format!(
+                "a level at most {:e} m above the lowest bed ({zmin:.3} m)",
+                limits::MAX_DEPTH_M
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Uniform flow: per section, the level at which Σ_j (1/n) h_j^{5/3} √S w_j = Q (wide-strip
 /// conveyance, i.e. slip banks, as the 2-D model has), with the velocity along the local
-/// downstream direction.
-pub fn normal_depth_state(grid: &Grid, q: f64, slope: f64, manning_n: f64, st: &mut FlowState) {
+/// downstream direction. None when the depth would exceed `limits::MAX_DEPTH_M` (the search
+/// is bounded: at most 64 doublings of the bracket and 200 bisections).
+pub fn normal_depth_state(
+    grid: &Grid,
+    q: f64,
+    slope: f64,
+    manning_n: f64,
+    st: &mut FlowState,
+) -> Option<()> {
     let (ni, nj) = (grid.ni, grid.nj);
     let m = &grid.metrics;
     for i in 0..ni {
@@ -586,8 +822,13 @@ pub fn normal_depth_state(grid: &Grid, q: f64, slope: f64, manning_n: f64, st: &
             .map(|&c| grid.z_bed[c])
             .fold(f64::MAX, f64::min);
         let (mut lo, mut hi) = (zmin, zmin + 1.0);
+        let mut doublings = 0;
         while discharge(hi) < q {
             hi = zmin + 2.0 * (hi - zmin);
+            doublings += 1;
+            if doublings > 64 || hi - zmin > limits::MAX_DEPTH_M {
+                return None;
+            }
         }
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
@@ -610,6 +851,67 @@ pub fn normal_depth_state(grid: &Grid, q: f64, slope: f64, manning_n: f64, st: &
             st.hv[c] = h * speed * ty / tl;
         }
     }
+    Some(())
+}
+
+/// The clock: end time, steps, saved steps, spin-up; every loop of the run bounded.
+fn time_bounds(f: &SceneFile) -> Result<()> {
+    let t = &f.time;
+    positive_up_to(
+        "time.end_s",
+        t.end_s,
+        limits::MAX_TIME_S,
+        "simulated duration [s]",
+    )?;
+    if let Some(dt) = t.max_dt_s {
+        finite_pos("time.max_dt_s", dt, "largest flow step [s]")?;
+    }
+    if let Some(dt) = t.fixed_dt_s {
+        finite_pos("time.fixed_dt_s", dt, "fixed flow step [s]")?;
+        let steps = t.end_s / dt;
+        if steps > limits::MAX_FIXED_STEPS {
+            return Err(Error::arg(
+                "time.fixed_dt_s",
+                dt,
+                &format!(
+                    "a step that reaches time.end_s = {} s in at most {:e} steps (this one needs {steps:.3e})",
+                    t.end_s,
+                    limits::MAX_FIXED_STEPS
+                ),
+            ));
+        }
+    }
+    finite_pos(
+        "output.interval_s",
+        f.output.interval_s,
+        "interval between saved steps [s]",
+    )?;
+    let saved = t.end_s / f.output.interval_s;
+    if saved > limits::MAX_SAVED_STEPS {
+        return Err(Error::arg(
+            "output.interval_s",
+            f.output.interval_s,
+            &format!(
+                "an interval that saves at most {:e} steps over time.end_s = {} s (this one saves {saved:.3e}); at least {:.4e} s",
+                limits::MAX_SAVED_STEPS,
+                t.end_s,
+                t.end_s / limits::MAX_SAVED_STEPS
+            ),
+        ));
+    }
+    in_range(
+        "initial.spinup_s",
+        f.initial.spinup_s,
+        0.0,
+        limits::MAX_TIME_S,
+        "longest spin-up [s]",
+    )?;
+    finite_pos(
+        "initial.spinup_tolerance_ms",
+        f.initial.spinup_tolerance_ms,
+        "spin-up tolerance on max |∂h/∂t| [m/s]",
+    )?;
+    Ok(())
 }
 
 /// Builds the model of a scene. Errors name the key and its line.
@@ -620,19 +922,81 @@ pub fn build_model(scene: &Scene) -> Result<Model> {
 fn build_model_inner(scene: &Scene) -> Result<Model> {
     let f = &scene.file;
     let params = flow_params(&f.flow)?;
-    let manning_n = finite_nonneg(
+    let manning_n = in_range(
         "flow.manning_n",
         f.flow.manning_n,
+        0.0,
+        limits::MAX_MANNING_N,
         "Manning n [s m^-1/3] (0 = no friction)",
     )?;
-    finite_pos(
+    in_range(
         "flow.density_kgm3",
         f.flow.density_kgm3,
+        limits::DENSITY_KGM3.0,
+        limits::DENSITY_KGM3.1,
         "water density [kg/m³]",
     )?;
+    time_bounds(f)?;
     let bed = bed_spec(&f.bed)?;
     let spec = grid_spec(&f.grid, scene)?;
+    // Everything the scene asks for, counted before the first allocation of its size.
+    let mut estimate = limits::Estimate::default();
+    let (cells, cells_value) = match &spec {
+        GridSpec::Channel {
+            cells_along,
+            cells_across,
+            ..
+        } => (
+            (*cells_along as f64) * (*cells_across as f64),
+            format!("{cells_along} (cells_across = {cells_across})"),
+        ),
+        GridSpec::File { path } => {
+            let (ni, nj) = crate::grid::generators::read_grid_header(path)?;
+            (
+                (ni as f64) * (nj as f64),
+                format!("{ni} × {nj} cells in the node file"),
+            )
+        }
+    };
+    estimate.cells = cells;
+    estimate.nodes = cells * 1.1 + 2.0;
+    let mut main_value = cells_value;
+    estimate.main_key = if f.grid.kind == GridKind::File {
+        "grid.path".into()
+    } else {
+        "grid.cells_along".into()
+    };
+    let reference_run = match &f.driftwood {
+        Some(w) => {
+            let count = super::driftwood::count(w, f, f.grid.width_m)?;
+            estimate.logs = count.logs;
+            estimate.elements = count.elements;
+            estimate.tree_circles = count.tree_circles;
+            if count.elements * 1024.0 > cells * 400.0 {
+                estimate.main_key = count.main_key;
+                main_value = count.main_value;
+            }
+            f.output.backwater_reference
+        }
+        None => false,
+    };
+    limits::check_memory(&estimate, reference_run, main_value)?;
     let grid = Grid::build(&spec, &bed, params.g)?;
+    if let Some(c) = grid
+        .z_bed
+        .iter()
+        .position(|z| z.abs() > limits::MAX_ELEVATION_M)
+    {
+        return Err(Error::Grid {
+            i: c / grid.nj,
+            j: c % grid.nj,
+            message: format!(
+                "bed elevation {:.4e} m is beyond ±{:e} m (bed.slope × the channel length, bed.outlet_elevation_m, or the node file's z_b)",
+                grid.z_bed[c],
+                limits::MAX_ELEVATION_M
+            ),
+        });
+    }
     let (up, down) = boundaries(&f.boundaries, &bed, manning_n)?;
     let (pier_geometry, footprints) = piers(&f.piers, &grid)?;
     let (tree_zones, veg) = trees(&f.trees, &grid)?;
@@ -663,30 +1027,15 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
             Some(EddyViscosity::new(e.alpha, &n_cells, params.g, &grid))
         }
     };
-    let t = &f.time;
-    finite_pos("time.end_s", t.end_s, "simulated duration [s]")?;
-    if let Some(dt) = t.max_dt_s {
-        finite_pos("time.max_dt_s", dt, "largest flow step [s]")?;
-    }
-    if let Some(dt) = t.fixed_dt_s {
-        finite_pos("time.fixed_dt_s", dt, "fixed flow step [s]")?;
-    }
-    finite_pos(
-        "output.interval_s",
-        f.output.interval_s,
-        "interval between saved steps [s]",
+    let state = initial_state(
+        &f.initial,
+        &grid,
+        &up,
+        &bed,
+        manning_n,
+        params.g,
+        params.max_speed,
     )?;
-    finite_nonneg(
-        "initial.spinup_s",
-        f.initial.spinup_s,
-        "longest spin-up [s]",
-    )?;
-    finite_pos(
-        "initial.spinup_tolerance_ms",
-        f.initial.spinup_tolerance_ms,
-        "spin-up tolerance on max |∂h/∂t| [m/s]",
-    )?;
-    let state = initial_state(&f.initial, &grid, &up, &bed, manning_n, params.g)?;
     let dem = match &f.driftwood {
         Some(w) => Some(super::driftwood::build(
             w,
@@ -696,6 +1045,8 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
             &tree_zones,
             f.flow.density_kgm3,
             params.g,
+            f.time.end_s,
+            (f.initial.spinup_s == 0.0).then_some(&state),
         )?),
         None => None,
     };

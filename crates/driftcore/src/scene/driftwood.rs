@@ -1,12 +1,14 @@
 //! Scene → driftwood: log classes, obstacles (piers, trees), bank walls, supplies, DEM
 //! parameters; every value checked with its scene key.
-use super::schema::{DemSection, DriftwoodSection, SupplySection};
+use super::limits::{self, in_range, positive_up_to};
+use super::schema::{DemSection, DriftwoodSection, LogClassSection, SceneFile, SupplySection};
 use crate::coupling::Driftwood;
 use crate::dem::{
-    bank_walls, BranchPosition, DemParams, DemSystem, LogClass, Obstacle, Orientation, Placement,
-    RateSupply, Region, Rng, RootWadShape,
+    bank_walls, BranchPosition, DemParams, DemSystem, FluidField, FluidSample, LogClass, Obstacle,
+    Orientation, Placement, RateSupply, Region, Rng, RootWadShape,
 };
 use crate::error::{Error, Result};
+use crate::flow::FlowState;
 use crate::grid::Grid;
 use crate::model::{Pier, TreeZone};
 
@@ -20,12 +22,18 @@ fn pos(key: &str, v: f64, what: &str) -> Result<f64> {
 
 /// DEM parameters of the scene; `dt_dem` is checked later against the classes' limit.
 fn dem_params(d: &DemSection, rho: f64, g: f64) -> Result<DemParams> {
-    pos(
+    positive_up_to(
         "dem.normal_stiffness_n_per_m",
         d.normal_stiffness_n_per_m,
+        limits::MAX_STIFFNESS_N_PER_M,
         "normal contact stiffness [N/m]",
     )?;
-    pos("dem.stiffness_ratio", d.stiffness_ratio, "k_s/k_n [-]")?;
+    positive_up_to(
+        "dem.stiffness_ratio",
+        d.stiffness_ratio,
+        10.0,
+        "k_s/k_n [-]",
+    )?;
     if !(d.restitution > 0.0 && d.restitution <= 1.0) {
         return Err(Error::arg(
             "dem.restitution",
@@ -33,20 +41,20 @@ fn dem_params(d: &DemSection, rho: f64, g: f64) -> Result<DemParams> {
             "a coefficient of restitution in (0, 1]",
         ));
     }
-    if !(d.friction.is_finite() && d.friction >= 0.0) {
-        return Err(Error::arg(
-            "dem.friction",
-            d.friction,
-            "a friction coefficient ≥ 0",
-        ));
-    }
-    if !(d.bed_friction.is_finite() && d.bed_friction >= 0.0) {
-        return Err(Error::arg(
-            "dem.bed_friction",
-            d.bed_friction,
-            "a friction coefficient ≥ 0",
-        ));
-    }
+    in_range(
+        "dem.friction",
+        d.friction,
+        0.0,
+        limits::MAX_FRICTION,
+        "a friction coefficient",
+    )?;
+    in_range(
+        "dem.bed_friction",
+        d.bed_friction,
+        0.0,
+        limits::MAX_FRICTION,
+        "a friction coefficient",
+    )?;
     if !(d.dt_fraction > 0.0 && d.dt_fraction <= 0.5) {
         return Err(Error::arg(
             "dem.dt_fraction",
@@ -71,7 +79,226 @@ fn dem_params(d: &DemSection, rho: f64, g: f64) -> Result<DemParams> {
     })
 }
 
-fn classes(w: &DriftwoodSection) -> Result<Vec<LogClass>> {
+/// Size checks of a log class before any of its elements is placed: lengths, the diameter
+/// against the channel, and the element count in f64 against its bound, naming the part
+/// (stem, branch, root wad) that asks for too many.
+fn class_sizes(k: usize, c: &LogClassSection, width_m: f64, length_m: f64) -> Result<f64> {
+    let key = |n: &str| format!("driftwood.classes[{k}].{n}");
+    let longest = limits::MAX_LOG_LENGTH_M.min(0.5 * length_m);
+    positive_up_to(
+        &key("length_m"),
+        c.length_m,
+        longest,
+        &format!(
+            "stem length [m], at most {} m and half the channel length",
+            limits::MAX_LOG_LENGTH_M
+        ),
+    )?;
+    let widest = limits::MAX_LOG_DIAMETER_M.min(0.25 * width_m);
+    positive_up_to(
+        &key("diameter_m"),
+        c.diameter_m,
+        widest,
+        &format!(
+            "element diameter [m], at most {} m and a quarter of the channel width",
+            limits::MAX_LOG_DIAMETER_M
+        ),
+    )?;
+    let spacing = match c.spacing_m {
+        Some(sp) => in_range(
+            &key("spacing_m"),
+            sp,
+            0.01 * c.diameter_m,
+            c.diameter_m,
+            "element spacing [m] from 1 % of the diameter up to the diameter",
+        )?,
+        None => c.diameter_m,
+    };
+    let spacing_key = if c.spacing_m.is_some() {
+        key("spacing_m")
+    } else {
+        key("length_m")
+    };
+    let max = limits::MAX_ELEMENTS_PER_LOG;
+    let too_many = |what_key: &str, v: f64, n: f64| {
+        Error::arg(
+            what_key,
+            v,
+            &format!("a log of at most {max} elements (this part alone needs {n:.3e}); use a larger spacing_m or a shorter part"),
+        )
+    };
+    let stem = limits::elements_per_log(c.length_m, spacing, std::iter::empty(), None);
+    if stem > max {
+        return Err(too_many(
+            &spacing_key,
+            c.spacing_m.unwrap_or(c.length_m),
+            stem,
+        ));
+    }
+    let mut total = stem;
+    for (b, br) in c.branches.iter().enumerate() {
+        let bkey = format!("driftwood.classes[{k}].branches[{b}].length_m");
+        positive_up_to(
+            &bkey,
+            br.length_m,
+            longest,
+            "branch length [m], at most the longest stem",
+        )?;
+        let n = (br.length_m / spacing).round().max(1.0);
+        total += n;
+        if total > max {
+            return Err(too_many(&bkey, br.length_m, total));
+        }
+    }
+    if let Some(rw) = &c.root_wad {
+        let rkey = key("root_wad.radius_m");
+        positive_up_to(
+            &rkey,
+            rw.radius_m,
+            0.5 * longest,
+            "root wad radius [m], at most half the longest stem",
+        )?;
+        let ring = rw.shape.as_deref() == Some("ring");
+        let n =
+            limits::elements_per_log(0.0, spacing, std::iter::empty(), Some((rw.radius_m, ring)))
+                - 1.0;
+        total += n;
+        if total > max {
+            return Err(too_many(&rkey, rw.radius_m, total));
+        }
+    }
+    Ok(total)
+}
+
+/// What the driftwood of a scene asks for, counted before anything is allocated.
+pub struct Count {
+    pub logs: f64,
+    pub elements: f64,
+    pub tree_circles: f64,
+    pub main_key: String,
+    pub main_value: String,
+}
+
+/// Counts logs, elements and tree circles, checking every count against its bound.
+/// `width_m` is the channel width (the grid section's; a node file's is checked again at
+/// build).
+pub fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count> {
+    if w.supply.is_empty() {
+        return Err(Error::arg(
+            "driftwood.supply",
+            "none",
+            "at least one [[driftwood.supply]]: a [driftwood] section without a supply has no logs (remove the section for a run without driftwood)",
+        ));
+    }
+    let length = f.grid.length_m.unwrap_or(limits::MAX_CHANNEL_LENGTH_M);
+    let per_class: Vec<f64> = w
+        .classes
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            class_sizes(
+                k,
+                c,
+                width_m,
+                length.max(2.0 * c.length_m.min(limits::MAX_LOG_LENGTH_M)),
+            )
+        })
+        .collect::<Result<_>>()?;
+    let mut out = Count {
+        logs: 0.0,
+        elements: 0.0,
+        tree_circles: 0.0,
+        main_key: String::new(),
+        main_value: String::new(),
+    };
+    let mut largest = 0.0;
+    for (k, s) in w.supply.iter().enumerate() {
+        let (n, key, value) = match (s.count, s.rate_per_s) {
+            (Some(n), _) => (
+                n as f64,
+                format!("driftwood.supply[{k}].count"),
+                n.to_string(),
+            ),
+            (None, Some(rate)) => {
+                let rkey = format!("driftwood.supply[{k}].rate_per_s");
+                positive_up_to(&rkey, rate, limits::MAX_LOGS, "logs per second")?;
+                let until = s.until_s.unwrap_or(s.from_s);
+                in_range(
+                    &format!("driftwood.supply[{k}].until_s"),
+                    until,
+                    0.0,
+                    limits::MAX_TIME_S,
+                    "the end of a rate supply [s]",
+                )?;
+                in_range(
+                    &format!("driftwood.supply[{k}].from_s"),
+                    s.from_s,
+                    0.0,
+                    limits::MAX_TIME_S,
+                    "the start of a rate supply [s]",
+                )?;
+                (
+                    (rate * (until - s.from_s)).round().max(0.0),
+                    rkey,
+                    rate.to_string(),
+                )
+            }
+            (None, None) => (0.0, String::new(), String::new()),
+        };
+        if n > limits::MAX_LOGS {
+            return Err(Error::arg(
+                &key,
+                &value,
+                &format!(
+                    "at most {:e} logs per supply (this one gives {n:.3e})",
+                    limits::MAX_LOGS
+                ),
+            ));
+        }
+        out.logs += n;
+        let per_log = w
+            .classes
+            .iter()
+            .position(|c| c.name == s.class)
+            .map_or(0.0, |c| per_class[c]);
+        let e = n * per_log;
+        out.elements += e;
+        if e > largest {
+            largest = e;
+            out.main_key = key;
+            out.main_value = value;
+        }
+    }
+    if out.logs > limits::MAX_LOGS {
+        return Err(Error::arg(
+            "driftwood.supply",
+            out.logs,
+            &format!("at most {:e} logs in all supplies", limits::MAX_LOGS),
+        ));
+    }
+    if w.max_tree_obstacles > 10_000_000 {
+        return Err(Error::arg(
+            "driftwood.max_tree_obstacles",
+            w.max_tree_obstacles,
+            "at most 1e7 tree circles",
+        ));
+    }
+    if w.trees_are_obstacles {
+        let circles: f64 = f
+            .trees
+            .iter()
+            .map(|t| ((t.s_to_m - t.s_from_m) * (t.n_to_m - t.n_from_m) * t.density_per_m2).abs())
+            .sum();
+        out.tree_circles = if circles.is_finite() {
+            circles.min(w.max_tree_obstacles as f64)
+        } else {
+            w.max_tree_obstacles as f64
+        };
+    }
+    Ok(out)
+}
+
+fn classes(w: &DriftwoodSection, grid: &Grid) -> Result<Vec<LogClass>> {
     if w.classes.is_empty() {
         return Err(Error::arg(
             "driftwood.classes",
@@ -89,6 +316,8 @@ fn classes(w: &DriftwoodSection) -> Result<Vec<LogClass>> {
                 "a name not used by another class",
             ));
         }
+        let width = grid.n_cols[0] - grid.n_cols[grid.nj];
+        class_sizes(k, c, width, grid.length())?;
         let mut lc = LogClass::stem(
             &c.name,
             pos(&key("length_m"), c.length_m, "stem length [m]")?,
@@ -105,28 +334,28 @@ fn classes(w: &DriftwoodSection) -> Result<Vec<LogClass>> {
         if let Some(sp) = c.spacing_m {
             lc = lc.with_spacing(pos(&key("spacing_m"), sp, "element spacing [m]")?);
         }
-        if !(c.drag_coefficient.is_finite() && c.drag_coefficient >= 0.0) {
-            return Err(Error::arg(
-                &key("drag_coefficient"),
-                c.drag_coefficient,
-                "C_D ≥ 0",
-            ));
-        }
-        if !(c.added_mass_coefficient.is_finite() && c.added_mass_coefficient >= 0.0) {
-            return Err(Error::arg(
-                &key("added_mass_coefficient"),
-                c.added_mass_coefficient,
-                "C_M ≥ 0",
-            ));
-        }
+        in_range(
+            &key("drag_coefficient"),
+            c.drag_coefficient,
+            0.0,
+            limits::MAX_COEFFICIENT,
+            "C_D [-]",
+        )?;
+        in_range(
+            &key("added_mass_coefficient"),
+            c.added_mass_coefficient,
+            0.0,
+            limits::MAX_COEFFICIENT,
+            "C_M [-]",
+        )?;
         lc = lc
             .with_drag_coefficient(c.drag_coefficient)
             .with_added_mass_coefficient(c.added_mass_coefficient);
         if let Some(a2) = c.a2 {
-            lc.a2 = pos(&key("a2"), a2, "A₂ [-]")?;
+            lc.a2 = positive_up_to(&key("a2"), a2, limits::MAX_COEFFICIENT, "A₂ [-]")?;
         }
         if let Some(a3) = c.a3 {
-            lc.a3 = pos(&key("a3"), a3, "A₃ [-]")?;
+            lc.a3 = positive_up_to(&key("a3"), a3, limits::MAX_COEFFICIENT, "A₃ [-]")?;
         }
         for (b, br) in c.branches.iter().enumerate() {
             let bkey = |n: &str| format!("driftwood.classes[{k}].branches[{b}].{n}");
@@ -171,13 +400,18 @@ fn classes(w: &DriftwoodSection) -> Result<Vec<LogClass>> {
                 shape,
             );
         }
+        // The class's own check names its fields `log_class[NAME].FIELD`: give the scene key.
+        let internal = format!("log_class[{}].", c.name);
         lc.validate().map_err(|e| match e {
             Error::InvalidArgument {
                 name,
                 value,
                 allowed,
             } => Error::InvalidArgument {
-                name: format!("driftwood.classes[{k}] ({name})"),
+                name: match name.strip_prefix(&internal) {
+                    Some(field) => key(field),
+                    None => format!("driftwood.classes[{k}]"),
+                },
                 value,
                 allowed,
             },
@@ -233,6 +467,18 @@ fn placement(s: &SupplySection, k: usize, class: usize, grid: &Grid) -> Result<P
             "greater than n_from_m",
         ));
     }
+    let (left, right) = (grid.n_cols[0], grid.n_cols[grid.nj]);
+    for (n, v) in [("n_from_m", s.n_from_m), ("n_to_m", s.n_to_m)] {
+        if v > left || v < right {
+            return Err(Error::arg(
+                &key(n),
+                v,
+                &format!(
+                    "a position across the channel within [{right:.3}, {left:.3}] m (+ = left bank)"
+                ),
+            ));
+        }
+    }
     let orientation = match s.orientation.as_str() {
         "random" => Orientation::Random,
         "along_flow" => Orientation::AlongFlow { jitter_rad: 0.0 },
@@ -264,11 +510,15 @@ fn tree_obstacles(trees: &[TreeZone], grid: &Grid, seed: u64, cap: usize) -> Res
     let mut rng = Rng::new(seed ^ 0x7265_6573);
     for (k, t) in trees.iter().enumerate() {
         let a = 1.0 / t.density_per_m2.sqrt();
-        let ns = ((t.s_to_m - t.s_from_m) / a).floor().max(1.0) as usize;
-        let nn = ((t.n_to_m - t.n_from_m) / a).floor().max(1.0) as usize;
-        if out.len() + ns * nn > cap {
-            return Err(Error::arg(&format!("trees[{k}].density_per_m2"), t.density_per_m2, &format!("at most driftwood.max_tree_obstacles = {cap} tree circles in all (this zone needs {}); lower the density or raise the cap", ns * nn)));
+        // Counted in f64 and checked before the conversion to usize.
+        let (ns, nn) = (
+            ((t.s_to_m - t.s_from_m) / a).floor().max(1.0),
+            ((t.n_to_m - t.n_from_m) / a).floor().max(1.0),
+        );
+        if !(out.len() as f64 + ns * nn <= cap as f64) {
+            return Err(Error::arg(&format!("trees[{k}].density_per_m2"), t.density_per_m2, &format!("at most driftwood.max_tree_obstacles = {cap} tree circles in all (this zone needs {:.3e}); lower the density or raise the cap", ns * nn)));
         }
+        let (ns, nn) = (ns as usize, nn as usize);
         let (ds, dn) = (
             (t.s_to_m - t.s_from_m) / ns as f64,
             (t.n_to_m - t.n_from_m) / nn as f64,
@@ -296,9 +546,11 @@ pub fn build(
     trees: &[TreeZone],
     rho: f64,
     g: f64,
+    end_s: f64,
+    initial_state: Option<&FlowState>,
 ) -> Result<Driftwood> {
     let params = dem_params(d, rho, g)?;
-    let classes = classes(w)?;
+    let classes = classes(w, grid)?;
     if !(w.trapped_speed_ms.is_finite() && w.trapped_speed_ms >= 0.0) {
         return Err(Error::arg(
             "driftwood.trapped_speed_ms",
@@ -314,6 +566,7 @@ pub fn build(
         obstacles.extend(tree_obstacles(trees, grid, w.seed, w.max_tree_obstacles)?);
     }
     let [left, right] = grid.banks();
+    static_grid_work(&left, &right, &classes)?;
     let walls = bank_walls(&left, &right);
     let mut system = DemSystem::new(
         params.clone(),
@@ -321,6 +574,23 @@ pub fn build(
         obstacles.clone(),
         walls.clone(),
     )?;
+    let dt_dem = d.dt_s.unwrap_or_else(|| system.dt_dem());
+    let substeps = end_s / dt_dem;
+    if !(substeps <= limits::MAX_DEM_SUBSTEPS) {
+        let (key, value) = match d.dt_s {
+            Some(dt) => ("dem.dt_s", dt),
+            None => ("dem.normal_stiffness_n_per_m", d.normal_stiffness_n_per_m),
+        };
+        return Err(Error::arg(
+            key,
+            value,
+            &format!(
+                "a DEM sub-step that reaches time.end_s = {end_s} s in at most {:e} sub-steps: dt_dem = {:.3e} s needs {substeps:.3e} (lower the stiffness or raise dem.dt_fraction)",
+                limits::MAX_DEM_SUBSTEPS,
+                dt_dem
+            ),
+        ));
+    }
     if let Some(dt) = d.dt_s {
         let limit = system.dt_limit();
         if dt > limit {
@@ -329,11 +599,11 @@ pub fn build(
         system = DemSystem::new(
             DemParams {
                 dt_dem: Some(dt),
-                ..params
+                ..params.clone()
             },
-            classes,
-            obstacles,
-            walls,
+            classes.clone(),
+            obstacles.clone(),
+            walls.clone(),
         )?;
     }
     // Downstream exit: the centre is past the outlet section.
@@ -349,6 +619,7 @@ pub fn build(
     system.set_downstream_exit(move |x, y| (x - mx) * nx + (y - my) * ny > -margin);
     let mut slot_class = vec![];
     let mut initial = vec![];
+    let mut initial_keys = vec![];
     for (k, s) in w.supply.iter().enumerate() {
         let class = w
             .classes
@@ -381,6 +652,7 @@ pub fn build(
                 }
                 slot_class.extend(std::iter::repeat(class).take(n));
                 initial.push((pl, n, seed));
+                initial_keys.push(k);
             }
             (None, Some(rate)) => {
                 let rkey = format!("driftwood.supply[{k}].rate_per_s");
@@ -392,7 +664,11 @@ pub fn build(
                         "the end of a rate supply [s]",
                     )
                 })?;
-                if !(s.from_s.is_finite() && s.from_s >= 0.0 && until > s.from_s) {
+                if !(s.from_s.is_finite()
+                    && s.from_s >= 0.0
+                    && until > s.from_s
+                    && until <= limits::MAX_TIME_S)
+                {
                     return Err(Error::arg(
                         &format!("driftwood.supply[{k}].until_s"),
                         until,
@@ -412,6 +688,46 @@ pub fn build(
             }
         }
     }
+    // The initial supplies placed once now, on a copy, as they will be after the spin-up:
+    // a region that cannot hold its logs is a scene error here, not a failure after the
+    // spin-up. Without a spin-up the water is the initial state (dry cells refuse logs);
+    // with one, the water after it is not known yet and the region is taken as wet.
+    if !initial.is_empty() {
+        let mut trial = DemSystem::new(
+            DemParams {
+                dt_dem: d.dt_s,
+                ..params
+            },
+            classes,
+            obstacles,
+            walls,
+        )?;
+        let water = InitialWater {
+            grid,
+            state: initial_state,
+        };
+        for ((pl, n, seed), &k) in initial.iter().zip(&initial_keys) {
+            let before = trial.n_logs();
+            if let Err(e) = trial.supply_now(pl, *n, *seed, &water) {
+                let placed = match e {
+                    Error::Driftwood { log, .. } => log.saturating_sub(before),
+                    other => return Err(other),
+                };
+                return Err(Error::arg(
+                    &format!("driftwood.supply[{k}].count"),
+                    n,
+                    &format!(
+                        "logs that fit in the supply region without overlap{}: only {placed} could be placed (make the region s_from_m..s_to_m, n_from_m..n_to_m larger, or supply fewer logs)",
+                        if initial_state.is_some() {
+                            ", on wet cells of the initial state"
+                        } else {
+                            ""
+                        }
+                    ),
+                ));
+            }
+        }
+    }
     Ok(Driftwood::new(
         system,
         grid.n_cells(),
@@ -419,4 +735,68 @@ pub fn build(
         slot_class,
         initial,
     ))
+}
+
+/// Most cell visits of the DEM's static grid of the banks: it rasterises the bounding box of
+/// each bank segment at cells of 2 d_max, so long diagonal segments (cells hundreds of metres
+/// long) against small logs cost (length / 2d)² each.
+const MAX_STATIC_GRID_WORK: f64 = 5e7;
+
+/// Bounds the work (and memory) of the DEM's static grid before it is built.
+fn static_grid_work(left: &[[f64; 2]], right: &[[f64; 2]], classes: &[LogClass]) -> Result<()> {
+    let d_max = classes.iter().map(|c| c.diameter_m).fold(0.0, f64::max);
+    let (cell, reach) = (2.0 * d_max, 1.01 * d_max);
+    let mut work = 0.0;
+    let mut longest: f64 = 0.0;
+    for bank in [left, right] {
+        for w in bank.windows(2) {
+            let (dx, dy) = ((w[1][0] - w[0][0]).abs(), (w[1][1] - w[0][1]).abs());
+            longest = longest.max(dx.hypot(dy));
+            work += ((dx + 2.0 * reach) / cell + 2.0) * ((dy + 2.0 * reach) / cell + 2.0);
+        }
+    }
+    if !(work <= MAX_STATIC_GRID_WORK) {
+        return Err(Error::arg(
+            "grid.cells_along",
+            left.len().saturating_sub(1),
+            &format!(
+                "bank segments short enough for the DEM's contact grid of logs {d_max} m in diameter: the longest cell side along the banks is {longest:.4e} m, which needs {work:.3e} cell visits (at most {MAX_STATIC_GRID_WORK:e}); use more cells along the channel"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The water a trial supply sees: the initial state, or (None) a channel wet everywhere.
+struct InitialWater<'a> {
+    grid: &'a Grid,
+    state: Option<&'a FlowState>,
+}
+
+impl FluidField for InitialWater<'_> {
+    fn sample(&self, x: f64, y: f64, hint: usize) -> Option<FluidSample> {
+        let (cell, _, _) = self.grid.locate(x, y, hint)?;
+        let (depth, u, v) = match self.state {
+            Some(st) => {
+                let h = st.h[cell];
+                if h > 0.0 {
+                    (h, st.hu[cell] / h, st.hv[cell] / h)
+                } else {
+                    (0.0, 0.0, 0.0)
+                }
+            }
+            None => (1e3, 0.0, 0.0),
+        };
+        Some(FluidSample {
+            u,
+            v,
+            depth,
+            bed: self.grid.z_bed[cell],
+            cell,
+        })
+    }
+
+    fn n_cells(&self) -> usize {
+        self.grid.n_cells()
+    }
 }

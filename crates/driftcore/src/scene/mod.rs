@@ -7,6 +7,7 @@
 //! `Error::SceneValue` with the line of that key in the file.
 pub mod build;
 pub mod driftwood;
+pub mod limits;
 pub mod schema;
 
 use crate::error::{Error, Result};
@@ -17,12 +18,85 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone)]
 pub struct Scene {
     pub file: SceneFile,
+    /// The text that was parsed: the user's text with every override applied (stored in the
+    /// output as the scene that ran).
     pub text: String,
     /// Where it came from: a path, or `<string>`.
     pub source: String,
     /// Directory that relative paths in the scene are resolved against.
     pub base_dir: PathBuf,
+    /// The user's own text, before any override: error lines refer to it.
+    pub user_text: String,
+    /// The overrides applied to `user_text`, in order (`--set`, sweeps, Python).
+    pub overrides: Vec<Override>,
 }
+
+/// One `KEY=VALUE` override of a scene.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Override {
+    pub key: String,
+    pub value: String,
+}
+
+impl std::fmt::Display for Override {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "--set {}={}",
+            crate::error::one_line(&self.key),
+            crate::error::one_line(&self.value)
+        )
+    }
+}
+
+impl Override {
+    /// Whether an error about `key` concerns this override (the same key, a key inside it,
+    /// or the table that holds it).
+    fn touches(&self, key: &str) -> bool {
+        let within = |a: &str, b: &str| {
+            a == b || a.starts_with(&format!("{b}.")) || a.starts_with(&format!("{b}["))
+        };
+        within(key, &self.key) || within(&self.key, key)
+    }
+}
+
+/// One segment of a dotted key: `name` or `name[index]`.
+struct Segment<'a> {
+    name: &'a str,
+    index: Option<usize>,
+}
+
+/// Splits `grid.cells_along` / `piers[0].width_m` / `boundaries.upstream.hydrograph[1]`.
+fn parse_key(key: &str) -> Option<Vec<Segment<'_>>> {
+    let valid = |n: &str| {
+        !n.is_empty()
+            && n.chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    };
+    let mut out = vec![];
+    for part in key.split('.') {
+        let seg = match part.split_once('[') {
+            None => Segment {
+                name: part,
+                index: None,
+            },
+            Some((name, rest)) => {
+                let index = rest.strip_suffix(']')?.trim().parse::<usize>().ok()?;
+                Segment {
+                    name,
+                    index: Some(index),
+                }
+            }
+        };
+        if !valid(seg.name) {
+            return None;
+        }
+        out.push(seg);
+    }
+    (!out.is_empty()).then_some(out)
+}
+
+const KEY_FORM: &str = "a dotted key of the scene such as grid.cells_along, piers[0].width_m or boundaries.upstream.hydrograph[1]";
 
 impl Scene {
     /// Reads and parses a scene file.
@@ -37,161 +111,423 @@ impl Scene {
 
     /// Parses scene text; `source` names it in messages.
     pub fn from_toml(text: &str, source: &str, base_dir: &Path) -> Result<Scene> {
-        let file: SceneFile = toml::from_str(text).map_err(|e| {
-            let line = e.span().map_or(0, |s| line_of_offset(text, s.start));
-            Error::SceneSyntax {
-                file: source.to_string(),
-                line,
-                message: e.message().trim().replace('\n', " "),
-            }
-        })?;
-        Ok(Scene {
-            file,
-            text: text.to_string(),
+        Scene::parse(
+            text.to_string(),
+            source,
+            base_dir,
+            text.to_string(),
+            Vec::new(),
+        )
+    }
+
+    fn parse(
+        text: String,
+        source: &str,
+        base_dir: &Path,
+        user_text: String,
+        overrides: Vec<Override>,
+    ) -> Result<Scene> {
+        let mut scene = Scene {
+            file: match toml::from_str::<SceneFile>(&text) {
+                Ok(f) => f,
+                Err(e) => {
+                    let mut message = e.message().trim().to_string();
+                    // Name the key whose value is wrong when the parser did not.
+                    if let Some(key) = e.span().and_then(|sp| key_at_offset(&text, sp.start)) {
+                        if !message.contains(&key) {
+                            message = format!("`{key}`: {message}");
+                        }
+                    }
+                    let (line, from) = match e.span() {
+                        Some(span) => {
+                            let merged_line = line_of_offset(&text, span.start);
+                            user_line_of(&user_text, &text, merged_line, &overrides)
+                        }
+                        None => (0, None),
+                    };
+                    return Err(Error::SceneSyntax {
+                        file: source.to_string(),
+                        line,
+                        message: match from {
+                            Some(o) => format!("{message} (from {o})"),
+                            None => message,
+                        },
+                    });
+                }
+            },
+            text: String::new(),
             source: source.to_string(),
             base_dir: base_dir.to_path_buf(),
-        })
+            user_text,
+            overrides,
+        };
+        scene.text = text;
+        Ok(scene)
     }
 
     /// Turns a builder's `InvalidArgument` naming a scene key into a `SceneValue` with the
-    /// key's line; other errors pass through.
+    /// key's line in the user's text, and the override that set it, if one did; other errors
+    /// pass through.
     pub fn locate_error(&self, e: Error) -> Error {
         match e {
             Error::InvalidArgument {
                 name,
                 value,
                 allowed,
-            } => Error::SceneValue {
-                file: self.source.clone(),
-                line: key_line(&self.text, &name),
-                key: name,
-                value,
-                allowed,
-            },
+            } => {
+                let from = self.overrides.iter().rev().find(|o| o.touches(&name));
+                let line = match from {
+                    // Set by an override: the line only when the key itself is in the text.
+                    Some(_) => key_span_line(&self.user_text, &name, true),
+                    None => key_line(&self.user_text, &name),
+                };
+                Error::SceneValue {
+                    file: self.source.clone(),
+                    line,
+                    value: match from {
+                        Some(o) => format!("{value} (from {o})"),
+                        None => value,
+                    },
+                    key: name,
+                    allowed,
+                }
+            }
             other => other,
         }
     }
 
-    /// Sets a value by dotted key (`grid.cells_along`, `piers[0].width_m`) from TOML text of the
-    /// value, re-parsing the scene; used by sweeps and by `--set`.
+    /// Sets a value by dotted key (`grid.cells_along`, `piers[0].width_m`,
+    /// `boundaries.upstream.hydrograph[1]`) from TOML text of the value, re-parsing the scene;
+    /// used by sweeps and by `--set`. The edit keeps the rest of the text as it is, and error
+    /// lines keep referring to the user's own text.
     pub fn with_override(&self, key: &str, value_toml: &str) -> Result<Scene> {
-        let mut doc: toml::Table = toml::from_str(&self.text).map_err(|e| Error::SceneSyntax {
+        let o = Override {
+            key: key.to_string(),
+            value: value_toml.to_string(),
+        };
+        let bad = |allowed: &str| Error::SceneValue {
             file: self.source.clone(),
             line: 0,
-            message: e.to_string(),
-        })?;
+            key: key.to_string(),
+            value: format!("{value_toml} (from {o})"),
+            allowed: allowed.to_string(),
+        };
+        let segments = parse_key(key).ok_or_else(|| bad(KEY_FORM))?;
+        // The value through the `toml` parser (one value, any form), then printed inline on
+        // one line, so an edit never adds lines.
         let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value_toml}"))
-            .map_err(|_| {
-                Error::arg(
-                    key,
-                    value_toml,
-                    "a TOML value (number, string in quotes, array)",
-                )
-            })?
-            .remove("v")
-            .expect("parsed v");
-        set_path(&mut doc, key, value)?;
-        let text =
-            toml::to_string(&doc).map_err(|e| Error::arg(key, value_toml, &e.to_string()))?;
-        Scene::from_toml(
-            &text,
-            &format!("{} (with {key} = {value_toml})", self.source),
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .ok_or_else(|| bad("a TOML value (number, string in quotes, array)"))?;
+        let value: toml_edit::Value = value
+            .to_string()
+            .parse()
+            .map_err(|_| bad("a TOML value (number, string in quotes, array)"))?;
+        let mut doc: toml_edit::DocumentMut =
+            self.text
+                .parse()
+                .map_err(|e: toml_edit::TomlError| Error::SceneSyntax {
+                    file: self.source.clone(),
+                    line: 0,
+                    message: e.message().to_string(),
+                })?;
+        set_path(doc.as_item_mut(), &segments, value).map_err(|allowed| bad(&allowed))?;
+        let mut overrides = self.overrides.clone();
+        overrides.push(o);
+        Scene::parse(
+            doc.to_string(),
+            &self.source,
             &self.base_dir,
+            self.user_text.clone(),
+            overrides,
         )
     }
 }
 
-fn set_path(doc: &mut toml::Table, key: &str, value: toml::Value) -> Result<()> {
-    let parts: Vec<&str> = key.split('.').collect();
-    let mut table = doc;
-    for (k, part) in parts.iter().enumerate() {
-        let (name, index) = match part.find('[') {
-            Some(b) => (
-                &part[..b],
-                part[b + 1..part.len() - 1].parse::<usize>().ok(),
-            ),
-            None => (*part, None),
-        };
-        let last = k + 1 == parts.len();
-        if last && index.is_none() {
-            table.insert(name.to_string(), value);
+/// Sets `segments` below `item` to `value`, keeping the decoration (comments, spacing) of a
+/// value it replaces. Missing tables are created; array elements must exist.
+fn set_path(
+    mut item: &mut toml_edit::Item,
+    segments: &[Segment<'_>],
+    mut value: toml_edit::Value,
+) -> std::result::Result<(), String> {
+    for (k, seg) in segments.iter().enumerate() {
+        let last = k + 1 == segments.len();
+        let table = item
+            .as_table_like_mut()
+            .ok_or_else(|| format!("`{}` is a value, not a table", seg.name))?;
+        if last && seg.index.is_none() {
+            match table.get_mut(seg.name) {
+                Some(toml_edit::Item::Value(old)) => {
+                    *value.decor_mut() = old.decor().clone();
+                    *old = value;
+                }
+                Some(toml_edit::Item::None) | None => {
+                    table.insert(seg.name, toml_edit::Item::Value(value));
+                }
+                Some(_) => {
+                    return Err(format!(
+                        "a key that holds a value; `{}` is a whole table",
+                        seg.name
+                    ))
+                }
+            }
             return Ok(());
         }
-        let entry = table
-            .entry(name.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        let next = match (entry, index) {
-            (toml::Value::Table(t), None) => t,
-            (toml::Value::Array(a), Some(i)) if i < a.len() => match &mut a[i] {
-                toml::Value::Table(t) => t,
-                _ => return Err(Error::arg(key, "?", "a key inside a table")),
-            },
-            _ => {
-                return Err(Error::arg(
-                    key,
-                    "?",
-                    "an existing table or array element of the scene",
-                ))
+        if table.get(seg.name).is_none() {
+            if seg.index.is_some() {
+                return Err(format!(
+                    "an existing array: `{}` is not in the scene",
+                    seg.name
+                ));
             }
-        };
-        if last {
-            return Err(Error::arg(key, "?", "a key, not a whole table"));
+            table.insert(seg.name, toml_edit::Item::Table(toml_edit::Table::new()));
         }
-        table = next;
+        let entry = table.get_mut(seg.name).expect("present or just inserted");
+        item = match seg.index {
+            None => entry,
+            Some(i) => match entry {
+                toml_edit::Item::ArrayOfTables(a) => {
+                    let n = a.len();
+                    let t = a
+                        .get_mut(i)
+                        .ok_or_else(|| format!("an index below {n} (`{}` has {n})", seg.name))?;
+                    // A table inside an array of tables: keep walking from it.
+                    return set_path_in_table(t, &segments[k + 1..], value, seg.name, i);
+                }
+                toml_edit::Item::Value(toml_edit::Value::Array(a)) => {
+                    let n = a.len();
+                    let elem = a
+                        .get_mut(i)
+                        .ok_or_else(|| format!("an index below {n} (`{}` has {n})", seg.name))?;
+                    if last {
+                        *value.decor_mut() = elem.decor().clone();
+                        *elem = value;
+                        return Ok(());
+                    }
+                    match elem {
+                        toml_edit::Value::InlineTable(t) => {
+                            let mut wrapped = toml_edit::Item::Value(
+                                toml_edit::Value::InlineTable(std::mem::take(t)),
+                            );
+                            let r = set_path(&mut wrapped, &segments[k + 1..], value);
+                            if let toml_edit::Item::Value(toml_edit::Value::InlineTable(back)) =
+                                wrapped
+                            {
+                                *t = back;
+                            }
+                            return r;
+                        }
+                        _ => return Err(format!("`{}[{i}]` is a value, not a table", seg.name)),
+                    }
+                }
+                _ => return Err(format!("`{}` is not an array", seg.name)),
+            },
+        };
     }
     Ok(())
 }
 
+fn set_path_in_table(
+    t: &mut toml_edit::Table,
+    rest: &[Segment<'_>],
+    value: toml_edit::Value,
+    name: &str,
+    i: usize,
+) -> std::result::Result<(), String> {
+    if rest.is_empty() {
+        return Err(format!("a key inside `{name}[{i}]`, not the whole table"));
+    }
+    let mut wrapped = toml_edit::Item::Table(std::mem::take(t));
+    let r = set_path(&mut wrapped, rest, value);
+    if let toml_edit::Item::Table(back) = wrapped {
+        *t = back;
+    }
+    r
+}
+
 /// 1-based line of a byte offset.
 fn line_of_offset(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())]
-        .bytes()
-        .filter(|&b| b == b'\n')
+    let mut end = offset.min(text.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
         .count()
         + 1
 }
 
-/// Line of a dotted key (`boundaries.upstream.discharge_m3s`, `piers[1].width_m`) in TOML text,
-/// or of its table header when the key itself is absent; 0 if neither is found.
-pub fn key_line(text: &str, key: &str) -> usize {
-    let (table, leaf) = match key.rfind('.') {
-        Some(k) => (&key[..k], &key[k + 1..]),
-        None => ("", key),
+/// The user's line for a line of the text with overrides applied, and the override that
+/// wrote it when it is not a line of the user's text. The two texts differ only by the lines
+/// the overrides changed or added, so matching equal lines in order (a longest common
+/// subsequence) gives the user's line of every other line.
+fn user_line_of<'a>(
+    user: &str,
+    merged: &str,
+    merged_line: usize,
+    overrides: &'a [Override],
+) -> (usize, Option<&'a Override>) {
+    if overrides.is_empty() {
+        return (merged_line, None);
+    }
+    let a: Vec<&str> = user.lines().collect();
+    let b: Vec<&str> = merged.lines().collect();
+    let target = merged_line.saturating_sub(1);
+    let line_text = b.get(target).copied().unwrap_or("");
+    let blame = || {
+        // The override whose last key segment starts this line, else the last one.
+        overrides
+            .iter()
+            .rev()
+            .find(|o| {
+                let leaf = o.key.rsplit('.').next().unwrap_or(&o.key);
+                let leaf = leaf.split('[').next().unwrap_or(leaf);
+                line_text.trim_start().starts_with(leaf)
+            })
+            .or(overrides.last())
     };
-    let mut current = String::new();
-    let mut array_counts: std::collections::HashMap<String, usize> = Default::default();
-    let mut header_line = 0;
-    for (n, raw) in text.lines().enumerate() {
-        let line = raw.split('#').next().unwrap_or("").trim();
-        if let Some(name) = line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]")) {
-            let name = name.trim().to_string();
-            let idx = array_counts.entry(name.clone()).or_insert(0);
-            current = format!("{name}[{idx}]");
-            *idx += 1;
-        } else if let Some(name) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
-            current = name.trim().to_string();
-        } else if let Some((k, _)) = line.split_once('=') {
-            let k = k.trim();
-            let full = if current.is_empty() {
-                k.to_string()
+    // O(n m) table; scenes are short, and a very long text falls back to the blame alone.
+    if a.len().saturating_mul(b.len()) > 4_000_000 {
+        return (0, blame());
+    }
+    let (n, m) = (a.len(), b.len());
+    let mut lcs = vec![0u32; (n + 1) * (m + 1)];
+    for i in (0..n).rev() {
+        for j in (0..m).rev() {
+            lcs[i * (m + 1) + j] = if a[i] == b[j] {
+                lcs[(i + 1) * (m + 1) + j + 1] + 1
             } else {
-                format!("{current}.{k}")
+                lcs[(i + 1) * (m + 1) + j].max(lcs[i * (m + 1) + j + 1])
             };
-            if full == key || (current == table && k == leaf) {
-                return n + 1;
-            }
-            continue;
-        } else {
-            continue;
-        }
-        if current == table || key.starts_with(&format!("{current}.")) && header_line == 0 {
-            header_line = n + 1;
-        }
-        if current == table {
-            header_line = n + 1;
         }
     }
-    header_line
+    let (mut i, mut j) = (0, 0);
+    while i < n && j < m {
+        if a[i] == b[j] {
+            if j == target {
+                return (i + 1, None);
+            }
+            i += 1;
+            j += 1;
+        } else if lcs[(i + 1) * (m + 1) + j] >= lcs[i * (m + 1) + j + 1] {
+            i += 1;
+        } else {
+            if j == target {
+                break;
+            }
+            j += 1;
+        }
+    }
+    (0, blame())
+}
+
+/// The dotted key (with indices) whose key or value holds byte `offset` of `text`, the
+/// innermost one; None when the text does not parse as TOML or no key holds it.
+fn key_at_offset(text: &str, offset: usize) -> Option<String> {
+    fn walk(
+        table: &dyn toml_edit::TableLike,
+        prefix: &str,
+        offset: usize,
+        best: &mut Option<String>,
+    ) {
+        let within = |r: Option<std::ops::Range<usize>>| {
+            r.is_some_and(|r| r.start <= offset && offset <= r.end)
+        };
+        for (k, item) in table.iter() {
+            let path = if prefix.is_empty() {
+                k.to_string()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            let key_span = table.key(k).and_then(|kk| kk.span());
+            match item {
+                toml_edit::Item::Value(v) => {
+                    if within(key_span.clone()) || within(v.span()) {
+                        *best = Some(path.clone());
+                    }
+                    if let toml_edit::Value::InlineTable(t) = v {
+                        walk(t, &path, offset, best);
+                    }
+                }
+                toml_edit::Item::Table(t) => walk(t, &path, offset, best),
+                toml_edit::Item::ArrayOfTables(a) => {
+                    for (i, t) in a.iter().enumerate() {
+                        walk(t, &format!("{path}[{i}]"), offset, best);
+                    }
+                }
+                toml_edit::Item::None => {}
+            }
+        }
+    }
+    let doc = toml_edit::ImDocument::parse(text).ok()?;
+    let mut best = None;
+    walk(doc.as_table(), "", offset, &mut best);
+    best
+}
+
+/// Line of a dotted key (`boundaries.upstream.discharge_m3s`, `piers[1].width_m`,
+/// `driftwood.classes[0].branches[1].length_m`) in TOML text, or of the innermost table
+/// that holds it when the key itself is absent; 0 if neither is in the text.
+pub fn key_line(text: &str, key: &str) -> usize {
+    key_span_line(text, key, false)
+}
+
+/// [`key_line`]; with `exact`, 0 unless the key itself is in the text.
+fn key_span_line(text: &str, key: &str, exact: bool) -> usize {
+    let Ok(doc) = toml_edit::ImDocument::parse(text) else {
+        return 0;
+    };
+    // Keys may also name a table with a suffix the builders add, e.g. `trees[0]`.
+    let path = key.split(' ').next().unwrap_or(key);
+    let Some(segments) = parse_key(path) else {
+        return 0;
+    };
+    let mut best: Option<std::ops::Range<usize>> = None;
+    let mut table: &dyn toml_edit::TableLike = doc.as_table();
+    for (k, seg) in segments.iter().enumerate() {
+        let last = k + 1 == segments.len();
+        let Some((key, entry)) = table.get_key_value(seg.name) else {
+            break;
+        };
+        let mut here = key.span().or_else(|| entry.span());
+        if let (toml_edit::Item::Table(t), None) = (entry, seg.index) {
+            here = t.span().or(here);
+        }
+        let next: Option<&dyn toml_edit::TableLike> = match seg.index {
+            None => entry.as_table_like(),
+            Some(i) => match entry {
+                toml_edit::Item::ArrayOfTables(a) => a.get(i).map(|t| {
+                    here = t.span().or(here.clone());
+                    t as &dyn toml_edit::TableLike
+                }),
+                toml_edit::Item::Value(toml_edit::Value::Array(a)) => match a.get(i) {
+                    Some(v) => {
+                        here = v.span().or(here);
+                        v.as_inline_table().map(|t| t as &dyn toml_edit::TableLike)
+                    }
+                    None => None,
+                },
+                _ => None,
+            },
+        };
+        if here.is_some() {
+            best = here;
+        }
+        if last {
+            return best.map_or(0, |r| line_of_offset(text, r.start));
+        }
+        match next {
+            Some(n) => table = n,
+            None => break,
+        }
+    }
+    if exact {
+        0
+    } else {
+        best.map_or(0, |r| line_of_offset(text, r.start))
+    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,42 @@
 //! The scene file: TOML, one section per concern. Every field documents its unit and default;
 //! unknown keys are errors (`deny_unknown_fields`).
-use serde::Deserialize;
+use serde::{Deserialize, Deserializer};
+
+/// A `[a, b]` pair that refuses arrays of any other length (serde's fixed-size arrays ignore
+/// extra elements).
+fn exact_pair<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    pair_of(&v).map_err(serde::de::Error::custom)
+}
+
+fn pair_of(v: &[f64]) -> Result<[f64; 2], String> {
+    match v {
+        [a, b] => Ok([*a, *b]),
+        _ => Err(format!(
+            "expected an array of exactly 2 numbers, found {} of them",
+            v.len()
+        )),
+    }
+}
+
+/// A list of `[a, b]` rows, each exactly two numbers.
+fn exact_pairs<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
+    let rows = Option::<Vec<Vec<f64>>>::deserialize(d)?;
+    rows.map(|rows| {
+        rows.iter()
+            .enumerate()
+            .map(|(k, r)| {
+                pair_of(r).map_err(|e| {
+                    serde::de::Error::custom(format!(
+                        "row {} (from 1): {e}: [time_s, discharge_m3s]",
+                        k + 1
+                    ))
+                })
+            })
+            .collect()
+    })
+    .transpose()
+}
 
 fn d_width() -> f64 {
     50.0
@@ -149,7 +185,7 @@ pub struct GridSection {
     #[serde(default)]
     pub distortion: f64,
     /// World position of the upstream end of the centreline [m]; [0, 0].
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_pair")]
     pub origin_m: [f64; 2],
     /// `file`: path of the node file, relative to the scene file.
     pub path: Option<String>,
@@ -273,7 +309,7 @@ pub struct InitialSection {
     /// `level`: uniform water level [m] (dry where the bed is higher).
     pub level_m: Option<f64>,
     /// `depth` / `level`: uniform velocity [m/s]; [0, 0].
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exact_pair")]
     pub velocity_ms: [f64; 2],
     /// `dam_break`: dam position along the centreline [m] and the levels either side [m].
     pub dam_s_m: Option<f64>,
@@ -330,6 +366,7 @@ pub struct UpstreamSection {
     /// Constant discharge [m³/s].
     pub discharge_m3s: Option<f64>,
     /// Hydrograph: [[time_s, discharge_m3s], ...], linear in between.
+    #[serde(default, deserialize_with = "exact_pairs")]
     pub hydrograph: Option<Vec<[f64; 2]>>,
 }
 
