@@ -297,11 +297,9 @@ fn node_file_errors_name_the_file_the_node_and_the_quantity() {
     std::fs::write(d.join("nodes.txt"), "100000 100000\n0 0 0\n").unwrap();
     let o = driftwood(&["check", "scene.toml"], d);
     assert_eq!(o.code, 2, "{}", o.stderr);
-    assert!(
-        o.stderr.contains("nodes.txt") && o.stderr.contains("grid.path"),
-        "{}",
-        o.stderr
-    );
+    for s in ["nodes.txt", "line 1", "ni nj"] {
+        assert!(o.stderr.contains(s), "{s}: {}", o.stderr);
+    }
     // A bad value: the node (i, j) and the quantity.
     let mut nodes = String::from("2 1\n");
     for i in 0..=2 {

@@ -109,10 +109,17 @@ pub fn one_line(text: &str) -> std::borrow::Cow<'_, str> {
 
 impl Error {
     /// Shorthand for an API argument error.
+    /// A number whose plain form is long (1e308 prints 309 digits) is given as `1e308`.
     pub fn arg(name: &str, value: impl std::fmt::Display, allowed: &str) -> Self {
+        let mut value = value.to_string();
+        if value.len() > 24 {
+            if let Ok(v) = value.parse::<f64>() {
+                value = format!("{v:e}");
+            }
+        }
         Error::InvalidArgument {
             name: name.into(),
-            value: value.to_string(),
+            value,
             allowed: allowed.into(),
         }
     }

@@ -161,7 +161,7 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
         if size / n as f64 <= limits::MIN_CELL_SIZE_M {
             return Err(Error::arg(
                 key,
-                n,
+                format!("{n} (over {size:e} m)"),
                 &format!(
                     "cells at least {} m {what} the channel (this gives {:.3e} m)",
                     limits::MIN_CELL_SIZE_M,

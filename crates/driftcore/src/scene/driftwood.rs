@@ -269,6 +269,13 @@ pub fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count>
             out.main_value = value;
         }
     }
+    if out.logs < 1.0 {
+        return Err(Error::arg(
+            "driftwood.supply",
+            out.logs,
+            "supplies that give at least one log (rate_per_s × (until_s − from_s) rounds to the number of logs)",
+        ));
+    }
     if out.logs > limits::MAX_LOGS {
         return Err(Error::arg(
             "driftwood.supply",

@@ -120,7 +120,11 @@ pub fn in_range(key: &str, v: f64, lo: f64, hi: f64, what: &str) -> Result<f64> 
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
-        Err(Error::arg(key, v, &format!("{what} in [{lo}, {hi}]")))
+        Err(Error::arg(
+            key,
+            v,
+            &format!("{what}: a finite number in [{lo}, {hi}]"),
+        ))
     }
 }
 
@@ -132,7 +136,7 @@ pub fn positive_up_to(key: &str, v: f64, hi: f64, what: &str) -> Result<f64> {
         Err(Error::arg(
             key,
             v,
-            &format!("{what}: a number in (0, {hi}]"),
+            &format!("{what}: a finite number > 0 and at most {hi}"),
         ))
     }
 }
