@@ -22,6 +22,12 @@ pub fn compare(a: Args, load: impl Fn(&Path) -> Result<Scene, Error>) -> Result<
     for s in &scenes {
         ensemble::check(s, &ensemble::seed_specs(a.first_seed, 1, a.overrides)[0])?;
     }
+    // The CSV is checked against the scenes before the runs (never replaces one).
+    let out = a
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("compare.csv"));
+    driftcore::output::check_output_files(&[("the runs CSV", &out)], a.scenes)?;
     let specs = ensemble::seed_specs(a.first_seed, a.seeds, a.overrides);
     let labels: Vec<String> = a
         .scenes
@@ -71,7 +77,6 @@ pub fn compare(a: Args, load: impl Fn(&Path) -> Result<Scene, Error>) -> Result<
             means[0] / means[1]
         );
     }
-    let out = a.output.unwrap_or_else(|| PathBuf::from("compare.csv"));
     ensemble::write_csv(&out, &rows)?;
     println!("wrote {} ({} runs)", out.display(), rows.len());
     if rows.iter().all(|(_, o)| o.error.is_some()) {

@@ -86,13 +86,6 @@ pub fn run(a: EnsembleArgs, sets: &[(String, String)]) -> Result<(), Error> {
             message: format!("cannot create the output directory: {e}"),
         })?;
     }
-    let specs = sweep.specs(a.first_seed, a.seeds);
-    let jobs: Vec<(&Scene, RunSpec)> = specs.iter().map(|s| (&scene, s.clone())).collect();
-    let label = |k: usize| point_label(&specs[k].overrides, &swept);
-    let outcomes = crate::runs::run_jobs(&jobs, label, a.quiet);
-    let points = ensemble::summarise(&outcomes, a.confidence)?;
-    print_table(&points, &swept, a.confidence);
-
     let with = |suffix: &str| {
         let name = prefix.file_name().unwrap_or_default().to_string_lossy();
         prefix.with_file_name(format!("{name}{suffix}"))
@@ -104,6 +97,21 @@ pub fn run(a: EnsembleArgs, sets: &[(String, String)]) -> Result<(), Error> {
         .to_string_lossy()
         .into_owned();
     let (runs_csv, summary_csv, png) = (with("_runs.csv"), with("_summary.csv"), with(".png"));
+    driftcore::output::check_output_files(
+        &[
+            ("the runs CSV", &runs_csv),
+            ("the summary CSV", &summary_csv),
+            ("the figure", &png),
+        ],
+        &[a.scene.clone()],
+    )?;
+    let specs = sweep.specs(a.first_seed, a.seeds);
+    let jobs: Vec<(&Scene, RunSpec)> = specs.iter().map(|s| (&scene, s.clone())).collect();
+    let label = |k: usize| point_label(&specs[k].overrides, &swept);
+    let outcomes = crate::runs::run_jobs(&jobs, label, a.quiet);
+    let points = ensemble::summarise(&outcomes, a.confidence)?;
+    print_table(&points, &swept, a.confidence);
+
     let rows: Vec<_> = outcomes.into_iter().map(|o| (stem.clone(), o)).collect();
     ensemble::write_csv(&runs_csv, &rows)?;
     let labelled: Vec<_> = points.iter().map(|p| (stem.clone(), p.clone())).collect();

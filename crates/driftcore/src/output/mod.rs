@@ -96,7 +96,7 @@ pub use self::csv::CsvWriter;
 pub use self::hdf5::{
     FlowFrame, GridData, LogFrame, LogLayout, OutputWriter, LAYOUT_VERSION, LOG_STATE_NAMES,
 };
-pub use self::paths::{check_output_paths, OutputPaths};
+pub use self::paths::{check_output_files, check_output_paths, OutputPaths};
 pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep, RunFile, Series};
 
 #[cfg(test)]

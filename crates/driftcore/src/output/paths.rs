@@ -82,30 +82,15 @@ fn writable(path: &Path, id: &Path) -> Result<()> {
     }
 }
 
-/// Checks the output of a run at `h5` (with its sidecars `.xmf` and `.csv`) against the
-/// run's `inputs`, before anything is written. Nothing is changed on disk.
-pub fn check_output_paths(h5: &Path, inputs: &[PathBuf]) -> Result<OutputPaths> {
-    let paths = OutputPaths {
-        h5: h5.to_path_buf(),
-        xmf: h5.with_extension("xmf"),
-        csv: h5.with_extension("csv"),
-    };
-    let named = [
-        ("the HDF5 output", &paths.h5),
-        ("the XDMF sidecar", &paths.xmf),
-        ("the diagnostics CSV", &paths.csv),
-    ];
-    let mut ids = vec![];
-    for (what, p) in named {
+/// Checks files a command will write (`outputs`, each with what it is) against its `inputs`
+/// and each other, before anything is written: distinct files, none an input, none a
+/// directory, each writable. Nothing is changed on disk.
+pub fn check_output_files(outputs: &[(&str, &Path)], inputs: &[PathBuf]) -> Result<()> {
+    let mut ids: Vec<(&str, PathBuf)> = vec![];
+    for &(what, p) in outputs {
         let id = identity(p)?;
         if let Some((other, _)) = ids.iter().find(|(_, o)| o == &id) {
-            return Err(err(
-                h5,
-                format!(
-                    "{what} would be the same file as {other} ({}): give the output a name ending in .h5",
-                    p.display()
-                ),
-            ));
+            return Err(err(p, format!("{what} would be the same file as {other}")));
         }
         for input in inputs {
             if identity(input).ok().as_ref() == Some(&id) {
@@ -120,7 +105,7 @@ pub fn check_output_paths(h5: &Path, inputs: &[PathBuf]) -> Result<OutputPaths> 
         }
         ids.push((what, id));
     }
-    for ((what, p), (_, id)) in named.iter().zip(&ids) {
+    for (&(what, p), (_, id)) in outputs.iter().zip(&ids) {
         writable(p, id).map_err(|e| match e {
             Error::Output { path, message } => Error::Output {
                 path,
@@ -129,6 +114,34 @@ pub fn check_output_paths(h5: &Path, inputs: &[PathBuf]) -> Result<OutputPaths> 
             other => other,
         })?;
     }
+    Ok(())
+}
+
+/// Checks the output of a run at `h5` (with its sidecars `.xmf` and `.csv`) against the
+/// run's `inputs`, before anything is written. Nothing is changed on disk.
+pub fn check_output_paths(h5: &Path, inputs: &[PathBuf]) -> Result<OutputPaths> {
+    let paths = OutputPaths {
+        h5: h5.to_path_buf(),
+        xmf: h5.with_extension("xmf"),
+        csv: h5.with_extension("csv"),
+    };
+    check_output_files(
+        &[
+            ("the HDF5 output", &paths.h5),
+            ("the XDMF sidecar", &paths.xmf),
+            ("the diagnostics CSV", &paths.csv),
+        ],
+        inputs,
+    )
+    .map_err(|e| match e {
+        Error::Output { path, message } if message.contains("same file") => Error::Output {
+            path,
+            message: format!(
+                "{message}: a run writes NAME.h5, NAME.xmf and NAME.csv; give the output a name ending in .h5"
+            ),
+        },
+        other => other,
+    })?;
     Ok(paths)
 }
 

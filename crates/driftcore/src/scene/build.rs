@@ -231,9 +231,26 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 half_width_m,
                 height_m,
             } => BedFeature::ParabolicBump {
-                centre_s_m: finite(&key("centre_s_m"), centre_s_m)?,
-                half_width_m: finite_pos(&key("half_width_m"), half_width_m, "half width [m]")?,
-                height_m: finite(&key("height_m"), height_m)?,
+                centre_s_m: in_range(
+                    &key("centre_s_m"),
+                    centre_s_m,
+                    -limits::MAX_CHANNEL_LENGTH_M,
+                    limits::MAX_CHANNEL_LENGTH_M,
+                    "position [m]",
+                )?,
+                half_width_m: positive_up_to(
+                    &key("half_width_m"),
+                    half_width_m,
+                    limits::MAX_CHANNEL_LENGTH_M,
+                    "half width [m]",
+                )?,
+                height_m: in_range(
+                    &key("height_m"),
+                    height_m,
+                    -limits::MAX_ELEVATION_M,
+                    limits::MAX_ELEVATION_M,
+                    "height [m]",
+                )?,
             },
             BedFeatureSection::GaussianHill {
                 s_m,
@@ -241,10 +258,33 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 radius_m,
                 height_m,
             } => BedFeature::GaussianHill {
-                s_m: finite(&key("s_m"), s_m)?,
-                n_m: finite(&key("n_m"), n_m)?,
-                radius_m: finite_pos(&key("radius_m"), radius_m, "radius [m]")?,
-                height_m: finite(&key("height_m"), height_m)?,
+                s_m: in_range(
+                    &key("s_m"),
+                    s_m,
+                    -limits::MAX_CHANNEL_LENGTH_M,
+                    limits::MAX_CHANNEL_LENGTH_M,
+                    "position [m]",
+                )?,
+                n_m: in_range(
+                    &key("n_m"),
+                    n_m,
+                    -limits::MAX_CHANNEL_LENGTH_M,
+                    limits::MAX_CHANNEL_LENGTH_M,
+                    "position [m]",
+                )?,
+                radius_m: positive_up_to(
+                    &key("radius_m"),
+                    radius_m,
+                    limits::MAX_CHANNEL_LENGTH_M,
+                    "radius [m]",
+                )?,
+                height_m: in_range(
+                    &key("height_m"),
+                    height_m,
+                    -limits::MAX_ELEVATION_M,
+                    limits::MAX_ELEVATION_M,
+                    "height [m]",
+                )?,
             },
             BedFeatureSection::Macdonald {
                 length_m,
@@ -252,14 +292,30 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 manning_n,
                 depth_scale,
             } => BedFeature::MacDonald {
-                depth_scale: finite_pos(&key("depth_scale"), depth_scale, "depth scale [-]")?,
-                length_m: finite_pos(&key("length_m"), length_m, "reach length [m]")?,
-                unit_discharge_m2s: finite_pos(
+                depth_scale: positive_up_to(
+                    &key("depth_scale"),
+                    depth_scale,
+                    1e3,
+                    "depth scale [-]",
+                )?,
+                length_m: positive_up_to(
+                    &key("length_m"),
+                    length_m,
+                    limits::MAX_CHANNEL_LENGTH_M,
+                    "reach length [m]",
+                )?,
+                unit_discharge_m2s: positive_up_to(
                     &key("unit_discharge_m2s"),
                     unit_discharge_m2s,
+                    limits::MAX_DISCHARGE_M3S,
                     "unit discharge [m²/s]",
                 )?,
-                manning_n: finite_pos(&key("manning_n"), manning_n, "Manning n [s m^-1/3]")?,
+                manning_n: positive_up_to(
+                    &key("manning_n"),
+                    manning_n,
+                    limits::MAX_MANNING_N,
+                    "Manning n [s m^-1/3]",
+                )?,
             },
             BedFeatureSection::Paraboloid {
                 x_m,
@@ -267,10 +323,28 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 a_m,
                 h0_m,
             } => BedFeature::Paraboloid {
-                x_m: finite(&key("x_m"), x_m)?,
-                y_m: finite(&key("y_m"), y_m)?,
-                a_m: finite_pos(&key("a_m"), a_m, "radius [m]")?,
-                h0_m: finite(&key("h0_m"), h0_m)?,
+                x_m: in_range(
+                    &key("x_m"),
+                    x_m,
+                    -limits::MAX_COORDINATE_M,
+                    limits::MAX_COORDINATE_M,
+                    "coordinate [m]",
+                )?,
+                y_m: in_range(
+                    &key("y_m"),
+                    y_m,
+                    -limits::MAX_COORDINATE_M,
+                    limits::MAX_COORDINATE_M,
+                    "coordinate [m]",
+                )?,
+                a_m: positive_up_to(&key("a_m"), a_m, limits::MAX_CHANNEL_LENGTH_M, "radius [m]")?,
+                h0_m: in_range(
+                    &key("h0_m"),
+                    h0_m,
+                    -limits::MAX_ELEVATION_M,
+                    limits::MAX_ELEVATION_M,
+                    "depth [m]",
+                )?,
             },
         });
     }
@@ -968,7 +1042,13 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
     };
     let reference_run = match &f.driftwood {
         Some(w) => {
-            let count = super::driftwood::count(w, f, f.grid.width_m)?;
+            // A node file's width is known only once it is read: checked again at build.
+            let width = if f.grid.kind == GridKind::File {
+                limits::MAX_CHANNEL_WIDTH_M
+            } else {
+                f.grid.width_m
+            };
+            let count = super::driftwood::count(w, f, width)?;
             estimate.logs = count.logs;
             estimate.elements = count.elements;
             estimate.tree_circles = count.tree_circles;

@@ -90,8 +90,9 @@ fn class_sizes(k: usize, c: &LogClassSection, width_m: f64, length_m: f64) -> Re
         c.length_m,
         longest,
         &format!(
-            "stem length [m], at most {} m and half the channel length",
-            limits::MAX_LOG_LENGTH_M
+            "stem length [m], at most {} m and half the channel length ({:.4} m)",
+            limits::MAX_LOG_LENGTH_M,
+            length_m
         ),
     )?;
     let widest = limits::MAX_LOG_DIAMETER_M.min(0.25 * width_m);
@@ -100,8 +101,9 @@ fn class_sizes(k: usize, c: &LogClassSection, width_m: f64, length_m: f64) -> Re
         c.diameter_m,
         widest,
         &format!(
-            "element diameter [m], at most {} m and a quarter of the channel width",
-            limits::MAX_LOG_DIAMETER_M
+            "element diameter [m], at most {} m and a quarter of the channel width ({:.4} m)",
+            limits::MAX_LOG_DIAMETER_M,
+            width_m
         ),
     )?;
     let spacing = match c.spacing_m {
@@ -190,19 +192,20 @@ pub fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count>
             "at least one [[driftwood.supply]]: a [driftwood] section without a supply has no logs (remove the section for a run without driftwood)",
         ));
     }
-    let length = f.grid.length_m.unwrap_or(limits::MAX_CHANNEL_LENGTH_M);
+    // The channel length as the grid section gives it (a node file's is checked at build).
+    let g = &f.grid;
+    let length = match g.kind {
+        super::schema::GridKind::Straight => {
+            g.length_m.unwrap_or(0.0) + g.straight_in_m + g.straight_out_m
+        }
+        super::schema::GridKind::File => limits::MAX_CHANNEL_LENGTH_M,
+        _ => g.bends as f64 * g.wavelength_m / 2.0 + g.straight_in_m + g.straight_out_m,
+    };
     let per_class: Vec<f64> = w
         .classes
         .iter()
         .enumerate()
-        .map(|(k, c)| {
-            class_sizes(
-                k,
-                c,
-                width_m,
-                length.max(2.0 * c.length_m.min(limits::MAX_LOG_LENGTH_M)),
-            )
-        })
+        .map(|(k, c)| class_sizes(k, c, width_m, length))
         .collect::<Result<_>>()?;
     let mut out = Count {
         logs: 0.0,
@@ -295,7 +298,7 @@ pub fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count>
             .trees
             .iter()
             .map(|t| ((t.s_to_m - t.s_from_m) * (t.n_to_m - t.n_from_m) * t.density_per_m2).abs())
-            .sum();
+            .fold(0.0, |a, b| a + b);
         out.tree_circles = if circles.is_finite() {
             circles.min(w.max_tree_obstacles as f64)
         } else {
@@ -774,7 +777,8 @@ fn static_grid_work(left: &[[f64; 2]], right: &[[f64; 2]], classes: &[LogClass])
     Ok(())
 }
 
-/// The water a trial supply sees: the initial state, or (None) a channel wet everywhere.
+/// The water a trial supply sees: the initial state, or (None) a channel wet everywhere
+/// with a unit velocity along it.
 struct InitialWater<'a> {
     grid: &'a Grid,
     state: Option<&'a FlowState>,
@@ -792,7 +796,13 @@ impl FluidField for InitialWater<'_> {
                     (0.0, 0.0, 0.0)
                 }
             }
-            None => (1e3, 0.0, 0.0),
+            // Wet everywhere, flowing along the channel (so that "along_flow" logs are
+            // placed along it, as after a spin-up).
+            None => {
+                let (s, _) = self.grid.cell_sn(cell);
+                let t = self.grid.tangent_at(s);
+                (1e3, t[0], t[1])
+            }
         };
         Some(FluidSample {
             u,

@@ -546,6 +546,66 @@ mod tests {
         assert_eq!(key_line(TEXT, "grid.cells_along"), 2);
     }
 
+    /// A whole scene (it parses): piers[1].s_m on line 9, piers[1].width_m on line 11.
+    fn full() -> String {
+        "title = \"x\"\n[grid]\nkind = \"straight\"\nwidth_m = -1\n[[piers]]\ns_m = 1\nn_m = 0\n[[piers]]\ns_m = 2\nn_m = 0\nwidth_m = 0\n[boundaries.upstream]\nkind = \"wall\"\n[boundaries.downstream]\nkind = \"wall\"\n[initial]\nkind = \"depth\"\n[time]\nend_s = 1.0\n".to_string()
+    }
+
+    #[test]
+    fn key_lines_of_nested_arrays_of_tables() {
+        let t = "[driftwood]\n[[driftwood.classes]]\nname = \"a\"\n[[driftwood.classes.branches]]\nlength_m = 1\n[[driftwood.classes.branches]]\nlength_m = 2\n[[driftwood.classes]]\nname = \"b\"\n";
+        assert_eq!(key_line(t, "driftwood.classes[0].branches[1].length_m"), 7);
+        assert_eq!(key_line(t, "driftwood.classes[1].name"), 9);
+        assert_eq!(key_line(t, "driftwood.classes[1].length_m"), 8);
+        assert_eq!(key_span_line(t, "driftwood.classes[1].length_m", true), 0);
+    }
+
+    #[test]
+    fn malformed_override_keys_are_errors_not_panics() {
+        let s = Scene::from_toml(&full(), "s.toml", Path::new(".")).unwrap();
+        for key in [
+            "piers[=1",
+            "a[é",
+            "piers[",
+            "[grid]",
+            "grid..x",
+            "",
+            "piers[0",
+            "piers[x].s_m",
+        ] {
+            let e = s.with_override(key, "1").unwrap_err();
+            assert!(matches!(e, Error::SceneValue { .. }), "{key}: {e}");
+            assert!(e.to_string().contains("--set"), "{key}: {e}");
+        }
+    }
+
+    #[test]
+    fn override_errors_keep_the_users_lines() {
+        let s = Scene::from_toml(&full(), "s.toml", Path::new(".")).unwrap();
+        // A key added to [grid] (a new line there) and a changed value: the rest keeps its
+        // user line, and a type error on the added line names the override.
+        let o = s
+            .with_override("grid.cells_along", "3")
+            .and_then(|o| o.with_override("piers[1].s_m", "5"))
+            .unwrap();
+        assert!(o.text.contains("s_m = 5"));
+        let e = o.locate_error(Error::arg("piers[1].width_m", 0, "x"));
+        assert!(e.to_string().starts_with("s.toml: line 11:"), "{e}");
+        let e = o.locate_error(Error::arg("piers[1].s_m", 5, "x"));
+        assert!(
+            e.to_string().contains("line 9") && e.to_string().contains("--set piers[1].s_m=5"),
+            "{e}"
+        );
+        let e = s.with_override("grid.cells_along", "\"many\"").unwrap_err();
+        let m = e.to_string();
+        assert!(
+            !m.contains("line")
+                && m.contains("--set grid.cells_along")
+                && m.contains("grid.cells_along"),
+            "{m}"
+        );
+    }
+
     #[test]
     fn syntax_error_names_line() {
         let e = Scene::from_toml("[grid]\nkind = \n", "s.toml", Path::new(".")).unwrap_err();
