@@ -183,6 +183,23 @@ const ROWS: &[Row] = &[
     ("overlapping piers", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 0.0\n[[piers]]\ns_m = 100.5\nn_m = 0.5\n", &[], &["`piers[1].s_m`", "piers[0]"]),
     ("pier wider than the channel", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 0.0\nwidth_m = 25.0\n", &[], &["`piers[0].width_m`"]),
     ("dry depth 1e308", false, &[("manning_n = 0.04", "manning_n = 0.04\ndry_depth_m = 1e308")], "", &[], &["`flow.dry_depth_m`"]),
+    // Supplies that give no log.
+    (
+        "a rate supply without until_s",
+        true,
+        &[("count = 2", "rate_per_s = 1.0")],
+        "",
+        &[],
+        &["`driftwood.supply[0].until_s`", "missing"],
+    ),
+    (
+        "a count of 0",
+        true,
+        &[("count = 2", "count = 0")],
+        "",
+        &[],
+        &["`driftwood.supply[0].count`"],
+    ),
     // --set: the override is named.
     ("a bad --set value", false, &[], "", &["grid.cells_along=0"], &["`grid.cells_along`", "--set grid.cells_along=0"]),
     ("a --set key not in the schema", false, &[], "", &["grid.colour=1"], &["grid.colour", "--set grid.colour=1"]),

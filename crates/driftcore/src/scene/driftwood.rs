@@ -217,6 +217,13 @@ pub fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count>
     let mut largest = 0.0;
     for (k, s) in w.supply.iter().enumerate() {
         let (n, key, value) = match (s.count, s.rate_per_s) {
+            (Some(0), None) => {
+                return Err(Error::arg(
+                    &format!("driftwood.supply[{k}].count"),
+                    0,
+                    "at least 1 log",
+                ))
+            }
             (Some(n), _) => (
                 n as f64,
                 format!("driftwood.supply[{k}].count"),
@@ -225,7 +232,13 @@ pub fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count>
             (None, Some(rate)) => {
                 let rkey = format!("driftwood.supply[{k}].rate_per_s");
                 positive_up_to(&rkey, rate, limits::MAX_LOGS, "logs per second")?;
-                let until = s.until_s.unwrap_or(s.from_s);
+                let until = s.until_s.ok_or_else(|| {
+                    Error::arg(
+                        &format!("driftwood.supply[{k}].until_s"),
+                        "missing",
+                        "the end of a rate supply [s]",
+                    )
+                })?;
                 in_range(
                     &format!("driftwood.supply[{k}].until_s"),
                     until,
@@ -240,6 +253,13 @@ pub fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count>
                     limits::MAX_TIME_S,
                     "the start of a rate supply [s]",
                 )?;
+                if until <= s.from_s {
+                    return Err(Error::arg(
+                        &format!("driftwood.supply[{k}].until_s"),
+                        until,
+                        &format!("a time after from_s = {} s", s.from_s),
+                    ));
+                }
                 (
                     (rate * (until - s.from_s)).round().max(0.0),
                     rkey,
