@@ -183,6 +183,17 @@ const ROWS: &[Row] = &[
     ("overlapping piers", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 0.0\n[[piers]]\ns_m = 100.5\nn_m = 0.5\n", &[], &["`piers[1].s_m`", "piers[0]"]),
     ("pier wider than the channel", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 0.0\nwidth_m = 25.0\n", &[], &["`piers[0].width_m`"]),
     ("dry depth 1e308", false, &[("manning_n = 0.04", "manning_n = 0.04\ndry_depth_m = 1e308")], "", &[], &["`flow.dry_depth_m`"]),
+    (
+        "an end time that needs 1e9 flow steps",
+        false,
+        &[
+            ("end_s = 2.0", "end_s = 1e9"),
+            ("interval_s = 1.0", "interval_s = 100000.0"),
+        ],
+        "",
+        &[],
+        &["`time.end_s`", "flow steps"],
+    ),
     // Supplies that give no log.
     (
         "a rate supply without until_s",

@@ -988,6 +988,55 @@ fn time_bounds(f: &SceneFile) -> Result<()> {
     Ok(())
 }
 
+/// An order-of-magnitude bound on the adaptive flow steps of the spin-up and the run, so that
+/// `check` and `run` never start a run that cannot finish: the CFL step of the initial state,
+/// dt ≈ C · min √A / (4 max(|u| + √(g h))), with h at least 1 m (a dry start fills later),
+/// must reach `initial.spinup_s + time.end_s` in at most `limits::MAX_FLOW_STEPS` steps.
+fn flow_steps_bound(f: &SceneFile, grid: &Grid, state: &FlowState, g: f64, cfl: f64) -> Result<()> {
+    if f.time.fixed_dt_s.is_some() {
+        return Ok(()); // counted exactly in time_bounds
+    }
+    let side = grid
+        .metrics
+        .area
+        .iter()
+        .fold(f64::MAX, |a, &b| a.min(b))
+        .sqrt();
+    let speed = (0..grid.n_cells())
+        .map(|c| {
+            let h = state.h[c];
+            let u = if h > 0.0 {
+                state.hu[c].hypot(state.hv[c]) / h
+            } else {
+                0.0
+            };
+            u + (g * h.max(1.0)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    let mut dt = cfl * side / (4.0 * speed);
+    if let Some(max) = f.time.max_dt_s {
+        dt = dt.min(max);
+    }
+    let total = f.initial.spinup_s + f.time.end_s;
+    let steps = total / dt;
+    if !(steps <= limits::MAX_FLOW_STEPS) {
+        let (key, value) = if f.initial.spinup_s > f.time.end_s {
+            ("initial.spinup_s", f.initial.spinup_s)
+        } else {
+            ("time.end_s", f.time.end_s)
+        };
+        return Err(Error::arg(
+            key,
+            value,
+            &format!(
+                "a run of at most about {:e} flow steps: with cells of {side:.3e} m the CFL step is about {dt:.3e} s, so initial.spinup_s + time.end_s = {total:e} s needs about {steps:.3e}",
+                limits::MAX_FLOW_STEPS
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Builds the model of a scene. Errors name the key and its line.
 pub fn build_model(scene: &Scene) -> Result<Model> {
     build_model_inner(scene).map_err(|e| scene.locate_error(e))
@@ -1116,6 +1165,7 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
         params.g,
         params.max_speed,
     )?;
+    flow_steps_bound(f, &grid, &state, params.g, params.cfl)?;
     let dem = match &f.driftwood {
         Some(w) => Some(super::driftwood::build(
             w,

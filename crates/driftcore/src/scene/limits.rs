@@ -58,6 +58,8 @@ pub const MAX_TIME_S: f64 = 1e9;
 pub const MAX_SAVED_STEPS: f64 = 100_000.0;
 /// Most flow steps of a fixed step (`time.end_s / time.fixed_dt_s`).
 pub const MAX_FIXED_STEPS: f64 = 1e9;
+/// Most adaptive flow steps of spin-up and run, estimated from the initial CFL step.
+pub const MAX_FLOW_STEPS: f64 = 1e9;
 /// Most DEM sub-steps of a run (`time.end_s / dt_dem`).
 pub const MAX_DEM_SUBSTEPS: f64 = 1e9;
 /// Largest normal contact stiffness [N/m].
