@@ -265,9 +265,21 @@ fn set_path(
                 Some(toml_edit::Item::None) | None => {
                     table.insert(seg.name, toml_edit::Item::Value(value));
                 }
+                // a whole array of tables replaced by an array (`piers=[]`), a whole table by
+                // an inline table (`flow.eddy_viscosity={alpha = 0.1}`)
+                Some(old @ toml_edit::Item::ArrayOfTables(_))
+                    if matches!(value, toml_edit::Value::Array(_)) =>
+                {
+                    *old = toml_edit::Item::Value(value);
+                }
+                Some(old @ toml_edit::Item::Table(_))
+                    if matches!(value, toml_edit::Value::InlineTable(_)) =>
+                {
+                    *old = toml_edit::Item::Value(value);
+                }
                 Some(_) => {
                     return Err(format!(
-                        "a key that holds a value; `{}` is a whole table",
+                        "a key that holds a value, an array for an array of tables or an inline table for a table; `{}` is a whole table",
                         seg.name
                     ))
                 }
@@ -558,6 +570,25 @@ mod tests {
         assert_eq!(key_line(t, "driftwood.classes[1].name"), 9);
         assert_eq!(key_line(t, "driftwood.classes[1].length_m"), 8);
         assert_eq!(key_span_line(t, "driftwood.classes[1].length_m", true), 0);
+    }
+
+    #[test]
+    fn an_array_of_tables_can_be_replaced_whole() {
+        let s = Scene::from_toml(&full(), "s.toml", Path::new(".")).unwrap();
+        let o = s.with_override("piers", "[]").unwrap();
+        assert!(!o.text.contains("[[piers]]"), "{}", o.text);
+        let o = s.with_override("piers", "[{s_m = 7, n_m = 0}]").unwrap();
+        assert!(
+            !o.text.contains("[[piers]]") && o.text.contains("s_m = 7"),
+            "{}",
+            o.text
+        );
+        let o = s
+            .with_override("grid", "{kind = \"straight\", width_m = 9}")
+            .unwrap();
+        assert!(o.text.contains("width_m = 9") && !o.text.contains("width_m = -1"));
+        // a scalar is not a table
+        assert!(s.with_override("piers", "3").is_err());
     }
 
     #[test]
