@@ -27,15 +27,16 @@ run: $(STAMP)
 	cargo run --release -p driftcli -- run scenes/paper/meander_piers.toml -o meander_piers.h5
 
 # The whole test suite: Rust unit, validation and CLI tests, then the Python package
-# (built and installed into .venv with HDF5 linked in) and its pytest suite.
+# (built and installed into .venv with HDF5 linked in; in the workspace's target/, so the
+# bundled HDF5 the Rust tests built is not built again) and its pytest suite.
 test: $(STAMP)
 	cargo test --release --workspace
-	$(PY) -m pip install --quiet ./crates/driftpy
+	CARGO_TARGET_DIR=$(CURDIR)/target $(PY) -m pip install --quiet ./crates/driftpy
 	$(VENV)/bin/pytest tests/python -q
 
 # The Python package alone.
 python: $(STAMP)
-	$(PY) -m pip install --quiet ./crates/driftpy
+	CARGO_TARGET_DIR=$(CURDIR)/target $(PY) -m pip install --quiet ./crates/driftpy
 
 bench: $(STAMP)
 	cargo bench
