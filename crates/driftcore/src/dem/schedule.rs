@@ -170,10 +170,7 @@ impl DemSystem {
         let n = self.bodies.len();
         let live = |b: &super::system::Body| b.state != LogState::Passed;
         let t0 = self.time_s;
-        let supply_due = self
-            .supplies
-            .iter()
-            .any(|s| s.may_place_in(t0, t0 + dt_flow));
+        let supply_due = self.supplies.iter().any(|s| s.may_place_by(t0 + dt_flow));
         let mut split = Split {
             supply_due,
             ..Default::default()
@@ -238,7 +235,7 @@ impl DemSystem {
             for s in self
                 .supplies
                 .iter()
-                .filter(|s| s.may_place_in(t0, t0 + dt_flow))
+                .filter(|s| s.may_place_by(t0 + dt_flow))
             {
                 let (lo, hi) = s.region_bbox();
                 supply_boxes.push(([lo[0] - grow, lo[1] - grow], [hi[0] + grow, hi[1] + grow]));

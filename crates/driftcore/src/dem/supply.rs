@@ -337,9 +337,9 @@ impl RateState {
     pub(crate) fn done(&self) -> bool {
         self.placed >= self.total
     }
-    /// Whether this supply may place a log at some time in `[t0, t1]` (a log that is due
-    /// and waits for room counts).
-    pub(crate) fn may_place_in(&self, _t0: f64, t1: f64) -> bool {
+    /// Whether this supply may place a log at some time up to `t1` (a log that is due and
+    /// waits for room counts).
+    pub(crate) fn may_place_by(&self, t1: f64) -> bool {
         !self.done() && t1 >= self.supply.t_start_s
     }
     /// Bounding box of the region the log centres are placed in.

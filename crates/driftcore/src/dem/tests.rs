@@ -456,9 +456,9 @@ fn log_released_in_uniform_flow_follows_the_drag_ode() {
 
 // ----- pier and rotation ----------------------------------------------------------------
 
-#[test]
-fn log_pushed_against_a_pier_comes_to_rest_without_penetrating() {
-    let field = Field::new([-10.0, -10.0], [50.0, 20.0], 1.0, |_, _| (1.0, 0.0, 2.0));
+/// A 2 m log at rest across the flow (along y), 3 m upstream of a pier of radius 0.25 m at
+/// (10, 5); k_n = 1e6.
+fn log_across_the_flow_before_a_pier() -> DemSystem {
     let class = LogClass::stem("log", 2.0, 0.2, 0.7);
     let params = DemParams {
         k_n: 1e6,
@@ -466,16 +466,19 @@ fn log_pushed_against_a_pier_comes_to_rest_without_penetrating() {
     };
     let pier = Obstacle::circle([10.0, 5.0], 0.25);
     let mut dem = DemSystem::new(params, vec![class], vec![pier], vec![]).unwrap();
-    dem.add_log(
-        0,
-        Pose {
-            x: 7.0,
-            y: 5.0,
-            theta: std::f64::consts::FRAC_PI_2,
-        },
-        Twist::default(),
-    )
-    .unwrap();
+    let pose = Pose {
+        x: 7.0,
+        y: 5.0,
+        theta: std::f64::consts::FRAC_PI_2,
+    };
+    dem.add_log(0, pose, Twist::default()).unwrap();
+    dem
+}
+
+#[test]
+fn log_pushed_against_a_pier_comes_to_rest_without_penetrating() {
+    let field = Field::new([-10.0, -10.0], [50.0, 20.0], 1.0, |_, _| (1.0, 0.0, 2.0));
+    let mut dem = log_across_the_flow_before_a_pier();
     let rep = run(&mut dem, &field, 0.05, 30.0);
     let t = dem.twist(0);
     assert!(
@@ -504,19 +507,7 @@ fn a_log_at_rest_against_a_pier_sleeps_keeps_loading_the_flow_and_wakes_when_the
             2.0,
         )
     });
-    let class = LogClass::stem("log", 2.0, 0.2, 0.7);
-    let params = DemParams {
-        k_n: 1e6,
-        ..DemParams::default()
-    };
-    let pier = Obstacle::circle([10.0, 5.0], 0.25);
-    let mut dem = DemSystem::new(params, vec![class], vec![pier], vec![]).unwrap();
-    let pose = Pose {
-        x: 7.0,
-        y: 5.0,
-        theta: std::f64::consts::FRAC_PI_2,
-    };
-    dem.add_log(0, pose, Twist::default()).unwrap();
+    let mut dem = log_across_the_flow_before_a_pier();
     let mut reaction = vec![[0.0; 2]; field.n_cells()];
     let mut asleep_at = None;
     let mut last = StepReport::default();
