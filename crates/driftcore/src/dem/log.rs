@@ -6,7 +6,7 @@
 //!
 //! * Element mass, the left-hand side of eqs. (1)–(2): `m = ρ (σ/ρ + C_M) A₃ d³`.
 //! * Body mass `M = N m`; centre of mass = mean of the offsets (equal masses, eq. 8);
-//!   rotational inertia about it `I = m Σ |r_i − r_g|²` (eq. 9 times `N m`, see `integrate`).
+//!   rotational inertia about it `I = m Σ |r_i − r_g|²` (eq. 9 times `N m`, see `rigid_body`).
 //! * Draft: a floating sphere of density ratio `s = σ/ρ` sinks until the submerged volume
 //!   fraction equals `s`. The fraction of a sphere of diameter `d` submerged to depth `h` is
 //!   `f(x) = x² (3 − 2x)`, `x = h/d` (spherical cap `π h² (3R − h)/3` over `π d³/6`); the draft

@@ -16,7 +16,7 @@
 //! elements of one log are then made to move as one rigid body, eqs. (6)–(10), which for
 //! equal element masses is the rigid-body dynamics of point masses
 //! `T ← T + dt ΣF/M`, `ω ← ω + dt Σ r×F / I`, `u_i = T + ω × r_i` (the correspondence with
-//! the printed equations, including the 1/N of eq. 9, is worked out in [`integrate`]).
+//! the printed equations, including the 1/N of eq. 9, is worked out in [`rigid_body`]).
 //!
 //! The DEM does not know the flow solver: it sees the water through [`FluidField`] and
 //! hands back, per flow cell, the drag impulse it exchanged ([`DemSystem::advance`]).
@@ -71,7 +71,7 @@
 //!   neighbour list's, a function of the positions at its build), every sum over the
 //!   elements of a log sequentially; logs are updated in parallel over fixed chunks (a
 //!   function of the logs, not of the threads), and only order-independent reductions (max,
-//!   integer counts, bit OR) are taken across them (`broad_phase`, `integrate`).
+//!   integer counts, bit OR) are taken across them (`broad_phase`, `schedule`).
 //! * **Cost**: a sub-step is two parallel passes (pairs, then logs) over chunks of ~512
 //!   elements, so small scenes fork little. Nothing is allocated in a sub-step once the
 //!   buffers have grown (supplying logs allocates); a scene with no log and no supply to
@@ -95,11 +95,15 @@
 //! ```
 mod broad_phase;
 pub mod contact;
-pub mod integrate;
+pub mod drag;
+pub mod grounding;
 pub mod log;
 pub mod obstacles;
 pub mod params;
+pub mod pipeline;
+pub mod rigid_body;
 mod schedule;
+pub mod state;
 pub mod supply;
 pub mod system;
 pub mod timing;
@@ -107,12 +111,15 @@ pub mod timing;
 #[cfg(test)]
 mod tests;
 
-pub use integrate::{bed_friction_update, rigid_velocity_update, BodyAccum, StepReport};
+pub use grounding::bed_friction_update;
 pub use log::{Branch, BranchPosition, LogClass, LogShape, RootWad, RootWadShape};
 pub use obstacles::{bank_walls, polyline_walls, Obstacle, Wall, WallSide};
 pub use params::{DampingMass, DemParams};
+pub use pipeline::StepReport;
+pub use rigid_body::{rigid_velocity_update, BodyAccum};
+pub use state::{LogState, Pose, Twist};
 pub use supply::{Orientation, Placement, RateSupply, Region, Rng, SupplyVelocity};
-pub use system::{Clusters, DemSystem, ExitPredicate, LogState, Pose, Twist};
+pub use system::{Clusters, DemSystem, ExitPredicate};
 pub use timing::DemTimings;
 
 /// What the DEM needs to know about the water at a point.

@@ -18,7 +18,8 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use super::obstacles::STATIC_WALL;
-use super::system::{DemSystem, LogState, Pose, Twist};
+use super::state::{LogState, Pose, Twist};
+use super::system::DemSystem;
 use super::FluidField;
 use crate::error::{Error, Result};
 

@@ -1,9 +1,9 @@
-//! Doing only the work that changes the answer: which logs of a flow step need the contact
-//! sub-steps and which may take long steps of their own (local time stepping).
+//! Local time stepping: which logs of a flow step need the contact sub-steps and which may
+//! take long steps of their own.
 //!
 //! The contact law needs `dt_dem` ≈ 1/20 of a contact duration (~10⁻⁴ s), but a log that
 //! touches nothing feels only drag, bed friction and the dry-cell rule, which the log update
-//! integrates semi-implicitly at any step (`integrate`). So at the start of each flow step
+//! integrates semi-implicitly at any step (`drag`, `grounding`). So at the start of each flow step
 //! the logs are split:
 //!
 //! * a log is **free** for the flow step when, over the whole step, nothing can come within
@@ -29,37 +29,12 @@
 //! Both groups end the flow step at the same time, so nothing needs bringing to a common
 //! time. The split is a function of the state only (never of the threads), so results stay
 //! bitwise identical for any number of threads. With `DemParams::local_steps` off every log
-//! takes every sub-step: the uniform reference the tests and benches compare against.
-use super::system::{BodyScratch, DemSystem, LogState};
-use super::FluidField;
+use super::PassMode;
+use crate::dem::state::{Body, LogState};
+use crate::dem::system::{DemSystem, NEIGHBOUR_SKIN};
 
 /// Most blocks a flow step is cut into.
 const MAX_BLOCKS: usize = 64;
-
-/// Which logs a pass of the sub-step advances.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum PassMode {
-    /// Every live log (local time stepping off, or no log free).
-    All,
-    /// The logs that are not free: the contact sub-steps.
-    Contact,
-    /// The free logs only: their long steps (no pair pass).
-    Free,
-}
-
-impl PassMode {
-    /// Whether a log sits this pass out: a sleeping one always, a free one in the contact
-    /// sub-steps, the others in the long steps.
-    #[inline(always)]
-    pub(crate) fn skips(self, sc: &BodyScratch) -> bool {
-        sc.asleep
-            || match self {
-                PassMode::All => false,
-                PassMode::Contact => sc.free,
-                PassMode::Free => !sc.free,
-            }
-    }
-}
 
 /// The split of one flow step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -77,7 +52,7 @@ pub(crate) struct Split {
 }
 
 /// Squared distance between the segments `a0 a1` and `b0 b1` (2-D).
-fn segment_distance2(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2]) -> f64 {
+pub(super) fn segment_distance2(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2]) -> f64 {
     let cross = |o: [f64; 2], p: [f64; 2], q: [f64; 2]| {
         (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
     };
@@ -107,16 +82,16 @@ fn segment_distance2(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2]) -> 
 
 /// A log's capsule: segment ends and radius, and its axis-aligned box.
 #[derive(Clone, Copy, Debug)]
-struct Capsule {
-    a: [f64; 2],
-    b: [f64; 2],
-    r: f64,
-    lo: [f64; 2],
-    hi: [f64; 2],
+pub(super) struct Capsule {
+    pub(super) a: [f64; 2],
+    pub(super) b: [f64; 2],
+    pub(super) r: f64,
+    pub(super) lo: [f64; 2],
+    pub(super) hi: [f64; 2],
 }
 
 impl DemSystem {
-    fn capsule(&self, k: usize) -> Capsule {
+    pub(super) fn capsule(&self, k: usize) -> Capsule {
         let b = &self.bodies[k];
         let (s, c) = b.pose.theta.sin_cos();
         let [ha, hb] = b.half_extent;
@@ -133,7 +108,7 @@ impl DemSystem {
     }
 
     /// Bound S of the speed of any element during a flow step (module docs) [m/s].
-    fn speed_bound(&self) -> f64 {
+    pub(super) fn speed_bound(&self) -> f64 {
         let mut s = 0.0f64;
         for b in self.bodies.iter().filter(|b| b.state != LogState::Passed) {
             let t = b.twist;
@@ -168,7 +143,7 @@ impl DemSystem {
     /// cleared.
     pub(crate) fn split_for_step(&mut self, dt_flow: f64) -> Split {
         let n = self.bodies.len();
-        let live = |b: &super::system::Body| b.state != LogState::Passed;
+        let live = |b: &Body| b.state != LogState::Passed;
         let t0 = self.time_s;
         let supply_due = self.supplies.iter().any(|s| s.may_place_by(t0 + dt_flow));
         let mut split = Split {
@@ -215,7 +190,7 @@ impl DemSystem {
             split.contact = n_live;
             return split;
         }
-        let skin = super::system::NEIGHBOUR_SKIN * self.d_max;
+        let skin = NEIGHBOUR_SKIN * self.d_max;
         // supply regions that may receive a log during the step, enlarged by the largest log
         let mut supply_boxes: Vec<([f64; 2], [f64; 2])> = vec![];
         if supply_due {
@@ -370,7 +345,7 @@ impl DemSystem {
     }
 
     /// Sets each log's `free` mark. A log that was free is not in the neighbour list
-    /// (`integrate`): when one stops being free the list is marked stale.
+    /// (`pipeline`): when one stops being free the list is marked stale.
     fn mark_free(&mut self, free: &[bool]) {
         for (sc, &f) in self.bscratch.iter_mut().zip(free) {
             if sc.free && !f {
@@ -390,181 +365,6 @@ impl DemSystem {
                 self.fluid_next[r.clone()].copy_from_slice(&self.fluid_cur[r]);
             }
         }
-    }
-}
-
-impl DemSystem {
-    /// Wakes every log of island `id`: it takes steps again, at rest, with its contact
-    /// springs as they were held.
-    pub(crate) fn wake_island(&mut self, id: u32) {
-        for sc in self.bscratch.iter_mut() {
-            if sc.asleep && sc.island == id {
-                sc.asleep = false;
-                sc.calm_s = 0.0;
-            }
-        }
-    }
-
-    /// With local steps off: a sleeping island that a log may reach within `dt` (any log
-    /// moves at most `S dt`) wakes. `asleep` is updated.
-    fn wake_near_awake(&mut self, dt: f64, asleep: &mut [bool]) {
-        if !asleep.iter().any(|a| *a) {
-            return;
-        }
-        let reach = self.speed_bound() * dt + super::system::NEIGHBOUR_SKIN * self.d_max;
-        let n = self.bodies.len();
-        let caps: Vec<Option<Capsule>> = (0..n)
-            .map(|k| (self.bodies[k].state != LogState::Passed).then(|| self.capsule(k)))
-            .collect();
-        for a in 0..n {
-            if !asleep[a] {
-                continue;
-            }
-            let ca = caps[a].unwrap();
-            let hit = (0..n).any(|o| {
-                caps[o].is_some_and(|co| {
-                    !asleep[o]
-                        && segment_distance2(ca.a, ca.b, co.a, co.b).sqrt() - ca.r - co.r <= reach
-                })
-            });
-            if hit {
-                self.wake_island(self.bscratch[a].island);
-                for (k, sc) in self.bscratch.iter().enumerate() {
-                    asleep[k] = sc.asleep;
-                }
-            }
-        }
-    }
-
-    /// Once per flow step, before it is split (module docs): the fluid at the elements of
-    /// sleeping logs is sampled anew, and an island where the water changed by more than
-    /// `wake_flow_change` (or an element left the water) wakes; then the calm time of every
-    /// awake log is updated, and each contact island held by an obstacle, a wall or the bed
-    /// whose logs have all been calm for `sleep_after_s` falls asleep (velocities zeroed).
-    pub(crate) fn update_islands(&mut self, dt_flow: f64, fluid: &impl FluidField) {
-        if !self.params.sleep {
-            return;
-        }
-        let n = self.bodies.len();
-        let tol = self.params.wake_flow_change;
-        let dry = self.params.dry_depth;
-        let mut wake = vec![];
-        for k in 0..n {
-            if !self.bscratch[k].asleep {
-                continue;
-            }
-            let b = self.bodies[k];
-            let mut changed = false;
-            for e in b.first as usize..(b.first + b.n) as usize {
-                let f = self.fluid_cur[e].resample(fluid, self.kin[e].x, self.kin[e].y);
-                let f0 = self.fluid_at_sleep[e];
-                changed |= !f.inside
-                    || !(f.u - f0.u)
-                        .hypot(f.v - f0.v)
-                        .le(&(tol * f0.u.hypot(f0.v).max(0.1)))
-                    || !(f.h - f0.h).abs().le(&(tol * f0.h.max(0.01)))
-                    || (f.h >= dry) != (f0.h >= dry);
-                self.fluid_cur[e] = f;
-                self.fluid_next[e] = f;
-            }
-            if changed {
-                wake.push(self.bscratch[k].island);
-            }
-        }
-        for id in wake {
-            self.wake_island(id);
-        }
-        let v_rest = self.params.sleep_speed_ms;
-        for (b, sc) in self.bodies.iter().zip(self.bscratch.iter_mut()) {
-            if sc.asleep || b.state == LogState::Passed {
-                continue;
-            }
-            let t = b.twist;
-            let speed = t.vx.hypot(t.vy) + t.omega.abs() * b.r_max;
-            sc.calm_s = if speed < v_rest {
-                sc.calm_s + dt_flow
-            } else {
-                0.0
-            };
-        }
-        let cl = self.contact_clusters();
-        let n_cl = cl.size.len();
-        // per cluster: every member awake and calm long enough, and whether all are grounded
-        let mut ready = vec![true; n_cl];
-        let mut grounded = vec![true; n_cl];
-        for k in 0..n {
-            let c = cl.cluster_of[k];
-            if c == usize::MAX {
-                continue;
-            }
-            let sc = &self.bscratch[k];
-            ready[c] &= !sc.asleep && !sc.free && sc.calm_s >= self.params.sleep_after_s;
-            grounded[c] &= self.bodies[k].state == LogState::Grounded;
-        }
-        let mut island_of = vec![u32::MAX; n_cl];
-        for k in 0..n {
-            let c = cl.cluster_of[k];
-            if c == usize::MAX {
-                continue;
-            }
-            let held = cl.touches_obstacle[c] || cl.touches_wall[c];
-            if !(ready[c] && (held || grounded[c])) {
-                continue;
-            }
-            if island_of[c] == u32::MAX {
-                island_of[c] = k as u32;
-            }
-            let sc = &mut self.bscratch[k];
-            sc.asleep = true;
-            sc.island = island_of[c];
-            sc.held_by_bed = !held;
-            let b = &mut self.bodies[k];
-            b.twist = super::system::Twist::default();
-            for e in b.first as usize..(b.first + b.n) as usize {
-                self.kin[e].ux = 0.0;
-                self.kin[e].uy = 0.0;
-                self.fluid_at_sleep[e] = self.fluid_cur[e];
-                self.fluid_next[e] = self.fluid_cur[e];
-            }
-        }
-    }
-
-    /// The drag of the water on sleeping logs over `dt` \[s\] (at rest: `β u` at each
-    /// element), handed to the flow like any drag impulse and booked as held by the
-    /// island's obstacles, walls or bed. Returns the reaction slots that overflowed.
-    pub(crate) fn sleeping_drag(&mut self, dt: f64) -> usize {
-        let dry = self.params.dry_depth;
-        let mut overflow = 0;
-        for k in 0..self.bodies.len() {
-            let sc = self.bscratch[k];
-            if !sc.asleep {
-                continue;
-            }
-            let b = self.bodies[k];
-            let shape = &self.shapes[b.class as usize];
-            let mut held = [0.0f64; 2];
-            for e in b.first as usize..(b.first + b.n) as usize {
-                let fl = &self.fluid_cur[e];
-                let beta = super::integrate::drag_beta(shape, fl, &self.kin[e], dry);
-                if beta > 0.0 {
-                    let (ix, iy) = (dt * beta * fl.u, dt * beta * fl.v);
-                    if !self.drag[e].add(fl.cell as usize, ix, iy, &mut self.react[e]) {
-                        overflow += 1;
-                    }
-                    held[0] -= ix;
-                    held[1] -= iy;
-                }
-            }
-            let out = &mut self.bscratch[k];
-            let acc = if sc.held_by_bed {
-                &mut out.bed_impulse
-            } else {
-                &mut out.boundary_impulse
-            };
-            acc[0] += held[0];
-            acc[1] += held[1];
-        }
-        overflow
     }
 }
 

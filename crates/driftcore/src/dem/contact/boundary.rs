@@ -1,0 +1,110 @@
+//! The contact forces on one element (eqs. 3–5): the sum of its pairs' forces, and the
+//! contacts with obstacles (piers, trees) and walls (banks) with their tangential springs.
+use super::{History, OBSTACLE_ID, WALL_ID};
+use crate::dem::obstacles::STATIC_WALL;
+use crate::dem::params::DampingMass;
+use crate::dem::pipeline::{PassStats, Shared};
+use crate::dem::state::{ElemKin, PartnerConst};
+use crate::dem::FluidField;
+
+/// Contact forces on an element at the start of the sub-step: its pairs' forces (the pairs
+/// `own_pairs` it lists, then the pairs `mirrored` its partners list, those with the sign
+/// reversed, in list order), then obstacles and walls from the static grid (history in
+/// `hist`). Returns (total force, obstacle/wall part).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn element_contacts(
+    own_pairs: std::ops::Range<u32>,
+    mirrored: std::ops::Range<u32>,
+    me: &ElemKin,
+    own: &PartnerConst,
+    near_static: bool,
+    sh: &Shared<'_, impl FluidField>,
+    hist_n: &mut u8,
+    hist: &mut History,
+    stats: &mut PassStats,
+) -> ([f64; 2], [f64; 2]) {
+    let (mut fx, mut fy) = (0.0f64, 0.0f64);
+    for f in &sh.force[own_pairs.start as usize..own_pairs.end as usize] {
+        fx += f[0];
+        fy += f[1];
+    }
+    for &k in &sh.mirror[mirrored.start as usize..mirrored.end as usize] {
+        let f = &sh.force[k as usize];
+        fx -= f[0];
+        fy -= f[1];
+    }
+    let items = if near_static {
+        sh.grid.query([me.x, me.y])
+    } else {
+        &[]
+    };
+    if items.is_empty() && *hist_n == 0 {
+        return ([fx, fy], [0.0, 0.0]);
+    }
+    let [bx, by] = static_contacts(items, me, own, sh, hist_n, hist, stats);
+    ([fx + bx, fy + by], [bx, by])
+}
+
+/// The obstacle and wall part of [`element_contacts`]: the force of the `items` touching
+/// the element, with the tangential springs of its history (rebuilt in the order found).
+/// Few elements get here: kept out of line so that the hot loop over the elements stays
+/// small (fewer spilled registers).
+#[inline(never)]
+fn static_contacts(
+    items: &[u32],
+    me: &ElemKin,
+    own: &PartnerConst,
+    sh: &Shared<'_, impl FluidField>,
+    hist_n: &mut u8,
+    hist: &mut History,
+    stats: &mut PassStats,
+) -> [f64; 2] {
+    let law = sh.law;
+    let dt = sh.dt;
+    let a_self = |nx: f64, ny: f64| -> f64 {
+        let c = me.ox * ny - me.oy * nx;
+        own.inv_mb + c * c * own.inv_ib
+    };
+    let (mut bx, mut by) = (0.0f64, 0.0f64);
+    let n_old = *hist_n as usize;
+    // the old history is read in place; the new one is built here and written back at the end
+    let mut np = [0u32; super::HISTORY_CAP];
+    let mut ns = [0.0f64; super::HISTORY_CAP];
+    let mut nn = 0usize;
+    for &id in items {
+        let (touch, pid) = if id & STATIC_WALL != 0 {
+            let k = (id & !STATIC_WALL) as usize;
+            (sh.walls[k].contact([me.x, me.y], own.r), WALL_ID + k as u32)
+        } else {
+            (
+                sh.obstacles[id as usize].contact([me.x, me.y], own.r),
+                OBSTACLE_ID + id,
+            )
+        };
+        let Some(t) = touch else { continue };
+        let (nx, ny) = (t.n[0], t.n[1]);
+        let vn = me.ux * nx + me.uy * ny;
+        let vt = -me.ux * ny + me.uy * nx;
+        let sqrt_m = match sh.mode {
+            DampingMass::Element => own.m_el.sqrt(),
+            DampingMass::Body => 1.0 / a_self(nx, ny).sqrt(),
+        };
+        let cf = law.force_sqrt_m(t.overlap, vn, vt, sqrt_m, hist.spring_of(n_old, pid), dt);
+        bx += -cf.f_n * nx + cf.f_s * ny;
+        by += -cf.f_n * ny - cf.f_s * nx;
+        if nn < super::HISTORY_CAP {
+            np[nn] = pid;
+            ns[nn] = cf.spring;
+            nn += 1;
+        } else {
+            stats.overflow += 1;
+        }
+        stats.eb += 1;
+        stats.max_eb = stats.max_eb.max(t.overlap / (2.0 * own.r));
+    }
+    hist.partner[..nn].copy_from_slice(&np[..nn]);
+    hist.spring[..nn].copy_from_slice(&ns[..nn]);
+    *hist_n = nn as u8;
+    [bx, by]
+}

@@ -1,0 +1,122 @@
+//! Drag of the water on the elements (eqs. 1–2) and the reaction handed back to the flow
+//! (the first term of eqs. 19–20).
+//!
+//! **Semi-implicit.** Explicit drag `F = c|w|w` (c = ½ρC_D A₂d², w = u − u_p) is unstable
+//! for `dt > m/(c|w|)`. We linearise it in the relative velocity: `F ≈ β (u − u_p^{n+1})` with
+//! `β = c φ(h) |w^n|`, and solve the body's 3 × 3 system
+//! `(diag(M, M, I) + dt Σβ_i G_iᵀG_i) q' = diag(M, M, I) q + dt Σ G_iᵀ(F_c,i + β_i u_i)` for
+//! `q = (T_x, T_y, ω)`, `G_i q = T + ω × r_i`. Backward Euler in the relaxation: it cannot
+//! overshoot the fluid velocity and is stable for any dt; it is first-order accurate in
+//! dt/τ with the drag time τ = m/(c|w|) (τ ~ 0.2–1 s against dt ~ 10⁻⁴ s). `φ(h)` is 1 for a
+//! floating element and the wetted-frontal-area fraction for a grounded one (`log`).
+//!
+//! **Reaction on the flow.** For each element the drag impulse of the sub-step
+//! `J_i = dt β_i (u_i − u_p,i*)` (with the post-solve velocity, exactly the momentum the drag
+//! gave the element) is added to the cell where it was sampled. At the end of `advance`,
+//! `reaction[cell] += Σ J_i` in element order, then time order: **`reaction` receives the
+//! impulse [N·s] the fluid gave the logs; the force on the fluid is `−reaction / dt_flow`.**
+//! The array is added to, not cleared (the caller zeroes it per flow step).
+use super::log::LogShape;
+use super::state::{ElemFluid, ElemKin};
+
+/// Number of distinct cells an element's drag impulse is kept apart for during one flow
+/// step; an element crossing more cells than this in one flow step (the flow CFL allows
+/// about one) has the excess added to its last cell (momentum still conserved).
+pub(crate) const REACTION_SLOTS: usize = 4;
+
+/// Drag impulse of one element in this flow step, per cell, in time order: slot k < n holds
+/// (cell, impulse x, impulse y); a sub-step touches only the last slot's 24 bytes.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct ReactionAcc {
+    pub slot: [(usize, [f64; 2]); REACTION_SLOTS],
+    pub n: u8,
+}
+
+impl ReactionAcc {
+    /// Adds an impulse in `cell`; returns false if it had to be merged into the last slot.
+    #[inline]
+    pub fn add(&mut self, cell: usize, ix: f64, iy: f64) -> bool {
+        let n = self.n as usize;
+        if n > 0 && self.slot[n - 1].0 == cell {
+            self.slot[n - 1].1[0] += ix;
+            self.slot[n - 1].1[1] += iy;
+            true
+        } else if n < REACTION_SLOTS {
+            self.slot[n] = (cell, [ix, iy]);
+            self.n += 1;
+            true
+        } else {
+            self.slot[n - 1].1[0] += ix;
+            self.slot[n - 1].1[1] += iy;
+            false
+        }
+    }
+}
+
+/// Per-element drag scratch, hot in every sub-step (32 bytes): the implicit drag coefficient
+/// β of the sub-step [kg/s], and the drag impulse [N s] summed since the element entered
+/// flow cell `cell` (`NO_CELL`: none). When the element's cell changes the sum is moved
+/// into its [`ReactionAcc`] (cold: touched a few times per flow step).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ElemDrag {
+    pub beta: f64,
+    pub imp: [f64; 2],
+    pub cell: usize,
+}
+
+pub(crate) const NO_CELL: usize = usize::MAX;
+
+impl Default for ElemDrag {
+    fn default() -> Self {
+        ElemDrag {
+            beta: 0.0,
+            imp: [0.0, 0.0],
+            cell: NO_CELL,
+        }
+    }
+}
+
+impl ElemDrag {
+    /// Adds a drag impulse in `cell`; returns false if an impulse had to be merged into the
+    /// last slot of `acc`.
+    #[inline]
+    pub fn add(&mut self, cell: usize, ix: f64, iy: f64, acc: &mut ReactionAcc) -> bool {
+        if self.cell == cell {
+            self.imp[0] += ix;
+            self.imp[1] += iy;
+            true
+        } else {
+            let ok = self.flush(acc);
+            self.cell = cell;
+            self.imp = [ix, iy];
+            ok
+        }
+    }
+    /// Moves the running sum into `acc`; returns false if it had to be merged.
+    #[inline]
+    pub fn flush(&mut self, acc: &mut ReactionAcc) -> bool {
+        if self.cell == NO_CELL {
+            return true;
+        }
+        let ok = acc.add(self.cell, self.imp[0], self.imp[1]);
+        self.cell = NO_CELL;
+        ok
+    }
+}
+
+#[inline(always)]
+pub(crate) fn drag_beta(shape: &LogShape, fl: &ElemFluid, kin: &ElemKin, dry: f64) -> f64 {
+    // outside, below the dry depth or NaN: no drag
+    if !wet(fl, dry) {
+        return 0.0;
+    }
+    let wx = fl.u - kin.ux;
+    let wy = fl.v - kin.uy;
+    let phi = shape.drag_depth_factor(fl.h);
+    shape.drag_factor * phi * (wx * wx + wy * wy).sqrt()
+}
+
+#[inline(always)]
+pub(crate) fn wet(f: &ElemFluid, dry: f64) -> bool {
+    f.inside && f.h >= dry
+}

@@ -1,0 +1,837 @@
+//! Time stepping: the DEM sub-steps of one flow step, the rigid-body update (eqs. 6–10),
+//! semi-implicit drag (eqs. 1–2), bed friction, the dry-cell rule, exits, and the reaction
+//! handed back to the flow.
+//!
+//! One call of [`DemSystem::advance`] runs `n = ceil(dt_flow / dt_dem)` equal sub-steps of
+//! `dt = dt_flow / n ≤ dt_dem` with the flow frozen. Each sub-step:
+//!
+//! 1. supplies the logs that are due (rate supplies), samples their elements;
+//! 2. rebuilds the cell list and the neighbour list if some element may have moved half
+//!    the list's skin since it was built (`broad_phase`; rare);
+//! 3. **pairs**, in parallel over fixed chunks of logs: the element–element contact force of
+//!    every listed pair, once per pair, with its tangential spring (eqs. 3–5, `contact`);
+//!    pairs are evaluated in batches so that their long dependent chains overlap;
+//! 4. **logs**, in parallel over the same chunks, each log on its own data only (reading the
+//!    start-of-step state of the others, writing the next-step buffers):
+//!    * its elements' contact forces: their pairs' forces (the lower element of a pair gets
+//!      +f, the higher −f, so no atomics and no thread-dependent sums) and the obstacle and
+//!      wall contacts;
+//!    * the rigid-body velocity update with drag implicit, then bed friction for grounded
+//!      logs, then the pose (`θ` integrated; symplectic Euler: positions from the new
+//!      velocity);
+//!    * its elements: drag impulse of the sub-step (kept per cell for the reaction),
+//!      positions and velocities rebuilt from the pose (eq. 10 — no shape drift);
+//!    * then, chunk by chunk after its logs, the fluid sampled at the new positions (this
+//!      sample serves the next sub-step), a log's elements in batches through
+//!      [`FluidField::sample_many`], each from its last cell and local coordinates
+//!      ([`super::SampleHint`]);
+//! 5. logs that stepped an element onto a dry cell, whose elements left the domain or whose
+//!    pose is not finite are dealt with (sequentially, in log order; rare).
+//!
+//! Each pass is one fork–join tree over the chunks (about 512 elements each, fixed by the
+//! logs): a scene of a few thousand elements forks a handful of times per sub-step, and a
+//! scene below 1 024 elements runs sequentially.
+//!
+//! **Exit.** A log with an element outside the domain has its centre tested: when
+//! `FluidField::sample` is `None` there, the exit predicate decides between the downstream
+//! boundary (the log becomes Passed and leaves contact detection) and a bank
+//! (`Error::Driftwood`). A log whose elements are all inside is taken to have its centre
+//! inside.
+use super::contact::boundary::element_contacts;
+use super::contact::pairs::PairShared;
+use super::contact::{ContactLaw, History};
+use super::drag::{drag_beta, ElemDrag, ReactionAcc};
+use super::grounding::{bed_friction_update, went_dry};
+use super::log::LogShape;
+use super::params::DampingMass;
+use super::rigid_body::{rigid_velocity_update, BodyAccum};
+use super::schedule::PassMode;
+use super::state::{
+    Body, BodyScratch, ElemFluid, ElemKin, ElemStatic, LogState, PartnerConst, Twist,
+};
+use super::system::DemSystem;
+use super::FluidField;
+use crate::error::{Error, Result};
+
+const FLAG_DRY: u8 = 1;
+const FLAG_OUTSIDE: u8 = 2;
+const FLAG_BAD_FLUID: u8 = 4;
+const FLAG_NONFINITE: u8 = 8;
+
+/// What one call of [`DemSystem::advance`] did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepReport {
+    /// Number of DEM sub-steps run (`ceil(dt_flow / dt_dem)`, or 0 when there is no log to
+    /// move and none to come).
+    pub substeps: usize,
+    /// Length of each sub-step \[s\].
+    pub dt_sub: f64,
+    /// Element–element contact pairs after the last sub-step.
+    pub contacts: usize,
+    /// Element–obstacle and element–wall contacts after the last sub-step.
+    pub boundary_contacts: usize,
+    /// Largest element–element overlap over the sub-steps, over the mean diameter of the pair.
+    pub max_overlap_ratio: f64,
+    /// Largest element–obstacle/wall overlap over the sub-steps, over the element diameter.
+    pub max_boundary_overlap_ratio: f64,
+    /// Momentum the fluid gave the logs by drag [N s] (= the sum of `reaction`).
+    pub drag_impulse: [f64; 2],
+    /// Momentum obstacles and walls gave the logs [N s].
+    pub boundary_impulse: [f64; 2],
+    /// Momentum bed friction and the dry-cell rule gave the logs [N s].
+    pub bed_impulse: [f64; 2],
+    /// Logs floating, grounded, passed (all passed so far) after the step.
+    pub floating: usize,
+    /// See `floating`.
+    pub grounded: usize,
+    /// See `floating`.
+    pub passed: usize,
+    /// Logs that passed the downstream boundary during this step.
+    pub newly_passed: usize,
+    /// Logs supplied during this step.
+    pub supplied: usize,
+    /// Contacts that found no free history slot (sub-step × contact), see `HISTORY_CAP`.
+    pub history_overflow: usize,
+    /// Drag impulses merged into a neighbouring cell because an element crossed more than
+    /// `REACTION_SLOTS` cells in one flow step.
+    pub reaction_overflow: usize,
+    /// Logs stopped by the dry-cell rule (sub-step × log).
+    pub dry_stops: usize,
+    /// Sub-steps that rebuilt the cell list and the neighbour list (`broad_phase`).
+    pub neighbour_rebuilds: usize,
+    /// Logs that took long steps instead of the contact sub-steps (`schedule`).
+    pub free_logs: usize,
+    /// Long steps they took.
+    pub free_steps: usize,
+    /// Logs asleep in islands at rest (`schedule`).
+    pub asleep_logs: usize,
+}
+
+/// What a sub-step pass found, merged over chunks: only order-independent reductions
+/// (integer sums, max, min, bit OR), so the result does not depend on the chunking or on the
+/// number of threads.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PassStats {
+    /// Element–element contact pairs.
+    pub(crate) ee: usize,
+    /// Element–obstacle/wall contacts.
+    pub(crate) eb: usize,
+    /// Obstacle/wall contacts without a history slot.
+    pub(crate) overflow: usize,
+    pub(crate) max_ee: f64,
+    pub(crate) max_eb: f64,
+    pub(crate) reaction_overflow: usize,
+    /// Bound of the largest displacement of an element in the sub-step \[m\].
+    pub(crate) max_step: f64,
+    /// OR of the log flags.
+    pub(crate) flags: u8,
+    /// Thread seconds of the log pass spent on the bodies and on sampling the fluid (for
+    /// `DemTimings`; summed over chunks, never read by the physics).
+    pub(crate) cpu_bodies: f64,
+    pub(crate) cpu_fluid: f64,
+    /// Elements advanced.
+    pub(crate) elements: usize,
+}
+
+impl Default for PassStats {
+    fn default() -> Self {
+        PassStats {
+            ee: 0,
+            eb: 0,
+            overflow: 0,
+            max_ee: 0.0,
+            max_eb: 0.0,
+            reaction_overflow: 0,
+            max_step: 0.0,
+            flags: 0,
+            cpu_bodies: 0.0,
+            cpu_fluid: 0.0,
+            elements: 0,
+        }
+    }
+}
+
+impl PassStats {
+    pub(crate) fn merge(a: Self, b: Self) -> Self {
+        PassStats {
+            ee: a.ee + b.ee,
+            eb: a.eb + b.eb,
+            overflow: a.overflow + b.overflow,
+            max_ee: a.max_ee.max(b.max_ee),
+            max_eb: a.max_eb.max(b.max_eb),
+            reaction_overflow: a.reaction_overflow + b.reaction_overflow,
+            max_step: a.max_step.max(b.max_step),
+            flags: a.flags | b.flags,
+            cpu_bodies: a.cpu_bodies + b.cpu_bodies,
+            cpu_fluid: a.cpu_fluid + b.cpu_fluid,
+            elements: a.elements + b.elements,
+        }
+    }
+}
+
+/// What every log reads during the sub-step pass (nothing here is written by the pass).
+pub(crate) struct Shared<'a, F: FluidField> {
+    pub(crate) stat: &'a [ElemStatic],
+    pub(crate) partner: &'a [PartnerConst],
+    pub(crate) shapes: &'a [LogShape],
+    pub(crate) fluid_cur: &'a [ElemFluid],
+    pub(crate) own_start: &'a [u32],
+    pub(crate) force: &'a [[f64; 2]],
+    pub(crate) mirror_start: &'a [u32],
+    pub(crate) mirror: &'a [u32],
+    pub(crate) chunks: &'a [(u32, u32)],
+    pub(crate) grid: &'a super::obstacles::StaticGrid,
+    pub(crate) obstacles: &'a [super::obstacles::Obstacle],
+    pub(crate) walls: &'a [super::obstacles::Wall],
+    pub(crate) fluid: &'a F,
+    pub(crate) law: ContactLaw,
+    pub(crate) mode: DampingMass,
+    /// Which logs this pass advances (`schedule`).
+    pub(crate) pass: PassMode,
+    pub(crate) dt: f64,
+    pub(crate) dry: f64,
+    pub(crate) mu_b: f64,
+}
+
+/// What the pass writes, for logs `log0..` and their elements `e0..` (global indices of the
+/// first item of each slice).
+pub(crate) struct PassMut<'a> {
+    pub(crate) log0: usize,
+    pub(crate) e0: usize,
+    pub(crate) bodies: &'a mut [Body],
+    pub(crate) bsc: &'a mut [BodyScratch],
+    /// Kinematics of the elements, updated in place (the pair pass, the only reader of
+    /// other logs' elements, is done).
+    pub(crate) kin: &'a mut [ElemKin],
+    pub(crate) fluid_next: &'a mut [ElemFluid],
+    pub(crate) drag: &'a mut [ElemDrag],
+    pub(crate) react: &'a mut [ReactionAcc],
+    pub(crate) hist_n: &'a mut [u8],
+    pub(crate) history: &'a mut [History],
+}
+
+/// The sub-step of the logs of one chunk, then the fluid at their new element positions.
+#[inline(always)]
+pub(crate) fn pass_leaf<F: FluidField>(sh: &Shared<'_, F>, mut m: PassMut<'_>) -> PassStats {
+    let mut stats = PassStats::default();
+    let t0 = std::time::Instant::now();
+    for l in 0..m.bodies.len() {
+        step_log(sh, &mut m, l, &mut stats);
+    }
+    let t1 = std::time::Instant::now();
+    for l in 0..m.bodies.len() {
+        sample_log(sh, &mut m, l, &mut stats);
+    }
+    stats.cpu_bodies = (t1 - t0).as_secs_f64();
+    stats.cpu_fluid = t1.elapsed().as_secs_f64();
+    stats
+}
+
+/// One log's sub-step: the contact forces on its elements, the rigid-body velocity update
+/// with implicit drag and bed friction, the pose; then its elements rebuilt from the pose
+/// and their drag impulse added to the reaction (the fluid at the new positions is sampled
+/// by [`sample_log`]). Reads only the start-of-step state of other logs, writes only its own.
+#[inline(always)]
+fn step_log<F: FluidField>(
+    sh: &Shared<'_, F>,
+    m: &mut PassMut<'_>,
+    l: usize,
+    stats: &mut PassStats,
+) {
+    let k = m.log0 + l;
+    let b = &mut m.bodies[l];
+    let sc = &mut m.bsc[l];
+    let first = b.first as usize;
+    let n = b.n as usize;
+    let le = first - m.e0;
+    sc.flags = 0;
+    if b.state == LogState::Passed {
+        // frozen where it left (both fluid buffers alike), out of contact detection
+        m.fluid_next[le..le + n].copy_from_slice(&sh.fluid_cur[first..first + n]);
+        m.hist_n[le..le + n].fill(0);
+        return;
+    }
+    if sh.pass.skips(sc) {
+        // sits this pass out, writing neither fluid buffer (`DemSystem::sync_skipped`)
+        return;
+    }
+    // a free log's pairs are out of reach: their forces are not read (the pair pass does
+    // not run during the long steps)
+    let pairs = sh.pass != PassMode::Free;
+    stats.elements += n;
+    let shape = &sh.shapes[b.class as usize];
+    let own = &sh.partner[k];
+    let (dt, dry) = (sh.dt, sh.dry);
+    // contacts and the sums of the velocity update
+    let mut acc = BodyAccum::default();
+    let mut n_bed = 0.0;
+    let mut boundary = [0.0f64; 2];
+    // one coarse look-up for the whole log instead of a grid query per element when it is
+    // nowhere near a pier, tree or bank
+    let (c, s) = (sc.cos.abs(), sc.sin.abs());
+    let hx = c * b.half_extent[0] + s * b.half_extent[1];
+    let hy = s * b.half_extent[0] + c * b.half_extent[1];
+    let near_static = sh.grid.may_touch_box(
+        [b.pose.x - hx, b.pose.y - hy],
+        [b.pose.x + hx, b.pose.y + hy],
+    );
+    // this log's elements (slices of length n: no bounds checks inside the loops)
+    let els = first..first + n;
+    let kin = &mut m.kin[le..le + n];
+    let fluid = &sh.fluid_cur[els.clone()];
+    let drag = &mut m.drag[le..le + n];
+    let (hist_n, history) = (&mut m.hist_n[le..le + n], &mut m.history[le..le + n]);
+    // (during the long steps the neighbour list may not list these elements at all)
+    let (own_start, mirror_start): (&[u32], &[u32]) = if pairs {
+        (
+            &sh.own_start[first..=first + n],
+            &sh.mirror_start[first..=first + n],
+        )
+    } else {
+        (&[], &[])
+    };
+    for i in 0..n {
+        let me = &kin[i];
+        let (own_pairs, mirrored) = if pairs {
+            (
+                own_start[i]..own_start[i + 1],
+                mirror_start[i]..mirror_start[i + 1],
+            )
+        } else {
+            (0..0, 0..0)
+        };
+        let (f, fb) = element_contacts(
+            own_pairs,
+            mirrored,
+            me,
+            own,
+            near_static,
+            sh,
+            &mut hist_n[i],
+            &mut history[i],
+            stats,
+        );
+        boundary[0] += fb[0];
+        boundary[1] += fb[1];
+        acc.add_force([me.ox, me.oy], f);
+        let fl = &fluid[i];
+        let beta = drag_beta(shape, fl, me, dry);
+        drag[i].beta = beta;
+        if beta > 0.0 {
+            acc.add_drag([me.ox, me.oy], beta, [fl.u, fl.v]);
+        }
+        if fl.inside {
+            n_bed += shape.bed_normal_force(fl.h);
+        }
+    }
+    sc.boundary_impulse[0] += dt * boundary[0];
+    sc.boundary_impulse[1] += dt * boundary[1];
+    // the body
+    let q0 = [b.twist.vx, b.twist.vy, b.twist.omega];
+    let q_star = rigid_velocity_update(q0, shape.body_mass, shape.inertia, &acc, dt);
+    sc.q_star = q_star;
+    let mut q = q_star;
+    sc.grounded = n_bed > 0.0;
+    if n_bed > 0.0 {
+        let (kin, fl) = (&*kin, fluid);
+        q = bed_friction_update(
+            q_star,
+            shape.body_mass,
+            shape.inertia,
+            n,
+            |i| {
+                let f = &fl[i];
+                (
+                    [kin[i].ox, kin[i].oy],
+                    if f.inside {
+                        shape.bed_normal_force(f.h)
+                    } else {
+                        0.0
+                    },
+                )
+            },
+            sh.mu_b,
+            dt,
+        );
+        sc.bed_impulse[0] += shape.body_mass * (q[0] - q_star[0]);
+        sc.bed_impulse[1] += shape.body_mass * (q[1] - q_star[1]);
+    }
+    b.twist = Twist {
+        vx: q[0],
+        vy: q[1],
+        omega: q[2],
+    };
+    sc.old = b.pose;
+    b.pose.x += dt * q[0];
+    b.pose.y += dt * q[1];
+    b.pose.theta += dt * q[2];
+    let (s, c) = b.pose.theta.sin_cos();
+    sc.sin = s;
+    sc.cos = c;
+    let mut flags = 0u8;
+    if ![b.pose.x, b.pose.y, b.pose.theta, q[0], q[1], q[2]]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        flags |= FLAG_NONFINITE;
+    }
+    // no element moves further than the centre plus |Δθ| times its distance from it
+    let (dxg, dyg) = (b.pose.x - sc.old.x, b.pose.y - sc.old.y);
+    stats.max_step = stats
+        .max_step
+        .max((dxg * dxg + dyg * dyg).sqrt() + (b.pose.theta - sc.old.theta).abs() * b.r_max);
+    // its elements (eq. 10), their drag impulse and the fluid at the new positions
+    let (pose, t) = (b.pose, b.twist);
+    let stat = &sh.stat[els];
+    let react = &mut m.react[le..le + n];
+    for i in 0..n {
+        let st = &stat[i];
+        let old = kin[i];
+        let f = &fluid[i];
+        let drag = &mut drag[i];
+        let beta = drag.beta;
+        if beta > 0.0 {
+            let ux = q_star[0] - q_star[2] * old.oy;
+            let uy = q_star[1] + q_star[2] * old.ox;
+            if !drag.add(
+                f.cell as usize,
+                dt * beta * (f.u - ux),
+                dt * beta * (f.v - uy),
+                &mut react[i],
+            ) {
+                stats.reaction_overflow += 1;
+            }
+        }
+        let ox = c * st.bx - s * st.by;
+        let oy = s * st.bx + c * st.by;
+        let new = ElemKin {
+            x: pose.x + ox,
+            y: pose.y + oy,
+            ux: t.vx - t.omega * oy,
+            uy: t.vy + t.omega * ox,
+            ox,
+            oy,
+        };
+        kin[i] = new;
+    }
+    b.state = if sc.grounded {
+        LogState::Grounded
+    } else {
+        LogState::Floating
+    };
+    sc.flags = flags;
+    stats.flags |= flags;
+}
+
+/// The fluid at the new positions of log `l`'s elements (after [`step_log`]; this sample
+/// serves the next sub-step), each searched from the element's last location, and the flags
+/// it raises (went dry, outside, not finite).
+#[inline(always)]
+fn sample_log<F: FluidField>(
+    sh: &Shared<'_, F>,
+    m: &mut PassMut<'_>,
+    l: usize,
+    stats: &mut PassStats,
+) {
+    let b = &m.bodies[l];
+    if b.state == LogState::Passed || sh.pass.skips(&m.bsc[l]) {
+        return;
+    }
+    let first = b.first as usize;
+    let n = b.n as usize;
+    let le = first - m.e0;
+    let dry = sh.dry;
+    let mut flags = 0u8;
+    const B: usize = super::SAMPLE_BATCH;
+    let mut pts = [[0.0f64; 2]; B];
+    let mut hints = [super::SampleHint::NONE; B];
+    let mut out: [Option<super::FluidSample>; B] = [None; B];
+    let kin = m.kin[le..le + n].chunks(B);
+    let cur = sh.fluid_cur[first..first + n].chunks(B);
+    let next = m.fluid_next[le..le + n].chunks_mut(B);
+    for ((kin, cur), next_b) in kin.zip(cur).zip(next) {
+        let nb = kin.len();
+        for k in 0..nb {
+            pts[k] = [kin[k].x, kin[k].y];
+            hints[k] = cur[k].sample_hint();
+        }
+        sh.fluid
+            .sample_many(&pts[..nb], &mut hints[..nb], &mut out[..nb]);
+        for k in 0..nb {
+            let next = ElemFluid::from_sample(out[k], hints[k]);
+            if went_dry(&cur[k], &next, dry) {
+                flags |= FLAG_DRY;
+            }
+            if !next.inside {
+                flags |= FLAG_OUTSIDE;
+            } else if (next.u * 0.0 + next.v * 0.0 + next.h * 0.0) != 0.0 {
+                // x · 0 is 0 for a finite x and NaN for ±∞ or NaN: all three finite in one test
+                flags |= FLAG_BAD_FLUID;
+            }
+            next_b[k] = next;
+        }
+    }
+    m.bsc[l].flags |= flags;
+    stats.flags |= flags;
+}
+
+impl DemSystem {
+    /// Advances the logs by one flow step `dt_flow` \[s\] with the flow frozen (see the module
+    /// docs), adding to `reaction[cell]` the drag impulse [N s] the fluid gave the logs in
+    /// that cell (the reaction on the fluid is minus it). `reaction.len()` must equal
+    /// `fluid.n_cells()`.
+    pub fn advance(
+        &mut self,
+        dt_flow: f64,
+        fluid: &impl FluidField,
+        reaction: &mut [[f64; 2]],
+    ) -> Result<StepReport> {
+        if !(dt_flow.is_finite() && dt_flow > 0.0) {
+            return Err(Error::arg("dt_flow", dt_flow, "a finite time step > 0 [s]"));
+        }
+        if reaction.len() != fluid.n_cells() {
+            return Err(Error::arg(
+                "reaction",
+                format!("{} cells", reaction.len()),
+                &format!("one entry per flow cell ({})", fluid.n_cells()),
+            ));
+        }
+        // the whole step on a worker thread of the current rayon pool (`schedule`)
+        let started = std::time::Instant::now();
+        let before = self.timings;
+        let result = super::schedule::in_pool(|| self.advance_in_pool(dt_flow, fluid, reaction));
+        // what the phases did not measure: supplies, the dry-cell rule, exits, pool entry
+        let measured = self.timings.total_s() - before.total_s();
+        self.timings.other_s += (started.elapsed().as_secs_f64() - measured).max(0.0);
+        result
+    }
+
+    fn advance_in_pool(
+        &mut self,
+        dt_flow: f64,
+        fluid: &impl FluidField,
+        reaction: &mut [[f64; 2]],
+    ) -> Result<StepReport> {
+        let n_sub = (dt_flow / self.dt_dem).ceil().max(1.0) as usize;
+        let dt = dt_flow / n_sub as f64;
+        let mut rep = StepReport {
+            substeps: 0,
+            dt_sub: dt,
+            ..Default::default()
+        };
+        let t0 = self.time_s;
+        // the flow step in blocks of whole sub-steps; in each, which logs take the contact
+        // sub-steps and which take long steps (`schedule`)
+        // logs added since the last step are sampled before they are split
+        self.sample_new_elements(fluid);
+        // islands at rest fall asleep, sleeping ones whose water changed wake
+        self.update_islands(dt_flow, fluid);
+        let n_blocks = self.blocks_for_step(dt_flow).min(n_sub);
+        let mut s_done = 0;
+        'blocks: for blk in 0..n_blocks {
+            let s_end = (blk + 1) * n_sub / n_blocks;
+            let dt_block = (s_end - s_done) as f64 * dt;
+            let split = self.split_for_step(dt_block);
+            let contact_pass = if split.free > 0 {
+                PassMode::Contact
+            } else {
+                PassMode::All
+            };
+            rep.free_logs = rep.free_logs.max(split.free);
+            rep.asleep_logs = rep.asleep_logs.max(split.asleep);
+            if split.asleep > 0 {
+                rep.reaction_overflow += self.sleeping_drag(dt_block);
+            }
+            if split.contact > 0 || split.supply_due {
+                self.sync_skipped(contact_pass);
+                for s in s_done..s_end {
+                    rep.supplied += self.run_rate_supplies(fluid)?;
+                    if self.n_passed_total == self.bodies.len()
+                        && self.supplies.iter().all(|s| s.done())
+                    {
+                        // nothing to move and nothing will come: a scene pays nothing for an
+                        // empty DEM
+                        break 'blocks;
+                    }
+                    self.sample_new_elements(fluid);
+                    self.substep(dt, fluid, &mut rep, contact_pass)?;
+                    rep.substeps += 1;
+                    self.time_s = t0 + (s + 1) as f64 * dt;
+                }
+            }
+            self.time_s = t0 + s_end as f64 * dt;
+            if split.free > 0 {
+                // the free logs' long steps, ending with the block's contact sub-steps
+                self.sync_skipped(PassMode::Free);
+                let dt_free = dt_block / split.free_steps as f64;
+                for _ in 0..split.free_steps {
+                    self.substep(dt_free, fluid, &mut rep, PassMode::Free)?;
+                    rep.free_steps += 1;
+                }
+            }
+            s_done = s_end;
+        }
+        self.time_s = t0 + dt_flow;
+        let t_react = std::time::Instant::now();
+        // reaction and momentum sums, in element order then time order
+        let mut drag = [0.0, 0.0];
+        let mut bnd = [0.0, 0.0];
+        let n_cells = reaction.len();
+        for (e, acc) in self.react.iter_mut().enumerate() {
+            if !self.drag[e].flush(acc) {
+                rep.reaction_overflow += 1;
+            }
+            for &(c, imp) in &acc.slot[..acc.n as usize] {
+                if c >= n_cells {
+                    return Err(Error::Driftwood {
+                        time_s: self.time_s,
+                        log: self.stat[e].log as usize,
+                        message: format!("FluidField::sample gave cell {c} for element {e}, but n_cells() is {n_cells}"),
+                    });
+                }
+                reaction[c][0] += imp[0];
+                reaction[c][1] += imp[1];
+                drag[0] += imp[0];
+                drag[1] += imp[1];
+            }
+            *acc = ReactionAcc::default();
+        }
+        let mut bed = [0.0, 0.0];
+        for sc in self.bscratch.iter_mut() {
+            bed[0] += sc.bed_impulse[0];
+            bed[1] += sc.bed_impulse[1];
+            sc.bed_impulse = [0.0, 0.0];
+            bnd[0] += sc.boundary_impulse[0];
+            bnd[1] += sc.boundary_impulse[1];
+            sc.boundary_impulse = [0.0, 0.0];
+        }
+        self.timings.reaction_s += t_react.elapsed().as_secs_f64();
+        rep.drag_impulse = drag;
+        rep.boundary_impulse = bnd;
+        rep.bed_impulse = bed;
+        rep.contacts = self.last_contacts.0;
+        rep.boundary_contacts = self.last_contacts.1;
+        let (f, g, p) = self.counts();
+        rep.floating = f;
+        rep.grounded = g;
+        rep.passed = p;
+        Ok(rep)
+    }
+
+    fn substep(
+        &mut self,
+        dt: f64,
+        fluid: &impl FluidField,
+        rep: &mut StepReport,
+        pass: PassMode,
+    ) -> Result<()> {
+        // 2. cell list and neighbour list, when the list may miss a contact (free logs,
+        // out of every contact's reach, need neither)
+        let t0 = std::time::Instant::now();
+        let contacts = pass != PassMode::Free;
+        if contacts && self.nbr.needs_rebuild(self.stat.len()) {
+            self.rebuild_neighbours();
+            rep.neighbour_rebuilds += 1;
+        }
+        let t1 = std::time::Instant::now();
+        self.timings.neighbours_s += (t1 - t0).as_secs_f64();
+        // 3. pairs: element–element contact forces, once per pair
+        let pair_stats = if !contacts {
+            PassStats::default()
+        } else {
+            let sh = PairShared {
+                kin: &self.kin,
+                partner: &self.partner,
+                own_start: &self.nbr.own_start,
+                owner: &self.nbr.owner,
+                chunks: &self.chunks,
+                law: self.law,
+                mode: self.params.damping_mass,
+                dt,
+            };
+            let n_own = self.nbr.own.len() - 1;
+            super::schedule::pair_chunks(
+                &sh,
+                0,
+                self.chunks.len() - 1,
+                0,
+                &mut self.nbr.own[..n_own],
+                &mut self.nbr.force[..n_own],
+            )
+        };
+        let t2 = std::time::Instant::now();
+        self.timings.contacts_s += (t2 - t1).as_secs_f64();
+        // 4. logs: contact sums, bodies, elements
+        let stats = {
+            let sh = Shared {
+                stat: &self.stat,
+                partner: &self.partner,
+                shapes: &self.shapes,
+                fluid_cur: &self.fluid_cur,
+                own_start: &self.nbr.own_start,
+                force: &self.nbr.force,
+                mirror_start: &self.nbr.mirror_start,
+                mirror: &self.nbr.mirror,
+                chunks: &self.chunks,
+                grid: &self.static_grid,
+                obstacles: &self.obstacles,
+                walls: &self.walls,
+                fluid,
+                law: self.law,
+                mode: self.params.damping_mass,
+                pass,
+                dt,
+                dry: self.params.dry_depth,
+                mu_b: self.params.bed_friction,
+            };
+            let m = PassMut {
+                log0: 0,
+                e0: 0,
+                bodies: &mut self.bodies,
+                bsc: &mut self.bscratch,
+                kin: &mut self.kin,
+                fluid_next: &mut self.fluid_next,
+                drag: &mut self.drag,
+                react: &mut self.react,
+                hist_n: &mut self.hist_n,
+                history: &mut self.history,
+            };
+            super::schedule::pass_chunks(&sh, 0, self.chunks.len() - 1, m)
+        };
+        // the pass's wall time, split by the chunks' own times of the two parts
+        let wall = t2.elapsed().as_secs_f64();
+        let cpu = stats.cpu_bodies + stats.cpu_fluid;
+        let fluid_share = if cpu > 0.0 {
+            stats.cpu_fluid / cpu
+        } else {
+            0.0
+        };
+        self.timings.fluid_s += wall * fluid_share;
+        self.timings.bodies_s += wall * (1.0 - fluid_share);
+        if contacts {
+            self.timings.substeps += 1;
+            self.timings.element_substeps += stats.elements as u64;
+            self.last_contacts = (pair_stats.ee, stats.eb);
+        } else {
+            self.timings.free_steps += 1;
+            self.timings.free_element_steps += stats.elements as u64;
+        }
+        if contacts {
+            // free logs are not in the neighbour list: their long steps do not age it
+            self.nbr.moved += stats.max_step;
+        }
+        rep.max_overlap_ratio = rep.max_overlap_ratio.max(pair_stats.max_ee);
+        rep.max_boundary_overlap_ratio = rep.max_boundary_overlap_ratio.max(stats.max_eb);
+        rep.history_overflow += stats.overflow;
+        rep.reaction_overflow += stats.reaction_overflow;
+
+        // 5. logs flagged by their elements or with a non-finite pose (rare), in log order
+        if stats.flags != 0 {
+            for k in 0..self.bodies.len() {
+                let flags = self.bscratch[k].flags;
+                if flags == 0 {
+                    continue;
+                }
+                let b = self.bodies[k];
+                if flags & FLAG_NONFINITE != 0 {
+                    let (p, t) = (b.pose, b.twist);
+                    return Err(Error::Driftwood {
+                        time_s: self.time_s + dt,
+                        log: k,
+                        message: format!("non-finite pose {p:?} or velocity {t:?} (check the fluid samples and dt_dem)"),
+                    });
+                }
+                if flags & FLAG_BAD_FLUID != 0 {
+                    let e = self.element_range(k).find(|&e| {
+                        let f = &self.fluid_next[e];
+                        f.inside && !(f.u.is_finite() && f.v.is_finite() && f.h.is_finite())
+                    });
+                    let e = e.unwrap_or(b.first as usize);
+                    let f = self.fluid_next[e];
+                    return Err(Error::Driftwood {
+                        time_s: self.time_s + dt,
+                        log: k,
+                        message: format!(
+                            "the fluid sample at element {e} ({:.3}, {:.3}) is not finite: u = {}, v = {}, depth = {}",
+                            self.kin[e].x, self.kin[e].y, f.u, f.v, f.h
+                        ),
+                    });
+                }
+                if flags & FLAG_DRY != 0 {
+                    if !self.fix_dry(k, dt, fluid) {
+                        rep.dry_stops += 1;
+                    }
+                    // the log was moved outside the pass's displacement bound
+                    self.nbr.stale = true;
+                }
+                if flags & FLAG_OUTSIDE != 0 {
+                    self.check_exit(k, dt, fluid, rep)?;
+                }
+            }
+        }
+        std::mem::swap(&mut self.fluid_cur, &mut self.fluid_next);
+        Ok(())
+    }
+
+    /// Rebuilds the cell list and the neighbour list from the current positions (and the
+    /// chunks of the parallel pass when logs were added).
+    fn rebuild_neighbours(&mut self) {
+        let (n_logs, n_el) = (self.bodies.len(), self.stat.len());
+        if self.chunks.last() != Some(&(n_logs as u32, n_el as u32)) || self.chunks.len() < 2 {
+            self.chunks = super::schedule::chunk_logs(&self.bodies, n_el);
+        }
+        let stat = &self.stat;
+        let kin = &self.kin;
+        let bodies = &self.bodies;
+        let bsc = &self.bscratch;
+        // free logs are out of every contact's reach for the flow step (`schedule`): they
+        // join the list when they stop being free, which marks it stale
+        let pos = |e: usize| {
+            let s = &stat[e];
+            let b = &bodies[s.log as usize];
+            if b.state == LogState::Passed || bsc[s.log as usize].free {
+                None
+            } else {
+                Some((kin[e].x, kin[e].y, b.r, s.log))
+            }
+        };
+        self.cells.build(n_el, None, pos);
+        self.nbr.build(&self.cells, n_el, pos);
+    }
+
+    /// Exit test for log `k` (an element is outside the domain).
+    fn check_exit(
+        &mut self,
+        k: usize,
+        dt: f64,
+        fluid: &impl FluidField,
+        rep: &mut StepReport,
+    ) -> Result<()> {
+        let b = self.bodies[k];
+        let hint = self.fluid_next[b.first as usize].hint();
+        if fluid.sample(b.pose.x, b.pose.y, hint).is_some() {
+            return Ok(());
+        }
+        let downstream = self
+            .exit_is_downstream
+            .as_ref()
+            .is_none_or(|f| f(b.pose.x, b.pose.y));
+        if !downstream {
+            return Err(Error::Driftwood {
+                time_s: self.time_s + dt,
+                log: k,
+                message: format!(
+                    "log left the domain through a bank at ({:.3}, {:.3}) m: the walls did not hold it \
+                     (check that the bank walls follow the domain edge; stiffer k_n or a smaller dt_dem)",
+                    b.pose.x, b.pose.y
+                ),
+            });
+        }
+        self.bodies[k].state = LogState::Passed;
+        // out of contact detection from the next sub-step on
+        self.nbr.stale = true;
+        self.n_passed_total += 1;
+        rep.newly_passed += 1;
+        Ok(())
+    }
+}

@@ -1,0 +1,183 @@
+//! Sleeping islands: a contact island whose logs have all stayed slow for a while sleeps — no
+//! sub-steps, its contact springs held, the drag of the water on it handed to the flow once
+//! per flow step — and wakes as a whole when an awake log may reach it, the water at its
+//! elements changes, a supply may land on it or it is moved (rapier's island manager).
+use super::local_steps::{segment_distance2, Capsule};
+use crate::dem::state::{LogState, Twist};
+use crate::dem::system::{DemSystem, NEIGHBOUR_SKIN};
+use crate::dem::FluidField;
+
+impl DemSystem {
+    /// Wakes every log of island `id`: it takes steps again, at rest, with its contact
+    /// springs as they were held.
+    pub(crate) fn wake_island(&mut self, id: u32) {
+        for sc in self.bscratch.iter_mut() {
+            if sc.asleep && sc.island == id {
+                sc.asleep = false;
+                sc.calm_s = 0.0;
+            }
+        }
+    }
+
+    /// With local steps off: a sleeping island that a log may reach within `dt` (any log
+    /// moves at most `S dt`) wakes. `asleep` is updated.
+    pub(super) fn wake_near_awake(&mut self, dt: f64, asleep: &mut [bool]) {
+        if !asleep.iter().any(|a| *a) {
+            return;
+        }
+        let reach = self.speed_bound() * dt + NEIGHBOUR_SKIN * self.d_max;
+        let n = self.bodies.len();
+        let caps: Vec<Option<Capsule>> = (0..n)
+            .map(|k| (self.bodies[k].state != LogState::Passed).then(|| self.capsule(k)))
+            .collect();
+        for a in 0..n {
+            if !asleep[a] {
+                continue;
+            }
+            let ca = caps[a].unwrap();
+            let hit = (0..n).any(|o| {
+                caps[o].is_some_and(|co| {
+                    !asleep[o]
+                        && segment_distance2(ca.a, ca.b, co.a, co.b).sqrt() - ca.r - co.r <= reach
+                })
+            });
+            if hit {
+                self.wake_island(self.bscratch[a].island);
+                for (k, sc) in self.bscratch.iter().enumerate() {
+                    asleep[k] = sc.asleep;
+                }
+            }
+        }
+    }
+
+    /// Once per flow step, before it is split (module docs): the fluid at the elements of
+    /// sleeping logs is sampled anew, and an island where the water changed by more than
+    /// `wake_flow_change` (or an element left the water) wakes; then the calm time of every
+    /// awake log is updated, and each contact island held by an obstacle, a wall or the bed
+    /// whose logs have all been calm for `sleep_after_s` falls asleep (velocities zeroed).
+    pub(crate) fn update_islands(&mut self, dt_flow: f64, fluid: &impl FluidField) {
+        if !self.params.sleep {
+            return;
+        }
+        let n = self.bodies.len();
+        let tol = self.params.wake_flow_change;
+        let dry = self.params.dry_depth;
+        let mut wake = vec![];
+        for k in 0..n {
+            if !self.bscratch[k].asleep {
+                continue;
+            }
+            let b = self.bodies[k];
+            let mut changed = false;
+            for e in b.first as usize..(b.first + b.n) as usize {
+                let f = self.fluid_cur[e].resample(fluid, self.kin[e].x, self.kin[e].y);
+                let f0 = self.fluid_at_sleep[e];
+                changed |= !f.inside
+                    || !(f.u - f0.u)
+                        .hypot(f.v - f0.v)
+                        .le(&(tol * f0.u.hypot(f0.v).max(0.1)))
+                    || !(f.h - f0.h).abs().le(&(tol * f0.h.max(0.01)))
+                    || (f.h >= dry) != (f0.h >= dry);
+                self.fluid_cur[e] = f;
+                self.fluid_next[e] = f;
+            }
+            if changed {
+                wake.push(self.bscratch[k].island);
+            }
+        }
+        for id in wake {
+            self.wake_island(id);
+        }
+        let v_rest = self.params.sleep_speed_ms;
+        for (b, sc) in self.bodies.iter().zip(self.bscratch.iter_mut()) {
+            if sc.asleep || b.state == LogState::Passed {
+                continue;
+            }
+            let t = b.twist;
+            let speed = t.vx.hypot(t.vy) + t.omega.abs() * b.r_max;
+            sc.calm_s = if speed < v_rest {
+                sc.calm_s + dt_flow
+            } else {
+                0.0
+            };
+        }
+        let cl = self.contact_clusters();
+        let n_cl = cl.size.len();
+        // per cluster: every member awake and calm long enough, and whether all are grounded
+        let mut ready = vec![true; n_cl];
+        let mut grounded = vec![true; n_cl];
+        for k in 0..n {
+            let c = cl.cluster_of[k];
+            if c == usize::MAX {
+                continue;
+            }
+            let sc = &self.bscratch[k];
+            ready[c] &= !sc.asleep && !sc.free && sc.calm_s >= self.params.sleep_after_s;
+            grounded[c] &= self.bodies[k].state == LogState::Grounded;
+        }
+        let mut island_of = vec![u32::MAX; n_cl];
+        for k in 0..n {
+            let c = cl.cluster_of[k];
+            if c == usize::MAX {
+                continue;
+            }
+            let held = cl.touches_obstacle[c] || cl.touches_wall[c];
+            if !(ready[c] && (held || grounded[c])) {
+                continue;
+            }
+            if island_of[c] == u32::MAX {
+                island_of[c] = k as u32;
+            }
+            let sc = &mut self.bscratch[k];
+            sc.asleep = true;
+            sc.island = island_of[c];
+            sc.held_by_bed = !held;
+            let b = &mut self.bodies[k];
+            b.twist = Twist::default();
+            for e in b.first as usize..(b.first + b.n) as usize {
+                self.kin[e].ux = 0.0;
+                self.kin[e].uy = 0.0;
+                self.fluid_at_sleep[e] = self.fluid_cur[e];
+                self.fluid_next[e] = self.fluid_cur[e];
+            }
+        }
+    }
+
+    /// The drag of the water on sleeping logs over `dt` \[s\] (at rest: `β u` at each
+    /// element), handed to the flow like any drag impulse and booked as held by the
+    /// island's obstacles, walls or bed. Returns the reaction slots that overflowed.
+    pub(crate) fn sleeping_drag(&mut self, dt: f64) -> usize {
+        let dry = self.params.dry_depth;
+        let mut overflow = 0;
+        for k in 0..self.bodies.len() {
+            let sc = self.bscratch[k];
+            if !sc.asleep {
+                continue;
+            }
+            let b = self.bodies[k];
+            let shape = &self.shapes[b.class as usize];
+            let mut held = [0.0f64; 2];
+            for e in b.first as usize..(b.first + b.n) as usize {
+                let fl = &self.fluid_cur[e];
+                let beta = crate::dem::drag::drag_beta(shape, fl, &self.kin[e], dry);
+                if beta > 0.0 {
+                    let (ix, iy) = (dt * beta * fl.u, dt * beta * fl.v);
+                    if !self.drag[e].add(fl.cell as usize, ix, iy, &mut self.react[e]) {
+                        overflow += 1;
+                    }
+                    held[0] -= ix;
+                    held[1] -= iy;
+                }
+            }
+            let out = &mut self.bscratch[k];
+            let acc = if sc.held_by_bed {
+                &mut out.bed_impulse
+            } else {
+                &mut out.boundary_impulse
+            };
+            acc[0] += held[0];
+            acc[1] += held[1];
+        }
+        overflow
+    }
+}

@@ -1,0 +1,195 @@
+//! The schedule: which work of a flow step runs, in which grouping and on which threads —
+//! apart from the physics, which it calls (`pipeline` runs the stages of a sub-step, the
+//! laws are in `contact`, `drag`, `rigid_body` and `grounding`). This module alone knows
+//!
+//! * the **chunks**: the logs cut into fixed runs of about [`CHUNK_ELEMENTS`] elements, a
+//!   function of the logs only, never of the number of threads;
+//! * the **fork–join** trees over the chunks (`rayon::join` in halves down to single chunks,
+//!   so the work of each log and the order-independent reductions are the same for any
+//!   number of threads), and running a flow step inside the rayon pool;
+//! * the **AVX2 copies** of the chunk kernels ([`crate::simd`]: the same code compiled with
+//!   AVX2, the same bits);
+//! * **local time steps** (`local_steps`): which logs take the contact sub-steps and which
+//!   take long steps of their own;
+//! * **sleeping islands** (`islands`): contact islands at rest that take no step until they
+//!   wake.
+mod islands;
+mod local_steps;
+
+use super::broad_phase::Pair;
+use super::contact::pairs::{pair_leaf, PairShared};
+use super::pipeline::{pass_leaf, PassMut, PassStats, Shared};
+use super::state::{Body, BodyScratch};
+use super::FluidField;
+
+/// Which logs a pass of the sub-step advances.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum PassMode {
+    /// Every live log (local time stepping off, or no log free).
+    All,
+    /// The logs that are not free: the contact sub-steps.
+    Contact,
+    /// The free logs only: their long steps (no pair pass).
+    Free,
+}
+
+impl PassMode {
+    /// Whether a log sits this pass out: a sleeping one always, a free one in the contact
+    /// sub-steps, the others in the long steps.
+    #[inline(always)]
+    pub(crate) fn skips(self, sc: &BodyScratch) -> bool {
+        sc.asleep
+            || match self {
+                PassMode::All => false,
+                PassMode::Contact => sc.free,
+                PassMode::Free => !sc.free,
+            }
+    }
+}
+
+/// Elements per chunk of the parallel sub-step: ~25 µs of work, so that a fork costs
+/// little, and enough chunks for two threads to balance on the paper's 5 000 elements.
+pub(crate) const CHUNK_ELEMENTS: usize = 512;
+
+/// At most this many chunks: beyond it, chunks grow (fewer forks per sub-step).
+const MAX_CHUNKS: usize = 256;
+
+/// Cuts the logs into consecutive chunks of about equal element counts (whole logs):
+/// (first log, first element) of each chunk, then (n_logs, n_elements).
+pub(crate) fn chunk_logs(bodies: &[Body], n_elements: usize) -> Vec<(u32, u32)> {
+    let n_chunks = (n_elements / CHUNK_ELEMENTS).clamp(1, MAX_CHUNKS);
+    let target = n_elements.div_ceil(n_chunks).max(1);
+    let mut out = vec![(0u32, 0u32)];
+    let mut filled = 0usize;
+    for (k, b) in bodies.iter().enumerate() {
+        if filled >= target {
+            out.push((k as u32, b.first));
+            filled = 0;
+        }
+        filled += b.n as usize;
+    }
+    out.push((bodies.len() as u32, n_elements as u32));
+    out
+}
+
+/// The pair pass over chunks `c0..c1` (their pairs start at pair `k0`), forked in halves
+/// like [`pass_chunks`].
+pub(crate) fn pair_chunks(
+    sh: &PairShared<'_>,
+    c0: usize,
+    c1: usize,
+    k0: usize,
+    own: &mut [Pair],
+    force: &mut [[f64; 2]],
+) -> PassStats {
+    if c1 - c0 <= 1 {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::wide() {
+            // SAFETY: `wide` has checked that the CPU has AVX2.
+            return unsafe { pair_leaf_avx2(sh, k0, own, force) };
+        }
+        return pair_leaf(sh, k0, own, force);
+    }
+    let mid = (c0 + c1) / 2;
+    let km = sh.own_start[sh.chunks[mid].1 as usize] as usize;
+    let (left, right) = own.split_at_mut(km - k0);
+    let (fl, fr) = force.split_at_mut(km - k0);
+    let (a, b) = rayon::join(
+        || pair_chunks(sh, c0, mid, k0, left, fl),
+        || pair_chunks(sh, mid, c1, km, right, fr),
+    );
+    PassStats::merge(a, b)
+}
+
+/// [`pair_leaf`] compiled with AVX2 ([`crate::simd`]; the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn pair_leaf_avx2(
+    sh: &PairShared<'_>,
+    k0: usize,
+    own: &mut [Pair],
+    force: &mut [[f64; 2]],
+) -> PassStats {
+    pair_leaf(sh, k0, own, force)
+}
+
+impl<'a> PassMut<'a> {
+    /// Splits before global log `log` and element `e`.
+    fn split(self, log: usize, e: usize) -> (PassMut<'a>, PassMut<'a>) {
+        let (l, e_) = (log - self.log0, e - self.e0);
+        let (b0, b1) = self.bodies.split_at_mut(l);
+        let (s0, s1) = self.bsc.split_at_mut(l);
+        let (kn0, kn1) = self.kin.split_at_mut(e_);
+        let (f0, f1) = self.fluid_next.split_at_mut(e_);
+        let (be0, be1) = self.drag.split_at_mut(e_);
+        let (r0, r1) = self.react.split_at_mut(e_);
+        let (h0, h1) = self.hist_n.split_at_mut(e_);
+        let (hi0, hi1) = self.history.split_at_mut(e_);
+        (
+            PassMut {
+                log0: self.log0,
+                e0: self.e0,
+                bodies: b0,
+                bsc: s0,
+                kin: kn0,
+                fluid_next: f0,
+                drag: be0,
+                react: r0,
+                hist_n: h0,
+                history: hi0,
+            },
+            PassMut {
+                log0: log,
+                e0: e,
+                bodies: b1,
+                bsc: s1,
+                kin: kn1,
+                fluid_next: f1,
+                drag: be1,
+                react: r1,
+                hist_n: h1,
+                history: hi1,
+            },
+        )
+    }
+}
+
+/// The sub-step of chunks `c0..c1`: forks in halves down to single chunks (a fixed tree, so
+/// the work of each log and the reductions are the same for any number of threads).
+pub(crate) fn pass_chunks<F: FluidField>(
+    sh: &Shared<'_, F>,
+    c0: usize,
+    c1: usize,
+    m: PassMut<'_>,
+) -> PassStats {
+    if c1 - c0 <= 1 {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::wide() {
+            // SAFETY: `wide` has checked that the CPU has AVX2.
+            return unsafe { pass_leaf_avx2(sh, m) };
+        }
+        return pass_leaf(sh, m);
+    }
+    let mid = (c0 + c1) / 2;
+    let (log, e) = sh.chunks[mid];
+    let (left, right) = m.split(log as usize, e as usize);
+    let (a, b) = rayon::join(
+        || pass_chunks(sh, c0, mid, left),
+        || pass_chunks(sh, mid, c1, right),
+    );
+    PassStats::merge(a, b)
+}
+
+/// [`pass_leaf`] compiled with AVX2 ([`crate::simd`]; the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn pass_leaf_avx2<F: FluidField>(sh: &Shared<'_, F>, m: PassMut<'_>) -> PassStats {
+    pass_leaf(sh, m)
+}
+
+/// Runs `f` (a whole flow step) on a worker thread of the current rayon pool: the parallel
+/// loops inside it are then forked from inside the pool, instead of each one being injected
+/// from the caller's thread and waited for with a lock (two context switches per loop).
+pub(crate) fn in_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    rayon::scope(|_| f())
+}
