@@ -104,6 +104,63 @@ impl ElemDrag {
     }
 }
 
+/// Books the drag impulse of the sub-step of one element (module docs), `J = dt β (u − u_p*)`
+/// with the element velocity `u_p*` of the post-solve body velocity `q_star` at the element's
+/// offset in `kin`, in the cell of its sample `f`. Returns false if it had to be merged into
+/// the last slot of `react`.
+#[inline(always)]
+pub(crate) fn book_drag_impulse(
+    drag: &mut ElemDrag,
+    f: &ElemFluid,
+    kin: &ElemKin,
+    q_star: [f64; 3],
+    dt: f64,
+    react: &mut ReactionAcc,
+) -> bool {
+    let old = kin;
+    let beta = drag.beta;
+    if beta > 0.0 {
+        let ux = q_star[0] - q_star[2] * old.oy;
+        let uy = q_star[1] + q_star[2] * old.ox;
+        return drag.add(
+            f.cell as usize,
+            dt * beta * (f.u - ux),
+            dt * beta * (f.v - uy),
+            react,
+        );
+    }
+    true
+}
+
+/// At the end of a flow step: adds every element's drag impulses to `reaction[cell]`, in
+/// element order then time order, and clears them. Returns their sum [N s] and the number of
+/// running sums that had to be merged, or (element, cell) of a cell outside `reaction`.
+pub(crate) fn hand_back_reaction(
+    react: &mut [ReactionAcc],
+    drag: &mut [ElemDrag],
+    reaction: &mut [[f64; 2]],
+) -> Result<([f64; 2], usize), (usize, usize)> {
+    let mut sum = [0.0, 0.0];
+    let mut merged = 0;
+    let n_cells = reaction.len();
+    for (e, acc) in react.iter_mut().enumerate() {
+        if !drag[e].flush(acc) {
+            merged += 1;
+        }
+        for &(c, imp) in &acc.slot[..acc.n as usize] {
+            if c >= n_cells {
+                return Err((e, c));
+            }
+            reaction[c][0] += imp[0];
+            reaction[c][1] += imp[1];
+            sum[0] += imp[0];
+            sum[1] += imp[1];
+        }
+        *acc = ReactionAcc::default();
+    }
+    Ok((sum, merged))
+}
+
 #[inline(always)]
 pub(crate) fn drag_beta(shape: &LogShape, fl: &ElemFluid, kin: &ElemKin, dry: f64) -> f64 {
     // outside, below the dry depth or NaN: no drag

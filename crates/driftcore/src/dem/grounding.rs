@@ -23,6 +23,8 @@
 //! still goes dry the log is stopped for this sub-step. Elements already on a dry cell
 //! (stranded when the water left) may move, subject to bed friction with their full weight.
 use super::drag::wet;
+use super::log::LogShape;
+use super::rigid_body::element_on_body;
 use super::state::{ElemFluid, ElemKin, Pose, Twist};
 use super::system::DemSystem;
 use super::FluidField;
@@ -124,36 +126,68 @@ pub(crate) fn went_dry(cur: &ElemFluid, next: &ElemFluid, dry: f64) -> bool {
     wet(cur, dry) && next.inside && !wet(next, dry)
 }
 
+/// Bed friction on a grounded log (module docs) whose elements `kin` see `fluid`: the
+/// velocity after friction from the trial velocity `q_star`; the impulse it took is added to
+/// `bed_impulse` [N s].
+#[inline(always)]
+pub(crate) fn bed_friction_on_log(
+    shape: &LogShape,
+    kin: &[ElemKin],
+    fluid: &[ElemFluid],
+    q_star: [f64; 3],
+    mu_b: f64,
+    dt: f64,
+    bed_impulse: &mut [f64; 2],
+) -> [f64; 3] {
+    let (kin, fl) = (kin, fluid);
+    let q = bed_friction_update(
+        q_star,
+        shape.body_mass,
+        shape.inertia,
+        kin.len(),
+        |i| {
+            let f = &fl[i];
+            (
+                [kin[i].ox, kin[i].oy],
+                if f.inside {
+                    shape.bed_normal_force(f.h)
+                } else {
+                    0.0
+                },
+            )
+        },
+        mu_b,
+        dt,
+    );
+    bed_impulse[0] += shape.body_mass * (q[0] - q_star[0]);
+    bed_impulse[1] += shape.body_mass * (q[1] - q_star[1]);
+    q
+}
+
 impl DemSystem {
     /// Rebuilds the elements of log `k` from its pose and twist and samples them.
     fn rebuild_log(&mut self, k: usize, fluid: &impl FluidField) {
-        let b = self.bodies[k];
+        let b = self.logs.bodies[k];
         let (s, c) = b.pose.theta.sin_cos();
-        self.bscratch[k].sin = s;
-        self.bscratch[k].cos = c;
+        self.logs.bscratch[k].sin = s;
+        self.logs.bscratch[k].cos = c;
         for e in b.first as usize..(b.first + b.n) as usize {
-            let st = &self.stat[e];
-            let ox = c * st.bx - s * st.by;
-            let oy = s * st.bx + c * st.by;
-            let t = &b.twist;
-            self.kin[e] = ElemKin {
-                x: b.pose.x + ox,
-                y: b.pose.y + oy,
-                ux: t.vx - t.omega * oy,
-                uy: t.vy + t.omega * ox,
-                ox,
-                oy,
-            };
-            self.fluid_next[e] = self.fluid_cur[e].resample(fluid, self.kin[e].x, self.kin[e].y);
+            let st = &self.elements.stat[e];
+            self.elements.kin[e] = element_on_body(&b.pose, &b.twist, [st.bx, st.by], c, s);
+            self.samples.fluid_next[e] = self.samples.fluid_cur[e].resample(
+                fluid,
+                self.elements.kin[e].x,
+                self.elements.kin[e].y,
+            );
         }
     }
 
     /// The dry-cell rule for log `k` (module docs). Returns false if the log had to be stopped.
     pub(crate) fn fix_dry(&mut self, k: usize, dt: f64, fluid: &impl FluidField) -> bool {
-        let dry = self.params.dry_depth;
-        let b0 = self.bodies[k];
-        let old: Pose = self.bscratch[k].old;
-        let shape = &self.shapes[b0.class as usize];
+        let dry = self.setup.params.dry_depth;
+        let b0 = self.logs.bodies[k];
+        let old: Pose = self.logs.bscratch[k].old;
+        let shape = &self.setup.shapes[b0.class as usize];
         let (mass, inertia) = (shape.body_mass, shape.inertia);
         let inv_i = if inertia > 0.0 { 1.0 / inertia } else { 0.0 };
         let half_d = 0.5 * shape.diameter_m;
@@ -161,18 +195,18 @@ impl DemSystem {
         let (so, co) = old.theta.sin_cos();
         let mut q = [b0.twist.vx, b0.twist.vy, b0.twist.omega];
         let q_in = q;
-        let mut normals = std::mem::take(&mut self.dry_scratch);
+        let mut normals = std::mem::take(&mut self.scratch.dry_scratch);
         for _attempt in 0..4 {
             normals.clear();
             for e in range.clone() {
-                if !went_dry(&self.fluid_cur[e], &self.fluid_next[e], dry) {
+                if !went_dry(&self.samples.fluid_cur[e], &self.samples.fluid_next[e], dry) {
                     continue;
                 }
-                let st = &self.stat[e];
+                let st = &self.elements.stat[e];
                 let r = [co * st.bx - so * st.by, so * st.bx + co * st.by];
                 let p = [old.x + r[0], old.y + r[1]];
-                let disp = [self.kin[e].x - p[0], self.kin[e].y - p[1]];
-                let hint = self.fluid_cur[e].hint();
+                let disp = [self.elements.kin[e].x - p[0], self.elements.kin[e].y - p[1]];
+                let hint = self.samples.fluid_cur[e].hint();
                 // depth gradient direction from 16 samples on a circle of radius d/2
                 let mut g = [0.0f64; 2];
                 for (c, s) in DIRECTIONS_16.iter() {
@@ -215,7 +249,7 @@ impl DemSystem {
                     q[2] -= p * c * inv_i;
                 }
             }
-            let b = &mut self.bodies[k];
+            let b = &mut self.logs.bodies[k];
             b.twist = Twist {
                 vx: q[0],
                 vy: q[1],
@@ -230,19 +264,19 @@ impl DemSystem {
         }
         let still_dry = range
             .clone()
-            .any(|e| went_dry(&self.fluid_cur[e], &self.fluid_next[e], dry));
+            .any(|e| went_dry(&self.samples.fluid_cur[e], &self.samples.fluid_next[e], dry));
         let stopped = still_dry;
         if still_dry {
             q = [0.0, 0.0, 0.0];
-            let b = &mut self.bodies[k];
+            let b = &mut self.logs.bodies[k];
             b.twist = Twist::default();
             b.pose = old;
             self.rebuild_log(k, fluid);
         }
-        let sc = &mut self.bscratch[k];
+        let sc = &mut self.logs.bscratch[k];
         sc.bed_impulse[0] += mass * (q[0] - q_in[0]);
         sc.bed_impulse[1] += mass * (q[1] - q_in[1]);
-        self.dry_scratch = normals;
+        self.scratch.dry_scratch = normals;
         !stopped
     }
 }

@@ -37,18 +37,17 @@
 //! boundary (the log becomes Passed and leaves contact detection) and a bank
 //! (`Error::Driftwood`). A log whose elements are all inside is taken to have its centre
 //! inside.
+use super::broad_phase::CellList;
 use super::contact::boundary::element_contacts;
 use super::contact::pairs::PairShared;
 use super::contact::{ContactLaw, History};
-use super::drag::{drag_beta, ElemDrag, ReactionAcc};
-use super::grounding::{bed_friction_update, went_dry};
+use super::drag::{book_drag_impulse, drag_beta, hand_back_reaction, ElemDrag, ReactionAcc};
+use super::grounding::{bed_friction_on_log, went_dry};
 use super::log::LogShape;
 use super::params::DampingMass;
-use super::rigid_body::{rigid_velocity_update, BodyAccum};
+use super::rigid_body::{advance_pose, element_on_body, rigid_velocity_update, BodyAccum};
 use super::schedule::PassMode;
-use super::state::{
-    Body, BodyScratch, ElemFluid, ElemKin, ElemStatic, LogState, PartnerConst, Twist,
-};
+use super::state::{Body, BodyScratch, ElemFluid, ElemKin, ElemStatic, LogState, PartnerConst};
 use super::system::DemSystem;
 use super::FluidField;
 use crate::error::{Error, Result};
@@ -57,6 +56,15 @@ const FLAG_DRY: u8 = 1;
 const FLAG_OUTSIDE: u8 = 2;
 const FLAG_BAD_FLUID: u8 = 4;
 const FLAG_NONFINITE: u8 = 8;
+
+/// The scratch of the pipeline, kept between sub-steps so that a step does not allocate.
+#[derive(Debug)]
+pub(crate) struct Scratch {
+    /// The cell list the neighbour list is built from (`broad_phase`).
+    pub(crate) cells: CellList,
+    /// Scratch of the dry-cell rule: (element, offset, normal).
+    pub(crate) dry_scratch: Vec<(usize, [f64; 2], [f64; 2])>,
+}
 
 /// What one call of [`DemSystem::advance`] did.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -333,41 +341,10 @@ fn step_log<F: FluidField>(
     let mut q = q_star;
     sc.grounded = n_bed > 0.0;
     if n_bed > 0.0 {
-        let (kin, fl) = (&*kin, fluid);
-        q = bed_friction_update(
-            q_star,
-            shape.body_mass,
-            shape.inertia,
-            n,
-            |i| {
-                let f = &fl[i];
-                (
-                    [kin[i].ox, kin[i].oy],
-                    if f.inside {
-                        shape.bed_normal_force(f.h)
-                    } else {
-                        0.0
-                    },
-                )
-            },
-            sh.mu_b,
-            dt,
-        );
-        sc.bed_impulse[0] += shape.body_mass * (q[0] - q_star[0]);
-        sc.bed_impulse[1] += shape.body_mass * (q[1] - q_star[1]);
+        q = bed_friction_on_log(shape, kin, fluid, q_star, sh.mu_b, dt, &mut sc.bed_impulse);
     }
-    b.twist = Twist {
-        vx: q[0],
-        vy: q[1],
-        omega: q[2],
-    };
-    sc.old = b.pose;
-    b.pose.x += dt * q[0];
-    b.pose.y += dt * q[1];
-    b.pose.theta += dt * q[2];
-    let (s, c) = b.pose.theta.sin_cos();
-    sc.sin = s;
-    sc.cos = c;
+    advance_pose(b, sc, q, dt);
+    let (s, c) = (sc.sin, sc.cos);
     let mut flags = 0u8;
     if ![b.pose.x, b.pose.y, b.pose.theta, q[0], q[1], q[2]]
         .iter()
@@ -386,33 +363,10 @@ fn step_log<F: FluidField>(
     let react = &mut m.react[le..le + n];
     for i in 0..n {
         let st = &stat[i];
-        let old = kin[i];
-        let f = &fluid[i];
-        let drag = &mut drag[i];
-        let beta = drag.beta;
-        if beta > 0.0 {
-            let ux = q_star[0] - q_star[2] * old.oy;
-            let uy = q_star[1] + q_star[2] * old.ox;
-            if !drag.add(
-                f.cell as usize,
-                dt * beta * (f.u - ux),
-                dt * beta * (f.v - uy),
-                &mut react[i],
-            ) {
-                stats.reaction_overflow += 1;
-            }
+        if !book_drag_impulse(&mut drag[i], &fluid[i], &kin[i], q_star, dt, &mut react[i]) {
+            stats.reaction_overflow += 1;
         }
-        let ox = c * st.bx - s * st.by;
-        let oy = s * st.bx + c * st.by;
-        let new = ElemKin {
-            x: pose.x + ox,
-            y: pose.y + oy,
-            ux: t.vx - t.omega * oy,
-            uy: t.vy + t.omega * ox,
-            ox,
-            oy,
-        };
-        kin[i] = new;
+        kin[i] = element_on_body(&pose, &t, [st.bx, st.by], c, s);
     }
     b.state = if sc.grounded {
         LogState::Grounded
@@ -512,14 +466,14 @@ impl DemSystem {
         fluid: &impl FluidField,
         reaction: &mut [[f64; 2]],
     ) -> Result<StepReport> {
-        let n_sub = (dt_flow / self.dt_dem).ceil().max(1.0) as usize;
+        let n_sub = (dt_flow / self.setup.dt_dem).ceil().max(1.0) as usize;
         let dt = dt_flow / n_sub as f64;
         let mut rep = StepReport {
             substeps: 0,
             dt_sub: dt,
             ..Default::default()
         };
-        let t0 = self.time_s;
+        let t0 = self.run.time_s;
         // the flow step in blocks of whole sub-steps; in each, which logs take the contact
         // sub-steps and which take long steps (`schedule`)
         // logs added since the last step are sampled before they are split
@@ -546,8 +500,8 @@ impl DemSystem {
                 self.sync_skipped(contact_pass);
                 for s in s_done..s_end {
                     rep.supplied += self.run_rate_supplies(fluid)?;
-                    if self.n_passed_total == self.bodies.len()
-                        && self.supplies.iter().all(|s| s.done())
+                    if self.run.n_passed_total == self.logs.bodies.len()
+                        && self.run.supplies.iter().all(|s| s.done())
                     {
                         // nothing to move and nothing will come: a scene pays nothing for an
                         // empty DEM
@@ -556,10 +510,10 @@ impl DemSystem {
                     self.sample_new_elements(fluid);
                     self.substep(dt, fluid, &mut rep, contact_pass)?;
                     rep.substeps += 1;
-                    self.time_s = t0 + (s + 1) as f64 * dt;
+                    self.run.time_s = t0 + (s + 1) as f64 * dt;
                 }
             }
-            self.time_s = t0 + s_end as f64 * dt;
+            self.run.time_s = t0 + s_end as f64 * dt;
             if split.free > 0 {
                 // the free logs' long steps, ending with the block's contact sub-steps
                 self.sync_skipped(PassMode::Free);
@@ -571,33 +525,27 @@ impl DemSystem {
             }
             s_done = s_end;
         }
-        self.time_s = t0 + dt_flow;
+        self.run.time_s = t0 + dt_flow;
         let t_react = std::time::Instant::now();
         // reaction and momentum sums, in element order then time order
-        let mut drag = [0.0, 0.0];
-        let mut bnd = [0.0, 0.0];
         let n_cells = reaction.len();
-        for (e, acc) in self.react.iter_mut().enumerate() {
-            if !self.drag[e].flush(acc) {
-                rep.reaction_overflow += 1;
-            }
-            for &(c, imp) in &acc.slot[..acc.n as usize] {
-                if c >= n_cells {
+        let (drag, merged) =
+            match hand_back_reaction(&mut self.reaction.react, &mut self.reaction.drag, reaction) {
+                Ok(d) => d,
+                Err((e, c)) => {
                     return Err(Error::Driftwood {
-                        time_s: self.time_s,
-                        log: self.stat[e].log as usize,
-                        message: format!("FluidField::sample gave cell {c} for element {e}, but n_cells() is {n_cells}"),
-                    });
+                        time_s: self.run.time_s,
+                        log: self.elements.stat[e].log as usize,
+                        message: format!(
+                    "FluidField::sample gave cell {c} for element {e}, but n_cells() is {n_cells}"
+                ),
+                    })
                 }
-                reaction[c][0] += imp[0];
-                reaction[c][1] += imp[1];
-                drag[0] += imp[0];
-                drag[1] += imp[1];
-            }
-            *acc = ReactionAcc::default();
-        }
+            };
+        rep.reaction_overflow += merged;
+        let mut bnd = [0.0, 0.0];
         let mut bed = [0.0, 0.0];
-        for sc in self.bscratch.iter_mut() {
+        for sc in self.logs.bscratch.iter_mut() {
             bed[0] += sc.bed_impulse[0];
             bed[1] += sc.bed_impulse[1];
             sc.bed_impulse = [0.0, 0.0];
@@ -609,8 +557,8 @@ impl DemSystem {
         rep.drag_impulse = drag;
         rep.boundary_impulse = bnd;
         rep.bed_impulse = bed;
-        rep.contacts = self.last_contacts.0;
-        rep.boundary_contacts = self.last_contacts.1;
+        rep.contacts = self.contacts.last_contacts.0;
+        rep.boundary_contacts = self.contacts.last_contacts.1;
         let (f, g, p) = self.counts();
         rep.floating = f;
         rep.grounded = g;
@@ -629,7 +577,7 @@ impl DemSystem {
         // out of every contact's reach, need neither)
         let t0 = std::time::Instant::now();
         let contacts = pass != PassMode::Free;
-        if contacts && self.nbr.needs_rebuild(self.stat.len()) {
+        if contacts && self.contacts.nbr.needs_rebuild(self.elements.stat.len()) {
             self.rebuild_neighbours();
             rep.neighbour_rebuilds += 1;
         }
@@ -640,23 +588,23 @@ impl DemSystem {
             PassStats::default()
         } else {
             let sh = PairShared {
-                kin: &self.kin,
-                partner: &self.partner,
-                own_start: &self.nbr.own_start,
-                owner: &self.nbr.owner,
-                chunks: &self.chunks,
-                law: self.law,
-                mode: self.params.damping_mass,
+                kin: &self.elements.kin,
+                partner: &self.logs.partner,
+                own_start: &self.contacts.nbr.own_start,
+                owner: &self.contacts.nbr.owner,
+                chunks: &self.schedule.chunks,
+                law: self.setup.law,
+                mode: self.setup.params.damping_mass,
                 dt,
             };
-            let n_own = self.nbr.own.len() - 1;
+            let n_own = self.contacts.nbr.own.len() - 1;
             super::schedule::pair_chunks(
                 &sh,
                 0,
-                self.chunks.len() - 1,
+                self.schedule.chunks.len() - 1,
                 0,
-                &mut self.nbr.own[..n_own],
-                &mut self.nbr.force[..n_own],
+                &mut self.contacts.nbr.own[..n_own],
+                &mut self.contacts.nbr.force[..n_own],
             )
         };
         let t2 = std::time::Instant::now();
@@ -664,39 +612,39 @@ impl DemSystem {
         // 4. logs: contact sums, bodies, elements
         let stats = {
             let sh = Shared {
-                stat: &self.stat,
-                partner: &self.partner,
-                shapes: &self.shapes,
-                fluid_cur: &self.fluid_cur,
-                own_start: &self.nbr.own_start,
-                force: &self.nbr.force,
-                mirror_start: &self.nbr.mirror_start,
-                mirror: &self.nbr.mirror,
-                chunks: &self.chunks,
-                grid: &self.static_grid,
-                obstacles: &self.obstacles,
-                walls: &self.walls,
+                stat: &self.elements.stat,
+                partner: &self.logs.partner,
+                shapes: &self.setup.shapes,
+                fluid_cur: &self.samples.fluid_cur,
+                own_start: &self.contacts.nbr.own_start,
+                force: &self.contacts.nbr.force,
+                mirror_start: &self.contacts.nbr.mirror_start,
+                mirror: &self.contacts.nbr.mirror,
+                chunks: &self.schedule.chunks,
+                grid: &self.setup.static_grid,
+                obstacles: &self.setup.obstacles,
+                walls: &self.setup.walls,
                 fluid,
-                law: self.law,
-                mode: self.params.damping_mass,
+                law: self.setup.law,
+                mode: self.setup.params.damping_mass,
                 pass,
                 dt,
-                dry: self.params.dry_depth,
-                mu_b: self.params.bed_friction,
+                dry: self.setup.params.dry_depth,
+                mu_b: self.setup.params.bed_friction,
             };
             let m = PassMut {
                 log0: 0,
                 e0: 0,
-                bodies: &mut self.bodies,
-                bsc: &mut self.bscratch,
-                kin: &mut self.kin,
-                fluid_next: &mut self.fluid_next,
-                drag: &mut self.drag,
-                react: &mut self.react,
-                hist_n: &mut self.hist_n,
-                history: &mut self.history,
+                bodies: &mut self.logs.bodies,
+                bsc: &mut self.logs.bscratch,
+                kin: &mut self.elements.kin,
+                fluid_next: &mut self.samples.fluid_next,
+                drag: &mut self.reaction.drag,
+                react: &mut self.reaction.react,
+                hist_n: &mut self.contacts.hist_n,
+                history: &mut self.contacts.history,
             };
-            super::schedule::pass_chunks(&sh, 0, self.chunks.len() - 1, m)
+            super::schedule::pass_chunks(&sh, 0, self.schedule.chunks.len() - 1, m)
         };
         // the pass's wall time, split by the chunks' own times of the two parts
         let wall = t2.elapsed().as_secs_f64();
@@ -711,14 +659,14 @@ impl DemSystem {
         if contacts {
             self.timings.substeps += 1;
             self.timings.element_substeps += stats.elements as u64;
-            self.last_contacts = (pair_stats.ee, stats.eb);
+            self.contacts.last_contacts = (pair_stats.ee, stats.eb);
         } else {
             self.timings.free_steps += 1;
             self.timings.free_element_steps += stats.elements as u64;
         }
         if contacts {
             // free logs are not in the neighbour list: their long steps do not age it
-            self.nbr.moved += stats.max_step;
+            self.contacts.nbr.moved += stats.max_step;
         }
         rep.max_overlap_ratio = rep.max_overlap_ratio.max(pair_stats.max_ee);
         rep.max_boundary_overlap_ratio = rep.max_boundary_overlap_ratio.max(stats.max_eb);
@@ -727,33 +675,33 @@ impl DemSystem {
 
         // 5. logs flagged by their elements or with a non-finite pose (rare), in log order
         if stats.flags != 0 {
-            for k in 0..self.bodies.len() {
-                let flags = self.bscratch[k].flags;
+            for k in 0..self.logs.bodies.len() {
+                let flags = self.logs.bscratch[k].flags;
                 if flags == 0 {
                     continue;
                 }
-                let b = self.bodies[k];
+                let b = self.logs.bodies[k];
                 if flags & FLAG_NONFINITE != 0 {
                     let (p, t) = (b.pose, b.twist);
                     return Err(Error::Driftwood {
-                        time_s: self.time_s + dt,
+                        time_s: self.run.time_s + dt,
                         log: k,
                         message: format!("non-finite pose {p:?} or velocity {t:?} (check the fluid samples and dt_dem)"),
                     });
                 }
                 if flags & FLAG_BAD_FLUID != 0 {
                     let e = self.element_range(k).find(|&e| {
-                        let f = &self.fluid_next[e];
+                        let f = &self.samples.fluid_next[e];
                         f.inside && !(f.u.is_finite() && f.v.is_finite() && f.h.is_finite())
                     });
                     let e = e.unwrap_or(b.first as usize);
-                    let f = self.fluid_next[e];
+                    let f = self.samples.fluid_next[e];
                     return Err(Error::Driftwood {
-                        time_s: self.time_s + dt,
+                        time_s: self.run.time_s + dt,
                         log: k,
                         message: format!(
                             "the fluid sample at element {e} ({:.3}, {:.3}) is not finite: u = {}, v = {}, depth = {}",
-                            self.kin[e].x, self.kin[e].y, f.u, f.v, f.h
+                            self.elements.kin[e].x, self.elements.kin[e].y, f.u, f.v, f.h
                         ),
                     });
                 }
@@ -762,28 +710,30 @@ impl DemSystem {
                         rep.dry_stops += 1;
                     }
                     // the log was moved outside the pass's displacement bound
-                    self.nbr.stale = true;
+                    self.contacts.nbr.stale = true;
                 }
                 if flags & FLAG_OUTSIDE != 0 {
                     self.check_exit(k, dt, fluid, rep)?;
                 }
             }
         }
-        std::mem::swap(&mut self.fluid_cur, &mut self.fluid_next);
+        std::mem::swap(&mut self.samples.fluid_cur, &mut self.samples.fluid_next);
         Ok(())
     }
 
     /// Rebuilds the cell list and the neighbour list from the current positions (and the
     /// chunks of the parallel pass when logs were added).
     fn rebuild_neighbours(&mut self) {
-        let (n_logs, n_el) = (self.bodies.len(), self.stat.len());
-        if self.chunks.last() != Some(&(n_logs as u32, n_el as u32)) || self.chunks.len() < 2 {
-            self.chunks = super::schedule::chunk_logs(&self.bodies, n_el);
+        let (n_logs, n_el) = (self.logs.bodies.len(), self.elements.stat.len());
+        if self.schedule.chunks.last() != Some(&(n_logs as u32, n_el as u32))
+            || self.schedule.chunks.len() < 2
+        {
+            self.schedule.chunks = super::schedule::chunk_logs(&self.logs.bodies, n_el);
         }
-        let stat = &self.stat;
-        let kin = &self.kin;
-        let bodies = &self.bodies;
-        let bsc = &self.bscratch;
+        let stat = &self.elements.stat;
+        let kin = &self.elements.kin;
+        let bodies = &self.logs.bodies;
+        let bsc = &self.logs.bscratch;
         // free logs are out of every contact's reach for the flow step (`schedule`): they
         // join the list when they stop being free, which marks it stale
         let pos = |e: usize| {
@@ -795,8 +745,8 @@ impl DemSystem {
                 Some((kin[e].x, kin[e].y, b.r, s.log))
             }
         };
-        self.cells.build(n_el, None, pos);
-        self.nbr.build(&self.cells, n_el, pos);
+        self.scratch.cells.build(n_el, None, pos);
+        self.contacts.nbr.build(&self.scratch.cells, n_el, pos);
     }
 
     /// Exit test for log `k` (an element is outside the domain).
@@ -807,18 +757,19 @@ impl DemSystem {
         fluid: &impl FluidField,
         rep: &mut StepReport,
     ) -> Result<()> {
-        let b = self.bodies[k];
-        let hint = self.fluid_next[b.first as usize].hint();
+        let b = self.logs.bodies[k];
+        let hint = self.samples.fluid_next[b.first as usize].hint();
         if fluid.sample(b.pose.x, b.pose.y, hint).is_some() {
             return Ok(());
         }
         let downstream = self
+            .setup
             .exit_is_downstream
             .as_ref()
             .is_none_or(|f| f(b.pose.x, b.pose.y));
         if !downstream {
             return Err(Error::Driftwood {
-                time_s: self.time_s + dt,
+                time_s: self.run.time_s + dt,
                 log: k,
                 message: format!(
                     "log left the domain through a bank at ({:.3}, {:.3}) m: the walls did not hold it \
@@ -827,10 +778,10 @@ impl DemSystem {
                 ),
             });
         }
-        self.bodies[k].state = LogState::Passed;
+        self.logs.bodies[k].state = LogState::Passed;
         // out of contact detection from the next sub-step on
-        self.nbr.stale = true;
-        self.n_passed_total += 1;
+        self.contacts.nbr.stale = true;
+        self.run.n_passed_total += 1;
         rep.newly_passed += 1;
         Ok(())
     }

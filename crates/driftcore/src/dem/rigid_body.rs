@@ -14,6 +14,7 @@
 //! element-by-element form and checks they agree to round-off. Positions are then rebuilt
 //! from the pose (`x_i = x_g + R(θ) b_i`), so element distances stay exact; the literal
 //! form moves each element by `u_i dt` and drifts the shape by O((ω dt)²) per step.
+use super::state::{Body, BodyScratch, ElemKin, Pose, Twist};
 
 /// Sums for the velocity update of one log: generalized force `f = Σ G_iᵀ F_i` (Fx, Fy, torque)
 /// and the implicit-drag moments Σβ, Σβ r, Σβ|r|².
@@ -73,6 +74,49 @@ pub fn rigid_velocity_update(
     // eliminate T: (a33 − (a13² + a23²)/a) ω = b3 − (a13 b1 + a23 b2)/a
     let w = (b3 - (a13 * b1 + a23 * b2) / a) / (a33 - (a13 * a13 + a23 * a23) / a);
     [(b1 - a13 * w) / a, (b2 - a23 * w) / a, w]
+}
+
+/// Symplectic Euler step of the pose of `b` with its new velocity `q` = (T_x, T_y, ω): the
+/// twist is set to `q`, the pose moved by `dt q`; `sc` keeps the old pose and the cosine and
+/// sine of the new angle.
+#[inline(always)]
+pub(crate) fn advance_pose(b: &mut Body, sc: &mut BodyScratch, q: [f64; 3], dt: f64) {
+    b.twist = Twist {
+        vx: q[0],
+        vy: q[1],
+        omega: q[2],
+    };
+    sc.old = b.pose;
+    b.pose.x += dt * q[0];
+    b.pose.y += dt * q[1];
+    b.pose.theta += dt * q[2];
+    let (s, c) = b.pose.theta.sin_cos();
+    sc.sin = s;
+    sc.cos = c;
+}
+
+/// The element at body-frame offset `off` of a body at `pose` moving with `twist` (eq. 10):
+/// world offset `r = R(θ) off` (from `cos`, `sin` of θ), position `x_g + r`, velocity
+/// `T + ω × r`.
+#[inline(always)]
+pub(crate) fn element_on_body(
+    pose: &Pose,
+    twist: &Twist,
+    off: [f64; 2],
+    cos: f64,
+    sin: f64,
+) -> ElemKin {
+    let (c, s) = (cos, sin);
+    let ox = c * off[0] - s * off[1];
+    let oy = s * off[0] + c * off[1];
+    ElemKin {
+        x: pose.x + ox,
+        y: pose.y + oy,
+        ux: twist.vx - twist.omega * oy,
+        uy: twist.vy + twist.omega * ox,
+        ox,
+        oy,
+    }
 }
 
 #[cfg(test)]

@@ -17,7 +17,70 @@
 //! into a one-byte count and the slots, so an element away from piers and banks does not
 //! touch its slots. The elements of a log are contiguous, in log order; logs are never
 //! removed (a passed log keeps its index and is skipped), so indices are stable for output.
+use super::broad_phase::NeighbourList;
+use super::contact::History;
+use super::drag::{ElemDrag, ReactionAcc};
+use super::supply::RateState;
 use super::FluidField;
+
+/// The logs, one entry per log ever added, in log order (a passed log keeps its index).
+#[derive(Debug, Default)]
+pub(crate) struct Logs {
+    pub(crate) bodies: Vec<Body>,
+    pub(crate) partner: Vec<PartnerConst>,
+    pub(crate) bscratch: Vec<BodyScratch>,
+}
+
+/// The elements of all logs, contiguous per log, in log order.
+#[derive(Debug, Default)]
+pub(crate) struct Elements {
+    pub(crate) stat: Vec<ElemStatic>,
+    /// Kinematics (read by every contact in the pair pass, updated in place by each log).
+    pub(crate) kin: Vec<ElemKin>,
+}
+
+/// The fluid sampled at each element: the sample of the current sub-step, the one at the new
+/// positions (swapped at the end of each sub-step), and the one when its log fell asleep.
+#[derive(Debug, Default)]
+pub(crate) struct Samples {
+    pub(crate) fluid_cur: Vec<ElemFluid>,
+    pub(crate) fluid_next: Vec<ElemFluid>,
+    /// The fluid at each element when its log fell asleep (`schedule`: the island wakes when
+    /// the water there changes).
+    pub(crate) fluid_at_sleep: Vec<ElemFluid>,
+    /// Elements from this index on have not been sampled yet.
+    pub(crate) sampled_upto: usize,
+}
+
+/// The state of the contacts (eqs. 3–5): the neighbour list with the tangential spring of
+/// every element–element pair, the obstacle and wall springs of each element, and the counts
+/// after the last sub-step.
+#[derive(Debug)]
+pub(crate) struct Contacts {
+    pub(crate) nbr: NeighbourList,
+    /// Obstacle and wall contacts of each element (element–element springs live in `nbr`).
+    pub(crate) history: Vec<History>,
+    /// Live entries of each element's history.
+    pub(crate) hist_n: Vec<u8>,
+    /// Element–element pairs and element–obstacle/wall contacts after the last sub-step.
+    pub(crate) last_contacts: (usize, usize),
+}
+
+/// The drag impulses of the flow step, per element (eqs. 1–2; handed to the flow at its end).
+#[derive(Debug, Default)]
+pub(crate) struct Reaction {
+    /// Drag scratch of each element (β, running impulse of the current cell).
+    pub(crate) drag: Vec<ElemDrag>,
+    pub(crate) react: Vec<ReactionAcc>,
+}
+
+/// The clock, the rate supplies still to deliver and the count of passed logs.
+#[derive(Debug, Default)]
+pub(crate) struct RunState {
+    pub(crate) time_s: f64,
+    pub(crate) supplies: Vec<RateState>,
+    pub(crate) n_passed_total: usize,
+}
 
 /// What a log is doing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

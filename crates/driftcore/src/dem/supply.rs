@@ -353,11 +353,11 @@ type Occupancy = HashMap<(i64, i64), Vec<[f64; 3]>>;
 
 impl DemSystem {
     fn validate_placement(&self, p: &Placement) -> Result<()> {
-        if p.class >= self.shapes.len() {
+        if p.class >= self.setup.shapes.len() {
             return Err(Error::arg(
                 "supply.class",
                 p.class,
-                &format!("a class index below {}", self.shapes.len()),
+                &format!("a class index below {}", self.setup.shapes.len()),
             ));
         }
         if p.max_attempts_per_log == 0 {
@@ -375,10 +375,10 @@ impl DemSystem {
 
     fn occupancy(&self) -> Occupancy {
         let mut occ: Occupancy = HashMap::new();
-        let inv = 1.0 / self.d_max;
-        for (e, k) in self.kin.iter().enumerate() {
-            let st = &self.stat[e];
-            let b = &self.bodies[st.log as usize];
+        let inv = 1.0 / self.setup.d_max;
+        for (e, k) in self.elements.kin.iter().enumerate() {
+            let st = &self.elements.stat[e];
+            let b = &self.logs.bodies[st.log as usize];
             if b.state == LogState::Passed {
                 continue;
             }
@@ -397,10 +397,10 @@ impl DemSystem {
         fluid: &impl FluidField,
         occ: &mut Occupancy,
     ) -> Option<(Pose, Twist)> {
-        let shape = &self.shapes[p.class];
+        let shape = &self.setup.shapes[p.class];
         let r = 0.5 * shape.diameter_m;
-        let inv = 1.0 / self.d_max;
-        let dry = self.params.dry_depth;
+        let inv = 1.0 / self.setup.d_max;
+        let dry = self.setup.params.dry_depth;
         let mut elems: Vec<[f64; 2]> = Vec::with_capacity(shape.n_elements);
         'attempt: for _ in 0..p.max_attempts_per_log {
             let c = p.region.draw(rng)?;
@@ -424,11 +424,11 @@ impl DemSystem {
                     Some(s) if s.depth >= dry => hint = s.cell,
                     _ => continue 'attempt,
                 }
-                for &id in self.static_grid.query(q) {
+                for &id in self.setup.static_grid.query(q) {
                     let t = if id & STATIC_WALL != 0 {
-                        self.walls[(id & !STATIC_WALL) as usize].contact(q, r)
+                        self.setup.walls[(id & !STATIC_WALL) as usize].contact(q, r)
                     } else {
-                        self.obstacles[id as usize].contact(q, r)
+                        self.setup.obstacles[id as usize].contact(q, r)
                     };
                     if t.is_some() {
                         continue 'attempt;
@@ -497,13 +497,13 @@ impl DemSystem {
                 Some(pt) => placed.push(pt),
                 None => {
                     return Err(Error::Driftwood {
-                        time_s: self.time_s,
-                        log: self.bodies.len() + i,
+                        time_s: self.run.time_s,
+                        log: self.logs.bodies.len() + i,
                         message: format!(
                             "could not place log {} of {count} (class '{}') without overlap after {} attempts: \
                              the supply region {:?} is too small, too crowded or not wet; nothing was added",
                             i + 1,
-                            self.classes[placement.class].name,
+                            self.setup.classes[placement.class].name,
                             placement.max_attempts_per_log,
                             placement.region
                         ),
@@ -511,12 +511,12 @@ impl DemSystem {
                 }
             }
         }
-        let first = self.bodies.len();
+        let first = self.logs.bodies.len();
         for (pose, twist) in placed {
             self.add_log(placement.class, pose, twist)?;
         }
         self.sample_new_elements(fluid);
-        Ok(first..self.bodies.len())
+        Ok(first..self.logs.bodies.len())
     }
 
     /// Registers a supply at a constant rate; it runs inside `advance`.
@@ -548,7 +548,7 @@ impl DemSystem {
         }
         let total = supply.total_logs();
         let rng = Rng::new(supply.seed);
-        self.supplies.push(RateState {
+        self.run.supplies.push(RateState {
             supply,
             rng,
             placed: 0,
@@ -560,11 +560,11 @@ impl DemSystem {
     /// Places the logs of the rate supplies that are due at the current time; returns how
     /// many were added.
     pub(crate) fn run_rate_supplies(&mut self, fluid: &impl FluidField) -> Result<usize> {
-        if self.supplies.is_empty() {
+        if self.run.supplies.is_empty() {
             return Ok(0);
         }
-        let t = self.time_s;
-        let mut supplies = std::mem::take(&mut self.supplies);
+        let t = self.run.time_s;
+        let mut supplies = std::mem::take(&mut self.run.supplies);
         let mut added = 0;
         let mut result = Ok(());
         for s in supplies.iter_mut() {
@@ -589,11 +589,11 @@ impl DemSystem {
                         if t - t_due > s.supply.max_wait_s {
                             result = Err(Error::Driftwood {
                                 time_s: t,
-                                log: self.bodies.len(),
+                                log: self.logs.bodies.len(),
                                 message: format!(
                                     "rate supply of class '{}': log {} of {} has waited {:.1} s for room in {:?} \
                                      (more than max_wait_s = {} s): the region is blocked",
-                                    self.classes[s.supply.placement.class].name,
+                                    self.setup.classes[s.supply.placement.class].name,
                                     s.placed + 1,
                                     s.total,
                                     t - t_due,
@@ -610,7 +610,7 @@ impl DemSystem {
                 break;
             }
         }
-        self.supplies = supplies;
+        self.run.supplies = supplies;
         result?;
         if added > 0 {
             self.sample_new_elements(fluid);
@@ -620,8 +620,9 @@ impl DemSystem {
 
     /// Logs still due from the rate supplies (placed later when there is room or time).
     pub fn supply_backlog(&self) -> usize {
-        let t = self.time_s;
-        self.supplies
+        let t = self.run.time_s;
+        self.run
+            .supplies
             .iter()
             .map(|s| {
                 if t < s.supply.t_start_s {

@@ -7,10 +7,13 @@ use super::drag::{ElemDrag, ReactionAcc};
 use super::log::{LogClass, LogShape};
 use super::obstacles::{Obstacle, StaticGrid, Wall};
 use super::params::DemParams;
+use super::pipeline::Scratch;
+use super::rigid_body::element_on_body;
+use super::schedule::Chunks;
 use super::state::{
-    Body, BodyScratch, ElemFluid, ElemKin, ElemStatic, LogState, PartnerConst, Pose, Twist,
+    Body, BodyScratch, Contacts, ElemFluid, ElemStatic, Elements, LogState, Logs, PartnerConst,
+    Pose, Reaction, RunState, Samples, Twist,
 };
-use super::supply::RateState;
 use super::FluidField;
 use crate::error::{Error, Result};
 
@@ -24,8 +27,9 @@ pub(crate) const NEIGHBOUR_SKIN: f64 = 0.2;
 /// Decides whether a point where the flow domain ends is the downstream boundary.
 pub type ExitPredicate = Box<dyn Fn(f64, f64) -> bool + Send + Sync>;
 
-/// The DEM model of driftwood.
-pub struct DemSystem {
+/// What the model is built from, and what is derived from it once (never written by a step;
+/// the exit predicate may be set after construction).
+pub(crate) struct Setup {
     pub(crate) params: DemParams,
     pub(crate) law: ContactLaw,
     pub(crate) classes: Vec<LogClass>,
@@ -36,39 +40,21 @@ pub struct DemSystem {
     pub(crate) dt_dem: f64,
     pub(crate) dt_limit: f64,
     pub(crate) d_max: f64,
-    pub(crate) time_s: f64,
-    pub(crate) bodies: Vec<Body>,
-    pub(crate) partner: Vec<PartnerConst>,
-    pub(crate) bscratch: Vec<BodyScratch>,
-    pub(crate) stat: Vec<ElemStatic>,
-    /// Kinematics (read by every contact in the pair pass, updated in place by each log).
-    pub(crate) kin: Vec<ElemKin>,
-    pub(crate) fluid_cur: Vec<ElemFluid>,
-    pub(crate) fluid_next: Vec<ElemFluid>,
-    /// The fluid at each element when its log fell asleep (`schedule`: the island wakes when
-    /// the water there changes).
-    pub(crate) fluid_at_sleep: Vec<ElemFluid>,
-    /// Drag scratch of each element (β, running impulse of the current cell).
-    pub(crate) drag: Vec<ElemDrag>,
-    /// Obstacle and wall contacts of each element (element–element springs live in `nbr`).
-    pub(crate) history: Vec<History>,
-    /// Live entries of each element's history.
-    pub(crate) hist_n: Vec<u8>,
-    pub(crate) react: Vec<ReactionAcc>,
-    pub(crate) cells: CellList,
-    pub(crate) nbr: NeighbourList,
-    /// The logs cut into fixed chunks of about `CHUNK_ELEMENTS` elements for the parallel
-    /// sub-step: (first log, first element) of each chunk, then (n_logs, n_elements). A
-    /// function of the logs only, never of the number of threads.
-    pub(crate) chunks: Vec<(u32, u32)>,
-    /// Elements from this index on have not been sampled yet.
-    pub(crate) sampled_upto: usize,
-    pub(crate) supplies: Vec<RateState>,
     pub(crate) exit_is_downstream: Option<ExitPredicate>,
-    pub(crate) last_contacts: (usize, usize),
-    /// Scratch of the dry-cell rule: (element, offset, normal).
-    pub(crate) dry_scratch: Vec<(usize, [f64; 2], [f64; 2])>,
-    pub(crate) n_passed_total: usize,
+}
+
+/// The DEM model of driftwood: plain data grouped by stage (`state`), the set-up it was built
+/// from, the scratch of the pipeline and the chunks of the schedule.
+pub struct DemSystem {
+    pub(crate) setup: Setup,
+    pub(crate) logs: Logs,
+    pub(crate) elements: Elements,
+    pub(crate) samples: Samples,
+    pub(crate) contacts: Contacts,
+    pub(crate) reaction: Reaction,
+    pub(crate) run: RunState,
+    pub(crate) scratch: Scratch,
+    pub(crate) schedule: Chunks,
     /// Wall time per phase (`timing`).
     pub(crate) timings: super::DemTimings,
 }
@@ -76,10 +62,10 @@ pub struct DemSystem {
 impl std::fmt::Debug for DemSystem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("DemSystem")
-            .field("time_s", &self.time_s)
-            .field("logs", &self.bodies.len())
-            .field("elements", &self.stat.len())
-            .field("dt_dem", &self.dt_dem)
+            .field("time_s", &self.run.time_s)
+            .field("logs", &self.logs.bodies.len())
+            .field("elements", &self.elements.stat.len())
+            .field("dt_dem", &self.setup.dt_dem)
             .finish()
     }
 }
@@ -154,38 +140,35 @@ impl DemSystem {
         let static_grid = StaticGrid::build(&obstacles, &walls, d_max + skin, 2.0 * d_max);
         let list_skin = NEIGHBOUR_SKIN * d_max;
         Ok(DemSystem {
-            params,
-            law,
-            classes,
-            shapes,
-            obstacles,
-            walls,
-            static_grid,
-            dt_dem,
-            dt_limit,
-            d_max,
-            time_s: 0.0,
-            bodies: Vec::new(),
-            partner: Vec::new(),
-            bscratch: Vec::new(),
-            stat: Vec::new(),
-            kin: Vec::new(),
-            fluid_cur: Vec::new(),
-            fluid_next: Vec::new(),
-            fluid_at_sleep: Vec::new(),
-            drag: Vec::new(),
-            history: Vec::new(),
-            hist_n: Vec::new(),
-            react: Vec::new(),
-            cells: CellList::new(d_max + list_skin),
-            nbr: NeighbourList::new(list_skin),
-            chunks: vec![(0, 0)],
-            sampled_upto: 0,
-            supplies: Vec::new(),
-            exit_is_downstream: None,
-            last_contacts: (0, 0),
-            dry_scratch: Vec::new(),
-            n_passed_total: 0,
+            setup: Setup {
+                params,
+                law,
+                classes,
+                shapes,
+                obstacles,
+                walls,
+                static_grid,
+                dt_dem,
+                dt_limit,
+                d_max,
+                exit_is_downstream: None,
+            },
+            logs: Logs::default(),
+            elements: Elements::default(),
+            samples: Samples::default(),
+            contacts: Contacts {
+                nbr: NeighbourList::new(list_skin),
+                history: Vec::new(),
+                hist_n: Vec::new(),
+                last_contacts: (0, 0),
+            },
+            reaction: Reaction::default(),
+            run: RunState::default(),
+            scratch: Scratch {
+                cells: CellList::new(d_max + list_skin),
+                dry_scratch: Vec::new(),
+            },
+            schedule: Chunks::default(),
             timings: Default::default(),
         })
     }
@@ -197,17 +180,17 @@ impl DemSystem {
         &mut self,
         is_downstream: impl Fn(f64, f64) -> bool + Send + Sync + 'static,
     ) {
-        self.exit_is_downstream = Some(Box::new(is_downstream));
+        self.setup.exit_is_downstream = Some(Box::new(is_downstream));
     }
 
     /// Adds one log of class `class` at `pose` with velocity `twist`, without any overlap
     /// check (use `supply_now` for placement). Returns its index.
     pub fn add_log(&mut self, class: usize, pose: Pose, twist: Twist) -> Result<usize> {
-        if class >= self.shapes.len() {
+        if class >= self.setup.shapes.len() {
             return Err(Error::arg(
                 "class",
                 class,
-                &format!("a class index below {}", self.shapes.len()),
+                &format!("a class index below {}", self.setup.shapes.len()),
             ));
         }
         let fin = [pose.x, pose.y, pose.theta, twist.vx, twist.vy, twist.omega]
@@ -220,16 +203,16 @@ impl DemSystem {
                 "finite pose and velocity",
             ));
         }
-        let shape = &self.shapes[class];
-        if self.stat.len() + shape.n_elements >= OBSTACLE_ID as usize {
+        let shape = &self.setup.shapes[class];
+        if self.elements.stat.len() + shape.n_elements >= OBSTACLE_ID as usize {
             return Err(Error::arg(
                 "logs",
-                self.bodies.len(),
+                self.logs.bodies.len(),
                 "fewer than 2^31 elements in all",
             ));
         }
-        let k = self.bodies.len();
-        let first = self.stat.len() as u32;
+        let k = self.logs.bodies.len();
+        let first = self.elements.stat.len() as u32;
         let inv_mb = 1.0 / shape.body_mass;
         let inv_ib = if shape.inertia > 0.0 {
             1.0 / shape.inertia
@@ -238,32 +221,23 @@ impl DemSystem {
         };
         let (s, c) = pose.theta.sin_cos();
         for off in &shape.offsets {
-            self.stat.push(ElemStatic {
+            self.elements.stat.push(ElemStatic {
                 bx: off[0],
                 by: off[1],
                 log: k as u32,
             });
-            let ox = c * off[0] - s * off[1];
-            let oy = s * off[0] + c * off[1];
-            let kin = ElemKin {
-                x: pose.x + ox,
-                y: pose.y + oy,
-                ux: twist.vx - twist.omega * oy,
-                uy: twist.vy + twist.omega * ox,
-                ox,
-                oy,
-            };
-            self.kin.push(kin);
-            self.fluid_cur.push(ElemFluid::default());
-            self.fluid_next.push(ElemFluid::default());
-            self.fluid_at_sleep.push(ElemFluid::default());
-            self.drag.push(ElemDrag::default());
-            self.history.push(History::default());
-            self.hist_n.push(0);
-            self.react.push(ReactionAcc::default());
+            let kin = element_on_body(&pose, &twist, *off, c, s);
+            self.elements.kin.push(kin);
+            self.samples.fluid_cur.push(ElemFluid::default());
+            self.samples.fluid_next.push(ElemFluid::default());
+            self.samples.fluid_at_sleep.push(ElemFluid::default());
+            self.reaction.drag.push(ElemDrag::default());
+            self.contacts.history.push(History::default());
+            self.contacts.hist_n.push(0);
+            self.reaction.react.push(ReactionAcc::default());
         }
-        self.nbr.stale = true;
-        self.bodies.push(Body {
+        self.contacts.nbr.stale = true;
+        self.logs.bodies.push(Body {
             pose,
             twist,
             r: 0.5 * shape.diameter_m,
@@ -284,13 +258,13 @@ impl DemSystem {
             first,
             n: shape.n_elements as u32,
         });
-        self.partner.push(PartnerConst {
+        self.logs.partner.push(PartnerConst {
             r: 0.5 * shape.diameter_m,
             m_el: shape.element_mass,
             inv_mb,
             inv_ib,
         });
-        self.bscratch.push(BodyScratch {
+        self.logs.bscratch.push(BodyScratch {
             old: pose,
             cos: c,
             sin: s,
@@ -301,28 +275,33 @@ impl DemSystem {
 
     /// Samples the fluid at elements not yet sampled (new logs).
     pub(crate) fn sample_new_elements(&mut self, fluid: &impl FluidField) {
-        if self.sampled_upto == self.stat.len() {
+        if self.samples.sampled_upto == self.elements.stat.len() {
             return;
         }
-        for e in self.sampled_upto..self.stat.len() {
-            let k = &self.kin[e];
+        for e in self.samples.sampled_upto..self.elements.stat.len() {
+            let k = &self.elements.kin[e];
             let f = ElemFluid::default().resample(fluid, k.x, k.y);
-            self.fluid_cur[e] = f;
-            self.fluid_next[e] = f;
+            self.samples.fluid_cur[e] = f;
+            self.samples.fluid_next[e] = f;
         }
-        self.sampled_upto = self.stat.len();
+        self.samples.sampled_upto = self.elements.stat.len();
         self.refresh_states();
     }
 
     /// Floating / grounded from the current samples (after placement).
     pub(crate) fn refresh_states(&mut self) {
-        for (b, sc) in self.bodies.iter_mut().zip(self.bscratch.iter_mut()) {
+        for (b, sc) in self
+            .logs
+            .bodies
+            .iter_mut()
+            .zip(self.logs.bscratch.iter_mut())
+        {
             if b.state == LogState::Passed {
                 continue;
             }
-            let shape = &self.shapes[b.class as usize];
+            let shape = &self.setup.shapes[b.class as usize];
             let r = b.first as usize..(b.first + b.n) as usize;
-            let grounded = self.fluid_cur[r]
+            let grounded = self.samples.fluid_cur[r]
                 .iter()
                 .any(|f| f.inside && shape.bed_normal_force(f.h) > 0.0);
             sc.grounded = grounded;
@@ -338,105 +317,105 @@ impl DemSystem {
 
     /// Parameters.
     pub fn params(&self) -> &DemParams {
-        &self.params
+        &self.setup.params
     }
     /// Log classes, in the order given.
     pub fn classes(&self) -> &[LogClass] {
-        &self.classes
+        &self.setup.classes
     }
     /// Derived shapes of the classes.
     pub fn shapes(&self) -> &[LogShape] {
-        &self.shapes
+        &self.setup.shapes
     }
     /// Obstacles.
     pub fn obstacles(&self) -> &[Obstacle] {
-        &self.obstacles
+        &self.setup.obstacles
     }
     /// Walls.
     pub fn walls(&self) -> &[Wall] {
-        &self.walls
+        &self.setup.walls
     }
     /// The DEM sub-step \[s\] in use (a flow step of `dt` runs `ceil(dt/dt_dem)` equal sub-steps).
     pub fn dt_dem(&self) -> f64 {
-        self.dt_dem
+        self.setup.dt_dem
     }
     /// The explicit stability limit of the sub-step \[s\].
     pub fn dt_limit(&self) -> f64 {
-        self.dt_limit
+        self.setup.dt_limit
     }
     /// Damping ratio ζ of the contacts (from the restitution).
     pub fn damping_ratio(&self) -> f64 {
-        self.law.zeta
+        self.setup.law.zeta
     }
     /// Simulated time \[s\].
     pub fn time_s(&self) -> f64 {
-        self.time_s
+        self.run.time_s
     }
     /// Sets the simulated time \[s\] (e.g. to match the flow clock at start).
     pub fn set_time(&mut self, t: f64) {
-        self.time_s = t;
+        self.run.time_s = t;
     }
     /// Number of logs ever added (passed ones included).
     pub fn n_logs(&self) -> usize {
-        self.bodies.len()
+        self.logs.bodies.len()
     }
     /// Number of elements of all logs.
     pub fn n_elements(&self) -> usize {
-        self.stat.len()
+        self.elements.stat.len()
     }
     /// Pose of log `k`.
     pub fn pose(&self, k: usize) -> Pose {
-        self.bodies[k].pose
+        self.logs.bodies[k].pose
     }
     /// Velocity of log `k`.
     pub fn twist(&self, k: usize) -> Twist {
-        self.bodies[k].twist
+        self.logs.bodies[k].twist
     }
     /// State of log `k`.
     pub fn state(&self, k: usize) -> LogState {
-        self.bodies[k].state
+        self.logs.bodies[k].state
     }
     /// Class index of log `k`.
     pub fn class_of(&self, k: usize) -> usize {
-        self.bodies[k].class as usize
+        self.logs.bodies[k].class as usize
     }
     /// Element index range of log `k`.
     pub fn element_range(&self, k: usize) -> std::ops::Range<usize> {
-        let b = &self.bodies[k];
+        let b = &self.logs.bodies[k];
         b.first as usize..(b.first + b.n) as usize
     }
     /// Log of element `e`.
     pub fn log_of_element(&self, e: usize) -> usize {
-        self.stat[e].log as usize
+        self.elements.stat[e].log as usize
     }
     /// Poses of all logs.
     pub fn poses(&self) -> impl ExactSizeIterator<Item = Pose> + '_ {
-        self.bodies.iter().map(|b| b.pose)
+        self.logs.bodies.iter().map(|b| b.pose)
     }
     /// Position \[m\] of element `e`.
     pub fn element_position(&self, e: usize) -> [f64; 2] {
-        [self.kin[e].x, self.kin[e].y]
+        [self.elements.kin[e].x, self.elements.kin[e].y]
     }
     /// Velocity [m/s] of element `e`.
     pub fn element_velocity(&self, e: usize) -> [f64; 2] {
-        [self.kin[e].ux, self.kin[e].uy]
+        [self.elements.kin[e].ux, self.elements.kin[e].uy]
     }
     /// Positions of all elements, in element order.
     pub fn element_positions(&self) -> impl ExactSizeIterator<Item = [f64; 2]> + '_ {
-        self.kin.iter().map(|k| [k.x, k.y])
+        self.elements.kin.iter().map(|k| [k.x, k.y])
     }
     /// Element diameter \[m\] of element `e`.
     pub fn element_diameter(&self, e: usize) -> f64 {
-        2.0 * self.bodies[self.stat[e].log as usize].r
+        2.0 * self.logs.bodies[self.elements.stat[e].log as usize].r
     }
     /// Water depth \[m\] last sampled at element `e` (`None` outside the domain).
     pub fn element_depth(&self, e: usize) -> Option<f64> {
-        let f = &self.fluid_cur[e];
+        let f = &self.samples.fluid_cur[e];
         f.inside.then_some(f.h)
     }
     /// Last known flow cell of element `e` (`usize::MAX` if never inside).
     pub fn element_cell(&self, e: usize) -> usize {
-        self.fluid_cur[e].hint()
+        self.samples.fluid_cur[e].hint()
     }
     /// Wall seconds spent per phase since the system was built, and the work done
     /// ([`super::DemTimings`]).
@@ -445,12 +424,12 @@ impl DemSystem {
     }
     /// Element–element contact pairs and element–obstacle/wall contacts after the last sub-step.
     pub fn contact_count(&self) -> (usize, usize) {
-        self.last_contacts
+        self.contacts.last_contacts
     }
     /// Counts of floating, grounded and passed logs.
     pub fn counts(&self) -> (usize, usize, usize) {
         let mut c = (0, 0, 0);
-        for b in &self.bodies {
+        for b in &self.logs.bodies {
             match b.state {
                 LogState::Floating => c.0 += 1,
                 LogState::Grounded => c.1 += 1,
@@ -462,9 +441,9 @@ impl DemSystem {
     /// Total momentum of the logs that are still simulated [kg m/s] (added mass included).
     pub fn momentum(&self) -> [f64; 2] {
         let mut p = [0.0, 0.0];
-        for b in &self.bodies {
+        for b in &self.logs.bodies {
             if b.state != LogState::Passed {
-                let m = self.shapes[b.class as usize].body_mass;
+                let m = self.setup.shapes[b.class as usize].body_mass;
                 p[0] += m * b.twist.vx;
                 p[1] += m * b.twist.vy;
             }
@@ -473,13 +452,13 @@ impl DemSystem {
     }
     /// Sets the velocity of log `k`; element velocities follow (eq. 10).
     pub fn set_twist(&mut self, k: usize, twist: Twist) {
-        if self.bscratch[k].asleep {
-            self.wake_island(self.bscratch[k].island);
+        if self.logs.bscratch[k].asleep {
+            self.wake_island(self.logs.bscratch[k].island);
         }
-        self.bodies[k].twist = twist;
+        self.logs.bodies[k].twist = twist;
         let r = self.element_range(k);
         for e in r {
-            let kin = &mut self.kin[e];
+            let kin = &mut self.elements.kin[e];
             kin.ux = twist.vx - twist.omega * kin.oy;
             kin.uy = twist.vy + twist.omega * kin.ox;
         }
@@ -490,7 +469,7 @@ impl DemSystem {
     /// obstacle or a wall. Diagnostics call a log *trapped* when its cluster touches an
     /// obstacle and it is slow. Cluster ids are numbered in order of their lowest log index.
     pub fn contact_clusters(&self) -> Clusters {
-        let n = self.bodies.len();
+        let n = self.logs.bodies.len();
         let mut parent: Vec<usize> = (0..n).collect();
         fn find(p: &mut [usize], mut i: usize) -> usize {
             while p[i] != i {
@@ -501,25 +480,25 @@ impl DemSystem {
         }
         let mut touches_obstacle = vec![false; n];
         let mut touches_wall = vec![false; n];
-        for (e, h) in self.history.iter().enumerate() {
-            let a = self.stat[e].log as usize;
-            if self.bodies[a].state == LogState::Passed {
+        for (e, h) in self.contacts.history.iter().enumerate() {
+            let a = self.elements.stat[e].log as usize;
+            if self.logs.bodies[a].state == LogState::Passed {
                 continue;
             }
-            for (partner, _) in h.iter(self.hist_n[e] as usize) {
+            for (partner, _) in h.iter(self.contacts.hist_n[e] as usize) {
                 if partner >= WALL_ID {
                     touches_wall[a] = true;
                 } else if partner >= OBSTACLE_ID {
                     touches_obstacle[a] = true;
                 }
             }
-            if e + 1 >= self.nbr.own_start.len() {
+            if e + 1 >= self.contacts.nbr.own_start.len() {
                 continue;
             }
-            for entry in self.nbr.own_of(e) {
+            for entry in self.contacts.nbr.own_of(e) {
                 if entry.log & TOUCHING != 0 {
                     let b = (entry.log & !TOUCHING) as usize;
-                    if self.bodies[b].state == LogState::Passed {
+                    if self.logs.bodies[b].state == LogState::Passed {
                         continue;
                     }
                     let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
@@ -540,7 +519,7 @@ impl DemSystem {
             touches_wall: Vec::new(),
         };
         for k in 0..n {
-            if self.bodies[k].state == LogState::Passed {
+            if self.logs.bodies[k].state == LogState::Passed {
                 continue;
             }
             let r = find(&mut parent, k);

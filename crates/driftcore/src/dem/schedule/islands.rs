@@ -11,7 +11,7 @@ impl DemSystem {
     /// Wakes every log of island `id`: it takes steps again, at rest, with its contact
     /// springs as they were held.
     pub(crate) fn wake_island(&mut self, id: u32) {
-        for sc in self.bscratch.iter_mut() {
+        for sc in self.logs.bscratch.iter_mut() {
             if sc.asleep && sc.island == id {
                 sc.asleep = false;
                 sc.calm_s = 0.0;
@@ -25,10 +25,10 @@ impl DemSystem {
         if !asleep.iter().any(|a| *a) {
             return;
         }
-        let reach = self.speed_bound() * dt + NEIGHBOUR_SKIN * self.d_max;
-        let n = self.bodies.len();
+        let reach = self.speed_bound() * dt + NEIGHBOUR_SKIN * self.setup.d_max;
+        let n = self.logs.bodies.len();
         let caps: Vec<Option<Capsule>> = (0..n)
-            .map(|k| (self.bodies[k].state != LogState::Passed).then(|| self.capsule(k)))
+            .map(|k| (self.logs.bodies[k].state != LogState::Passed).then(|| self.capsule(k)))
             .collect();
         for a in 0..n {
             if !asleep[a] {
@@ -42,8 +42,8 @@ impl DemSystem {
                 })
             });
             if hit {
-                self.wake_island(self.bscratch[a].island);
-                for (k, sc) in self.bscratch.iter().enumerate() {
+                self.wake_island(self.logs.bscratch[a].island);
+                for (k, sc) in self.logs.bscratch.iter().enumerate() {
                     asleep[k] = sc.asleep;
                 }
             }
@@ -56,40 +56,44 @@ impl DemSystem {
     /// awake log is updated, and each contact island held by an obstacle, a wall or the bed
     /// whose logs have all been calm for `sleep_after_s` falls asleep (velocities zeroed).
     pub(crate) fn update_islands(&mut self, dt_flow: f64, fluid: &impl FluidField) {
-        if !self.params.sleep {
+        if !self.setup.params.sleep {
             return;
         }
-        let n = self.bodies.len();
-        let tol = self.params.wake_flow_change;
-        let dry = self.params.dry_depth;
+        let n = self.logs.bodies.len();
+        let tol = self.setup.params.wake_flow_change;
+        let dry = self.setup.params.dry_depth;
         let mut wake = vec![];
         for k in 0..n {
-            if !self.bscratch[k].asleep {
+            if !self.logs.bscratch[k].asleep {
                 continue;
             }
-            let b = self.bodies[k];
+            let b = self.logs.bodies[k];
             let mut changed = false;
             for e in b.first as usize..(b.first + b.n) as usize {
-                let f = self.fluid_cur[e].resample(fluid, self.kin[e].x, self.kin[e].y);
-                let f0 = self.fluid_at_sleep[e];
+                let f = self.samples.fluid_cur[e].resample(
+                    fluid,
+                    self.elements.kin[e].x,
+                    self.elements.kin[e].y,
+                );
+                let f0 = self.samples.fluid_at_sleep[e];
                 changed |= !f.inside
                     || !(f.u - f0.u)
                         .hypot(f.v - f0.v)
                         .le(&(tol * f0.u.hypot(f0.v).max(0.1)))
                     || !(f.h - f0.h).abs().le(&(tol * f0.h.max(0.01)))
                     || (f.h >= dry) != (f0.h >= dry);
-                self.fluid_cur[e] = f;
-                self.fluid_next[e] = f;
+                self.samples.fluid_cur[e] = f;
+                self.samples.fluid_next[e] = f;
             }
             if changed {
-                wake.push(self.bscratch[k].island);
+                wake.push(self.logs.bscratch[k].island);
             }
         }
         for id in wake {
             self.wake_island(id);
         }
-        let v_rest = self.params.sleep_speed_ms;
-        for (b, sc) in self.bodies.iter().zip(self.bscratch.iter_mut()) {
+        let v_rest = self.setup.params.sleep_speed_ms;
+        for (b, sc) in self.logs.bodies.iter().zip(self.logs.bscratch.iter_mut()) {
             if sc.asleep || b.state == LogState::Passed {
                 continue;
             }
@@ -111,9 +115,9 @@ impl DemSystem {
             if c == usize::MAX {
                 continue;
             }
-            let sc = &self.bscratch[k];
-            ready[c] &= !sc.asleep && !sc.free && sc.calm_s >= self.params.sleep_after_s;
-            grounded[c] &= self.bodies[k].state == LogState::Grounded;
+            let sc = &self.logs.bscratch[k];
+            ready[c] &= !sc.asleep && !sc.free && sc.calm_s >= self.setup.params.sleep_after_s;
+            grounded[c] &= self.logs.bodies[k].state == LogState::Grounded;
         }
         let mut island_of = vec![u32::MAX; n_cl];
         for k in 0..n {
@@ -128,17 +132,17 @@ impl DemSystem {
             if island_of[c] == u32::MAX {
                 island_of[c] = k as u32;
             }
-            let sc = &mut self.bscratch[k];
+            let sc = &mut self.logs.bscratch[k];
             sc.asleep = true;
             sc.island = island_of[c];
             sc.held_by_bed = !held;
-            let b = &mut self.bodies[k];
+            let b = &mut self.logs.bodies[k];
             b.twist = Twist::default();
             for e in b.first as usize..(b.first + b.n) as usize {
-                self.kin[e].ux = 0.0;
-                self.kin[e].uy = 0.0;
-                self.fluid_at_sleep[e] = self.fluid_cur[e];
-                self.fluid_next[e] = self.fluid_cur[e];
+                self.elements.kin[e].ux = 0.0;
+                self.elements.kin[e].uy = 0.0;
+                self.samples.fluid_at_sleep[e] = self.samples.fluid_cur[e];
+                self.samples.fluid_next[e] = self.samples.fluid_cur[e];
             }
         }
     }
@@ -147,29 +151,34 @@ impl DemSystem {
     /// element), handed to the flow like any drag impulse and booked as held by the
     /// island's obstacles, walls or bed. Returns the reaction slots that overflowed.
     pub(crate) fn sleeping_drag(&mut self, dt: f64) -> usize {
-        let dry = self.params.dry_depth;
+        let dry = self.setup.params.dry_depth;
         let mut overflow = 0;
-        for k in 0..self.bodies.len() {
-            let sc = self.bscratch[k];
+        for k in 0..self.logs.bodies.len() {
+            let sc = self.logs.bscratch[k];
             if !sc.asleep {
                 continue;
             }
-            let b = self.bodies[k];
-            let shape = &self.shapes[b.class as usize];
+            let b = self.logs.bodies[k];
+            let shape = &self.setup.shapes[b.class as usize];
             let mut held = [0.0f64; 2];
             for e in b.first as usize..(b.first + b.n) as usize {
-                let fl = &self.fluid_cur[e];
-                let beta = crate::dem::drag::drag_beta(shape, fl, &self.kin[e], dry);
+                let fl = &self.samples.fluid_cur[e];
+                let beta = crate::dem::drag::drag_beta(shape, fl, &self.elements.kin[e], dry);
                 if beta > 0.0 {
                     let (ix, iy) = (dt * beta * fl.u, dt * beta * fl.v);
-                    if !self.drag[e].add(fl.cell as usize, ix, iy, &mut self.react[e]) {
+                    if !self.reaction.drag[e].add(
+                        fl.cell as usize,
+                        ix,
+                        iy,
+                        &mut self.reaction.react[e],
+                    ) {
                         overflow += 1;
                     }
                     held[0] -= ix;
                     held[1] -= iy;
                 }
             }
-            let out = &mut self.bscratch[k];
+            let out = &mut self.logs.bscratch[k];
             let acc = if sc.held_by_bed {
                 &mut out.bed_impulse
             } else {

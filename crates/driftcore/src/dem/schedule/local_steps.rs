@@ -92,7 +92,7 @@ pub(super) struct Capsule {
 
 impl DemSystem {
     pub(super) fn capsule(&self, k: usize) -> Capsule {
-        let b = &self.bodies[k];
+        let b = &self.logs.bodies[k];
         let (s, c) = b.pose.theta.sin_cos();
         let [ha, hb] = b.half_extent;
         let (ax, ay) = (c * ha, s * ha);
@@ -110,10 +110,15 @@ impl DemSystem {
     /// Bound S of the speed of any element during a flow step (module docs) [m/s].
     pub(super) fn speed_bound(&self) -> f64 {
         let mut s = 0.0f64;
-        for b in self.bodies.iter().filter(|b| b.state != LogState::Passed) {
+        for b in self
+            .logs
+            .bodies
+            .iter()
+            .filter(|b| b.state != LogState::Passed)
+        {
             let t = b.twist;
             s = s.max(t.vx.hypot(t.vy) + t.omega.abs() * b.r_max);
-            for f in &self.fluid_cur[b.first as usize..(b.first + b.n) as usize] {
+            for f in &self.samples.fluid_cur[b.first as usize..(b.first + b.n) as usize] {
                 if f.inside {
                     s = s.max(1.25 * f.u.hypot(f.v));
                 }
@@ -126,10 +131,11 @@ impl DemSystem {
     /// reach `S dt_block` at most `dem.split_reach_diameters` element diameters, at most
     /// [`MAX_BLOCKS`]; one with local steps off.
     pub(crate) fn blocks_for_step(&self, dt_flow: f64) -> usize {
-        if !self.params.local_steps {
+        if !self.setup.params.local_steps {
             return 1;
         }
-        let b = (self.speed_bound() * dt_flow / (self.params.split_reach_diameters * self.d_max))
+        let b = (self.speed_bound() * dt_flow
+            / (self.setup.params.split_reach_diameters * self.setup.d_max))
             .ceil();
         if b.is_finite() {
             (b as usize).clamp(1, MAX_BLOCKS)
@@ -142,17 +148,21 @@ impl DemSystem {
     /// each log's `free` mark and returns the counts. With local steps off, every mark is
     /// cleared.
     pub(crate) fn split_for_step(&mut self, dt_flow: f64) -> Split {
-        let n = self.bodies.len();
+        let n = self.logs.bodies.len();
         let live = |b: &Body| b.state != LogState::Passed;
-        let t0 = self.time_s;
-        let supply_due = self.supplies.iter().any(|s| s.may_place_by(t0 + dt_flow));
+        let t0 = self.run.time_s;
+        let supply_due = self
+            .run
+            .supplies
+            .iter()
+            .any(|s| s.may_place_by(t0 + dt_flow));
         let mut split = Split {
             supply_due,
             ..Default::default()
         };
-        let mut asleep: Vec<bool> = self.bscratch.iter().map(|sc| sc.asleep).collect();
-        let n_live = self.bodies.iter().filter(|b| live(b)).count();
-        if !self.params.local_steps || n_live == 0 {
+        let mut asleep: Vec<bool> = self.logs.bscratch.iter().map(|sc| sc.asleep).collect();
+        let n_live = self.logs.bodies.iter().filter(|b| live(b)).count();
+        if !self.setup.params.local_steps || n_live == 0 {
             self.mark_free(&vec![false; n]);
             self.wake_near_awake(dt_flow, &mut asleep);
             split.asleep = asleep.iter().filter(|a| **a).count();
@@ -166,13 +176,16 @@ impl DemSystem {
         // moves into); the bound S of any element's speed whatever happens
         let mut vel = vec![[0.0f64; 2]; n];
         let mut w_free = vec![0.0f64; n];
-        for (k, b) in self.bodies.iter().enumerate().filter(|(_, b)| live(b)) {
+        for (k, b) in self.logs.bodies.iter().enumerate().filter(|(_, b)| live(b)) {
             let t = b.twist;
             vel[k] = [t.vx, t.vy];
             let spin = t.omega.abs() * b.r_max;
             let (mut slip, mut u_max) = (0.0f64, 0.0f64);
             let els = b.first as usize..(b.first + b.n) as usize;
-            for (f, kin) in self.fluid_cur[els.clone()].iter().zip(&self.kin[els]) {
+            for (f, kin) in self.samples.fluid_cur[els.clone()]
+                .iter()
+                .zip(&self.elements.kin[els])
+            {
                 if f.inside {
                     slip = slip.max((f.u - kin.ux).hypot(f.v - kin.uy));
                     u_max = u_max.max(f.u.hypot(f.v));
@@ -184,17 +197,18 @@ impl DemSystem {
             self.mark_free(&vec![false; n]);
             for k in 0..n {
                 if asleep[k] {
-                    self.wake_island(self.bscratch[k].island);
+                    self.wake_island(self.logs.bscratch[k].island);
                 }
             }
             split.contact = n_live;
             return split;
         }
-        let skin = NEIGHBOUR_SKIN * self.d_max;
+        let skin = NEIGHBOUR_SKIN * self.setup.d_max;
         // supply regions that may receive a log during the step, enlarged by the largest log
         let mut supply_boxes: Vec<([f64; 2], [f64; 2])> = vec![];
         if supply_due {
             let grow = self
+                .setup
                 .shapes
                 .iter()
                 .map(|s| {
@@ -208,6 +222,7 @@ impl DemSystem {
                 + 2.0 * s_any * dt_flow
                 + skin;
             for s in self
+                .run
                 .supplies
                 .iter()
                 .filter(|s| s.may_place_by(t0 + dt_flow))
@@ -217,7 +232,7 @@ impl DemSystem {
             }
         }
         let caps: Vec<Option<Capsule>> = (0..n)
-            .map(|k| live(&self.bodies[k]).then(|| self.capsule(k)))
+            .map(|k| live(&self.logs.bodies[k]).then(|| self.capsule(k)))
             .collect();
         // static obstacles, walls and supplies: a log that may reach one takes the sub-steps
         let reach_static = s_any * dt_flow + skin;
@@ -229,11 +244,12 @@ impl DemSystem {
             let overlaps = |(slo, shi): &([f64; 2], [f64; 2])| {
                 lo[0] <= shi[0] && slo[0] <= hi[0] && lo[1] <= shi[1] && slo[1] <= hi[1]
             };
-            let near = self.static_grid.may_touch_box(lo, hi) || supply_boxes.iter().any(overlaps);
+            let near =
+                self.setup.static_grid.may_touch_box(lo, hi) || supply_boxes.iter().any(overlaps);
             if asleep[k] && supply_boxes.iter().any(overlaps) {
                 // a log may land on the island
-                self.wake_island(self.bscratch[k].island);
-                asleep = self.bscratch.iter().map(|sc| sc.asleep).collect();
+                self.wake_island(self.logs.bscratch[k].island);
+                asleep = self.logs.bscratch.iter().map(|sc| sc.asleep).collect();
             }
             free[k] = !near && !asleep[k];
         }
@@ -279,8 +295,8 @@ impl DemSystem {
                     let wo = if free[o] { w_free[o] } else { s_any };
                     let reach = (vel[o][0].hypot(vel[o][1]) + wo) * dt_flow + skin;
                     if !(gap > reach) {
-                        self.wake_island(self.bscratch[a].island);
-                        for (k, sc) in self.bscratch.iter().enumerate() {
+                        self.wake_island(self.logs.bscratch[a].island);
+                        for (k, sc) in self.logs.bscratch.iter().enumerate() {
                             asleep[k] = sc.asleep;
                         }
                         changed = true;
@@ -309,12 +325,15 @@ impl DemSystem {
         let mut s_free = 0.0f64;
         let mut inv_tau = 0.0f64;
         for k in (0..n).filter(|&k| free[k]) {
-            let b = &self.bodies[k];
+            let b = &self.logs.bodies[k];
             let t = b.twist;
             s_free = s_free.max(t.vx.hypot(t.vy) + w_free[k]);
-            let shape = &self.shapes[b.class as usize];
+            let shape = &self.setup.shapes[b.class as usize];
             let els = b.first as usize..(b.first + b.n) as usize;
-            for (f, kin) in self.fluid_cur[els.clone()].iter().zip(&self.kin[els]) {
+            for (f, kin) in self.samples.fluid_cur[els.clone()]
+                .iter()
+                .zip(&self.elements.kin[els])
+            {
                 if f.inside {
                     let w = (f.u - kin.ux).hypot(f.v - kin.uy);
                     inv_tau = inv_tau.max(shape.drag_factor * w / shape.element_mass);
@@ -332,8 +351,8 @@ impl DemSystem {
             }
         }
         if split.free > 0 {
-            let m = (s_free * dt_flow / self.params.free_step_m)
-                .max(inv_tau * dt_flow / self.params.free_step_drag_time)
+            let m = (s_free * dt_flow / self.setup.params.free_step_m)
+                .max(inv_tau * dt_flow / self.setup.params.free_step_drag_time)
                 .ceil();
             split.free_steps = if m.is_finite() {
                 m.clamp(1.0, 1e6) as usize
@@ -347,9 +366,9 @@ impl DemSystem {
     /// Sets each log's `free` mark. A log that was free is not in the neighbour list
     /// (`pipeline`): when one stops being free the list is marked stale.
     fn mark_free(&mut self, free: &[bool]) {
-        for (sc, &f) in self.bscratch.iter_mut().zip(free) {
+        for (sc, &f) in self.logs.bscratch.iter_mut().zip(free) {
             if sc.free && !f {
-                self.nbr.stale = true;
+                self.contacts.nbr.stale = true;
             }
             sc.free = f;
         }
@@ -359,10 +378,10 @@ impl DemSystem {
     /// equal to its current one, so that the swap at the end of each sub-step leaves it as
     /// it is (a log that a pass skips writes neither buffer).
     pub(crate) fn sync_skipped(&mut self, mode: PassMode) {
-        for (b, sc) in self.bodies.iter().zip(self.bscratch.iter()) {
+        for (b, sc) in self.logs.bodies.iter().zip(self.logs.bscratch.iter()) {
             if mode.skips(sc) {
                 let r = b.first as usize..(b.first + b.n) as usize;
-                self.fluid_next[r.clone()].copy_from_slice(&self.fluid_cur[r]);
+                self.samples.fluid_next[r.clone()].copy_from_slice(&self.samples.fluid_cur[r]);
             }
         }
     }

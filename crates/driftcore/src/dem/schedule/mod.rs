@@ -51,6 +51,23 @@ impl PassMode {
 /// little, and enough chunks for two threads to balance on the paper's 5 000 elements.
 pub(crate) const CHUNK_ELEMENTS: usize = 512;
 
+/// The logs cut into fixed chunks of about [`CHUNK_ELEMENTS`] elements for the parallel
+/// sub-step.
+#[derive(Debug)]
+pub(crate) struct Chunks {
+    /// (first log, first element) of each chunk, then (n_logs, n_elements). A function of
+    /// the logs only, never of the number of threads.
+    pub(crate) chunks: Vec<(u32, u32)>,
+}
+
+impl Default for Chunks {
+    fn default() -> Self {
+        Chunks {
+            chunks: vec![(0, 0)],
+        }
+    }
+}
+
 /// At most this many chunks: beyond it, chunks grow (fewer forks per sub-step).
 const MAX_CHUNKS: usize = 256;
 
