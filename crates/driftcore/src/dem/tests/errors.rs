@@ -1,0 +1,199 @@
+//! Errors that name what is wrong: parameters, the sub-step above the stability limit, a
+//! non-finite fluid sample, the arguments of `advance`.
+use super::*;
+
+#[test]
+fn invalid_parameters_are_errors_that_name_them() {
+    let log = || Setup::of(LogClass::stem("log", 1.0, 0.2, 0.7));
+    let cases: Vec<(DemParams, &str)> = vec![
+        (
+            DemParams {
+                k_n: 0.0,
+                ..Default::default()
+            },
+            "dem.k_n",
+        ),
+        (
+            DemParams {
+                k_n: f64::NAN,
+                ..Default::default()
+            },
+            "dem.k_n",
+        ),
+        (
+            DemParams {
+                restitution: 0.0,
+                ..Default::default()
+            },
+            "dem.restitution",
+        ),
+        (
+            DemParams {
+                restitution: 1.2,
+                ..Default::default()
+            },
+            "dem.restitution",
+        ),
+        (
+            DemParams {
+                friction: -0.1,
+                ..Default::default()
+            },
+            "dem.friction",
+        ),
+        (
+            DemParams {
+                bed_friction: f64::INFINITY,
+                ..Default::default()
+            },
+            "dem.bed_friction",
+        ),
+        (
+            DemParams {
+                k_s_ratio: 2.0,
+                ..Default::default()
+            },
+            "dem.k_s_ratio",
+        ),
+        (
+            DemParams {
+                rho: -1000.0,
+                ..Default::default()
+            },
+            "dem.rho",
+        ),
+        (
+            DemParams {
+                dt_dem: Some(-1e-4),
+                ..Default::default()
+            },
+            "dem.dt_s",
+        ),
+        (
+            DemParams {
+                dry_depth: 0.0,
+                ..Default::default()
+            },
+            "dem.dry_depth",
+        ),
+        (
+            DemParams {
+                dt_fraction: 0.5,
+                ..Default::default()
+            },
+            "dem.dt_fraction",
+        ),
+    ];
+    for (p, name) in cases {
+        match log().params(p).try_build() {
+            Err(Error::InvalidArgument { name: n, .. }) => assert_eq!(n, name),
+            other => panic!("{name}: expected InvalidArgument, got {other:?}"),
+        }
+    }
+    match DemSystem::new(DemParams::default(), vec![], vec![], vec![]) {
+        Err(Error::InvalidArgument { name, .. }) => assert_eq!(name, "log_classes"),
+        other => panic!("{other:?}"),
+    }
+    match log()
+        .obstacles(vec![Obstacle::circle([0.0, 0.0], -1.0)])
+        .try_build()
+    {
+        Err(Error::InvalidArgument { name, .. }) => assert_eq!(name, "obstacles[0].radius"),
+        other => panic!("{other:?}"),
+    }
+    match log()
+        .walls(vec![Wall::segment([1.0, 1.0], [1.0, 1.0])])
+        .try_build()
+    {
+        Err(Error::InvalidArgument { name, .. }) => assert_eq!(name, "walls[0]"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn dt_above_the_stability_limit_is_an_error_that_names_the_limit() {
+    let log = || Setup::of(LogClass::stem("log", 1.0, 0.2, 0.7));
+    let dem = log().build();
+    let limit = dem.dt_limit();
+    // 2√(m*/k) with m* = m/2 reduced by the damping factor
+    let m = dem.shapes()[0].element_mass;
+    let z = dem.damping_ratio();
+    assert!((limit - 2.0 * ((1.0 + z * z).sqrt() - z) * (0.5 * m / 1e7).sqrt()).abs() < 1e-15);
+    assert!(dem.dt_dem() < limit / 4.0 + 1e-18);
+    // automatic: 1/20 of the contact duration of the lightest pair
+    assert!((dem.dt_dem() - contact::contact_duration(1e7, 0.5 * m, z) / 20.0).abs() < 1e-15);
+    let p = DemParams {
+        dt_dem: Some(1.5 * limit),
+        ..Default::default()
+    };
+    match log().params(p).try_build() {
+        Err(Error::InvalidArgument { name, allowed, .. }) => {
+            assert_eq!(name, "dem.dt_s");
+            assert!(allowed.contains(&format!("{limit:.4e}")), "{allowed}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(log()
+        .params(DemParams {
+            dt_dem: Some(0.9 * limit),
+            ..Default::default()
+        })
+        .try_build()
+        .is_ok());
+}
+
+#[test]
+fn a_non_finite_fluid_sample_is_an_error_naming_the_log() {
+    let class = LogClass::stem("log", 1.0, 0.2, 0.7);
+    let field = Field::new([0.0, 0.0], [20.0, 10.0], 1.0, |x, _| {
+        (1.0, 0.0, if x > 6.0 { f64::NAN } else { 1.0 })
+    });
+    let mut dem = Setup::of(class)
+        .log(pose(2.0, 5.0, 0.0), Twist::default())
+        .log(pose(5.0, 5.0, 0.0), moving(1.0, 0.0, 0.0))
+        .build();
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let err = loop {
+        match dem.advance(0.05, &field, &mut reaction) {
+            Ok(_) => assert!(dem.time_s() < 3.0, "the NaN should have been seen"),
+            Err(e) => break e,
+        }
+    };
+    match err {
+        Error::Driftwood {
+            log: 1, message, ..
+        } => assert!(message.contains("not finite"), "{message}"),
+        other => panic!("unexpected {other:?}"),
+    }
+}
+
+#[test]
+fn advance_checks_its_arguments() {
+    // the uniform sub-steps are what this test counts
+    let mut dem = Setup::of(LogClass::stem("log", 1.0, 0.2, 0.7))
+        .params(DemParams {
+            local_steps: false,
+            ..DemParams::default()
+        })
+        .build();
+    let field = still(1.0);
+    let mut short = vec![[0.0; 2]; 3];
+    assert!(matches!(
+        dem.advance(0.1, &field, &mut short),
+        Err(Error::InvalidArgument { .. })
+    ));
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    assert!(matches!(
+        dem.advance(-0.1, &field, &mut reaction),
+        Err(Error::InvalidArgument { .. })
+    ));
+    // no log: nothing to do, and the clock still advances
+    let r = dem.advance(0.1, &field, &mut reaction).unwrap();
+    assert_eq!(r.substeps, 0);
+    assert!((dem.time_s() - 0.1).abs() < 1e-15);
+    dem.add_log(0, Pose::default(), Twist::default()).unwrap();
+    let r = dem.advance(0.1, &field, &mut reaction).unwrap();
+    assert_eq!(r.substeps, (0.1 / dem.dt_dem()).ceil() as usize);
+    assert!((r.dt_sub * r.substeps as f64 - 0.1).abs() < 1e-15);
+    assert!(r.dt_sub <= dem.dt_dem());
+}

@@ -1,0 +1,155 @@
+//! Jams: 500 logs against a row of piers, and the bitwise identity of a jam with rate supplies
+//! on one and two threads, with the AVX2 kernels on and off.
+use super::*;
+
+#[test]
+fn five_hundred_logs_jam_against_piers_without_passing_through() {
+    let ch = CHANNEL;
+    let params = DemParams {
+        k_n: 1e6,
+        ..DemParams::default()
+    };
+    let mut dem = jam_scene(&ch, params);
+    let field = jam_field(&ch, 1.0);
+    // 500 logs at random in the 26 m upstream of the piers (41 % of the area covered)
+    let region = Region::Rectangle {
+        centre: [41.0, 5.0],
+        half_size: [13.0, 4.7],
+        angle_rad: 0.0,
+    };
+    dem.supply_now(&Placement::new(0, region), 500, 2008, &field)
+        .unwrap();
+    assert_eq!(dem.n_logs(), 500);
+    // The full minute the issue asks for (61 s of wall time on one thread of a loaded 2-core
+    // box: 234,000 sub-steps, max overlap 0.032 d between elements, 0.023 d at piers and
+    // walls); DEM_JAM_SECONDS sets another duration.
+    let t_end: f64 = std::env::var("DEM_JAM_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(60.0);
+    let start = std::time::Instant::now();
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let (mut max_ee, mut max_eb) = (0.0f64, 0.0f64);
+    let mut steps = 0usize;
+    while dem.time_s() < t_end - 1e-9 {
+        let r = dem.advance(0.05, &field, &mut reaction).unwrap();
+        steps += r.substeps;
+        max_ee = max_ee.max(r.max_overlap_ratio);
+        max_eb = max_eb.max(r.max_boundary_overlap_ratio);
+        assert_eq!(r.passed, 0);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    eprintln!(
+        "jam: {} elements, {t_end} s simulated in {wall:.1} s ({steps} sub-steps, {:.2e} element sub-steps/s); max overlap {:.4} d (elements), {:.4} d (piers/walls); {} contacts",
+        dem.n_elements(),
+        (steps * dem.n_elements()) as f64 / wall,
+        max_ee,
+        max_eb,
+        dem.contact_count().0
+    );
+    assert!(max_ee < 0.10, "element overlap {max_ee}");
+    assert!(max_eb < 0.10, "pier/wall overlap {max_eb}");
+    for e in 0..dem.n_elements() {
+        let p = dem.element_position(e);
+        assert!(p.iter().all(|v| v.is_finite()));
+        assert!(p[0] < ch.pier_x, "element {e} passed the pier row: {p:?}");
+        assert!(
+            p[1] > 0.1 - 0.02 && p[1] < ch.width - 0.1 + 0.02,
+            "element {e} outside the walls: {p:?}"
+        );
+    }
+    let cl = dem.contact_clusters();
+    let jammed: usize = cl
+        .size
+        .iter()
+        .zip(&cl.touches_obstacle)
+        .filter(|(_, &t)| t)
+        .map(|(s, _)| *s)
+        .sum();
+    assert!(
+        jammed >= 250,
+        "only {jammed} logs in clusters touching the piers"
+    );
+    if t_end >= 20.0 {
+        // every log has reached the jam and it is nearly at rest
+        let slow = (0..dem.n_logs())
+            .filter(|&k| dem.twist(k).vx.abs() < 0.05)
+            .count();
+        assert!(slow >= 450, "only {slow} of 500 logs are slow");
+    }
+}
+
+#[test]
+fn results_are_bitwise_identical_for_one_and_two_threads() {
+    let ch = CHANNEL;
+    let run_with = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let params = DemParams {
+                k_n: 1e6,
+                ..DemParams::default()
+            };
+            let mut dem = jam_scene(&ch, params);
+            let field = jam_field(&ch, 1.2);
+            let region = Region::Rectangle {
+                centre: [47.0, 5.0],
+                half_size: [7.0, 4.7],
+                angle_rad: 0.0,
+            };
+            dem.supply_now(&Placement::new(0, region.clone()), 200, 7, &field)
+                .unwrap();
+            let upstream = Region::Rectangle {
+                centre: [3.0, 5.0],
+                half_size: [2.0, 4.0],
+                angle_rad: 0.0,
+            };
+            dem.add_rate_supply(RateSupply::new(
+                Placement::new(0, upstream)
+                    .with_orientation(Orientation::AlongFlow { jitter_rad: 0.3 }),
+                10.0,
+                0.0,
+                2.0,
+                99,
+            ))
+            .unwrap();
+            let mut reaction = vec![[0.0; 2]; field.n_cells()];
+            let mut contacts = 0;
+            while dem.time_s() < 3.0 - 1e-9 {
+                contacts = dem.advance(0.05, &field, &mut reaction).unwrap().contacts;
+            }
+            let mut bits: Vec<u64> = Vec::new();
+            for k in 0..dem.n_logs() {
+                let p = dem.pose(k);
+                let t = dem.twist(k);
+                bits.extend(
+                    [p.x, p.y, p.theta, t.vx, t.vy, t.omega]
+                        .iter()
+                        .map(|v| v.to_bits()),
+                );
+            }
+            bits.extend(
+                reaction
+                    .iter()
+                    .flat_map(|r| [r[0].to_bits(), r[1].to_bits()]),
+            );
+            (bits, contacts, dem.n_logs())
+        })
+    };
+    let (a, ca, na) = run_with(1);
+    let (b, cb, nb) = run_with(2);
+    assert_eq!(na, 220);
+    assert!(ca > 100, "the test needs contacts ({ca})");
+    assert_eq!((ca, na), (cb, nb));
+    assert!(a == b, "poses differ between 1 and 2 threads");
+    // The same with the AVX2 kernels off (on a CPU without AVX2 both runs take the baseline
+    // ones, and the helper checks that the AVX2 ones are not chosen there).
+    let (wide, narrow) = crate::simd::with_and_without_wide(|| run_with(2));
+    assert!(wide.1 > 100, "the test needs contacts ({})", wide.1);
+    assert!(
+        wide == narrow,
+        "poses differ between the AVX2 and baseline kernels"
+    );
+}

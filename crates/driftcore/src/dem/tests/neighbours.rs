@@ -1,0 +1,50 @@
+//! Contact detection: the neighbour list never misses a contact.
+use super::*;
+
+/// The neighbour list serves many sub-steps; however fast the logs move it must never miss
+/// a contact: every sub-step's element–element contact count equals a brute-force count at
+/// the positions the sub-step started from.
+#[test]
+fn neighbour_list_never_misses_a_contact() {
+    let class = LogClass::stem("short", 1.0, 0.2, 0.7);
+    let walls = bank_walls(&[[-1.0, 6.0], [7.0, 6.0]], &[[-1.0, 0.0], [7.0, 0.0]]);
+    let mut dem = Setup::of(class).k_n(1e5).walls(walls).build();
+    let field = still(2.0);
+    let mut s = 77u64;
+    let mut rnd = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    // 40 logs of 5 elements on a loose lattice, shooting about at up to 3 m/s and spinning
+    for k in 0..40 {
+        let (i, j) = (k % 8, k / 8);
+        let pose = pose(0.4 + 0.8 * i as f64, 0.8 + 1.1 * j as f64, 0.4 * rnd());
+        let twist = moving(6.0 * rnd(), 6.0 * rnd(), 8.0 * rnd());
+        dem.add_log(0, pose, twist).unwrap();
+    }
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let dt = dem.dt_dem();
+    let mut touching_steps = 0;
+    for _ in 0..4000 {
+        let pos: Vec<[f64; 2]> = dem.element_positions().collect();
+        let mut want = 0;
+        for a in 0..pos.len() {
+            for b in a + 1..pos.len() {
+                let d2 = (pos[a][0] - pos[b][0]).powi(2) + (pos[a][1] - pos[b][1]).powi(2);
+                if dem.log_of_element(a) != dem.log_of_element(b) && d2 < 0.2 * 0.2 {
+                    want += 1;
+                }
+            }
+        }
+        let r = dem.advance(dt, &field, &mut reaction).unwrap();
+        assert_eq!(r.substeps, 1);
+        assert_eq!(r.contacts, want, "at t = {}", dem.time_s());
+        touching_steps += (want > 0) as usize;
+    }
+    assert!(
+        touching_steps > 500,
+        "the test needs contacts ({touching_steps} sub-steps with any)"
+    );
+}

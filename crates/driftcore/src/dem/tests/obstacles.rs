@@ -1,0 +1,104 @@
+//! Piers and banks: a log pushed against a pier comes to rest without penetrating it and
+//! sleeps there while loading the flow; bank walls hold logs in a cross flow.
+use super::*;
+
+/// A 2 m log at rest across the flow (along y), 3 m upstream of a pier of radius 0.25 m at
+/// (10, 5); k_n = 1e6.
+fn log_across_the_flow_before_a_pier() -> DemSystem {
+    Setup::of(LogClass::stem("log", 2.0, 0.2, 0.7))
+        .k_n(1e6)
+        .obstacles(vec![Obstacle::circle([10.0, 5.0], 0.25)])
+        .log(
+            pose(7.0, 5.0, std::f64::consts::FRAC_PI_2),
+            Twist::default(),
+        )
+        .build()
+}
+
+#[test]
+fn log_pushed_against_a_pier_comes_to_rest_without_penetrating() {
+    let field = Field::new([-10.0, -10.0], [50.0, 20.0], 1.0, |_, _| (1.0, 0.0, 2.0));
+    let mut dem = log_across_the_flow_before_a_pier();
+    let rep = run(&mut dem, &field, 0.05, 30.0);
+    let t = dem.twist(0);
+    assert!(
+        (t.vx * t.vx + t.vy * t.vy).sqrt() < 1e-3 && t.omega.abs() < 1e-3,
+        "still moving: {t:?}"
+    );
+    assert!(
+        rep.max_boundary_overlap_ratio < 0.05,
+        "overlap {}",
+        rep.max_boundary_overlap_ratio
+    );
+    assert!(rep.max_boundary_overlap_ratio > 0.0);
+    for e in dem.element_range(0) {
+        assert!(dem.element_position(e)[0] < 10.0 - 0.25);
+    }
+    assert!(dem.contact_clusters().touches_obstacle[0]);
+}
+
+#[test]
+fn a_log_at_rest_against_a_pier_sleeps_keeps_loading_the_flow_and_wakes_when_the_water_speeds_up() {
+    let speed = std::sync::atomic::AtomicU64::new(1.0f64.to_bits());
+    let field = Field::new([-10.0, -10.0], [50.0, 20.0], 1.0, |_, _| {
+        (
+            f64::from_bits(speed.load(std::sync::atomic::Ordering::Relaxed)),
+            0.0,
+            2.0,
+        )
+    });
+    let mut dem = log_across_the_flow_before_a_pier();
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let mut asleep_at = None;
+    let mut last = StepReport::default();
+    for k in 0..600 {
+        reaction.iter_mut().for_each(|r| *r = [0.0; 2]);
+        last = dem.advance(0.05, &field, &mut reaction).unwrap();
+        if last.asleep_logs == 1 && asleep_at.is_none() {
+            asleep_at = Some(k);
+        }
+        if asleep_at.is_some_and(|a| k > a + 20) {
+            break;
+        }
+    }
+    let a = asleep_at.expect("the log at rest against the pier never fell asleep");
+    // asleep: no sub-step, the pose held, the drag of the water on a log at rest still
+    // handed to the flow (and booked as held by the pier)
+    assert_eq!(last.substeps, 0, "a sleeping log took sub-steps");
+    assert_eq!(last.free_steps, 0);
+    let held = dem.pose(0);
+    let shape = dem.shapes()[0].clone();
+    let expected = 0.05 * shape.drag_factor * 1.0 * shape.n_elements as f64;
+    let got: f64 = reaction.iter().map(|r| r[0]).sum();
+    assert!(
+        (got - expected).abs() < 1e-9 * expected,
+        "drag on the sleeping log {got} N s, expected β u dt = {expected}"
+    );
+    assert!((last.boundary_impulse[0] + got).abs() < 1e-9 * expected);
+    eprintln!("asleep after {:.2} s at the pier", 0.05 * a as f64);
+    // the water speeds up by 20 %: the island wakes and the log moves again
+    speed.store(1.2f64.to_bits(), std::sync::atomic::Ordering::Relaxed);
+    let r = dem.advance(0.05, &field, &mut reaction).unwrap();
+    assert_eq!(r.asleep_logs, 0, "did not wake");
+    assert!(r.substeps > 0);
+    assert!(dem.pose(0) != held, "woken log did not move");
+    assert!(dem.contact_clusters().touches_obstacle[0]);
+}
+
+#[test]
+fn bank_walls_keep_logs_in_a_cross_flow() {
+    let class = LogClass::stem("log", 1.0, 0.2, 0.7);
+    let cross = Field::new([0.0, 0.0], [20.0, 10.0], 1.0, |_, _| (0.5, 2.0, 1.0));
+    let walls = bank_walls(&[[0.0, 10.0], [20.0, 10.0]], &[[0.0, 0.0], [20.0, 0.0]]);
+    let mut dem = Setup::of(class)
+        .walls(walls)
+        .exit_at(20.0)
+        .log(pose(5.0, 8.0, 0.2), moving(0.0, 2.0, 0.0))
+        .build();
+    let rep = run(&mut dem, &cross, 0.05, 5.0);
+    assert!(rep.max_boundary_overlap_ratio < 0.05 && rep.max_boundary_overlap_ratio > 0.0);
+    for e in dem.element_range(0) {
+        assert!(dem.element_position(e)[1] < 10.0 - 0.09);
+    }
+    assert!(dem.contact_clusters().touches_wall[0]);
+}

@@ -1,0 +1,219 @@
+//! Phase timings (a test), and the speed measurements (ignored tests that print rates).
+use super::*;
+
+#[test]
+fn phase_timings_count_the_work_and_add_up_to_the_wall_time() {
+    let field = Field::new([-50.0, -50.0], [50.0, 50.0], 1.0, |_, _| (1.0, 0.2, 2.0));
+    let class = LogClass::stem("log", 2.0, 0.2, 0.7);
+    // every element in every sub-step: the uniform reference
+    let params = DemParams {
+        local_steps: false,
+        ..DemParams::default()
+    };
+    let mut setup = Setup::of(class).params(params);
+    for k in 0..30 {
+        let (x, y) = (-20.0 + 3.0 * (k % 10) as f64, -10.0 + 5.0 * (k / 10) as f64);
+        setup = setup.log(pose(x, y, 0.1 * k as f64), Twist::default());
+    }
+    let mut dem = setup.build();
+    assert_eq!(dem.timings(), DemTimings::default());
+    let n_el = dem.n_elements() as u64;
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let started = std::time::Instant::now();
+    let mut substeps = 0;
+    for _ in 0..5 {
+        substeps += dem.advance(0.01, &field, &mut reaction).unwrap().substeps as u64;
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let t = dem.timings();
+    assert_eq!(t.substeps, substeps);
+    assert_eq!(t.element_substeps, substeps * n_el);
+    for (name, s) in t.phases() {
+        assert!(s >= 0.0 && s.is_finite(), "{name}: {s}");
+    }
+    assert!(
+        t.fluid_s > 0.0 && t.bodies_s > 0.0 && t.neighbours_s > 0.0,
+        "{t:?}"
+    );
+    // the phases are measured inside advance and cover all of it
+    assert!(
+        t.total_s() <= wall * (1.0 + 1e-9),
+        "{} > {wall}",
+        t.total_s()
+    );
+    assert!(t.total_s() > 0.5 * wall, "{} of {wall}", t.total_s());
+    assert!(t.element_substeps_per_s() > 0.0);
+    assert!(t.summary().contains("fluid sampling"));
+    let d = dem.timings() - t;
+    assert_eq!(d.substeps, 0);
+    assert_eq!(d.total_s(), 0.0);
+}
+
+// ----- speed (a measurement, not a test) -------------------------------------------------------
+
+/// User + system CPU time of this process [s] (Linux), to measure the rate per CPU second
+/// on a machine shared with other work.
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// Element sub-steps per second, free drifting and jammed, 5 000 and 50 000 elements.
+/// `cargo test --release -- --ignored --nocapture dem_speed` (set RAYON_NUM_THREADS=1 for
+/// the per-core rate).
+#[test]
+#[ignore]
+fn dem_speed() {
+    for &n_logs in &[1_000usize, 10_000] {
+        for jammed in [false, true] {
+            if std::env::var("DEM_SPEED_CASE")
+                .is_ok_and(|c| c != format!("{n_logs}{}", if jammed { "j" } else { "f" }))
+            {
+                continue;
+            }
+            let class = LogClass::stem("log", 1.0, 0.2, 0.7);
+            let cols = (n_logs as f64).sqrt().ceil() as usize;
+            let (width, spacing_x, spacing_y) = if jammed {
+                (cols as f64 * 1.0, 0.2, 1.0)
+            } else {
+                (cols as f64 * 3.0, 3.0, 3.0)
+            };
+            let length = cols as f64 * spacing_x + 20.0;
+            let walls = if jammed {
+                let mut w = bank_walls(
+                    &[[-50.0, width], [length, width]],
+                    &[[-50.0, 0.0], [length, 0.0]],
+                );
+                w.push(Wall::one_sided(
+                    [length - 5.0, 0.0],
+                    [length - 5.0, width],
+                    WallSide::Left,
+                ));
+                w
+            } else {
+                vec![]
+            };
+            let mut setup = Setup::of(class).k_n(1e6).walls(walls);
+            let field = Field::new(
+                [-50.0, -10.0],
+                [length + 10.0, width + 10.0],
+                2.0,
+                |_, _| (1.0, 0.0, 2.0),
+            );
+            for k in 0..n_logs {
+                let (i, j) = (k / cols, k % cols);
+                // jammed: broadside logs in touching rows, packed against the downstream wall
+                let x = if jammed {
+                    length - 5.0 - 0.1 - i as f64 * spacing_x
+                } else {
+                    5.0 + i as f64 * spacing_x
+                };
+                let y = 0.5 + j as f64 * spacing_y;
+                let theta = if jammed {
+                    std::f64::consts::FRAC_PI_2
+                } else {
+                    0.3 * (k % 7) as f64
+                };
+                setup = setup.log(pose(x, y, theta), moving(1.0, 0.0, 0.0));
+            }
+            let mut dem = setup.build();
+            let mut reaction = vec![[0.0; 2]; field.n_cells()];
+            dem.advance(200.0 * dem.dt_dem(), &field, &mut reaction)
+                .unwrap(); // warm up
+            let start = std::time::Instant::now();
+            let cpu0 = process_cpu_seconds();
+            let mut steps = 0;
+            let fixed: Option<usize> = std::env::var("DEM_SPEED_STEPS")
+                .ok()
+                .and_then(|s| s.parse().ok());
+            while fixed.map_or(start.elapsed().as_secs_f64() < 3.0, |n| steps < n) {
+                steps += dem
+                    .advance(100.0 * dem.dt_dem(), &field, &mut reaction)
+                    .unwrap()
+                    .substeps;
+            }
+            let wall = start.elapsed().as_secs_f64();
+            let cpu = process_cpu_seconds().map(|c| c - cpu0.unwrap_or(0.0));
+            let work = (steps * dem.n_elements()) as f64;
+            eprintln!(
+                "{} elements, {}: {:.3e} element sub-steps/s of wall time on {} threads, {} per CPU second ({} contacts)",
+                dem.n_elements(),
+                if jammed { "jammed" } else { "free drifting" },
+                work / wall,
+                rayon::current_num_threads(),
+                cpu.map_or("?".to_string(), |c| format!("{:.3e}", work / c)),
+                dem.contact_count().0
+            );
+        }
+    }
+}
+
+/// Where the time of the paper's scene goes (Fig. 3: 100 logs of 50 elements, four piers,
+/// 280 × 20 cells): wall and CPU time of the DEM sub-steps (`Driftwood::advance`, which
+/// includes sampling the flow at every element every sub-step) against the flow step,
+/// per simulated second, from t = 0 without spin-up. A measurement, not a test:
+/// `cargo test --release -p driftcore --lib -- --ignored --nocapture paper_scene_time_split`
+/// (PAPER_SCENE_SECONDS sets the simulated time, default 5; RAYON_NUM_THREADS the threads).
+#[test]
+#[ignore]
+fn paper_scene_time_split() {
+    let t_end: f64 = std::env::var("PAPER_SCENE_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5.0);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes/paper/meander_piers.toml");
+    let scene = crate::Scene::from_path(&path)
+        .unwrap()
+        .with_override("initial.spinup_s", "0")
+        .unwrap();
+    let mut sim = crate::Simulation::new(scene).unwrap();
+    let m = &mut sim.model;
+    let dry = m.solver.params.dry_depth;
+    let (mut dem_wall, mut flow_wall, mut dem_cpu, mut flow_cpu) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut steps, mut substeps) = (0usize, 0usize);
+    let t0 = m.time_s;
+    while m.time_s < t0 + t_end - 1e-9 {
+        let dt = m.stable_dt().min(t0 + t_end - m.time_s);
+        let (w, c) = (
+            std::time::Instant::now(),
+            process_cpu_seconds().unwrap_or(0.0),
+        );
+        let d = m.dem.as_mut().expect("the paper scene has driftwood");
+        d.advance(&m.grid, &m.state, dt, dry).unwrap();
+        substeps += d.last_report.substeps;
+        let (w1, c1) = (
+            std::time::Instant::now(),
+            process_cpu_seconds().unwrap_or(0.0),
+        );
+        m.solver.step(&m.grid, &mut m.state, dt, m.time_s).unwrap();
+        d_apply(m, dry);
+        m.time_s += dt;
+        dem_wall += (w1 - w).as_secs_f64();
+        dem_cpu += c1 - c;
+        flow_wall += w1.elapsed().as_secs_f64();
+        flow_cpu += process_cpu_seconds().unwrap_or(0.0) - c1;
+        steps += 1;
+    }
+    fn d_apply(m: &mut crate::Model, dry: f64) {
+        let rho = m.rho;
+        m.dem
+            .as_mut()
+            .unwrap()
+            .apply_reaction(&m.grid, &mut m.state, rho, dry);
+    }
+    let n_el = m.dem.as_ref().unwrap().system.n_elements();
+    eprintln!(
+        "paper scene, {t_end} s simulated on {} threads: {steps} flow steps, {substeps} DEM sub-steps of {n_el} elements; \
+         per simulated second: DEM {:.2} s wall ({:.2} s CPU), flow {:.3} s wall ({:.3} s CPU); DEM {:.3e} element sub-steps per CPU s",
+        rayon::current_num_threads(),
+        dem_wall / t_end,
+        dem_cpu / t_end,
+        flow_wall / t_end,
+        flow_cpu / t_end,
+        (substeps * n_el) as f64 / dem_cpu.max(1e-9)
+    );
+}
