@@ -35,9 +35,10 @@
 //! The candidate order of an element, and so the order of its force sum, is a function of
 //! the positions only — never of the number of threads — which is what makes the force sums
 //! bitwise reproducible. All buffers are kept between sub-steps.
-use rayon::prelude::*;
-
 use super::obstacles::floor_i64;
+use super::schedule::{
+    fill_blocks, fold_elements, for_each_element, for_each_element_pair, gather_elements,
+};
 
 /// Bounding box of the active elements and their number (min/max: order-independent, so a
 /// parallel reduction is deterministic).
@@ -72,8 +73,6 @@ impl Bbox {
         }
     }
 }
-
-const MIN_LEN: usize = 2048;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Mode {
@@ -136,14 +135,15 @@ impl CellList {
     {
         let bb = match bbox {
             Some(b) => b,
-            None => (0..n)
-                .into_par_iter()
-                .with_min_len(MIN_LEN)
-                .fold(Bbox::empty, |a, e| match pos(e) {
+            None => fold_elements(
+                n,
+                Bbox::empty,
+                |a, e| match pos(e) {
                     Some((x, y, _, _)) => a.with(x, y),
                     None => a,
-                })
-                .reduce(Bbox::empty, Bbox::merge),
+                },
+                Bbox::merge,
+            ),
         };
         self.keys.resize(n, INACTIVE);
         if bb.n == 0 {
@@ -193,23 +193,19 @@ impl CellList {
             self.nx,
             self.modulus,
         );
-        self.keys
-            .par_iter_mut()
-            .with_min_len(MIN_LEN)
-            .enumerate()
-            .for_each(|(e, k)| {
-                *k = match pos(e) {
-                    Some((x, y, _, _)) => {
-                        let cx = (((x - x0) * inv_h) as i64).min(nxx - 1);
-                        let cy = (((y - y0) * inv_h) as i64).min(ny - 1);
-                        match mode {
-                            Mode::Dense => (cy * nxx + cx) as u32,
-                            Mode::Hashed => ((cy * nxx + cx) as u64 % modulus) as u32,
-                        }
+        for_each_element(&mut self.keys, |e, k| {
+            *k = match pos(e) {
+                Some((x, y, _, _)) => {
+                    let cx = (((x - x0) * inv_h) as i64).min(nxx - 1);
+                    let cy = (((y - y0) * inv_h) as i64).min(ny - 1);
+                    match mode {
+                        Mode::Dense => (cy * nxx + cx) as u32,
+                        Mode::Hashed => ((cy * nxx + cx) as u64 % modulus) as u32,
                     }
-                    None => INACTIVE,
                 }
-            });
+                None => INACTIVE,
+            }
+        });
         // counting sort, sequential and in element order. Counts go to start[b + 2]; after
         // the prefix sum start[b + 1] is where bin b begins, and the scatter advances it to
         // where bin b ends = where bin b + 1 begins, so that finally bin b is
@@ -242,22 +238,15 @@ impl CellList {
         self.sr.resize(n_act, 0.0);
         self.slog.resize(n_act, 0);
         let sorted = &self.sorted;
-        (
-            &mut self.sx[..],
-            &mut self.sy[..],
-            &mut self.sr[..],
-            &mut self.slog[..],
-        )
-            .into_par_iter()
-            .with_min_len(MIN_LEN)
-            .enumerate()
-            .for_each(|(k, (x, y, r, l))| {
-                let (px, py, pr, pl) = pos(sorted[k] as usize).expect("active element");
-                *x = px;
-                *y = py;
-                *r = pr;
-                *l = pl;
-            });
+        gather_elements(
+            (
+                &mut self.sx[..],
+                &mut self.sy[..],
+                &mut self.sr[..],
+                &mut self.slog[..],
+            ),
+            |k| pos(sorted[k] as usize).expect("active element"),
+        );
     }
 
     /// The runs `start..end` of sorted positions whose bins neighbour the point (x, y), in a
@@ -346,9 +335,6 @@ pub(crate) struct Pair {
 
 /// Flag in [`Pair::log`]: the pair was in contact at the last sub-step.
 pub(crate) const TOUCHING: u32 = 1 << 31;
-
-/// Elements per block of the parallel list fill.
-const FILL_BLOCK: usize = 1024;
 
 /// Verlet neighbour list (module docs), as half lists: each pair within reach is listed
 /// once, by its lower element index (`own`, CSR `own_start`), and its higher element keeps the
@@ -439,17 +425,16 @@ impl NeighbourList {
         self.own_start.resize(n + 1, 0);
         self.mirror_start.clear();
         self.mirror_start.resize(n + 1, 0);
-        self.own_start[1..]
-            .par_iter_mut()
-            .zip(self.mirror_start[1..].par_iter_mut())
-            .with_min_len(MIN_LEN)
-            .enumerate()
-            .for_each(|(e, (c_own, c_mir))| {
+        for_each_element_pair(
+            &mut self.own_start[1..],
+            &mut self.mirror_start[1..],
+            |e, c_own, c_mir| {
                 let (mut a, mut b) = (0u32, 0u32);
                 scan(e, &mut |j, _| if j as usize > e { a += 1 } else { b += 1 });
                 *c_own = a;
                 *c_mir = b;
-            });
+            },
+        );
         for e in 0..n {
             self.own_start[e + 1] += self.own_start[e];
             self.mirror_start[e + 1] += self.mirror_start[e];
@@ -519,34 +504,6 @@ impl NeighbourList {
         self.moved = 0.0;
         self.stale = false;
     }
-}
-
-/// Calls `f(e, items of e)` for e in `e0..e1` (CSR `start`, `out` starting at item `k0`),
-/// splitting into blocks run with `rayon::join`.
-fn fill_blocks<T: Send>(
-    e0: usize,
-    e1: usize,
-    k0: usize,
-    out: &mut [T],
-    start: &[u32],
-    f: &(impl Fn(usize, &mut [T]) + Sync),
-) {
-    if e1 - e0 <= FILL_BLOCK {
-        for e in e0..e1 {
-            f(
-                e,
-                &mut out[start[e] as usize - k0..start[e + 1] as usize - k0],
-            );
-        }
-        return;
-    }
-    let mid = (e0 + e1) / 2;
-    let km = start[mid] as usize;
-    let (l, r) = out.split_at_mut(km - k0);
-    rayon::join(
-        || fill_blocks(e0, mid, k0, l, start, f),
-        || fill_blocks(mid, e1, km, r, start, f),
-    );
 }
 
 #[cfg(test)]

@@ -6,7 +6,8 @@
 //!   function of the logs only, never of the number of threads;
 //! * the **fork–join** trees over the chunks (`rayon::join` in halves down to single chunks,
 //!   so the work of each log and the order-independent reductions are the same for any
-//!   number of threads), and running a flow step inside the rayon pool;
+//!   number of threads), running a flow step inside the rayon pool, and the parallel loops
+//!   of the broad phase's rebuilds (`broad_phase` says what they compute);
 //! * the **AVX2 copies** of the chunk kernels ([`crate::simd`]: the same code compiled with
 //!   AVX2, the same bits);
 //! * **local time steps** (`local_steps`): which logs take the contact sub-steps and which
@@ -21,6 +22,7 @@ use super::contact::pairs::{pair_leaf, PairShared};
 use super::pipeline::{pass_leaf, PassMut, PassStats, Shared};
 use super::state::{Body, BodyScratch};
 use super::FluidField;
+use rayon::prelude::*;
 
 /// Which logs a pass of the sub-step advances.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -202,6 +204,96 @@ pub(crate) fn pass_chunks<F: FluidField>(
 #[target_feature(enable = "avx2")]
 fn pass_leaf_avx2<F: FluidField>(sh: &Shared<'_, F>, m: PassMut<'_>) -> PassStats {
     pass_leaf(sh, m)
+}
+
+/// Fewest elements one task of a parallel loop of the broad phase takes.
+const MIN_LEN: usize = 2048;
+
+/// Elements per block of the parallel list fill ([`fill_blocks`]).
+const FILL_BLOCK: usize = 1024;
+
+/// The broad phase's reduction over elements `0..n` (`fold` from `identity` within blocks of
+/// at least [`MIN_LEN`], blocks merged with `merge`), in parallel: for order-independent
+/// reductions only (min, max, counts).
+pub(crate) fn fold_elements<A: Send>(
+    n: usize,
+    identity: impl Fn() -> A + Sync + Send,
+    fold: impl Fn(A, usize) -> A + Sync + Send,
+    merge: impl Fn(A, A) -> A + Sync + Send,
+) -> A {
+    (0..n)
+        .into_par_iter()
+        .with_min_len(MIN_LEN)
+        .fold(&identity, fold)
+        .reduce(&identity, merge)
+}
+
+/// `f(e, &mut items[e])` for every item, in parallel blocks of at least [`MIN_LEN`].
+pub(crate) fn for_each_element<T: Send>(items: &mut [T], f: impl Fn(usize, &mut T) + Sync + Send) {
+    items
+        .par_iter_mut()
+        .with_min_len(MIN_LEN)
+        .enumerate()
+        .for_each(|(e, k)| f(e, k));
+}
+
+/// `f(e, &mut a[e], &mut b[e])` for every e, in parallel blocks of at least [`MIN_LEN`].
+pub(crate) fn for_each_element_pair<T: Send, U: Send>(
+    a: &mut [T],
+    b: &mut [U],
+    f: impl Fn(usize, &mut T, &mut U) + Sync + Send,
+) {
+    a.par_iter_mut()
+        .zip(b.par_iter_mut())
+        .with_min_len(MIN_LEN)
+        .enumerate()
+        .for_each(|(e, (x, y))| f(e, x, y));
+}
+
+/// The broad phase's gather of the sorted coordinates, radii and log ids: entry k of the four
+/// slices from `f(k)`, in parallel blocks of at least [`MIN_LEN`].
+pub(crate) fn gather_elements(
+    out: (&mut [f64], &mut [f64], &mut [f64], &mut [u32]),
+    f: impl Fn(usize) -> (f64, f64, f64, u32) + Sync + Send,
+) {
+    out.into_par_iter()
+        .with_min_len(MIN_LEN)
+        .enumerate()
+        .for_each(|(k, (x, y, r, l))| {
+            let (px, py, pr, pl) = f(k);
+            *x = px;
+            *y = py;
+            *r = pr;
+            *l = pl;
+        });
+}
+
+/// Calls `f(e, items of e)` for e in `e0..e1` (CSR `start`, `out` starting at item `k0`),
+/// splitting into blocks run with `rayon::join`.
+pub(crate) fn fill_blocks<T: Send>(
+    e0: usize,
+    e1: usize,
+    k0: usize,
+    out: &mut [T],
+    start: &[u32],
+    f: &(impl Fn(usize, &mut [T]) + Sync),
+) {
+    if e1 - e0 <= FILL_BLOCK {
+        for e in e0..e1 {
+            f(
+                e,
+                &mut out[start[e] as usize - k0..start[e + 1] as usize - k0],
+            );
+        }
+        return;
+    }
+    let mid = (e0 + e1) / 2;
+    let km = start[mid] as usize;
+    let (l, r) = out.split_at_mut(km - k0);
+    rayon::join(
+        || fill_blocks(e0, mid, k0, l, start, f),
+        || fill_blocks(mid, e1, km, r, start, f),
+    );
 }
 
 /// Runs `f` (a whole flow step) on a worker thread of the current rayon pool: the parallel
