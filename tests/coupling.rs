@@ -111,3 +111,37 @@ fn coupled_run_is_bitwise_identical_on_one_and_two_threads() {
     );
     assert!(a.2 == b.2, "log poses differ between 1 and 2 threads");
 }
+
+/// Sampling without searching (`dem.cell_forms`) against the interpolation from the cell
+/// centres, in the same test: the coupled pier-pair run with cached cell velocity forms
+/// follows the default run to round-off.
+#[test]
+fn cached_cell_forms_follow_the_interpolated_run_to_round_off() {
+    let run_with = |forms: bool| {
+        let mut sim = Simulation::new(scene(
+            "tests/pier_pair_small.toml",
+            &[("dem.cell_forms", forms.to_string())],
+        ))
+        .unwrap();
+        sim.run(|_| true).unwrap();
+        let d = sim.model.dem.as_ref().unwrap();
+        assert!(d.system.n_logs() > 0, "the test needs a log");
+        let poses: Vec<_> = d.system.poses().collect();
+        (poses, sim.model.state.h.clone())
+    };
+    let (a, ha) = run_with(false);
+    let (b, hb) = run_with(true);
+    let dp = a
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| (p.x - q.x).hypot(p.y - q.y).max((p.theta - q.theta).abs()))
+        .fold(0.0, f64::max);
+    let dh = ha
+        .iter()
+        .zip(&hb)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    println!("cached cell forms: largest log pose difference {dp:.2e} (m, rad), depth {dh:.2e} m");
+    assert!(dp < 1e-9, "log poses differ by {dp:e}");
+    assert!(dh < 1e-12, "depths differ by {dh:e} m");
+}

@@ -21,7 +21,9 @@ use crate::dem::{
 use crate::error::Result;
 use crate::flow::sources::apply_impulses;
 use crate::flow::FlowState;
-use crate::grid::locate::{interpolate_cells, interpolate_masked_pair, LOCATE_BATCH};
+use crate::grid::locate::{
+    eval_quadrant_form, interpolate_cells, interpolate_masked_pair, quadrant_forms, LOCATE_BATCH,
+};
 use crate::grid::Grid;
 use std::time::Instant;
 
@@ -72,6 +74,17 @@ pub fn pack_flow(state: &FlowState, dry: f64, table: &mut Vec<CellFlow>) {
     }));
 }
 
+/// The velocity of one cell's four quadrants as bilinear forms in the local coordinates
+/// ([`quadrant_forms`]).
+pub type CellForms = [[f64; 8]; 4];
+
+/// Packs the cached velocity forms of every cell from the packed flow `cells` into `forms`
+/// (`dem.cell_forms`).
+pub fn pack_forms(grid: &Grid, cells: &[CellFlow], forms: &mut Vec<CellForms>) {
+    forms.clear();
+    forms.extend((0..cells.len()).map(|c| quadrant_forms(grid, c, cells)));
+}
+
 /// The flow frozen for the DEM sub-steps of a flow step: the same samples as [`FlowField`]
 /// (up to round-off), from a packed per-cell table and with the element's last local
 /// coordinates as the start of the point location.
@@ -79,12 +92,24 @@ pub struct FrozenFlow<'a> {
     pub grid: &'a Grid,
     /// One entry per cell ([`pack_flow`]).
     pub cells: &'a [CellFlow],
+    /// The cached velocity forms of each cell ([`pack_forms`]), or empty: then the velocity
+    /// is interpolated from `cells` at every sample. With them, an element that stays in its
+    /// cell (the point location's first try) evaluates its quadrant's form; next to a dry
+    /// cell the interpolation renormalises as without them.
+    pub forms: &'a [CellForms],
 }
 
 impl FrozenFlow<'_> {
     #[inline(always)]
     fn at(&self, c: usize, a: f64, b: f64) -> FluidSample {
-        let (u, v) = interpolate_masked_pair(self.grid, c, a, b, self.cells).unwrap_or((0.0, 0.0));
+        let cached = match self.forms.get(c) {
+            Some(f) => eval_quadrant_form(f, a, b),
+            None => None,
+        };
+        let (u, v) = match cached {
+            Some(uv) => uv,
+            None => interpolate_masked_pair(self.grid, c, a, b, self.cells).unwrap_or((0.0, 0.0)),
+        };
         FluidSample {
             u,
             v,
@@ -171,6 +196,8 @@ pub struct Driftwood {
     pub reaction: Vec<[f64; 2]>,
     /// The frozen flow of the current step ([`pack_flow`]).
     table: Vec<CellFlow>,
+    /// Its cached velocity forms ([`pack_forms`]; empty unless `dem.cell_forms`).
+    forms: Vec<CellForms>,
     /// Wall time of the coupling done here: packing the flow, taking the reaction out of it.
     pack_s: f64,
     apply_s: f64,
@@ -214,6 +241,7 @@ impl Driftwood {
             system,
             reaction: vec![[0.0; 2]; n_cells],
             table: Vec::with_capacity(n_cells),
+            forms: Vec::new(),
             pack_s: 0.0,
             apply_s: 0.0,
             last_report: StepReport::default(),
@@ -227,18 +255,22 @@ impl Driftwood {
         }
     }
 
-    fn refresh_table(&mut self, state: &FlowState, dry: f64) {
+    fn refresh_table(&mut self, grid: &Grid, state: &FlowState, dry: f64) {
         let t0 = Instant::now();
         pack_flow(state, dry, &mut self.table);
+        if self.system.params().cell_forms {
+            pack_forms(grid, &self.table, &mut self.forms);
+        }
         self.pack_s += t0.elapsed().as_secs_f64();
     }
 
     /// Supplies the logs that come at once (after the spin-up, into the spun-up flow).
     pub fn supply_initial(&mut self, grid: &Grid, state: &FlowState, dry: f64) -> Result<()> {
-        self.refresh_table(state, dry);
+        self.refresh_table(grid, state, dry);
         let field = FrozenFlow {
             grid,
             cells: &self.table,
+            forms: &self.forms,
         };
         let supplies = std::mem::take(&mut self.initial_supply);
         for (placement, count, seed) in &supplies {
@@ -275,11 +307,12 @@ impl Driftwood {
 
     /// The DEM sub-steps of one flow step, with the flow of `state` frozen.
     pub fn advance(&mut self, grid: &Grid, state: &FlowState, dt: f64, dry: f64) -> Result<()> {
-        self.refresh_table(state, dry);
+        self.refresh_table(grid, state, dry);
         self.reaction.iter_mut().for_each(|r| *r = [0.0; 2]);
         let field = FrozenFlow {
             grid,
             cells: &self.table,
+            forms: &self.forms,
         };
         self.last_report = self.system.advance(dt, &field, &mut self.reaction)?;
         self.assign_slots();
@@ -426,6 +459,82 @@ mod tests {
     /// cell edges, dry cells, and leaving through the banks and the ends), each sampled from
     /// its last location by the frozen flow, one by one and in batches, against the full
     /// search of `FlowField`; the local coordinates against `Grid::locate`.
+    /// Sampling without searching: the cached velocity forms of each cell give the samples of
+    /// the interpolation from the four cell centres (same cell, depth and bed; velocity within
+    /// 1e-12 relative), for points walked through the grid as DEM elements move; most samples
+    /// take the cached form, the ones next to dry cells the renormalised interpolation.
+    #[test]
+    fn cached_cell_forms_give_the_interpolated_velocity_to_round_off() {
+        for distortion in [0.0, 0.25] {
+            let g = meander_grid(distortion);
+            let dry = 1e-3;
+            let st = flow(&g, dry);
+            let mut table = Vec::new();
+            pack_flow(&st, dry, &mut table);
+            let mut forms = Vec::new();
+            pack_forms(&g, &table, &mut forms);
+            let plain = FrozenFlow {
+                grid: &g,
+                cells: &table,
+                forms: &[],
+            };
+            let cached = FrozenFlow {
+                grid: &g,
+                cells: &table,
+                forms: &forms,
+            };
+            let mut seed = 0x2545_f491_4f6c_dd1du64;
+            let n = 40;
+            let mut pts: Vec<[f64; 2]> = (0..n)
+                .map(|k| {
+                    let c = (k * 89 + 7) % g.n_cells();
+                    [g.metrics.xc[c], g.metrics.yc[c]]
+                })
+                .collect();
+            let mut hints = vec![SampleHint::NONE; n];
+            let (mut by_form, mut worst) = (0usize, 0.0f64);
+            for step in 0..3000 {
+                let scale = if step % 97 == 0 { 10.0 } else { 0.05 };
+                for p in pts.iter_mut() {
+                    p[0] += scale * (rnd(&mut seed) - 0.45);
+                    p[1] += scale * (rnd(&mut seed) - 0.5);
+                }
+                for k in 0..n {
+                    let p = pts[k];
+                    let mut h = hints[k];
+                    let a = plain.sample_from(p[0], p[1], &mut h);
+                    let b = cached.sample_from(p[0], p[1], &mut hints[k]);
+                    assert_eq!(h, hints[k]);
+                    assert_same(p, b, a);
+                    match (a, b) {
+                        (Some(a), Some(b)) => {
+                            let f = &forms[b.cell];
+                            by_form += usize::from(
+                                eval_quadrant_form(f, hints[k].xi, hints[k].eta).is_some(),
+                            );
+                            let scale = 1.0 + a.u.abs().max(a.v.abs());
+                            worst = worst.max((a.u - b.u).abs().max((a.v - b.v).abs()) / scale);
+                        }
+                        _ => {
+                            let c = (k * 31 + step) % g.n_cells();
+                            pts[k] = [g.metrics.xc[c], g.metrics.yc[c]];
+                            hints[k] = SampleHint::NONE;
+                        }
+                    }
+                }
+            }
+            eprintln!(
+                "distortion {distortion}: {by_form} of {} samples from the cached forms, largest velocity difference {worst:.2e} (relative)",
+                3000 * n
+            );
+            assert!(
+                by_form > 3000 * n / 2,
+                "only {by_form} samples used the forms"
+            );
+            assert!(worst < 1e-12, "velocity difference {worst:e}");
+        }
+    }
+
     #[test]
     fn frozen_flow_samples_equal_the_full_search() {
         for distortion in [0.0, 0.25] {
@@ -448,6 +557,7 @@ mod tests {
             let fast = FrozenFlow {
                 grid: &g,
                 cells: &table,
+                forms: &[],
             };
             let mut seed = 0x9e37_79b9_7f4a_7c15u64;
             let n = 40;
@@ -522,6 +632,7 @@ mod tests {
         let fast = FrozenFlow {
             grid: &g,
             cells: &table,
+            forms: &[],
         };
         let n = 5000;
         let mut pts: Vec<[f64; 2]> = (0..n)
@@ -547,6 +658,30 @@ mod tests {
         }
         let dt = t0.elapsed().as_secs_f64();
         println!("{:.1} ns per sample ({acc})", 1e9 * dt / (steps * n) as f64);
+        // the same walk with the cached cell forms (`dem.cell_forms`)
+        let mut forms = Vec::new();
+        pack_forms(&g, &table, &mut forms);
+        let cached = FrozenFlow {
+            forms: &forms,
+            ..fast
+        };
+        let (mut pts_c, mut hints_c) = (pts.clone(), hints.clone());
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            for p in pts_c.iter_mut() {
+                p[0] += 1.6e-4;
+            }
+            for k0 in (0..n).step_by(16) {
+                let r = k0..n.min(k0 + 16);
+                cached.sample_many(&pts_c[r.clone()], &mut hints_c[r.clone()], &mut out[r]);
+            }
+            acc += out[17].map_or(0.0, |s| s.u);
+        }
+        let dt = t0.elapsed().as_secs_f64();
+        println!(
+            "{:.1} ns per sample with the cached cell forms ({acc})",
+            1e9 * dt / (steps * n) as f64
+        );
         // the reference: full search from the last cell, two interpolations
         let (mut uu, mut vv) = (vec![0.0; g.n_cells()], vec![0.0; g.n_cells()]);
         for c in 0..g.n_cells() {

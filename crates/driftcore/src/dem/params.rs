@@ -81,6 +81,11 @@ pub struct DemParams {
     /// Relative change of the water velocity or depth at an element of a sleeping island
     /// that wakes it [-]; default 0.05 (of at least 0.1 m/s and 0.01 m).
     pub wake_flow_change: f64,
+    /// Sampling without searching (`coupling`): the coupled flow caches each cell's velocity
+    /// as bilinear forms of its local coordinates once per flow step, and an element that
+    /// stays in its cell evaluates its form instead of interpolating from the four cell
+    /// centres; equal to the interpolation up to round-off. Default off.
+    pub cell_forms: bool,
 }
 
 impl Default for DemParams {
@@ -105,6 +110,7 @@ impl Default for DemParams {
             sleep_speed_ms: 0.01,
             sleep_after_s: 2.0,
             wake_flow_change: 0.05,
+            cell_forms: false,
         }
     }
 }

@@ -418,6 +418,70 @@ fn stencil(g: &Grid, c: usize, a: f64, b: f64) -> [(usize, f64); 4] {
     ]
 }
 
+/// Index offsets from cell c of the interpolation stencil in the quadrant of c where a ≥ ½
+/// (`hi_a`) or not and b ≥ ½ (`hi_b`) or not: [lower i, upper i, lower j, upper j], so that
+/// the four cells are c + (i offset) + (j offset); at the ends of the grid both offsets along
+/// that direction are 0.
+#[inline(always)]
+fn quadrant_offsets(g: &Grid, c: usize, hi_a: bool, hi_b: bool) -> [isize; 4] {
+    let (ni, nj) = (g.ni, g.nj);
+    let (i, j) = (c / nj, c % nj);
+    let nji = nj as isize;
+    let down_i = if i > 0 { -nji } else { 0 };
+    let up_i = if i + 1 < ni { nji } else { 0 };
+    let down_j = if j > 0 { -1 } else { 0 };
+    let up_j = if j + 1 < nj { 1 } else { 0 };
+    let (oi0, oi1) = if hi_a { (0, up_i) } else { (down_i, 0) };
+    let (oj0, oj1) = if hi_b { (0, up_j) } else { (down_j, 0) };
+    [oi0, oi1, oj0, oj1]
+}
+
+/// The velocity of [`interpolate_masked_pair`] in each quadrant of cell c as a bilinear form
+/// in the stencil fractions (t_a, t_b) (t = a − ½ on the upper half of the cell, a + ½ on
+/// the lower): `[u₀₀, u_a, u_b, u_ab, v₀₀, v_a, v_b, v_ab]` with
+/// `u = u₀₀ + t_a u_a + t_b (u_b + t_a u_ab)`, quadrants in the order (a < ½, b < ½),
+/// (a ≥ ½, b < ½), (a < ½, b ≥ ½), (a ≥ ½, b ≥ ½). A quadrant whose stencil has a masked
+/// (dry) cell has NaN in u₀₀ (the general path renormalises there).
+pub fn quadrant_forms(g: &Grid, c: usize, cells: &[[f64; 4]]) -> [[f64; 8]; 4] {
+    let mut out = [[0.0; 8]; 4];
+    for (q, form) in out.iter_mut().enumerate() {
+        let [oi0, oi1, oj0, oj1] = quadrant_offsets(g, c, q & 1 != 0, q & 2 != 0);
+        let at = |o: isize| &cells[c.wrapping_add_signed(o)];
+        let (t00, t10, t01, t11) = (at(oi0 + oj0), at(oi1 + oj0), at(oi0 + oj1), at(oi1 + oj1));
+        if (t00[2] + t10[2]) + (t01[2] + t11[2]) != 4.0 {
+            form[0] = f64::NAN;
+            continue;
+        }
+        for k in 0..2 {
+            let (p00, p10, p01, p11) = (t00[k], t10[k], t01[k], t11[k]);
+            form[4 * k..4 * k + 4].copy_from_slice(&[
+                p00,
+                p10 - p00,
+                p01 - p00,
+                (p11 - p10) - (p01 - p00),
+            ]);
+        }
+    }
+    out
+}
+
+/// The velocity at local coordinates (a, b) ∈ [0, 1]² of a cell from its
+/// [`quadrant_forms`]; None in a quadrant next to a dry cell.
+#[inline(always)]
+pub fn eval_quadrant_form(forms: &[[f64; 8]; 4], a: f64, b: f64) -> Option<(f64, f64)> {
+    let (hi_a, hi_b) = (a >= 0.5, b >= 0.5);
+    let f = &forms[usize::from(hi_a) | (usize::from(hi_b) << 1)];
+    if f[0].is_nan() {
+        return None;
+    }
+    let ta = if hi_a { a - 0.5 } else { a + 0.5 };
+    let tb = if hi_b { b - 0.5 } else { b + 0.5 };
+    Some((
+        f[0] + ta * f[1] + tb * (f[2] + ta * f[3]),
+        f[4] + ta * f[5] + tb * (f[6] + ta * f[7]),
+    ))
+}
+
 /// [`interpolate_cells`] of two fields at once with the mask folded into a packed table:
 /// `cells[k] = [m u, m v, m, …]` with m = 1 where the mask is true and 0 where it is false
 /// (and then m u = m v = 0), for local coordinates (a, b) ∈ [0, 1]² as [`Locator`] gives
@@ -431,22 +495,14 @@ pub fn interpolate_masked_pair(
     b: f64,
     cells: &[[f64; 4]],
 ) -> Option<(f64, f64)> {
-    let (ni, nj) = (g.ni, g.nj);
-    let (i, j) = (c / nj, c % nj);
     // The stencil of `stencil` without the float-to-index conversions and without branches:
     // for (a, b) ∈ [0, 1]² the lower corner along i is this cell when a ≥ ½ and the previous
     // one otherwise, at the fraction a − ½ or a + ½; at the ends of the grid both corners are
     // this cell, so the fraction does not matter. (The fraction is exact where `stencil`
     // rounds i + a − ½, and a corner counted twice sums its weights: the values agree with
     // `interpolate_cells` to round-off.)
-    let nji = nj as isize;
-    let down_i = if i > 0 { -nji } else { 0 };
-    let up_i = if i + 1 < ni { nji } else { 0 };
-    let down_j = if j > 0 { -1 } else { 0 };
-    let up_j = if j + 1 < nj { 1 } else { 0 };
     let (hi_a, hi_b) = (a >= 0.5, b >= 0.5);
-    let (oi0, oi1) = if hi_a { (0, up_i) } else { (down_i, 0) };
-    let (oj0, oj1) = if hi_b { (0, up_j) } else { (down_j, 0) };
+    let [oi0, oi1, oj0, oj1] = quadrant_offsets(g, c, hi_a, hi_b);
     let ta = if hi_a { a - 0.5 } else { a + 0.5 };
     let tb = if hi_b { b - 0.5 } else { b + 0.5 };
     let at = |o: isize| &cells[c.wrapping_add_signed(o)];

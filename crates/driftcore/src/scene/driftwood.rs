@@ -108,6 +108,7 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         sleep: d.sleep,
         sleep_speed_ms: d.sleep_speed_ms,
         sleep_after_s: d.sleep_after_s,
+        cell_forms: d.cell_forms,
         ..DemParams::default()
     })
 }

@@ -674,6 +674,11 @@ pub struct DemSection {
     /// Time an island stays at rest before it sleeps [s]; 2.
     #[serde(default = "d_sleep_after")]
     pub sleep_after_s: f64,
+    /// Sampling without searching: each cell's velocity is cached once per flow step as
+    /// bilinear forms, and an element that stays in its cell evaluates its form instead of
+    /// interpolating from the four cell centres (equal up to round-off); false.
+    #[serde(default)]
+    pub cell_forms: bool,
 }
 
 impl Default for DemSection {

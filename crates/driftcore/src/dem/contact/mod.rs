@@ -36,8 +36,8 @@
 //! frequency ω₀ = √(k/m*)): `dt ≤ 2(√(1+ζ²) − ζ)/ω₀` ([`stability_limit`]); without damping this
 //! is DESIGN's `2√(m/k)`, with m the reduced mass m* of the lightest pair.
 //!
-//! The law is applied per sub-step in [`pairs`] (element–element, once per listed pair) and
-//! [`boundary`] (the sum on each element, obstacles and walls).
+//! The law is applied per sub-step in `pairs` (element–element, once per listed pair) and
+//! `boundary` (the sum on each element, obstacles and walls).
 pub(crate) mod boundary;
 pub(crate) mod pairs;
 
