@@ -15,7 +15,9 @@
 //! `end` = the scene's own end time), `DRIFTWOOD_BENCH_THREADS` thread counts (default
 //! `1,2`), `DRIFTWOOD_BENCH_SPINUP_S` overrides the scene's spin-up (e.g. a short one under
 //! callgrind), `DRIFTWOOD_BENCH_SCENE` other scene files (comma-separated),
-//! `DRIFTWOOD_BENCH_REFERENCE=0` skips the reference runs.
+//! `DRIFTWOOD_BENCH_REFERENCE=0` skips the reference runs, `DRIFTWOOD_BENCH_SET` overrides
+//! scene keys as `--set` does (`;`-separated `key=value`, e.g. the reduced scenes of
+//! `tests/paper_scenes.rs`).
 use driftcore::{Scene, Simulation};
 use std::time::Instant;
 
@@ -50,17 +52,27 @@ fn main() {
         .collect();
     let spinup = std::env::var("DRIFTWOOD_BENCH_SPINUP_S").ok();
     let reference = env_or("DRIFTWOOD_BENCH_REFERENCE", "1") != "0";
+    let set = env_or("DRIFTWOOD_BENCH_SET", "");
+    let overrides: Vec<(&str, &str)> = set
+        .split(';')
+        .filter(|kv| !kv.trim().is_empty())
+        .map(|kv| {
+            kv.split_once('=')
+                .map(|(k, v)| (k.trim(), v.trim()))
+                .expect("DRIFTWOOD_BENCH_SET: key=value;key=value")
+        })
+        .collect();
     for path in paths.split(',').map(str::trim) {
         for &n in &threads {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
                 .expect("thread pool");
-            let fast = pool.install(|| one_run(path, &secs, spinup.as_deref(), n, true));
+            let fast = pool.install(|| one_run(path, &secs, spinup.as_deref(), &overrides, n, true));
             if !reference {
                 continue;
             }
-            let slow = pool.install(|| one_run(path, &secs, spinup.as_deref(), n, false));
+            let slow = pool.install(|| one_run(path, &secs, spinup.as_deref(), &overrides, n, false));
             eprintln!(
                 "  {path} {n} thread(s): {:.4} s wall per simulated s with the savings, {:.4} without: speed-up {:.2}x (CPU {:.4} vs {:.4}: {:.2}x)",
                 fast.wall_per_s,
@@ -84,9 +96,21 @@ struct Measured {
     diagnostics: Vec<(String, f64)>,
 }
 
-fn one_run(path: &str, secs: &str, spinup: Option<&str>, n: usize, savings: bool) -> Measured {
+fn one_run(
+    path: &str,
+    secs: &str,
+    spinup: Option<&str>,
+    overrides: &[(&str, &str)],
+    n: usize,
+    savings: bool,
+) -> Measured {
     let mut scene =
         Scene::from_path(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
+    for (k, v) in overrides {
+        scene = scene
+            .with_override(k, v)
+            .unwrap_or_else(|e| panic!("DRIFTWOOD_BENCH_SET {k}={v}: {e}"));
+    }
     if secs != "end" {
         scene = scene.with_override("time.end_s", secs).expect("time.end_s");
     }

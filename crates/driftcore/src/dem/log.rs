@@ -335,8 +335,10 @@ impl LogClass {
         } else {
             d * sphere_draft_fraction(s)
         };
+        let hull = hull_segments(&offsets, d);
         Ok(LogShape {
             n_elements: n,
+            hull,
             offsets,
             stem_centre: [-centre[0], -centre[1]],
             diameter_m: d,
@@ -353,6 +355,45 @@ impl LogClass {
     }
 }
 
+/// Most segments of a [`LogShape::hull`]: a shape with more straight runs (a root wad's
+/// rings) is covered by one segment through its box instead.
+pub const MAX_HULL_SEGMENTS: usize = 8;
+
+/// Segments through the element centres `offsets` that, with radius `d/2`, cover every
+/// element: consecutive elements less than 1.5 d apart with the same step between them form
+/// one segment from the first centre of the run to the last (each centre lies on it up to
+/// round-off; users add a margin of `d` · 10⁻⁹); any other element is a segment of its own.
+/// Empty when there are more than [`MAX_HULL_SEGMENTS`] (a root wad's rings): the users
+/// take the capsule of the body box then.
+pub fn hull_segments(offsets: &[[f64; 2]], d: f64) -> Vec<[[f64; 2]; 2]> {
+    let n = offsets.len();
+    let mut segs: Vec<[[f64; 2]; 2]> = vec![];
+    let tol = 1e-9 * d;
+    let mut i = 0;
+    while i < n {
+        let mut j = i;
+        if i + 1 < n {
+            let step = [offsets[i + 1][0] - offsets[i][0], offsets[i + 1][1] - offsets[i][1]];
+            if step[0].hypot(step[1]) <= 1.5 * d {
+                j = i + 1;
+                while j + 1 < n {
+                    let next = [offsets[j + 1][0] - offsets[j][0], offsets[j + 1][1] - offsets[j][1]];
+                    if (next[0] - step[0]).abs() > tol || (next[1] - step[1]).abs() > tol {
+                        break;
+                    }
+                    j += 1;
+                }
+            }
+        }
+        segs.push([offsets[i], offsets[j]]);
+        if segs.len() > MAX_HULL_SEGMENTS {
+            return vec![];
+        }
+        i = j + 1;
+    }
+    segs
+}
+
 /// Refuse shapes above this many elements: a sign of a unit error (mm for m).
 pub const MAX_ELEMENTS_PER_LOG: usize = 100_000;
 
@@ -364,6 +405,11 @@ pub struct LogShape {
     pub n_elements: usize,
     /// Body-frame offsets `r_i − r_g` \[m\].
     pub offsets: Vec<[f64; 2]>,
+    /// Body-frame segments that, with radius `d/2`, cover every element: one per straight
+    /// run of equally spaced elements (the stem, each branch), single elements as points
+    /// (see [`hull_segments`]). The split of local time steps measures gaps between logs on
+    /// them.
+    pub hull: Vec<[[f64; 2]; 2]>,
     /// Where the stem centre lies relative to the centre of mass \[m\] (zero for a plain stem).
     pub stem_centre: [f64; 2],
     /// Element diameter d \[m\].
@@ -526,6 +572,40 @@ mod tests {
         assert!(mean[0].abs() < 1e-12 && mean[1].abs() < 1e-12);
         // the root wad pulls the centre of mass towards the base (stem centre is at +x)
         assert!(s.stem_centre[0] > 0.0);
+    }
+
+    #[test]
+    fn hull_covers_every_element_with_one_segment_per_straight_run() {
+        let dist = |p: [f64; 2], s: &[[f64; 2]; 2]| {
+            let (ex, ey) = (s[1][0] - s[0][0], s[1][1] - s[0][1]);
+            let l2 = ex * ex + ey * ey;
+            let t = if l2 > 0.0 {
+                (((p[0] - s[0][0]) * ex + (p[1] - s[0][1]) * ey) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (s[0][0] + t * ex - p[0]).hypot(s[0][1] + t * ey - p[1])
+        };
+        let stem = LogClass::stem("s", 10.0, 0.2, 0.7).build(1000.0, 9.81).unwrap();
+        assert_eq!(stem.hull.len(), 1);
+        let branched = LogClass::stem("b", 10.0, 0.2, 0.7)
+            .with_branch(BranchPosition::Fraction(0.4), 35.0, 3.0)
+            .with_branch(BranchPosition::Fraction(0.7), -35.0, 3.0)
+            .build(1000.0, 9.81)
+            .unwrap();
+        assert_eq!(branched.hull.len(), 3, "stem and two branches");
+        for s in [&stem, &branched] {
+            for p in &s.offsets {
+                let near = s.hull.iter().map(|h| dist(*p, h)).fold(f64::MAX, f64::min);
+                assert!(near <= 1e-9 * s.diameter_m, "element {p:?} is {near} m off the hull");
+            }
+        }
+        // a root wad's rings: too many runs, no hull (the body box's capsule is used)
+        let wad = LogClass::stem("w", 4.0, 0.2, 0.7)
+            .with_root_wad(0.4, RootWadShape::Disc)
+            .build(1000.0, 9.81)
+            .unwrap();
+        assert!(wad.hull.is_empty(), "{} segments", wad.hull.len());
     }
 
     #[test]

@@ -7,9 +7,11 @@
 //! the logs are split:
 //!
 //! * a log is **free** for the flow step when, over the whole step, nothing can come within
-//!   contact reach of it: its capsule (the segment along its axis through its body box,
-//!   radius the box's half width, so every element is inside) stays further than
-//!   `2 S dt_flow + skin` from every other live log's capsule, its box enlarged by
+//!   contact reach of it: its cover (the segments of its shape's hull — stem and each
+//!   branch — with radius d/2, or for a shape without one its capsule, the segment along its
+//!   axis through its body box with radius the box's half width; every element is inside)
+//!   stays further than `2 S dt_flow + skin` from every other live log's cover (pairs are
+//!   found by a sweep over the capsules' boxes and measured on the covers), its box enlarged by
 //!   `S dt_flow + skin` lists no pier, tree or bank in the static grid, and it is not near a
 //!   rate supply that may place a log during the step. `S` bounds the speed of every element
 //!   during the step: twice the largest of the logs' speeds (|v| + |ω| r_max) and 1.25 times
@@ -105,6 +107,21 @@ fn segment_distance2(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2]) -> 
         .min(point_seg(b1, a0, a1))
 }
 
+/// The smallest gap between two covers (segments with their radius; [`DemSystem::cover`]):
+/// below it no element of one touches an element of the other.
+fn cover_gap(a: &[Segment], b: &[Segment]) -> f64 {
+    let mut gap = f64::INFINITY;
+    for sa in a {
+        for sb in b {
+            gap = gap.min(segment_distance2(sa.0, sa.1, sb.0, sb.1).sqrt() - sa.2 - sb.2);
+        }
+    }
+    gap
+}
+
+/// A segment's ends and the radius around it that a cover adds.
+type Segment = ([f64; 2], [f64; 2], f64);
+
 /// A log's capsule: segment ends and radius, and its axis-aligned box.
 #[derive(Clone, Copy, Debug)]
 struct Capsule {
@@ -130,6 +147,21 @@ impl DemSystem {
             lo: [b.pose.x - ex, b.pose.y - ey],
             hi: [b.pose.x + ex, b.pose.y + ey],
         }
+    }
+
+    /// Segments in world coordinates that with their radii cover every element of log `k`:
+    /// its shape's hull ([`super::log::LogShape::hull`]) at the log's pose, radius `d/2` with a
+    /// margin of `d` · 10⁻⁹, or its capsule `cap` when the shape has no hull.
+    fn cover(&self, k: usize, cap: &Capsule) -> Vec<Segment> {
+        let b = &self.bodies[k];
+        let shape = &self.shapes[b.class as usize];
+        if shape.hull.is_empty() {
+            return vec![(cap.a, cap.b, cap.r)];
+        }
+        let (s, c) = b.pose.theta.sin_cos();
+        let at = |o: [f64; 2]| [b.pose.x + c * o[0] - s * o[1], b.pose.y + s * o[0] + c * o[1]];
+        let r = 0.5 * shape.diameter_m * (1.0 + 2e-9);
+        shape.hull.iter().map(|h| (at(h[0]), at(h[1]), r)).collect()
     }
 
     /// Bound S of the speed of any element during a flow step (module docs) [m/s].
@@ -262,6 +294,7 @@ impl DemSystem {
             }
             free[k] = !near && !asleep[k];
         }
+
         // pairs of live logs that may come within reach of each other (sweep along x), with
         // their gap and relative velocity
         let w_max = w_free.iter().copied().fold(0.0, f64::max);
@@ -272,6 +305,9 @@ impl DemSystem {
             ca.lo[0].total_cmp(&cb.lo[0]).then(a.cmp(&b))
         });
         let mut near: Vec<(usize, usize, f64)> = vec![];
+        let covers: Vec<Vec<Segment>> = (0..n)
+            .map(|k| caps[k].map_or(vec![], |c| self.cover(k, &c)))
+            .collect();
         for (p, &i) in order.iter().enumerate() {
             let ci = caps[i].unwrap();
             for &j in &order[p + 1..] {
@@ -283,6 +319,11 @@ impl DemSystem {
                     continue;
                 }
                 let gap = segment_distance2(ci.a, ci.b, cj.a, cj.b).sqrt() - ci.r - cj.r;
+                if gap > reach_max {
+                    continue;
+                }
+                // closer than the reach by the capsules: measure on the covers
+                let gap = cover_gap(&covers[i], &covers[j]);
                 if !(gap > reach_max) {
                     near.push((i, j, gap));
                 }
@@ -593,3 +634,4 @@ mod tests {
         assert!((d - 9.0).abs() < 1e-12, "{d}");
     }
 }
+
