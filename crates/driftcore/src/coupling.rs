@@ -14,7 +14,9 @@
 //! - The frozen flow is packed once per flow step into a per-cell table (velocity and dry
 //!   mask folded together, depth) that [`FrozenFlow`] reads at every element and sub-step,
 //!   searching from the element's last cell and local coordinates; it gives the samples of
-//!   [`FlowField`] up to round-off in the local coordinates.
+//!   [`FlowField`] up to round-off in the local coordinates, and with them the room around
+//!   each point within which it stays in the same cell (`FluidField::sample_room`: the DEM
+//!   reuses a sample there, `dem.resample_cells`).
 use crate::dem::{
     DemSystem, DemTimings, FluidField, FluidSample, LogState, SampleHint, StepReport,
 };
@@ -113,6 +115,15 @@ impl FluidField for FrozenFlow<'_> {
             eta: b,
         };
         Some(self.at(c, a, b))
+    }
+
+    #[inline]
+    fn sample_room(&self, x: f64, y: f64, hint: &SampleHint) -> [f64; 2] {
+        let g = self.grid;
+        match g.metrics.area.get(hint.cell) {
+            Some(area) => [g.locator.room(hint.cell, x, y), area.sqrt()],
+            None => [0.0, 0.0],
+        }
     }
 
     fn sample_many(

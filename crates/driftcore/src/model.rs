@@ -296,12 +296,14 @@ impl Model {
             let p = sys.params();
             let on = |b: bool| if b { "on" } else { "off" };
             t.push(format!(
-                "  DEM savings: local time steps {} (long steps of at most {:.3} m, dem.local_steps), sleeping islands {} (below {} m/s for {} s, dem.sleep); both off = the uniform sub-step reference",
+                "  DEM savings: local time steps {} (long steps of at most {:.3} m, dem.local_steps), sleeping islands {} (below {} m/s for {} s, dem.sleep), samples kept {} (within {} cell, dem.resample_cells); all off = the uniform sub-step reference",
                 on(p.local_steps),
                 p.free_step_m,
                 on(p.sleep),
                 p.sleep_speed_ms,
-                p.sleep_after_s
+                p.sleep_after_s,
+                on(p.resample_cells > 0.0),
+                p.resample_cells
             ));
             t.push("driftwood reaction on the flow (eqs. 18-20, first term)".into());
         }

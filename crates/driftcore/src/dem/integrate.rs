@@ -208,6 +208,8 @@ struct PassStats {
     cpu_fluid: f64,
     /// Elements advanced.
     elements: usize,
+    /// Elements whose fluid was sampled anew (the others kept their sample).
+    samples: usize,
 }
 
 impl Default for PassStats {
@@ -224,6 +226,7 @@ impl Default for PassStats {
             cpu_bodies: 0.0,
             cpu_fluid: 0.0,
             elements: 0,
+            samples: 0,
         }
     }
 }
@@ -242,6 +245,7 @@ impl PassStats {
             cpu_bodies: a.cpu_bodies + b.cpu_bodies,
             cpu_fluid: a.cpu_fluid + b.cpu_fluid,
             elements: a.elements + b.elements,
+            samples: a.samples + b.samples,
         }
     }
 }
@@ -841,6 +845,8 @@ struct Shared<'a, F: FluidField> {
     pass: PassMode,
     dt: f64,
     dry: f64,
+    /// `DemParams::resample_cells`.
+    resample: f64,
     mu_b: f64,
 }
 
@@ -1174,16 +1180,31 @@ fn sample_log<F: FluidField>(
     let kin = m.kin[le..le + n].chunks(B);
     let cur = sh.fluid_cur[first..first + n].chunks(B);
     let next = m.fluid_next[le..le + n].chunks_mut(B);
+    let mut idx = [0usize; B];
     for ((kin, cur), next_b) in kin.zip(cur).zip(next) {
-        let nb = kin.len();
-        for k in 0..nb {
-            pts[k] = [kin[k].x, kin[k].y];
-            hints[k] = cur[k].sample_hint();
+        // an element still within the room of its last sample keeps it (same cell, the flow
+        // frozen: nothing in the flags below can change); the others are sampled
+        let mut ns = 0;
+        for k in 0..kin.len() {
+            let (dx, dy) = (kin[k].x - cur[k].at[0], kin[k].y - cur[k].at[1]);
+            if dx * dx + dy * dy < cur[k].room2 {
+                next_b[k] = cur[k];
+            } else {
+                pts[ns] = [kin[k].x, kin[k].y];
+                hints[ns] = cur[k].sample_hint();
+                idx[ns] = k;
+                ns += 1;
+            }
+        }
+        stats.samples += ns;
+        if ns == 0 {
+            continue;
         }
         sh.fluid
-            .sample_many(&pts[..nb], &mut hints[..nb], &mut out[..nb]);
-        for k in 0..nb {
-            let next = ElemFluid::from_sample(out[k], hints[k]);
+            .sample_many(&pts[..ns], &mut hints[..ns], &mut out[..ns]);
+        for s in 0..ns {
+            let k = idx[s];
+            let mut next = ElemFluid::from_sample(out[s], hints[s]);
             if went_dry(&cur[k], &next, dry) {
                 flags |= FLAG_DRY;
             }
@@ -1192,6 +1213,11 @@ fn sample_log<F: FluidField>(
             } else if (next.u * 0.0 + next.v * 0.0 + next.h * 0.0) != 0.0 {
                 // x · 0 is 0 for a finite x and NaN for ±∞ or NaN: all three finite in one test
                 flags |= FLAG_BAD_FLUID;
+            } else if sh.resample > 0.0 {
+                let [edge, size] = sh.fluid.sample_room(pts[s][0], pts[s][1], &hints[s]);
+                let room = edge.min(sh.resample * size);
+                next.at = pts[s];
+                next.room2 = if room > 0.0 { room * room } else { 0.0 };
             }
             next_b[k] = next;
         }
@@ -1249,6 +1275,10 @@ impl DemSystem {
         let t0 = self.time_s;
         // the flow step in blocks of whole sub-steps; in each, which logs take the contact
         // sub-steps and which take long steps (`schedule`)
+        // a new flow: no sample of the last one serves again
+        for f in self.fluid_cur.iter_mut() {
+            f.room2 = 0.0;
+        }
         // logs added since the last step are sampled before they are split
         self.sample_new_elements(fluid);
         // islands at rest fall asleep, sleeping ones whose water changed wake
@@ -1409,6 +1439,7 @@ impl DemSystem {
                 pass,
                 dt,
                 dry: self.params.dry_depth,
+                resample: self.params.resample_cells,
                 mu_b: self.params.bed_friction,
             };
             let m = PassMut {
@@ -1435,6 +1466,7 @@ impl DemSystem {
         };
         self.timings.fluid_s += wall * fluid_share;
         self.timings.bodies_s += wall * (1.0 - fluid_share);
+        self.timings.element_samples += stats.samples as u64;
         if contacts {
             self.timings.substeps += 1;
             self.timings.element_substeps += stats.elements as u64;

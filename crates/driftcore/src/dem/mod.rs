@@ -170,6 +170,16 @@ pub trait FluidField: Sync {
         hint.cell = s.cell;
         Some(s)
     }
+    /// Around a point just sampled at `hint` (the location `sample_from` gave): the distance
+    /// \[m\] within which every point is in the same cell, and the cell's size \[m\]. An
+    /// element that stays within `min(distance, dem.resample_cells × size)` of where it was
+    /// sampled keeps its sample until the flow changes (the field is frozen during a flow
+    /// step). The default, `[0, 0]`, has every element sampled at every sub-step.
+    #[inline]
+    fn sample_room(&self, x: f64, y: f64, hint: &SampleHint) -> [f64; 2] {
+        let _ = (x, y, hint);
+        [0.0, 0.0]
+    }
     /// [`FluidField::sample_from`] of each point in turn (`out[k]` for `pts[k]` and
     /// `hints[k]`; the three have the same length, at most [`SAMPLE_BATCH`]). The DEM samples
     /// the elements of a log this way; a field may override it to overlap the work of the

@@ -62,6 +62,11 @@ pub struct DemParams {
     /// to `dem.free_step_cells` × the flow grid's smallest cell size: the fluid sample, taken
     /// once per step, is the accuracy limit.
     pub free_step_m: f64,
+    /// Resampling: an element keeps its fluid sample while it stays within this fraction of
+    /// its cell's size of where it was sampled (and in the same cell; the sample of a frozen
+    /// flow then differs by at most the velocity's change over that distance); default 0.01.
+    /// 0 = every element sampled at every sub-step (the reference).
+    pub resample_cells: f64,
     /// Length of the blocks a flow step is cut into for local time stepping, as the reach
     /// `S dt_block` in element diameters (`schedule`); default 1. Shorter blocks free more
     /// logs that drift close together, at the cost of a split and a long step per block.
@@ -99,6 +104,7 @@ impl Default for DemParams {
             damping_mass: DampingMass::Body,
             local_steps: true,
             free_step_m: 0.5,
+            resample_cells: 0.01,
             split_reach_diameters: 1.0,
             free_step_drag_time: 0.02,
             sleep: true,
@@ -158,6 +164,13 @@ impl DemParams {
         }
         pos("dem.dry_depth", self.dry_depth)?;
         pos("dem.free_step_m", self.free_step_m)?;
+        if !(self.resample_cells.is_finite() && (0.0..=0.5).contains(&self.resample_cells)) {
+            return Err(Error::arg(
+                "dem.resample_cells",
+                self.resample_cells,
+                "a fraction of a cell in [0, 0.5] (0: sample at every sub-step)",
+            ));
+        }
         pos("dem.split_reach_diameters", self.split_reach_diameters)?;
         pos("dem.free_step_drag_time", self.free_step_drag_time)?;
         nonneg("dem.sleep_speed_ms", self.sleep_speed_ms)?;

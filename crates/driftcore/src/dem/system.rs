@@ -154,6 +154,10 @@ pub(crate) struct ElemFluid {
     pub h: f64,
     pub xi: f64,
     pub eta: f64,
+    /// Where the sample was taken, and the square of the radius around it within which it
+    /// serves the element unchanged (`dem.resample_cells`; 0: sample at every sub-step).
+    pub at: [f64; 2],
+    pub room2: f64,
     pub cell: u32,
     pub inside: bool,
 }
@@ -174,6 +178,8 @@ impl ElemFluid {
                 h: s.depth,
                 xi: hint.xi,
                 eta: hint.eta,
+                at: [0.0, 0.0],
+                room2: 0.0,
                 cell: u32::try_from(s.cell)
                     .unwrap_or(NO_CELL32 - 1)
                     .min(NO_CELL32 - 1),
@@ -185,6 +191,8 @@ impl ElemFluid {
                 h: 0.0,
                 xi: hint.xi,
                 eta: hint.eta,
+                at: [0.0, 0.0],
+                room2: 0.0,
                 cell: if hint.cell == usize::MAX {
                     NO_CELL32
                 } else {
@@ -231,6 +239,8 @@ impl Default for ElemFluid {
             h: 0.0,
             xi: 0.5,
             eta: 0.5,
+            at: [0.0, 0.0],
+            room2: 0.0,
             cell: NO_CELL32,
             inside: false,
         }

@@ -38,6 +38,9 @@ pub struct DemTimings {
     pub free_steps: u64,
     /// See `free_steps`.
     pub free_element_steps: u64,
+    /// Fluid samples taken at elements after their steps (an element that kept its sample,
+    /// `dem.resample_cells`, takes none).
+    pub element_samples: u64,
 }
 
 impl DemTimings {
@@ -83,12 +86,13 @@ impl DemTimings {
             .map(|(n, s)| format!("{n} {s:.3} s ({:.1} %)", pct(*s)))
             .collect();
         format!(
-            "DEM {t:.3} s: {}; {} sub-steps, {:.3e} element sub-steps/s; {} long steps of free logs ({:.3e} element steps)",
+            "DEM {t:.3} s: {}; {} sub-steps, {:.3e} element sub-steps/s; {} long steps of free logs ({:.3e} element steps); {:.3e} element samples",
             parts.join(", "),
             self.substeps,
             self.element_substeps_per_s(),
             self.free_steps,
-            self.free_element_steps as f64
+            self.free_element_steps as f64,
+            self.element_samples as f64
         )
     }
 }
@@ -108,6 +112,7 @@ impl std::ops::Sub for DemTimings {
             element_substeps: self.element_substeps - o.element_substeps,
             free_steps: self.free_steps - o.free_steps,
             free_element_steps: self.free_element_steps - o.free_element_steps,
+            element_samples: self.element_samples - o.element_samples,
         }
     }
 }

@@ -213,6 +213,34 @@ impl Locator {
         }
     }
 
+    /// Distance from (x, y), a point in cell `c`, to the nearest of the lines through the
+    /// cell's four edges \[m\]: every point closer to (x, y) than that is in the cell too (the
+    /// disk crosses no edge). 0 for a cell out of range or a degenerate edge.
+    #[inline]
+    pub(crate) fn room(&self, c: usize, x: f64, y: f64) -> f64 {
+        let Some(&[x00, y00, ex, ey, fx, fy, gx, gy]) = self.quads.get(c) else {
+            return 0.0;
+        };
+        let p00 = [x00, y00];
+        let p10 = [x00 + ex, y00 + ey];
+        let p01 = [x00 + fx, y00 + fy];
+        let p11 = [x00 + ex + fx + gx, y00 + ey + fy + gy];
+        let line = |a: [f64; 2], b: [f64; 2]| {
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let l = dx.hypot(dy);
+            let d = ((x - a[0]) * dy - (y - a[1]) * dx).abs() / l;
+            if d.is_finite() {
+                d
+            } else {
+                0.0
+            }
+        };
+        line(p00, p10)
+            .min(line(p10, p11))
+            .min(line(p11, p01))
+            .min(line(p01, p00))
+    }
+
     pub(crate) fn locate(
         &self,
         g: &Grid,

@@ -72,6 +72,13 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
             "a fraction of a cell in (0, 1]",
         ));
     }
+    if !(d.resample_cells.is_finite() && (0.0..=0.5).contains(&d.resample_cells)) {
+        return Err(Error::arg(
+            "dem.resample_cells",
+            d.resample_cells,
+            "a fraction of a cell in [0, 0.5] (0: sample at every sub-step)",
+        ));
+    }
     if !(d.sleep_speed_ms.is_finite() && d.sleep_speed_ms >= 0.0 && d.sleep_speed_ms <= 1.0) {
         return Err(Error::arg(
             "dem.sleep_speed_ms",
@@ -105,6 +112,7 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         dt_fraction: d.dt_fraction,
         local_steps: d.local_steps,
         free_step_m: d.free_step_cells * cell_m,
+        resample_cells: d.resample_cells,
         sleep: d.sleep,
         sleep_speed_ms: d.sleep_speed_ms,
         sleep_after_s: d.sleep_after_s,

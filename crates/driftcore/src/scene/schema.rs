@@ -509,6 +509,9 @@ fn d_bed_friction() -> f64 {
 fn d_dt_fraction() -> f64 {
     0.05
 }
+fn d_resample_cells() -> f64 {
+    0.01
+}
 fn d_free_step_cells() -> f64 {
     0.1
 }
@@ -663,6 +666,11 @@ pub struct DemSection {
     /// 0.1.
     #[serde(default = "d_free_step_cells")]
     pub free_step_cells: f64,
+    /// An element keeps its fluid sample while it stays within this fraction of its cell's
+    /// size of where it was sampled, in the same cell (the flow is frozen during a flow
+    /// step); 0.01. 0 = every element sampled at every sub-step (the reference).
+    #[serde(default = "d_resample_cells")]
+    pub resample_cells: f64,
     /// Sleeping islands: a contact cluster held by piers, trees, banks or the bed whose logs
     /// all stay below `sleep_speed_ms` for `sleep_after_s` takes no step until a log comes
     /// near, the water at it changes by 5 % or a supply lands near it; true.
