@@ -1,7 +1,8 @@
 //! The coupled paper scene, `scenes/paper/meander_piers.toml` (meandering channel, four piers,
 //! 100 logs of 10 m × 0.2 m, 5 000 elements), run after its spin-up for some simulated
-//! seconds on 1 and 2 threads, with the DEM's savings (local time steps and sleeping
-//! islands, `dem.local_steps` and `dem.sleep`, the defaults) and, in the same run, without
+//! seconds on 1 and 2 threads, with the DEM's savings (local time steps, sleeping islands
+//! and kept samples, `dem.local_steps`, `dem.sleep` and `dem.resample_cells`, the defaults)
+//! and, in the same run, without
 //! them (the uniform sub-step reference). Prints per run: wall and CPU seconds (user +
 //! system, all threads: the honest number on a shared machine) per simulated second of the
 //! coupled run (spin-up excluded), the DEM's share, element sub-steps per wall second, the
@@ -123,6 +124,11 @@ fn one_run(
         scene = scene
             .with_override(key, &savings.to_string())
             .expect("dem switches");
+    }
+    if !savings {
+        scene = scene
+            .with_override("dem.resample_cells", "0")
+            .expect("dem.resample_cells");
     }
     let setup = Instant::now();
     let mut sim = Simulation::new(scene).unwrap_or_else(|e| panic!("{path}: {e}"));

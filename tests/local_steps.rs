@@ -1,13 +1,19 @@
-//! Local time stepping of the DEM (`dem.local_steps`, `driftcore::dem` `schedule`) against
-//! the uniform sub-step reference it replaces: the same scene run both ways in the same test,
-//! with the bounds of the coupled-speed issue.
+//! The DEM's savings — local time steps (`dem.local_steps`, `driftcore::dem` `schedule`),
+//! sleeping islands (`dem.sleep`) and kept fluid samples (`dem.resample_cells`) — against
+//! the uniform sub-step reference they replace (all three off): the same scene run both
+//! ways in the same test, with the bounds of the coupled-speed issue.
 mod common;
 
 use driftcore::Simulation;
 
-fn run(rel: &str, overrides: &[(&str, String)], local_steps: bool) -> Simulation {
+/// The scene with every saving on (the defaults) or off (the reference).
+fn run(rel: &str, overrides: &[(&str, String)], savings: bool) -> Simulation {
     let mut o = overrides.to_vec();
-    o.push(("dem.local_steps", local_steps.to_string()));
+    if !savings {
+        o.push(("dem.local_steps", "false".into()));
+        o.push(("dem.sleep", "false".into()));
+        o.push(("dem.resample_cells", "0".into()));
+    }
     common::run(rel, &o)
 }
 
@@ -94,10 +100,11 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
         o.push((k, "150.0".into()));
     }
     let rel = "paper/straight_piers_no_branches.toml";
-    let with = |local: bool, sleep: bool| {
+    let with = |local: bool, sleep: bool, resample: f64| {
         let mut o = o.clone();
         o.push(("dem.local_steps", local.to_string()));
         o.push(("dem.sleep", sleep.to_string()));
+        o.push(("dem.resample_cells", format!("{resample:?}")));
         common::run(rel, &o)
     };
     let names = [
@@ -106,7 +113,7 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
         "backwater_rise",
         "logs_passed",
     ];
-    let reference = with(false, false);
+    let reference = with(false, false, 0.0);
     let r: Vec<f64> = names
         .iter()
         .map(|n| common::diagnostic(&reference, n))
@@ -117,18 +124,18 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
         tr.element_substeps
     );
     assert!(r[0] >= 2.0, "the reference traps only {} logs", r[0]);
-    for (local, sleep) in [(true, false), (true, true)] {
-        let sim = with(local, sleep);
+    for (local, sleep, resample) in [(true, false, 0.0), (true, true, 0.01)] {
+        let sim = with(local, sleep, resample);
         let l: Vec<f64> = names.iter().map(|n| common::diagnostic(&sim, n)).collect();
         let t = sim.model.dem.as_ref().unwrap().timings();
         eprintln!(
-            "  local steps {local}, sleep {sleep}: {l:?} ({} element sub-steps + {} long steps)",
-            t.element_substeps, t.free_element_steps
+            "  local steps {local}, sleep {sleep}, resample_cells {resample}: {l:?} ({} element sub-steps + {} long steps, {} element samples)",
+            t.element_substeps, t.free_element_steps, t.element_samples
         );
         for k in 0..3 {
             assert!(
                 (l[k] - r[k]).abs() <= 0.02 * r[k].abs(),
-                "{}: {} with local steps {local}, sleep {sleep}; {} in the reference (bound 2 %)",
+                "{}: {} with local steps {local}, sleep {sleep}, resample_cells {resample}; {} in the reference (bound 2 %)",
                 names[k],
                 l[k],
                 r[k]

@@ -1,4 +1,5 @@
-//! `driftwood check` lists the DEM's savings (local time steps, sleeping islands) and whether
+//! `driftwood check` lists the DEM's savings (local time steps, sleeping islands, kept
+//! samples) and whether
 //! each is on, as the scene sets them.
 use std::process::Command;
 
@@ -25,12 +26,23 @@ fn check(extra: &[&str]) -> String {
 fn check_lists_the_dem_savings_and_their_switches() {
     let on = check(&[]);
     assert!(
-        on.contains("local time steps on") && on.contains("sleeping islands on"),
+        on.contains("local time steps on")
+            && on.contains("sleeping islands on")
+            && on.contains("samples kept on (within 0.01 cell"),
         "{on}"
     );
-    let off = check(&["--set", "dem.local_steps=false", "--set", "dem.sleep=false"]);
+    let off = check(&[
+        "--set",
+        "dem.local_steps=false",
+        "--set",
+        "dem.sleep=false",
+        "--set",
+        "dem.resample_cells=0",
+    ]);
     assert!(
-        off.contains("local time steps off") && off.contains("sleeping islands off"),
+        off.contains("local time steps off")
+            && off.contains("sleeping islands off")
+            && off.contains("samples kept off"),
         "{off}"
     );
 }
