@@ -1,7 +1,8 @@
 //! The coupled paper scene, `scenes/paper/meander_piers.toml` (meandering channel, four piers,
 //! 100 logs of 10 m × 0.2 m, 5 000 elements), run after its spin-up for some simulated
-//! seconds on 1 and 2 threads, with the DEM's savings (local time steps and sleeping
-//! islands, `dem.local_steps` and `dem.sleep`, the defaults) and, in the same run, without
+//! seconds on 1 and 2 threads, with the DEM's savings (local time steps, sleeping islands
+//! and kept samples, `dem.local_steps`, `dem.sleep` and `dem.resample_cells`, the defaults)
+//! and, in the same run, without
 //! them (the uniform sub-step reference). Prints per run: wall and CPU seconds (user +
 //! system, all threads: the honest number on a shared machine) per simulated second of the
 //! coupled run (spin-up excluded), the DEM's share, element sub-steps per wall second, the
@@ -15,7 +16,9 @@
 //! `end` = the scene's own end time), `DRIFTWOOD_BENCH_THREADS` thread counts (default
 //! `1,2`), `DRIFTWOOD_BENCH_SPINUP_S` overrides the scene's spin-up (e.g. a short one under
 //! callgrind), `DRIFTWOOD_BENCH_SCENE` other scene files (comma-separated),
-//! `DRIFTWOOD_BENCH_REFERENCE=0` skips the reference runs.
+//! `DRIFTWOOD_BENCH_REFERENCE=0` skips the reference runs, `DRIFTWOOD_BENCH_SET` overrides
+//! scene keys as `--set` does (`;`-separated `key=value`, e.g. the reduced scenes of
+//! `tests/paper_scenes.rs`).
 use driftcore::{Scene, Simulation};
 use std::time::Instant;
 
@@ -50,17 +53,29 @@ fn main() {
         .collect();
     let spinup = std::env::var("DRIFTWOOD_BENCH_SPINUP_S").ok();
     let reference = env_or("DRIFTWOOD_BENCH_REFERENCE", "1") != "0";
+    let set = env_or("DRIFTWOOD_BENCH_SET", "");
+    let overrides: Vec<(&str, &str)> = set
+        .split(';')
+        .filter(|kv| !kv.trim().is_empty())
+        .map(|kv| {
+            kv.split_once('=')
+                .map(|(k, v)| (k.trim(), v.trim()))
+                .expect("DRIFTWOOD_BENCH_SET: key=value;key=value")
+        })
+        .collect();
     for path in paths.split(',').map(str::trim) {
         for &n in &threads {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
                 .expect("thread pool");
-            let fast = pool.install(|| one_run(path, &secs, spinup.as_deref(), n, true));
+            let fast =
+                pool.install(|| one_run(path, &secs, spinup.as_deref(), &overrides, n, true));
             if !reference {
                 continue;
             }
-            let slow = pool.install(|| one_run(path, &secs, spinup.as_deref(), n, false));
+            let slow =
+                pool.install(|| one_run(path, &secs, spinup.as_deref(), &overrides, n, false));
             eprintln!(
                 "  {path} {n} thread(s): {:.4} s wall per simulated s with the savings, {:.4} without: speed-up {:.2}x (CPU {:.4} vs {:.4}: {:.2}x)",
                 fast.wall_per_s,
@@ -84,9 +99,21 @@ struct Measured {
     diagnostics: Vec<(String, f64)>,
 }
 
-fn one_run(path: &str, secs: &str, spinup: Option<&str>, n: usize, savings: bool) -> Measured {
+fn one_run(
+    path: &str,
+    secs: &str,
+    spinup: Option<&str>,
+    overrides: &[(&str, &str)],
+    n: usize,
+    savings: bool,
+) -> Measured {
     let mut scene =
         Scene::from_path(std::path::Path::new(path)).unwrap_or_else(|e| panic!("{path}: {e}"));
+    for (k, v) in overrides {
+        scene = scene
+            .with_override(k, v)
+            .unwrap_or_else(|e| panic!("DRIFTWOOD_BENCH_SET {k}={v}: {e}"));
+    }
     if secs != "end" {
         scene = scene.with_override("time.end_s", secs).expect("time.end_s");
     }
@@ -99,6 +126,11 @@ fn one_run(path: &str, secs: &str, spinup: Option<&str>, n: usize, savings: bool
         scene = scene
             .with_override(key, &savings.to_string())
             .expect("dem switches");
+    }
+    if !savings {
+        scene = scene
+            .with_override("dem.resample_cells", "0")
+            .expect("dem.resample_cells");
     }
     let setup = Instant::now();
     let mut sim = Simulation::new(scene).unwrap_or_else(|e| panic!("{path}: {e}"));
