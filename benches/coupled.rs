@@ -143,8 +143,17 @@ fn one_run(
     let flow0 = sim.model.timing.flow_s;
     let (cpu0, wall0) = (process_cpu_seconds(), Instant::now());
     let t_start = sim.model.time_s;
+    // logs per flow step: live (floating or grounded), free (long steps), asleep
+    let (mut live, mut free, mut asleep, mut steps) = (0usize, 0usize, 0usize, 0usize);
     while sim.model.time_s < end - 1e-9 {
         sim.step().unwrap_or_else(|e| panic!("{path}: {e}"));
+        if let Some(d) = sim.model.dem.as_ref() {
+            let r = &d.last_report;
+            live += r.floating + r.grounded;
+            free += r.free_logs;
+            asleep += r.asleep_logs;
+            steps += 1;
+        }
     }
     let wall = wall0.elapsed().as_secs_f64();
     let cpu = process_cpu_seconds() - cpu0;
@@ -178,6 +187,16 @@ fn one_run(
         dem.element_substeps as f64
     );
     eprintln!("  {}", dem.summary());
+    if steps > 0 {
+        let per = |v: usize| v as f64 / steps as f64;
+        eprintln!(
+            "  logs per flow step: {:.1} live, {:.1} free, {:.1} asleep, {:.1} taking the contact sub-steps",
+            per(live),
+            per(free),
+            per(asleep),
+            per(live.saturating_sub(free + asleep))
+        );
+    }
     let names = sim.diagnostics_series();
     let row = sim.diagnostics_row();
     let diagnostics = names
