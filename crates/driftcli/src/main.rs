@@ -38,6 +38,11 @@ enum Command {
         /// No progress output.
         #[arg(short, long)]
         quiet: bool,
+        /// Continue the run whose output is OUT.h5 from its latest checkpoint (a killed or
+        /// finished run; with --set time.end_s=... past its old end to run longer). The scene
+        /// and its --set overrides must be those it was made with.
+        #[arg(long)]
+        resume: bool,
     },
     /// Validate a scene and print what it contains and which physics terms are active.
     Check {
@@ -85,7 +90,8 @@ fn main() -> ExitCode {
             output,
             overrides,
             quiet,
-        } => run(&scene, output, &overrides, quiet),
+            resume,
+        } => run(&scene, output, &overrides, quiet, resume),
         Command::Check { scene, overrides } => check(&scene, &overrides),
         Command::Plot(args) => plot::run(args),
         Command::Verify(args) => verify::run(args),
@@ -157,6 +163,7 @@ fn run(
     output: Option<PathBuf>,
     overrides: &[String],
     quiet: bool,
+    resume: bool,
 ) -> Result<(), Error> {
     let scene = load(path, overrides)?;
     let out = output.unwrap_or_else(|| {
@@ -171,6 +178,18 @@ fn run(
         inputs.push(scene.base_dir.join(p));
     }
     driftcore::output::check_output_paths(&out, &inputs)?;
+    if resume {
+        let sim = Simulation::resume(scene, &out)?;
+        if !quiet {
+            eprintln!(
+                "resuming {} at t = {:.3} s ({} saved steps)",
+                out.display(),
+                sim.model.time_s,
+                sim.saved_steps
+            );
+        }
+        return run_to_end(sim, &out, quiet);
+    }
     let mut sim = Simulation::new(scene)?;
     if !quiet {
         if let Some(s) = sim.spinup {
@@ -187,6 +206,11 @@ fn run(
         }
     }
     sim.open_output(&out)?;
+    run_to_end(sim, &out, quiet)
+}
+
+/// Runs an open simulation to its end time with progress, then closes its output.
+fn run_to_end(mut sim: Simulation, out: &Path, quiet: bool) -> Result<(), Error> {
     let started = Instant::now();
     let end = sim.end_s;
     let tty = std::io::stderr().is_terminal();

@@ -170,10 +170,10 @@ pub struct Driftwood {
     /// Drag impulse the water gave the logs in each cell during the last step [N s].
     pub reaction: Vec<[f64; 2]>,
     /// The frozen flow of the current step ([`pack_flow`]).
-    table: Vec<CellFlow>,
+    pub(crate) table: Vec<CellFlow>,
     /// Wall time of the coupling done here: packing the flow, taking the reaction out of it.
-    pack_s: f64,
-    apply_s: f64,
+    pub(crate) pack_s: f64,
+    pub(crate) apply_s: f64,
     pub last_report: StepReport,
     /// Σ drag impulse water → logs since t = 0 [N s].
     pub drag_impulse_total: [f64; 2],
@@ -185,7 +185,7 @@ pub struct Driftwood {
     pub slot_of_log: Vec<usize>,
     /// Class of each output slot, and whether it is taken.
     pub slot_class: Vec<usize>,
-    slot_taken: Vec<bool>,
+    pub(crate) slot_taken: Vec<bool>,
     /// Logs supplied at once after the spin-up: (placement, count, seed).
     pub initial_supply: Vec<(crate::dem::Placement, usize, u64)>,
 }

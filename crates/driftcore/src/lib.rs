@@ -3,6 +3,7 @@
 //!
 //! Data flows downward: scene → model → (flow, dem, coupling) → grid.
 pub mod analytic;
+pub mod checkpoint;
 pub mod coupling;
 pub mod dem;
 pub mod diagnostics;

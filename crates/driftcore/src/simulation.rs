@@ -139,20 +139,26 @@ pub struct Simulation {
     pub output_interval_s: f64,
     max_dt_s: f64,
     fixed_dt_s: Option<f64>,
-    next_output_s: f64,
-    writer: Option<OutputWriter>,
+    pub(crate) next_output_s: f64,
+    pub(crate) writer: Option<OutputWriter>,
     pub steps: u64,
     pub wall_s: f64,
     pub saved_steps: usize,
     pub spinup: Option<SpinupReport>,
     /// Wall time spent on the reference run [s].
     pub reference_wall_s: f64,
-    last_dt: f64,
+    pub(crate) last_dt: f64,
     derived: DerivedFields,
     /// With driftwood and `output.backwater_reference`: the same scene without logs, flow only,
     /// kept at the same time as `model`; the backwater rise is measured against it.
     pub reference: Option<Model>,
-    csv: Option<CsvWriter>,
+    pub(crate) csv: Option<CsvWriter>,
+    /// `output.checkpoint_interval_min` in seconds ([`crate::checkpoint`]).
+    pub(crate) checkpoint_interval_s: f64,
+    /// When the last checkpoint was written (or the simulation built).
+    pub(crate) last_checkpoint: Instant,
+    /// Sequence number of the next checkpoint.
+    pub(crate) checkpoint_sequence: u64,
 }
 
 /// The flow of a scene after its spin-up, shared by runs that differ only in their driftwood
@@ -242,26 +248,7 @@ impl Simulation {
         stop: &AtomicBool,
     ) -> Result<Simulation> {
         let model = build_model(&scene)?;
-        let t = &scene.file.time;
-        let mut sim = Simulation {
-            end_s: t.end_s,
-            output_interval_s: scene.file.output.interval_s,
-            max_dt_s: t.max_dt_s.unwrap_or(f64::INFINITY),
-            fixed_dt_s: t.fixed_dt_s,
-            next_output_s: 0.0,
-            writer: None,
-            steps: 0,
-            wall_s: 0.0,
-            saved_steps: 0,
-            spinup: None,
-            reference_wall_s: 0.0,
-            last_dt: 0.0,
-            derived: DerivedFields::default(),
-            reference: None,
-            csv: None,
-            model,
-            scene,
-        };
+        let mut sim = Simulation::assemble(scene, model)?;
         let spin = sim.scene.file.initial.spinup_s;
         if let Some(start) = flow_start {
             sim.model.state.clone_from(&start.state);
@@ -283,6 +270,41 @@ impl Simulation {
         Ok(sim)
     }
 
+    /// The run control around a model just built from `scene`, at t = 0, before any spin-up.
+    pub(crate) fn assemble(scene: Scene, model: Model) -> Result<Simulation> {
+        let minutes = scene.file.output.checkpoint_interval_min;
+        if !(minutes.is_finite() && minutes >= 0.0) {
+            return Err(scene.locate_error(Error::arg(
+                "output.checkpoint_interval_min",
+                minutes,
+                "a finite wall time >= 0 [min] (0: a checkpoint after every flow step)",
+            )));
+        }
+        let t = &scene.file.time;
+        Ok(Simulation {
+            end_s: t.end_s,
+            output_interval_s: scene.file.output.interval_s,
+            max_dt_s: t.max_dt_s.unwrap_or(f64::INFINITY),
+            fixed_dt_s: t.fixed_dt_s,
+            next_output_s: 0.0,
+            writer: None,
+            steps: 0,
+            wall_s: 0.0,
+            saved_steps: 0,
+            spinup: None,
+            reference_wall_s: 0.0,
+            last_dt: 0.0,
+            derived: DerivedFields::default(),
+            reference: None,
+            csv: None,
+            checkpoint_interval_s: 60.0 * minutes,
+            last_checkpoint: Instant::now(),
+            checkpoint_sequence: 0,
+            model,
+            scene,
+        })
+    }
+
     /// `time.fixed_dt_s`, if set, against the CFL limit of the state now.
     fn check_fixed_dt(&self) -> Result<()> {
         let Some(fixed) = self.fixed_dt_s else {
@@ -302,7 +324,7 @@ impl Simulation {
 
     /// The scene without driftwood, in the flow state the model has now (after its spin-up,
     /// which is flow only and so the same for both).
-    fn reference_model(&self) -> Result<Model> {
+    pub(crate) fn reference_model(&self) -> Result<Model> {
         let mut scene = self.scene.clone();
         scene.file.driftwood = None;
         let mut r = build_model(&scene)?;
@@ -421,8 +443,8 @@ impl Simulation {
     }
 
     /// Opens the HDF5 output (and its XDMF sidecar) and the diagnostics CSV beside it
-    /// (`OUT.csv`), and writes the state at the current time. Call after construction, so a
-    /// bad scene never creates a file.
+    /// (`OUT.csv`), writes the state at the current time and the first checkpoint
+    /// ([`crate::checkpoint`]). Call after construction, so a bad scene never creates a file.
     pub fn open_output(&mut self, path: &Path) -> Result<()> {
         let writer = self.create_writer(path)?;
         self.csv = Some(CsvWriter::create(
@@ -432,7 +454,7 @@ impl Simulation {
         self.writer = Some(writer);
         self.next_output_s = self.model.time_s;
         self.save()?;
-        Ok(())
+        self.write_checkpoint()
     }
 
     /// Writes the state now to a new HDF5 file at `path` (one saved step, the same layout,
@@ -540,6 +562,7 @@ impl Simulation {
         if self.writer.is_some() && self.model.time_s >= self.next_output_s - 1e-9 {
             self.save()?;
         }
+        self.checkpoint_if_due()?;
         Ok(dt)
     }
 
@@ -615,8 +638,10 @@ impl Simulation {
         }
     }
 
-    /// Writes the run summary as a root attribute and flushes the output.
+    /// Writes a checkpoint, the run summary as a root attribute and the centreline profiles,
+    /// and flushes the output.
     pub fn finish_output(&mut self) -> Result<()> {
+        self.write_checkpoint()?;
         let s = self.summary().to_string();
         if let Some(w) = self.writer.as_mut() {
             w.set_attribute("run_summary", &s)?;

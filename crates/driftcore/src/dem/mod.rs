@@ -94,6 +94,7 @@
 //! }
 //! ```
 mod broad_phase;
+mod checkpoint;
 pub mod contact;
 pub mod integrate;
 pub mod log;

@@ -34,7 +34,7 @@ pub fn splitmix64(state: &mut u64) -> u64 {
 /// xoshiro256** pseudo-random generator, seeded with SplitMix64.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Rng {
-    s: [u64; 4],
+    pub(crate) s: [u64; 4],
 }
 
 impl Rng {
@@ -327,9 +327,9 @@ impl RateSupply {
 #[derive(Clone, Debug)]
 pub(crate) struct RateState {
     supply: RateSupply,
-    rng: Rng,
-    placed: usize,
-    total: usize,
+    pub(crate) rng: Rng,
+    pub(crate) placed: usize,
+    pub(crate) total: usize,
 }
 
 impl RateState {

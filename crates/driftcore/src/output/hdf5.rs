@@ -145,6 +145,15 @@ pub struct LogFrame<'a> {
     pub element_xy: &'a [[f64; 2]],
 }
 
+/// Steps of an output file that a resumed run keeps ([`OutputWriter::reopen`]): the numbers
+/// of saved flow steps, log steps and diagnostics rows of the checkpoint it resumes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KeptSteps {
+    pub flow: usize,
+    pub logs: usize,
+    pub diagnostics: usize,
+}
+
 /// Appends a run's output to one HDF5 file and keeps its XDMF sidecar up to date.
 ///
 /// See the [module docs](crate::output) for the layout. Every `write_*` call flushes the file
@@ -762,6 +771,207 @@ impl OutputWriter {
     }
 
     /// The `.h5` file.
+    /// Opens the output of an earlier run for appending, for a resumed run: every
+    /// time-dependent dataset is cut back to the steps in `kept` (the steps saved after the
+    /// checkpoint the run resumes from are written again), the one-off series (other members of
+    /// `/diagnostics`) and the `run_summary` attribute of a finished run are removed, the
+    /// `scene` attribute is replaced by `scene_text`, and the sidecar is rewritten. Returns the
+    /// writer and the kept diagnostics rows: the time, then the values in the order of
+    /// `diagnostic_names`.
+    ///
+    /// Everything is checked (datasets present, long enough, of the file's grid) before the
+    /// first change; `/checkpoint` is never touched here.
+    pub fn reopen(
+        path: &Path,
+        scene_text: &str,
+        diagnostic_names: &[(&str, &str)],
+        kept: KeptSteps,
+    ) -> Result<(Self, Vec<Vec<f64>>)> {
+        let xmf_path = check_path(path)?;
+        let scene = vlu(path, "scene text", scene_text)?;
+        refuse_if_locked(path)?;
+        let file = h5::File::open_rw(path).ctx(path, "cannot open the file to resume it")?;
+        let grid = file.group("grid").ctx(path, "opening /grid")?;
+        let attr = |name: &str| {
+            grid.attr(name)
+                .and_then(|a| a.read_scalar::<u64>())
+                .ctx_with(path, || format!("reading the attribute /grid/{name}"))
+                .map(|v| v as usize)
+        };
+        let (ni, nj) = (attr("ni")?, attr("nj")?);
+        let long_enough = |ds: &Dataset, n: usize| -> Result<()> {
+            let have = ds.shape().first().copied().unwrap_or(0);
+            if have < n {
+                return Err(out_err(
+                    path,
+                    format!(
+                        "{} holds {have} steps, fewer than the {n} of its checkpoint",
+                        ds.name()
+                    ),
+                ));
+            }
+            Ok(())
+        };
+        let open = |g: &Group, name: &str| {
+            g.dataset(name)
+                .ctx_with(path, || format!("opening {}/{name}", g.name()))
+        };
+
+        let g = file.group("flow").ctx(path, "opening /flow")?;
+        let flow = FlowSets {
+            time: open(&g, "time")?,
+            fields: FLOW_FIELDS
+                .iter()
+                .map(|(name, ..)| open(&g, name))
+                .collect::<Result<_>>()?,
+        };
+        for ds in std::iter::once(&flow.time).chain(&flow.fields) {
+            long_enough(ds, kept.flow)?;
+        }
+        let logs = if file.link_exists("logs") {
+            let g = file.group("logs").ctx(path, "opening /logs")?;
+            let n_logs = g
+                .attr("n_logs")
+                .and_then(|a| a.read_scalar::<u64>())
+                .ctx(path, "reading the attribute /logs/n_logs")? as usize;
+            let elements = open(&g, "elements")?;
+            let n_elements = elements.shape().get(1).copied().unwrap_or(0);
+            let sets = LogSets {
+                n_logs,
+                n_elements,
+                time: open(&g, "time")?,
+                fields: LOG_FIELDS
+                    .iter()
+                    .map(|(name, ..)| open(&g, name))
+                    .collect::<Result<_>>()?,
+                state: open(&g, "state")?,
+                elements,
+            };
+            for ds in [&sets.time, &sets.state, &sets.elements]
+                .into_iter()
+                .chain(&sets.fields)
+            {
+                long_enough(ds, kept.logs)?;
+            }
+            Some(sets)
+        } else if kept.logs > 0 {
+            return Err(out_err(path, "has no /logs, but its checkpoint has log steps"));
+        } else {
+            None
+        };
+        let g = file.group("diagnostics").ctx(path, "opening /diagnostics")?;
+        let diag = DiagSets {
+            time: open(&g, "time")?,
+            names: diagnostic_names
+                .iter()
+                .map(|(n, _)| n.to_string())
+                .collect(),
+            series: diagnostic_names
+                .iter()
+                .map(|(name, _)| open(&g, name))
+                .collect::<Result<_>>()?,
+            rows: kept.diagnostics,
+        };
+        let mut rows = vec![Vec::with_capacity(diag.series.len() + 1); kept.diagnostics];
+        for ds in std::iter::once(&diag.time).chain(&diag.series) {
+            long_enough(ds, kept.diagnostics)?;
+        }
+        for ds in std::iter::once(&diag.time).chain(&diag.series) {
+            let v = ds
+                .read_slice_1d::<f64, _>(0..kept.diagnostics)
+                .ctx_with(path, || format!("reading {}", ds.name()))?;
+            for (row, x) in rows.iter_mut().zip(v.iter()) {
+                row.push(*x);
+            }
+        }
+
+        // Checked: now the changes.
+        for ds in &flow.fields {
+            ds.resize((kept.flow, ni, nj))
+                .ctx_with(path, || format!("cutting {} back", ds.name()))?;
+        }
+        flow.time
+            .resize(kept.flow)
+            .ctx(path, "cutting /flow/time back")?;
+        let flow_times = flow.time.read_raw::<f64>().ctx(path, "reading /flow/time")?;
+        let mut log_times = Vec::new();
+        if let Some(l) = &logs {
+            for ds in &l.fields {
+                ds.resize((kept.logs, l.n_logs))
+                    .ctx_with(path, || format!("cutting {} back", ds.name()))?;
+            }
+            l.state
+                .resize((kept.logs, l.n_logs))
+                .ctx(path, "cutting /logs/state back")?;
+            l.elements
+                .resize((kept.logs, l.n_elements, 2))
+                .ctx(path, "cutting /logs/elements back")?;
+            l.time.resize(kept.logs).ctx(path, "cutting /logs/time back")?;
+            log_times = l.time.read_raw::<f64>().ctx(path, "reading /logs/time")?;
+        }
+        for ds in std::iter::once(&diag.time).chain(&diag.series) {
+            ds.resize(kept.diagnostics)
+                .ctx_with(path, || format!("cutting {} back", ds.name()))?;
+        }
+        let members = g.member_names().ctx(path, "listing /diagnostics")?;
+        for name in members {
+            if name != "time" && !diag.names.contains(&name) {
+                g.unlink(&name)
+                    .ctx_with(path, || format!("removing /diagnostics/{name}"))?;
+            }
+        }
+        let attrs = file.attr_names().ctx(path, "listing root attributes")?;
+        for name in ["run_summary", "scene"] {
+            if attrs.iter().any(|n| n == name) {
+                file.delete_attr(name)
+                    .ctx_with(path, || format!("replacing the attribute {name}"))?;
+            }
+        }
+        file.new_attr::<VarLenUnicode>()
+            .shape(())
+            .create("scene")
+            .and_then(|a| a.write_scalar(&scene))
+            .ctx(path, "writing the attribute scene")?;
+
+        let h5_name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .expect("check_path guarantees a UTF-8 file name");
+        let field_names: Vec<&'static str> = FLOW_FIELDS.iter().map(|f| f.0).collect();
+        let sidecar = Sidecar::new(
+            h5_name,
+            ni,
+            nj,
+            &field_names,
+            logs.as_ref().map(|l| l.n_elements),
+        );
+        let writer = OutputWriter {
+            path: path.to_path_buf(),
+            xmf_path,
+            file,
+            ni,
+            nj,
+            flow,
+            logs,
+            diag,
+            sidecar,
+            flow_times,
+            log_times,
+        };
+        writer.flush_and_sidecar()?;
+        Ok((writer, rows))
+    }
+
+    /// Rows written to `/diagnostics`.
+    pub fn diagnostic_rows(&self) -> usize {
+        self.diag.rows
+    }
+
+    /// The open HDF5 file (the checkpoint store writes into it).
+    pub(crate) fn h5_file(&self) -> &h5::File {
+        &self.file
+    }
+
     pub fn path(&self) -> &Path {
         &self.path
     }
@@ -962,7 +1172,7 @@ fn check_time(path: &Path, what: &str, t: f64) -> Result<()> {
 /// HDF5 opens a file for writing with `O_TRUNC` and only then tries to lock it, so creating
 /// over a file another process holds open destroys it even though the create then fails.
 /// Ask first: HDF5's lock is `flock(2)`, the same lock `File::try_lock` takes.
-fn refuse_if_locked(path: &Path) -> Result<()> {
+pub(crate) fn refuse_if_locked(path: &Path) -> Result<()> {
     let Ok(existing) = std::fs::File::open(path) else {
         return Ok(()); // absent or unreadable: HDF5 reports what is wrong
     };

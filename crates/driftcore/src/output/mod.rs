@@ -86,6 +86,7 @@
 //! every existing file as it was. Once the run has started, the output is its record: a
 //! failure or a kill leaves the steps saved so far (not the old file).
 
+pub(crate) mod checkpoint;
 mod csv;
 mod hdf5;
 mod paths;
@@ -94,7 +95,8 @@ mod xdmf;
 
 pub use self::csv::CsvWriter;
 pub use self::hdf5::{
-    FlowFrame, GridData, LogFrame, LogLayout, OutputWriter, LAYOUT_VERSION, LOG_STATE_NAMES,
+    FlowFrame, GridData, KeptSteps, LogFrame, LogLayout, OutputWriter, LAYOUT_VERSION,
+    LOG_STATE_NAMES,
 };
 pub use self::paths::{check_output_files, check_output_paths, OutputPaths};
 pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep, RunFile, Series};

@@ -431,6 +431,14 @@ pub struct OutputSection {
     /// the backwater rise against it (`backwater_rise`, `centreline_level_reference`); true.
     #[serde(default = "d_true")]
     pub backwater_reference: bool,
+    /// Wall time between two checkpoints of the run's state in its output [min]; 10. The state
+    /// is also saved when the output is opened and when the run finishes; 0 saves it after
+    /// every flow step. `driftwood run --resume` continues from the latest one.
+    #[serde(default = "d_checkpoint_interval")]
+    pub checkpoint_interval_min: f64,
+}
+fn d_checkpoint_interval() -> f64 {
+    10.0
 }
 
 impl Default for OutputSection {
@@ -438,6 +446,7 @@ impl Default for OutputSection {
         OutputSection {
             interval_s: d_interval(),
             backwater_reference: true,
+            checkpoint_interval_min: d_checkpoint_interval(),
         }
     }
 }

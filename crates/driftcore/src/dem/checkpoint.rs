@@ -1,0 +1,521 @@
+//! The DEM's part of a checkpoint ([`crate::checkpoint`]): everything of a [`DemSystem`] that
+//! carries from one flow step to the next, so that a resumed run takes bitwise the same
+//! sub-steps as an uninterrupted one: the bodies and their scratch (sleep and free-step
+//! state, calm time), every element's kinematics, fluid samples (with the local coordinates
+//! the next search starts from), drag sums and reaction slots, the obstacle and wall contact
+//! history, the Verlet neighbour list as it is (its pair order is the order of the force
+//! sums, and its springs are the element–element contact history), the chunks, the rate
+//! supplies' random generators and counts, and the counters.
+//!
+//! Left out, because the scene rebuilds them or every use rewrites them first: parameters,
+//! contact law, classes, shapes, obstacles, walls, the static grid, the time steps, the cell
+//! list (built just before each neighbour-list build), the dry-cell scratch and the exit
+//! predicate. `save` destructures every struct without `..`, so a field added to the DEM
+//! state does not compile until it is saved here or marked as rebuilt.
+use super::broad_phase::Pair;
+use super::contact::{History, HISTORY_CAP};
+use super::system::{
+    Body, BodyScratch, DemSystem, ElemDrag, ElemFluid, ElemKin, ElemStatic, LogState,
+    PartnerConst, ReactionAcc, REACTION_SLOTS,
+};
+use super::{DemTimings, Pose, Twist};
+use crate::checkpoint::pack::{Pack, Unpack};
+use crate::error::Result;
+
+fn pose(p: &mut Pack, v: &Pose) {
+    let Pose { x, y, theta } = *v;
+    p.f64(x);
+    p.f64(y);
+    p.f64(theta);
+}
+fn read_pose(u: &mut Unpack) -> Result<Pose> {
+    Ok(Pose {
+        x: u.f64()?,
+        y: u.f64()?,
+        theta: u.f64()?,
+    })
+}
+
+fn state_code(s: LogState) -> u8 {
+    match s {
+        LogState::Floating => 0,
+        LogState::Grounded => 1,
+        LogState::Passed => 2,
+    }
+}
+fn read_state(u: &mut Unpack) -> Result<LogState> {
+    match u.u8()? {
+        0 => Ok(LogState::Floating),
+        1 => Ok(LogState::Grounded),
+        2 => Ok(LogState::Passed),
+        b => Err(u.error(format!("a log state is {b}"))),
+    }
+}
+
+fn fluid(p: &mut Pack, f: &ElemFluid) {
+    let ElemFluid {
+        u,
+        v,
+        h,
+        xi,
+        eta,
+        cell,
+        inside,
+    } = *f;
+    for x in [u, v, h, xi, eta] {
+        p.f64(x);
+    }
+    p.u32(cell);
+    p.bool(inside);
+}
+fn read_fluid(u: &mut Unpack) -> Result<ElemFluid> {
+    Ok(ElemFluid {
+        u: u.f64()?,
+        v: u.f64()?,
+        h: u.f64()?,
+        xi: u.f64()?,
+        eta: u.f64()?,
+        cell: u.u32()?,
+        inside: u.bool()?,
+    })
+}
+
+fn timings(p: &mut Pack, t: &DemTimings) {
+    let DemTimings {
+        fluid_s,
+        neighbours_s,
+        contacts_s,
+        bodies_s,
+        other_s,
+        reaction_s,
+        substeps,
+        element_substeps,
+        free_steps,
+        free_element_steps,
+    } = *t;
+    for x in [fluid_s, neighbours_s, contacts_s, bodies_s, other_s, reaction_s] {
+        p.f64(x);
+    }
+    for x in [substeps, element_substeps, free_steps, free_element_steps] {
+        p.u64(x);
+    }
+}
+fn read_timings(u: &mut Unpack) -> Result<DemTimings> {
+    Ok(DemTimings {
+        fluid_s: u.f64()?,
+        neighbours_s: u.f64()?,
+        contacts_s: u.f64()?,
+        bodies_s: u.f64()?,
+        other_s: u.f64()?,
+        reaction_s: u.f64()?,
+        substeps: u.u64()?,
+        element_substeps: u.u64()?,
+        free_steps: u.u64()?,
+        free_element_steps: u.u64()?,
+    })
+}
+
+impl DemSystem {
+    /// Appends the DEM state to `p` (module docs).
+    pub(crate) fn save_state(&self, p: &mut Pack) {
+        let DemSystem {
+            params: _,
+            law: _,
+            classes: _,
+            shapes: _,
+            obstacles: _,
+            walls: _,
+            static_grid: _,
+            dt_dem,
+            dt_limit: _,
+            d_max: _,
+            time_s,
+            bodies,
+            partner,
+            bscratch,
+            stat,
+            kin,
+            fluid_cur,
+            fluid_next,
+            fluid_at_sleep,
+            drag,
+            history,
+            hist_n,
+            react,
+            cells: _,
+            nbr,
+            chunks,
+            sampled_upto,
+            supplies,
+            exit_is_downstream: _,
+            last_contacts,
+            dry_scratch: _,
+            n_passed_total,
+            timings: t,
+        } = self;
+        p.tag("dem");
+        p.f64(*dt_dem);
+        p.f64(*time_s);
+        p.seq(bodies, |p, b| {
+            let Body {
+                pose: ps,
+                twist,
+                r,
+                r_max,
+                half_extent,
+                class,
+                state,
+                first,
+                n,
+            } = *b;
+            pose(p, &ps);
+            let Twist { vx, vy, omega } = twist;
+            for x in [vx, vy, omega, r, r_max, half_extent[0], half_extent[1]] {
+                p.f64(x);
+            }
+            p.u32(class);
+            p.u8(state_code(state));
+            p.u32(first);
+            p.u32(n);
+        });
+        p.seq(partner, |p, c| {
+            let PartnerConst {
+                r,
+                m_el,
+                inv_mb,
+                inv_ib,
+            } = *c;
+            for x in [r, m_el, inv_mb, inv_ib] {
+                p.f64(x);
+            }
+        });
+        p.seq(bscratch, |p, s| {
+            let BodyScratch {
+                old,
+                cos,
+                sin,
+                q_star,
+                bed_impulse,
+                boundary_impulse,
+                grounded,
+                flags,
+                free,
+                asleep,
+                island,
+                held_by_bed,
+                calm_s,
+            } = *s;
+            pose(p, &old);
+            for x in [cos, sin, q_star[0], q_star[1], q_star[2]] {
+                p.f64(x);
+            }
+            for x in [bed_impulse, boundary_impulse] {
+                p.f64(x[0]);
+                p.f64(x[1]);
+            }
+            p.bool(grounded);
+            p.u8(flags);
+            p.bool(free);
+            p.bool(asleep);
+            p.u32(island);
+            p.bool(held_by_bed);
+            p.f64(calm_s);
+        });
+        p.seq(stat, |p, s| {
+            let ElemStatic { bx, by, log } = *s;
+            p.f64(bx);
+            p.f64(by);
+            p.u32(log);
+        });
+        p.seq(kin, |p, k| {
+            let ElemKin {
+                x,
+                y,
+                ux,
+                uy,
+                ox,
+                oy,
+            } = *k;
+            for v in [x, y, ux, uy, ox, oy] {
+                p.f64(v);
+            }
+        });
+        for f in [fluid_cur, fluid_next, fluid_at_sleep] {
+            p.seq(f, fluid);
+        }
+        p.seq(drag, |p, d| {
+            let ElemDrag { beta, imp, cell } = *d;
+            p.f64(beta);
+            p.f64(imp[0]);
+            p.f64(imp[1]);
+            p.usize(cell);
+        });
+        p.seq(history, |p, h| {
+            let History { partner, spring } = h;
+            for k in 0..HISTORY_CAP {
+                p.u32(partner[k]);
+                p.f64(spring[k]);
+            }
+        });
+        p.seq(hist_n, |p, &n| p.u8(n));
+        p.seq(react, |p, a| {
+            let ReactionAcc { slot, n } = *a;
+            for (cell, imp) in slot {
+                p.usize(cell);
+                p.f64(imp[0]);
+                p.f64(imp[1]);
+            }
+            p.u8(n);
+        });
+        p.tag("neighbours");
+        p.seq(&nbr.own_start, |p, &x| p.u32(x));
+        p.seq(&nbr.own, |p, pair| {
+            let Pair { spring, j, log } = *pair;
+            p.f64(spring);
+            p.u32(j);
+            p.u32(log);
+        });
+        p.seq(&nbr.force, |p, f| {
+            p.f64(f[0]);
+            p.f64(f[1]);
+        });
+        p.seq(&nbr.mirror_start, |p, &x| p.u32(x));
+        p.seq(&nbr.mirror, |p, &x| p.u32(x));
+        p.seq(&nbr.owner, |p, o| {
+            p.u32(o[0]);
+            p.u32(o[1]);
+        });
+        p.f64(nbr.moved);
+        p.bool(nbr.stale);
+        p.seq(chunks, |p, c| {
+            p.u32(c.0);
+            p.u32(c.1);
+        });
+        p.usize(*sampled_upto);
+        p.seq(supplies, |p, s| {
+            for x in s.rng.s {
+                p.u64(x);
+            }
+            p.usize(s.placed);
+            p.usize(s.total);
+        });
+        p.usize(last_contacts.0);
+        p.usize(last_contacts.1);
+        p.usize(*n_passed_total);
+        timings(p, t);
+    }
+
+    /// Replaces the DEM state with the one [`DemSystem::save_state`] wrote, into a system
+    /// built from the same scene (no log supplied yet).
+    pub(crate) fn load_state(&mut self, u: &mut Unpack) -> Result<()> {
+        u.tag("dem")?;
+        let dt_dem = u.f64()?;
+        if dt_dem.to_bits() != self.dt_dem.to_bits() {
+            return Err(u.error(format!(
+                "its DEM sub-step is {dt_dem:e} s, the scene's {:e} s",
+                self.dt_dem
+            )));
+        }
+        self.time_s = u.f64()?;
+        self.bodies = u.seq(60, |u| {
+            let ps = read_pose(u)?;
+            let twist = Twist {
+                vx: u.f64()?,
+                vy: u.f64()?,
+                omega: u.f64()?,
+            };
+            Ok(Body {
+                pose: ps,
+                twist,
+                r: u.f64()?,
+                r_max: u.f64()?,
+                half_extent: [u.f64()?, u.f64()?],
+                class: u.u32()?,
+                state: read_state(u)?,
+                first: u.u32()?,
+                n: u.u32()?,
+            })
+        })?;
+        self.partner = u.seq(32, |u| {
+            Ok(PartnerConst {
+                r: u.f64()?,
+                m_el: u.f64()?,
+                inv_mb: u.f64()?,
+                inv_ib: u.f64()?,
+            })
+        })?;
+        self.bscratch = u.seq(100, |u| {
+            Ok(BodyScratch {
+                old: read_pose(u)?,
+                cos: u.f64()?,
+                sin: u.f64()?,
+                q_star: [u.f64()?, u.f64()?, u.f64()?],
+                bed_impulse: [u.f64()?, u.f64()?],
+                boundary_impulse: [u.f64()?, u.f64()?],
+                grounded: u.bool()?,
+                flags: u.u8()?,
+                free: u.bool()?,
+                asleep: u.bool()?,
+                island: u.u32()?,
+                held_by_bed: u.bool()?,
+                calm_s: u.f64()?,
+            })
+        })?;
+        self.stat = u.seq(20, |u| {
+            Ok(ElemStatic {
+                bx: u.f64()?,
+                by: u.f64()?,
+                log: u.u32()?,
+            })
+        })?;
+        self.kin = u.seq(48, |u| {
+            Ok(ElemKin {
+                x: u.f64()?,
+                y: u.f64()?,
+                ux: u.f64()?,
+                uy: u.f64()?,
+                ox: u.f64()?,
+                oy: u.f64()?,
+            })
+        })?;
+        self.fluid_cur = u.seq(45, read_fluid)?;
+        self.fluid_next = u.seq(45, read_fluid)?;
+        self.fluid_at_sleep = u.seq(45, read_fluid)?;
+        self.drag = u.seq(32, |u| {
+            Ok(ElemDrag {
+                beta: u.f64()?,
+                imp: [u.f64()?, u.f64()?],
+                cell: u.usize()?,
+            })
+        })?;
+        self.history = u.seq(12 * HISTORY_CAP, |u| {
+            let mut h = History::default();
+            for k in 0..HISTORY_CAP {
+                h.partner[k] = u.u32()?;
+                h.spring[k] = u.f64()?;
+            }
+            Ok(h)
+        })?;
+        self.hist_n = u.seq(1, |u| u.u8())?;
+        self.react = u.seq(24 * REACTION_SLOTS + 1, |u| {
+            let mut a = ReactionAcc::default();
+            for s in a.slot.iter_mut() {
+                *s = (u.usize()?, [u.f64()?, u.f64()?]);
+            }
+            a.n = u.u8()?;
+            Ok(a)
+        })?;
+        u.tag("neighbours")?;
+        let nbr = &mut self.nbr;
+        nbr.own_start = u.seq(4, |u| u.u32())?;
+        nbr.own = u.seq(16, |u| {
+            Ok(Pair {
+                spring: u.f64()?,
+                j: u.u32()?,
+                log: u.u32()?,
+            })
+        })?;
+        nbr.force = u.seq(16, |u| Ok([u.f64()?, u.f64()?]))?;
+        nbr.mirror_start = u.seq(4, |u| u.u32())?;
+        nbr.mirror = u.seq(4, |u| u.u32())?;
+        nbr.owner = u.seq(8, |u| Ok([u.u32()?, u.u32()?]))?;
+        nbr.moved = u.f64()?;
+        nbr.stale = u.bool()?;
+        self.chunks = u.seq(8, |u| Ok((u.u32()?, u.u32()?)))?;
+        self.sampled_upto = u.usize()?;
+        let n_supplies = u.usize()?;
+        if n_supplies != self.supplies.len() {
+            return Err(u.error(format!(
+                "it has {n_supplies} rate supplies, the scene {}",
+                self.supplies.len()
+            )));
+        }
+        for s in self.supplies.iter_mut() {
+            for x in s.rng.s.iter_mut() {
+                *x = u.u64()?;
+            }
+            s.placed = u.usize()?;
+            let total = u.usize()?;
+            if total != s.total {
+                return Err(u.error(format!(
+                    "a rate supply delivers {total} logs in the checkpoint, {} in the scene",
+                    s.total
+                )));
+            }
+        }
+        self.last_contacts = (u.usize()?, u.usize()?);
+        self.n_passed_total = u.usize()?;
+        self.timings = read_timings(u)?;
+        self.check_loaded().map_err(|m| u.error(m))
+    }
+
+    /// The sizes a loaded state must agree on, so that a damaged checkpoint is an error here
+    /// and never an index out of bounds in a sub-step.
+    fn check_loaded(&self) -> std::result::Result<(), String> {
+        let (n_logs, n_el) = (self.bodies.len(), self.stat.len());
+        let per_log = [self.partner.len(), self.bscratch.len()];
+        let per_el = [
+            self.kin.len(),
+            self.fluid_cur.len(),
+            self.fluid_next.len(),
+            self.fluid_at_sleep.len(),
+            self.drag.len(),
+            self.history.len(),
+            self.hist_n.len(),
+            self.react.len(),
+        ];
+        if per_log.iter().any(|&n| n != n_logs) || per_el.iter().any(|&n| n != n_el) {
+            return Err(format!(
+                "its arrays disagree on the number of logs ({n_logs}) or elements ({n_el})"
+            ));
+        }
+        let mut next = 0u32;
+        for (k, b) in self.bodies.iter().enumerate() {
+            if b.first != next || b.class as usize >= self.shapes.len() {
+                return Err(format!("log {k} has a bad element range or class"));
+            }
+            next = b.first + b.n;
+        }
+        if next as usize != n_el
+            || self.stat.iter().any(|s| s.log as usize >= n_logs)
+            || self.sampled_upto > n_el
+        {
+            return Err("its elements do not match its logs".into());
+        }
+        let nb = &self.nbr;
+        let n_own = nb.own.len().saturating_sub(1);
+        let csr_ok = |start: &[u32], len: usize| {
+            start.first() == Some(&0)
+                && start.windows(2).all(|w| w[0] <= w[1])
+                && start.last().map(|&l| l as usize) == Some(len)
+        };
+        // a list not built since logs were added is shorter (and stale)
+        let lists_ok = (1..=n_el + 1).contains(&nb.own_start.len())
+            && nb.mirror_start.len() == nb.own_start.len()
+            && !nb.own.is_empty()
+            && nb.force.len() == nb.own.len()
+            && nb.owner.len() == n_own
+            && csr_ok(&nb.own_start, n_own)
+            && csr_ok(&nb.mirror_start, nb.mirror.len())
+            && nb.own[..n_own].iter().all(|p| (p.j as usize) < n_el)
+            && nb.mirror.iter().all(|&m| m as usize <= n_own)
+            && nb.owner.iter().all(|o| (o[0] as usize) < n_el);
+        if !lists_ok {
+            return Err("its neighbour list does not match its elements".into());
+        }
+        if self.chunks.is_empty()
+            || self
+                .chunks
+                .iter()
+                .any(|c| c.0 as usize > n_logs || c.1 as usize > n_el)
+        {
+            return Err("its chunks do not match its logs".into());
+        }
+        if self.hist_n.iter().any(|&n| n as usize > HISTORY_CAP)
+            || self.react.iter().any(|a| a.n as usize > REACTION_SLOTS)
+        {
+            return Err("a contact history or reaction count is out of range".into());
+        }
+        Ok(())
+    }
+}
