@@ -42,6 +42,8 @@
 //! | `/diagnostics/time` | (nd,) | f64 | s | time of each diagnostics row |
 //! | `/diagnostics/<name>` | (nd,) | f64 | as given | one per diagnostic the run declares (budgets, counts, accumulation rate, ...) |
 //! | `/<group>/<name>` | (n,) | f64 | as given | one-off series, e.g. `/diagnostics/centreline_level` ([`OutputWriter::write_series`]) |
+//! | `/checkpoint` attributes | scalar | string, u32 | | `format` = "driftwood checkpoint", `format_version` |
+//! | `/checkpoint/slot_0`, `/checkpoint/slot_1` | (n,) | u8 | | the run's state, framed, written in turn (the `checkpoint` module; [`crate::checkpoint`]) |
 //!
 //! `/logs` exists only when the run has driftwood. The time axes are resizable and the
 //! datasets are chunked along time (one chunk per flow step; log and diagnostics chunks hold
@@ -62,6 +64,15 @@
 //! default settings. To watch a live run, open it without locking: h5py
 //! `h5py.File(path, "r", locking=False)`, or set `HDF5_USE_FILE_LOCKING=FALSE` for
 //! ParaView. What such a reader sees is consistent as of the last flush.
+//!
+//! # Resuming
+//!
+//! [`OutputWriter::reopen`] opens the file of an earlier run for appending: the time axes are
+//! cut back to the steps of the checkpoint the run resumes from (a resize along time; the
+//! steps after it are written again), the one-off series and `run_summary` of a finished run
+//! are removed, the `scene` attribute is replaced (a resumed run may have a later end time).
+//! `/checkpoint` is written only by `OutputWriter::write_checkpoint`, into the slot that does
+//! not hold the latest state, so a killed write never spoils the state before it.
 //!
 //! # XDMF sidecar
 //!
