@@ -362,6 +362,43 @@ impl PySimulation {
         })
     }
 
+    /// Continues the run whose output is ``path`` (written by ``open_output`` or
+    /// ``driftwood run``) from its latest checkpoint, with ``scene`` (a Scene, a path or a
+    /// dict, as for ``Simulation(scene)``): the scene it was made with, but for
+    /// ``time.end_s`` (later, to run longer) and ``output.checkpoint_interval_min``. No
+    /// spin-up is run; the output is open when it returns: call ``run()`` and
+    /// ``finish_output()`` as for a new run, and the file is bitwise that of a run that was
+    /// never stopped (``run(until=t)`` shortens its last step to end at ``t``: a run stopped
+    /// that way continues as a run that also stopped at ``t``). A missing or foreign file, another layout, no checkpoint: OutputError;
+    /// a scene that differs in another key: SceneError naming it; the file is left as it was.
+    #[staticmethod]
+    fn resume(py: Python<'_>, scene: &Bound<'_, PyAny>, path: PathBuf) -> PyResult<Self> {
+        let scene: Bound<'_, PyScene> = match scene.downcast::<PyScene>() {
+            Ok(s) => s.clone(),
+            Err(_) => Bound::new(py, PyScene::from_any(scene)?)?,
+        };
+        let core_scene = scene.get().scene.clone();
+        let sim = py
+            .allow_threads(|| Simulation::resume(core_scene, &path))
+            .py()?;
+        let grid = Py::new(py, PyGrid::new(sim.model.grid.clone(), None))?;
+        Ok(PySimulation {
+            sim,
+            scene: scene.unbind(),
+            grid,
+            fields: FieldCache::default(),
+            derived: DerivedFields::default(),
+        })
+    }
+
+    /// Writes the state now into the open output's checkpoint (``open_output`` and
+    /// ``finish_output`` write one, and the run one every ``output.checkpoint_interval_min``
+    /// minutes of wall time), so that ``Simulation.resume`` continues from here.
+    fn write_checkpoint(&mut self, py: Python<'_>) -> PyResult<()> {
+        let sim = &mut self.sim;
+        py.allow_threads(|| sim.write_checkpoint()).py()
+    }
+
     /// Runs to ``until`` [s] (default: the end time, ``end_time``) and returns a RunSummary.
     ///
     /// ``progress``: None; True for a text progress bar on stderr; or a callable taking a
