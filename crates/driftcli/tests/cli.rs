@@ -263,3 +263,38 @@ fn a_run_that_goes_wrong_stops_with_cell_and_time_and_keeps_the_saved_steps() {
     let h = f.dataset("flow/h").unwrap();
     assert_eq!(h.shape()[0], times.len());
 }
+
+/// Regression: a supply region that the spin-up leaves dry (a hill above a lake at rest) was
+/// a driftwood failure at run time (exit 3); it is a scene error naming the supply's key,
+/// for logs supplied at once and at a rate.
+#[test]
+fn a_supply_region_dry_after_the_spin_up_is_a_scene_error() {
+    let lake = with(
+        "[initial]\nkind = \"depth\"\ndepth_m = 1.0\n",
+        "[initial]\nkind = \"level\"\nlevel_m = 3.0\nspinup_s = 5.0\n",
+    )
+    .replace(
+        "[boundaries.upstream]\nkind = \"discharge\"\ndischarge_m3s = 20.0\n",
+        "[boundaries.upstream]\nkind = \"wall\"\n",
+    )
+    .replace(
+        "[boundaries.downstream]\nkind = \"normal_depth\"\n",
+        "[boundaries.downstream]\nkind = \"wall\"\n",
+    )
+    .replace(
+        "[flow]\n",
+        "[[bed.features]]\nkind = \"gaussian_hill\"\ns_m = 100.0\nn_m = 0.0\nradius_m = 30.0\nheight_m = 6.0\n\n[flow]\n",
+    );
+    assert!(lake.contains("kind = \"wall\"\n\n[boundaries.downstream]\nkind = \"wall\""));
+    let logs = "\n[driftwood]\n[[driftwood.classes]]\nname = \"log\"\nlength_m = 1.0\ndiameter_m = 0.2\n\n[[driftwood.supply]]\nclass = \"log\"\nSUPPLY\ns_from_m = 95.0\ns_to_m = 105.0\nn_from_m = -2.0\nn_to_m = 2.0\n";
+    for supply in ["count = 2", "rate_per_s = 1.0\nuntil_s = 3.0"] {
+        let text = format!("{lake}{}", logs.replace("SUPPLY", supply));
+        let dir = tempfile::tempdir().unwrap();
+        let o = driftwood(dir.path(), Some(&text), &[]);
+        assert_eq!(o.code, 2, "{supply}: {}", o.stderr);
+        for m in ["`driftwood.supply[0].s_from_m`", "after the spin-up", "region s 95..105 m"] {
+            assert!(o.stderr.contains(m), "{supply}: {m:?} in {}", o.stderr);
+        }
+        assert!(!o.output.exists(), "{supply}: no output for a scene error");
+    }
+}

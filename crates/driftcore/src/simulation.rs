@@ -258,9 +258,22 @@ impl Simulation {
             let tol = sim.scene.file.initial.spinup_tolerance_ms;
             sim.spinup = Some(sim.spin_up(spin, tol, stop)?);
         }
-        sim.model
-            .supply_initial_logs()
+        if let Some(w) = &sim.scene.file.driftwood {
+            let dry = sim.model.solver.params.dry_depth;
+            crate::scene::driftwood::check_supply_regions_wet(
+                w,
+                &sim.model.grid,
+                &sim.model.state.h,
+                dry,
+                sim.scene.file.boundaries.upstream.hydrograph.is_none(),
+            )
+            .and_then(|()| {
+                sim.model
+                    .supply_initial_logs()
+                    .map_err(|e| crate::scene::driftwood::initial_supply_error(w, e))
+            })
             .map_err(|e| sim.scene.locate_error(e))?;
+        }
         if sim.model.dem.is_some() && sim.scene.file.output.backwater_reference {
             sim.reference = Some(sim.reference_model()?);
         }

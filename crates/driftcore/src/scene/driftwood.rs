@@ -567,6 +567,83 @@ fn placement(s: &SupplySection, k: usize, class: usize, grid: &Grid) -> Result<P
     .with_orientation(orientation))
 }
 
+/// After the spin-up, before the first log is placed: every supply region must have water
+/// where logs can be placed (depth at least `dry` on a lattice of points over the region), or
+/// the scene is wrong — a scene error naming the supply, not a failure of the run. A rate
+/// supply is checked only when the inflow is steady (`steady`: no hydrograph), since a rising
+/// hydrograph may wet its region before its logs are due.
+pub fn check_supply_regions_wet(
+    w: &DriftwoodSection,
+    grid: &Grid,
+    depth: &[f64],
+    dry: f64,
+    steady: bool,
+) -> Result<()> {
+    const LATTICE: usize = 24;
+    for (k, s) in w.supply.iter().enumerate() {
+        if s.count.is_none() && !steady {
+            continue;
+        }
+        let pl = placement(s, k, 0, grid)?;
+        let (lo, hi) = pl.region.bbox();
+        let (mut inside, mut wet) = (0usize, 0usize);
+        let mut hint = usize::MAX;
+        for a in 0..LATTICE {
+            for b in 0..LATTICE {
+                let p = [
+                    lo[0] + (hi[0] - lo[0]) * (a as f64 + 0.5) / LATTICE as f64,
+                    lo[1] + (hi[1] - lo[1]) * (b as f64 + 0.5) / LATTICE as f64,
+                ];
+                if !pl.region.contains(p) {
+                    continue;
+                }
+                if let Some((c, _, _)) = grid.locate(p[0], p[1], hint) {
+                    hint = c;
+                    inside += 1;
+                    wet += usize::from(depth[c] >= dry);
+                }
+            }
+        }
+        if inside > 0 && wet == 0 {
+            return Err(Error::arg(
+                &format!("driftwood.supply[{k}].s_from_m"),
+                format!(
+                    "{} (region s {}..{} m, n {}..{} m)",
+                    s.s_from_m, s.s_from_m, s.s_to_m, s.n_from_m, s.n_to_m
+                ),
+                &format!(
+                    "a supply region with water after the spin-up: the depth is below \
+                     flow.dry_depth_m = {dry:e} m everywhere in it; move it onto the wetted channel"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The failure to place the logs supplied at once after the spin-up (`Error::Driftwood` of
+/// the log that found no room) as a scene error naming that supply's `count`.
+pub fn initial_supply_error(w: &DriftwoodSection, e: Error) -> Error {
+    let Error::Driftwood { log, message, .. } = &e else {
+        return e;
+    };
+    let mut first = 0usize;
+    for (k, s) in w.supply.iter().enumerate() {
+        let Some(n) = s.count else { continue };
+        if *log < first + n {
+            return Error::arg(
+                &format!("driftwood.supply[{k}].count"),
+                n,
+                &format!(
+                    "logs that fit in the supply region on the water after the spin-up: {message}"
+                ),
+            );
+        }
+        first += n;
+    }
+    e
+}
+
 /// Fixed circles for the trees of each zone, on a jittered lattice of spacing 1/√density.
 fn tree_obstacles(trees: &[TreeZone], grid: &Grid, seed: u64, cap: usize) -> Result<Vec<Obstacle>> {
     let mut out = vec![];
