@@ -97,3 +97,11 @@ def test_bad_resume_names_the_file_or_the_key_and_keeps_the_file(tmp_path):
     del sim
     with h5py.File(copy, "r") as f:
         assert list(f["flow/time"][()]) == [0.0, 2.0, 4.0]
+
+
+def test_a_python_override_error_names_the_python_override():
+    with pytest.raises(dw.SceneError) as e:
+        dw.Simulation(dw.Scene(RESUME).with_overrides({"grid.cells_along": 0}))
+    message = str(e.value)
+    assert 'Scene.with_override("grid.cells_along", 0)' in message, message
+    assert "--set" not in message, message

@@ -145,7 +145,7 @@ const ROWS: &[Row] = &[
     ("rate 1e300", true, &[("count = 2", "rate_per_s = 1e300\nuntil_s = 1.0")], "", &[], &["`driftwood.supply[0].rate_per_s`"]),
     ("cells along 2^63-1", false, &[("cells_along = 20", "cells_along = 9223372036854775807")], "", &[], &["`grid.cells_along`"]),
     ("channel 1e15 m long", false, &[("length_m = 200.0", "length_m = 1e15")], "", &[], &["`grid.length_m`"]),
-    ("channel 1e-300 m long", false, &[("length_m = 200.0", "length_m = 1e-300")], "", &[], &["`grid.cells_along`", "1e-300"]),
+    ("channel 1e-300 m long", false, &[("length_m = 200.0", "length_m = 1e-300")], "", &[], &["`grid.length_m` = 1e-300", "a channel longer than 0.0001 m"]),
     ("--set piers[=1", false, &[], "", &["piers[=1"], &["piers["]),
     ("--set a[é=1", false, &[], "", &["a[é=1"], &["a[é"]),
     // Aborts on memory before.

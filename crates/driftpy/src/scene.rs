@@ -6,6 +6,7 @@
 //! becomes the scene's text: the lines that errors name refer to that text (`Scene.text`).
 use crate::errors::CoreResultExt;
 use crate::grid::PyGrid;
+use driftcore::scene::OverrideFrom;
 use driftcore::{Error, Scene};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -227,7 +228,11 @@ impl PyScene {
     /// or ``with_override("piers[0].width_m", 2)``; the same as the CLI's ``--set``.
     fn with_override(&self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<Self> {
         let v = to_toml(value, key)?;
-        Ok(self.derived(self.scene.with_override(key, &v.to_string()).py()?))
+        Ok(self.derived(
+            self.scene
+                .with_override_from(key, &v.to_string(), OverrideFrom::Python)
+                .py()?,
+        ))
     }
 
     /// A copy with several overrides applied in order: ``with_overrides({"time.end_s": 60})``.
@@ -236,7 +241,7 @@ impl PyScene {
         for (k, v) in overrides.iter() {
             let key: String = k.extract()?;
             scene = scene
-                .with_override(&key, &to_toml(&v, &key)?.to_string())
+                .with_override_from(&key, &to_toml(&v, &key)?.to_string(), OverrideFrom::Python)
                 .py()?;
         }
         Ok(self.derived(scene))

@@ -155,10 +155,23 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
             ),
         ));
     }
-    for (key, size, n, what) in [
-        ("grid.cells_along", length, s.cells_along, "along"),
-        ("grid.cells_across", s.width_m, s.cells_across, "across"),
+    for (key, size_key, size, n, what) in [
+        ("grid.cells_along", length_key, length, s.cells_along, "along"),
+        ("grid.cells_across", "grid.width_m", s.width_m, s.cells_across, "across"),
     ] {
+        // A channel shorter (narrower) than one smallest cell is the size's fault, whatever
+        // the count.
+        if size <= limits::MIN_CELL_SIZE_M {
+            return Err(Error::arg(
+                size_key,
+                size,
+                &format!(
+                    "a channel {} than {} m (the smallest cell size)",
+                    if what == "along" { "longer" } else { "wider" },
+                    limits::MIN_CELL_SIZE_M
+                ),
+            ));
+        }
         if size / n as f64 <= limits::MIN_CELL_SIZE_M {
             return Err(Error::arg(
                 key,

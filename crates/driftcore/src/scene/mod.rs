@@ -36,16 +36,30 @@ pub struct Scene {
 pub struct Override {
     pub key: String,
     pub value: String,
+    /// Where it was given: messages name it as the user wrote it.
+    pub from: OverrideFrom,
+}
+
+/// Where an override was given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OverrideFrom {
+    /// `--set KEY=VALUE` on the command line (and the sweeps built from it).
+    #[default]
+    CommandLine,
+    /// `Scene.with_override(key, value)` / `Scene.with_overrides({...})` in Python.
+    Python,
 }
 
 impl std::fmt::Display for Override {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "--set {}={}",
+        let (k, v) = (
             crate::error::one_line(&self.key),
-            crate::error::one_line(&self.value)
-        )
+            crate::error::one_line(&self.value),
+        );
+        match self.from {
+            OverrideFrom::CommandLine => write!(f, "--set {k}={v}"),
+            OverrideFrom::Python => write!(f, "Scene.with_override({k:?}, {v})"),
+        }
     }
 }
 
@@ -201,9 +215,20 @@ impl Scene {
     /// used by sweeps and by `--set`. The edit keeps the rest of the text as it is, and error
     /// lines keep referring to the user's own text.
     pub fn with_override(&self, key: &str, value_toml: &str) -> Result<Scene> {
+        self.with_override_from(key, value_toml, OverrideFrom::CommandLine)
+    }
+
+    /// [`Scene::with_override`] given from `from` (named so in messages).
+    pub fn with_override_from(
+        &self,
+        key: &str,
+        value_toml: &str,
+        from: OverrideFrom,
+    ) -> Result<Scene> {
         let o = Override {
             key: key.to_string(),
             value: value_toml.to_string(),
+            from,
         };
         let bad = |allowed: &str| Error::SceneValue {
             file: self.source.clone(),
