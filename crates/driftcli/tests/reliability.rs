@@ -162,6 +162,7 @@ const ROWS: &[Row] = &[
     ("bed slope 1e15", false, &[("slope = 0.01", "slope = 1e15")], "", &[], &["`bed.slope`"]),
     ("bends 1e9", false, &[("kind = \"straight\"\nlength_m = 200.0", "kind = \"meander\"\nbends = 1000000000")], "", &[], &["`grid.bends`"]),
     ("output interval 1e-300", false, &[("interval_s = 1.0", "interval_s = 1e-300")], "", &[], &["`output.interval_s`"]),
+    ("checkpoint interval -1 min", false, &[("interval_s = 1.0", "interval_s = 1.0\ncheckpoint_interval_min = -1.0")], "", &[], &["`output.checkpoint_interval_min` = -1", "(0: a checkpoint after every flow step)"]),
     ("stiffness 1e308", true, &[], "\n[dem]\nnormal_stiffness_n_per_m = 1e308\n", &[], &["`dem.normal_stiffness_n_per_m`"]),
     ("stiffness 1e12 gives too many sub-steps", true, &[("end_s = 2.0", "end_s = 100000.0")], "\n[dem]\nnormal_stiffness_n_per_m = 1e12\n", &[], &["`dem.normal_stiffness_n_per_m`", "sub-steps"]),
     // Numerical failures (exit 3) before.

@@ -210,6 +210,18 @@ pub struct PySimulation {
 }
 
 impl PySimulation {
+    /// The Python object of a core simulation built from `scene`.
+    fn wrap(py: Python<'_>, sim: Simulation, scene: Bound<'_, PyScene>) -> PyResult<Self> {
+        let grid = Py::new(py, PyGrid::new(sim.model.grid.clone(), None))?;
+        Ok(PySimulation {
+            sim,
+            scene: scene.unbind(),
+            grid,
+            fields: FieldCache::default(),
+            derived: DerivedFields::default(),
+        })
+    }
+
     fn changed(&mut self) {
         self.fields = FieldCache::default();
     }
@@ -335,14 +347,19 @@ fn report(cb: &Option<Bound<'_, PyAny>>, p: PyProgress) -> PyResult<bool> {
     Ok(!r.is_instance_of::<PyBool>() || r.is_truthy()?)
 }
 
+/// A Scene, a scene path or a dict as a Scene object.
+fn scene_argument<'py>(py: Python<'py>, scene: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyScene>> {
+    match scene.downcast::<PyScene>() {
+        Ok(s) => Ok(s.clone()),
+        Err(_) => Bound::new(py, PyScene::from_any(scene)?),
+    }
+}
+
 #[pymethods]
 impl PySimulation {
     #[new]
     fn new(py: Python<'_>, scene: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let scene: Bound<'_, PyScene> = match scene.downcast::<PyScene>() {
-            Ok(s) => s.clone(),
-            Err(_) => Bound::new(py, PyScene::from_any(scene)?)?,
-        };
+        let scene = scene_argument(py, scene)?;
         let core_scene = scene.get().scene.clone();
         // Validation and the spin-up, which Ctrl-C stops (KeyboardInterrupt); no Python object
         // is touched meanwhile.
@@ -352,14 +369,7 @@ impl PySimulation {
             |_, _| {},
         )?
         .py()?;
-        let grid = Py::new(py, PyGrid::new(sim.model.grid.clone(), None))?;
-        Ok(PySimulation {
-            sim,
-            scene: scene.unbind(),
-            grid,
-            fields: FieldCache::default(),
-            derived: DerivedFields::default(),
-        })
+        PySimulation::wrap(py, sim, scene)
     }
 
     /// Continues the run whose output is ``path`` (written by ``open_output`` or
@@ -369,26 +379,17 @@ impl PySimulation {
     /// spin-up is run; the output is open when it returns: call ``run()`` and
     /// ``finish_output()`` as for a new run, and the file is bitwise that of a run that was
     /// never stopped (``run(until=t)`` shortens its last step to end at ``t``: a run stopped
-    /// that way continues as a run that also stopped at ``t``). A missing or foreign file, another layout, no checkpoint: OutputError;
-    /// a scene that differs in another key: SceneError naming it; the file is left as it was.
+    /// that way continues as a run that also stopped at ``t``). A missing or foreign file,
+    /// another layout, no checkpoint: OutputError; a scene that differs in another key:
+    /// SceneError naming it; the file is left as it was.
     #[staticmethod]
     fn resume(py: Python<'_>, scene: &Bound<'_, PyAny>, path: PathBuf) -> PyResult<Self> {
-        let scene: Bound<'_, PyScene> = match scene.downcast::<PyScene>() {
-            Ok(s) => s.clone(),
-            Err(_) => Bound::new(py, PyScene::from_any(scene)?)?,
-        };
+        let scene = scene_argument(py, scene)?;
         let core_scene = scene.get().scene.clone();
         let sim = py
             .allow_threads(|| Simulation::resume(core_scene, &path))
             .py()?;
-        let grid = Py::new(py, PyGrid::new(sim.model.grid.clone(), None))?;
-        Ok(PySimulation {
-            sim,
-            scene: scene.unbind(),
-            grid,
-            fields: FieldCache::default(),
-            derived: DerivedFields::default(),
-        })
+        PySimulation::wrap(py, sim, scene)
     }
 
     /// Writes the state now into the open output's checkpoint (``open_output`` and

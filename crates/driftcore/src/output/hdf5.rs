@@ -389,6 +389,27 @@ impl OutputWriter {
             rows: 0,
         };
 
+        let writer = OutputWriter::with_sidecar(
+            path,
+            xmf_path,
+            file,
+            (ni, nj),
+            (flow, logs, diag),
+            (Vec::new(), Vec::new()),
+        );
+        writer.flush_and_sidecar()?;
+        Ok(writer)
+    }
+
+    /// The writer of an open file and its datasets, with the sidecar of its layout.
+    fn with_sidecar(
+        path: &Path,
+        xmf_path: PathBuf,
+        file: h5::File,
+        (ni, nj): (usize, usize),
+        (flow, logs, diag): (FlowSets, Option<LogSets>, DiagSets),
+        (flow_times, log_times): (Vec<f64>, Vec<f64>),
+    ) -> OutputWriter {
         let h5_name = path
             .file_name()
             .and_then(|n| n.to_str())
@@ -401,7 +422,7 @@ impl OutputWriter {
             &field_names,
             logs.as_ref().map(|l| l.n_elements),
         );
-        let writer = OutputWriter {
+        OutputWriter {
             path: path.to_path_buf(),
             xmf_path,
             file,
@@ -411,11 +432,9 @@ impl OutputWriter {
             logs,
             diag,
             sidecar,
-            flow_times: Vec::new(),
-            log_times: Vec::new(),
-        };
-        writer.flush_and_sidecar()?;
-        Ok(writer)
+            flow_times,
+            log_times,
+        }
     }
 
     fn build_logs(path: &Path, file: &h5::File, layout: &LogLayout) -> Result<LogSets> {
@@ -933,31 +952,14 @@ impl OutputWriter {
             .and_then(|a| a.write_scalar(&scene))
             .ctx(path, "writing the attribute scene")?;
 
-        let h5_name = path
-            .file_name()
-            .and_then(|n| n.to_str())
-            .expect("check_path guarantees a UTF-8 file name");
-        let field_names: Vec<&'static str> = FLOW_FIELDS.iter().map(|f| f.0).collect();
-        let sidecar = Sidecar::new(
-            h5_name,
-            ni,
-            nj,
-            &field_names,
-            logs.as_ref().map(|l| l.n_elements),
-        );
-        let writer = OutputWriter {
-            path: path.to_path_buf(),
+        let writer = OutputWriter::with_sidecar(
+            path,
             xmf_path,
             file,
-            ni,
-            nj,
-            flow,
-            logs,
-            diag,
-            sidecar,
-            flow_times,
-            log_times,
-        };
+            (ni, nj),
+            (flow, logs, diag),
+            (flow_times, log_times),
+        );
         writer.flush_and_sidecar()?;
         Ok((writer, rows))
     }
