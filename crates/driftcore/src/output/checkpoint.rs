@@ -136,9 +136,10 @@ pub(crate) fn read_latest(path: &Path) -> Result<Found> {
     const FRESH: &str = "run it again without --resume to start over";
     match std::fs::metadata(path) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(fail(format!(
+            return Err(fail(
                 "does not exist, so there is no run to resume; run without --resume to start it"
-            )))
+                    .into(),
+            ))
         }
         Err(e) => return Err(fail(format!("cannot read the file to resume it: {e}"))),
         Ok(m) if m.is_dir() => return Err(fail("is a directory, not a run file".into())),
