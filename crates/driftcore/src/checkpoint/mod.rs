@@ -492,13 +492,25 @@ pub fn first_difference(old: &str, new: &str) -> Option<(String, String, String)
     let key = keys
         .into_iter()
         .filter(|k| !MAY_CHANGE_ON_RESUME.contains(&k.as_str()))
-        .find(|k| a.get(*k) != b.get(*k))?
+        .find(|k| !same_value(a.get(*k), b.get(*k)))?
         .clone();
     let show = |m: &BTreeMap<String, String>| {
         m.get(&key).cloned().unwrap_or_else(|| "absent".to_string())
     };
     let (old, new) = (show(&a), show(&b));
     Some((key, old, new))
+}
+
+/// Two leaf values alike, a number written as an integer or as a float (`2` and `2.0`)
+/// counting as the same.
+fn same_value(a: Option<&String>, b: Option<&String>) -> bool {
+    match (a, b) {
+        (Some(a), Some(b)) => {
+            a == b
+                || matches!((a.parse::<f64>(), b.parse::<f64>()), (Ok(x), Ok(y)) if x == y)
+        }
+        (a, b) => a == b,
+    }
 }
 
 fn check_same_scene(stored: &str, scene: &Scene, path: &Path) -> Result<()> {
@@ -532,6 +544,8 @@ mod tests {
             first_difference(old, &moved),
             Some(("piers[1].s_m".into(), "2.0".into(), "3.0".into()))
         );
+        let integer = old.replace("s_m = 2.0", "s_m = 2");
+        assert_eq!(first_difference(old, &integer), None);
         let added = format!("{old}[output]\ninterval_s = 5.0\ncheckpoint_interval_min = 1.0\n");
         assert_eq!(
             first_difference(old, &added),
