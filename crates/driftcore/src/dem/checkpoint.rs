@@ -59,10 +59,12 @@ fn fluid(p: &mut Pack, f: &ElemFluid) {
         h,
         xi,
         eta,
+        at,
+        room2,
         cell,
         inside,
     } = *f;
-    for x in [u, v, h, xi, eta] {
+    for x in [u, v, h, xi, eta, at[0], at[1], room2] {
         p.f64(x);
     }
     p.u32(cell);
@@ -75,6 +77,8 @@ fn read_fluid(u: &mut Unpack) -> Result<ElemFluid> {
         h: u.f64()?,
         xi: u.f64()?,
         eta: u.f64()?,
+        at: [u.f64()?, u.f64()?],
+        room2: u.f64()?,
         cell: u.u32()?,
         inside: u.bool()?,
     })
@@ -92,11 +96,12 @@ fn timings(p: &mut Pack, t: &DemTimings) {
         element_substeps,
         free_steps,
         free_element_steps,
+        element_samples,
     } = *t;
     for x in [fluid_s, neighbours_s, contacts_s, bodies_s, other_s, reaction_s] {
         p.f64(x);
     }
-    for x in [substeps, element_substeps, free_steps, free_element_steps] {
+    for x in [substeps, element_substeps, free_steps, free_element_steps, element_samples] {
         p.u64(x);
     }
 }
@@ -112,6 +117,7 @@ fn read_timings(u: &mut Unpack) -> Result<DemTimings> {
         element_substeps: u.u64()?,
         free_steps: u.u64()?,
         free_element_steps: u.u64()?,
+        element_samples: u.u64()?,
     })
 }
 
