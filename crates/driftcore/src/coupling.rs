@@ -372,6 +372,7 @@ mod tests {
             cells_along: 140,
             cells_across: 20,
             distortion,
+            clustering: Default::default(),
             origin_m: [0.0, 0.0],
         };
         Grid::build(&spec, &BedSpec::default(), 9.81).unwrap()

@@ -6,7 +6,8 @@ use crate::flow::{FlowSolver, FlowState};
 use crate::grid::Grid;
 use std::time::Instant;
 
-/// A bridge pier (an oriented rectangle) in world and channel coordinates.
+/// A bridge pier (an oriented rectangle, or one with round ends) in world and channel
+/// coordinates.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pier {
     pub x: f64,
@@ -17,6 +18,10 @@ pub struct Pier {
     pub length_m: f64,
     pub s_m: f64,
     pub n_m: f64,
+    /// How the flow sees it: a drag term, or solid cells with wall faces.
+    pub model: crate::scene::schema::PierModel,
+    /// Plan shape (the resolved model's cells; the logs see the rectangle).
+    pub shape: crate::scene::schema::PierShape,
 }
 
 /// A riparian tree zone and the cells it covers.

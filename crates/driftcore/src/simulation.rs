@@ -704,12 +704,23 @@ pub fn describe(sim: &Simulation) -> String {
         let _ = writeln!(s, "  - {t}");
     }
     let _ = writeln!(s, "piers: {}", m.piers.len());
-    for p in &m.piers {
+    for (p, f) in m.piers.iter().zip(&f.piers) {
+        let model = match p.model {
+            crate::scene::schema::PierModel::Drag => {
+                format!("drag model (C_Db = {})", f.drag_coefficient)
+            }
+            crate::scene::schema::PierModel::Resolved => {
+                "resolved model (solid cells, wall faces)".into()
+            }
+        };
         let _ = writeln!(
             s,
-            "  - at s = {:.1} m, n = {:.1} m (x = {:.2}, y = {:.2}), {} m × {} m",
-            p.s_m, p.n_m, p.x, p.y, p.width_m, p.length_m
+            "  - at s = {:.1} m, n = {:.1} m (x = {:.2}, y = {:.2}), {} m × {} m, {:?}, {model}",
+            p.s_m, p.n_m, p.x, p.y, p.width_m, p.length_m, p.shape
         );
+    }
+    if let Some(solid) = &m.solver.solid {
+        let _ = writeln!(s, "  solid cells of resolved piers: {}", solid.count());
     }
     let _ = writeln!(s, "tree zones: {}", m.trees.len());
     for t in &m.trees {

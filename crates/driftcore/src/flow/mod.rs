@@ -5,15 +5,18 @@
 //! - [`reconstruction`]: MUSCL limiters and the hydrostatic reconstruction;
 //! - [`boundary`]: inflow, outflow and wall conditions;
 //! - [`sources`]: friction, vegetation, piers, eddy viscosity, external momentum;
+//! - [`solid`]: solid cells (resolved piers) and the wall faces around them;
 //! - [`solver`]: stages, CFL, scratch buffers.
 pub mod boundary;
 pub mod reconstruction;
 pub mod riemann;
+pub mod solid;
 pub mod solver;
 pub mod sources;
 pub mod state;
 
 pub use boundary::{Downstream, Hydrograph, InflowDepth, Regime, Upstream};
 pub use reconstruction::Limiter;
+pub use solid::SolidCells;
 pub use solver::{BoundaryVolumes, FlowParams, FlowSolver, Order, SourceWork};
 pub use state::FlowState;

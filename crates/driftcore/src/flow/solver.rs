@@ -42,6 +42,7 @@
 use super::boundary::{inflow_ghost_depth, outflow_ghost, Downstream, InflowDepth, Upstream};
 use super::reconstruction::{hydrostatic, FaceSide, Limiter};
 use super::riemann::{hllc_lanes, lane_group, Lanes, LANES};
+use super::solid::{SolidCells, WallSide};
 use super::sources::turbulence::Stress;
 use super::sources::{apply_implicit_drag, DragTerm, EddyViscosity};
 use super::state::FlowState;
@@ -158,6 +159,8 @@ pub struct FlowSolver {
     /// Drag terms present in the scene (empty: none is evaluated).
     pub drag: Vec<Box<dyn DragTerm>>,
     pub eddy: Option<EddyViscosity>,
+    /// Solid cells of resolved piers ([`super::solid`]); None: every cell holds water.
+    pub solid: Option<SolidCells>,
     pub volumes: BoundaryVolumes,
     /// What the optional terms did ([`SourceWork`]).
     pub work: SourceWork,
@@ -202,6 +205,7 @@ impl FlowSolver {
             downstream,
             drag,
             eddy,
+            solid: None,
             volumes: BoundaryVolumes::default(),
             work: SourceWork::default(),
             scratch,
@@ -440,6 +444,7 @@ impl FlowSolver {
             downstream: &self.downstream,
             drag: &self.drag,
             eddy: self.eddy.as_ref(),
+            solid: self.solid.as_ref(),
             input,
             inv_area,
             base,
@@ -530,6 +535,7 @@ struct StageCtx<'a> {
     downstream: &'a Downstream,
     drag: &'a [Box<dyn DragTerm>],
     eddy: Option<&'a EddyViscosity>,
+    solid: Option<&'a SolidCells>,
     /// The state the stage's fluxes are evaluated on.
     input: &'a FlowState,
     inv_area: &'a [f64],
@@ -794,6 +800,11 @@ impl Block {
         } else {
             out.fill([0.0; 4]);
         }
+        if let Some(solid) = s.solid {
+            for &j in &solid.flat_xi[r] {
+                out[j] = [0.0; 4];
+            }
+        }
     }
 
     /// Eddy stresses of row `r`; returns the row's smallest diffusion limit [s].
@@ -967,6 +978,21 @@ impl Block {
                     east[j + k] = rec;
                 }
             }
+            if let Some(solid) = s.solid {
+                for &(j, wall_side) in &solid.xi_faces[f] {
+                    let (nx, ny, len) = (nx[j], ny[j], len[j]);
+                    east[j] = match wall_side {
+                        WallSide::WaterLow => {
+                            wall::<SECOND>(&side(f - 1, j, true), &cl[j], false, nx, ny, len, g)
+                        }
+                        WallSide::WaterHigh => {
+                            wall::<SECOND>(&side(f, j, false), &cr[j], true, nx, ny, len, g)
+                        }
+                        WallSide::Closed => [0.0; 5],
+                    };
+                    east[j][0] = 0.0;
+                }
+            }
         }
     }
 
@@ -1010,6 +1036,11 @@ impl Block {
             for j in 1..nj.saturating_sub(1) {
                 half_slope_j[j] =
                     limited(s.limiter, &p[j - 1], &p[j], &p[j + 1], dry).map(|x| 0.5 * x);
+            }
+            if let Some(solid) = s.solid {
+                for &j in &solid.flat_eta[r] {
+                    half_slope_j[j] = [0.0; 4];
+                }
             }
         }
         // The side of cell (r, j) towards +η or −η.
@@ -1074,6 +1105,21 @@ impl Block {
                 eta_faces[j + k] = rec;
             }
         }
+        if let Some(solid) = s.solid {
+            for &(j, wall_side) in &solid.eta_faces[r] {
+                let (nx, ny, len) = (nx[j], ny[j], len[j]);
+                eta_faces[j] = match wall_side {
+                    WallSide::WaterLow => {
+                        wall::<SECOND>(&side(j - 1, true), &p[j - 1], false, nx, ny, len, g)
+                    }
+                    WallSide::WaterHigh => {
+                        wall::<SECOND>(&side(j, false), &p[j], true, nx, ny, len, g)
+                    }
+                    WallSide::Closed => [0.0; 5],
+                };
+                eta_faces[j][0] = 0.0;
+            }
+        }
         for j in 0..nj {
             let (w, e, south, north) = (&west[j], &east[j], &eta_faces[j], &eta_faces[j + 1]);
             residual[j] = [
@@ -1135,6 +1181,12 @@ impl Block {
                 hv[j] = 0.5 * (hv[j] + hvn[j]);
             }
             zero_dry(h, hu, hv, dry);
+        }
+        if let Some(solid) = s.solid {
+            // Their faces carry nothing into them; the banks and the eddy stresses may.
+            for &j in &solid.solid_in_row[r] {
+                (h[j], hu[j], hv[j]) = (0.0, 0.0, 0.0);
+            }
         }
         if first_bad.is_none() {
             let vmax = s.max_speed;

@@ -287,6 +287,7 @@ mod tests {
             cells_along: 240,
             cells_across: 20,
             distortion,
+            clustering: Default::default(),
             origin_m: [0.0, 0.0],
         }
     }
@@ -320,6 +321,7 @@ mod tests {
             cells_along: 60,
             cells_across: 10,
             distortion: 0.0,
+            clustering: Default::default(),
             origin_m: [0.0, 0.0],
         };
         let err = Grid::build(&spec, &BedSpec::default(), 9.81).unwrap_err();
@@ -363,6 +365,7 @@ mod tests {
             cells_along: 200,
             cells_across: 8,
             distortion: 0.0,
+            clustering: Default::default(),
             origin_m: [0.0, 0.0],
         };
         let g = Grid::build(&spec, &BedSpec::default(), 9.81).unwrap();

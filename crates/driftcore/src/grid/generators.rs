@@ -1,8 +1,9 @@
 //! Grid generators: straight channel, sine-generated meander, Kinoshita curve, file.
 //!
 //! A generated channel is a centreline (x(s), y(s), θ(s)) with nodes placed at
-//! P(s_i, n_j) = C(s_i) + n_j N(s_i), N = (−sin θ, cos θ) the left normal, s_i uniform along the
-//! centreline and n_j from +W/2 (left bank, j = 0) to −W/2 (right bank, j = nj).
+//! P(s_i, n_j) = C(s_i) + n_j N(s_i), N = (−sin θ, cos θ) the left normal, s_i along the
+//! centreline and n_j from +W/2 (left bank, j = 0) to −W/2 (right bank, j = nj), both uniform
+//! unless the scene clusters them around stations ([`super::stretching`]).
 //!
 //! - sine-generated curve (Langbein & Leopold 1966): θ(s) = θ₀ sin(2πs/λ);
 //! - Kinoshita curve (Kinoshita 1961; Parker et al. 1983):
@@ -15,6 +16,7 @@
 //! `ni nj`; then (ni+1)(nj+1) lines `x y z_b` of the nodes, i-major (for i in 0..=ni, for j in
 //! 0..=nj), i downstream and j from the left to the right bank, in metres. Cell bed elevations
 //! are the mean of their four nodes.
+use super::stretching::Stretching;
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -56,10 +58,19 @@ pub enum GridSpec {
         distortion: f64,
         /// World position of the upstream end of the centreline [m].
         origin_m: [f64; 2],
+        /// Node clustering along s and across n ([`Stretching`]); uniform nodes when absent.
+        clustering: Clustering,
     },
     File {
         path: PathBuf,
     },
+}
+
+/// Node clustering of a generated channel: along the centreline (s) and across it (n).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Clustering {
+    pub along: Option<Stretching>,
+    pub across: Option<Stretching>,
 }
 
 /// The centreline of a generated channel.
@@ -174,6 +185,7 @@ impl GridSpec {
                 cells_across,
                 distortion,
                 origin_m,
+                clustering,
             } => {
                 positive("grid.width_m", *width_m)?;
                 if *cells_along < 1 || *cells_across < 1 {
@@ -240,10 +252,23 @@ impl GridSpec {
                 let length = cl.length();
                 positive("grid.length_m", length)?;
                 let (ni, nj) = (*cells_along, *cells_across);
-                let s_rows: Vec<f64> = (0..=ni).map(|i| length * i as f64 / ni as f64).collect();
-                let n_cols: Vec<f64> = (0..=nj)
-                    .map(|j| width_m * (0.5 - j as f64 / nj as f64))
-                    .collect();
+                let s_rows: Vec<f64> = match &clustering.along {
+                    None => (0..=ni).map(|i| length * i as f64 / ni as f64).collect(),
+                    Some(st) => st.nodes(0.0, length, ni, "grid.cluster_along")?,
+                };
+                let n_cols: Vec<f64> = match &clustering.across {
+                    None => (0..=nj)
+                        .map(|j| width_m * (0.5 - j as f64 / nj as f64))
+                        .collect(),
+                    // Stretched positions increase from the right bank; n_cols runs from the
+                    // left bank (j = 0) to the right.
+                    Some(st) => {
+                        let mut p =
+                            st.nodes(-0.5 * width_m, 0.5 * width_m, nj, "grid.cluster_across")?;
+                        p.reverse();
+                        p
+                    }
+                };
                 let line = cl.trace(&s_rows);
                 let (mut x, mut y) = (
                     vec![0.0; (ni + 1) * (nj + 1)],

@@ -7,6 +7,7 @@
 //! - [`curvilinear`]: the grid itself (nodes, cells, channel coordinates, bed);
 //! - [`metrics`]: areas, face normals × lengths, ξ_x, ξ_y, η_x, η_y, J (computed once);
 //! - [`generators`]: straight channel, sine-generated meander, Kinoshita curve, file;
+//! - [`stretching`]: nodes clustered around stations (fine cells around resolved piers);
 //! - [`bed`]: bed elevation = slope + transverse shape (point bar) + verification features;
 //! - [`locate`]: point → cell and local coordinates, and interpolation of cell fields.
 pub mod bed;
@@ -14,8 +15,9 @@ pub mod curvilinear;
 pub mod generators;
 pub mod locate;
 pub mod metrics;
+pub mod stretching;
 
 pub use bed::{BedFeature, BedSpec, PointBar};
 pub use curvilinear::Grid;
-pub use generators::{Centreline, GridSpec};
+pub use generators::{Centreline, Clustering, GridSpec};
 pub use metrics::Metrics;

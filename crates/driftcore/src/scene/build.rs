@@ -12,7 +12,8 @@ use crate::flow::{
     Upstream,
 };
 use crate::grid::generators::Planform;
-use crate::grid::{BedFeature, BedSpec, Grid, GridSpec, PointBar};
+use crate::grid::stretching::Stretching;
+use crate::grid::{BedFeature, BedSpec, Clustering, Grid, GridSpec, PointBar};
 use crate::model::{Model, Pier, TreeZone};
 
 fn finite_pos(key: &str, v: f64, what: &str) -> Result<f64> {
@@ -71,6 +72,13 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
             flatness: in_range("grid.flatness", s.flatness, -10.0, 10.0, "flatness J_f [-]")?,
         },
         GridKind::File => {
+            if s.cluster_along.is_some() || s.cluster_across.is_some() {
+                return Err(Error::arg(
+                    "grid.cluster_along",
+                    "set",
+                    "absent for kind = \"file\" (the node file places the nodes); clustering is for generated grids",
+                ));
+            }
             let p = s.path.as_ref().ok_or_else(|| {
                 Error::arg(
                     "grid.path",
@@ -171,6 +179,25 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
             ));
         }
     }
+    let stretching = |c: &Option<ClusterSection>| {
+        c.as_ref().map(|c| Stretching {
+            stations_m: c.stations_m.clone(),
+            cell_m: c.cell_m,
+            growth: c.growth,
+            uniform_m: c.uniform_m,
+        })
+    };
+    let clustering = Clustering {
+        along: stretching(&s.cluster_along),
+        across: stretching(&s.cluster_across),
+    };
+    if clustering != Clustering::default() && s.distortion != 0.0 {
+        return Err(Error::arg(
+            "grid.distortion",
+            s.distortion,
+            "0 on a clustered grid (grid.cluster_along / cluster_across): the distortion is a fraction of the uniform cell size",
+        ));
+    }
     Ok(GridSpec::Channel {
         planform,
         straight_in_m: straight_in,
@@ -179,6 +206,7 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
         cells_along: s.cells_along,
         cells_across: s.cells_across,
         distortion: s.distortion,
+        clustering,
         origin_m: [
             in_range(
                 "grid.origin_m",
@@ -744,10 +772,42 @@ fn check_boundary_conditions(
     Ok(())
 }
 
-/// Pier geometry and its drag footprint.
-fn piers(p: &[PierSection], grid: &Grid) -> Result<(Vec<Pier>, Vec<PierFootprint>)> {
+/// Cells of a resolved pier narrower than this are an error: the walls around a one-cell pier
+/// leave its blockage to the staircase of the grid.
+const MIN_RESOLVED_CELLS: f64 = 2.0;
+
+/// The piers of a scene as the flow sees them.
+struct PierBuild {
+    geometry: Vec<Pier>,
+    /// Drag-model piers: their drag per cell.
+    footprints: Vec<PierFootprint>,
+    /// Resolved piers: the solid cells (all false without one).
+    solid: Vec<bool>,
+}
+
+/// Whether the point at `(lx, ly)` in the frame of a pier (x along its axis, from its centre)
+/// is inside its plan shape.
+pub(crate) fn inside_pier(shape: PierShape, width_m: f64, length_m: f64, lx: f64, ly: f64) -> bool {
+    let (hw, hl) = (0.5 * width_m, 0.5 * length_m);
+    if ly.abs() > hw || lx.abs() > hl {
+        return false;
+    }
+    match shape {
+        PierShape::Rectangular => true,
+        PierShape::RoundNosed => {
+            // Semicircles of radius hw at both ends (a round nose and tail).
+            let straight = (hl - hw).max(0.0);
+            let d = lx.abs() - straight;
+            d <= 0.0 || d * d + ly * ly <= hw * hw
+        }
+    }
+}
+
+/// Pier geometry, the drag footprints of drag-model piers and the solid cells of resolved ones.
+fn piers(p: &[PierSection], grid: &Grid) -> Result<PierBuild> {
     let mut out = vec![];
     let mut foot = vec![];
+    let mut solid = vec![false; grid.n_cells()];
     for (k, s) in p.iter().enumerate() {
         let key = |n: &str| format!("piers[{k}].{n}");
         finite(&key("s_m"), s.s_m)?;
@@ -813,12 +873,37 @@ fn piers(p: &[PierSection], grid: &Grid) -> Result<(Vec<Pier>, Vec<PierFootprint
         let c = grid.channel_to_world(s.s_m, s.n_m);
         let t = grid.tangent_at(s.s_m);
         let angle = t[1].atan2(t[0]);
-        if grid.locate(c[0], c[1], usize::MAX).is_none() {
+        let Some((centre_cell, _, _)) = grid.locate(c[0], c[1], usize::MAX) else {
             return Err(Error::arg(
                 &key("n_m"),
                 s.n_m,
                 "a position inside the channel (|n| < half width)",
             ));
+        };
+        if s.shape == PierShape::RoundNosed && s.length_m < s.width_m {
+            return Err(Error::arg(
+                &key("length_m"),
+                s.length_m,
+                &format!(
+                    "a round-nosed pier at least as long as it is wide (width_m = {})",
+                    s.width_m
+                ),
+            ));
+        }
+        out.push(Pier {
+            x: c[0],
+            y: c[1],
+            angle_rad: angle,
+            width_m: s.width_m,
+            length_m: s.length_m,
+            s_m: s.s_m,
+            n_m: s.n_m,
+            model: s.model,
+            shape: s.shape,
+        });
+        if s.model == PierModel::Resolved {
+            resolved_cells(k, s, grid, centre_cell, c, angle, &mut solid)?;
+            continue;
         }
         // Drag split among cells by the share of footprint samples in each.
         let ns = 8;
@@ -851,17 +936,92 @@ fn piers(p: &[PierSection], grid: &Grid) -> Result<(Vec<Pier>, Vec<PierFootprint
                     / grid.metrics.area[cell],
             });
         }
-        out.push(Pier {
-            x: c[0],
-            y: c[1],
-            angle_rad: angle,
-            width_m: s.width_m,
-            length_m: s.length_m,
-            s_m: s.s_m,
-            n_m: s.n_m,
-        });
     }
-    Ok((out, foot))
+    let nj = grid.nj;
+    if let Some(r) = (0..grid.ni).find(|&r| solid[r * nj..(r + 1) * nj].iter().all(|&x| x)) {
+        let k = p
+            .iter()
+            .position(|s| {
+                s.model == PierModel::Resolved
+                    && (s.s_m - 0.5 * (grid.s_rows[r] + grid.s_rows[r + 1])).abs()
+                        <= 0.5 * s.length_m
+            })
+            .unwrap_or(0);
+        return Err(Error::arg(
+            &format!("piers[{k}].s_m"),
+            p[k].s_m,
+            &format!(
+                "resolved piers that leave water a way through: together they close the whole section of cell row {r}"
+            ),
+        ));
+    }
+    Ok(PierBuild {
+        geometry: out,
+        footprints: foot,
+        solid,
+    })
+}
+
+/// Marks the cells of resolved pier `k` (centre cell `centre_cell`, world centre `c`, axis
+/// `angle`) solid: those whose centroid lies in its plan shape. Errors when it spans fewer
+/// than [`MIN_RESOLVED_CELLS`] cells either way, or touches the inflow or outflow row.
+#[allow(clippy::too_many_arguments)]
+fn resolved_cells(
+    k: usize,
+    s: &PierSection,
+    grid: &Grid,
+    centre_cell: usize,
+    c: [f64; 2],
+    angle: f64,
+    solid: &mut [bool],
+) -> Result<()> {
+    let key = |n: &str| format!("piers[{k}].{n}");
+    let (i, j) = (centre_cell / grid.nj, centre_cell % grid.nj);
+    let ds = grid.s_rows[i + 1] - grid.s_rows[i];
+    let dn = grid.n_cols[j] - grid.n_cols[j + 1];
+    for (name, size, cell, way, cluster) in [
+        ("width_m", s.width_m, dn, "across", "grid.cluster_across"),
+        ("length_m", s.length_m, ds, "along", "grid.cluster_along"),
+    ] {
+        let spans = size / cell;
+        if spans < MIN_RESOLVED_CELLS {
+            return Err(Error::arg(
+                &key(name),
+                size,
+                &format!(
+                    "a resolved pier (piers[{k}].model = \"resolved\") spanning at least {MIN_RESOLVED_CELLS} cells {way}; it spans {spans:.2} cells of {cell:.3} m: refine the grid ({cluster} or more cells) or use model = \"drag\""
+                ),
+            ));
+        }
+    }
+    let (ca, sa) = (angle.cos(), angle.sin());
+    let m = &grid.metrics;
+    let mut any = false;
+    for cell in 0..grid.n_cells() {
+        let (dx, dy) = (m.xc[cell] - c[0], m.yc[cell] - c[1]);
+        let (lx, ly) = (dx * ca + dy * sa, -dx * sa + dy * ca);
+        if inside_pier(s.shape, s.width_m, s.length_m, lx, ly) {
+            let row = cell / grid.nj;
+            if row == 0 || row + 1 == grid.ni {
+                return Err(Error::arg(
+                    &key("s_m"),
+                    s.s_m,
+                    &format!(
+                        "a resolved pier clear of the inflow and outflow cells: its cells must lie within s = {:.3} .. {:.3} m",
+                        grid.s_rows[1],
+                        grid.s_rows[grid.ni - 1]
+                    ),
+                ));
+            }
+            solid[cell] = true;
+            any = true;
+        }
+    }
+    debug_assert!(
+        any,
+        "a pier of at least two cells each way covers a centroid"
+    );
+    Ok(())
 }
 
 fn trees(t: &[TreeSection], grid: &Grid) -> Result<(Vec<TreeZone>, Vec<VegetationZone>)> {
@@ -1397,7 +1557,12 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
         });
     }
     let (up, down) = boundaries(&f.boundaries, &bed, manning_n)?;
-    let (pier_geometry, footprints) = piers(&f.piers, &grid)?;
+    let PierBuild {
+        geometry: pier_geometry,
+        footprints,
+        solid,
+    } = piers(&f.piers, &grid)?;
+    let solid = crate::flow::SolidCells::new(grid.ni, grid.nj, solid);
     let (tree_zones, veg) = trees(&f.trees, &grid)?;
     let mut drag: Vec<Box<dyn DragTerm>> = vec![];
     let n_cells = vec![manning_n; grid.n_cells()];
@@ -1426,7 +1591,7 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
             Some(EddyViscosity::new(e.alpha, &n_cells, params.g, &grid))
         }
     };
-    let state = initial_state(
+    let mut state = initial_state(
         &f.initial,
         &grid,
         &up,
@@ -1435,6 +1600,11 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
         params.g,
         params.max_speed,
     )?;
+    if let Some(solid) = &solid {
+        for (c, _) in solid.solid.iter().enumerate().filter(|(_, &x)| x) {
+            (state.h[c], state.hu[c], state.hv[c]) = (0.0, 0.0, 0.0);
+        }
+    }
     let mut up = up;
     check_boundary_conditions(
         &f.boundaries,
@@ -1462,7 +1632,8 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
         )?),
         None => None,
     };
-    let solver = FlowSolver::new(&grid, params, up, down, drag, eddy);
+    let mut solver = FlowSolver::new(&grid, params, up, down, drag, eddy);
+    solver.solid = solid;
     Ok(Model::new(
         grid,
         state,

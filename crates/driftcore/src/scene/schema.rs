@@ -189,6 +189,34 @@ pub struct GridSection {
     pub origin_m: [f64; 2],
     /// `file`: path of the node file, relative to the scene file.
     pub path: Option<String>,
+    /// Nodes clustered along the centreline around stations s [m] (generated grids); uniform
+    /// when absent.
+    pub cluster_along: Option<ClusterSection>,
+    /// Nodes clustered across the channel around stations n [m] (+ = left bank); uniform when
+    /// absent.
+    pub cluster_across: Option<ClusterSection>,
+}
+
+/// `[grid.cluster_along]` / `[grid.cluster_across]`: fine cells around stations, growing by a
+/// smooth ratio away from them; the cell count stays `cells_along` / `cells_across`
+/// (`grid::stretching`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClusterSection {
+    /// Stations where the cells are finest [m]: s along the centreline, or n across.
+    pub stations_m: Vec<f64>,
+    /// Cell size at the stations [m].
+    pub cell_m: f64,
+    /// Ratio of neighbouring cell sizes away from the fine zones [-]; 1.1 (a smooth grid keeps
+    /// the second-order scheme second order).
+    #[serde(default = "d_growth")]
+    pub growth: f64,
+    /// Half-width of the zone of uniform fine cells around each station [m]; 0.
+    #[serde(default)]
+    pub uniform_m: f64,
+}
+fn d_growth() -> f64 {
+    1.1
 }
 
 /// `[bed]`: slope, point bar, features.
@@ -454,9 +482,38 @@ pub struct PierSection {
     /// Length along the flow [m]; 1.
     #[serde(default = "d_one")]
     pub length_m: f64,
-    /// Drag coefficient C_Db [-]; 1.2 (a square-nosed pier).
+    /// Drag coefficient C_Db [-] of the drag model; 1.2 (the paper's piers). Bridge hydraulics
+    /// uses 2.0 for a square nose and 1.33 for a round nose (HEC-RAS).
     #[serde(default = "d_pier_cd")]
     pub drag_coefficient: f64,
+    /// How the flow sees the pier: "drag" (eq. 19–20, a drag term in the cells it covers; the
+    /// paper's, for grids coarser than the pier) or "resolved" (its cells solid, slip walls on
+    /// its faces; needs a grid on which it spans at least two cells each way); "drag".
+    #[serde(default)]
+    pub model: PierModel,
+    /// Plan shape: "rectangular" or "round_nosed" (semicircular nose and tail of diameter
+    /// width_m); "rectangular". The resolved model cuts the cells by it; the drag model and
+    /// the logs see the pier's rectangle.
+    #[serde(default)]
+    pub shape: PierShape,
+}
+
+/// `piers[k].model`.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PierModel {
+    #[default]
+    Drag,
+    Resolved,
+}
+
+/// `piers[k].shape`.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PierShape {
+    #[default]
+    Rectangular,
+    RoundNosed,
 }
 
 /// `[[trees]]`: a vegetated zone between s_from..s_to and n_from..n_to [m].
