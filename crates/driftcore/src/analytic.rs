@@ -19,6 +19,7 @@
 //!   bad case shows up as a NaN error norm instead of aborting a verify run.
 //!   Only [`norms`] panics, on mismatched slice lengths (a programming error).
 
+mod bridge;
 mod bump;
 mod channel;
 mod dam_break;
@@ -26,6 +27,7 @@ mod macdonald;
 mod step;
 mod thacker;
 
+pub use bridge::{momentum_cd, momentum_upstream_depth, yarnell_afflux, yarnell_k};
 pub use bump::{
     bernoulli_depth, bump_bed, specific_energy, subcritical_bump, transcritical_bump_jump_position,
     transcritical_bump_shock, FlowBranch, TranscriticalBump, BUMP_CHANNEL_LENGTH_M,
