@@ -58,6 +58,17 @@ impl Stretching {
         phi
     }
 
+    fn samples(&self, lo: f64, hi: f64) -> usize {
+        ((SAMPLES_PER_FINE_CELL * (hi - lo) / self.cell_m).ceil() as usize).max(MIN_SAMPLES)
+    }
+
+    /// The fewest cells over [lo, hi] that hold the fine zones and their growth: Φ with no
+    /// cap on the far spacing (the widest that can matter is the whole length).
+    pub fn least_cells(&self, lo: f64, hi: f64) -> f64 {
+        let m = self.samples(lo, hi);
+        *self.phi(lo, hi, m, hi - lo).last().expect("m ≥ 1 samples")
+    }
+
     /// `cells + 1` node positions from `lo` to `hi`, increasing. `key` names the scene table in
     /// errors (`grid.cluster_along`).
     pub fn nodes(&self, lo: f64, hi: f64, cells: usize, key: &str) -> Result<Vec<f64>> {
@@ -103,12 +114,10 @@ impl Stretching {
                 &format!("a half-width [m] ≥ 0 of the fine zone, at most {length:.3} m"),
             ));
         }
-        let m = ((SAMPLES_PER_FINE_CELL * length / self.cell_m).ceil() as usize).max(MIN_SAMPLES);
+        let m = self.samples(lo, hi);
         let total = |far: f64| *self.phi(lo, hi, m, far).last().expect("m ≥ 1 samples");
         let n = cells as f64;
-        // The widest far spacing that can matter is the whole length: the fine zones and their
-        // growth alone must fit in the cells.
-        let least = total(length);
+        let least = self.least_cells(lo, hi);
         if least > n {
             return Err(Error::arg(
                 &k("cell_m"),

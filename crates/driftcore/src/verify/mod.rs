@@ -19,6 +19,7 @@
 pub mod coupled;
 pub mod dem;
 pub mod flow;
+pub mod piers;
 
 use crate::error::{Error, Result};
 use std::fmt::Write as _;

@@ -1,0 +1,354 @@
+//! Pier afflux: both pier models against the bridge-hydraulics methods ([`crate::analytic`]'s
+//! Yarnell and momentum afflux).
+//!
+//! The set-up is one pier of a row: by symmetry, a row of piers at spacing b is one pier in the
+//! middle of a channel of width b between slip walls (the planes half-way between piers). The
+//! channel is flat and frictionless (the methods leave friction out), b = 4 m, the downstream
+//! depth y₃ = 1 m held by a stage at the outlet; the discharge gives the downstream Froude
+//! number Fr₃ = V₃/√(g y₃) and the pier width w = α b the blockage α. The pier is 4 w long
+//! (Yarnell's piers had a length of four widths), its nose 3 b below the inlet, and the outlet
+//! 6 b below its tail.
+//!
+//! Measured: y₁, the mean depth (weighted by cell width) of the cell row one spacing b upstream
+//! of the nose, and y₃ of the row one spacing above the outlet; afflux y₁ − y₃. Both averaged
+//! over the last [`AVERAGE_SPANS`] transit times of the run (a resolved wake may shed).
+//!
+//! Grids: the drag model on the paper's cell shape (4 cells across a spacing, cells twice as
+//! long as wide, so the pier sits inside one cell as in the paper); the resolved model on a
+//! grid clustered around the pier with `cells_across_pier` cells across its width and cells
+//! 1.5 times as long as wide around it, growing by 1.1 away from it.
+use crate::analytic::{momentum_cd, momentum_upstream_depth, yarnell_afflux, yarnell_k};
+use crate::error::Result;
+use crate::grid::stretching::Stretching;
+use crate::scene::schema::{PierModel, PierShape};
+use crate::{Scene, Simulation};
+
+/// Downstream depth y₃ [m] and pier spacing b [m] of every case.
+pub const DEPTH_M: f64 = 1.0;
+pub const SPACING_M: f64 = 4.0;
+const G: f64 = 9.81;
+/// Time of the spin-up and of the averaging window, in transit times L / √(g y₃).
+const SPINUP_SPANS: f64 = 8.0;
+const AVERAGE_SPANS: f64 = 1.0;
+
+/// One afflux case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AffluxCase {
+    /// Downstream Froude number Fr₃ [-].
+    pub froude: f64,
+    /// Pier width over spacing α [-].
+    pub blockage: f64,
+    pub shape: PierShape,
+    pub model: PierModel,
+    /// Resolved model: cells across the pier width.
+    pub cells_across_pier: usize,
+}
+
+/// What a case measured, with the two references.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AffluxResult {
+    pub case: AffluxCase,
+    pub cells: usize,
+    pub steps: u64,
+    /// Largest |∂h/∂t| at the end of the spin-up [m/s] (how steady the flow was).
+    pub spinup_dhdt_ms: f64,
+    /// Blockage of the solid cells of the resolved pier (their width in the pier's middle row
+    /// over b); the nominal α for the drag model.
+    pub blockage_cells: f64,
+    pub y1_m: f64,
+    pub y3_m: f64,
+    /// Measured afflux y₁ − y₃ [m].
+    pub afflux_m: f64,
+    /// Yarnell's afflux [m] for the nominal α and V₃, y₃.
+    pub yarnell_m: f64,
+    /// Momentum-method afflux [m] for the nominal α and the HEC-RAS C_D of the shape.
+    pub momentum_m: f64,
+}
+
+impl AffluxCase {
+    fn width_m(&self) -> f64 {
+        self.blockage * SPACING_M
+    }
+    fn length_m(&self) -> f64 {
+        4.0 * self.width_m()
+    }
+    /// (pier centre s, channel length) [m].
+    fn layout(&self) -> (f64, f64) {
+        let up = 3.0 * SPACING_M;
+        let centre = up + 0.5 * self.length_m();
+        (centre, up + self.length_m() + 6.0 * SPACING_M)
+    }
+    /// Unit discharge q = V₃ y₃ [m²/s].
+    pub fn unit_discharge(&self) -> f64 {
+        self.froude * (G * DEPTH_M).sqrt() * DEPTH_M
+    }
+
+    /// The case's scene.
+    pub fn scene_text(&self) -> String {
+        let (s_p, length) = self.layout();
+        let (w, lp) = (self.width_m(), self.length_m());
+        let q = self.unit_discharge();
+        let transit = length / (G * DEPTH_M).sqrt();
+        let shape = match self.shape {
+            PierShape::Rectangular => "rectangular",
+            PierShape::RoundNosed => "round_nosed",
+        };
+        let (model, cd) = match self.model {
+            PierModel::Drag => ("drag", momentum_cd(self.shape)),
+            PierModel::Resolved => ("resolved", momentum_cd(self.shape)),
+        };
+        let grid = match self.model {
+            PierModel::Drag => {
+                let across = 4;
+                let cell = SPACING_M / across as f64;
+                format!(
+                    "cells_along = {}\ncells_across = {across}\n",
+                    (length / (2.0 * cell)).round() as usize
+                )
+            }
+            PierModel::Resolved => {
+                let dn = w / self.cells_across_pier as f64;
+                let ds = 1.5 * dn;
+                let across = Stretching {
+                    stations_m: vec![0.0],
+                    cell_m: dn,
+                    growth: 1.1,
+                    // The fine zone is the pier: its sides fall on nodes.
+                    uniform_m: 0.5 * w,
+                };
+                let along = Stretching {
+                    stations_m: vec![s_p],
+                    cell_m: ds,
+                    growth: 1.1,
+                    uniform_m: 0.5 * lp + w,
+                };
+                // Enough cells for the fine zones and their growth, and a quarter more for the
+                // rest; where that is as many as a uniform grid of fine cells, the uniform grid.
+                let table = |key: &str, st: &Stretching, size: f64| {
+                    let least = (1.25 * st.least_cells(0.0, size)).ceil() as usize + 4;
+                    let uniform = (size / st.cell_m).ceil() as usize;
+                    if least + 2 >= uniform {
+                        (uniform, String::new())
+                    } else {
+                        (
+                            least,
+                            format!(
+                                "[grid.{key}]\nstations_m = [{}]\ncell_m = {}\nuniform_m = {}\n",
+                                st.stations_m[0], st.cell_m, st.uniform_m
+                            ),
+                        )
+                    }
+                };
+                let across_local = Stretching {
+                    stations_m: vec![0.5 * SPACING_M],
+                    ..across.clone()
+                };
+                let (nj, _) = table("cluster_across", &across_local, SPACING_M);
+                let (nj, t_across) = if nj == (SPACING_M / dn).ceil() as usize {
+                    (nj, String::new())
+                } else {
+                    // An even count keeps a node on the pier's axis.
+                    (nj + nj % 2, table("cluster_across", &across, SPACING_M).1)
+                };
+                let (ni, t_along) = table("cluster_along", &along, length);
+                format!("cells_along = {ni}\ncells_across = {nj}\n{t_along}{t_across}")
+            }
+        };
+        format!(
+            r#"title = "pier afflux: Fr3 = {fr}, blockage {alpha}, {shape}, {model}"
+[grid]
+kind = "straight"
+length_m = {length}
+width_m = {SPACING_M}
+{grid}
+[flow]
+manning_n = 0.0
+[initial]
+kind = "depth"
+depth_m = {DEPTH_M}
+velocity_ms = [{v3}, 0.0]
+spinup_s = {spin}
+spinup_tolerance_ms = 1e-7
+[boundaries.upstream]
+kind = "discharge"
+discharge_m3s = {qq}
+[boundaries.downstream]
+kind = "stage"
+level_m = {DEPTH_M}
+[time]
+end_s = {avg}
+[output]
+backwater_reference = false
+[[piers]]
+s_m = {s_p}
+n_m = 0.0
+width_m = {w}
+length_m = {lp}
+drag_coefficient = {cd}
+model = "{model}"
+shape = "{shape}"
+"#,
+            fr = self.froude,
+            alpha = self.blockage,
+            v3 = q / DEPTH_M,
+            spin = SPINUP_SPANS * transit,
+            qq = q * SPACING_M,
+            avg = AVERAGE_SPANS * transit,
+        )
+    }
+
+    /// Runs the case: spin-up, then the averaging window.
+    pub fn run(&self) -> Result<AffluxResult> {
+        let text = self.scene_text();
+        let scene = Scene::from_toml(&text, "<pier afflux>", std::path::Path::new("."))?;
+        let mut sim = Simulation::new(scene)?;
+        let spinup = sim.spinup;
+        let (s_p, length) = self.layout();
+        let m = &mut sim.model;
+        let g = &m.grid;
+        let row_of = |s: f64| g.s_rows.partition_point(|&x| x <= s).clamp(1, g.ni) - 1;
+        let (r1, r3) = (
+            row_of(s_p - 0.5 * self.length_m() - SPACING_M),
+            row_of(length - SPACING_M),
+        );
+        let nj = g.nj;
+        let widths: Vec<f64> = (0..nj).map(|j| g.n_cols[j] - g.n_cols[j + 1]).collect();
+        let blockage_cells = match &m.solver.solid {
+            None => self.blockage,
+            Some(solid) => {
+                let r = row_of(s_p);
+                (0..nj)
+                    .filter(|&j| solid.solid[r * nj + j])
+                    .map(|j| widths[j])
+                    .sum::<f64>()
+                    / SPACING_M
+            }
+        };
+        let mean_depth = |h: &[f64], r: usize| {
+            (0..nj).map(|j| h[r * nj + j] * widths[j]).sum::<f64>() / SPACING_M
+        };
+        let end = sim.end_s;
+        let (mut t, mut y1, mut y3) = (0.0, 0.0, 0.0);
+        let mut steps = sim.spinup.map_or(0, |s| s.steps as u64);
+        while t < end {
+            let dt = m.stable_dt().min(end - t);
+            m.step_flow(dt)?;
+            t += dt;
+            steps += 1;
+            y1 += dt * mean_depth(&m.state.h, r1);
+            y3 += dt * mean_depth(&m.state.h, r3);
+        }
+        let (y1, y3) = (y1 / t, y3 / t);
+        let q = self.unit_discharge();
+        let v3 = q / DEPTH_M;
+        Ok(AffluxResult {
+            case: *self,
+            cells: m.grid.n_cells(),
+            steps,
+            spinup_dhdt_ms: spinup.map_or(f64::NAN, |s| s.max_dhdt_ms),
+            blockage_cells,
+            y1_m: y1,
+            y3_m: y3,
+            afflux_m: y1 - y3,
+            yarnell_m: yarnell_afflux(yarnell_k(self.shape), self.blockage, v3, DEPTH_M, G),
+            momentum_m: momentum_upstream_depth(
+                q,
+                DEPTH_M,
+                self.blockage,
+                momentum_cd(self.shape),
+                G,
+            ) - DEPTH_M,
+        })
+    }
+}
+
+/// The CSV header of [`AffluxResult::csv_row`].
+pub const CSV_HEADER: &str = "froude,blockage,shape,model,cells_across_pier,cells,steps,spinup_dhdt_ms,blockage_cells,y1_m,y3_m,afflux_m,yarnell_m,momentum_m,afflux_over_momentum,afflux_over_yarnell";
+
+impl AffluxResult {
+    pub fn csv_row(&self) -> String {
+        let c = &self.case;
+        format!(
+            "{},{},{:?},{:?},{},{},{},{:.1e},{:.4},{:.6},{:.6},{:.6},{:.6},{:.6},{:.3},{:.3}",
+            c.froude,
+            c.blockage,
+            c.shape,
+            c.model,
+            c.cells_across_pier,
+            self.cells,
+            self.steps,
+            self.spinup_dhdt_ms,
+            self.blockage_cells,
+            self.y1_m,
+            self.y3_m,
+            self.afflux_m,
+            self.yarnell_m,
+            self.momentum_m,
+            self.afflux_m / self.momentum_m,
+            self.afflux_m / self.yarnell_m
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tables of docs/piers.md, behind DRIFTWOOD_PIER_TABLE = table, round or convergence
+    /// (minutes each): `DRIFTWOOD_PIER_TABLE=table cargo test --release -p driftcore --lib
+    /// pier_afflux_table -- --nocapture`.
+    #[test]
+    fn pier_afflux_table() {
+        let Ok(which) = std::env::var("DRIFTWOOD_PIER_TABLE") else {
+            return;
+        };
+        println!("{CSV_HEADER}");
+        let case = |froude, blockage, shape, model, n| AffluxCase {
+            froude,
+            blockage,
+            shape,
+            model,
+            cells_across_pier: n,
+        };
+        let (rect, round) = (PierShape::Rectangular, PierShape::RoundNosed);
+        let (drag, resolved) = (PierModel::Drag, PierModel::Resolved);
+        let mut cases = vec![];
+        match which.as_str() {
+            // Rectangular piers over the Froude numbers and blockages, both models.
+            "table" => {
+                for froude in [0.2, 0.35, 0.5, 0.7] {
+                    for blockage in [0.05, 0.1, 0.15, 0.25] {
+                        cases.push(case(froude, blockage, rect, drag, 0));
+                        cases.push(case(froude, blockage, rect, resolved, 4));
+                    }
+                }
+            }
+            // Round-nosed piers at Fr₃ = 0.5.
+            "round" => {
+                for blockage in [0.05, 0.1, 0.15, 0.25] {
+                    cases.push(case(0.5, blockage, round, drag, 0));
+                    cases.push(case(0.5, blockage, round, resolved, 4));
+                }
+            }
+            // Grid convergence of the resolved model at Fr₃ = 0.5, α = 0.15.
+            "convergence" => {
+                for n in [2, 4, 8, 16] {
+                    cases.push(case(0.5, 0.15, rect, resolved, n));
+                }
+            }
+            // One case: froude,blockage,cells across the pier (0: the drag model).
+            other => {
+                let v: Vec<f64> = other.split(',').map(|x| x.parse().unwrap()).collect();
+                let model = if v[2] == 0.0 { drag } else { resolved };
+                cases.push(case(v[0], v[1], rect, model, v[2] as usize));
+            }
+        }
+        for c in cases {
+            let t = std::time::Instant::now();
+            match c.run() {
+                Ok(r) => println!("{},{:.1}", r.csv_row(), t.elapsed().as_secs_f64()),
+                Err(e) => println!("{c:?}: {e}"),
+            }
+        }
+    }
+}
