@@ -182,6 +182,9 @@ const ROWS: &[Row] = &[
     ("hydrograph row with 3 numbers", false, &[("discharge_m3s = 20.0", "hydrograph = [[0, 10], [10, 9, 8]]")], "", &[], &["boundaries.upstream.hydrograph", "row 2"]),
     ("overlapping piers", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 0.0\n[[piers]]\ns_m = 100.5\nn_m = 0.5\n", &[], &["`piers[1].s_m`", "piers[0]"]),
     ("pier wider than the channel", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 0.0\nwidth_m = 25.0\n", &[], &["`piers[0].width_m`"]),
+    ("resolved pier narrower than two cells", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 0.0\nmodel = \"resolved\"\n", &[], &["`piers[0].width_m`", "spans 0.20 cells"]),
+    ("pier model misspelt", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 0.0\nmodel = \"solid\"\n", &[], &["solid", "`drag`", "`resolved`"]),
+    ("round-nosed pier shorter than wide", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 0.0\nwidth_m = 2.0\nshape = \"round_nosed\"\n", &[], &["`piers[0].length_m`", "round-nosed"]),
     ("dry depth 1e308", false, &[("manning_n = 0.04", "manning_n = 0.04\ndry_depth_m = 1e308")], "", &[], &["`flow.dry_depth_m`"]),
     (
         "an end time that needs 1e9 flow steps",

@@ -278,6 +278,12 @@ impl Model {
             }
         )];
         t.extend(self.solver.drag.iter().map(|d| d.name().to_string()));
+        if let Some(solid) = &self.solver.solid {
+            t.push(format!(
+                "resolved piers: {} solid cells, slip walls on their faces",
+                solid.count()
+            ));
+        }
         if self.solver.eddy.is_some() {
             t.push("eddy viscosity (eq. 21)".into());
         }

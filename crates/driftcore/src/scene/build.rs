@@ -984,7 +984,9 @@ fn resolved_cells(
         ("length_m", s.length_m, ds, "along", "grid.cluster_along"),
     ] {
         let spans = size / cell;
-        if spans < MIN_RESOLVED_CELLS {
+        // Within 0.1 % of two cells is two: the node positions of a stretched grid fitted to the
+        // pier are exact to a small fraction of a sample of Φ (grid::stretching).
+        if spans < MIN_RESOLVED_CELLS * (1.0 - 1e-3) {
             return Err(Error::arg(
                 &key(name),
                 size,

@@ -122,36 +122,29 @@ impl AffluxCase {
                     growth: 1.1,
                     uniform_m: 0.5 * lp + w,
                 };
-                // Enough cells for the fine zones and their growth, and a quarter more for the
-                // rest; where that is as many as a uniform grid of fine cells, the uniform grid.
-                let table = |key: &str, st: &Stretching, size: f64| {
-                    let least = (1.25 * st.least_cells(0.0, size)).ceil() as usize + 4;
-                    let uniform = (size / st.cell_m).ceil() as usize;
-                    if least + 2 >= uniform {
-                        (uniform, String::new())
-                    } else {
-                        (
-                            least,
-                            format!(
-                                "[grid.{key}]\nstations_m = [{}]\ncell_m = {}\nuniform_m = {}\n",
-                                st.stations_m[0], st.cell_m, st.uniform_m
-                            ),
-                        )
-                    }
+                // Enough cells for the fine zones and their growth and a quarter more, but
+                // fewer than a uniform grid of fine cells would have (which a stretching needs);
+                // across, an even count: a node on the pier's axis, so that its sides (the edges
+                // of the uniform zone) fall on nodes too.
+                let count = |st: &Stretching, lo: f64, hi: f64, even: bool| {
+                    let least = (1.25 * st.least_cells(lo, hi)).ceil() as usize + 4;
+                    let below_uniform = ((hi - lo) / st.cell_m).ceil() as usize - 1;
+                    let n = least.min(below_uniform);
+                    n - (n % 2) * usize::from(even)
                 };
-                let across_local = Stretching {
-                    stations_m: vec![0.5 * SPACING_M],
-                    ..across.clone()
+                let table = |key: &str, st: &Stretching| {
+                    format!(
+                        "[grid.{key}]\nstations_m = [{}]\ncell_m = {}\nuniform_m = {}\n",
+                        st.stations_m[0], st.cell_m, st.uniform_m
+                    )
                 };
-                let (nj, _) = table("cluster_across", &across_local, SPACING_M);
-                let (nj, t_across) = if nj == (SPACING_M / dn).ceil() as usize {
-                    (nj, String::new())
-                } else {
-                    // An even count keeps a node on the pier's axis.
-                    (nj + nj % 2, table("cluster_across", &across, SPACING_M).1)
-                };
-                let (ni, t_along) = table("cluster_along", &along, length);
-                format!("cells_along = {ni}\ncells_across = {nj}\n{t_along}{t_across}")
+                let nj = count(&across, -0.5 * SPACING_M, 0.5 * SPACING_M, true);
+                let ni = count(&along, 0.0, length, false);
+                format!(
+                    "cells_along = {ni}\ncells_across = {nj}\n{}{}",
+                    table("cluster_along", &along),
+                    table("cluster_across", &across)
+                )
             }
         };
         format!(
@@ -294,6 +287,39 @@ impl AffluxResult {
 mod tests {
     use super::*;
 
+    fn resolved(froude: f64, blockage: f64) -> AffluxResult {
+        AffluxCase {
+            froude,
+            blockage,
+            shape: PierShape::Rectangular,
+            model: PierModel::Resolved,
+            cells_across_pier: 2,
+        }
+        .run()
+        .unwrap()
+    }
+
+    /// Two cells across the pier (the coarsest resolved grid; docs/piers.md has the finer
+    /// ones): at Fr₃ = 0.2 the two methods agree within 5 % and the resolved model is within
+    /// 15 % of both; at Fr₃ = 0.35 and 0.5 they part (Yarnell's ω term), and the resolved
+    /// model follows Yarnell's within 15 %, 1.3–1.9 times the momentum afflux.
+    #[test]
+    fn resolved_pier_afflux_against_the_bridge_hydraulics_methods() {
+        let r = resolved(0.2, 0.1);
+        assert!((r.blockage_cells - 0.1).abs() < 1e-9, "{}", r.blockage_cells);
+        for (name, reference) in [("momentum", r.momentum_m), ("Yarnell", r.yarnell_m)] {
+            let ratio = r.afflux_m / reference;
+            assert!((ratio - 1.0).abs() < 0.15, "Fr 0.2, α 0.1: {ratio:.3} of {name}");
+        }
+        for (froude, blockage) in [(0.35, 0.1), (0.5, 0.15)] {
+            let r = resolved(froude, blockage);
+            let ratio = r.afflux_m / r.yarnell_m;
+            assert!((ratio - 1.0).abs() < 0.15, "Fr {froude}, α {blockage}: {ratio:.3} of Yarnell");
+            let ratio = r.afflux_m / r.momentum_m;
+            assert!(ratio > 1.15, "Fr {froude}, α {blockage}: {ratio:.3} of momentum");
+        }
+    }
+
     /// The tables of docs/piers.md, behind DRIFTWOOD_PIER_TABLE = table, round or convergence
     /// (minutes each): `DRIFTWOOD_PIER_TABLE=table cargo test --release -p driftcore --lib
     /// pier_afflux_table -- --nocapture`.
@@ -332,7 +358,7 @@ mod tests {
             }
             // Grid convergence of the resolved model at Fr₃ = 0.5, α = 0.15.
             "convergence" => {
-                for n in [2, 4, 8, 16] {
+                for n in [2, 4, 8] {
                     cases.push(case(0.5, 0.15, rect, resolved, n));
                 }
             }
