@@ -71,7 +71,10 @@ mod tests {
         let d = yarnell_afflux(1.25, 0.1, 2.0, 2.0, 9.81);
         let head = 4.0 / 19.62;
         let expect = 2.0 * 1.25 * (1.25 + 10.0 * head / 2.0 - 0.6) * 0.1015 * head;
-        assert!((d - expect).abs() < 1e-15 && (d - 0.08640).abs() < 1e-4, "{d}");
+        assert!(
+            (d - expect).abs() < 1e-15 && (d - 0.08640).abs() < 1e-4,
+            "{d}"
+        );
     }
 
     #[test]

@@ -188,7 +188,10 @@ mod tests {
         // Spacing linear in distance gives each cell r times its neighbour to O((r − 1)²).
         assert!(ratio < 1.1 * 1.01, "largest ratio {ratio}");
         let far = ds.iter().copied().fold(0.0, f64::max);
-        assert!(far > 0.6, "the far cells coarser than uniform (0.5 m): {far}");
+        assert!(
+            far > 0.6,
+            "the far cells coarser than uniform (0.5 m): {far}"
+        );
     }
 
     #[test]
