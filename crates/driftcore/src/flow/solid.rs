@@ -209,6 +209,25 @@ shape = "round_nosed"
     }
 
     #[test]
+    fn check_says_which_model_each_pier_uses() {
+        let text = LAKE.replacen("model = \"resolved\"", "model = \"drag\"", 1);
+        let scene = Scene::from_toml(&text, "<lake piers>", std::path::Path::new(".")).unwrap();
+        let sim = Simulation::new(scene).unwrap();
+        let d = crate::simulation::describe(&sim);
+        let pier_lines: Vec<&str> = d.lines().filter(|l| l.contains("m × ")).collect();
+        assert_eq!(pier_lines.len(), 2, "{d}");
+        assert!(
+            pier_lines[0].contains("Rectangular, drag model (C_Db = 1.2)"),
+            "{d}"
+        );
+        assert!(pier_lines[1].contains("RoundNosed, resolved model"), "{d}");
+        assert!(
+            d.contains("resolved piers: ") && d.contains("pier drag"),
+            "{d}"
+        );
+    }
+
+    #[test]
     fn a_resolved_pier_narrower_than_two_cells_is_an_error_saying_how_many_it_spans() {
         let text = LAKE.replace("n_m = 2.0\n", "n_m = 2.0\nwidth_m = 0.2\n");
         let scene = Scene::from_toml(&text, "<lake piers>", std::path::Path::new(".")).unwrap();
