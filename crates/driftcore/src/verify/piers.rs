@@ -339,14 +339,14 @@ mod tests {
         }
     }
 
-    /// The tables of docs/piers.md, behind DRIFTWOOD_PIER_TABLE = table, round or convergence
-    /// (minutes each): `DRIFTWOOD_PIER_TABLE=table cargo test --release -p driftcore --lib
-    /// pier_afflux_table -- --nocapture`.
+    /// The tables of docs/piers.md (minutes each; it prints and asserts nothing, so it is not
+    /// part of the suite): `DRIFTWOOD_PIER_TABLE=table cargo test --release -p driftcore --lib
+    /// pier_afflux_table -- --ignored --nocapture`, or `=round`, `=convergence`, or one case
+    /// `=froude,blockage,cells`.
     #[test]
+    #[ignore = "prints the afflux tables of docs/piers.md; minutes"]
     fn pier_afflux_table() {
-        let Ok(which) = std::env::var("DRIFTWOOD_PIER_TABLE") else {
-            return;
-        };
+        let which = std::env::var("DRIFTWOOD_PIER_TABLE").unwrap_or_else(|_| "table".into());
         println!("{CSV_HEADER}");
         let case = |froude, blockage, shape, model, n| AffluxCase {
             froude,
