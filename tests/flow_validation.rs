@@ -111,7 +111,7 @@ fn transcritical_bump_with_shock_steady_state() {
     // With a shock the error concentrates in the one cell that straddles it: assert the L1
     // error away from the jump falls with resolution, and the jump is within one cell.
     let mut away = vec![];
-    for n in [50usize, 100, 200, 400] {
+    for n in levels(&[50, 100, 200], &[50, 100, 200, 400]) {
         let r = flow::transcritical_bump(n).unwrap();
         let (l1_away, l1q, jump_cells) = (r.l1, r.get("l1_q_away"), r.get("jump_cells"));
         println!("transcritical bump: n = {n:4} wall {:.3} s  L1(h) = {:.3e}  L1(h) away from the jump = {l1_away:.3e}  L1(q) away = {l1q:.3e}  jump {jump_cells:.2} cells off", r.wall_s, r.get("l1_all"));
@@ -135,7 +135,7 @@ fn transcritical_bump_with_shock_steady_state() {
 
 #[test]
 fn macdonald_manning_subcritical_second_order() {
-    let levels = [25, 50, 100, 200];
+    let levels = levels(&[25, 50, 100], &[25, 50, 100, 200]);
     let e2 = steady_errors("MacDonald order 2", &levels, flow::macdonald_2);
     let e1 = steady_errors("MacDonald order 1", &levels, flow::macdonald_1);
     let o2 = orders(&e2.iter().map(|r| r.1).collect::<Vec<_>>());
@@ -158,7 +158,7 @@ fn macdonald_manning_subcritical_second_order() {
 #[test]
 fn thacker_planar_bowl_after_one_period() {
     let mut errs = vec![];
-    for n in [25usize, 50, 100] {
+    for n in levels(&[25, 50], &[25, 50, 100]) {
         let r = flow::thacker(n).unwrap();
         let rel_mass = r.get("mass_error");
         println!("thacker n = {n}x{n}: steps {} wall {:.3} s L1(h) = {:.3e} Linf(h) = {:.3e} mass error {rel_mass:.1e}", r.steps, r.wall_s, r.l1, r.linf);
@@ -169,11 +169,13 @@ fn thacker_planar_bowl_after_one_period() {
         errs.push(r.l1);
     }
     assert!(
-        errs[2] < errs[1] && errs[1] < errs[0],
-        "L1 must fall: {errs:?}"
+        errs.windows(2).all(|w| w[1] < 0.5 * w[0]),
+        "L1 must fall by half a level at least: {errs:?}"
     );
-    // h0 = 0.1 m; the mean depth over the domain is ~0.01 m.
-    assert!(errs[2] < 1.5e-3, "L1 at 100x100: {:.3e}", errs[2]);
+    // h0 = 0.1 m; the mean depth over the domain is ~0.01 m (3.7e-4 at 50x50, 1.3e-4 at
+    // 100x100).
+    let last = errs.last().unwrap();
+    assert!(*last < 5e-4, "L1 at the finest level: {last:.3e}");
 }
 
 /// Mean depth of the wet cells of rows in the middle 60 % of the channel, against the
@@ -260,8 +262,9 @@ fn closed_basin_conserves_volume() {
     assert!(err.abs() <= 1e-12, "{err:e}");
 }
 
-/// Levels of the steep cases: the default test keeps its wall time small; DRIFTWOOD_LONG=1
-/// adds the finer levels.
+/// Levels of a convergence case: the default test keeps its wall time small;
+/// DRIFTWOOD_LONG=1 adds the finer levels (`driftwood verify` reports every level with its
+/// run time).
 fn levels(short: &[usize], long: &[usize]) -> Vec<usize> {
     if std::env::var("DRIFTWOOD_LONG").is_ok_and(|v| v == "1") {
         long.to_vec()
