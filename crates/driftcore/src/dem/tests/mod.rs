@@ -5,6 +5,7 @@ mod drag;
 mod errors;
 mod grounding;
 mod jams;
+mod local_steps;
 mod neighbours;
 mod obstacles;
 mod rigid_body;
