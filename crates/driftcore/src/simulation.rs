@@ -660,10 +660,22 @@ impl Simulation {
             w.set_attribute("run_summary", &s)?;
             let (s_m, level) = diagnostics::centreline_profile(&self.model);
             w.write_series("diagnostics", "centreline_s", "m", &s_m)?;
-            w.write_series("diagnostics", "centreline_level", "m", &level)?;
+            w.write_series_along(
+                "diagnostics",
+                "centreline_level",
+                "m",
+                &level,
+                "centreline_s",
+            )?;
             if let Some(r) = &self.reference {
                 let (_, level_ref) = diagnostics::centreline_profile(r);
-                w.write_series("diagnostics", "centreline_level_reference", "m", &level_ref)?;
+                w.write_series_along(
+                    "diagnostics",
+                    "centreline_level_reference",
+                    "m",
+                    &level_ref,
+                    "centreline_s",
+                )?;
             }
             w.flush()?;
         }

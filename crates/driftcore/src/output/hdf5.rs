@@ -9,12 +9,13 @@ use ::hdf5 as h5;
 use h5::types::VarLenUnicode;
 use h5::{Dataset, Extent, Group};
 
+use super::dims;
 use super::xdmf::{self, Sidecar};
 use crate::error::{Error, Result};
 
 /// Version of the file layout, stored as the root attribute `layout_version`. Bump it when a
 /// dataset is renamed, removed or changes meaning (adding one is compatible).
-pub const LAYOUT_VERSION: u32 = 1;
+pub const LAYOUT_VERSION: u32 = 2;
 
 /// Meaning of the values of `/logs/state` (index = stored value).
 pub const LOG_STATE_NAMES: [&str; 5] =
@@ -56,6 +57,12 @@ const LOG_FIELDS: [(&str, &str, &str); 6] = [
         "log angular velocity, counter-clockwise",
     ),
 ];
+
+/// The `coordinates` attribute (CF) of the cell fields of `/grid` and `/flow`.
+const CELL_COORDINATES: &str = "x_c y_c";
+
+/// The `coordinates` attribute (CF) of the per-log series of `/logs`.
+const LOG_COORDINATES: &str = "class";
 
 /// Target size of one chunk of the small per-step datasets (time series, log poses).
 const SMALL_CHUNK_BYTES: usize = 64 * 1024;
@@ -305,6 +312,25 @@ impl OutputWriter {
             .and_then(|a| a.write_scalar(&LAYOUT_VERSION))
             .ctx(path, "writing the attribute layout_version")?;
 
+        // the dimensions /grid and /flow share
+        let dim = |name: &str, len: usize, long: &str| {
+            dims::create_dimension(&file, name, len, long)
+                .ctx_with(path, || format!("creating the dimension /{name}"))
+        };
+        let dim_i = dim("i", ni, "cell index along xi (downstream)")?;
+        let dim_j = dim("j", nj, "cell index along eta (left bank to right bank)")?;
+        let dim_in = dim("i_node", ni + 1, "node index along xi (downstream)")?;
+        let dim_jn = dim(
+            "j_node",
+            nj + 1,
+            "node index along eta (left bank to right bank)",
+        )?;
+        let attach = |ds: &Dataset, scales: &[&Dataset]| {
+            dims::attach(&file, ds, scales).ctx_with(path, || {
+                format!("attaching the dimensions of {}", ds.name())
+            })
+        };
+
         // /grid
         let g = create_group(path, &file, "grid")?;
         for (name, n) in [("ni", ni), ("nj", nj)] {
@@ -322,6 +348,7 @@ impl OutputWriter {
             let ds = fixed_2d(path, &g, name, ni + 1, nj + 1, units, long)?;
             write_rows(&ds, None, data, nj + 1)
                 .ctx_with(path, || format!("writing /grid/{name}"))?;
+            attach(&ds, &[&dim_in, &dim_jn])?;
         }
         let cell_sets = [
             ("z_b", grid.z_bed, "m", "bed elevation"),
@@ -332,6 +359,10 @@ impl OutputWriter {
         for (name, data, units, long) in cell_sets {
             let ds = fixed_2d(path, &g, name, ni, nj, units, long)?;
             write_rows(&ds, None, data, nj).ctx_with(path, || format!("writing /grid/{name}"))?;
+            attach(&ds, &[&dim_i, &dim_j])?;
+            if !name.ends_with("_c") {
+                write_str_attr(path, &ds, "coordinates", CELL_COORDINATES)?;
+            }
         }
 
         // /flow
@@ -343,6 +374,13 @@ impl OutputWriter {
             "s",
             "simulated time of each saved flow step",
         )?;
+        dims::make_coordinate(&time).ctx(path, "making /flow/time a dimension")?;
+        // The cell centroids once more under /flow (hard links: the same datasets), so that
+        // the fields' `coordinates` attribute finds them in their own group.
+        for name in ["x_c", "y_c"] {
+            g.link_hard(&format!("/grid/{name}"), name)
+                .ctx_with(path, || format!("linking /flow/{name} to /grid/{name}"))?;
+        }
         let plane_bytes = ni * nj * std::mem::size_of::<f64>();
         let mut fields = Vec::with_capacity(FLOW_FIELDS.len());
         for (name, units, long) in FLOW_FIELDS {
@@ -356,6 +394,8 @@ impl OutputWriter {
                 .create(name)
                 .ctx_with(path, || format!("creating /flow/{name}"))?;
             set_units(path, &ds, units, long)?;
+            write_str_attr(path, &ds, "coordinates", CELL_COORDINATES)?;
+            attach(&ds, &[&time, &dim_i, &dim_j])?;
             fields.push(ds);
         }
         let flow = FlowSets { time, fields };
@@ -375,9 +415,12 @@ impl OutputWriter {
             "s",
             "simulated time of each diagnostics row",
         )?;
+        dims::make_coordinate(&time).ctx(path, "making /diagnostics/time a dimension")?;
         let mut series = Vec::with_capacity(diagnostic_names.len());
         for (name, units) in diagnostic_names {
-            series.push(growing_1d::<f64>(path, &g, name, units, "")?);
+            let ds = growing_1d::<f64>(path, &g, name, units, "")?;
+            attach(&ds, &[&time])?;
+            series.push(ds);
         }
         let diag = DiagSets {
             time,
@@ -446,6 +489,23 @@ impl OutputWriter {
             .create("n_logs")
             .and_then(|a| a.write_scalar(&(n_logs as u64)))
             .ctx(path, "writing the attribute /logs/n_logs")?;
+        let dim = |name: &str, len: usize, long: &str| {
+            dims::create_dimension(&g, name, len, long)
+                .ctx_with(path, || format!("creating the dimension /logs/{name}"))
+        };
+        let dim_log = dim("log", n_logs, "log slot (every log the run will supply)")?;
+        let dim_edge = dim(
+            "log_edge",
+            n_logs + 1,
+            "bounds of the element ranges of the logs",
+        )?;
+        let dim_el = dim("element", n_elements, "element, log after log")?;
+        let dim_xy = dim("xy", 2, "x, y")?;
+        let attach = |ds: &Dataset, scales: &[&Dataset]| {
+            dims::attach(file, ds, scales).ctx_with(path, || {
+                format!("attaching the dimensions of {}", ds.name())
+            })
+        };
 
         let ds = g
             .new_dataset_builder()
@@ -458,6 +518,7 @@ impl OutputWriter {
             "m",
             "element centre in the body frame of its log",
         )?;
+        attach(&ds, &[&dim_el, &dim_xy])?;
         let first: Vec<u64> = layout.first_element.iter().map(|&e| e as u64).collect();
         let ds = g
             .new_dataset_builder()
@@ -470,6 +531,7 @@ impl OutputWriter {
             "1",
             "elements of log l are first_element[l] .. first_element[l+1]",
         )?;
+        attach(&ds, &[&dim_edge])?;
         let mut element_log = Vec::with_capacity(n_elements);
         for l in 0..n_logs {
             let count = layout.first_element[l + 1] - layout.first_element[l];
@@ -481,12 +543,14 @@ impl OutputWriter {
             .create("element_log")
             .ctx(path, "writing /logs/element_log")?;
         set_units(path, &ds, "1", "index of the log each element belongs to")?;
+        attach(&ds, &[&dim_el])?;
         let ds = g
             .new_dataset_builder()
             .with_data(layout.element_diameter)
             .create("element_diameter")
             .ctx(path, "writing /logs/element_diameter")?;
         set_units(path, &ds, "m", "element diameter of each log")?;
+        attach(&ds, &[&dim_log])?;
         let classes = layout
             .class_name
             .iter()
@@ -499,6 +563,7 @@ impl OutputWriter {
             .and_then(|ds| ds.write_raw(classes.as_slice()).map(|()| ds))
             .ctx(path, "writing /logs/class")?;
         set_units(path, &ds, "1", "log class (scene name of the log type)")?;
+        attach(&ds, &[&dim_log])?;
 
         let time = growing_1d::<f64>(
             path,
@@ -507,12 +572,14 @@ impl OutputWriter {
             "s",
             "simulated time of each saved log step",
         )?;
+        dims::make_coordinate(&time).ctx(path, "making /logs/time a dimension")?;
         let steps = steps_per_chunk(n_logs * 8);
         let mut fields = Vec::with_capacity(LOG_FIELDS.len());
         for (name, units, long) in LOG_FIELDS {
-            fields.push(growing_2d::<f64>(
-                path, &g, name, n_logs, steps, units, long,
-            )?);
+            let ds = growing_2d::<f64>(path, &g, name, n_logs, steps, units, long)?;
+            write_str_attr(path, &ds, "coordinates", LOG_COORDINATES)?;
+            attach(&ds, &[&time, &dim_log])?;
+            fields.push(ds);
         }
         let state = growing_2d::<u8>(
             path,
@@ -530,6 +597,8 @@ impl OutputWriter {
             .and_then(|a| a.write_raw(&[0u8, 1, 2, 3, 4][..]))
             .ctx(path, "writing the attribute /logs/state/flag_values")?;
         write_str_attr(path, &state, "flag_meanings", &LOG_STATE_NAMES.join(" "))?;
+        write_str_attr(path, &state, "coordinates", LOG_COORDINATES)?;
+        attach(&state, &[&time, &dim_log])?;
 
         let steps = steps_per_chunk(n_elements * 16);
         let elements = g
@@ -543,6 +612,7 @@ impl OutputWriter {
             .create("elements")
             .ctx(path, "creating /logs/elements")?;
         set_units(path, &elements, "m", "world (x, y) of every element")?;
+        attach(&elements, &[&time, &dim_el, &dim_xy])?;
         Ok(LogSets {
             n_logs,
             n_elements,
@@ -725,12 +795,40 @@ impl OutputWriter {
     /// Writes a one-off 1-D dataset `/<group>/<name>` with a `units` attribute, creating the
     /// group (and its parents: `group` may be `"diagnostics/backwater"`) as needed, then
     /// flushes. Fails if a dataset or group of that name exists already.
+    ///
+    /// The series is the coordinate variable of its own dimension (named after it); see
+    /// [`write_series_along`](Self::write_series_along) for a series over another one.
     pub fn write_series(
         &mut self,
         group: &str,
         name: &str,
         units: &str,
         data: &[f64],
+    ) -> Result<()> {
+        self.series(group, name, units, data, None)
+    }
+
+    /// As [`write_series`](Self::write_series), for a series over the dimension of the
+    /// series `along` of the same group (written before with `write_series`, of the same
+    /// length): e.g. `centreline_level` along `centreline_s`.
+    pub fn write_series_along(
+        &mut self,
+        group: &str,
+        name: &str,
+        units: &str,
+        data: &[f64],
+        along: &str,
+    ) -> Result<()> {
+        self.series(group, name, units, data, Some(along))
+    }
+
+    fn series(
+        &mut self,
+        group: &str,
+        name: &str,
+        units: &str,
+        data: &[f64],
+        along: Option<&str>,
     ) -> Result<()> {
         let parts: Vec<&str> = group.trim_matches('/').split('/').collect();
         if parts.iter().any(|p| p.is_empty() || p.contains('\0')) {
@@ -759,12 +857,34 @@ impl OutputWriter {
                 format!("write_series: {at}/{name} exists already"),
             ));
         }
+        let scale = match along {
+            None => None,
+            Some(a) => {
+                let scale = g.dataset(a).ok().filter(|s| s.shape() == [data.len()]);
+                let is_scale = scale.as_ref().is_some_and(|s| s.attr("CLASS").is_ok());
+                if !is_scale {
+                    return Err(out_err(
+                        &self.path,
+                        format!(
+                            "write_series: {at}/{name} along {a:?}: that must be a series of                              {at} written before, with {} values",
+                            data.len()
+                        ),
+                    ));
+                }
+                scale
+            }
+        };
         let ds = g
             .new_dataset_builder()
             .with_data(data)
             .create(name)
             .ctx_with(&self.path, || format!("writing {at}/{name}"))?;
         set_units(&self.path, &ds, units, "")?;
+        match &scale {
+            None => dims::make_coordinate(&ds),
+            Some(s) => dims::attach(&self.file, &ds, &[s]),
+        }
+        .ctx_with(&self.path, || format!("the dimension of {at}/{name}"))?;
         self.flush()
     }
 
@@ -874,11 +994,16 @@ impl OutputWriter {
             }
             Some(sets)
         } else if kept.logs > 0 {
-            return Err(out_err(path, "has no /logs, but its checkpoint has log steps"));
+            return Err(out_err(
+                path,
+                "has no /logs, but its checkpoint has log steps",
+            ));
         } else {
             None
         };
-        let g = file.group("diagnostics").ctx(path, "opening /diagnostics")?;
+        let g = file
+            .group("diagnostics")
+            .ctx(path, "opening /diagnostics")?;
         let diag = DiagSets {
             time: open(&g, "time")?,
             names: diagnostic_names
@@ -912,7 +1037,10 @@ impl OutputWriter {
         flow.time
             .resize(kept.flow)
             .ctx(path, "cutting /flow/time back")?;
-        let flow_times = flow.time.read_raw::<f64>().ctx(path, "reading /flow/time")?;
+        let flow_times = flow
+            .time
+            .read_raw::<f64>()
+            .ctx(path, "reading /flow/time")?;
         let mut log_times = Vec::new();
         if let Some(l) = &logs {
             for ds in &l.fields {
@@ -925,7 +1053,9 @@ impl OutputWriter {
             l.elements
                 .resize((kept.logs, l.n_elements, 2))
                 .ctx(path, "cutting /logs/elements back")?;
-            l.time.resize(kept.logs).ctx(path, "cutting /logs/time back")?;
+            l.time
+                .resize(kept.logs)
+                .ctx(path, "cutting /logs/time back")?;
             log_times = l.time.read_raw::<f64>().ctx(path, "reading /logs/time")?;
         }
         for ds in std::iter::once(&diag.time).chain(&diag.series) {

@@ -15,13 +15,15 @@
 //! | path | shape | type | units | content |
 //! |---|---|---|---|---|
 //! | `/` attributes | | string | | `scene` (the scene TOML text), `program_version`, `created_by`, and whatever the run adds with [`OutputWriter::set_attribute`] (e.g. a run summary) |
-//! | `/` attribute `layout_version` | scalar | u32 | | version of this layout (currently 1) |
+//! | `/` attribute `layout_version` | scalar | u32 | | version of this layout (currently 2) |
+//! | `/i`, `/j`, `/i_node`, `/j_node` | (ni,), (nj,), (ni+1,), (nj+1,) | f32 | 1 | bare dimensions of cells and nodes (no values; see "netCDF view" below) |
 //! | `/grid` attributes | scalar | u64 | | `ni`, `nj` |
 //! | `/grid/x`, `/grid/y` | (ni+1, nj+1) | f64 | m | node coordinates |
 //! | `/grid/z_b` | (ni, nj) | f64 | m | bed elevation per cell |
 //! | `/grid/area` | (ni, nj) | f64 | m2 | cell area |
 //! | `/grid/x_c`, `/grid/y_c` | (ni, nj) | f64 | m | cell centroids |
 //! | `/flow/time` | (nt,) | f64 | s | time of each saved flow step |
+//! | `/flow/x_c`, `/flow/y_c` | (ni, nj) | f64 | m | hard links to `/grid/x_c`, `/grid/y_c` (the same datasets) |
 //! | `/flow/h` | (nt, ni, nj) | f64 | m | water depth |
 //! | `/flow/u`, `/flow/v` | (nt, ni, nj) | f64 | m s-1 | depth-averaged velocity, Cartesian |
 //! | `/flow/z_s` | (nt, ni, nj) | f64 | m | water-surface elevation z_b + h |
@@ -32,6 +34,7 @@
 //! | `/logs/element_log` | (n_elem,) | u64 | 1 | the log each element belongs to |
 //! | `/logs/element_diameter` | (n_logs,) | f64 | m | element diameter of each log |
 //! | `/logs/class` | (n_logs,) | string | 1 | log class (scene name of the log type) |
+//! | `/logs/log`, `/logs/log_edge`, `/logs/element`, `/logs/xy` | (n_logs,), (n_logs+1,), (n_elem,), (2,) | f32 | 1 | bare dimensions |
 //! | `/logs/time` | (nt_logs,) | f64 | s | time of each saved log step |
 //! | `/logs/x`, `/logs/y` | (nt_logs, n_logs) | f64 | m | centre of mass |
 //! | `/logs/theta` | (nt_logs, n_logs) | f64 | rad | orientation, counter-clockwise from x |
@@ -45,7 +48,23 @@
 //! | `/checkpoint` attributes | scalar | string, u32 | | `format` = "driftwood checkpoint", `format_version` |
 //! | `/checkpoint/slot_0`, `/checkpoint/slot_1` | (n,) | u8 | | the run's state, framed, written in turn (the `checkpoint` module; [`crate::checkpoint`]) |
 //!
-//! `/logs` exists only when the run has driftwood. The time axes are resizable and the
+//! `/logs` exists only when the run has driftwood. The series written at the end of a run
+//! are `/diagnostics/centreline_s` (m, distance along the centreline) and, over it,
+//! `centreline_level` and `centreline_level_reference`.
+//!
+//! # netCDF view
+//!
+//! Every axis of every dataset in `/grid`, `/flow`, `/logs` and `/diagnostics` carries an
+//! HDF5 dimension scale (the `dims` module), so netCDF-4 readers see named dimensions:
+//! `xr.open_dataset(path, group="flow", engine="h5netcdf")` gives `h`, `u`, `v`, `z_s`, `U`,
+//! `V` over `(time, i, j)` with the coordinates `time` and `x_c`, `y_c` (the CF attribute
+//! `coordinates = "x_c y_c"`), `/grid` has `x`, `y` over `(i_node, j_node)` and the cell
+//! arrays over `(i, j)`, `/logs` has the pose series over `(time, log)` with the coordinate
+//! `class`, `elements` over `(time, element, xy)`, and `/diagnostics` its series over `time`.
+//! `time` is a coordinate variable in each of `/flow`, `/logs` and `/diagnostics` (they are
+//! saved on different schedules); `i`, `j`, `i_node`, `j_node` live in the root group, where
+//! every group sees them. Units follow UDUNITS, so xarray leaves `time` (units `s`) as
+//! seconds. The time axes are resizable and the
 //! datasets are chunked along time (one chunk per flow step; log and diagnostics chunks hold
 //! several steps of about 64 KiB in all). No compression filter is used, so any HDF5
 //! reader opens the file.
@@ -99,6 +118,7 @@
 
 pub(crate) mod checkpoint;
 mod csv;
+mod dims;
 mod hdf5;
 mod paths;
 mod read;
@@ -526,6 +546,163 @@ mod tests {
         }
         drop(file);
         check_sidecar(&path, 3, Some(2));
+    }
+
+    /// The full path of the dataset an object reference points to.
+    fn target(file: &h5::File, r: &h5::ObjectReference1) -> String {
+        match file.dereference(r).unwrap() {
+            h5::ReferencedObject::Dataset(ds) => ds.name(),
+            other => panic!("a reference to {other:?}"),
+        }
+    }
+
+    /// The scales attached to each axis of `path` (from its `DIMENSION_LIST`).
+    fn dimension_list(file: &h5::File, path: &str) -> Vec<String> {
+        let ds = file.dataset(path).unwrap();
+        ds.attr("DIMENSION_LIST")
+            .unwrap()
+            .read_raw::<h5::types::VarLenArray<h5::ObjectReference1>>()
+            .unwrap()
+            .iter()
+            .map(|refs| {
+                assert_eq!(refs.len(), 1, "{path}: one scale per axis");
+                target(file, &refs[0])
+            })
+            .collect()
+    }
+
+    fn fixed_attr(loc: &h5::Location, name: &str) -> String {
+        loc.attr(name)
+            .unwrap()
+            .read_scalar::<h5::types::FixedAscii<80>>()
+            .unwrap()
+            .as_str()
+            .to_string()
+    }
+
+    /// The netCDF-4 view (what xarray's h5netcdf engine reads): every dataset of `/grid`,
+    /// `/flow`, `/logs` and `/diagnostics` has a dimension scale on every axis, each scale
+    /// lists the datasets attached to it back, and the cell fields name their coordinates.
+    #[test]
+    fn dimension_scales_and_coordinates_label_every_axis() {
+        let _serial = shared();
+        let dir = TempDir::new("dims");
+        let path = dir.join("dims.h5");
+        let g = grid();
+        let classes = vec!["cedar".to_string(), "pine".to_string()];
+        let mut w = OutputWriter::create(
+            &path,
+            &grid_data(&g),
+            Some(&layout(&classes)),
+            "",
+            "t",
+            &[("water_volume", "m3")],
+        )
+        .unwrap();
+        write_flow_step(&mut w, 0);
+        write_log_step(&mut w, 0).unwrap();
+        w.write_diagnostics(0.0, &[1.0]).unwrap();
+        w.write_series("diagnostics", "centreline_s", "m", &[0.0, 1.0])
+            .unwrap();
+        w.write_series_along(
+            "diagnostics",
+            "centreline_level",
+            "m",
+            &[2.0, 1.5],
+            "centreline_s",
+        )
+        .unwrap();
+        assert!(w
+            .write_series_along("diagnostics", "bad", "m", &[1.0], "centreline_s")
+            .unwrap_err()
+            .to_string()
+            .contains("with 1 values"));
+        w.close().unwrap();
+
+        let file = h5::File::open(&path).unwrap();
+        let expect: &[(&str, &[&str])] = &[
+            ("/grid/x", &["/i_node", "/j_node"]),
+            ("/grid/z_b", &["/i", "/j"]),
+            ("/grid/y_c", &["/i", "/j"]),
+            ("/flow/h", &["/flow/time", "/i", "/j"]),
+            ("/flow/V", &["/flow/time", "/i", "/j"]),
+            ("/flow/x_c", &["/i", "/j"]),
+            ("/logs/theta", &["/logs/time", "/logs/log"]),
+            ("/logs/state", &["/logs/time", "/logs/log"]),
+            (
+                "/logs/elements",
+                &["/logs/time", "/logs/element", "/logs/xy"],
+            ),
+            ("/logs/element_offsets", &["/logs/element", "/logs/xy"]),
+            ("/logs/first_element", &["/logs/log_edge"]),
+            ("/logs/class", &["/logs/log"]),
+            ("/diagnostics/water_volume", &["/diagnostics/time"]),
+            (
+                "/diagnostics/centreline_level",
+                &["/diagnostics/centreline_s"],
+            ),
+        ];
+        for (ds, scales) in expect {
+            assert_eq!(dimension_list(&file, ds), *scales, "{ds}");
+        }
+        // the lengths are those of the axes
+        for (name, len) in [("i", NI), ("j", NJ), ("i_node", NI + 1), ("j_node", NJ + 1)] {
+            let d = file.dataset(name).unwrap();
+            assert_eq!(d.shape(), [len], "{name}");
+            assert_eq!(fixed_attr(&d, "CLASS"), "DIMENSION_SCALE");
+            assert_eq!(
+                fixed_attr(&d, "NAME"),
+                format!("{}{len:10}", dims::NOT_A_VARIABLE),
+                "{name} is a bare dimension"
+            );
+        }
+        let time = file.dataset("flow/time").unwrap();
+        assert_eq!(fixed_attr(&time, "NAME"), "time", "a coordinate variable");
+        let refs = time
+            .attr("REFERENCE_LIST")
+            .unwrap()
+            .read_raw::<dims::Attachment>()
+            .unwrap();
+        let back: Vec<(String, i32)> = refs
+            .iter()
+            .map(|a| (target(&file, &a.dataset), a.dimension))
+            .collect();
+        let want: Vec<(String, i32)> = ["h", "u", "v", "z_s", "U", "V"]
+            .iter()
+            .map(|n| (format!("/flow/{n}"), 0))
+            .collect();
+        assert_eq!(back, want);
+        let j_refs = file
+            .dataset("j")
+            .unwrap()
+            .attr("REFERENCE_LIST")
+            .unwrap()
+            .read_raw::<dims::Attachment>()
+            .unwrap();
+        // z_b, area, x_c, y_c on axis 1, the six flow fields on axis 2
+        assert_eq!(j_refs.len(), 10);
+        assert_eq!(j_refs.iter().filter(|a| a.dimension == 2).count(), 6);
+
+        assert_eq!(
+            str_attr(&file.dataset("flow/h").unwrap(), "coordinates"),
+            "x_c y_c"
+        );
+        assert_eq!(
+            str_attr(&file.dataset("grid/z_b").unwrap(), "coordinates"),
+            "x_c y_c"
+        );
+        assert_eq!(
+            str_attr(&file.dataset("logs/x").unwrap(), "coordinates"),
+            "class"
+        );
+        assert_eq!(str_attr(&file.dataset("flow/h").unwrap(), "units"), "m");
+        assert_eq!(
+            file.dataset("flow/y_c").unwrap().read_raw::<f64>().unwrap(),
+            g.yc,
+            "the centroids under /flow are those of /grid"
+        );
+        let series = file.dataset("diagnostics/centreline_s").unwrap();
+        assert_eq!(fixed_attr(&series, "NAME"), "centreline_s");
     }
 
     #[test]
