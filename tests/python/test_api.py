@@ -65,7 +65,7 @@ def test_scene_sources(tmp_path):
 def test_diagnostics_and_terms(short_scene):
     sim = dw.Simulation(short_scene)
     sim.step(5)
-    d = sim.diagnostics
+    d = sim.diagnostics_now
     assert set(d) == set(sim.diagnostics_units) >= {"volume", "mass_error", "max_speed", "dt"}
     assert d["volume"] == pytest.approx(sim.volume, rel=1e-15)
     assert sim.diagnostics_units["volume"] == "m3"

@@ -68,7 +68,7 @@ def test_log_arrays_are_in_the_output(tmp_path):
         np.testing.assert_array_equal(f["logs/state"][0], sim.log_state)
         np.testing.assert_array_equal(f["logs/elements"][0], sim.log_elements)
         np.testing.assert_array_equal(f["logs/first_element"][()], sim.log_first_element)
-        assert f["diagnostics/logs_floating"][0] == sim.diagnostics["logs_floating"] == 1
+        assert f["diagnostics/logs_floating"][0] == sim.diagnostics_now["logs_floating"] == 1
     assert "1 logs" in repr(sim)
 
 
@@ -90,10 +90,10 @@ def test_reference_run_without_logs_gives_the_backwater():
     # One floating log drifting at the flow speed barely touches the water: the two levels
     # agree to well under a millimetre, but they are two runs, not one array twice.
     assert np.nanmax(np.abs(level - level_ref)) < 1e-3
-    d = sim.diagnostics
+    d = sim.diagnostics_now
     assert d["backwater_rise"] == pytest.approx(np.nanmax(level - level_ref), abs=1e-12)
     assert sim.diagnostics_units["backwater_rise"] == "m"
     plain = dw.Simulation(UNIFORM)
-    assert "backwater_rise" not in plain.diagnostics
+    assert "backwater_rise" not in plain.diagnostics_now
     with pytest.raises(dw.ArgumentError, match="backwater_reference"):
         plain.centreline_profile(reference=True)

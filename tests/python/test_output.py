@@ -21,7 +21,7 @@ def test_write_snapshot_matches_arrays(tmp_path, short_scene):
         for name, attr in {"h": "h", "u": "u", "v": "v", "z_s": "level", "U": "U", "V": "V"}.items():
             np.testing.assert_array_equal(f["flow"][name][0], getattr(sim, attr), err_msg=name)
         assert f["flow/h"].attrs["units"] in ("m", b"m")
-        diag = sim.diagnostics
+        diag = sim.diagnostics_now
         for name, value in diag.items():
             assert f["diagnostics"][name][0] == value, name
         assert diag["dt"] == sim.dt > 0

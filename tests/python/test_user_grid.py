@@ -58,7 +58,7 @@ def test_closed_basin_on_a_user_grid_conserves_volume():
     assert sim.steps == 200 and sim.time > 0
     assert abs(sim.volume - v0) / v0 < 1e-12
     assert abs(sim.mass_error) < 1e-12
-    assert sim.diagnostics["inflow_volume"] == sim.diagnostics["outflow_volume"] == 0.0
+    assert sim.diagnostics_now["inflow_volume"] == sim.diagnostics_now["outflow_volume"] == 0.0
     # The dam-break wave moved water downstream of the dam.
     assert sim.h[NI // 2 :].sum() > (0.5 - grid.z_b[NI // 2 :]).clip(0).sum()
 

@@ -132,6 +132,19 @@ impl std::fmt::Display for RunSummary {
     }
 }
 
+impl Scene {
+    /// Runs every check [`Simulation::new`] makes that needs no flow: the keys and values of
+    /// every section, the grid (built, with its metrics), the bed, the boundaries, the piers,
+    /// trees and logs (built), the memory budget and the run control, with the same errors
+    /// (key, line, what is allowed). Nothing is spun up or run. Left to `Simulation::new`:
+    /// what depends on the flow after the spin-up (the supply regions wet, the initial logs
+    /// placed, a fixed time step within the CFL limit).
+    pub fn validate(&self) -> Result<()> {
+        let model = build_model(self)?;
+        Simulation::assemble(self.clone(), model).map(drop)
+    }
+}
+
 pub struct Simulation {
     pub model: Model,
     pub scene: Scene,
@@ -153,6 +166,9 @@ pub struct Simulation {
     /// kept at the same time as `model`; the backwater rise is measured against it.
     pub reference: Option<Model>,
     pub(crate) csv: Option<CsvWriter>,
+    /// The diagnostics rows saved to the open output (time, then the values in the order of
+    /// [`Simulation::diagnostics_series`]); those of the file a resumed run continues.
+    pub(crate) saved_diagnostics: Vec<Vec<f64>>,
     /// `output.checkpoint_interval_min` in seconds ([`crate::checkpoint`]).
     pub(crate) checkpoint_interval_s: f64,
     /// When the last checkpoint was written (or the simulation built).
@@ -284,6 +300,7 @@ impl Simulation {
     }
 
     /// The run control around a model just built from `scene`, at t = 0, before any spin-up.
+    /// (Its checks are also those of [`Scene::validate`].)
     pub(crate) fn assemble(scene: Scene, model: Model) -> Result<Simulation> {
         let minutes = scene.file.output.checkpoint_interval_min;
         if !(minutes.is_finite() && minutes >= 0.0) {
@@ -310,6 +327,7 @@ impl Simulation {
             derived: DerivedFields::default(),
             reference: None,
             csv: None,
+            saved_diagnostics: Vec::new(),
             checkpoint_interval_s: 60.0 * minutes,
             last_checkpoint: Instant::now(),
             checkpoint_sequence: 0,
@@ -391,6 +409,13 @@ impl Simulation {
         diagnostics::record(&self.model, self.reference.as_ref(), self.last_dt)
     }
 
+    /// The diagnostics rows saved to the output so far, one per output step (what
+    /// `/diagnostics` and the CSV hold): the time [s], then the values in the order of
+    /// [`Simulation::diagnostics_series`]. Empty until [`Simulation::open_output`].
+    pub fn diagnostics_history(&self) -> &[Vec<f64>] {
+        &self.saved_diagnostics
+    }
+
     /// The last flow step taken [s] (0 before the first).
     pub fn last_dt(&self) -> f64 {
         self.last_dt
@@ -465,6 +490,7 @@ impl Simulation {
             &self.diagnostics_series(),
         )?);
         self.writer = Some(writer);
+        self.saved_diagnostics.clear();
         self.next_output_s = self.model.time_s;
         self.save()?;
         self.write_checkpoint()
@@ -537,6 +563,10 @@ impl Simulation {
         if let Some(c) = self.csv.as_mut() {
             c.append(self.model.time_s, &row)?;
         }
+        let mut saved = Vec::with_capacity(row.len() + 1);
+        saved.push(self.model.time_s);
+        saved.extend_from_slice(&row);
+        self.saved_diagnostics.push(saved);
         self.saved_steps += 1;
         self.next_output_s += self.output_interval_s;
         Ok(())

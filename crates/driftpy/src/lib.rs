@@ -34,6 +34,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<grid::PyGrid>()?;
     m.add_class::<simulation::PySimulation>()?;
     m.add_class::<simulation::PyProgress>()?;
+    m.add_class::<simulation::PyOutput>()?;
     m.add_class::<simulation::PyRunSummary>()?;
     errors::register(m)?;
     analytic::register(m)?;

@@ -33,13 +33,47 @@ use driftcore::output_layout::{LogFrameData, LogLayoutData};
 use driftcore::{diagnostics, Error, Progress, RunSummary, Simulation};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict};
+use pyo3::types::{IntoPyDict, PyBool, PyDict};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// Wall time advanced per slice with the GIL released: short enough for Ctrl-C and a live
 /// progress display to feel immediate, long enough that re-acquiring the GIL costs nothing.
 const SLICE: Duration = Duration::from_millis(20);
+
+/// The context manager ``Simulation.output(path)`` returns.
+#[pyclass(module = "driftwood", name = "Output")]
+pub struct PyOutput {
+    sim: Py<PySimulation>,
+}
+
+#[pymethods]
+impl PyOutput {
+    fn __enter__(&self, py: Python<'_>) -> Py<PySimulation> {
+        self.sim.clone_ref(py)
+    }
+
+    /// Finishes (when the block did not raise) and closes the output; never swallows the
+    /// block's exception.
+    #[pyo3(signature = (exc_type, _exc_value, _traceback))]
+    fn __exit__(
+        &self,
+        py: Python<'_>,
+        exc_type: Option<&Bound<'_, PyAny>>,
+        _exc_value: Option<&Bound<'_, PyAny>>,
+        _traceback: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<bool> {
+        let mut sim = self.sim.borrow_mut(py);
+        let finished = if exc_type.is_none_or(|t| t.is_none()) {
+            sim.finish_output(py)
+        } else {
+            Ok(())
+        };
+        let closed = sim.close_output(py);
+        finished.and(closed)?;
+        Ok(false)
+    }
+}
 
 /// What the progress callback receives.
 #[pyclass(module = "driftwood", name = "Progress", frozen)]
@@ -348,7 +382,10 @@ fn report(cb: &Option<Bound<'_, PyAny>>, p: PyProgress) -> PyResult<bool> {
 }
 
 /// A Scene, a scene path or a dict as a Scene object.
-fn scene_argument<'py>(py: Python<'py>, scene: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyScene>> {
+fn scene_argument<'py>(
+    py: Python<'py>,
+    scene: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyScene>> {
     match scene.downcast::<PyScene>() {
         Ok(s) => Ok(s.clone()),
         Err(_) => Bound::new(py, PyScene::from_any(scene)?),
@@ -520,12 +557,35 @@ impl PySimulation {
 
     /// Opens the HDF5 output at ``path`` (and its XDMF sidecar ``.xmf``), in the CLI's layout,
     /// and saves the state now; later steps are saved every ``output_interval`` seconds.
-    /// An existing file is overwritten. The file stays open (HDF5 locks it) until the
-    /// Simulation is deleted; call ``finish_output()`` at the end, and open it meanwhile
-    /// with ``h5py.File(path, "r", locking=False)``.
+    /// An existing file is overwritten. The file stays open (HDF5 locks it) until
+    /// ``close_output()``; call ``finish_output()`` before it, and open the file meanwhile
+    /// with ``h5py.File(path, "r", locking=False)``. ``with sim.output(path):`` does all
+    /// three.
     fn open_output(&mut self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let sim = &mut self.sim;
         py.allow_threads(|| sim.open_output(&path)).py()
+    }
+
+    /// Closes the output file and its CSV: from then on any program (h5py, xarray, ParaView)
+    /// opens it, with locking. Without an open output it does nothing. Call
+    /// ``finish_output()`` first to add the run summary and the centreline profile.
+    fn close_output(&mut self, py: Python<'_>) -> PyResult<()> {
+        let sim = &mut self.sim;
+        py.allow_threads(|| sim.close_output()).py()
+    }
+
+    /// ``with sim.output(path): sim.run()`` — opens the output at ``path`` now (as
+    /// ``open_output``) and, when the block ends, writes the run summary and the centreline
+    /// profile (``finish_output``) and closes the file (``close_output``), so it is complete
+    /// and readable the moment the block is left. When the block raises, the file is closed
+    /// with the steps and the checkpoint saved so far (``Simulation.resume`` continues it).
+    /// The ``as`` target is the Simulation.
+    fn output(slf: &Bound<'_, Self>, path: PathBuf) -> PyResult<PyOutput> {
+        let py = slf.py();
+        slf.borrow_mut().open_output(py, path)?;
+        Ok(PyOutput {
+            sim: slf.clone().unbind(),
+        })
     }
 
     /// Writes the run summary and the centreline profile to the output and flushes it
@@ -631,6 +691,33 @@ impl PySimulation {
             .volume(&self.sim.model.grid.metrics.area)
     }
 
+    /// The diagnostics saved so far, one row per output step (what ``/diagnostics`` and the
+    /// CSV hold), as a pandas DataFrame indexed by ``time`` [s], one column per entry of
+    /// ``diagnostics_now``; ``df.attrs["units"]`` maps each column to its units. Empty until
+    /// an output is open; after ``Simulation.resume``, the rows of the file it continues.
+    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let series = self.sim.diagnostics_series();
+        let rows = self.sim.diagnostics_history();
+        let column = |k: usize| -> Vec<f64> { rows.iter().map(|r| r[k]).collect() };
+        let columns = PyDict::new(py);
+        let units = PyDict::new(py);
+        for (k, (name, unit)) in series.iter().enumerate() {
+            columns.set_item(*name, PyArray1::from_vec(py, column(k + 1)))?;
+            units.set_item(*name, *unit)?;
+        }
+        let pd = py.import("pandas")?;
+        let index = pd.getattr("Index")?.call(
+            (PyArray1::from_vec(py, column(0)),),
+            Some(&[("name", "time")].into_py_dict(py)?),
+        )?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("index", index)?;
+        let df = pd.getattr("DataFrame")?.call((columns,), Some(&kwargs))?;
+        units.set_item("time", "s")?;
+        df.getattr("attrs")?.set_item("units", units)?;
+        Ok(df)
+    }
+
     /// The diagnostics now, as written to ``/diagnostics`` every output step: dt [s],
     /// volume [m³], inflow_volume [m³], outflow_volume [m³], mass_error [-],
     /// inflow_discharge [m³/s], max_speed [m/s], wet_cells [-]; with driftwood also the log
@@ -638,7 +725,7 @@ impl PySimulation {
     /// accumulation_rate [-], largest_jam, contacts, dt_dem [s], drag impulses [N s], ...
     /// (units in ``diagnostics_units``).
     #[getter]
-    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn diagnostics_now<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let row = self.sim.diagnostics_row();
         for ((name, _units), v) in self.sim.diagnostics_series().iter().zip(row) {
@@ -647,7 +734,7 @@ impl PySimulation {
         Ok(d)
     }
 
-    /// Units of the ``diagnostics`` entries (UDUNITS spelling, as in the HDF5 file).
+    /// Units of the ``diagnostics_now`` entries (UDUNITS spelling, as in the HDF5 file).
     #[getter]
     fn diagnostics_units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);

@@ -216,6 +216,7 @@ impl Simulation {
         }
         sim.writer = Some(writer);
         sim.csv = Some(csv);
+        sim.saved_diagnostics = rows;
         sim.checkpoint_sequence = found.sequence + 1;
         sim.last_checkpoint = Instant::now();
         Ok(sim)

@@ -23,6 +23,7 @@ from ._core import (
     InputError,
     LOG_STATES,
     NumericalError,
+    Output,
     OutputError,
     Progress,
     RunInterrupted,
@@ -35,6 +36,7 @@ from ._core import (
     verify_cases,
 )
 from . import analytic
+from .output import open_output
 from .ensemble import ensemble, plot_trapping_probability, trapping_probability
 
 __all__ = [
@@ -46,6 +48,7 @@ __all__ = [
     "InputError",
     "LOG_STATES",
     "NumericalError",
+    "Output",
     "OutputError",
     "Progress",
     "RunInterrupted",
@@ -56,6 +59,7 @@ __all__ = [
     "__version__",
     "analytic",
     "ensemble",
+    "open_output",
     "plot_trapping_probability",
     "trapping_probability",
     "verify",
