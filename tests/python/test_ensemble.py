@@ -50,20 +50,28 @@ def test_a_sweep_gives_one_row_per_point_and_seed():
     assert list(from_ds["runs"]) == [2, 2] and list(from_ds["logs_supplied"]) == [2.0, 2.0]
 
 
-def test_a_failing_run_is_reported_in_its_row_and_the_others_go_on(capfd):
-    runs = dw.ensemble(
-        _scene(2.0), seeds=2, sweep={LENGTH: [2.0, -1.0, "long"]}, progress=True
-    )
-    assert "ensemble: 6 / 6 runs done" in capfd.readouterr().err
-    assert len(runs) == 6
-    bad = runs[runs[LENGTH].astype(str) != "2.0"]
-    good = runs[runs[LENGTH].astype(str) == "2.0"]
-    assert good["error"].isna().all()
-    assert bad["error"].notna().all()
-    assert all("length_m" in e for e in bad["error"]), bad["error"].tolist()
-    assert bad["logs_supplied"].isna().all()
+def test_every_point_is_checked_before_the_first_run(capfd):
+    for sweep, error, key in [
+        ({LENGTH: [2.0, -1.0]}, dw.SceneError, LENGTH),  # a bad value at the second point
+        ({LENGTH: [2.0, "long"]}, dw.SceneError, LENGTH),  # a wrong type
+        ({"driftwood.clases[0].length_m": [2.0]}, dw.SceneError, "clases"),  # a mistyped key
+    ]:
+        with pytest.raises(error) as info:
+            dw.ensemble(_scene(2.0), seeds=2, sweep=sweep, progress=True)
+        assert key in str(info.value), str(info.value)
+        assert "runs done" not in capfd.readouterr().err, "nothing runs"
+    with pytest.raises(dw.ArgumentError, match=r"\[driftwood\]"):
+        dw.ensemble(dw.Scene(SCENES / "verification" / "uniform_straight.toml"), seeds=2)
+
+
+def test_failed_runs_count_in_the_probability_table():
+    runs = dw.ensemble(_scene(2.0), seeds=2, sweep={LENGTH: [2.0, 3.0]})
+    assert runs["error"].isna().all()
+    failed = runs[LENGTH] == 3.0
+    runs.loc[failed, "error"] = "a run that failed"
+    runs.loc[failed, ["logs_supplied", "logs_trapped"]] = float("nan")
     p = dw.trapping_probability(runs)
-    assert list(p["failed"]) == [0, 2, 2]
+    assert list(p["failed"]) == [0, 2]
     assert math.isnan(p["trap_probability"].iloc[1])
 
 
@@ -114,7 +122,7 @@ def test_a_scene_pickles_to_the_same_scene():
 def test_a_dask_cluster_gives_exactly_the_rows_of_the_serial_run():
     distributed = pytest.importorskip("distributed")
     scene = _scene()
-    sweep = {LENGTH: [1.0, 4.0, -3.0]}
+    sweep = {LENGTH: [1.0, 4.0, 2.0]}
     serial = dw.ensemble(scene, seeds=3, sweep=sweep)
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
@@ -129,7 +137,7 @@ def test_a_dask_cluster_gives_exactly_the_rows_of_the_serial_run():
         a, b = serial[c].tolist(), remote[c].tolist()
         same = [x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y)) for x, y in zip(a, b)]
         assert all(same), (c, a, b)
-    assert serial["error"].notna().sum() == 3
+    assert serial["error"].isna().all()
     assert serial["logs_trapped"].sum() >= 1
 
 

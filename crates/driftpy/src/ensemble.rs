@@ -30,22 +30,7 @@ fn run_ensemble(
     runs: &Bound<'_, PyList>,
     progress: bool,
 ) -> PyResult<Vec<PyObject>> {
-    let mut specs = Vec::with_capacity(runs.len());
-    for run in runs.iter() {
-        let (seed, overrides): (u64, Vec<(String, Bound<'_, PyAny>)>) =
-            run.extract().map_err(|_| {
-                to_py(Error::arg(
-                    "runs",
-                    run.repr().map(|r| r.to_string()).unwrap_or_default(),
-                    "a list of (seed, [(key, value), ...]) with seed an int >= 0",
-                ))
-            })?;
-        let overrides = overrides
-            .iter()
-            .map(|(k, v)| Ok((k.clone(), to_toml(v, k)?.to_string())))
-            .collect::<PyResult<Vec<_>>>()?;
-        specs.push(RunSpec { seed, overrides });
-    }
+    let specs = run_specs(runs)?;
     let base = &scene.get().scene;
     let jobs: Vec<_> = specs.iter().map(|s| (base, s.clone())).collect();
     // The runs go on worker threads; Ctrl-C stops them after their current step (spin-ups
@@ -100,6 +85,43 @@ fn run_ensemble(
         .collect()
 }
 
+/// The runs of ``runs``: a list of (seed, [(key, value), ...]).
+fn run_specs(runs: &Bound<'_, PyList>) -> PyResult<Vec<RunSpec>> {
+    let mut specs = Vec::with_capacity(runs.len());
+    for run in runs.iter() {
+        let (seed, overrides): (u64, Vec<(String, Bound<'_, PyAny>)>) =
+            run.extract().map_err(|_| {
+                to_py(Error::arg(
+                    "runs",
+                    run.repr().map(|r| r.to_string()).unwrap_or_default(),
+                    "a list of (seed, [(key, value), ...]) with seed an int >= 0",
+                ))
+            })?;
+        let overrides = overrides
+            .iter()
+            .map(|(k, v)| Ok((k.clone(), to_toml(v, k)?.to_string())))
+            .collect::<PyResult<Vec<_>>>()?;
+        specs.push(RunSpec { seed, overrides });
+    }
+    Ok(specs)
+}
+
+/// Checks the scene of every run of ``runs`` (as for ``run_ensemble``) with
+/// ``Scene.validate``, in order, and raises the first error (a SceneError naming the key, or
+/// an ArgumentError for a scene without ``[driftwood]``): what ``ensemble`` calls before its
+/// first run.
+#[pyfunction]
+fn check_ensemble(
+    py: Python<'_>,
+    scene: &Bound<'_, PyScene>,
+    runs: &Bound<'_, PyList>,
+) -> PyResult<()> {
+    let specs = run_specs(runs)?;
+    let base = &scene.get().scene;
+    py.allow_threads(|| specs.iter().try_for_each(|s| ensemble::check(base, s)))
+        .map_err(to_py)
+}
+
 /// The Wilson score interval ``(low, high)`` of ``k`` successes in ``n`` trials at
 /// ``confidence`` (two-sided).
 #[pyfunction]
@@ -149,6 +171,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         pyo3::types::PyTuple::new(m.py(), columns)?,
     )?;
     m.add_function(wrap_pyfunction!(run_ensemble, m)?)?;
+    m.add_function(wrap_pyfunction!(check_ensemble, m)?)?;
     m.add_function(wrap_pyfunction!(wilson_interval, m)?)?;
     m.add_function(wrap_pyfunction!(probability_png, m)?)?;
     Ok(())

@@ -226,17 +226,32 @@ impl PyScene {
 
     /// A copy with one value set by dotted key, e.g. ``with_override("time.end_s", 60.0)``
     /// or ``with_override("piers[0].width_m", 2)``; the same as the CLI's ``--set``.
-    fn with_override(&self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<Self> {
+    ///
+    /// The result is validated (``validate``): a bad value raises here, not in
+    /// ``Simulation()``.
+    fn with_override(&self, py: Python<'_>, key: &str, value: &Bound<'_, PyAny>) -> PyResult<Self> {
         let v = to_toml(value, key)?;
-        Ok(self.derived(
-            self.scene
-                .with_override_from(key, &v.to_string(), OverrideFrom::Python)
-                .py()?,
-        ))
+        let scene = self
+            .scene
+            .with_override_from(key, &v.to_string(), OverrideFrom::Python)
+            .py()?;
+        py.allow_threads(|| scene.validate()).py()?;
+        Ok(self.derived(scene))
     }
 
-    /// A copy with several overrides applied in order: ``with_overrides({"time.end_s": 60})``.
-    fn with_overrides(&self, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
+    /// Runs every check ``Simulation(scene)`` makes that needs no flow — keys and values, the
+    /// grid, bed, boundaries, piers, trees and logs built, the memory budget, the run
+    /// control — and raises the same error (``SceneError`` with key and line, ...). Nothing
+    /// is spun up or run. Only what depends on the spun-up flow is left to ``Simulation()``:
+    /// supply regions wet, the initial logs placed, a fixed time step within the CFL limit.
+    fn validate(&self, py: Python<'_>) -> PyResult<()> {
+        let scene = &self.scene;
+        py.allow_threads(|| scene.validate()).py()
+    }
+
+    /// A copy with several overrides applied in order: ``with_overrides({"time.end_s": 60})``;
+    /// validated once all are applied.
+    fn with_overrides(&self, py: Python<'_>, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
         let mut scene = self.scene.clone();
         for (k, v) in overrides.iter() {
             let key: String = k.extract()?;
@@ -244,6 +259,7 @@ impl PyScene {
                 .with_override_from(&key, &to_toml(&v, &key)?.to_string(), OverrideFrom::Python)
                 .py()?;
         }
+        py.allow_threads(|| scene.validate()).py()?;
         Ok(self.derived(scene))
     }
 

@@ -95,11 +95,11 @@ pub fn scene_of(scene: &Scene, spec: &RunSpec) -> Result<Scene> {
     s.with_override("driftwood.seed", &spec.seed.to_string())
 }
 
-/// Checks that a spec gives a scene that builds (keys and values validated, grid and logs
-/// built; no spin-up, nothing run), so that a batch can refuse a bad value before its first
-/// long run.
+/// Checks that a spec gives a valid scene ([`Scene::validate`]: keys and values, grid and
+/// logs built; no spin-up, nothing run), so that a batch can refuse a bad value before its
+/// first long run.
 pub fn check(scene: &Scene, spec: &RunSpec) -> Result<()> {
-    crate::scene::build::build_model(&scene_of(scene, spec)?).map(|_| ())
+    scene_of(scene, spec)?.validate()
 }
 
 /// Runs one spec to the scene's end time, with its own spin-up, without output.

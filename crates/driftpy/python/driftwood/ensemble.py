@@ -105,8 +105,10 @@ def ensemble(
         ``RUN_COLUMNS``; ``df.attrs["parameters"]`` lists the keys), or an
         ``xarray.Dataset`` indexed by the parameters and the seed.
 
-    A run that fails (e.g. a bad parameter value) has its message in ``error`` and NaN
-    numbers; the other runs go on.
+    Before the first run the scene of every point is validated (``Scene.validate``): a
+    mistyped key, a bad value or a scene without ``[driftwood]`` raises (``SceneError``,
+    ``ArgumentError``) and nothing runs. A run that fails later (e.g. a numerical blow-up)
+    has its message in ``error`` and NaN numbers; the other runs go on.
     """
     if output not in ("pandas", "xarray"):
         raise _core.ArgumentError(f"output = {output!r}: expected 'pandas' or 'xarray'")
@@ -118,6 +120,8 @@ def ensemble(
     keys, pts = _points(sweep, points)
     seed_list = list(range(first_seed, first_seed + seeds))
     by_point = [[(s, list(p.items())) for s in seed_list] for p in pts]
+    # Every point's scene is validated before the first run (the seed changes no check).
+    _core.check_ensemble(scene, [runs[0] for runs in by_point])
     if client is None:
         results = _core.run_ensemble(
             scene, [r for runs in by_point for r in runs], progress=progress
