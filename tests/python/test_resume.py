@@ -57,6 +57,11 @@ def test_a_stopped_run_resumes_to_the_same_file(tmp_path):
     assert sim.time == stopped_at
     assert sim.saved_steps == int(stopped_at // 2.0) + 1  # t = 0, 2, 4, ... s
     sim.run()
+    # the diagnostics history holds the rows kept from the file and those of the resumed run
+    history = sim.diagnostics()
+    with h5py.File(full, "r") as f:
+        np.testing.assert_array_equal(history.index.values, f["diagnostics/time"][()])
+        np.testing.assert_array_equal(history["volume"].values, f["diagnostics/volume"][()])
     sim.finish_output()
     del sim
     a, b = datasets(full), datasets(part)
