@@ -37,8 +37,8 @@ fn free_after_one_step(dy: f64) -> (usize, f64) {
 fn branched_logs_are_free_unless_an_element_comes_within_reach() {
     let shape = branched().build(1000.0, 9.81).unwrap();
     // the capsule of the body box: radius the largest |y| of an element plus d/2
-    let r_capsule = shape.offsets.iter().map(|o| o[1].abs()).fold(0.0, f64::max)
-        + 0.5 * shape.diameter_m;
+    let r_capsule =
+        shape.offsets.iter().map(|o| o[1].abs()).fold(0.0, f64::max) + 0.5 * shape.diameter_m;
     let dy = 3.0;
     assert!(
         dy < 2.0 * r_capsule,
@@ -46,7 +46,10 @@ fn branched_logs_are_free_unless_an_element_comes_within_reach() {
     );
     let (free, gap) = free_after_one_step(dy);
     assert!(gap > 1.0, "elements {gap} m apart");
-    assert_eq!(free, 2, "two branched logs {gap:.3} m apart are not both free");
+    assert_eq!(
+        free, 2,
+        "two branched logs {gap:.3} m apart are not both free"
+    );
     // the second log moved so that its stem passes 0.01 m from the first's branch tip
     let tip = shape
         .offsets
