@@ -26,17 +26,24 @@ build: $(STAMP)
 run: $(STAMP)
 	cargo run --release -p driftcli -- run scenes/paper/meander_piers.toml -o meander_piers.h5
 
-# The whole test suite: Rust unit, validation and CLI tests, then the Python package
-# (built and installed into .venv with HDF5 linked in; in the workspace's target/, so the
-# bundled HDF5 the Rust tests built is not built again) and its pytest suite.
-test: $(STAMP)
+# The Python package, built by maturin into the workspace's target/ (HDF5 is built once and
+# shared with the Rust tests). maturin sets the two PYO3_* variables for its own build; they are
+# exported here too so that `cargo test` sees the same environment and does not rebuild pyo3,
+# and crates/workspace-hack gives driftpy's build the workspace's features, so the wheel and
+# the tests share every compiled dependency.
+export CARGO_TARGET_DIR := $(CURDIR)/target
+export PYO3_PYTHON := $(CURDIR)/$(PY)
+export PYO3_ENVIRONMENT_SIGNATURE := $(shell python3 -c 'import sys, struct; print("%s-%d.%d-%dbit" % (sys.implementation.name, *sys.version_info[:2], struct.calcsize("P") * 8))')
+
+# The whole test suite: the Python package first (importable before the long Rust tests run),
+# then the Rust unit, validation and CLI tests, then the pytest suite.
+test: python
 	cargo test --release --workspace
-	CARGO_TARGET_DIR=$(CURDIR)/target $(PY) -m pip install --quiet ./crates/driftpy
 	$(VENV)/bin/pytest tests/python -q
 
-# The Python package alone.
+# The Python package alone, installed into .venv.
 python: $(STAMP)
-	CARGO_TARGET_DIR=$(CURDIR)/target $(PY) -m pip install --quiet ./crates/driftpy
+	$(PY) -m pip install --quiet ./crates/driftpy
 
 bench: $(STAMP)
 	cargo bench
