@@ -8,11 +8,10 @@ use driftcore::Simulation;
 
 /// The scene with every saving on (the defaults) or off (the reference).
 fn run(rel: &str, overrides: &[(&str, String)], savings: bool) -> Simulation {
+    let off = reference_overrides();
     let mut o = overrides.to_vec();
     if !savings {
-        o.push(("dem.local_steps", "false".into()));
-        o.push(("dem.sleep", "false".into()));
-        o.push(("dem.resample_cells", "0".into()));
+        o.extend(off.iter().map(|(k, v)| (k.as_str(), v.clone())));
     }
     common::run(rel, &o)
 }
@@ -144,5 +143,146 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
         assert!(t.free_steps > 0, "no log took long steps");
         assert!(t.element_substeps < tr.element_substeps, "no saving");
         common::assert_physical(&sim);
+    }
+}
+
+/// The overrides that turn every saving off: the uniform sub-step reference.
+fn reference_overrides() -> Vec<(String, String)> {
+    [
+        ("dem.local_steps", "false"),
+        ("dem.sleep", "false"),
+        ("dem.resample_cells", "0"),
+        ("dem.cell_forms", "false"),
+    ]
+    .iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect()
+}
+
+/// Mean and standard error of the mean.
+fn mean_se(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let var = x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+#[test]
+fn reduced_paper_scenes_over_eight_seeds_agree_with_the_reference_within_a_standard_error() {
+    // DRIFTWOOD_LONG=1 only: the reduced straight paper scenes of
+    // `paper_scenes.rs` (300 m, piers at 150 m, a lump of 40 logs 40-120 m upstream, 50 s),
+    // both log kinds, seeds 1-8, every saving on against the uniform sub-step reference.
+    if std::env::var_os("DRIFTWOOD_LONG").is_none() {
+        eprintln!("DRIFTWOOD_LONG unset: not run (8 seeds x 2 kinds x 2 schedules)");
+        return;
+    }
+    let mut o: Vec<(&str, String)> = vec![
+        ("grid.length_m", "300.0".into()),
+        ("grid.cells_along", "60".into()),
+        ("grid.cells_across", "10".into()),
+        ("driftwood.supply[0].count", "40".into()),
+        ("driftwood.supply[0].s_from_m", "40.0".into()),
+        ("driftwood.supply[0].s_to_m", "120.0".into()),
+        ("time.end_s", "50.0".into()),
+        ("output.interval_s", "10.0".into()),
+    ];
+    for k in [
+        "piers[0].s_m",
+        "piers[1].s_m",
+        "piers[2].s_m",
+        "piers[3].s_m",
+    ] {
+        o.push((k, "150.0".into()));
+    }
+    for rel in [
+        "paper/straight_piers_no_branches.toml",
+        "paper/straight_piers_branches.toml",
+    ] {
+        let scene = common::scene(rel, &o);
+        let saving = driftcore::ensemble::seed_specs(1, 8, &[]);
+        let reference = driftcore::ensemble::seed_specs(1, 8, &reference_overrides());
+        let jobs: Vec<_> = saving
+            .iter()
+            .chain(reference.iter())
+            .map(|s| (&scene, s.clone()))
+            .collect();
+        let out = driftcore::ensemble::run_many(&jobs, |_, _| {});
+        for r in &out {
+            assert!(r.error.is_none(), "seed {}: {:?}", r.seed, r.error);
+        }
+        let (s, r) = out.split_at(8);
+        let wall = |x: &[driftcore::ensemble::RunOutcome]| x.iter().map(|o| o.wall_s).sum::<f64>();
+        eprintln!(
+            "{rel}: wall of the 8 runs {:.1} s with the savings, {:.1} s reference",
+            wall(s),
+            wall(r)
+        );
+        for (name, f) in [
+            (
+                "accumulation rate",
+                (|o: &driftcore::ensemble::RunOutcome| o.accumulation_rate)
+                    as fn(&driftcore::ensemble::RunOutcome) -> f64,
+            ),
+            ("backwater rise [m]", |o| o.backwater_rise_m),
+        ] {
+            let xs: Vec<f64> = s.iter().map(f).collect();
+            let xr: Vec<f64> = r.iter().map(f).collect();
+            let ((ms, ses), (mr, ser)) = (mean_se(&xs), mean_se(&xr));
+            eprintln!(
+                "  {name}: savings {ms:.4} ± {ses:.4} {xs:.3?}; reference {mr:.4} ± {ser:.4} {xr:.3?}"
+            );
+            assert!(
+                (ms - mr).abs() <= ser,
+                "{rel}: mean {name} {ms} with the savings, {mr} ± {ser} (one standard error) in the reference"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_jam_of_hundreds_of_logs_agrees_with_the_reference_within_two_percent() {
+    // DRIFTWOOD_LONG=1 only: the paper's straight channel (600 m x
+    // 50 m, four piers at s = 400 m) with 500 stems supplied over s = 10-350 m, 150 s.
+    if std::env::var_os("DRIFTWOOD_LONG").is_none() {
+        eprintln!("DRIFTWOOD_LONG unset: not run (500 logs, reference and savings)");
+        return;
+    }
+    let o: Vec<(&str, String)> = vec![
+        ("driftwood.supply[0].count", "500".into()),
+        ("driftwood.supply[0].s_from_m", "10.0".into()),
+        ("driftwood.supply[0].s_to_m", "350.0".into()),
+        ("time.end_s", "150.0".into()),
+        ("output.interval_s", "30.0".into()),
+    ];
+    let names = ["logs_trapped", "largest_jam", "backwater_rise"];
+    let mut results = vec![];
+    for savings in [true, false] {
+        let started = std::time::Instant::now();
+        let sim = run("paper/straight_piers_no_branches.toml", &o, savings);
+        let v: Vec<f64> = names.iter().map(|n| common::diagnostic(&sim, n)).collect();
+        let t = sim.model.dem.as_ref().unwrap().timings();
+        eprintln!(
+            "500 stems, 150 s, savings {savings}: {names:?} = {v:?}; {:.1} s wall, {} element sub-steps + {} long steps",
+            started.elapsed().as_secs_f64(),
+            t.element_substeps,
+            t.free_element_steps
+        );
+        common::assert_physical(&sim);
+        results.push(v);
+    }
+    let (s, r) = (&results[0], &results[1]);
+    assert!(
+        r[1] >= 20.0,
+        "the reference's largest jam is only {} logs",
+        r[1]
+    );
+    for k in 0..3 {
+        assert!(
+            (s[k] - r[k]).abs() <= 0.02 * r[k].abs(),
+            "{}: {} with the savings, {} in the reference (bound 2 %)",
+            names[k],
+            s[k],
+            r[k]
+        );
     }
 }
