@@ -168,14 +168,11 @@ fn mean_se(x: &[f64]) -> (f64, f64) {
 }
 
 #[test]
+#[ignore = "long: cargo test --release --test local_steps -- --ignored"]
 fn reduced_paper_scenes_over_eight_seeds_agree_with_the_reference_within_a_standard_error() {
-    // DRIFTWOOD_LONG=1 only: the reduced straight paper scenes of
+    // Long (ignored by default): the reduced straight paper scenes of
     // `paper_scenes.rs` (300 m, piers at 150 m, a lump of 40 logs 40-120 m upstream, 50 s),
     // both log kinds, seeds 1-8, every saving on against the uniform sub-step reference.
-    if std::env::var_os("DRIFTWOOD_LONG").is_none() {
-        eprintln!("DRIFTWOOD_LONG unset: not run (8 seeds x 2 kinds x 2 schedules)");
-        return;
-    }
     let mut o: Vec<(&str, String)> = vec![
         ("grid.length_m", "300.0".into()),
         ("grid.cells_along", "60".into()),
@@ -240,13 +237,10 @@ fn reduced_paper_scenes_over_eight_seeds_agree_with_the_reference_within_a_stand
 }
 
 #[test]
+#[ignore = "long: cargo test --release --test local_steps -- --ignored"]
 fn a_jam_of_hundreds_of_logs_agrees_with_the_reference_within_two_percent() {
-    // DRIFTWOOD_LONG=1 only: the paper's straight channel (600 m x
+    // Long (ignored by default): the paper's straight channel (600 m x
     // 50 m, four piers at s = 400 m) with 500 stems supplied over s = 10-350 m, 150 s.
-    if std::env::var_os("DRIFTWOOD_LONG").is_none() {
-        eprintln!("DRIFTWOOD_LONG unset: not run (500 logs, reference and savings)");
-        return;
-    }
     let o: Vec<(&str, String)> = vec![
         ("driftwood.supply[0].count", "500".into()),
         ("driftwood.supply[0].s_from_m", "10.0".into()),
