@@ -1,9 +1,9 @@
 //! Reduced versions of the paper's scenes (`scenes/paper/`): the same files with a shorter
 //! channel, a coarser grid, fewer logs and a shorter time, asserting the qualitative results
 //! of Shimizu & Osada (2008) §3 — logs are trapped at piers and trees, branched logs are
-//! trapped more than plain stems over a fixed set of seeds, the water upstream of a jam
-//! stands higher than without logs, and no log is dragged onto a dry cell or ends up inside
-//! a pier, a tree or another log.
+//! trapped more than plain stems over a fixed set of seeds (ignored by default: long), the
+//! water upstream of a jam stands higher than without logs, and no log is dragged onto a dry
+//! cell or ends up inside a pier, a tree or another log.
 mod common;
 
 use driftcore::coupling::STATE_TRAPPED;
@@ -106,6 +106,7 @@ fn straight_channel_piers_trap_logs_and_the_water_rises_upstream_of_the_jam() {
 }
 
 #[test]
+#[ignore = "long (six coupled runs of 40 logs, ~240 CPU-s, three quarters of this file): cargo test --release --test paper_scenes -- --ignored"]
 fn branched_logs_are_trapped_more_than_plain_stems_over_fixed_seeds() {
     // A lump of 40 logs 30–110 m upstream of the piers, seeds 1–3 of each kind (the paper:
     // branched logs "easily form lumps and are trapped by obstacles"). With 20 logs spread
