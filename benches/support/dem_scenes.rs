@@ -3,8 +3,18 @@
 //! current) and the process's CPU time and resident memory.
 #![allow(dead_code)]
 use driftcore::dem::{
-    bank_walls, DemParams, DemSystem, FluidField, FluidSample, LogClass, Obstacle, Pose, Twist,
+    bank_walls, DemParams, DemSystem, FluidField, FluidSample, LogClass, LogForces, Obstacle, Pose,
+    Twist,
 };
+
+/// The default parameters with the paper's forces (eqs. 1–2), so that the rates measure the
+/// same work as before the forces beyond the paper existed.
+pub fn paper_params() -> DemParams {
+    DemParams {
+        forces: LogForces::PAPER,
+        ..DemParams::default()
+    }
+}
 
 /// Uniform current (u, 0) of depth `depth` on the box `lo..hi`, cut into square cells of
 /// `cell` m for the reaction (None outside the box).
@@ -73,8 +83,8 @@ pub fn free_drifting(n_logs: usize) -> (DemSystem, UniformFlow) {
     let cols = (n_logs as f64).sqrt().ceil() as usize;
     let rows = n_logs.div_ceil(cols);
     let (dx, dy) = (12.0, 1.0);
-    let mut dem = DemSystem::new(DemParams::default(), vec![paper_log()], vec![], vec![])
-        .expect("free scene");
+    let mut dem =
+        DemSystem::new(paper_params(), vec![paper_log()], vec![], vec![]).expect("free scene");
     let field = UniformFlow::new(
         2.0,
         2.0,
@@ -121,7 +131,7 @@ pub fn jammed(n_logs: usize) -> (DemSystem, UniformFlow) {
         &[[-50.0, 0.0], [length, 0.0]],
     );
     let mut dem =
-        DemSystem::new(DemParams::default(), vec![paper_log()], piers, walls).expect("jam scene");
+        DemSystem::new(paper_params(), vec![paper_log()], piers, walls).expect("jam scene");
     let field = UniformFlow::new(1.5, 2.0, [-50.0, 0.0], [length, width], 5.0);
     for k in 0..n_logs {
         let (r, c) = (k / cols, k % cols);

@@ -17,8 +17,11 @@
 //!   [`FlowField`] up to round-off in the local coordinates, and with them the room around
 //!   each point within which it stays in the same cell (`FluidField::sample_room`: the DEM
 //!   reuses a sample there, `dem.resample_cells`).
+mod forcing;
+pub use forcing::WaterForcing;
+
 use crate::dem::{
-    DemSystem, DemTimings, FluidField, FluidSample, LogState, SampleHint, StepReport,
+    CellForcing, DemSystem, DemTimings, FluidField, FluidSample, LogState, SampleHint, StepReport,
 };
 use crate::error::Result;
 use crate::flow::sources::apply_impulses;
@@ -99,6 +102,8 @@ pub struct FrozenFlow<'a> {
     /// cell (the point location's first try) evaluates its quadrant's form; next to a dry
     /// cell the interpolation renormalises as without them.
     pub forms: &'a [CellForms],
+    /// The forcing of each cell ([`WaterForcing`]), or empty: none.
+    pub forcing: &'a [CellForcing],
 }
 
 impl FrozenFlow<'_> {
@@ -191,6 +196,11 @@ impl FluidField for FrozenFlow<'_> {
     fn n_cells(&self) -> usize {
         self.grid.n_cells()
     }
+
+    #[inline]
+    fn forcing(&self, cell: usize) -> CellForcing {
+        self.forcing.get(cell).copied().unwrap_or(CellForcing::ZERO)
+    }
 }
 
 /// Log states as stored in the output (`/logs/state`).
@@ -218,8 +228,14 @@ pub struct Driftwood {
     pub drag_impulse_total: [f64; 2],
     /// Part of it that fell on dry cells and was not taken from the water [N s].
     pub rejected_impulse: [f64; 2],
-    /// Speed below which a log in a cluster touching an obstacle counts as trapped [m/s].
-    pub trapped_speed_ms: f64,
+    /// When a log counts as trapped.
+    pub trapped: TrappedRule,
+    /// How long each DEM log has been held (speed and spin below `trapped.speed_ms`) at the
+    /// end of the last flow step \[s\]: 0 from the step it was first seen held, negative
+    /// when it is not held.
+    pub held_s: Vec<f64>,
+    /// The forcing of the frozen flow for the forces beyond eqs. 1–2 ([`WaterForcing`]).
+    pub water: WaterForcing,
     /// Output slot of each DEM log (logs appear in the DEM as they are supplied).
     pub slot_of_log: Vec<usize>,
     /// Class of each output slot, and whether it is taken.
@@ -240,13 +256,26 @@ impl std::fmt::Debug for Driftwood {
     }
 }
 
+/// When a log counts as trapped (DESIGN §4): its contact cluster touches an obstacle (pier,
+/// tree) and it has been held — speed |v| and spin |ω| r_max (r_max: its farthest element
+/// from the centre of mass) both below `speed_ms` — for at least `after_s` seconds, judged
+/// at every flow step. `after_s = 0`: held at the moment it is looked at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrappedRule {
+    /// [m/s].
+    pub speed_ms: f64,
+    /// \[s\].
+    pub after_s: f64,
+}
+
 impl Driftwood {
     pub fn new(
         system: DemSystem,
         n_cells: usize,
-        trapped_speed_ms: f64,
+        trapped: TrappedRule,
         slot_class: Vec<usize>,
         initial_supply: Vec<(crate::dem::Placement, usize, u64)>,
+        water: WaterForcing,
     ) -> Driftwood {
         let n_slots = slot_class.len();
         Driftwood {
@@ -259,7 +288,9 @@ impl Driftwood {
             last_report: StepReport::default(),
             drag_impulse_total: [0.0; 2],
             rejected_impulse: [0.0; 2],
-            trapped_speed_ms,
+            trapped,
+            held_s: vec![],
+            water,
             slot_of_log: vec![],
             slot_class,
             slot_taken: vec![false; n_slots],
@@ -273,6 +304,7 @@ impl Driftwood {
         if self.system.params().cell_forms {
             pack_forms(grid, &self.table, &mut self.forms);
         }
+        self.water.refresh(grid, &self.table, self.system.time_s());
         self.pack_s += t0.elapsed().as_secs_f64();
     }
 
@@ -283,6 +315,7 @@ impl Driftwood {
             grid,
             cells: &self.table,
             forms: &self.forms,
+            forcing: &self.water.cells,
         };
         let supplies = std::mem::take(&mut self.initial_supply);
         for (placement, count, seed) in &supplies {
@@ -325,10 +358,36 @@ impl Driftwood {
             grid,
             cells: &self.table,
             forms: &self.forms,
+            forcing: &self.water.cells,
         };
         self.last_report = self.system.advance(dt, &field, &mut self.reaction)?;
         self.assign_slots();
+        self.update_held(dt);
         Ok(())
+    }
+
+    /// Whether each log is held after a flow step of `dt` \[s\], and for how long
+    /// ([`TrappedRule`]).
+    fn update_held(&mut self, dt: f64) {
+        let v_held = self.trapped.speed_ms;
+        self.held_s.resize(self.system.n_logs(), -1.0);
+        for (k, held) in self.held_s.iter_mut().enumerate() {
+            let t = self.system.twist(k);
+            let still = t.vx.hypot(t.vy) < v_held && t.omega.abs() * self.system.reach(k) < v_held;
+            *held = match (still, *held >= 0.0) {
+                (false, _) => -1.0,
+                (true, false) => 0.0,
+                (true, true) => *held + dt,
+            };
+        }
+    }
+
+    /// Whether DEM log `k` (not passed) is trapped, given the contact clusters
+    /// ([`TrappedRule`]): the one place that judges it.
+    fn is_trapped(&self, k: usize, clusters: &crate::dem::Clusters) -> bool {
+        let cl = clusters.cluster_of[k];
+        let held = self.held_s.get(k).copied().unwrap_or(-1.0);
+        cl != usize::MAX && clusters.touches_obstacle[cl] && held >= self.trapped.after_s
     }
 
     /// Takes the momentum the logs got from the water out of the water.
@@ -363,10 +422,7 @@ impl Driftwood {
             out[slot] = match self.system.state(k) {
                 LogState::Passed => STATE_PASSED,
                 s => {
-                    let cl = clusters.cluster_of[k];
-                    let t = self.system.twist(k);
-                    let slow = t.vx.hypot(t.vy) < self.trapped_speed_ms;
-                    if cl != usize::MAX && clusters.touches_obstacle[cl] && slow {
+                    if self.is_trapped(k, &clusters) {
                         STATE_TRAPPED
                     } else if s == LogState::Grounded {
                         STATE_GROUNDED
@@ -490,11 +546,13 @@ mod tests {
                 grid: &g,
                 cells: &table,
                 forms: &[],
+                forcing: &[],
             };
             let cached = FrozenFlow {
                 grid: &g,
                 cells: &table,
                 forms: &forms,
+                forcing: &[],
             };
             let mut seed = 0x2545_f491_4f6c_dd1du64;
             let n = 40;
@@ -571,6 +629,7 @@ mod tests {
                 grid: &g,
                 cells: &table,
                 forms: &[],
+                forcing: &[],
             };
             let mut seed = 0x9e37_79b9_7f4a_7c15u64;
             let n = 40;
@@ -646,6 +705,7 @@ mod tests {
             grid: &g,
             cells: &table,
             forms: &[],
+            forcing: &[],
         };
         let n = 5000;
         let mut pts: Vec<[f64; 2]> = (0..n)

@@ -317,6 +317,26 @@ impl Model {
                 p.resample_cells,
                 on(p.cell_forms)
             ));
+            let f = p.forces;
+            t.push(format!(
+                "  forces on logs: surface slope {} (dem.surface_slope_force), fluid acceleration {} (dem.fluid_acceleration_force), drag {} (dem.drag), floating elements see the {} velocity (dem.floating_velocity); the paper: off, off, isotropic, depth-averaged",
+                on(f.surface_slope),
+                on(f.fluid_acceleration),
+                match f.drag {
+                    crate::dem::DragModel::Isotropic => "isotropic".to_string(),
+                    crate::dem::DragModel::NormalAxial { axial_ratio } =>
+                        format!("normal/axial (axial ratio {axial_ratio})"),
+                },
+                if f.surface_velocity {
+                    "surface (secondary flow of bends)"
+                } else {
+                    "depth-averaged"
+                }
+            ));
+            t.push(format!(
+                "  trapped: contact cluster on an obstacle, speed and spin below {} m/s for {} s (driftwood.trapped_speed_ms, driftwood.trapped_after_s)",
+                d.trapped.speed_ms, d.trapped.after_s
+            ));
             t.push("driftwood reaction on the flow (eqs. 18-20, first term)".into());
         }
         t

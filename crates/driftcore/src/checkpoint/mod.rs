@@ -46,7 +46,7 @@
 //! its end time, which the longer run does not do.
 pub(crate) mod pack;
 
-use crate::coupling::Driftwood;
+use crate::coupling::{Driftwood, WaterForcing};
 use crate::dem::StepReport;
 use crate::error::{Error, Result};
 use crate::model::{Model, StepTiming};
@@ -311,7 +311,18 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
         last_report,
         drag_impulse_total,
         rejected_impulse,
-        trapped_speed_ms: _,
+        trapped: _,
+        held_s,
+        water:
+            WaterForcing {
+                forces: _,
+                manning_n: _,
+                gravity: _,
+                cells: _,
+                prev_velocity,
+                prev_time_s,
+                adv: _,
+            },
         slot_of_log,
         slot_class: _,
         slot_taken,
@@ -331,6 +342,12 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
     }
     p.seq(slot_of_log, |p, &s| p.usize(s));
     p.seq(slot_taken, |p, &t| p.bool(t));
+    p.seq(held_s, |p, &h| p.f64(h));
+    p.seq(prev_velocity, |p, v| {
+        p.f64(v[0]);
+        p.f64(v[1]);
+    });
+    p.f64(*prev_time_s);
     system.save_state(p);
 }
 
@@ -360,8 +377,22 @@ fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
         )));
     }
     d.slot_taken = taken;
+    d.held_s = u.seq(8, |u| u.f64())?;
+    let prev = u.seq(16, |u| Ok([u.f64()?, u.f64()?]))?;
+    if !prev.is_empty() && prev.len() != d.reaction.len() {
+        return Err(u.error(format!(
+            "its last flow velocity has {} cells, the scene {}",
+            prev.len(),
+            d.reaction.len()
+        )));
+    }
+    d.water.prev_velocity = prev;
+    d.water.prev_time_s = u.f64()?;
     d.system.load_state(u)?;
     let n = d.slot_class.len();
+    if d.held_s.len() > d.system.n_logs() {
+        return Err(u.error("its held times do not match its logs"));
+    }
     if d.slot_of_log.len() != d.system.n_logs()
         || d.slot_of_log.iter().any(|&s| s != usize::MAX && s >= n)
     {

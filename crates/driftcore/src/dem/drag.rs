@@ -16,8 +16,36 @@
 //! `reaction[cell] += Σ J_i` in element order, then time order: **`reaction` receives the
 //! impulse [N·s] the fluid gave the logs; the force on the fluid is `−reaction / dt_flow`.**
 //! The array is added to, not cleared (the caller zeroes it per flow step).
+//!
+//! **Beyond eqs. 1–2** ([`LogForces`], each a switch; the paper has none of them). With the
+//! water's forcing in the element's cell ([`CellForcing`], from the frozen flow):
+//! * *surface slope* (Froude–Krylov): `F = −ρ g V_sub ∇η`, with `V_sub` the element's
+//!   submerged volume (`σ/ρ · A₃d³` afloat). The pressure gradient that drives the water
+//!   acts on the water the log displaces; the log is not held back by the bed shear that
+//!   balances it in the water, so on a slope S it runs faster than the water, by
+//!   `√(σ g A₃d³ S / c)` with `c` the drag factor of its direction of motion.
+//! * *fluid acceleration*: `F = C_M ρ A₃d³ Du/Dt`, the part of the added-mass force that
+//!   the water's own acceleration gives (the other part, `−C_M ρ A₃d³ du_p/dt`, is the added
+//!   mass in the element mass). Taken with the same volume as the added mass of the element
+//!   mass, so that with the surface slope a floating log in a frictionless accelerating
+//!   flow (`Du/Dt = −g∇η`) accelerates exactly with the water: Morison's `ρV(1 + C_M) Du/Dt`
+//!   for a body of the water's density. Grounded elements take it in proportion to their
+//!   submerged volume.
+//! * *normal/axial drag* ([`DragModel::NormalAxial`]): with `t` the element's chain axis and
+//!   `w = w_a t + w_n`, `F = c|w_n| w_n + r c|w_a| w_a t`. Semi-implicitly: `β = max(c|w_n|,
+//!   r c|w_a|)` is implicit as before, and the difference in each direction explicit,
+//!   `F = β (u − u_p') − (β − β_n) w_n − (β − β_a) w_a t` with `w` of the start of the
+//!   sub-step. Each direction then relaxes by `(m + dt(β − β_x))/(m + dt β) ∈ (0, 1]` per
+//!   step: as unconditionally stable as the isotropic drag, and without overshoot.
+//! * *surface velocity*: a floating element (depth at least its draft) sees the
+//!   depth-averaged velocity plus the cell's surface offset (the helical flow of bends).
+//!
+//! Every one of them is booked into the reaction with the drag, in the element's cell: the
+//! water loses exactly what the logs gain.
 use super::log::LogShape;
+use super::params::{DragModel, LogForces};
 use super::state::{ElemFluid, ElemKin};
+use super::{CellForcing, FluidField};
 
 /// Number of distinct cells an element's drag impulse is kept apart for during one flow
 /// step; an element crossing more cells than this in one flow step (the flow CFL allows
@@ -132,6 +160,32 @@ pub(crate) fn book_drag_impulse(
     true
 }
 
+/// [`book_drag_impulse`] with the forces of [`LogForces`]: the drag towards the water
+/// velocity `uf` the element saw, plus the explicit force `f_ex` \[N\] of the sub-step
+/// ([`element_water`]).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn book_fluid_impulse(
+    drag: &mut ElemDrag,
+    f: &ElemFluid,
+    uf: [f64; 2],
+    f_ex: [f64; 2],
+    kin: &ElemKin,
+    q_star: [f64; 3],
+    dt: f64,
+    react: &mut ReactionAcc,
+) -> bool {
+    let (ux, uy) = (
+        q_star[0] - q_star[2] * kin.oy,
+        q_star[1] + q_star[2] * kin.ox,
+    );
+    let j = [
+        dt * (drag.beta * (uf[0] - ux) + f_ex[0]),
+        dt * (drag.beta * (uf[1] - uy) + f_ex[1]),
+    ];
+    j == [0.0, 0.0] || drag.add(f.cell as usize, j[0], j[1], react)
+}
+
 /// At the end of a flow step: adds every element's drag impulses to `reaction[cell]`, in
 /// element order then time order, and clears them. Returns their sum [N s] and the number of
 /// running sums that had to be merged, or (element, cell) of a cell outside `reaction`.
@@ -159,6 +213,85 @@ pub(crate) fn hand_back_reaction(
         *acc = ReactionAcc::default();
     }
     Ok((sum, merged))
+}
+
+/// The water on one element with the forces of [`LogForces`] on: the implicit drag
+/// coefficient β [kg/s], the velocity of the water the element sees [m/s] and the explicit
+/// force of the sub-step \[N\] (surface slope, fluid acceleration, the explicit part of
+/// normal/axial drag; module docs). `axis` is the element's chain axis in the world frame
+/// (zero: isotropic). Outside, below the dry depth or NaN: nothing.
+#[inline(always)]
+pub(crate) fn element_water(
+    shape: &LogShape,
+    fl: &ElemFluid,
+    kin: &ElemKin,
+    axis: [f64; 2],
+    forcing: &CellForcing,
+    forces: &LogForces,
+    dry: f64,
+) -> (f64, [f64; 2], [f64; 2]) {
+    if !wet(fl, dry) {
+        return (0.0, [fl.u, fl.v], [0.0, 0.0]);
+    }
+    let afloat = fl.h >= shape.draft_m;
+    let mut uf = [fl.u, fl.v];
+    if forces.surface_velocity && afloat {
+        uf[0] += forcing.surface_offset[0];
+        uf[1] += forcing.surface_offset[1];
+    }
+    let (wx, wy) = (uf[0] - kin.ux, uf[1] - kin.uy);
+    let c = shape.drag_factor * shape.drag_depth_factor(fl.h);
+    let mut f = [0.0, 0.0];
+    let beta = match forces.drag {
+        DragModel::NormalAxial { axial_ratio } if axis != [0.0, 0.0] => {
+            let wa = wx * axis[0] + wy * axis[1];
+            let (wnx, wny) = (wx - wa * axis[0], wy - wa * axis[1]);
+            let beta_n = c * (wnx * wnx + wny * wny).sqrt();
+            let beta_a = axial_ratio * c * wa.abs();
+            let beta = beta_n.max(beta_a);
+            let (dn, da) = (beta - beta_n, (beta - beta_a) * wa);
+            f[0] -= dn * wnx + da * axis[0];
+            f[1] -= dn * wny + da * axis[1];
+            beta
+        }
+        _ => c * (wx * wx + wy * wy).sqrt(),
+    };
+    let v_sub = shape.submerged_volume(fl.h);
+    if forces.surface_slope {
+        let k = shape.rho * shape.gravity * v_sub;
+        f[0] -= k * forcing.grad_level[0];
+        f[1] -= k * forcing.grad_level[1];
+    }
+    if forces.fluid_acceleration {
+        let v_float = shape.element_volume * shape.wood_density / shape.rho;
+        let k = shape.added_mass() * (v_sub / v_float).min(1.0);
+        f[0] += k * forcing.accel[0];
+        f[1] += k * forcing.accel[1];
+    }
+    (beta, uf, f)
+}
+
+/// [`element_water`] of element `i` of a log (shape axis rotated by the log's `cos`, `sin`),
+/// with the forcing of its cell.
+#[inline(always)]
+pub(crate) fn log_element_water(
+    shape: &LogShape,
+    i: usize,
+    cs: [f64; 2],
+    fl: &ElemFluid,
+    kin: &ElemKin,
+    fluid: &impl FluidField,
+    forces: &LogForces,
+    dry: f64,
+) -> (f64, [f64; 2], [f64; 2]) {
+    let a = shape.axes[i];
+    let axis = [cs[0] * a[0] - cs[1] * a[1], cs[1] * a[0] + cs[0] * a[1]];
+    let forcing = if forces.needs_forcing() && fl.inside {
+        fluid.forcing(fl.cell as usize)
+    } else {
+        CellForcing::ZERO
+    };
+    element_water(shape, fl, kin, axis, &forcing, forces, dry)
 }
 
 #[inline(always)]

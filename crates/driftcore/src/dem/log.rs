@@ -269,12 +269,17 @@ impl LogClass {
     }
 
     /// Element centres in the stem frame (origin at the stem centre, x along the stem towards
-    /// the tip), before re-centring on the centre of mass.
-    fn element_offsets_raw(&self) -> Vec<[f64; 2]> {
+    /// the tip), before re-centring on the centre of mass, each with the unit axis of the
+    /// chain it belongs to (the stem's, a branch's; zero for a root wad's elements and a
+    /// one-element stem, which have none).
+    fn element_offsets_raw(&self) -> Vec<([f64; 2], [f64; 2])> {
         let s = self.spacing();
         let n_stem = ((self.length_m / s).round() as usize).max(1);
         let half = 0.5 * (n_stem as f64 - 1.0) * s;
-        let mut out: Vec<[f64; 2]> = (0..n_stem).map(|i| [-half + i as f64 * s, 0.0]).collect();
+        let stem_axis = if n_stem > 1 { [1.0, 0.0] } else { [0.0, 0.0] };
+        let mut out: Vec<([f64; 2], [f64; 2])> = (0..n_stem)
+            .map(|i| ([-half + i as f64 * s, 0.0], stem_axis))
+            .collect();
         for br in &self.branches {
             let x0 = match br.position {
                 BranchPosition::Fraction(f) => -half + f * 2.0 * half,
@@ -284,7 +289,7 @@ impl LogClass {
             let n = ((br.length_m / s).round() as usize).max(1);
             for k in 1..=n {
                 let r = k as f64 * s;
-                out.push([x0 + r * cs, r * sn]);
+                out.push(([x0 + r * cs, r * sn], [cs, sn]));
             }
         }
         if let Some(w) = &self.root_wad {
@@ -301,7 +306,7 @@ impl LogClass {
                 let n = ((2.0 * std::f64::consts::PI * r / s).round() as usize).max(3);
                 for k in 0..n {
                     let (sn, cs) = (2.0 * std::f64::consts::PI * k as f64 / n as f64).sin_cos();
-                    out.push([-half + r * cs, r * sn]);
+                    out.push(([-half + r * cs, r * sn], [0.0, 0.0]));
                 }
             }
         }
@@ -313,7 +318,8 @@ impl LogClass {
     pub fn build(&self, rho: f64, g: f64) -> Result<LogShape> {
         self.validate()?;
         let d = self.diameter_m;
-        let raw = self.element_offsets_raw();
+        let (raw, axes): (Vec<[f64; 2]>, Vec<[f64; 2]>) =
+            self.element_offsets_raw().into_iter().unzip();
         let n = raw.len();
         // Centre of mass of equal masses = mean of the offsets (eq. 8); summed in order.
         let (mut sx, mut sy) = (0.0, 0.0);
@@ -340,6 +346,7 @@ impl LogClass {
             n_elements: n,
             hull,
             offsets,
+            axes,
             stem_centre: [-centre[0], -centre[1]],
             diameter_m: d,
             element_mass,
@@ -411,6 +418,9 @@ pub struct LogShape {
     pub n_elements: usize,
     /// Body-frame offsets `r_i − r_g` \[m\].
     pub offsets: Vec<[f64; 2]>,
+    /// Body-frame unit axis of the chain of each element (one per offset; zero for elements
+    /// without one), for normal/axial drag.
+    pub axes: Vec<[f64; 2]>,
     /// Body-frame segments that, with radius `d/2`, cover every element: one per straight
     /// run of equally spaced elements (the stem, each branch), single elements as points
     /// (see [`hull_segments`]). The split of local time steps measures gaps between logs on
@@ -451,6 +461,25 @@ impl LogShape {
         }
         let f = submerged_volume_fraction(h / self.diameter_m);
         (self.gravity * self.element_volume * (self.wood_density - self.rho * f)).max(0.0)
+    }
+
+    /// Submerged volume \[m³\] of an element in water of depth `h`: `σ/ρ · A₃d³` when it
+    /// floats (Archimedes), the volume below the surface `f(h/d) A₃d³` when it rests on the
+    /// bed, 0 for `h ≤ 0`.
+    #[inline]
+    pub fn submerged_volume(&self, h: f64) -> f64 {
+        if h >= self.draft_m {
+            self.element_volume * self.wood_density / self.rho
+        } else {
+            self.element_volume * submerged_volume_fraction(h / self.diameter_m)
+        }
+    }
+
+    /// Added mass of an element, `C_M ρ A₃d³` \[kg\] (the part of `element_mass` that is
+    /// not wood).
+    #[inline]
+    pub fn added_mass(&self) -> f64 {
+        self.element_mass - self.wood_density * self.element_volume
     }
 
     /// Factor [0, 1] on the drag of an element in water of depth `h`: 1 when it floats, and

@@ -115,7 +115,7 @@ mod tests;
 pub use grounding::bed_friction_update;
 pub use log::{Branch, BranchPosition, LogClass, LogShape, RootWad, RootWadShape};
 pub use obstacles::{bank_walls, polyline_walls, Obstacle, Wall, WallSide};
-pub use params::{DampingMass, DemParams};
+pub use params::{DampingMass, DemParams, DragModel, LogForces};
 pub use pipeline::StepReport;
 pub use rigid_body::{rigid_velocity_update, BodyAccum};
 pub use state::{LogState, Pose, Twist};
@@ -136,6 +136,28 @@ pub struct FluidSample {
     pub bed: f64,
     /// Flow cell containing the point (index into the reaction array).
     pub cell: usize,
+}
+
+/// What the water does in a flow cell beyond its velocity, for the forces of [`LogForces`]
+/// (piecewise constant per cell, like the depth): the water-level gradient, the water's
+/// acceleration and the surface velocity's departure from the depth-averaged one.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CellForcing {
+    /// ∇η, the gradient of the water level [-].
+    pub grad_level: [f64; 2],
+    /// Du/Dt of the water [m/s²].
+    pub accel: [f64; 2],
+    /// Surface velocity minus depth-averaged velocity [m/s] (the helical flow of bends).
+    pub surface_offset: [f64; 2],
+}
+
+impl CellForcing {
+    /// No forcing (still, level water; the default of [`FluidField::forcing`]).
+    pub const ZERO: CellForcing = CellForcing {
+        grad_level: [0.0, 0.0],
+        accel: [0.0, 0.0],
+        surface_offset: [0.0, 0.0],
+    };
 }
 
 /// Where an element was last found, kept by the DEM from one sub-step to the next as the start
@@ -167,6 +189,14 @@ pub trait FluidField: Sync {
     fn sample(&self, x: f64, y: f64, hint: usize) -> Option<FluidSample>;
     /// Number of flow cells (for the reaction accumulation array).
     fn n_cells(&self) -> usize;
+    /// The forcing of the water in `cell` (a cell a sample gave), read by the forces of
+    /// [`LogForces`] when any is on. An element that keeps its sample (`sample_room`) stays
+    /// in its cell and so keeps its forcing too. The default is none.
+    #[inline]
+    fn forcing(&self, cell: usize) -> CellForcing {
+        let _ = cell;
+        CellForcing::ZERO
+    }
     /// [`FluidField::sample`] from the element's last location, which it updates when the
     /// point is inside (left as it is otherwise). This is the call of every element and
     /// sub-step; a field that can use the local coordinates as the start of its search

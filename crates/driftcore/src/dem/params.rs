@@ -17,6 +17,73 @@ pub enum DampingMass {
     Body,
 }
 
+/// How the drag of an element depends on the direction of the water relative to it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DragModel {
+    /// The paper's eqs. (1)–(2): `½ρ C_D A₂ d² |w| w` whatever the direction of `w`.
+    Isotropic,
+    /// A cylinder (`drag`): across the element's axis `½ρ C_D A₂ d² |w_n| w_n`, along it
+    /// `axial_ratio` times that coefficient, `|w_a| w_a`; elements without an axis (a root
+    /// wad, a one-element log) stay isotropic.
+    NormalAxial {
+        /// Axial over normal drag coefficient [-]; 0.1 by default: skin friction along a
+        /// cylinder (C_f ≈ 0.01 on the wetted perimeter π d against C_D ≈ 1 on d across
+        /// gives 0.03) plus the form drag of bark, knots and the ends.
+        axial_ratio: f64,
+    },
+}
+
+/// The forces of the water on floating logs that eqs. (1)–(2) leave out (`drag`), each a
+/// switch. [`LogForces::PAPER`] is the paper's choice (all off, isotropic drag,
+/// depth-averaged velocity); the default has all of them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogForces {
+    /// The water-surface-slope (Froude–Krylov) force `−ρ g V_sub ∇η` on each element's
+    /// submerged volume, from the frozen flow's water-level gradient.
+    pub surface_slope: bool,
+    /// The fluid-acceleration part of the added mass, `C_M ρ A₃d³ Du/Dt` with the frozen
+    /// flow's Du/Dt (with `surface_slope` the two make Morison's `ρV(1 + C_M) Du/Dt` in a
+    /// frictionless flow).
+    pub fluid_acceleration: bool,
+    /// Isotropic or normal/axial drag.
+    pub drag: DragModel,
+    /// Floating elements see the surface velocity of the secondary-flow model of bends
+    /// instead of the depth-averaged velocity.
+    pub surface_velocity: bool,
+}
+
+impl LogForces {
+    /// The paper's choice: eqs. (1)–(2) alone.
+    pub const PAPER: LogForces = LogForces {
+        surface_slope: false,
+        fluid_acceleration: false,
+        drag: DragModel::Isotropic,
+        surface_velocity: false,
+    };
+    /// All the forces (the default).
+    pub const PHYSICAL: LogForces = LogForces {
+        surface_slope: true,
+        fluid_acceleration: true,
+        drag: DragModel::NormalAxial { axial_ratio: 0.1 },
+        surface_velocity: true,
+    };
+    /// Whether any force beyond the paper's acts (the sub-step evaluates them only then).
+    pub fn any(&self) -> bool {
+        *self != Self::PAPER
+    }
+    /// Whether the flow must provide water-level gradients, accelerations or surface
+    /// velocities (`FluidField::forcing`).
+    pub fn needs_forcing(&self) -> bool {
+        self.surface_slope || self.fluid_acceleration || self.surface_velocity
+    }
+}
+
+impl Default for LogForces {
+    fn default() -> Self {
+        Self::PHYSICAL
+    }
+}
+
 /// DEM parameters. Every field documents its unit, its default and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DemParams {
@@ -91,6 +158,9 @@ pub struct DemParams {
     /// stays in its cell evaluates its form instead of interpolating from the four cell
     /// centres; equal to the interpolation up to round-off. Default off.
     pub cell_forms: bool,
+    /// The forces on logs beyond eqs. (1)–(2); default all ([`LogForces::PHYSICAL`]),
+    /// [`LogForces::PAPER`] is the paper's.
+    pub forces: LogForces,
 }
 
 impl Default for DemParams {
@@ -117,6 +187,7 @@ impl Default for DemParams {
             sleep_after_s: 2.0,
             wake_flow_change: 0.05,
             cell_forms: false,
+            forces: LogForces::PHYSICAL,
         }
     }
 }
@@ -182,6 +253,15 @@ impl DemParams {
         nonneg("dem.sleep_speed_ms", self.sleep_speed_ms)?;
         nonneg("dem.sleep_after_s", self.sleep_after_s)?;
         pos("dem.wake_flow_change", self.wake_flow_change)?;
+        if let DragModel::NormalAxial { axial_ratio } = self.forces.drag {
+            if !(axial_ratio.is_finite() && axial_ratio > 0.0 && axial_ratio <= 1.0) {
+                return Err(Error::arg(
+                    "dem.axial_drag_ratio",
+                    axial_ratio,
+                    "axial over normal drag coefficient in (0, 1]",
+                ));
+            }
+        }
         Ok(())
     }
 }

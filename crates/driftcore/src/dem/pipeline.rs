@@ -41,7 +41,10 @@ use super::broad_phase::CellList;
 use super::contact::boundary::element_contacts;
 use super::contact::pairs::PairShared;
 use super::contact::{ContactLaw, History};
-use super::drag::{book_drag_impulse, drag_beta, hand_back_reaction, ElemDrag, ReactionAcc};
+use super::drag::{
+    book_drag_impulse, book_fluid_impulse, drag_beta, hand_back_reaction, log_element_water,
+    ElemDrag, ReactionAcc,
+};
 use super::grounding::{bed_friction_on_log, went_dry};
 use super::log::LogShape;
 use super::params::DampingMass;
@@ -205,6 +208,8 @@ pub(crate) struct Shared<'a, F: FluidField> {
     /// `DemParams::resample_cells`.
     pub(crate) resample: f64,
     pub(crate) mu_b: f64,
+    /// `DemParams::forces`.
+    pub(crate) forces: super::params::LogForces,
 }
 
 /// What the pass writes, for logs `log0..` and their elements `e0..` (global indices of the
@@ -295,6 +300,9 @@ fn step_log<F: FluidField>(
     let fluid = &sh.fluid_cur[els.clone()];
     let drag = &mut m.drag[le..le + n];
     let (hist_n, history) = (&mut m.hist_n[le..le + n], &mut m.history[le..le + n]);
+    // the forces beyond eqs. 1–2 (`drag`), with the log's angle at the start of the sub-step
+    let beyond_paper = sh.forces.any();
+    let cs0 = [sc.cos, sc.sin];
     // (during the long steps the neighbour list may not list these elements at all)
     let (own_start, mirror_start): (&[u32], &[u32]) = if pairs {
         (
@@ -329,10 +337,20 @@ fn step_log<F: FluidField>(
         boundary[1] += fb[1];
         acc.add_force([me.ox, me.oy], f);
         let fl = &fluid[i];
-        let beta = drag_beta(shape, fl, me, dry);
-        drag[i].beta = beta;
-        if beta > 0.0 {
-            acc.add_drag([me.ox, me.oy], beta, [fl.u, fl.v]);
+        if beyond_paper {
+            let (beta, uf, f_ex) =
+                log_element_water(shape, i, cs0, fl, me, sh.fluid, &sh.forces, dry);
+            drag[i].beta = beta;
+            acc.add_force([me.ox, me.oy], f_ex);
+            if beta > 0.0 {
+                acc.add_drag([me.ox, me.oy], beta, uf);
+            }
+        } else {
+            let beta = drag_beta(shape, fl, me, dry);
+            drag[i].beta = beta;
+            if beta > 0.0 {
+                acc.add_drag([me.ox, me.oy], beta, [fl.u, fl.v]);
+            }
         }
         if fl.inside {
             n_bed += shape.bed_normal_force(fl.h);
@@ -369,7 +387,24 @@ fn step_log<F: FluidField>(
     let react = &mut m.react[le..le + n];
     for i in 0..n {
         let st = &stat[i];
-        if !book_drag_impulse(&mut drag[i], &fluid[i], &kin[i], q_star, dt, &mut react[i]) {
+        let booked = if beyond_paper {
+            // the water of the pass above, evaluated again from the same inputs
+            let (_, uf, f_ex) =
+                log_element_water(shape, i, cs0, &fluid[i], &kin[i], sh.fluid, &sh.forces, dry);
+            book_fluid_impulse(
+                &mut drag[i],
+                &fluid[i],
+                uf,
+                f_ex,
+                &kin[i],
+                q_star,
+                dt,
+                &mut react[i],
+            )
+        } else {
+            book_drag_impulse(&mut drag[i], &fluid[i], &kin[i], q_star, dt, &mut react[i])
+        };
+        if !booked {
             stats.reaction_overflow += 1;
         }
         kin[i] = element_on_body(&pose, &t, [st.bx, st.by], c, s);
@@ -524,7 +559,7 @@ impl DemSystem {
             rep.free_logs = rep.free_logs.max(split.free);
             rep.asleep_logs = rep.asleep_logs.max(split.asleep);
             if split.asleep > 0 {
-                rep.reaction_overflow += self.sleeping_drag(dt_block);
+                rep.reaction_overflow += self.sleeping_drag(dt_block, fluid);
             }
             if split.contact > 0 || split.supply_due {
                 self.sync_skipped(contact_pass);
@@ -662,6 +697,7 @@ impl DemSystem {
                 dry: self.setup.params.dry_depth,
                 resample: self.setup.params.resample_cells,
                 mu_b: self.setup.params.bed_friction,
+                forces: self.setup.params.forces,
             };
             let m = PassMut {
                 log0: 0,

@@ -375,6 +375,11 @@ impl DemSystem {
     pub fn state(&self, k: usize) -> LogState {
         self.logs.bodies[k].state
     }
+    /// Distance \[m\] of log `k`'s farthest element centre from its centre of mass (its
+    /// spin |ω| times this is the fastest an element turns about the centre).
+    pub fn reach(&self, k: usize) -> f64 {
+        self.logs.bodies[k].r_max
+    }
     /// Class index of log `k`.
     pub fn class_of(&self, k: usize) -> usize {
         self.logs.bodies[k].class as usize

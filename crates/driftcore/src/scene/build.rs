@@ -1654,6 +1654,7 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
             &tree_zones,
             f.flow.density_kgm3,
             params.g,
+            manning_n,
             f.time.end_s,
             (f.initial.spinup_s == 0.0).then_some(&state),
         )?),

@@ -2,10 +2,10 @@
 //! parameters; every value checked with its scene key.
 use super::limits::{self, in_range, positive_up_to};
 use super::schema::{DemSection, DriftwoodSection, LogClassSection, SceneFile, SupplySection};
-use crate::coupling::Driftwood;
+use crate::coupling::{Driftwood, TrappedRule, WaterForcing};
 use crate::dem::{
-    bank_walls, BranchPosition, DemParams, DemSystem, FluidField, FluidSample, LogClass, Obstacle,
-    Orientation, Placement, RateSupply, Region, Rng, RootWadShape,
+    bank_walls, BranchPosition, DemParams, DemSystem, DragModel, FluidField, FluidSample, LogClass,
+    LogForces, Obstacle, Orientation, Placement, RateSupply, Region, Rng, RootWadShape,
 };
 use crate::error::{Error, Result};
 use crate::flow::FlowState;
@@ -93,6 +93,48 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
             "a time >= 0 [s]",
         ));
     }
+    let drag = match d.drag.as_str() {
+        "isotropic" => DragModel::Isotropic,
+        "normal_axial" => {
+            if !(d.axial_drag_ratio.is_finite()
+                && d.axial_drag_ratio > 0.0
+                && d.axial_drag_ratio <= 1.0)
+            {
+                return Err(Error::arg(
+                    "dem.axial_drag_ratio",
+                    d.axial_drag_ratio,
+                    "axial over normal drag coefficient in (0, 1]",
+                ));
+            }
+            DragModel::NormalAxial {
+                axial_ratio: d.axial_drag_ratio,
+            }
+        }
+        other => {
+            return Err(Error::arg(
+                "dem.drag",
+                format!("{other:?}"),
+                "\"normal_axial\" (a cylinder) or \"isotropic\" (the paper)",
+            ))
+        }
+    };
+    let surface_velocity = match d.floating_velocity.as_str() {
+        "surface" => true,
+        "depth_averaged" => false,
+        other => {
+            return Err(Error::arg(
+                "dem.floating_velocity",
+                format!("{other:?}"),
+                "\"surface\" (secondary flow of bends) or \"depth_averaged\" (the paper)",
+            ))
+        }
+    };
+    let forces = LogForces {
+        surface_slope: d.surface_slope_force,
+        fluid_acceleration: d.fluid_acceleration_force,
+        drag,
+        surface_velocity,
+    };
     let cell_m = grid
         .metrics
         .area
@@ -117,6 +159,7 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         sleep_speed_ms: d.sleep_speed_ms,
         sleep_after_s: d.sleep_after_s,
         cell_forms: d.cell_forms,
+        forces,
         ..DemParams::default()
     })
 }
@@ -695,6 +738,7 @@ pub fn build(
     trees: &[TreeZone],
     rho: f64,
     g: f64,
+    manning_n: f64,
     end_s: f64,
     initial_state: Option<&FlowState>,
 ) -> Result<Driftwood> {
@@ -705,6 +749,13 @@ pub fn build(
             "driftwood.trapped_speed_ms",
             w.trapped_speed_ms,
             "a speed ≥ 0 [m/s]",
+        ));
+    }
+    if !(w.trapped_after_s.is_finite() && w.trapped_after_s >= 0.0) {
+        return Err(Error::arg(
+            "driftwood.trapped_after_s",
+            w.trapped_after_s,
+            "a time ≥ 0 [s] (0: held at the output instant)",
         ));
     }
     let mut obstacles: Vec<Obstacle> = piers
@@ -877,12 +928,17 @@ pub fn build(
             }
         }
     }
+    let forces = system.params().forces;
     Ok(Driftwood::new(
         system,
         grid.n_cells(),
-        w.trapped_speed_ms,
+        TrappedRule {
+            speed_ms: w.trapped_speed_ms,
+            after_s: w.trapped_after_s,
+        },
         slot_class,
         initial,
+        WaterForcing::new(forces, manning_n, g),
     ))
 }
 

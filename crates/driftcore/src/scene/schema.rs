@@ -554,6 +554,9 @@ fn d_cm_log() -> f64 {
 fn d_trapped_speed() -> f64 {
     0.05
 }
+fn d_trapped_after() -> f64 {
+    10.0
+}
 fn d_seed() -> u64 {
     1
 }
@@ -605,6 +608,10 @@ pub struct DriftwoodSection {
     /// slower than this [m/s]; 0.05.
     #[serde(default = "d_trapped_speed")]
     pub trapped_speed_ms: f64,
+    /// ... for at least this long [s], judged at every flow step (speed and spin |ω| r_max
+    /// below `trapped_speed_ms`); 10. 0: held at the output instant.
+    #[serde(default = "d_trapped_after")]
+    pub trapped_after_s: f64,
     /// Trees of the `[[trees]]` zones become fixed circles for the logs (true), or act on the
     /// flow only (false); true.
     #[serde(default = "d_true")]
@@ -753,6 +760,36 @@ pub struct DemSection {
     /// interpolating from the four cell centres (equal up to round-off); false.
     #[serde(default)]
     pub cell_forms: bool,
+    /// The water-surface-slope (Froude–Krylov) force −ρ g V_sub ∇η on the submerged volume
+    /// of each element; true (the paper: false).
+    #[serde(default = "d_true")]
+    pub surface_slope_force: bool,
+    /// The fluid-acceleration part of the added mass, C_M ρ A₃d³ Du/Dt of the water; true
+    /// (the paper: false).
+    #[serde(default = "d_true")]
+    pub fluid_acceleration_force: bool,
+    /// "normal_axial" (a cylinder: C_D across the log, `axial_drag_ratio` × C_D along it) or
+    /// "isotropic" (the paper: the same drag in every direction); "normal_axial".
+    #[serde(default = "d_drag_model")]
+    pub drag: String,
+    /// Axial over normal drag coefficient of `drag = "normal_axial"` [-]; 0.1.
+    #[serde(default = "d_axial_drag_ratio")]
+    pub axial_drag_ratio: f64,
+    /// The water velocity floating elements see: "surface" (the depth-averaged velocity
+    /// plus the helical flow of bends, a secondary-flow model) or "depth_averaged" (the
+    /// paper); "surface".
+    #[serde(default = "d_floating_velocity")]
+    pub floating_velocity: String,
+}
+
+fn d_drag_model() -> String {
+    "normal_axial".into()
+}
+fn d_axial_drag_ratio() -> f64 {
+    0.1
+}
+fn d_floating_velocity() -> String {
+    "surface".into()
 }
 
 impl Default for DemSection {

@@ -6,7 +6,7 @@
 use super::{Case, CaseKind, LevelOutcome};
 use crate::dem::{
     contact, BranchPosition, DampingMass, DemParams, DemSystem, FluidField, FluidSample, LogClass,
-    Pose, RootWadShape, Twist,
+    LogForces, Pose, RootWadShape, Twist,
 };
 use crate::error::Result;
 use std::time::Instant;
@@ -87,6 +87,8 @@ pub fn collision(steps_per_contact: usize) -> Result<Collision> {
         damping_mass: DampingMass::Element,
         friction: 0.0,
         dt_dem: Some(t_c / steps_per_contact as f64),
+        // the analytic solutions are those of eqs. 1–10 alone
+        forces: LogForces::PAPER,
         ..DemParams::default()
     };
     let mut dem = DemSystem::new(params, vec![class], vec![], vec![])?;
@@ -213,6 +215,8 @@ pub fn drag_relaxation(per_tau: usize) -> Result<LevelOutcome> {
     let params = DemParams {
         k_n: 1.0,
         dt_dem: Some(dt),
+        // the analytic solutions are those of eqs. 1–10 alone
+        forces: LogForces::PAPER,
         ..DemParams::default()
     };
     let mut dem = DemSystem::new(params, vec![class], vec![], vec![])?;
@@ -263,6 +267,8 @@ pub fn rigid_rotation(per_contact: usize) -> Result<LevelOutcome> {
     let shape = class.build(1000.0, 9.81)?;
     let params = DemParams {
         dt_fraction: 1.0 / per_contact as f64,
+        // the analytic solutions are those of eqs. 1–10 alone
+        forces: LogForces::PAPER,
         ..DemParams::default()
     };
     let mut dem = DemSystem::new(params, vec![class], vec![], vec![])?;

@@ -150,7 +150,7 @@ impl DemSystem {
     /// The drag of the water on sleeping logs over `dt` \[s\] (at rest: `β u` at each
     /// element), handed to the flow like any drag impulse and booked as held by the
     /// island's obstacles, walls or bed. Returns the reaction slots that overflowed.
-    pub(crate) fn sleeping_drag(&mut self, dt: f64) -> usize {
+    pub(crate) fn sleeping_drag(&mut self, dt: f64, fluid: &impl FluidField) -> usize {
         let dry = self.setup.params.dry_depth;
         let mut overflow = 0;
         for k in 0..self.logs.bodies.len() {
@@ -161,11 +161,31 @@ impl DemSystem {
             let b = self.logs.bodies[k];
             let shape = &self.setup.shapes[b.class as usize];
             let mut held = [0.0f64; 2];
+            let forces = self.setup.params.forces;
             for e in b.first as usize..(b.first + b.n) as usize {
                 let fl = &self.samples.fluid_cur[e];
-                let beta = crate::dem::drag::drag_beta(shape, fl, &self.elements.kin[e], dry);
-                if beta > 0.0 {
-                    let (ix, iy) = (dt * beta * fl.u, dt * beta * fl.v);
+                let kin = &self.elements.kin[e];
+                let (beta, (ix, iy)) = if forces.any() {
+                    // the forces beyond eqs. 1–2 on the log at rest (`drag`)
+                    let (beta, uf, f) = crate::dem::drag::log_element_water(
+                        shape,
+                        e - b.first as usize,
+                        [sc.cos, sc.sin],
+                        fl,
+                        kin,
+                        fluid,
+                        &forces,
+                        dry,
+                    );
+                    (
+                        beta,
+                        (dt * (beta * uf[0] + f[0]), dt * (beta * uf[1] + f[1])),
+                    )
+                } else {
+                    let beta = crate::dem::drag::drag_beta(shape, fl, kin, dry);
+                    (beta, (dt * beta * fl.u, dt * beta * fl.v))
+                };
+                if beta > 0.0 || (ix, iy) != (0.0, 0.0) {
                     if !self.reaction.drag[e].add(
                         fl.cell as usize,
                         ix,

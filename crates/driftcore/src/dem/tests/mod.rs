@@ -102,9 +102,12 @@ pub(super) fn moving(vx: f64, vy: f64, omega: f64) -> Twist {
 }
 
 /// The one builder of the set-ups: parameters, log classes, obstacles, walls, the downstream
-/// exit and the logs to add (in order), built into a [`DemSystem`].
+/// exit and the logs to add (in order), built into a [`DemSystem`]. The forces on the logs
+/// are the paper's ([`LogForces::PAPER`], eqs. 1–2: the scenario tests check eqs. 1–10)
+/// whatever `params` says, unless `forces` sets others.
 pub(super) struct Setup {
     params: DemParams,
+    forces: LogForces,
     classes: Vec<LogClass>,
     obstacles: Vec<Obstacle>,
     walls: Vec<Wall>,
@@ -117,6 +120,7 @@ impl Setup {
     pub(super) fn of(class: LogClass) -> Self {
         Setup {
             params: DemParams::default(),
+            forces: LogForces::PAPER,
             classes: vec![class],
             obstacles: vec![],
             walls: vec![],
@@ -134,6 +138,11 @@ impl Setup {
             k_n,
             ..DemParams::default()
         })
+    }
+    /// The forces on the logs beyond eqs. 1–2.
+    pub(super) fn forces(mut self, forces: LogForces) -> Self {
+        self.forces = forces;
+        self
     }
     pub(super) fn obstacles(mut self, obstacles: Vec<Obstacle>) -> Self {
         self.obstacles = obstacles;
@@ -161,7 +170,11 @@ impl Setup {
     }
     /// The model, or the error of `DemSystem::new`.
     pub(super) fn try_build(self) -> crate::error::Result<DemSystem> {
-        let mut dem = DemSystem::new(self.params, self.classes, self.obstacles, self.walls)?;
+        let params = DemParams {
+            forces: self.forces,
+            ..self.params
+        };
+        let mut dem = DemSystem::new(params, self.classes, self.obstacles, self.walls)?;
         if let Some(x_exit) = self.exit_x {
             dem.set_downstream_exit(move |x, _| x >= x_exit);
         }
