@@ -49,8 +49,8 @@ pub struct WaterForcing {
     pub(crate) manning_n: f64,
     /// g [m/s²].
     pub(crate) gravity: f64,
-    /// The forcing of each cell in the current flow step.
-    pub(crate) cells: Vec<CellForcing>,
+    /// The forcing of each cell in the current flow step (empty when no switch needs it).
+    pub cells: Vec<CellForcing>,
     /// The velocity of each cell the last time the forcing was computed, and that time (NaN:
     /// never), for ∂u/∂t.
     pub(crate) prev_velocity: Vec<[f64; 2]>,
@@ -222,8 +222,8 @@ mod tests {
 
     fn straight(ni: usize, nj: usize) -> Grid {
         let spec = GridSpec::Channel {
-            planform: crate::grid::generators::Planform::Straight { length_m: 100.0 },
-            straight_in_m: 0.0,
+            planform: crate::grid::generators::Planform::Straight,
+            straight_in_m: 100.0,
             straight_out_m: 0.0,
             width_m: 20.0,
             cells_along: ni,

@@ -3,6 +3,7 @@
 mod collisions;
 mod drag;
 mod errors;
+mod forces;
 mod grounding;
 mod jams;
 mod local_steps;
@@ -20,6 +21,8 @@ pub(super) use crate::error::Error;
 /// for the reaction; `f(x, y)` gives (u, v, depth).
 pub(crate) struct Field<F: Fn(f64, f64) -> (f64, f64, f64) + Sync> {
     pub f: F,
+    /// The forcing of every cell (`FluidField::forcing`); none by default.
+    pub forcing: CellForcing,
     pub lo: [f64; 2],
     pub hi: [f64; 2],
     pub cell: f64,
@@ -33,6 +36,7 @@ impl<F: Fn(f64, f64) -> (f64, f64, f64) + Sync> Field<F> {
         let ny = ((hi[1] - lo[1]) / cell).ceil() as usize;
         Field {
             f,
+            forcing: CellForcing::ZERO,
             lo,
             hi,
             cell,
@@ -60,6 +64,9 @@ impl<F: Fn(f64, f64) -> (f64, f64, f64) + Sync> FluidField for Field<F> {
     }
     fn n_cells(&self) -> usize {
         self.nx * self.ny
+    }
+    fn forcing(&self, _cell: usize) -> CellForcing {
+        self.forcing
     }
 }
 
