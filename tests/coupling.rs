@@ -2,7 +2,6 @@
 //! determinism over thread counts.
 mod common;
 use common::*;
-use driftcore::dem::Twist;
 use driftcore::Simulation;
 
 fn total_momentum(sim: &Simulation) -> ([f64; 2], [f64; 2]) {
@@ -41,21 +40,8 @@ fn water_plus_logs_momentum_is_conserved_in_a_closed_frictionless_basin() {
     for paper in [true, false] {
         let mut sim =
             Simulation::new(scene("tests/closed_basin_logs.toml", &forces(paper))).unwrap();
-        {
-            let d = sim.model.dem.as_mut().unwrap();
-            assert_eq!(d.system.n_logs(), 6);
-            for k in 0..6 {
-                // Logs thrown through still water: they drag the water along.
-                d.system.set_twist(
-                    k,
-                    Twist {
-                        vx: 1.5,
-                        vy: -0.5 + 0.2 * k as f64,
-                        omega: 0.1,
-                    },
-                );
-            }
-        }
+        assert_eq!(sim.model.dem.as_ref().unwrap().system.n_logs(), 6);
+        driftcore::verify::coupled::throw_logs(&mut sim);
         let (w0, l0) = total_momentum(&sim);
         let p0 = [w0[0] + l0[0], w0[1] + l0[1]];
         let scale = l0[0].hypot(l0[1]);

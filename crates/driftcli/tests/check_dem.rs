@@ -3,17 +3,22 @@
 //! each is on, as the scene sets them.
 use std::process::Command;
 
-fn check(extra: &[&str]) -> String {
+/// `driftwood check` of the small pier-pair scene with `extra` arguments.
+fn run_check(extra: &[&str]) -> std::process::Output {
     let scene = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../scenes/tests/pier_pair_small.toml"
     );
-    let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
+    Command::new(env!("CARGO_BIN_EXE_driftwood"))
         .arg("check")
         .arg(scene)
         .args(extra)
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+fn check(extra: &[&str]) -> String {
+    let out = run_check(extra);
     assert!(
         out.status.success(),
         "{}",
@@ -45,4 +50,93 @@ fn check_lists_the_dem_savings_and_their_switches() {
             && off.contains("samples kept off"),
         "{off}"
     );
+}
+
+/// `driftwood check` lists the forces on logs beyond eqs. 1–2 and the trapped window as the
+/// scene sets them (the defaults: all forces; the paper's choice: none).
+#[test]
+fn check_lists_the_forces_on_logs_and_the_trapped_window() {
+    let paper_choice = [
+        "--set",
+        "dem.surface_slope_force=false",
+        "--set",
+        "dem.fluid_acceleration_force=false",
+        "--set",
+        "dem.drag=\"isotropic\"",
+        "--set",
+        "dem.floating_velocity=\"depth_averaged\"",
+        "--set",
+        "driftwood.trapped_after_s=0",
+    ];
+    let cases: [(&[&str], [&str; 5]); 2] = [
+        (
+            &[],
+            [
+                "surface slope on (dem.surface_slope_force)",
+                "fluid acceleration on (dem.fluid_acceleration_force)",
+                "drag normal/axial (axial ratio 0.1)",
+                "see the surface (secondary flow of bends) velocity",
+                "below 0.05 m/s for 10 s",
+            ],
+        ),
+        (
+            &paper_choice,
+            [
+                "surface slope off",
+                "fluid acceleration off",
+                "drag isotropic",
+                "see the depth-averaged velocity",
+                "for 0 s",
+            ],
+        ),
+    ];
+    for (args, expect) in cases {
+        let out = check(args);
+        for e in expect {
+            assert!(out.contains(e), "{args:?}: no {e:?} in {out}");
+        }
+    }
+}
+
+/// A bad value of each new key is a scene error (exit 2) that names the key, the value and
+/// what is allowed.
+#[test]
+fn bad_force_and_trapped_keys_name_the_key_the_value_and_what_is_allowed() {
+    for (set, expect) in [
+        (
+            "dem.drag=\"sideways\"",
+            ["`dem.drag` = \"sideways\"", "\"normal_axial\""],
+        ),
+        (
+            "dem.axial_drag_ratio=0",
+            ["`dem.axial_drag_ratio` = 0", "in (0, 1]"],
+        ),
+        (
+            "dem.axial_drag_ratio=1.5",
+            ["`dem.axial_drag_ratio` = 1.5", "in (0, 1]"],
+        ),
+        (
+            "dem.floating_velocity=\"top\"",
+            ["`dem.floating_velocity` = \"top\"", "\"depth_averaged\""],
+        ),
+        (
+            "driftwood.trapped_after_s=-1",
+            ["`driftwood.trapped_after_s` = -1", "a time ≥ 0"],
+        ),
+        (
+            "dem.surface_slope_force=\"yes\"",
+            ["`dem.surface_slope_force`", "expected a boolean"],
+        ),
+        (
+            "dem.fluid_acceleration_force=2",
+            ["`dem.fluid_acceleration_force`", "expected a boolean"],
+        ),
+    ] {
+        let out = run_check(&["--set", set]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{set}: {stderr}");
+        for e in expect {
+            assert!(stderr.contains(e), "{set}: {stderr}");
+        }
+    }
 }

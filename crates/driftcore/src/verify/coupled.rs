@@ -29,18 +29,11 @@ fn total_momentum(sim: &Simulation) -> ([f64; 2], [f64; 2]) {
     (water, logs)
 }
 
-/// Relative drift of the momentum of water + logs, |P(t_end) − P(0)| / |P_logs(0)| per
-/// component: L1 = mean of the two components, L∞ = max [-]. Extras `log_momentum_ratio`
-/// (x momentum of the logs at the end over the start: drag slowed them), `water_uptake` (x
-/// momentum of the water at the end over that of the logs at the start) and
-/// `rejected_impulse` (|impulse the water could not give|, N s; 0 expected), `logs` and
-/// `elements`. The work column counts the flow cells.
-pub fn momentum_balance(n: usize) -> Result<LevelOutcome> {
-    let started = Instant::now();
-    let mut sim = Simulation::new(closed_basin_scene(n)?)?;
-    let n_logs = sim.model.dem.as_ref().map_or(0, |d| d.system.n_logs());
+/// Sets every log moving through the water (log k at (1.5, −0.5 + 0.2 k) m/s, 0.1 rad/s): logs
+/// thrown through still water drag it along.
+pub fn throw_logs(sim: &mut Simulation) {
     if let Some(d) = sim.model.dem.as_mut() {
-        for k in 0..n_logs {
+        for k in 0..d.system.n_logs() {
             d.system.set_twist(
                 k,
                 Twist {
@@ -51,6 +44,18 @@ pub fn momentum_balance(n: usize) -> Result<LevelOutcome> {
             );
         }
     }
+}
+
+/// Relative drift of the momentum of water + logs, |P(t_end) − P(0)| / |P_logs(0)| per
+/// component: L1 = mean of the two components, L∞ = max [-]. Extras `log_momentum_ratio`
+/// (x momentum of the logs at the end over the start: drag slowed them), `water_uptake` (x
+/// momentum of the water at the end over that of the logs at the start) and
+/// `rejected_impulse` (|impulse the water could not give|, N s; 0 expected), `logs` and
+/// `elements`. The work column counts the flow cells.
+pub fn momentum_balance(n: usize) -> Result<LevelOutcome> {
+    let started = Instant::now();
+    let mut sim = Simulation::new(closed_basin_scene(n)?)?;
+    throw_logs(&mut sim);
     let (w0, l0) = total_momentum(&sim);
     let p0 = [w0[0] + l0[0], w0[1] + l0[1]];
     let scale = l0[0].hypot(l0[1]);
