@@ -19,9 +19,25 @@ fn run(rel: &str, overrides: &[(&str, String)], savings: bool) -> Simulation {
 
 #[test]
 fn a_lone_log_drifting_through_the_meander_stays_within_a_thousandth_of_its_length() {
+    lone_log_in_the_meander(&[]);
+}
+
+/// The same with the forces beyond eqs. 1–2 on (the paper scene has them off): surface
+/// slope, fluid acceleration, normal/axial drag and the surface current of the bend.
+#[test]
+fn with_the_forces_beyond_the_paper_a_lone_log_stays_within_a_thousandth_of_its_length() {
+    lone_log_in_the_meander(&[
+        ("dem.surface_slope_force", "true".into()),
+        ("dem.fluid_acceleration_force", "true".into()),
+        ("dem.drag", "\"normal_axial\"".into()),
+        ("dem.floating_velocity", "\"surface\"".into()),
+    ]);
+}
+
+fn lone_log_in_the_meander(forces: &[(&str, String)]) {
     // One 10 m stem released along the flow on the centreline of the paper's meander, no
     // piers: 60 s of drift through the first bend.
-    let o: Vec<(&str, String)> = vec![
+    let mut o: Vec<(&str, String)> = vec![
         ("initial.spinup_s", "200.0".into()),
         ("time.end_s", "60.0".into()),
         ("piers", "[]".into()),
@@ -32,6 +48,7 @@ fn a_lone_log_drifting_through_the_meander_stays_within_a_thousandth_of_its_leng
         ("driftwood.supply[0].n_to_m", "0.5".into()),
         ("driftwood.supply[0].orientation", "\"along_flow\"".into()),
     ];
+    o.extend_from_slice(forces);
     let reference = run("paper/meander_piers.toml", &o, false);
     let local = run("paper/meander_piers.toml", &o, true);
     let (dr, dl) = (
