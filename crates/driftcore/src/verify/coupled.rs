@@ -55,6 +55,7 @@ pub fn throw_logs(sim: &mut Simulation) {
 pub fn momentum_balance(n: usize) -> Result<LevelOutcome> {
     let started = Instant::now();
     let mut sim = Simulation::new(closed_basin_scene(n)?)?;
+    let n_logs = sim.model.dem.as_ref().map_or(0, |d| d.system.n_logs());
     throw_logs(&mut sim);
     let (w0, l0) = total_momentum(&sim);
     let p0 = [w0[0] + l0[0], w0[1] + l0[1]];
