@@ -3,28 +3,34 @@
 //! each is on, as the scene sets them.
 use std::process::Command;
 
-/// `driftwood check` of the small pier-pair scene with `extra` arguments.
-fn run_check(extra: &[&str]) -> std::process::Output {
-    let scene = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenes/tests/pier_pair_small.toml"
-    );
+/// `driftwood check` of `scenes/tests/<scene>` with `extra` arguments.
+fn run_check_of(scene: &str, extra: &[&str]) -> std::process::Output {
+    let path = format!("{}/../../scenes/tests/{scene}", env!("CARGO_MANIFEST_DIR"));
     Command::new(env!("CARGO_BIN_EXE_driftwood"))
         .arg("check")
-        .arg(scene)
+        .arg(path)
         .args(extra)
         .output()
         .unwrap()
 }
 
-fn check(extra: &[&str]) -> String {
-    let out = run_check(extra);
+/// Of the small pier-pair scene.
+fn run_check(extra: &[&str]) -> std::process::Output {
+    run_check_of("pier_pair_small.toml", extra)
+}
+
+fn check_of(scene: &str, extra: &[&str]) -> String {
+    let out = run_check_of(scene, extra);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr)
+}
+
+fn check(extra: &[&str]) -> String {
+    check_of("pier_pair_small.toml", extra)
 }
 
 #[test]
@@ -53,7 +59,8 @@ fn check_lists_the_dem_savings_and_their_switches() {
 }
 
 /// `driftwood check` lists the forces on logs beyond eqs. 1–2 and the trapped window as the
-/// scene sets them (the defaults: all forces; the paper's choice: none).
+/// scene sets them (the defaults, in a scene that sets none: all forces; the paper's choice:
+/// none).
 #[test]
 fn check_lists_the_forces_on_logs_and_the_trapped_window() {
     let paper_choice = [
@@ -91,7 +98,7 @@ fn check_lists_the_forces_on_logs_and_the_trapped_window() {
         ),
     ];
     for (args, expect) in cases {
-        let out = check(args);
+        let out = check_of("closed_basin_logs.toml", args);
         for e in expect {
             assert!(out.contains(e), "{args:?}: no {e:?} in {out}");
         }
