@@ -93,23 +93,19 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
             "a time >= 0 [s]",
         ));
     }
+    // checked whatever `dem.drag` says: a bad value is a mistake either way
+    if !(d.axial_drag_ratio.is_finite() && d.axial_drag_ratio > 0.0 && d.axial_drag_ratio <= 1.0) {
+        return Err(Error::arg(
+            "dem.axial_drag_ratio",
+            d.axial_drag_ratio,
+            "axial over normal drag coefficient in (0, 1]",
+        ));
+    }
     let drag = match d.drag.as_str() {
         "isotropic" => DragModel::Isotropic,
-        "normal_axial" => {
-            if !(d.axial_drag_ratio.is_finite()
-                && d.axial_drag_ratio > 0.0
-                && d.axial_drag_ratio <= 1.0)
-            {
-                return Err(Error::arg(
-                    "dem.axial_drag_ratio",
-                    d.axial_drag_ratio,
-                    "axial over normal drag coefficient in (0, 1]",
-                ));
-            }
-            DragModel::NormalAxial {
-                axial_ratio: d.axial_drag_ratio,
-            }
-        }
+        "normal_axial" => DragModel::NormalAxial {
+            axial_ratio: d.axial_drag_ratio,
+        },
         other => {
             return Err(Error::arg(
                 "dem.drag",
