@@ -3,6 +3,7 @@
 mod collisions;
 mod drag;
 mod errors;
+mod forces;
 mod grounding;
 mod jams;
 mod local_steps;
@@ -20,6 +21,8 @@ pub(super) use crate::error::Error;
 /// for the reaction; `f(x, y)` gives (u, v, depth).
 pub(crate) struct Field<F: Fn(f64, f64) -> (f64, f64, f64) + Sync> {
     pub f: F,
+    /// The forcing of every cell (`FluidField::forcing`); none by default.
+    pub forcing: CellForcing,
     pub lo: [f64; 2],
     pub hi: [f64; 2],
     pub cell: f64,
@@ -33,6 +36,7 @@ impl<F: Fn(f64, f64) -> (f64, f64, f64) + Sync> Field<F> {
         let ny = ((hi[1] - lo[1]) / cell).ceil() as usize;
         Field {
             f,
+            forcing: CellForcing::ZERO,
             lo,
             hi,
             cell,
@@ -60,6 +64,9 @@ impl<F: Fn(f64, f64) -> (f64, f64, f64) + Sync> FluidField for Field<F> {
     }
     fn n_cells(&self) -> usize {
         self.nx * self.ny
+    }
+    fn forcing(&self, _cell: usize) -> CellForcing {
+        self.forcing
     }
 }
 
@@ -102,9 +109,12 @@ pub(super) fn moving(vx: f64, vy: f64, omega: f64) -> Twist {
 }
 
 /// The one builder of the set-ups: parameters, log classes, obstacles, walls, the downstream
-/// exit and the logs to add (in order), built into a [`DemSystem`].
+/// exit and the logs to add (in order), built into a [`DemSystem`]. The forces on the logs
+/// are the paper's ([`LogForces::PAPER`], eqs. 1–2: the scenario tests check eqs. 1–10)
+/// whatever `params` says, unless `forces` sets others.
 pub(super) struct Setup {
     params: DemParams,
+    forces: LogForces,
     classes: Vec<LogClass>,
     obstacles: Vec<Obstacle>,
     walls: Vec<Wall>,
@@ -117,6 +127,7 @@ impl Setup {
     pub(super) fn of(class: LogClass) -> Self {
         Setup {
             params: DemParams::default(),
+            forces: LogForces::PAPER,
             classes: vec![class],
             obstacles: vec![],
             walls: vec![],
@@ -134,6 +145,11 @@ impl Setup {
             k_n,
             ..DemParams::default()
         })
+    }
+    /// The forces on the logs beyond eqs. 1–2.
+    pub(super) fn forces(mut self, forces: LogForces) -> Self {
+        self.forces = forces;
+        self
     }
     pub(super) fn obstacles(mut self, obstacles: Vec<Obstacle>) -> Self {
         self.obstacles = obstacles;
@@ -161,7 +177,11 @@ impl Setup {
     }
     /// The model, or the error of `DemSystem::new`.
     pub(super) fn try_build(self) -> crate::error::Result<DemSystem> {
-        let mut dem = DemSystem::new(self.params, self.classes, self.obstacles, self.walls)?;
+        let params = DemParams {
+            forces: self.forces,
+            ..self.params
+        };
+        let mut dem = DemSystem::new(params, self.classes, self.obstacles, self.walls)?;
         if let Some(x_exit) = self.exit_x {
             dem.set_downstream_exit(move |x, _| x >= x_exit);
         }
