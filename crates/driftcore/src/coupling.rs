@@ -259,7 +259,8 @@ impl std::fmt::Debug for Driftwood {
 /// When a log counts as trapped (DESIGN §4): its contact cluster touches an obstacle (pier,
 /// tree) and it has been held — speed |v| and spin |ω| r_max (r_max: its farthest element
 /// from the centre of mass) both below `speed_ms` — for at least `after_s` seconds, judged
-/// at every flow step. `after_s = 0`: held at the moment it is looked at.
+/// at every flow step. `after_s = 0` is the paper's rule (the scenes in `scenes/paper/` set
+/// it): speed |v| below `speed_ms` at the moment it is looked at, spin not judged.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrappedRule {
     /// [m/s].
@@ -373,7 +374,9 @@ impl Driftwood {
         self.held_s.resize(self.system.n_logs(), -1.0);
         for (k, held) in self.held_s.iter_mut().enumerate() {
             let t = self.system.twist(k);
-            let still = t.vx.hypot(t.vy) < v_held && t.omega.abs() * self.system.reach(k) < v_held;
+            let spin_ok = self.trapped.after_s == 0.0
+                || t.omega.abs() * self.system.reach(k) < v_held;
+            let still = t.vx.hypot(t.vy) < v_held && spin_ok;
             *held = match (still, *held >= 0.0) {
                 (false, _) => -1.0,
                 (true, false) => 0.0,
