@@ -70,17 +70,25 @@ impl Grid {
                 ));
             }
         }
-        if let Some(k) = x
-            .iter()
-            .chain(&y)
-            .chain(&z_nodes)
-            .position(|v| !v.is_finite())
-        {
-            return Err(Error::arg(
-                "node arrays",
-                format!("non-finite value at flat index {}", k % nn),
-                "finite coordinates and elevations",
-            ));
+        for (name, a) in [("x", &x), ("y", &y), ("z_b", &z_nodes)] {
+            if let Some(k) = a.iter().position(|v| !v.is_finite()) {
+                return Err(Error::arg(
+                    name,
+                    format!("{} at node (i={}, j={})", a[k], k / (nj + 1), k % (nj + 1)),
+                    "finite coordinates and elevations [m]",
+                ));
+            }
+        }
+        // Uniformly inverted cells are a mistake of axes, not a fold: say which. (This
+        // computes the metrics once more, at construction only.)
+        if let Err((i, j, _)) = Metrics::compute(ni, nj, &x, &y) {
+            if let Some(hint) = orientation_hint(ni, nj, &x, &y) {
+                return Err(Error::Grid {
+                    i,
+                    j,
+                    message: hint.to_string(),
+                });
+            }
         }
         Grid::from_generated(
             nodes_from_arrays(ni, nj, x, y, Some(z_nodes)),
@@ -269,6 +277,30 @@ fn fractional_index(table: &[f64], v: f64) -> f64 {
     k as f64 + (v - table[k]) / (table[k + 1] - table[k])
 }
 
+/// Why every cell of user node arrays is inverted, when it is: the same nodes with `j`
+/// reversed make a valid grid. A grid wider than long had its axes swapped (arrays
+/// (nj+1, ni+1), as numpy.meshgrid's default indexing = "xy" gives); otherwise `j` runs from
+/// the right bank to the left. None when reversing `j` does not help (a fold).
+fn orientation_hint(ni: usize, nj: usize, x: &[f64], y: &[f64]) -> Option<&'static str> {
+    let flip = |a: &[f64]| -> Vec<f64> {
+        a.chunks(nj + 1)
+            .flat_map(|row| row.iter().rev().copied())
+            .collect()
+    };
+    Metrics::compute(ni, nj, &flip(x), &flip(y)).ok()?;
+    let nodes = nodes_from_arrays(ni, nj, x.to_vec(), y.to_vec(), None);
+    let length = nodes.s_rows[ni];
+    let width = (nodes.n_cols[0] - nodes.n_cols[nj]).abs();
+    Some(if width > length {
+        "every cell is inverted and the grid is wider than long: the arrays look transposed; \
+         they must be (ni+1, nj+1) with i downstream (numpy.meshgrid(s, n, indexing=\"ij\"), \
+         or x.T, y.T, z_b.T)"
+    } else {
+        "every cell is inverted: j runs from the right bank to the left (or i upstream); j must start at the \
+         left bank looking downstream (reverse it: x[:, ::-1], y[:, ::-1], z_b[:, ::-1])"
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -305,6 +337,49 @@ mod tests {
             let cl = g.metrics.closure(g.nj, c);
             assert!(cl[0].abs() < 1e-12 && cl[1].abs() < 1e-12);
         }
+    }
+
+    /// Nodes of a straight 100 m × 10 m channel along x, `ni` × `nj` cells, as
+    /// `node(i, j)` gives them, flattened row-major over an `rows` × `cols` array.
+    fn nodes(
+        rows: usize,
+        cols: usize,
+        node: impl Fn(usize, usize) -> (f64, f64),
+    ) -> (Vec<f64>, Vec<f64>) {
+        (0..rows * cols).map(|k| node(k / cols, k % cols)).unzip()
+    }
+
+    #[test]
+    fn user_arrays_name_the_array_node_and_axis_mistakes() {
+        let (ni, nj) = (20, 4);
+        // i downstream along +x, j from the left bank (y = 5) to the right (y = -5)
+        let good = |i: usize, j: usize| (5.0 * i as f64, 5.0 - 2.5 * j as f64);
+        let (x, y) = nodes(ni + 1, nj + 1, good);
+        let z = vec![0.0; x.len()];
+        assert!(Grid::from_node_arrays(ni, nj, x.clone(), y.clone(), z.clone()).is_ok());
+        let mut zn = z.clone();
+        zn[2 * (nj + 1) + 3] = f64::NAN;
+        let e = Grid::from_node_arrays(ni, nj, x.clone(), y.clone(), zn).unwrap_err();
+        assert!(
+            matches!(&e, Error::InvalidArgument { name, value, .. } if name == "z_b" && value == "NaN at node (i=2, j=3)"),
+            "{e}"
+        );
+        // j from the right bank
+        let (xf, yf) = nodes(ni + 1, nj + 1, |i, j| good(i, nj - j));
+        let e = Grid::from_node_arrays(ni, nj, xf, yf, z.clone()).unwrap_err();
+        assert!(e.to_string().contains("j runs from the right bank"), "{e}");
+        // numpy.meshgrid(x, y) with indexing="xy": rows along y, columns along x
+        let (xt, yt) = nodes(nj + 1, ni + 1, |r, c| good(c, r));
+        let e = Grid::from_node_arrays(nj, ni, xt, yt, z.clone()).unwrap_err();
+        assert!(
+            e.to_string().contains("transposed") && e.to_string().contains("indexing=\"ij\""),
+            "{e}"
+        );
+        // a real fold is still a fold
+        let (mut xk, yk) = (x.clone(), y.clone());
+        xk[5 * (nj + 1) + 2] += 20.0;
+        let e = Grid::from_node_arrays(ni, nj, xk, yk, z).unwrap_err();
+        assert!(e.to_string().contains("folds"), "{e}");
     }
 
     #[test]

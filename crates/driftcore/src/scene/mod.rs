@@ -8,6 +8,7 @@
 pub mod build;
 pub mod driftwood;
 pub mod limits;
+mod parse_error;
 pub mod schema;
 
 use crate::error::{Error, Result};
@@ -145,28 +146,40 @@ impl Scene {
             file: match toml::from_str::<SceneFile>(&text) {
                 Ok(f) => f,
                 Err(e) => {
-                    let mut message = e.message().trim().to_string();
-                    // Name the key whose value is wrong when the parser did not.
-                    if let Some(key) = e.span().and_then(|sp| key_at_offset(&text, sp.start)) {
-                        if !message.contains(&key) {
-                            message = format!("`{key}`: {message}");
-                        }
-                    }
-                    let (line, from) = match e.span() {
-                        Some(span) => {
-                            let merged_line = line_of_offset(&text, span.start);
+                    let offset = e.span().map(|sp| sp.start);
+                    let (line, from) = match offset {
+                        Some(offset) => {
+                            let merged_line = line_of_offset(&text, offset);
                             user_line_of(&user_text, &text, merged_line, &overrides)
                         }
                         None => (0, None),
                     };
-                    return Err(Error::SceneSyntax {
-                        file: source.to_string(),
-                        line,
-                        message: match from {
-                            Some(o) => format!("{message} (from {o})"),
-                            None => message,
+                    let file = source.to_string();
+                    let from = |s: String| match from {
+                        Some(o) => format!("{s} (from {o})"),
+                        None => s,
+                    };
+                    return Err(
+                        match parse_error::classify(&text, e.message().trim(), offset) {
+                            parse_error::Failure::Syntax { message } => Error::SceneSyntax {
+                                file,
+                                line,
+                                message: from(message),
+                            },
+                            parse_error::Failure::Value {
+                                key,
+                                value,
+                                allowed,
+                                located,
+                            } => Error::SceneValue {
+                                file,
+                                line: if located { line } else { 0 },
+                                key,
+                                value: from(value),
+                                allowed,
+                            },
                         },
-                    });
+                    );
                 }
             },
             text: String::new(),
@@ -458,50 +471,6 @@ fn user_line_of<'a>(
         }
     }
     (0, blame())
-}
-
-/// The dotted key (with indices) whose key or value holds byte `offset` of `text`, the
-/// innermost one; None when the text does not parse as TOML or no key holds it.
-fn key_at_offset(text: &str, offset: usize) -> Option<String> {
-    fn walk(
-        table: &dyn toml_edit::TableLike,
-        prefix: &str,
-        offset: usize,
-        best: &mut Option<String>,
-    ) {
-        let within = |r: Option<std::ops::Range<usize>>| {
-            r.is_some_and(|r| r.start <= offset && offset <= r.end)
-        };
-        for (k, item) in table.iter() {
-            let path = if prefix.is_empty() {
-                k.to_string()
-            } else {
-                format!("{prefix}.{k}")
-            };
-            let key_span = table.key(k).and_then(|kk| kk.span());
-            match item {
-                toml_edit::Item::Value(v) => {
-                    if within(key_span.clone()) || within(v.span()) {
-                        *best = Some(path.clone());
-                    }
-                    if let toml_edit::Value::InlineTable(t) = v {
-                        walk(t, &path, offset, best);
-                    }
-                }
-                toml_edit::Item::Table(t) => walk(t, &path, offset, best),
-                toml_edit::Item::ArrayOfTables(a) => {
-                    for (i, t) in a.iter().enumerate() {
-                        walk(t, &format!("{path}[{i}]"), offset, best);
-                    }
-                }
-                toml_edit::Item::None => {}
-            }
-        }
-    }
-    let doc = toml_edit::ImDocument::parse(text).ok()?;
-    let mut best = None;
-    walk(doc.as_table(), "", offset, &mut best);
-    best
 }
 
 /// Line of a dotted key (`boundaries.upstream.discharge_m3s`, `piers[1].width_m`,
