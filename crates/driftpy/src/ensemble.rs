@@ -1,15 +1,15 @@
 //! The compiled half of `driftwood.ensemble`: runs a batch of (seed, overrides) of one scene
 //! through `driftcore::ensemble::run_many` (rayon, shared spin-ups, GIL released), the
-//! Wilson interval, and the probability PNG (driftplot). Building the table, the sweep and
-//! the Dask submission are in `python/driftwood/ensemble.py`.
+//! Wilson interval. Building the table, the sweep, the Dask submission and the plot are in
+//! `python/driftwood/ensemble.py`.
 use crate::errors::{to_py, CoreResultExt};
 use crate::interrupt::interruptible;
 use crate::scene::{to_toml, PyScene};
+use crate::threads::{on_pool, thread_pool};
 use driftcore::ensemble::{self, RunSpec};
 use driftcore::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
@@ -21,15 +21,18 @@ use std::time::Instant;
 /// Ctrl-C stops the runs (and spin-ups) after their current step and raises
 /// ``KeyboardInterrupt``.
 /// With ``progress``, a line "ensemble: k / n runs done, ... s" goes to ``sys.stderr`` as
-/// runs finish (at most every 2 s, and at the end).
+/// runs finish (at most every 2 s, and at the end). ``threads``: the number of threads the
+/// runs share (None: ``RAYON_NUM_THREADS``, or one per core).
 #[pyfunction]
-#[pyo3(signature = (scene, runs, progress = false))]
+#[pyo3(signature = (scene, runs, progress = false, threads = None))]
 fn run_ensemble(
     py: Python<'_>,
     scene: &Bound<'_, PyScene>,
     runs: &Bound<'_, PyList>,
     progress: bool,
+    threads: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<PyObject>> {
+    let pool = thread_pool(threads)?;
     let specs = run_specs(runs)?;
     let base = &scene.get().scene;
     let jobs: Vec<_> = specs.iter().map(|s| (base, s.clone())).collect();
@@ -41,13 +44,15 @@ fn run_ensemble(
     let outcomes = interruptible(
         py,
         |stop| {
-            ensemble::run_many_until(
-                &jobs,
-                |_, _| {
-                    done.fetch_add(1, Ordering::Relaxed);
-                },
-                stop,
-            )
+            on_pool(&pool, || {
+                ensemble::run_many_until(
+                    &jobs,
+                    |_, _| {
+                        done.fetch_add(1, Ordering::Relaxed);
+                    },
+                    stop,
+                )
+            })
         },
         |py, over| {
             let n = done.load(Ordering::Relaxed);
@@ -130,34 +135,6 @@ fn wilson_interval(k: f64, n: f64, confidence: f64) -> PyResult<(f64, f64)> {
     ensemble::wilson(k, n, confidence).py()
 }
 
-/// Draws probability curves to a PNG: ``curves`` is a list of ``(name, x, p, low, high)``.
-#[pyfunction]
-#[pyo3(signature = (path, curves, x_label, title = ""))]
-fn probability_png(
-    path: PathBuf,
-    curves: Vec<(String, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)>,
-    x_label: &str,
-    title: &str,
-) -> PyResult<()> {
-    let chart = driftplot::chart::probability_chart(
-        title,
-        driftplot::Axis::new(x_label, ""),
-        "trapping probability",
-        curves
-            .into_iter()
-            .map(|(name, x, p, lo, hi)| (name, x, p, lo.into_iter().zip(hi).collect()))
-            .collect(),
-    );
-    driftplot::chart::line_chart(&chart, &path)
-        .map(|_| ())
-        .map_err(|e| {
-            to_py(Error::Output {
-                path,
-                message: e.to_string(),
-            })
-        })
-}
-
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // The keys of run_ensemble's dicts: the columns of the runs CSV but the overrides (which
     // the Python table spreads over one column per key).
@@ -173,6 +150,5 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_ensemble, m)?)?;
     m.add_function(wrap_pyfunction!(check_ensemble, m)?)?;
     m.add_function(wrap_pyfunction!(wilson_interval, m)?)?;
-    m.add_function(wrap_pyfunction!(probability_png, m)?)?;
     Ok(())
 }

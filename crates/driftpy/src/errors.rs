@@ -203,3 +203,19 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RunInterrupted", py.get_type::<RunInterrupted>())?;
     Ok(())
 }
+
+/// `obj` as a `T`, or an ArgumentError naming the argument `name`, its repr and what is
+/// `allowed` (instead of pyo3's bare TypeError or OverflowError).
+pub fn extract_arg<'py, T: FromPyObject<'py>>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    allowed: &str,
+) -> PyResult<T> {
+    obj.extract().map_err(|_| {
+        let value = obj
+            .repr()
+            .map(|r| r.to_string())
+            .unwrap_or_else(|_| "<?>".into());
+        to_py(Error::arg(name, value, allowed))
+    })
+}

@@ -6,7 +6,7 @@ use crate::scene::PyScene;
 use driftcore::grid::Grid;
 use driftcore::scene::build::{bed_spec, grid_spec};
 use driftcore::Error;
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::sync::GILOnceCell;
 use pyo3::types::PyDict;
@@ -115,37 +115,25 @@ impl PyGrid {
 #[pymethods]
 impl PyGrid {
     /// A grid from node arrays: ``x``, ``y`` [m] and bed elevation ``z_b`` [m], each of shape
-    /// ``(ni+1, nj+1)``, ``i`` downstream and ``j`` from the left to the right bank. Cell bed
-    /// elevations are the mean of their four nodes. Folded or inverted cells raise GridError.
+    /// ``(ni+1, nj+1)``, ``i`` downstream and ``j`` from the left to the right bank (from
+    /// ``numpy.meshgrid(s, n, indexing="ij")``, not the default ``"xy"``). Cell bed elevations
+    /// are the mean of their four nodes. A wrong shape or a NaN raises ArgumentError naming
+    /// the array (and the node (i, j)); arrays that are transposed or run from the right bank
+    /// raise GridError saying so; folded cells raise GridError with the cell.
     #[staticmethod]
     fn from_arrays(
-        x: PyArrayLike2<'_, f64, AllowTypeChange>,
-        y: PyArrayLike2<'_, f64, AllowTypeChange>,
-        z_b: PyArrayLike2<'_, f64, AllowTypeChange>,
+        x: &Bound<'_, PyAny>,
+        y: &Bound<'_, PyAny>,
+        z_b: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
-        let shape = x.shape().to_vec();
-        for (name, a) in [("y", &y), ("z_b", &z_b)] {
-            if a.shape() != shape.as_slice() {
-                return Err(to_py(Error::arg(
-                    name,
-                    format!("shape {:?}", a.shape()),
-                    &format!("the shape of x, {shape:?} = (ni+1, nj+1)"),
-                )));
-            }
-        }
-        if shape[0] < 2 || shape[1] < 2 {
-            return Err(to_py(Error::arg(
-                "x",
-                format!("shape {shape:?}"),
-                "(ni+1, nj+1) nodes with ni, nj ≥ 1",
-            )));
-        }
-        let (ni, nj) = (shape[0] - 1, shape[1] - 1);
-        let flat = |a: &PyArrayLike2<'_, f64, AllowTypeChange>| {
-            a.as_array().iter().copied().collect::<Vec<f64>>()
-        };
-        let z = flat(&z_b);
-        let grid = Grid::from_node_arrays(ni, nj, flat(&x), flat(&y), z.clone()).py()?;
+        let x = node_array("x", x, None)?;
+        let shape = x.dim();
+        let y = node_array("y", y, Some(shape))?;
+        let z = node_array("z_b", z_b, Some(shape))?;
+        let (ni, nj) = (shape.0 - 1, shape.1 - 1);
+        let flat = |a: numpy::ndarray::Array2<f64>| a.iter().copied().collect::<Vec<f64>>();
+        let z = flat(z);
+        let grid = Grid::from_node_arrays(ni, nj, flat(x), flat(y), z.clone()).py()?;
         Ok(PyGrid::new(grid, Some(z)))
     }
 
@@ -361,4 +349,60 @@ where
 {
     cell.get_or_try_init(py, || make().map(Bound::unbind))
         .map(|a| a.bind(py).clone())
+}
+
+/// The node array `name` as (ni+1, nj+1) floats: any array-like of numbers (converted as
+/// ``numpy.asarray(a, dtype=float)``), two-dimensional, at least 2 × 2 nodes, and of `shape`
+/// when given (that of ``x``); otherwise an ArgumentError naming the array and both shapes.
+fn node_array(
+    name: &str,
+    a: &Bound<'_, PyAny>,
+    shape: Option<(usize, usize)>,
+) -> PyResult<numpy::ndarray::Array2<f64>> {
+    let py = a.py();
+    let expected = match shape {
+        None => "a 2-D array of shape (ni+1, nj+1), ni, nj ≥ 1: i downstream, j from the left bank"
+            .to_string(),
+        Some((r, c)) => format!("shape ({r}, {c}), that of x"),
+    };
+    let np = py.import("numpy")?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", np.getattr("float64")?)?;
+    let arr = np
+        .call_method("asarray", (a,), Some(&kwargs))
+        .map_err(|e| {
+            to_py(Error::arg(
+                name,
+                describe(a),
+                &format!("an array of numbers ({e})"),
+            ))
+        })?;
+    let dims: Vec<usize> = arr.getattr("shape")?.extract()?;
+    let shape_text = format!(
+        "shape ({})",
+        dims.iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
+            + if dims.len() == 1 { "," } else { "" }
+    );
+    let ok = dims.len() == 2
+        && match shape {
+            None => dims[0] >= 2 && dims[1] >= 2,
+            Some((r, c)) => dims == [r, c],
+        };
+    if !ok {
+        return Err(to_py(Error::arg(name, shape_text, &expected)));
+    }
+    let arr = arr.downcast_into::<PyArray2<f64>>()?;
+    Ok(arr.readonly().as_array().to_owned())
+}
+
+fn describe(a: &Bound<'_, PyAny>) -> String {
+    let ty = a
+        .get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".into());
+    format!("a {ty}")
 }

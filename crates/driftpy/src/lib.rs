@@ -8,7 +8,8 @@
 //! - [`grid`]: `Grid` from the generators, a scene, a node file or numpy node arrays;
 //! - [`simulation`]: `Simulation` (run, step, output, fields as numpy arrays, diagnostics);
 //! - [`analytic`]: the exact solutions of `driftcore::analytic`, vectorised over numpy arrays;
-//! - [`ensemble`]: batches of seeded runs (rayon), the Wilson interval, the probability PNG;
+//! - [`ensemble`]: batches of seeded runs (rayon), the Wilson interval;
+//! - [`threads`]: the `threads=` argument (a rayon pool of its own);
 //! - [`arrays`]: numpy arrays from the core's flat vectors.
 use pyo3::prelude::*;
 
@@ -20,6 +21,7 @@ mod grid;
 mod interrupt;
 mod scene;
 mod simulation;
+mod threads;
 mod verify;
 
 #[pymodule]

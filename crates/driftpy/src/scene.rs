@@ -45,6 +45,17 @@ impl PyScene {
         let path: PathBuf = source.extract().map_err(|_| {
             crate::errors::to_py(Error::arg("scene", repr(source), "a Scene, a scene file path (str or os.PathLike) or a dict; for TOML text use Scene.from_toml"))
         })?;
+        if let Ok(text) = source.downcast::<PyString>() {
+            let text = text.to_str()?;
+            if !path.exists() && (text.contains('\n') || text.contains('=')) {
+                let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
+                return Err(crate::errors::to_py(Error::arg(
+                    "scene",
+                    format!("text starting {:?}", first.trim()),
+                    "a scene file path or a dict; this looks like TOML text: use Scene.from_toml(text)",
+                )));
+            }
+        }
         Ok(PyScene {
             scene: Scene::from_path(&path).py()?,
             grid_file: None,

@@ -23,10 +23,11 @@
 //! read-only snapshots made on first access after the state changed and returned again until
 //! the next step, so reading `sim.h` twice costs one copy.
 use crate::arrays::readonly_2d;
-use crate::errors::{to_py, CoreResultExt};
+use crate::errors::{extract_arg, to_py, CoreResultExt};
 use crate::grid::PyGrid;
 use crate::interrupt::interruptible;
 use crate::scene::PyScene;
+use crate::threads::{on_pool, thread_pool};
 use driftcore::dem::Twist;
 use driftcore::model::DerivedFields;
 use driftcore::output_layout::{LogFrameData, LogLayoutData};
@@ -35,6 +36,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyBool, PyDict};
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Wall time advanced per slice with the GIL released: short enough for Ctrl-C and a live
@@ -97,6 +99,12 @@ pub struct PyProgress {
     /// Wall time spent stepping since the simulation was built [s].
     #[pyo3(get)]
     wall_time: f64,
+    /// Flow steps taken in this run (this call of ``run``).
+    #[pyo3(get)]
+    run_steps: u64,
+    /// Wall time spent stepping in this run [s].
+    #[pyo3(get)]
+    run_wall_time: f64,
 }
 
 #[pymethods]
@@ -109,6 +117,16 @@ impl PyProgress {
             ((self.time - self.start_time) / span).clamp(0.0, 1.0)
         } else {
             1.0
+        }
+    }
+
+    /// Flow steps per second of wall time in this run (NaN before the first step).
+    #[getter]
+    fn steps_per_s(&self) -> f64 {
+        if self.run_wall_time > 0.0 {
+            self.run_steps as f64 / self.run_wall_time
+        } else {
+            f64::NAN
         }
     }
 
@@ -241,11 +259,18 @@ pub struct PySimulation {
     grid: Py<PyGrid>,
     fields: FieldCache,
     derived: DerivedFields,
+    /// The threads of its parallel loops (``threads=``); None: rayon's global pool.
+    pool: Option<Arc<rayon::ThreadPool>>,
 }
 
 impl PySimulation {
     /// The Python object of a core simulation built from `scene`.
-    fn wrap(py: Python<'_>, sim: Simulation, scene: Bound<'_, PyScene>) -> PyResult<Self> {
+    fn wrap(
+        py: Python<'_>,
+        sim: Simulation,
+        scene: Bound<'_, PyScene>,
+        pool: Option<Arc<rayon::ThreadPool>>,
+    ) -> PyResult<Self> {
         let grid = Py::new(py, PyGrid::new(sim.model.grid.clone(), None))?;
         Ok(PySimulation {
             sim,
@@ -253,6 +278,7 @@ impl PySimulation {
             grid,
             fields: FieldCache::default(),
             derived: DerivedFields::default(),
+            pool,
         })
     }
 
@@ -326,16 +352,46 @@ impl PySimulation {
         Ok(a)
     }
 
-    fn progress(&self, start_time: f64, end_time: f64) -> PyProgress {
+    /// The progress of a run that started at `start` (time, steps, wall time) and ends at
+    /// `end_time`.
+    fn progress(&self, start: RunStart, end_time: f64) -> PyProgress {
         PyProgress {
             time: self.sim.model.time_s,
             end_time,
-            start_time,
+            start_time: start.time,
             steps: self.sim.steps,
             dt: self.sim.last_dt(),
             wall_time: self.sim.wall_s,
+            run_steps: self.sim.steps - start.steps,
+            run_wall_time: self.sim.wall_s - start.wall,
         }
     }
+
+    fn run_start(&self) -> RunStart {
+        RunStart {
+            time: self.sim.model.time_s,
+            steps: self.sim.steps,
+            wall: self.sim.wall_s,
+        }
+    }
+}
+
+/// The `n` of `step(n)`: an int ≥ 0, else an ArgumentError (not pyo3's OverflowError for
+/// a negative number or TypeError for a float).
+struct StepCount(u64);
+
+impl<'py> FromPyObject<'py> for StepCount {
+    fn extract_bound(n: &Bound<'py, PyAny>) -> PyResult<Self> {
+        extract_arg(n, "n", "a number of steps ≥ 0").map(StepCount)
+    }
+}
+
+/// Where a run started: simulated time [s], steps, wall time stepping [s].
+#[derive(Clone, Copy)]
+struct RunStart {
+    time: f64,
+    steps: u64,
+    wall: f64,
 }
 
 /// How one slice of a run ended.
@@ -394,19 +450,28 @@ fn scene_argument<'py>(
 
 #[pymethods]
 impl PySimulation {
+    /// Simulation(scene, threads=None): ``threads`` is the number of threads of its
+    /// parallel loops (None: ``RAYON_NUM_THREADS``, or one per core); results are bitwise
+    /// the same for any number.
     #[new]
-    fn new(py: Python<'_>, scene: &Bound<'_, PyAny>) -> PyResult<Self> {
+    #[pyo3(signature = (scene, threads = None))]
+    fn new(
+        py: Python<'_>,
+        scene: &Bound<'_, PyAny>,
+        threads: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let pool = thread_pool(threads)?;
         let scene = scene_argument(py, scene)?;
         let core_scene = scene.get().scene.clone();
         // Validation and the spin-up, which Ctrl-C stops (KeyboardInterrupt); no Python object
         // is touched meanwhile.
         let sim = interruptible(
             py,
-            |stop| Simulation::new_until(core_scene, stop),
+            |stop| on_pool(&pool, || Simulation::new_until(core_scene, stop)),
             |_, _| {},
         )?
         .py()?;
-        PySimulation::wrap(py, sim, scene)
+        PySimulation::wrap(py, sim, scene, pool)
     }
 
     /// Continues the run whose output is ``path`` (written by ``open_output`` or
@@ -420,13 +485,20 @@ impl PySimulation {
     /// another layout, no checkpoint: OutputError; a scene that differs in another key:
     /// SceneError naming it; the file is left as it was.
     #[staticmethod]
-    fn resume(py: Python<'_>, scene: &Bound<'_, PyAny>, path: PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (scene, path, threads = None))]
+    fn resume(
+        py: Python<'_>,
+        scene: &Bound<'_, PyAny>,
+        path: PathBuf,
+        threads: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let pool = thread_pool(threads)?;
         let scene = scene_argument(py, scene)?;
         let core_scene = scene.get().scene.clone();
         let sim = py
-            .allow_threads(|| Simulation::resume(core_scene, &path))
+            .allow_threads(|| on_pool(&pool, || Simulation::resume(core_scene, &path)))
             .py()?;
-        PySimulation::wrap(py, sim, scene)
+        PySimulation::wrap(py, sim, scene, pool)
     }
 
     /// Writes the state now into the open output's checkpoint (``open_output`` and
@@ -455,9 +527,16 @@ impl PySimulation {
         let cb = progress_callback(py, progress)?;
         let (start, end) = {
             let this = slf.borrow();
-            let end = this.sim.end_s;
+            let (now, end) = (this.sim.model.time_s, this.sim.end_s);
             let target = match until {
                 None => end,
+                Some(t) if t.is_finite() && t < now => {
+                    return Err(to_py(Error::arg(
+                        "until",
+                        t,
+                        &format!("a time ≥ the current time, {now} s (it has passed)"),
+                    )))
+                }
                 Some(t) if t.is_finite() && t <= end * (1.0 + 1e-12) => t,
                 Some(t) => {
                     return Err(to_py(Error::arg(
@@ -469,21 +548,26 @@ impl PySimulation {
                     )))
                 }
             };
-            (this.sim.model.time_s, target)
+            (this.run_start(), target)
         };
+        // The steps at the last report: the end is reported once, also when the slice that
+        // reached it was reported already.
+        let mut reported_steps = None;
         loop {
             py.check_signals()?;
             let outcome = {
                 let mut this = slf.borrow_mut();
                 let this = &mut *this;
-                let sim = &mut this.sim;
+                let (sim, pool) = (&mut this.sim, &this.pool);
                 let outcome = py.allow_threads(|| {
-                    let started = Instant::now();
-                    match sim.run_until(end, |_: &Progress| started.elapsed() < SLICE) {
-                        Ok(summary) => Slice::Done(summary),
-                        Err(Error::Interrupted { .. }) => Slice::Continue,
-                        Err(e) => Slice::Failed(e),
-                    }
+                    on_pool(pool, || {
+                        let started = Instant::now();
+                        match sim.run_until(end, |_: &Progress| started.elapsed() < SLICE) {
+                            Ok(summary) => Slice::Done(summary),
+                            Err(Error::Interrupted { .. }) => Slice::Continue,
+                            Err(e) => Slice::Failed(e),
+                        }
+                    })
                 });
                 this.changed();
                 outcome
@@ -491,7 +575,9 @@ impl PySimulation {
             let p = slf.borrow().progress(start, end);
             match outcome {
                 Slice::Done(summary) => {
-                    report(&cb, p)?;
+                    if reported_steps != Some(p.steps) {
+                        report(&cb, p)?;
+                    }
                     return Ok(PyRunSummary {
                         summary,
                         stopped: false,
@@ -500,6 +586,7 @@ impl PySimulation {
                 Slice::Failed(e) => return Err(to_py(e)),
                 Slice::Continue => {
                     py.check_signals()?;
+                    reported_steps = Some(p.steps);
                     if !report(&cb, p)? {
                         let summary = slf.borrow().sim.summary();
                         return Ok(PyRunSummary {
@@ -516,9 +603,10 @@ impl PySimulation {
     /// exactly; fewer if the end time comes first) and returns the last step [s]. At the end
     /// time it raises ArgumentError: raise ``end_time`` to go on. Ctrl-C stops between steps
     /// with KeyboardInterrupt, leaving the simulation usable.
-    #[pyo3(signature = (n = 1))]
-    fn step(slf: &Bound<'_, Self>, n: u64) -> PyResult<f64> {
+    #[pyo3(signature = (n = StepCount(1)), text_signature = "($self, n=1)")]
+    fn step(slf: &Bound<'_, Self>, n: StepCount) -> PyResult<f64> {
         let py = slf.py();
+        let n = n.0;
         {
             let this = slf.borrow();
             let (t, end) = (this.sim.model.time_s, this.sim.end_s);
@@ -537,17 +625,19 @@ impl PySimulation {
             py.check_signals()?;
             let mut this = slf.borrow_mut();
             let this = &mut *this;
-            let sim = &mut this.sim;
-            let result = py.allow_threads(|| -> driftcore::Result<()> {
-                let started = Instant::now();
-                while done < n && sim.model.time_s < sim.end_s {
-                    sim.step()?;
-                    done += 1;
-                    if started.elapsed() >= SLICE {
-                        break;
+            let (sim, pool) = (&mut this.sim, &this.pool);
+            let result = py.allow_threads(|| {
+                on_pool(pool, || -> driftcore::Result<()> {
+                    let started = Instant::now();
+                    while done < n && sim.model.time_s < sim.end_s {
+                        sim.step()?;
+                        done += 1;
+                        if started.elapsed() >= SLICE {
+                            break;
+                        }
                     }
-                }
-                Ok(())
+                    Ok(())
+                })
             });
             this.changed();
             result.py()?;
@@ -757,7 +847,8 @@ impl PySimulation {
         self.sim.model.active_terms()
     }
 
-    /// The bridge piers: dicts with x, y [m], angle [rad], width, length [m], s, n [m].
+    /// The bridge piers: dicts with x, y [m], angle [rad], width, length [m], s, n [m],
+    /// model ("drag" or "resolved") and shape ("rectangular" or "round_nosed").
     #[getter]
     fn piers<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         self.sim
@@ -773,6 +864,29 @@ impl PySimulation {
                 d.set_item("length", p.length_m)?;
                 d.set_item("s", p.s_m)?;
                 d.set_item("n", p.n_m)?;
+                d.set_item("model", p.model.name())?;
+                d.set_item("shape", p.shape.name())?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// The riparian tree zones: dicts with s_from, s_to, n_from, n_to [m] (channel
+    /// coordinates, n + = left bank), stem_diameter [m], density [stems/m²].
+    #[getter]
+    fn trees<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.sim
+            .model
+            .trees
+            .iter()
+            .map(|t| {
+                let d = PyDict::new(py);
+                d.set_item("s_from", t.s_from_m)?;
+                d.set_item("s_to", t.s_to_m)?;
+                d.set_item("n_from", t.n_from_m)?;
+                d.set_item("n_to", t.n_to_m)?;
+                d.set_item("stem_diameter", t.stem_diameter_m)?;
+                d.set_item("density", t.density_per_m2)?;
                 Ok(d)
             })
             .collect()
@@ -962,10 +1076,25 @@ impl PySimulation {
         }
     }
     /// Sets the velocity of log ``log`` (an index as in ``log_pose``): vx, vy [m/s],
-    /// omega [rad/s]; its elements follow as a rigid body. The log must have been supplied.
-    #[pyo3(signature = (log, vx, vy, omega = 0.0))]
-    fn set_log_velocity(&mut self, log: usize, vx: f64, vy: f64, omega: f64) -> PyResult<()> {
+    /// omega [rad/s] (None: 0); its elements follow as a rigid body. The log must have been
+    /// supplied.
+    #[pyo3(signature = (log, vx, vy, omega = None))]
+    fn set_log_velocity(
+        &mut self,
+        log: &Bound<'_, PyAny>,
+        vx: &Bound<'_, PyAny>,
+        vy: &Bound<'_, PyAny>,
+        omega: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let n = self.n_logs();
+        let log: usize = extract_arg(
+            log,
+            "log",
+            &format!("the index of a supplied log (0 ≤ log < {n})"),
+        )?;
+        let velocity = |v, name| extract_arg::<f64>(v, name, "a velocity [m/s or rad/s]");
+        let (vx, vy) = (velocity(vx, "vx")?, velocity(vy, "vy")?);
+        let omega = omega.map_or(Ok(0.0), |w| velocity(w, "omega"))?;
         let Some(d) = self.sim.model.dem.as_mut() else {
             return Err(to_py(Error::arg(
                 "log",

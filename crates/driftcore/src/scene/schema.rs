@@ -525,6 +525,26 @@ pub enum PierShape {
     RoundNosed,
 }
 
+impl PierModel {
+    /// The scene's name of the model (`piers[k].model`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PierModel::Drag => "drag",
+            PierModel::Resolved => "resolved",
+        }
+    }
+}
+
+impl PierShape {
+    /// The scene's name of the shape (`piers[k].shape`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PierShape::Rectangular => "rectangular",
+            PierShape::RoundNosed => "round_nosed",
+        }
+    }
+}
+
 /// `[[trees]]`: a vegetated zone between s_from..s_to and n_from..n_to [m].
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -35,7 +35,7 @@ from ._core import (
     verify,
     verify_cases,
 )
-from . import analytic
+from . import analytic, plot
 from .output import open_output
 from .ensemble import ensemble, plot_trapping_probability, trapping_probability
 
@@ -60,6 +60,7 @@ __all__ = [
     "analytic",
     "ensemble",
     "open_output",
+    "plot",
     "plot_trapping_probability",
     "trapping_probability",
     "verify",

@@ -24,15 +24,11 @@ class TextBar:
         self.interval = interval
         isatty = getattr(self.stream, "isatty", None)
         self.tty = bool(isatty and isatty())
-        self._started = time.monotonic()
-        self._steps0: int | None = None
         self._last_draw = float("-inf")
         self._last_fraction = float("-inf")
 
     def __call__(self, p: Progress) -> None:
         now = time.monotonic()
-        if self._steps0 is None:
-            self._steps0 = p.steps
         done = p.fraction >= 1.0
         if self.tty:
             due = now - self._last_draw >= self.interval
@@ -41,10 +37,12 @@ class TextBar:
         if not (done or due):
             return
         self._last_draw, self._last_fraction = now, p.fraction
-        wall = now - self._started
-        rate = (p.steps - self._steps0) / wall if wall > 0 else 0.0
-        eta = wall * (1.0 - p.fraction) / p.fraction if p.fraction > 0 else float("nan")
-        status = f"t = {p.time:.2f} / {p.end_time:.2f} s  {rate:.0f} steps/s  ETA {eta:.0f} s"
+        # The rate and the ETA of this run, from the steps and the wall time the run itself
+        # counts (right from the first line).
+        wall = p.run_wall_time
+        rate = f"{p.steps_per_s:.0f} steps/s" if wall > 0 else "- steps/s"
+        eta = f"{wall * (1.0 - p.fraction) / p.fraction:.0f} s" if p.fraction > 0 else "-"
+        status = f"t = {p.time:.2f} / {p.end_time:.2f} s  {rate}  ETA {eta}"
         if self.tty:
             filled = int(round(p.fraction * self.width))
             self.stream.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}]  {status} ")

@@ -8,7 +8,7 @@ needs is a probability, and how it changes with log length, pier spacing or disc
 >>> runs = dw.ensemble("scenes/ensemble/pier_pair.toml", seeds=50,
 ...                    sweep={"driftwood.classes[0].length_m": [2.0, 4.0, 6.0, 8.0]})
 >>> p = dw.trapping_probability(runs)          # one row per point, Wilson interval
->>> dw.plot_trapping_probability(p, x="driftwood.classes[0].length_m", path="p.png")
+>>> ax = dw.plot_trapping_probability(p, x="driftwood.classes[0].length_m", path="p.png")
 
 Locally the runs go to the Rust core in one call, in parallel on all cores (rayon; the GIL is
 released). Given a ``dask.distributed`` client, they are submitted to its cluster in tasks
@@ -62,9 +62,9 @@ def _points(
     return keys, [{**s, **p} for s in product for p in explicit]
 
 
-def _run_chunk(scene, runs):
+def _run_chunk(scene, runs, threads=None):
     """One task: a batch of runs of one scene (on a Dask worker, or locally)."""
-    return _core.run_ensemble(scene, runs)
+    return _core.run_ensemble(scene, runs, threads=threads)
 
 
 def ensemble(
@@ -78,6 +78,7 @@ def ensemble(
     runs_per_task: int | None = None,
     output: str = "pandas",
     progress: bool = False,
+    threads: int | None = None,
 ):
     """Runs ``scene`` for seeds ``first_seed .. first_seed + seeds - 1`` at every parameter
     point and returns one row per run.
@@ -100,6 +101,9 @@ def ensemble(
         seeds split so that there are about four tasks per worker.
     progress : bool
         Locally: a line on stderr as runs finish (at most every 2 s).
+    threads : int, optional
+        Threads the runs share, locally or per Dask task (default: ``RAYON_NUM_THREADS``, or
+        one per core); the rows do not depend on it.
     output : "pandas" or "xarray"
         A ``pandas.DataFrame`` (one row per run: a column per parameter key, then
         ``RUN_COLUMNS``; ``df.attrs["parameters"]`` lists the keys), or an
@@ -124,7 +128,7 @@ def ensemble(
     _core.check_ensemble(scene, [runs[0] for runs in by_point])
     if client is None:
         results = _core.run_ensemble(
-            scene, [r for runs in by_point for r in runs], progress=progress
+            scene, [r for runs in by_point for r in runs], progress=progress, threads=threads
         )
     else:
         if runs_per_task is None:
@@ -141,7 +145,9 @@ def ensemble(
             for k in range(0, len(runs), runs_per_task)
         ]
         scene_future = client.scatter(scene, broadcast=True)
-        futures = client.map(_run_chunk, [scene_future] * len(chunks), chunks, pure=False)
+        futures = client.map(
+            _run_chunk, [scene_future] * len(chunks), chunks, threads=threads, pure=False
+        )
         results = [row for chunk in client.gather(futures) for row in chunk]
     return _table(keys, pts, seed_list, results, output)
 
@@ -219,41 +225,18 @@ def trapping_probability(runs, by: Sequence[str] | None = None, confidence: floa
 
 
 def plot_trapping_probability(
-    summary, x: str, path, *, group: Sequence[str] | None = None, x_label: str | None = None,
-    title: str = "",
+    summary, x: str, path=None, *, ax=None, group: Sequence[str] | None = None,
+    x_label: str | None = None, title: str = "",
 ):
     """Draws ``trap_probability`` against column ``x`` of a :func:`trapping_probability`
-    table to a PNG, with the intervals as bars; one curve per value of the ``group`` columns
-    (default: the parameters that take more than one value at one x). ``x`` may be any numeric column, e.g. one computed from
-    the parameters (``summary["L/B"] = summary[key] / gap``)."""
-    if x not in summary.columns:
-        raise _core.ArgumentError(
-            f"x: no column {x!r}; the table has {', '.join(map(str, summary.columns))}"
-        )
-    params = list(summary.attrs.get("parameters", []))
-    if group is None:
-        # The parameters that vary at one x (not those x is made from, like L for L/B).
-        group = [
-            c
-            for c in params
-            if c != x and summary.groupby(x, dropna=False)[c].nunique(dropna=False).max() > 1
-        ]
-    group = list(group)
-    data = summary[summary["trap_probability"].notna()].sort_values(x)
-    parts = data.groupby(group, sort=False) if group else [((), data)]
-    curves = []
-    for key, g in parts:
-        key = key if isinstance(key, tuple) else (key,)
-        name = ", ".join(f"{k} = {v}" for k, v in zip(group, key)) or (
-            f"{100 * float(g['confidence'].iloc[0]):.0f} % Wilson interval"
-        )
-        curves.append(
-            (
-                name,
-                [float(v) for v in g[x]],
-                [float(v) for v in g["trap_probability"]],
-                [float(v) for v in g["ci_low"]],
-                [float(v) for v in g["ci_high"]],
-            )
-        )
-    _core.probability_png(str(path), curves, x_label or x, title)
+    table with matplotlib, the intervals as error bars, and returns the Axes; one curve per
+    value of the ``group`` columns (default: the parameters that take more than one value at
+    one x). ``x`` may be any numeric column, e.g. one computed from the parameters
+    (``summary["L/B"] = summary[key] / gap``). With ``path``, the figure is also saved there
+    (any format matplotlib writes, from the suffix). See ``driftwood.plot``."""
+    from .plot import trapping_probability as draw
+
+    ax = draw(summary, x, ax=ax, group=group, x_label=x_label, title=title)
+    if path is not None:
+        ax.figure.savefig(path, dpi=150)
+    return ax
