@@ -113,3 +113,54 @@ def test_generated_grid_matches_the_scene_grid():
     with pytest.raises(dw.SceneError) as info:
         dw.Grid.generate("meander", width_m=-1.0)
     assert info.value.key == "grid.width_m"
+
+
+@pytest.mark.parametrize(
+    "bad, expected_value",
+    [
+        (lambda x: x[:, 0], "shape (61,)"),  # 1-D
+        (lambda x: x[:, :, None], "shape (61, 9, 1)"),  # 3-D
+        (lambda x: 3.0, "shape ()"),  # a scalar
+        (lambda x: x[:1], "shape (1, 9)"),  # one node row: no cell
+    ],
+)
+def test_node_arrays_of_the_wrong_dimension_name_array_and_shape(bad, expected_value):
+    x, y, z = hand_built_channel()
+    with pytest.raises(dw.ArgumentError) as info:
+        dw.Grid.from_arrays(bad(x), y, z)
+    e = info.value
+    assert (e.name, e.value) == ("x", expected_value), e
+    assert "(ni+1, nj+1)" in e.allowed
+    with pytest.raises(dw.ArgumentError) as info:
+        dw.Grid.from_arrays(x, y, z[:, :4])
+    assert (info.value.name, info.value.value) == ("z_b", "shape (61, 4)")
+    assert info.value.allowed == "shape (61, 9), that of x"
+    with pytest.raises(dw.ArgumentError) as info:
+        dw.Grid.from_arrays(x, [["a"] * 9] * 61, z)
+    assert info.value.name == "y" and "numbers" in info.value.allowed
+
+
+def test_nan_names_the_array_and_the_node():
+    x, y, z = hand_built_channel()
+    z = z.copy()
+    z[12, 5] = np.nan
+    with pytest.raises(dw.ArgumentError) as info:
+        dw.Grid.from_arrays(x, y, z)
+    assert (info.value.name, info.value.value) == ("z_b", "NaN at node (i=12, j=5)")
+
+
+def test_transposed_and_flipped_arrays_say_so_instead_of_a_fold():
+    s = np.linspace(0.0, LENGTH, NI + 1)
+    n = np.linspace(WIDTH / 2, -WIDTH / 2, NJ + 1)
+    # numpy.meshgrid's default indexing="xy": arrays (NJ+1, NI+1)
+    x, y = np.meshgrid(s, n)
+    with pytest.raises(dw.GridError, match="transposed") as info:
+        dw.Grid.from_arrays(x, y, np.zeros_like(x))
+    assert 'indexing="ij"' in str(info.value) and "folds" not in str(info.value)
+    x, y = np.meshgrid(s, n, indexing="ij")
+    grid = dw.Grid.from_arrays(x, y, np.zeros_like(x))
+    assert grid.shape == (NI, NJ)
+    # j from the right bank
+    with pytest.raises(dw.GridError, match="j runs from the right bank") as info:
+        dw.Grid.from_arrays(x[:, ::-1], y[:, ::-1], np.zeros_like(x))
+    assert "x[:, ::-1]" in str(info.value)

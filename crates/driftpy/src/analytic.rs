@@ -86,7 +86,7 @@ fn one<const N: usize>(
 /// x0 [m] between still water of depth h_left (x < x0) and h_right (x > x0) [m].
 /// x and t broadcast; g [m/s²].
 #[pyfunction]
-#[pyo3(signature = (x, t, x0, h_left, h_right, g = G))]
+#[pyo3(signature = (x, t, x0, h_left, h_right, g = G), text_signature = "(x, t, x0, h_left, h_right, g=9.81)")]
 fn stoker(
     py: Python<'_>,
     x: In<'_>,
@@ -107,7 +107,7 @@ fn stoker(
 /// Ritter's dry dam break (SWASHES): exact (h [m], u [m/s]) at x [m], t [s] for still water
 /// of depth h_left [m] for x < x0 [m] and a dry bed beyond. x and t broadcast; g [m/s²].
 #[pyfunction]
-#[pyo3(signature = (x, t, x0, h_left, g = G))]
+#[pyo3(signature = (x, t, x0, h_left, g = G), text_signature = "(x, t, x0, h_left, g=9.81)")]
 fn ritter(
     py: Python<'_>,
     x: In<'_>,
@@ -125,7 +125,7 @@ fn ritter(
 
 /// Position [m] of Ritter's wet/dry front x0 + 2 t √(g h_left) at times t [s].
 #[pyfunction]
-#[pyo3(signature = (t, x0, h_left, g = G))]
+#[pyo3(signature = (t, x0, h_left, g = G), text_signature = "(t, x0, h_left, g=9.81)")]
 fn ritter_front(py: Python<'_>, t: In<'_>, x0: f64, h_left: f64, g: f64) -> PyResult<PyObject> {
     one(py, [&t], |[t]| an::ritter_front(t, x0, h_left, g))
 }
@@ -140,7 +140,7 @@ fn bump_bed(py: Python<'_>, x: In<'_>) -> PyResult<PyObject> {
 /// width q [m²/s] and outlet depth h_out [m] (SWASHES: q = 4.42, h_out = 2). NaN if the
 /// case is not subcritical throughout.
 #[pyfunction]
-#[pyo3(signature = (x, q, h_out, g = G))]
+#[pyo3(signature = (x, q, h_out, g = G), text_signature = "(x, q, h_out, g=9.81)")]
 fn subcritical_bump(py: Python<'_>, x: In<'_>, q: f64, h_out: f64, g: f64) -> PyResult<PyObject> {
     one(py, [&x], |[x]| an::subcritical_bump(x, q, h_out, g))
 }
@@ -148,7 +148,7 @@ fn subcritical_bump(py: Python<'_>, x: In<'_>, q: f64, h_out: f64, g: f64) -> Py
 /// Depth [m] of the SWASHES transcritical flow with a hydraulic jump over the bump at x [m]
 /// (SWASHES: q = 0.18 m²/s, h_out = 0.33 m). The jump position is found once per call.
 #[pyfunction]
-#[pyo3(signature = (x, q, h_out, g = G))]
+#[pyo3(signature = (x, q, h_out, g = G), text_signature = "(x, q, h_out, g=9.81)")]
 fn transcritical_bump_shock(
     py: Python<'_>,
     x: In<'_>,
@@ -162,7 +162,7 @@ fn transcritical_bump_shock(
 
 /// Critical depth (q²/g)^(1/3) [m] for discharge per unit width q [m²/s].
 #[pyfunction]
-#[pyo3(signature = (q, g = G))]
+#[pyo3(signature = (q, g = G), text_signature = "(q, g=9.81)")]
 fn critical_depth(py: Python<'_>, q: In<'_>, g: f64) -> PyResult<PyObject> {
     one(py, [&q], |[q]| an::critical_depth(q, g))
 }
@@ -225,7 +225,7 @@ struct PyTranscriticalBump(an::TranscriticalBump);
 impl PyTranscriticalBump {
     /// Case for discharge per unit width q [m²/s], outlet depth h_out [m], gravity g [m/s²].
     #[new]
-    #[pyo3(signature = (q, h_out, g = G))]
+    #[pyo3(signature = (q, h_out, g = G), text_signature = "(q, h_out, g=9.81)")]
     fn new(q: f64, h_out: f64, g: f64) -> Self {
         PyTranscriticalBump(an::TranscriticalBump::new(q, h_out, g))
     }
@@ -272,7 +272,7 @@ impl PyMacDonald {
     /// [s m^-1/3], gravity g [m/s²], depth scale s [-] (1 = SWASHES). SWASHES:
     /// MacDonald(1000, 2, 0.033).
     #[new]
-    #[pyo3(signature = (length_m, q, manning_n, g = G, depth_scale = 1.0))]
+    #[pyo3(signature = (length_m, q, manning_n, g = G, depth_scale = 1.0), text_signature = "(length_m, q, manning_n, g=9.81, depth_scale=1.0)")]
     fn new(length_m: f64, q: f64, manning_n: f64, g: f64, depth_scale: f64) -> Self {
         PyMacDonald(an::MacDonald::with_depth_scale(
             length_m,
@@ -333,7 +333,7 @@ impl PyThackerPlanar {
     /// Basin radius a [m], centre depth h0 [m], orbit radius eta [m], domain side l [m],
     /// gravity g [m/s²]; the defaults are SWASHES'.
     #[new]
-    #[pyo3(signature = (a = 1.0, h0 = 0.1, eta = 0.5, l = 4.0, g = G))]
+    #[pyo3(signature = (a = 1.0, h0 = 0.1, eta = 0.5, l = 4.0, g = G), text_signature = "(a=1.0, h0=0.1, eta=0.5, l=4.0, g=9.81)")]
     fn new(a: f64, h0: f64, eta: f64, l: f64, g: f64) -> Self {
         PyThackerPlanar(an::ThackerPlanar::new(a, 0.8, h0, eta, g, l))
     }

@@ -95,13 +95,13 @@ pub(super) fn classify(text: &str, message: &str, offset: Option<usize>) -> Fail
             .map(|n| format!(" (did you mean `{n}`?)"))
             .unwrap_or_default();
         return Failure::Value {
+            value: found.value_at(text, offset),
             key: found.path,
-            value: span_text(text, offset).unwrap_or(found.value),
             allowed: format!("one of {}{hint}", list_or_none(&expected)),
             located: true,
         };
     }
-    let value = span_text(text, offset).unwrap_or(found.value);
+    let value = found.value_at(text, offset);
     let allowed = match message
         .strip_prefix("invalid type: ")
         .and_then(|r| r.split_once(", expected "))
@@ -209,6 +209,19 @@ struct Found {
     path: String,
     /// The value written for it, as in the text (`a table` for a table).
     value: String,
+    /// Where that value starts in the text.
+    value_start: Option<usize>,
+}
+
+impl Found {
+    /// The value an error at `offset` is about: the whole value when the error is at its
+    /// start, else the element of an array that starts there.
+    fn value_at(&self, text: &str, offset: usize) -> String {
+        if self.value_start == Some(offset) {
+            return self.value.clone();
+        }
+        span_text(text, offset).unwrap_or_else(|| self.value.clone())
+    }
 }
 
 /// The dotted key (with indices) whose key or value holds byte `offset` of `text`, the
@@ -232,13 +245,29 @@ fn find(root: &dyn toml_edit::TableLike, prefix: &str, offset: usize) -> At {
                         at.key = Some(Found {
                             path: path.clone(),
                             value: inline_text(v),
+                            value_start: v.span().map(|r| r.start),
                         });
                     }
-                    if let toml_edit::Value::InlineTable(t) = v {
-                        if within(v.span()) {
-                            at.table = Some(path.clone());
+                    match v {
+                        toml_edit::Value::InlineTable(t) => {
+                            if within(v.span()) {
+                                at.table = Some(path.clone());
+                            }
+                            walk(t, &path, offset, at);
                         }
-                        walk(t, &path, offset, at);
+                        // `piers = [{ s_m = 1, ... }]`: the tables of an inline array
+                        toml_edit::Value::Array(a) => {
+                            for (i, e) in a.iter().enumerate() {
+                                if let toml_edit::Value::InlineTable(t) = e {
+                                    let path = format!("{path}[{i}]");
+                                    if within(e.span()) {
+                                        at.table = Some(path.clone());
+                                    }
+                                    walk(t, &path, offset, at);
+                                }
+                            }
+                        }
+                        _ => {}
                     }
                 }
                 toml_edit::Item::Table(t) => {
@@ -248,6 +277,7 @@ fn find(root: &dyn toml_edit::TableLike, prefix: &str, offset: usize) -> At {
                             at.key = Some(Found {
                                 path: path.clone(),
                                 value: "a table".into(),
+                                value_start: None,
                             });
                         }
                     }

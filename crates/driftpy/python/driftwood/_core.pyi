@@ -9,10 +9,50 @@ from __future__ import annotations
 import os
 import pathlib
 from collections.abc import Callable, Mapping
-from typing import Any, Literal, overload
+from typing import Any, Literal, final, overload
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "__version__",
+    "LOG_STATES",
+    "Scene",
+    "Grid",
+    "Simulation",
+    "Progress",
+    "Output",
+    "RunSummary",
+    "DriftwoodError",
+    "SceneError",
+    "InputError",
+    "GridError",
+    "NumericalError",
+    "DriftwoodLogError",
+    "OutputError",
+    "ArgumentError",
+    "RunInterrupted",
+    "stoker",
+    "ritter",
+    "ritter_front",
+    "bump_bed",
+    "subcritical_bump",
+    "transcritical_bump_shock",
+    "critical_depth",
+    "normal_depth_rectangular",
+    "lake_at_rest_depth",
+    "norms",
+    "observed_order",
+    "TranscriticalBump",
+    "MacDonald",
+    "ThackerPlanar",
+    "verify",
+    "verify_cases",
+    "ENSEMBLE_COLUMNS",
+    "run_ensemble",
+    "check_ensemble",
+    "wilson_interval",
+]
 
 __version__: str
 LOG_STATES: tuple[str, str, str, str, str]
@@ -68,10 +108,12 @@ class RunInterrupted(DriftwoodError):
 
 # ---- scenes ------------------------------------------------------------------------------
 
+@final
 class Scene:
     """A parsed scene (TOML), validated like the CLI's."""
 
-    def __init__(self, source: _Path | Mapping[str, Any] | Scene) -> None: ...
+    def __new__(cls, source: _Path | Mapping[str, Any] | Scene) -> Scene:
+        """From a TOML file or a dict of sections (TOML text: ``from_toml``)."""
     @staticmethod
     def from_file(path: _Path) -> Scene: ...
     @staticmethod
@@ -103,6 +145,7 @@ class Scene:
 
 # ---- grids -------------------------------------------------------------------------------
 
+@final
 class Grid:
     """A structured boundary-fitted grid: ni × nj cells, (ni+1) × (nj+1) nodes."""
 
@@ -162,6 +205,7 @@ class Grid:
 
 # ---- simulations -------------------------------------------------------------------------
 
+@final
 class Progress:
     time: float
     end_time: float
@@ -169,9 +213,14 @@ class Progress:
     steps: int
     dt: float
     wall_time: float
+    run_steps: int
+    run_wall_time: float
     @property
     def fraction(self) -> float: ...
+    @property
+    def steps_per_s(self) -> float: ...
 
+@final
 class RunSummary:
     stopped: bool
     @property
@@ -191,16 +240,20 @@ class RunSummary:
     @property
     def spinup(self) -> dict[str, Any] | None: ...
 
+@final
 class Output:
     """The context manager of ``Simulation.output``."""
 
     def __enter__(self) -> Simulation: ...
     def __exit__(self, exc_type: Any, exc_value: Any, traceback: Any) -> bool: ...
 
+@final
 class Simulation:
     """A simulation of a scene: the model, its clock and its output."""
 
-    def __init__(self, scene: Scene | _Path | Mapping[str, Any]) -> None: ...
+    def __new__(cls, scene: Scene | _Path | Mapping[str, Any], threads: int | None = None) -> Simulation:
+        """Validates the scene and runs its spin-up; ``threads``: threads of its parallel
+        loops (None: ``RAYON_NUM_THREADS``, or one per core)."""
     def run(
         self,
         until: float | None = None,
@@ -208,7 +261,7 @@ class Simulation:
     ) -> RunSummary: ...
     def step(self, n: int = 1) -> float: ...
     @staticmethod
-    def resume(scene: Scene | _Path | Mapping[str, Any], path: _Path) -> Simulation:
+    def resume(scene: Scene | _Path | Mapping[str, Any], path: _Path, threads: int | None = None) -> Simulation:
         """Continues the run whose output is ``path`` from its latest checkpoint, with the
         scene it was made with (``time.end_s`` may be later); the output is open, the file
         ends bitwise as that of a run never stopped. Bad file: OutputError; another scene:
@@ -229,7 +282,8 @@ class Simulation:
     def summary(self) -> RunSummary: ...
     def describe(self) -> str: ...
     def centreline_profile(self, reference: bool = False) -> tuple[_F1, _F1]: ...
-    def set_log_velocity(self, log: int, vx: float, vy: float, omega: float = 0.0) -> None: ...
+    def set_log_velocity(self, log: int, vx: float, vy: float, omega: float | None = None) -> None:
+        """vx, vy [m/s], omega [rad/s] (None: 0) of a supplied log."""
     @property
     def scene(self) -> Scene: ...
     @property
@@ -269,7 +323,12 @@ class Simulation:
     @property
     def active_terms(self) -> list[str]: ...
     @property
-    def piers(self) -> list[dict[str, float]]: ...
+    def piers(self) -> list[dict[str, Any]]:
+        """x, y, angle, width, length, s, n (floats), model ("drag" | "resolved"), shape
+        ("rectangular" | "round_nosed")."""
+    @property
+    def trees(self) -> list[dict[str, float]]:
+        """s_from, s_to, n_from, n_to [m], stem_diameter [m], density [1/m²]."""
     @property
     def shape(self) -> tuple[int, int]: ...
     # grid arrays (as Grid)
@@ -352,8 +411,9 @@ def lake_at_rest_depth(level: _ArrayLike, z: _ArrayLike) -> _FloatOrArray: ...
 def norms(numeric: _ArrayLike, exact: _ArrayLike, weights: _ArrayLike) -> tuple[float, float]: ...
 def observed_order(err_coarse: float, err_fine: float, ratio: float = 2.0) -> float: ...
 
+@final
 class TranscriticalBump:
-    def __init__(self, q: float, h_out: float, g: float = 9.81) -> None: ...
+    def __new__(cls, q: float, h_out: float, g: float = 9.81) -> TranscriticalBump: ...
     def depth(self, x: _ArrayLike) -> _FloatOrArray: ...
     @property
     def jump_position(self) -> float: ...
@@ -364,8 +424,9 @@ class TranscriticalBump:
     @property
     def downstream_head(self) -> float: ...
 
+@final
 class MacDonald:
-    def __init__(self, length_m: float, q: float, manning_n: float, g: float = 9.81, depth_scale: float = 1.0) -> None: ...
+    def __new__(cls, length_m: float, q: float, manning_n: float, g: float = 9.81, depth_scale: float = 1.0) -> MacDonald: ...
     def depth(self, x: _ArrayLike) -> _FloatOrArray: ...
     def bed(self, x: _ArrayLike) -> _FloatOrArray: ...
     def bed_slope(self, x: _ArrayLike) -> _FloatOrArray: ...
@@ -378,8 +439,9 @@ class MacDonald:
     @property
     def q(self) -> float: ...
 
+@final
 class ThackerPlanar:
-    def __init__(self, a: float = 1.0, h0: float = 0.1, eta: float = 0.5, l: float = 4.0, g: float = 9.81) -> None: ...
+    def __new__(cls, a: float = 1.0, h0: float = 0.1, eta: float = 0.5, l: float = 4.0, g: float = 9.81) -> ThackerPlanar: ...
     def state(self, x: _ArrayLike, y: _ArrayLike, t: _ArrayLike) -> tuple[_FloatOrArray, _FloatOrArray, _FloatOrArray]: ...
     def bed(self, x: _ArrayLike, y: _ArrayLike) -> _FloatOrArray: ...
     def free_surface(self, x: _ArrayLike, y: _ArrayLike, t: _ArrayLike) -> _FloatOrArray: ...
@@ -401,7 +463,10 @@ def verify_cases() -> list[str]: ...
 
 def check_ensemble(scene: Scene, runs: list[tuple[int, list[tuple[str, Any]]]]) -> None: ...
 def run_ensemble(
-    scene: Scene, runs: list[tuple[int, list[tuple[str, Any]]]], progress: bool = False
+    scene: Scene,
+    runs: list[tuple[int, list[tuple[str, Any]]]],
+    progress: bool = False,
+    threads: int | None = None,
 ) -> list[dict[str, Any]]:
     """Runs (seed, [(key, value), ...]) of scene in parallel; one dict per run: seed,
     accumulation_rate, logs_supplied, logs_trapped, logs_passed, backwater_rise_m,
@@ -409,10 +474,4 @@ def run_ensemble(
     ...
 
 def wilson_interval(k: float, n: float, confidence: float = 0.95) -> tuple[float, float]: ...
-def probability_png(
-    path: _Path,
-    curves: list[tuple[str, list[float], list[float], list[float], list[float]]],
-    x_label: str,
-    title: str = "",
-) -> None: ...
 ENSEMBLE_COLUMNS: tuple[str, ...]
