@@ -110,3 +110,15 @@ def test_resume_is_reachable_from_python():
     assert callable(dw.Simulation.resume)
     with pytest.raises(dw.OutputError):
         dw.Simulation.resume(UNIFORM, "/nonexistent/run.h5")
+
+
+def test_a_simulation_is_not_pickled_or_copied_but_says_what_to_do(sim):
+    import copy
+    import pickle
+
+    for f in (pickle.dumps, copy.copy, copy.deepcopy):
+        with pytest.raises(dw.ArgumentError, match="resume") as info:
+            f(sim)
+        assert info.value.name == "Simulation"
+    again = dw.Simulation(pickle.loads(pickle.dumps(sim.scene)))
+    assert again.shape == sim.shape

@@ -113,7 +113,7 @@ def test_dict_scene_is_validated_the_same_way():
     scene["flow"]["cfl"] = [1, 2]
     with pytest.raises(dw.SceneError) as info:
         dw.Scene(scene)
-    assert (info.value.key, info.value.value, info.value.allowed) == ("flow.cfl", "1", "a number, not an array")
+    assert (info.value.key, info.value.value, info.value.allowed) == ("flow.cfl", "[1, 2]", "a number, not an array")
     scene["flow"]["cfl"] = object()
     with pytest.raises(dw.ArgumentError) as info:
         dw.Scene(scene)

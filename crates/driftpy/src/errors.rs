@@ -7,8 +7,8 @@
 //!
 //! | core variant | exception | attributes |
 //! |---|---|---|
-//! | `SceneSyntax` | `SceneError` | `file`, `line`, `key` = None, `value` = None, `allowed` = None |
-//! | `SceneValue` | `SceneError` | `file`, `line`, `key`, `value`, `allowed` |
+//! | `SceneSyntax` (text that is not TOML) | `SceneError` | `file`, `line`, `key` = None, `value` = None, `allowed` = None |
+//! | `SceneValue` (a bad value, an unknown or missing key, a wrong type) | `SceneError` | `file`, `line`, `key`, `value`, `allowed` (with "did you mean `…`?" for a misspelt key or kind) |
 //! | `Io` | `InputError` | `path` |
 //! | `Grid` | `GridError` | `cell` = (i, j) |
 //! | `Numerical` | `NumericalError` | `time` [s], `cell` = (i, j) |
@@ -36,8 +36,9 @@ create_exception!(
     DriftwoodError,
     "A scene does not parse, has an unknown key, or a value that is not allowed.\n\n\
      Attributes: file (str), line (int, 1-based, or None when the key is not in the text), \
-     key (dotted key such as 'grid.width_m', None for a syntax error), value (str or None), \
-     allowed (str or None: what would be accepted)."
+     key (dotted key such as 'grid.width_m'; None only for text that is not TOML), value \
+     (str: as written, or 'missing'), allowed (str: what would be accepted; for an unknown \
+     key or kind the nearest allowed name, 'did you mean ...?', and the allowed names)."
 );
 create_exception!(
     driftwood,

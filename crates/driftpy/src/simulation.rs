@@ -1121,6 +1121,17 @@ impl PySimulation {
         Ok(())
     }
 
+    /// A Simulation is not pickled or copied (it holds a running model, its open output and
+    /// its thread pool): pickle its ``scene`` and build a new one, or continue a run from its
+    /// output with ``Simulation.resume``. Raises ArgumentError (pickle, copy, deepcopy).
+    fn __reduce__(&self) -> PyResult<PyObject> {
+        Err(to_py(Error::arg(
+            "Simulation",
+            "pickle or copy",
+            "a Scene (it pickles): Simulation(sim.scene) builds a new run, Simulation.resume(scene, output) continues one from its checkpoint",
+        )))
+    }
+
     fn __repr__(&self) -> String {
         let g = &self.sim.model.grid;
         format!(

@@ -73,7 +73,9 @@ class DriftwoodError(Exception):
     message: str
 
 class SceneError(DriftwoodError):
-    """A scene does not parse, has an unknown key, or a value that is not allowed."""
+    """A scene does not parse, has an unknown key, or a value that is not allowed. ``key``,
+    ``value`` and ``allowed`` are None only for text that is not TOML; ``allowed`` names the
+    nearest key or kind for a misspelt one ("did you mean `grid.cells_across`?")."""
 
     file: str
     line: int | None
@@ -282,6 +284,8 @@ class Simulation:
     def summary(self) -> RunSummary: ...
     def describe(self) -> str: ...
     def centreline_profile(self, reference: bool = False) -> tuple[_F1, _F1]: ...
+    def __reduce__(self) -> Any:
+        """Raises ArgumentError: pickle the scene, or resume from the output."""
     def set_log_velocity(self, log: int, vx: float, vy: float, omega: float | None = None) -> None:
         """vx, vy [m/s], omega [rad/s] (None: 0) of a supplied log."""
     @property
