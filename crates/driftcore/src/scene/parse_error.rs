@@ -149,7 +149,11 @@ fn list_or_none(names: &[&str]) -> String {
     if names.is_empty() {
         "no keys".into()
     } else {
-        names.join(", ")
+        names
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 }
 
