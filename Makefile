@@ -3,7 +3,8 @@
 # The bundled HDF5 (hdf5-metno, feature "static") is built from source with cmake >= 3.26,
 # which a fresh machine lacks: it comes from PyPI into the project-local virtualenv .venv,
 # together with the Python packages the tests use (pandas, xarray and h5netcdf for outputs as
-# labelled arrays, dask.distributed for the ensembles). Nothing is installed system-wide.
+# labelled arrays, dask.distributed for the ensembles, matplotlib for driftwood.plot, mypy for
+# the stub check). Nothing is installed system-wide.
 
 VENV    := .venv
 PY      := $(VENV)/bin/python
@@ -15,7 +16,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 $(STAMP): Makefile
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet 'cmake>=3.26' numpy h5py pytest maturin pandas xarray h5netcdf 'dask[distributed]'
+	$(PY) -m pip install --quiet 'cmake>=3.26' numpy h5py pytest maturin pandas xarray h5netcdf 'dask[distributed]' matplotlib mypy
 	touch $(STAMP)
 
 build: $(STAMP)
