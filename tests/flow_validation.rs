@@ -425,33 +425,57 @@ fn lake_at_rest_with_steps_in_the_bed_stays_at_rest() {
 }
 
 #[test]
-fn dam_break_over_a_step() {
+fn dam_break_over_a_step_converges_to_the_exact_states_either_side_of_it() {
     let ex = flow::step_dam_break_solution();
     println!(
         "dam break over a step, exact: h1 = {:.5} u1 = {:.5} h2 = {:.5} u2 = {:.5} shock {:.4} m/s",
         ex.h1, ex.u1, ex.h2, ex.u2, ex.shock_speed
     );
-    let mut e = vec![];
-    for n in levels(&[100, 200, 400], &[100, 200, 400, 800, 1600]) {
-        let r = flow::step_dam_break(n).unwrap();
-        println!("dam break over a step: n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  h1 error {:+.2e}  h2 error {:+.2e}  shock {:.2} cells off", r.steps, r.wall_s, r.l1, r.get("h1_error"), r.get("h2_error"), r.get("shock_cells"));
-        e.push((r.l1, r.get("shock_cells"), r.get("h2_error")));
+    // Both fluxes at the step in the same run: the stationary contact that conserves energy
+    // (the default) and the hydrostatic reconstruction.
+    let mut by_kind = vec![];
+    for kind in ["energy", "hydrostatic"] {
+        let mut e = vec![];
+        for n in levels(&[100, 200, 400], &[100, 200, 400, 800, 1600]) {
+            let r = flow::step_dam_break(n, kind).unwrap();
+            println!("dam break over a step ({kind}): n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  h1 error {:+.2e}  h2 error {:+.2e}  shock {:.2} cells off", r.steps, r.wall_s, r.l1, r.get("h1_error"), r.get("h2_error"), r.get("shock_cells"));
+            e.push([
+                r.l1,
+                r.get("shock_cells"),
+                r.get("h1_error"),
+                r.get("h2_error"),
+            ]);
+        }
+        for w in e.windows(2) {
+            assert!(
+                w[1][0] < 0.75 * w[0][0],
+                "{kind}: L1 must fall with resolution: {e:?}"
+            );
+        }
+        for &[_, s, _, _] in &e {
+            assert!(s <= 2.0, "{kind}: shock {s:.2} cells off: {e:?}");
+        }
+        by_kind.push(e);
     }
-    for w in e.windows(2) {
-        assert!(
-            w[1].0 < 0.75 * w[0].0,
-            "L1 must fall with resolution: {e:?}"
-        );
+    // The energy contact: the states either side of the step converge (measured h1 error
+    // −2.9e-4 / −3.4e-5 / −1.7e-6 m at 100 / 200 / 400 cells).
+    let energy = &by_kind[0];
+    for w in energy.windows(2) {
+        for k in [2, 3] {
+            assert!(
+                w[1][k].abs() < 0.5 * w[0][k].abs() || w[1][k].abs() < 1e-6,
+                "state {} of the step must converge: {energy:?}",
+                k - 1
+            );
+        }
     }
-    // The states either side of the step: the hydrostatic reconstruction converges to a
-    // contact that does not conserve the energy across the step, so these errors do not fall
-    // with resolution (measured +5.6e-4 / +6.2e-4 / +6.6e-4 m left of the step at 100 / 200 /
-    // 400 cells): bounded here, to be made to converge (docs/verification.md).
-    for &(_, s, dh2) in &e {
-        assert!(s <= 2.0, "shock {s:.2} cells off: {e:?}");
-        assert!(
-            dh2.abs() < 1e-3,
-            "state right of the step off by {dh2:.2e} m: {e:?}"
-        );
-    }
+    let last = energy.last().unwrap();
+    assert!(last[2].abs() < 1e-5 && last[3].abs() < 1e-5, "{energy:?}");
+    // The hydrostatic reconstruction converges to a contact of the wrong strength (h1 error
+    // +5.6e-4 / +6.2e-4 / +6.6e-4 m).
+    let hydrostatic = by_kind[1].last().unwrap();
+    assert!(
+        hydrostatic[2].abs() > 10.0 * last[2].abs(),
+        "hydrostatic {hydrostatic:?} against energy {last:?}"
+    );
 }

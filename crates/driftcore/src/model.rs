@@ -284,6 +284,12 @@ impl Model {
                 solid.count()
             ));
         }
+        if let Some(steps) = &self.solver.steps {
+            t.push(format!(
+                "bed steps: {} faces with the energy-conserving stationary contact",
+                steps.count()
+            ));
+        }
         if self.solver.eddy.is_some() {
             t.push("eddy viscosity (eq. 21)".into());
         }

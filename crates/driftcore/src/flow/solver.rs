@@ -46,6 +46,7 @@ use super::solid::{SolidCells, WallSide};
 use super::sources::turbulence::Stress;
 use super::sources::{apply_implicit_drag, DragTerm, EddyViscosity};
 use super::state::FlowState;
+use super::step::{lifted_state, StepFaces};
 use crate::error::{Error, Result};
 use crate::grid::Grid;
 use rayon::prelude::*;
@@ -161,6 +162,9 @@ pub struct FlowSolver {
     pub eddy: Option<EddyViscosity>,
     /// Solid cells of resolved piers ([`super::solid`]); None: every cell holds water.
     pub solid: Option<SolidCells>,
+    /// Faces on bed steps, with the stationary-contact flux ([`super::step`]); None: no step
+    /// or `flow.bed_steps = "hydrostatic"`.
+    pub steps: Option<StepFaces>,
     pub volumes: BoundaryVolumes,
     /// What the optional terms did ([`SourceWork`]).
     pub work: SourceWork,
@@ -206,6 +210,7 @@ impl FlowSolver {
             drag,
             eddy,
             solid: None,
+            steps: None,
             volumes: BoundaryVolumes::default(),
             work: SourceWork::default(),
             scratch,
@@ -445,6 +450,7 @@ impl FlowSolver {
             drag: &self.drag,
             eddy: self.eddy.as_ref(),
             solid: self.solid.as_ref(),
+            steps: self.steps.as_ref(),
             input,
             inv_area,
             base,
@@ -536,6 +542,7 @@ struct StageCtx<'a> {
     drag: &'a [Box<dyn DragTerm>],
     eddy: Option<&'a EddyViscosity>,
     solid: Option<&'a SolidCells>,
+    steps: Option<&'a StepFaces>,
     /// The state the stage's fluxes are evaluated on.
     input: &'a FlowState,
     inv_area: &'a [f64],
@@ -909,7 +916,7 @@ impl Block {
                         let mut rec = if supercritical {
                             physical_inflow::<SECOND>(&gs, &a, cell, nx, ny, len, g)
                         } else {
-                            face::<SECOND>(&gs, &a, None, Some(cell), nx, ny, len, g)
+                            face::<SECOND, false>(&gs, &a, None, Some(cell), nx, ny, len, g)
                         };
                         rec[0] = q[j] * len;
                         rec
@@ -946,7 +953,7 @@ impl Block {
                     }
                     Downstream::Critical => outflow(None),
                 };
-                east[j] = face::<SECOND>(&a, &gs, Some(cell), None, nx, ny, len, g);
+                east[j] = face::<SECOND, false>(&a, &gs, Some(cell), None, nx, ny, len, g);
             }
         } else {
             let (cl, cr) = (&centre[(f - 1) % 3], &centre[f % 3]);
@@ -964,7 +971,7 @@ impl Block {
                     std::array::from_fn::<_, LANES, _>(|k| side(f - 1, idx[k], true)),
                     std::array::from_fn::<_, LANES, _>(|k| side(f, idx[k], false)),
                 );
-                let recs = faces::<SECOND>(
+                let recs = faces::<SECOND, false>(
                     &a,
                     &b,
                     Some(&idx.map(|j| cl[j])),
@@ -976,6 +983,20 @@ impl Block {
                 );
                 for (k, rec) in recs.into_iter().enumerate().take(nj - j) {
                     east[j + k] = rec;
+                }
+            }
+            if let Some(steps) = s.steps {
+                for &j in &steps.xi_faces[f] {
+                    east[j] = face::<SECOND, true>(
+                        &side(f - 1, j, true),
+                        &side(f, j, false),
+                        Some(&cl[j]),
+                        Some(&cr[j]),
+                        nx[j],
+                        ny[j],
+                        len[j],
+                        g,
+                    );
                 }
             }
             if let Some(solid) = s.solid {
@@ -1091,7 +1112,7 @@ impl Block {
                 std::array::from_fn::<_, LANES, _>(|k| side(idx[k] - 1, true)),
                 std::array::from_fn::<_, LANES, _>(|k| side(idx[k], false)),
             );
-            let recs = faces::<SECOND>(
+            let recs = faces::<SECOND, false>(
                 &a,
                 &b,
                 Some(&idx.map(|j| p[j - 1])),
@@ -1103,6 +1124,20 @@ impl Block {
             );
             for (k, rec) in recs.into_iter().enumerate().take(nj - j) {
                 eta_faces[j + k] = rec;
+            }
+        }
+        if let Some(steps) = s.steps {
+            for &j in &steps.eta_faces[r] {
+                eta_faces[j] = face::<SECOND, true>(
+                    &side(j - 1, true),
+                    &side(j, false),
+                    Some(&p[j - 1]),
+                    Some(&p[j]),
+                    nx[j],
+                    ny[j],
+                    len[j],
+                    g,
+                );
             }
         }
         if let Some(solid) = s.solid {
@@ -1313,9 +1348,12 @@ fn zero_dry(h: &[f64], hu: &mut [f64], hv: &mut [f64], dry: f64) {
 /// Contributions to A dq/dt as in the module docs. At first order a side is its cell's centre,
 /// so the centred bed term g h_K (η_{K,f} − η_K) is zero and skipped. Always inlined, so that
 /// the sides stay in registers and the `Option`s are resolved where it is called.
+///
+/// `STEP`: the faces are bed steps, whose lower side is lifted along the stationary contact
+/// ([`super::step`]) instead of hydrostatically.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn faces<const SECOND: bool>(
+fn faces<const SECOND: bool, const STEP: bool>(
     a: &[FaceSide; LANES],
     b: &[FaceSide; LANES],
     cl: Option<&[FaceSide; LANES]>,
@@ -1328,6 +1366,9 @@ fn faces<const SECOND: bool>(
     let (mut hl, mut hr) = ([0.0; LANES], [0.0; LANES]);
     let (mut unl, mut utl, mut unr, mut utr) =
         ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    // Pressure terms ½ g h*² of each side (plus, at a step, the jump of h u² across the
+    // contact).
+    let (mut pl, mut pr) = ([0.0; LANES], [0.0; LANES]);
     for k in 0..LANES {
         (hl[k], hr[k]) = hydrostatic(&a[k], &b[k]);
         // Velocities in the face frame (normal, tangential).
@@ -1339,6 +1380,20 @@ fn faces<const SECOND: bool>(
             b[k].u * nx[k] + b[k].v * ny[k],
             -b[k].u * ny[k] + b[k].v * nx[k],
         );
+        (pl[k], pr[k]) = (0.5 * g * hl[k] * hl[k], 0.5 * g * hr[k] * hr[k]);
+        if STEP {
+            let (zl, zr) = (a[k].eta - a[k].h, b[k].eta - b[k].h);
+            // h' u' (u' − u) + ½ g h'²: the side's momentum flux minus that of its lifted state.
+            let lift = |h: f64, un: f64, hs: f64, rise: f64| {
+                let (h2, u2) = lifted_state(h, un, hs, rise, g);
+                (h2, u2, 0.5 * g * h2 * h2 + h2 * u2 * (u2 - un))
+            };
+            if zl < zr {
+                (hl[k], unl[k], pl[k]) = lift(a[k].h, unl[k], hl[k], zr - zl);
+            } else if zr < zl {
+                (hr[k], unr[k], pr[k]) = lift(b[k].h, unr[k], hr[k], zl - zr);
+            }
+        }
     }
     let f = hllc_lanes(hl, unl, utl, hr, unr, utr, g);
     let mut rec = [[0.0; 5]; LANES];
@@ -1348,7 +1403,7 @@ fn faces<const SECOND: bool>(
         let (fx, fy) = (f[1][k] * nx - f[2][k] * ny, f[1][k] * ny + f[2][k] * nx);
         rec[k][0] = f[0][k] * len;
         if let Some(l) = cl {
-            let pl = 0.5 * g * hl[k] * hl[k];
+            let pl = pl[k];
             rec[k][1] = -(fx - pl * nx) * len;
             rec[k][2] = -(fy - pl * ny) * len;
             if SECOND {
@@ -1358,7 +1413,7 @@ fn faces<const SECOND: bool>(
             }
         }
         if let Some(r) = cr {
-            let pr = 0.5 * g * hr[k] * hr[k];
+            let pr = pr[k];
             rec[k][3] = (fx - pr * nx) * len;
             rec[k][4] = (fy - pr * ny) * len;
             if SECOND {
@@ -1371,10 +1426,11 @@ fn faces<const SECOND: bool>(
     rec
 }
 
-/// One face through [`faces`] (boundary faces, a few per row): the same arithmetic as a lane.
+/// One face through [`faces`] (boundary and step faces, a few per row): the same arithmetic
+/// as a lane.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn face<const SECOND: bool>(
+fn face<const SECOND: bool, const STEP: bool>(
     a: &FaceSide,
     b: &FaceSide,
     cl: Option<&FaceSide>,
@@ -1386,7 +1442,7 @@ fn face<const SECOND: bool>(
 ) -> FaceRecord {
     let lanes = |s: &FaceSide| [*s; LANES];
     let (cl, cr) = (cl.map(lanes), cr.map(lanes));
-    faces::<SECOND>(
+    faces::<SECOND, STEP>(
         &lanes(a),
         &lanes(b),
         cl.as_ref(),
@@ -1461,9 +1517,9 @@ fn wall<const SECOND: bool>(
     let un = a.u * nx + a.v * ny;
     let gs = ghost(a, a.h, a.eta - a.h, -un, nx, ny);
     if interior_right {
-        face::<SECOND>(&gs, a, None, Some(cell), nx, ny, len, g)
+        face::<SECOND, false>(&gs, a, None, Some(cell), nx, ny, len, g)
     } else {
-        face::<SECOND>(a, &gs, Some(cell), None, nx, ny, len, g)
+        face::<SECOND, false>(a, &gs, Some(cell), None, nx, ny, len, g)
     }
 }
 

@@ -1661,6 +1661,9 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
     };
     let mut solver = FlowSolver::new(&grid, params, up, down, drag, eddy);
     solver.solid = solid;
+    if f.flow.bed_steps.unwrap_or(crate::flow::BedSteps::Energy) == crate::flow::BedSteps::Energy {
+        solver.steps = crate::flow::StepFaces::new(grid.ni, grid.nj, &grid.z_bed);
+    }
     Ok(Model::new(
         grid,
         state,

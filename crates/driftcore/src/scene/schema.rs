@@ -315,6 +315,11 @@ pub struct FlowSection {
     /// A velocity above this stops the run as a blow-up [m/s]; 1000.
     #[serde(default = "d_max_speed")]
     pub max_speed_ms: f64,
+    /// Flux at faces on a step of the bed: `energy` (the stationary contact that conserves
+    /// discharge and energy, `flow::step`) or `hydrostatic` (Audusse et al. 2004, as at every
+    /// other face); energy. Only beds with steps have such faces.
+    #[serde(default)]
+    pub bed_steps: Option<crate::flow::BedSteps>,
     /// Eddy viscosity (eq. 21), on when the section is present.
     pub eddy_viscosity: Option<EddyViscositySection>,
 }

@@ -250,15 +250,19 @@ pub fn step_dam_break_solution() -> analytic::StepDamBreak {
 /// Position of the step and the dam of `dam_break_step.toml` [m].
 pub const STEP_X: f64 = 10.0;
 
-/// The dam break over a step at `n` cells, t = 1.5 s: L1 and L∞ of the depth [m]; extras
-/// `h1_error`, `h2_error` (the depths of the two cells either side of the step against the
+/// The dam break over a step at `n` cells, t = 1.5 s, with the step faces' flux `bed_steps`
+/// (`flow.bed_steps`: "energy" or "hydrostatic"): L1 and L∞ of the depth [m]; extras
+/// `h1_error`, `h2_error` (the depths of the cells 2 cells either side of the step against the
 /// exact states 1 and 2 [m]) and `shock_cells` (distance of the shock, where the depth crosses
 /// the mean of h₂ and h_R, from the exact one, in cells).
-pub fn step_dam_break(n: usize) -> Result<LevelOutcome> {
+pub fn step_dam_break(n: usize, bed_steps: &str) -> Result<LevelOutcome> {
     let ex = step_dam_break_solution();
     let run = run_scene(
         "dam_break_step.toml",
-        &[("grid.cells_along", n.to_string())],
+        &[
+            ("grid.cells_along", n.to_string()),
+            ("flow.bed_steps", format!("\"{bed_steps}\"")),
+        ],
     )?;
     let m = &run.sim.model;
     let t = m.time_s;
@@ -739,12 +743,22 @@ pub fn cases() -> Vec<Case> {
         flow(
             "dam_break_step",
             "order 2",
-            "depth at t = 1.5 s [m] (dam break over a 0.1 m step)",
+            "depth at t = 1.5 s [m] (dam break over a 0.1 m step, energy contact at the step)",
             "cells along",
             &[100, 200, 400, 800],
             &[100, 200, 400],
             true,
-            step_dam_break,
+            |n| step_dam_break(n, "energy"),
+        ),
+        flow(
+            "dam_break_step",
+            "order 2, bed_steps hydrostatic",
+            "depth at t = 1.5 s [m] (dam break over a 0.1 m step, hydrostatic reconstruction)",
+            "cells along",
+            &[100, 200, 400, 800],
+            &[100, 200, 400],
+            true,
+            |n| step_dam_break(n, "hydrostatic"),
         ),
         flow(
             "thacker",
