@@ -479,3 +479,53 @@ fn dam_break_over_a_step_converges_to_the_exact_states_either_side_of_it() {
         "hydrostatic {hydrostatic:?} against energy {last:?}"
     );
 }
+
+#[test]
+fn the_step_limit_per_direction_takes_half_the_steps_for_the_same_error() {
+    // `flow.cfl_rule`: per grid direction the faster face (the default) against the sum over
+    // the four faces, at the same cfl = 0.45, in the same run.
+    let cases: [(
+        &str,
+        fn(&[(&str, String)]) -> driftcore::Result<driftcore::verify::LevelOutcome>,
+    ); 5] = [
+        ("Stoker, 400 cells", |o| {
+            flow::dam_break_with(400, flow::STOKER_H_RIGHT, o)
+        }),
+        ("Ritter, 400 cells", |o| flow::dam_break_with(400, 0.0, o)),
+        ("Thacker, 25 x 25", |o| flow::thacker_with(25, o)),
+        ("dam break over a step, 200 cells", |o| {
+            flow::step_dam_break_with(200, "energy", o)
+        }),
+        ("MacDonald supercritical, 100 cells (spin-up)", |o| {
+            let mac = flow::macdonald_supercritical_solution();
+            flow::steady_with(
+                "macdonald_supercritical.toml",
+                100,
+                2,
+                |x| mac.depth(x),
+                flow::MACDONALD_Q,
+                o,
+            )
+        }),
+    ];
+    for (what, run) in cases {
+        let rule = |r: &str| run(&[("flow.cfl_rule", format!("\"{r}\""))]).unwrap();
+        let (dir, faces) = (rule("directions"), rule("faces"));
+        println!(
+            "{what}: directions {} steps {:.3} s L1 {:.4e}; faces {} steps {:.3} s L1 {:.4e}",
+            dir.steps, dir.wall_s, dir.l1, faces.steps, faces.wall_s, faces.l1
+        );
+        assert!(
+            (dir.steps as f64) < 0.6 * faces.steps as f64,
+            "{what}: {} against {} steps",
+            dir.steps,
+            faces.steps
+        );
+        assert!(
+            dir.l1 < 1.1 * faces.l1,
+            "{what}: L1 {:.4e} against {:.4e}",
+            dir.l1,
+            faces.l1
+        );
+    }
+}

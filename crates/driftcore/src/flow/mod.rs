@@ -20,6 +20,6 @@ pub mod step;
 pub use boundary::{Downstream, Hydrograph, InflowDepth, Regime, Upstream};
 pub use reconstruction::Limiter;
 pub use solid::SolidCells;
-pub use solver::{BoundaryVolumes, FlowParams, FlowSolver, Order, SourceWork};
+pub use solver::{BoundaryVolumes, CflRule, FlowParams, FlowSolver, Order, SourceWork};
 pub use state::FlowState;
 pub use step::{BedSteps, StepFaces};

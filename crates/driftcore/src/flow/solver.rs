@@ -59,13 +59,30 @@ pub enum Order {
     Second,
 }
 
+/// How the wave speeds of a cell's faces make its step limit (`flow.cfl_rule`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CflRule {
+    /// dt = C A / Σ_d max_{f ∈ d} L_f (|u·n_f| + √(g h)): per grid direction d (ξ, η) the
+    /// faster of its two faces. The second-order update of a cell is a convex combination of
+    /// one-dimensional updates, one per direction, each positive for a Courant number ≤ ½ of
+    /// its faster face (Audusse et al. 2004 in 1-D), so C ≤ ½ keeps the depth positive; in a
+    /// channel one cell across C is the Courant number of the flow direction itself.
+    Directions,
+    /// dt = C A / Σ_f L_f (|u·n_f| + √(g h)) over all four faces: about twice as strict (in a
+    /// channel one cell across of square cells, four times), the rule before `directions`.
+    Faces,
+}
+
 /// Numerical parameters of the flow solver.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FlowParams {
     /// Gravity [m/s²]; 9.81.
     pub g: f64,
-    /// Courant number C [-]; 0.45 keeps the second-order hydrostatic reconstruction positive.
+    /// Courant number C [-]; 0.45 (≤ ½ keeps the second-order hydrostatic reconstruction
+    /// positive under [`CflRule::Directions`]).
     pub cfl: f64,
+    pub cfl_rule: CflRule,
     pub order: Order,
     pub limiter: Limiter,
     /// Depth below which a cell is dry and its momentum is zeroed [m]; 1e-6.
@@ -79,6 +96,7 @@ impl Default for FlowParams {
         FlowParams {
             g: 9.81,
             cfl: 0.45,
+            cfl_rule: CflRule::Directions,
             order: Order::Second,
             limiter: Limiter::VanLeer,
             dry_depth: 1e-6,
@@ -232,9 +250,11 @@ impl FlowSolver {
     }
 
     /// Largest stable time step for the state at time `time_s` [s] (∞ for a domain without
-    /// water and without inflow).
+    /// water and without inflow): the CFL limit of [`FlowParams::cfl_rule`], the diffusion
+    /// limit and the gravity limit below.
     pub fn stable_dt(&self, grid: &Grid, state: &FlowState, time_s: f64) -> f64 {
         let (nj, g, dry) = (grid.nj, self.params.g, self.params.dry_depth);
+        let per_direction = self.params.cfl_rule == CflRule::Directions;
         let m = &grid.metrics;
         let inv_area = &self.scratch.inv_area;
         let inv_dt_gravity = &self.scratch.inv_dt_gravity;
@@ -274,10 +294,12 @@ impl FlowSolver {
                 let inv_h = if h[j] > dry { 1.0 / h[j] } else { 0.0 };
                 let (u, v) = (hu[j] * inv_h, hv[j] * inv_h);
                 let cw = (g * h[j]).sqrt();
-                let mut sum = 0.0;
-                for (nx, ny, len) in &faces {
-                    sum += len[j] * ((u * nx[j] + v * ny[j]).abs() + cw);
-                }
+                let rate = faces.map(|(nx, ny, len)| len[j] * ((u * nx[j] + v * ny[j]).abs() + cw));
+                let sum = if per_direction {
+                    rate[0].max(rate[1]) + rate[2].max(rate[3])
+                } else {
+                    rate[0] + rate[1] + rate[2] + rate[3]
+                };
                 max = max.max(sum * inv_a[j]);
                 if h[j] > 0.0 {
                     max_g = max_g.max(inv_g[j]);

@@ -456,6 +456,7 @@ fn flow_params(f: &FlowSection) -> Result<FlowParams> {
             "gravity [m/s²]",
         )?,
         cfl: f.cfl,
+        cfl_rule: f.cfl_rule.unwrap_or(crate::flow::CflRule::Directions),
         order,
         limiter: f.limiter.unwrap_or(Limiter::VanLeer),
         dry_depth: positive_up_to(

@@ -309,6 +309,11 @@ pub struct FlowSection {
     /// Courant number (0, 1]; 0.45.
     #[serde(default = "d_cfl")]
     pub cfl: f64,
+    /// How the faces' wave speeds make the step limit: `directions` (per grid direction the
+    /// faster of its two faces, so `cfl` is the Courant number of each direction) or `faces`
+    /// (the sum over all four faces, about twice as strict); directions.
+    #[serde(default)]
+    pub cfl_rule: Option<crate::flow::CflRule>,
     /// Dry-cell depth threshold [m]; 1e-6.
     #[serde(default = "d_dry")]
     pub dry_depth_m: f64,

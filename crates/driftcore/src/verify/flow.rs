@@ -188,12 +188,19 @@ const DAM_LENGTH: f64 = 10.0;
 /// L1 and L∞ of the depth [m]; extra `front_cells`, the distance of the front (the shock at
 /// the mean of h_m and h_r; the dry front at 1 % of h_l) from the exact one, in cells.
 pub fn dam_break(n: usize, h_right: f64) -> Result<LevelOutcome> {
+    dam_break_with(n, h_right, &[])
+}
+
+/// [`dam_break`] with further scene overrides.
+pub fn dam_break_with(n: usize, h_right: f64, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let file = if h_right > 0.0 {
         "stoker.toml"
     } else {
         "ritter.toml"
     };
-    let run = run_scene(file, &[("grid.cells_along", n.to_string())])?;
+    let mut overrides = vec![("grid.cells_along", n.to_string())];
+    overrides.extend_from_slice(extra);
+    let run = run_scene(file, &overrides)?;
     let m = &run.sim.model;
     let t = m.time_s;
     let h_left = DAM_H_LEFT;
@@ -256,14 +263,22 @@ pub const STEP_X: f64 = 10.0;
 /// exact states 1 and 2 [m]) and `shock_cells` (distance of the shock, where the depth crosses
 /// the mean of h₂ and h_R, from the exact one, in cells).
 pub fn step_dam_break(n: usize, bed_steps: &str) -> Result<LevelOutcome> {
+    step_dam_break_with(n, bed_steps, &[])
+}
+
+/// [`step_dam_break`] with further scene overrides.
+pub fn step_dam_break_with(
+    n: usize,
+    bed_steps: &str,
+    extra: &[(&str, String)],
+) -> Result<LevelOutcome> {
     let ex = step_dam_break_solution();
-    let run = run_scene(
-        "dam_break_step.toml",
-        &[
-            ("grid.cells_along", n.to_string()),
-            ("flow.bed_steps", format!("\"{bed_steps}\"")),
-        ],
-    )?;
+    let mut overrides = vec![
+        ("grid.cells_along", n.to_string()),
+        ("flow.bed_steps", format!("\"{bed_steps}\"")),
+    ];
+    overrides.extend_from_slice(extra);
+    let run = run_scene("dam_break_step.toml", &overrides)?;
     let m = &run.sim.model;
     let t = m.time_s;
     let xc = &m.grid.metrics.xc;
@@ -319,13 +334,24 @@ pub fn steady(
     exact_h: impl Fn(f64) -> f64,
     q: f64,
 ) -> Result<LevelOutcome> {
-    let run = run_scene(
-        file,
-        &[
-            ("grid.cells_along", n.to_string()),
-            ("flow.order", order.to_string()),
-        ],
-    )?;
+    steady_with(file, n, order, exact_h, q, &[])
+}
+
+/// [`steady`] with further scene overrides.
+pub fn steady_with(
+    file: &str,
+    n: usize,
+    order: u8,
+    exact_h: impl Fn(f64) -> f64,
+    q: f64,
+    extra: &[(&str, String)],
+) -> Result<LevelOutcome> {
+    let mut overrides = vec![
+        ("grid.cells_along", n.to_string()),
+        ("flow.order", order.to_string()),
+    ];
+    overrides.extend_from_slice(extra);
+    let run = run_scene(file, &overrides)?;
     let m = &run.sim.model;
     let he: Vec<f64> = m.grid.metrics.xc.iter().map(|&x| exact_h(x)).collect();
     let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
@@ -555,14 +581,18 @@ pub fn transcritical_bump(n: usize) -> Result<LevelOutcome> {
 /// Thacker's planar surface in a paraboloid (SWASHES 4.2.2) on n × n cells after one period:
 /// L1 and L∞ of the depth [m]; extra `mass_error` (relative volume error of the closed basin).
 pub fn thacker(n: usize) -> Result<LevelOutcome> {
+    thacker_with(n, &[])
+}
+
+/// [`thacker`] with further scene overrides.
+pub fn thacker_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let th = analytic::ThackerPlanar::default_swashes(G);
-    let run = run_scene(
-        "thacker.toml",
-        &[
-            ("grid.cells_along", n.to_string()),
-            ("grid.cells_across", n.to_string()),
-        ],
-    )?;
+    let mut overrides = vec![
+        ("grid.cells_along", n.to_string()),
+        ("grid.cells_across", n.to_string()),
+    ];
+    overrides.extend_from_slice(extra);
+    let run = run_scene("thacker.toml", &overrides)?;
     let m = &run.sim.model;
     let t = m.time_s;
     let he: Vec<f64> = (0..m.grid.n_cells())
