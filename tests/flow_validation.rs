@@ -529,3 +529,73 @@ fn the_step_limit_per_direction_takes_half_the_steps_for_the_same_error() {
         );
     }
 }
+
+#[test]
+fn thacker_radial_bowl_from_a_curved_surface_after_one_period() {
+    let mut errs = vec![];
+    for n in levels(&[25, 50], &[25, 50, 100]) {
+        let r = flow::thacker_radial(n).unwrap();
+        let rel_mass = r.get("mass_error");
+        println!("thacker radial n = {n}x{n}: steps {} wall {:.3} s L1(h) = {:.3e} Linf(h) = {:.3e} mass error {rel_mass:.1e}", r.steps, r.wall_s, r.l1, r.linf);
+        assert!(
+            rel_mass.abs() < 1e-12,
+            "closed basin volume error {rel_mass:e}"
+        );
+        errs.push(r.l1);
+    }
+    let o = orders(&errs);
+    println!("thacker radial observed L1(h) orders {o:?}");
+    assert!(o.iter().all(|&p| p > 1.0), "orders {o:?}: {errs:?}");
+}
+
+#[test]
+fn initial_state_from_a_file_is_taken_cell_by_cell_and_bad_files_are_refused() {
+    let dir = std::env::temp_dir().join(format!("driftwood_initial_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    // The dam break over a step at 4 cells: the state of each cell as given.
+    let rows = [
+        "0.9 0.1 0.0",
+        "0.8 0.2 0.0",
+        "# a comment\n0.5 0.3 0.0",
+        "0.4 0.0 0.0",
+    ];
+    let good = write("good.txt", &format!("4 1\n{}\n", rows.join("\n")));
+    let with = |path: &str| {
+        scene(
+            "verification/dam_break_step.toml",
+            &[
+                ("grid.cells_along", "4".into()),
+                ("initial.kind", "\"file\"".into()),
+                ("initial.path", format!("{path:?}")),
+            ],
+        )
+    };
+    let sim = Simulation::new(with(&good)).unwrap();
+    assert_eq!(sim.model.state.h, vec![0.9, 0.8, 0.5, 0.4]);
+    assert!((sim.model.state.hu[1] - 0.16).abs() < 1e-15);
+    for (text, says) in [
+        ("5 1\n", "4 × 1 cells"),
+        ("4 1\n0.9 0 0\n0.8 0 0\n", "it has 2"),
+        (
+            "4 1\n0.9 0 0\n0.8 0 0\n0.5 0\n0.4 0 0\n",
+            "2 values where 3",
+        ),
+        ("4 1\n-1 0 0\n0.8 0 0\n0.5 0 0\n0.4 0 0\n", "depth -1"),
+    ] {
+        let p = write("bad.txt", text);
+        let e = Simulation::new(with(&p))
+            .err()
+            .expect("accepted")
+            .to_string();
+        assert!(
+            e.contains("initial.path") && e.contains(says),
+            "{text:?}: {e}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

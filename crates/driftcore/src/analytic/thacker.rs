@@ -283,3 +283,115 @@ mod tests {
         assert!(u.abs() < 1e-15 && (v - 0.5 * case.omega()).abs() < 1e-15);
     }
 }
+
+/// Thacker's radially symmetric oscillation in the same paraboloid, with a curved free surface
+/// (SWASHES §4.2.1 "Radially symmetrical paraboloid"), frictionless.
+///
+/// With r the distance from the basin centre, A = (a² − r0²)/(a² + r0²), ω = √(8 g h0)/a:
+///
+/// ```text
+/// bed           z(r)    = −h0 (1 − r²/a²)
+/// free surface  η(r, t) = h0 [√(1 − A²)/(1 − A cos ωt) − 1 − r²/a² ((1 − A²)/(1 − A cos ωt)² − 1)]
+/// depth         h       = max(0, η − z)
+/// velocity      u_r     = ω r A sin ωt / (2 (1 − A cos ωt))   (radial; wet points)
+/// ```
+///
+/// At t = 0 the water is at rest under a paraboloidal surface η = η₀ + κ r², which the scene
+/// sets as `initial.kind = "surface"` ([`ThackerRadial::initial_surface`]); the shoreline
+/// breathes with period 2π/ω. SWASHES: a = 1 m, r0 = 0.8 m, h0 = 0.1 m, domain [0, 4]².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThackerRadial {
+    /// Radius (m) at which the bed crosses z = 0.
+    pub a: f64,
+    /// Radius (m) of the shoreline when the surface is flat (η = 0).
+    pub r0: f64,
+    /// Depth (m) at the basin centre when the water is at rest.
+    pub h0: f64,
+    pub g: f64,
+    /// Basin centre (m).
+    pub centre: (f64, f64),
+}
+
+impl ThackerRadial {
+    /// The SWASHES parameters: a = 1, r0 = 0.8, h0 = 0.1 (m), centred in [0, 4]².
+    pub fn default_swashes(g: f64) -> Self {
+        ThackerRadial {
+            a: 1.0,
+            r0: 0.8,
+            h0: 0.1,
+            g,
+            centre: (2.0, 2.0),
+        }
+    }
+
+    fn big_a(&self) -> f64 {
+        (self.a * self.a - self.r0 * self.r0) / (self.a * self.a + self.r0 * self.r0)
+    }
+
+    /// ω [1/s].
+    pub fn omega(&self) -> f64 {
+        (8.0 * self.g * self.h0).sqrt() / self.a
+    }
+
+    /// Period 2π/ω [s].
+    pub fn period(&self) -> f64 {
+        2.0 * PI / self.omega()
+    }
+
+    /// The surface at t = 0 as (η₀ [m], κ [1/m]): η = η₀ + κ r².
+    pub fn initial_surface(&self) -> (f64, f64) {
+        let a = self.big_a();
+        let level = self.h0 * ((1.0 - a * a).sqrt() / (1.0 - a) - 1.0);
+        let k = -self.h0 / (self.a * self.a) * ((1.0 - a * a) / (1.0 - a).powi(2) - 1.0);
+        (level, k)
+    }
+
+    /// (h, u, v) at (x, y) and time t.
+    pub fn state(&self, x: f64, y: f64, t: f64) -> (f64, f64, f64) {
+        let (dx, dy) = (x - self.centre.0, y - self.centre.1);
+        let r2 = dx * dx + dy * dy;
+        let (a, w) = (self.big_a(), self.omega());
+        let den = 1.0 - a * (w * t).cos();
+        let eta = self.h0
+            * ((1.0 - a * a).sqrt() / den
+                - 1.0
+                - r2 / (self.a * self.a) * ((1.0 - a * a) / (den * den) - 1.0));
+        let z = -self.h0 * (1.0 - r2 / (self.a * self.a));
+        let h = (eta - z).max(0.0);
+        if h == 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        // u_r / r, times (dx, dy).
+        let f = w * a * (w * t).sin() / (2.0 * den);
+        (h, f * dx, f * dy)
+    }
+}
+
+#[cfg(test)]
+mod radial_tests {
+    use super::*;
+
+    #[test]
+    fn the_radial_solution_keeps_its_volume_and_returns_after_a_period() {
+        let th = ThackerRadial::default_swashes(9.81);
+        let volume = |t: f64| {
+            let n = 800;
+            let d = 4.0 / n as f64;
+            (0..n * n)
+                .map(|k| {
+                    let (x, y) = ((k / n) as f64 * d + 0.5 * d, (k % n) as f64 * d + 0.5 * d);
+                    th.state(x, y, t).0 * d * d
+                })
+                .sum::<f64>()
+        };
+        let (v0, v1) = (volume(0.0), volume(0.3 * th.period()));
+        assert!((v0 - v1).abs() < 1e-4 * v0, "{v0} {v1}");
+        let (level, k) = th.initial_surface();
+        let (h, u, _) = th.state(2.3, 2.0, 0.0);
+        let z = -0.1 * (1.0 - 0.09);
+        assert!((h - (level + k * 0.09 - z)).abs() < 1e-14 && u == 0.0);
+        let p = th.state(2.3, 2.1, th.period());
+        let q = th.state(2.3, 2.1, 0.0);
+        assert!((p.0 - q.0).abs() < 1e-12 && p.1.abs() < 1e-12);
+    }
+}

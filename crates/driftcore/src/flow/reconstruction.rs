@@ -20,6 +20,10 @@ pub enum Limiter {
     VanLeer,
     /// Monotonised central.
     Mc,
+    /// van Albada's limiter b f (b + f) / (b² + f²) (TVD form, zero at extrema): like van
+    /// Leer near smooth profiles, with a gentler slope as one difference goes to zero (1 where
+    /// van Leer has 2).
+    VanAlbada,
     /// Roe's superbee: the most compressive TVD limiter, for discontinuities (dam breaks,
     /// fronts); it steepens smooth profiles, so smooth flows are better served by the others.
     Superbee,
@@ -51,6 +55,10 @@ impl Limiter {
             Limiter::VanLeer => {
                 std::array::from_fn(|k| 2.0 * backward[k] * forward[k] / (backward[k] + forward[k]))
             }
+            Limiter::VanAlbada => std::array::from_fn(|k| {
+                let (b, f) = (backward[k], forward[k]);
+                b * f * (b + f) / (b * b + f * f)
+            }),
             Limiter::Mc => std::array::from_fn(|k| {
                 let (b, f) = (backward[k], forward[k]);
                 let c = 0.5 * (b + f);
@@ -103,6 +111,7 @@ mod tests {
             Limiter::Minmod,
             Limiter::VanLeer,
             Limiter::Mc,
+            Limiter::VanAlbada,
             Limiter::Superbee,
         ] {
             assert_eq!(l.slope(1.0, -1.0), 0.0);

@@ -1134,8 +1134,10 @@ fn trees(t: &[TreeSection], grid: &Grid) -> Result<(Vec<TreeZone>, Vec<Vegetatio
 }
 
 /// Initial flow state (before any spin-up).
+#[allow(clippy::too_many_arguments)]
 fn initial_state(
     ini: &InitialSection,
+    base_dir: &std::path::Path,
     grid: &Grid,
     up: &Upstream,
     bed: &BedSpec,
@@ -1209,6 +1211,52 @@ fn initial_state(
                 let l = if s < s0 { ll } else { lr };
                 st.h[c] = (l - grid.z_bed[c]).max(0.0);
             }
+        }
+        InitialKind::Surface => {
+            let l = finite(
+                "initial.level_m",
+                required("initial.level_m", ini.level_m, "for kind = \"surface\"")?,
+            )?;
+            let [gx, gy] = ini.level_gradient;
+            finite("initial.level_gradient", gx)?;
+            finite("initial.level_gradient", gy)?;
+            let k = finite("initial.level_curvature_per_m", ini.level_curvature_per_m)?;
+            let [x0, y0] = ini.centre_m;
+            finite("initial.centre_m", x0)?;
+            finite("initial.centre_m", y0)?;
+            let m = &grid.metrics;
+            for c in 0..nc {
+                let (x, y) = (m.xc[c], m.yc[c]);
+                let level = l + gx * x + gy * y + k * ((x - x0).powi(2) + (y - y0).powi(2));
+                st.h[c] = (level - grid.z_bed[c]).max(0.0);
+                if st.h[c] > limits::MAX_DEPTH_M {
+                    return Err(Error::arg(
+                        "initial.level_m",
+                        l,
+                        &format!(
+                            "a surface at most {:e} m above the bed (cell {c} is {:.3e} m deep)",
+                            limits::MAX_DEPTH_M,
+                            st.h[c]
+                        ),
+                    ));
+                }
+            }
+        }
+        InitialKind::File => {
+            let rel = required("initial.path", ini.path.as_deref(), "for kind = \"file\"")?;
+            let path = base_dir.join(rel);
+            let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
+                path: path.clone(),
+                message: format!("initial.path: {e}"),
+            })?;
+            read_initial_file(&text, grid, max_speed, &mut st).map_err(|message| {
+                Error::arg(
+                    "initial.path",
+                    rel,
+                    &format!("{message} ({})", path.display()),
+                )
+            })?;
+            return Ok(st);
         }
         InitialKind::ThackerPlanar => {
             let th = crate::analytic::ThackerPlanar::new(
@@ -1303,6 +1351,77 @@ fn initial_state(
         st.hv[c] = st.h[c] * v0;
     }
     Ok(st)
+}
+
+/// The state of `initial.kind = "file"` from its `text` into `st`; the error says what is
+/// allowed.
+fn read_initial_file(
+    text: &str,
+    grid: &Grid,
+    max_speed: f64,
+    st: &mut FlowState,
+) -> std::result::Result<(), String> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| (k + 1, l.split('#').next().unwrap_or("").trim()))
+        .filter(|(_, l)| !l.is_empty());
+    let numbers = |(k, l): (usize, &str), n: usize| -> std::result::Result<Vec<f64>, String> {
+        let v: Vec<f64> = l
+            .split_whitespace()
+            .map(str::parse)
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|e| format!("line {k}: {e}: {l:?}"))?;
+        if v.len() != n {
+            return Err(format!(
+                "line {k}: {} values where {n} are expected: {l:?}",
+                v.len()
+            ));
+        }
+        Ok(v)
+    };
+    let size = numbers(
+        lines
+            .next()
+            .ok_or("an empty file: the first line is `ni nj`")?,
+        2,
+    )?;
+    if size != [grid.ni as f64, grid.nj as f64] {
+        return Err(format!(
+            "a file for the grid's {} × {} cells (its first line says {} {})",
+            grid.ni, grid.nj, size[0], size[1]
+        ));
+    }
+    for c in 0..grid.n_cells() {
+        let line = lines.next().ok_or_else(|| {
+            format!(
+                "{} lines `h u v` after `ni nj`, one per cell; it has {c}",
+                grid.n_cells()
+            )
+        })?;
+        let k = line.0;
+        let v = numbers(line, 3)?;
+        let (h, u, w) = (v[0], v[1], v[2]);
+        if !(h.is_finite() && (0.0..=limits::MAX_DEPTH_M).contains(&h)) {
+            return Err(format!(
+                "line {k}: depth {h} outside [0, {:e}] m",
+                limits::MAX_DEPTH_M
+            ));
+        }
+        if !(u.abs() <= max_speed && w.abs() <= max_speed) {
+            return Err(format!(
+                "line {k}: velocity ({u}, {w}) beyond flow.max_speed_ms = {max_speed}"
+            ));
+        }
+        (st.h[c], st.hu[c], st.hv[c]) = (h, h * u, h * w);
+    }
+    if let Some((k, l)) = lines.next() {
+        return Err(format!(
+            "line {k}: more than {} cells: {l:?}",
+            grid.n_cells()
+        ));
+    }
+    Ok(())
 }
 
 /// A level `l` [m] may not stand more than `MAX_DEPTH_M` above the lowest bed.
@@ -1621,6 +1740,7 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
     };
     let mut state = initial_state(
         &f.initial,
+        &scene.base_dir,
         &grid,
         &up,
         &bed,

@@ -369,6 +369,19 @@ pub struct InitialSection {
     pub eta_m: f64,
     #[serde(default = "d_thacker_l")]
     pub domain_m: f64,
+    /// `file`: the per-cell state, relative to the scene: first data line `ni nj`, then
+    /// ni × nj lines `h u v` [m, m/s, m/s], i-major (i downstream, j from the left bank);
+    /// `#` comments.
+    pub path: Option<String>,
+    /// `surface`: the water level η = level_m + g·(x, y) + κ |(x, y) − centre|² [m], with
+    /// `level_gradient` g = [∂η/∂x, ∂η/∂y] [-] ([0, 0]), `level_curvature_per_m` κ [1/m] (0)
+    /// around `centre_m` [m] ([0, 0]); dry where the bed is higher, velocity `velocity_ms`.
+    #[serde(default, deserialize_with = "exact_pair")]
+    pub level_gradient: [f64; 2],
+    #[serde(default)]
+    pub level_curvature_per_m: f64,
+    #[serde(default, deserialize_with = "exact_pair")]
+    pub centre_m: [f64; 2],
     /// Spin-up before t = 0 ("the flow field is calculated as the initial condition"): at most
     /// this long [s]; 0 = none.
     #[serde(default)]
@@ -389,6 +402,11 @@ pub enum InitialKind {
     /// The exact steady state of the scene's MacDonald bed feature (h(s) and q along the
     /// channel), which the spin-up then takes to the discrete steady state.
     Macdonald,
+    /// h, u, v per cell from `initial.path`.
+    File,
+    /// A tilted or curved water surface (`level_m`, `level_gradient`, `level_curvature_per_m`,
+    /// `centre_m`).
+    Surface,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -61,6 +61,10 @@ const SCENES: &[(&str, &str)] = &[
         include_str!("../../../../scenes/verification/thacker.toml"),
     ),
     (
+        "thacker_radial.toml",
+        include_str!("../../../../scenes/verification/thacker_radial.toml"),
+    ),
+    (
         "uniform_straight.toml",
         include_str!("../../../../scenes/verification/uniform_straight.toml"),
     ),
@@ -534,13 +538,17 @@ pub const TRANSCRITICAL_H_OUT: f64 = 0.33;
 /// `l1_all` (L1 over every cell), `l1_q_away` (L1 of q away from the jump) and `jump_cells`
 /// (distance of the jump from the exact one, in cells).
 pub fn transcritical_bump(n: usize) -> Result<LevelOutcome> {
+    transcritical_bump_with(n, &[])
+}
+
+/// [`transcritical_bump`] with further scene overrides.
+pub fn transcritical_bump_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let tb = analytic::TranscriticalBump::new(TRANSCRITICAL_Q, TRANSCRITICAL_H_OUT, G);
     let xs = tb.jump_position();
     let (h1, h2) = tb.jump_depths();
-    let run = run_scene(
-        "bump_transcritical.toml",
-        &[("grid.cells_along", n.to_string())],
-    )?;
+    let mut overrides = vec![("grid.cells_along", n.to_string())];
+    overrides.extend_from_slice(extra);
+    let run = run_scene("bump_transcritical.toml", &overrides)?;
     let m = &run.sim.model;
     let xc = &m.grid.metrics.xc;
     let dx = analytic::BUMP_CHANNEL_LENGTH_M / n as f64;
@@ -562,6 +570,8 @@ pub fn transcritical_bump(n: usize) -> Result<LevelOutcome> {
             xc[c] + (mid - a) / (b - a) * dx
         })
         .unwrap_or(f64::NAN);
+    let converged = run.sim.spinup.is_some_and(|s| s.converged);
+    let residual = run.sim.spinup.map_or(f64::NAN, |s| s.max_dhdt_ms);
     Ok(LevelOutcome {
         cells_or_elements: m.grid.n_cells(),
         steps: run.steps,
@@ -572,6 +582,8 @@ pub fn transcritical_bump(n: usize) -> Result<LevelOutcome> {
             ("l1_all", l1_all),
             ("l1_q_away", l1q),
             ("jump_cells", (jump - xs).abs() / dx),
+            ("converged", f64::from(u8::from(converged))),
+            ("residual_ms", residual),
         ],
     })
 }
@@ -587,16 +599,35 @@ pub fn thacker(n: usize) -> Result<LevelOutcome> {
 /// [`thacker`] with further scene overrides.
 pub fn thacker_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let th = analytic::ThackerPlanar::default_swashes(G);
+    bowl("thacker.toml", n, extra, |x, y, t| th.state(x, y, t).0)
+}
+
+/// Thacker's radially symmetric paraboloid (SWASHES 4.2.1, curved surface, `initial.kind =
+/// "surface"`) on n × n cells after one period: L1 and L∞ of the depth [m]; extra
+/// `mass_error`.
+pub fn thacker_radial(n: usize) -> Result<LevelOutcome> {
+    let th = analytic::ThackerRadial::default_swashes(G);
+    bowl("thacker_radial.toml", n, &[], |x, y, t| th.state(x, y, t).0)
+}
+
+/// A Thacker bowl `file` on n × n cells with `extra` overrides, against the exact depth
+/// `exact_h(x, y, t)` at its end time.
+fn bowl(
+    file: &str,
+    n: usize,
+    extra: &[(&str, String)],
+    exact_h: impl Fn(f64, f64, f64) -> f64,
+) -> Result<LevelOutcome> {
     let mut overrides = vec![
         ("grid.cells_along", n.to_string()),
         ("grid.cells_across", n.to_string()),
     ];
     overrides.extend_from_slice(extra);
-    let run = run_scene("thacker.toml", &overrides)?;
+    let run = run_scene(file, &overrides)?;
     let m = &run.sim.model;
     let t = m.time_s;
     let he: Vec<f64> = (0..m.grid.n_cells())
-        .map(|c| th.state(m.grid.metrics.xc[c], m.grid.metrics.yc[c], t).0)
+        .map(|c| exact_h(m.grid.metrics.xc[c], m.grid.metrics.yc[c], t))
         .collect();
     let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
     Ok(LevelOutcome {
@@ -799,6 +830,16 @@ pub fn cases() -> Vec<Case> {
             &[25, 50],
             true,
             thacker,
+        ),
+        flow(
+            "thacker_radial",
+            "order 2",
+            "depth after one period [m] (curved surface, initial.kind = surface)",
+            "cells along (and across)",
+            &[25, 50, 100],
+            &[25, 50],
+            true,
+            thacker_radial,
         ),
         flow(
             "uniform_straight",
