@@ -378,6 +378,24 @@ fn boundaries_that_give_the_wrong_number_of_conditions_are_refused() {
         e.contains("boundaries.downstream.kind") && e.contains("supercritical"),
         "{e}"
     );
+    // The new [flow] keys name themselves and what is allowed.
+    for (key, allowed) in [
+        ("flow.bed_steps", "hydrostatic"),
+        ("flow.cfl_rule", "directions"),
+    ] {
+        let e = driftcore::Scene::from_path(&scene_path("verification/dam_break_step.toml"))
+            .unwrap()
+            .with_override(key, "\"magic\"")
+            .and_then(|s| Simulation::new(s).map(|_| ()))
+            .expect_err("accepted")
+            .to_string();
+        assert!(
+            e.contains(key.trim_start_matches("flow."))
+                && e.contains("magic")
+                && e.contains(allowed),
+            "{e}"
+        );
+    }
     // And `driftwood check` states both regimes.
     let sim = Simulation::new(scene(
         "verification/macdonald_supercritical.toml",
