@@ -378,6 +378,24 @@ fn boundaries_that_give_the_wrong_number_of_conditions_are_refused() {
         e.contains("boundaries.downstream.kind") && e.contains("supercritical"),
         "{e}"
     );
+    // The new [flow] keys name themselves and what is allowed.
+    for (key, allowed) in [
+        ("flow.bed_steps", "hydrostatic"),
+        ("flow.cfl_rule", "directions"),
+    ] {
+        let e = driftcore::Scene::from_path(&scene_path("verification/dam_break_step.toml"))
+            .unwrap()
+            .with_override(key, "\"magic\"")
+            .and_then(|s| Simulation::new(s).map(|_| ()))
+            .expect_err("accepted")
+            .to_string();
+        assert!(
+            e.contains(key.trim_start_matches("flow."))
+                && e.contains("magic")
+                && e.contains(allowed),
+            "{e}"
+        );
+    }
     // And `driftwood check` states both regimes.
     let sim = Simulation::new(scene(
         "verification/macdonald_supercritical.toml",
@@ -425,33 +443,177 @@ fn lake_at_rest_with_steps_in_the_bed_stays_at_rest() {
 }
 
 #[test]
-fn dam_break_over_a_step() {
+fn dam_break_over_a_step_converges_to_the_exact_states_either_side_of_it() {
     let ex = flow::step_dam_break_solution();
     println!(
         "dam break over a step, exact: h1 = {:.5} u1 = {:.5} h2 = {:.5} u2 = {:.5} shock {:.4} m/s",
         ex.h1, ex.u1, ex.h2, ex.u2, ex.shock_speed
     );
-    let mut e = vec![];
-    for n in levels(&[100, 200, 400], &[100, 200, 400, 800, 1600]) {
-        let r = flow::step_dam_break(n).unwrap();
-        println!("dam break over a step: n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  h1 error {:+.2e}  h2 error {:+.2e}  shock {:.2} cells off", r.steps, r.wall_s, r.l1, r.get("h1_error"), r.get("h2_error"), r.get("shock_cells"));
-        e.push((r.l1, r.get("shock_cells"), r.get("h2_error")));
+    // Both fluxes at the step in the same run: the stationary contact that conserves energy
+    // (the default) and the hydrostatic reconstruction.
+    let mut by_kind = vec![];
+    for kind in ["energy", "hydrostatic"] {
+        let mut e = vec![];
+        for n in levels(&[100, 200, 400], &[100, 200, 400, 800, 1600]) {
+            let r = flow::step_dam_break(n, kind).unwrap();
+            println!("dam break over a step ({kind}): n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  h1 error {:+.2e}  h2 error {:+.2e}  shock {:.2} cells off", r.steps, r.wall_s, r.l1, r.get("h1_error"), r.get("h2_error"), r.get("shock_cells"));
+            e.push([
+                r.l1,
+                r.get("shock_cells"),
+                r.get("h1_error"),
+                r.get("h2_error"),
+            ]);
+        }
+        for w in e.windows(2) {
+            assert!(
+                w[1][0] < 0.75 * w[0][0],
+                "{kind}: L1 must fall with resolution: {e:?}"
+            );
+        }
+        for &[_, s, _, _] in &e {
+            assert!(s <= 2.0, "{kind}: shock {s:.2} cells off: {e:?}");
+        }
+        by_kind.push(e);
     }
-    for w in e.windows(2) {
+    // The energy contact: the states either side of the step converge (measured h1 error
+    // −2.9e-4 / −3.4e-5 / −1.7e-6 m at 100 / 200 / 400 cells).
+    let energy = &by_kind[0];
+    for w in energy.windows(2) {
+        for k in [2, 3] {
+            assert!(
+                w[1][k].abs() < 0.5 * w[0][k].abs() || w[1][k].abs() < 1e-6,
+                "state {} of the step must converge: {energy:?}",
+                k - 1
+            );
+        }
+    }
+    let last = energy.last().unwrap();
+    assert!(last[2].abs() < 1e-5 && last[3].abs() < 1e-5, "{energy:?}");
+    // The hydrostatic reconstruction converges to a contact of the wrong strength (h1 error
+    // +5.6e-4 / +6.2e-4 / +6.6e-4 m).
+    let hydrostatic = by_kind[1].last().unwrap();
+    assert!(
+        hydrostatic[2].abs() > 10.0 * last[2].abs(),
+        "hydrostatic {hydrostatic:?} against energy {last:?}"
+    );
+}
+
+#[test]
+fn the_step_limit_per_direction_takes_half_the_steps_for_the_same_error() {
+    // `flow.cfl_rule`: per grid direction the faster face (the default) against the sum over
+    // the four faces, at the same cfl = 0.45, in the same run.
+    let cases: [(
+        &str,
+        fn(&[(&str, String)]) -> driftcore::Result<driftcore::verify::LevelOutcome>,
+    ); 5] = [
+        ("Stoker, 400 cells", |o| {
+            flow::dam_break_with(400, flow::STOKER_H_RIGHT, o)
+        }),
+        ("Ritter, 400 cells", |o| flow::dam_break_with(400, 0.0, o)),
+        ("Thacker, 25 x 25", |o| flow::thacker_with(25, o)),
+        ("dam break over a step, 200 cells", |o| {
+            flow::step_dam_break_with(200, "energy", o)
+        }),
+        ("MacDonald supercritical, 100 cells (spin-up)", |o| {
+            let mac = flow::macdonald_supercritical_solution();
+            flow::steady_with(
+                "macdonald_supercritical.toml",
+                100,
+                2,
+                |x| mac.depth(x),
+                flow::MACDONALD_Q,
+                o,
+            )
+        }),
+    ];
+    for (what, run) in cases {
+        let rule = |r: &str| run(&[("flow.cfl_rule", format!("\"{r}\""))]).unwrap();
+        let (dir, faces) = (rule("directions"), rule("faces"));
+        println!(
+            "{what}: directions {} steps {:.3} s L1 {:.4e}; faces {} steps {:.3} s L1 {:.4e}",
+            dir.steps, dir.wall_s, dir.l1, faces.steps, faces.wall_s, faces.l1
+        );
         assert!(
-            w[1].0 < 0.75 * w[0].0,
-            "L1 must fall with resolution: {e:?}"
+            (dir.steps as f64) < 0.6 * faces.steps as f64,
+            "{what}: {} against {} steps",
+            dir.steps,
+            faces.steps
+        );
+        assert!(
+            dir.l1 < 1.1 * faces.l1,
+            "{what}: L1 {:.4e} against {:.4e}",
+            dir.l1,
+            faces.l1
         );
     }
-    // The states either side of the step: the hydrostatic reconstruction converges to a
-    // contact that does not conserve the energy across the step, so these errors do not fall
-    // with resolution (measured +5.6e-4 / +6.2e-4 / +6.6e-4 m left of the step at 100 / 200 /
-    // 400 cells): bounded here, to be made to converge (docs/verification.md).
-    for &(_, s, dh2) in &e {
-        assert!(s <= 2.0, "shock {s:.2} cells off: {e:?}");
+}
+
+#[test]
+fn thacker_radial_bowl_from_a_curved_surface_after_one_period() {
+    let mut errs = vec![];
+    for n in levels(&[25, 50], &[25, 50, 100]) {
+        let r = flow::thacker_radial(n).unwrap();
+        let rel_mass = r.get("mass_error");
+        println!("thacker radial n = {n}x{n}: steps {} wall {:.3} s L1(h) = {:.3e} Linf(h) = {:.3e} mass error {rel_mass:.1e}", r.steps, r.wall_s, r.l1, r.linf);
         assert!(
-            dh2.abs() < 1e-3,
-            "state right of the step off by {dh2:.2e} m: {e:?}"
+            rel_mass.abs() < 1e-12,
+            "closed basin volume error {rel_mass:e}"
+        );
+        errs.push(r.l1);
+    }
+    let o = orders(&errs);
+    println!("thacker radial observed L1(h) orders {o:?}");
+    assert!(o.iter().all(|&p| p > 1.0), "orders {o:?}: {errs:?}");
+}
+
+#[test]
+fn initial_state_from_a_file_is_taken_cell_by_cell_and_bad_files_are_refused() {
+    let dir = std::env::temp_dir().join(format!("driftwood_initial_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    // The dam break over a step at 4 cells: the state of each cell as given.
+    let rows = [
+        "0.9 0.1 0.0",
+        "0.8 0.2 0.0",
+        "# a comment\n0.5 0.3 0.0",
+        "0.4 0.0 0.0",
+    ];
+    let good = write("good.txt", &format!("4 1\n{}\n", rows.join("\n")));
+    let with = |path: &str| {
+        scene(
+            "verification/dam_break_step.toml",
+            &[
+                ("grid.cells_along", "4".into()),
+                ("initial.kind", "\"file\"".into()),
+                ("initial.path", format!("{path:?}")),
+            ],
+        )
+    };
+    let sim = Simulation::new(with(&good)).unwrap();
+    assert_eq!(sim.model.state.h, vec![0.9, 0.8, 0.5, 0.4]);
+    assert!((sim.model.state.hu[1] - 0.16).abs() < 1e-15);
+    for (text, says) in [
+        ("5 1\n", "4 × 1 cells"),
+        ("4 1\n0.9 0 0\n0.8 0 0\n", "it has 2"),
+        (
+            "4 1\n0.9 0 0\n0.8 0 0\n0.5 0\n0.4 0 0\n",
+            "2 values where 3",
+        ),
+        ("4 1\n-1 0 0\n0.8 0 0\n0.5 0 0\n0.4 0 0\n", "depth -1"),
+    ] {
+        let p = write("bad.txt", text);
+        let e = Simulation::new(with(&p))
+            .err()
+            .expect("accepted")
+            .to_string();
+        assert!(
+            e.contains("initial.path") && e.contains(says),
+            "{text:?}: {e}"
         );
     }
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -46,6 +46,7 @@ use super::solid::{SolidCells, WallSide};
 use super::sources::turbulence::Stress;
 use super::sources::{apply_implicit_drag, DragTerm, EddyViscosity};
 use super::state::FlowState;
+use super::step::{lifted_state, StepFaces};
 use crate::error::{Error, Result};
 use crate::grid::Grid;
 use rayon::prelude::*;
@@ -58,13 +59,30 @@ pub enum Order {
     Second,
 }
 
+/// How the wave speeds of a cell's faces make its step limit (`flow.cfl_rule`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CflRule {
+    /// dt = C A / Σ_d max_{f ∈ d} L_f (|u·n_f| + √(g h)): per grid direction d (ξ, η) the
+    /// faster of its two faces. The second-order update of a cell is a convex combination of
+    /// one-dimensional updates, one per direction, each positive for a Courant number ≤ ½ of
+    /// its faster face (Audusse et al. 2004 in 1-D), so C ≤ ½ keeps the depth positive; in a
+    /// channel one cell across C is the Courant number of the flow direction itself.
+    Directions,
+    /// dt = C A / Σ_f L_f (|u·n_f| + √(g h)) over all four faces: about twice as strict (in a
+    /// channel one cell across of square cells, four times), the rule before `directions`.
+    Faces,
+}
+
 /// Numerical parameters of the flow solver.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FlowParams {
     /// Gravity [m/s²]; 9.81.
     pub g: f64,
-    /// Courant number C [-]; 0.45 keeps the second-order hydrostatic reconstruction positive.
+    /// Courant number C [-]; 0.45 (≤ ½ keeps the second-order hydrostatic reconstruction
+    /// positive under [`CflRule::Directions`]).
     pub cfl: f64,
+    pub cfl_rule: CflRule,
     pub order: Order,
     pub limiter: Limiter,
     /// Depth below which a cell is dry and its momentum is zeroed [m]; 1e-6.
@@ -78,6 +96,7 @@ impl Default for FlowParams {
         FlowParams {
             g: 9.81,
             cfl: 0.45,
+            cfl_rule: CflRule::Directions,
             order: Order::Second,
             limiter: Limiter::VanLeer,
             dry_depth: 1e-6,
@@ -161,6 +180,9 @@ pub struct FlowSolver {
     pub eddy: Option<EddyViscosity>,
     /// Solid cells of resolved piers ([`super::solid`]); None: every cell holds water.
     pub solid: Option<SolidCells>,
+    /// Faces on bed steps, with the stationary-contact flux ([`super::step`]); None: no step
+    /// or `flow.bed_steps = "hydrostatic"`.
+    pub steps: Option<StepFaces>,
     pub volumes: BoundaryVolumes,
     /// What the optional terms did ([`SourceWork`]).
     pub work: SourceWork,
@@ -206,6 +228,7 @@ impl FlowSolver {
             drag,
             eddy,
             solid: None,
+            steps: None,
             volumes: BoundaryVolumes::default(),
             work: SourceWork::default(),
             scratch,
@@ -227,9 +250,11 @@ impl FlowSolver {
     }
 
     /// Largest stable time step for the state at time `time_s` [s] (∞ for a domain without
-    /// water and without inflow).
+    /// water and without inflow): the CFL limit of [`FlowParams::cfl_rule`], the diffusion
+    /// limit and the gravity limit below.
     pub fn stable_dt(&self, grid: &Grid, state: &FlowState, time_s: f64) -> f64 {
         let (nj, g, dry) = (grid.nj, self.params.g, self.params.dry_depth);
+        let per_direction = self.params.cfl_rule == CflRule::Directions;
         let m = &grid.metrics;
         let inv_area = &self.scratch.inv_area;
         let inv_dt_gravity = &self.scratch.inv_dt_gravity;
@@ -269,10 +294,12 @@ impl FlowSolver {
                 let inv_h = if h[j] > dry { 1.0 / h[j] } else { 0.0 };
                 let (u, v) = (hu[j] * inv_h, hv[j] * inv_h);
                 let cw = (g * h[j]).sqrt();
-                let mut sum = 0.0;
-                for (nx, ny, len) in &faces {
-                    sum += len[j] * ((u * nx[j] + v * ny[j]).abs() + cw);
-                }
+                let rate = faces.map(|(nx, ny, len)| len[j] * ((u * nx[j] + v * ny[j]).abs() + cw));
+                let sum = if per_direction {
+                    rate[0].max(rate[1]) + rate[2].max(rate[3])
+                } else {
+                    rate[0] + rate[1] + rate[2] + rate[3]
+                };
                 max = max.max(sum * inv_a[j]);
                 if h[j] > 0.0 {
                     max_g = max_g.max(inv_g[j]);
@@ -445,6 +472,7 @@ impl FlowSolver {
             drag: &self.drag,
             eddy: self.eddy.as_ref(),
             solid: self.solid.as_ref(),
+            steps: self.steps.as_ref(),
             input,
             inv_area,
             base,
@@ -536,6 +564,7 @@ struct StageCtx<'a> {
     drag: &'a [Box<dyn DragTerm>],
     eddy: Option<&'a EddyViscosity>,
     solid: Option<&'a SolidCells>,
+    steps: Option<&'a StepFaces>,
     /// The state the stage's fluxes are evaluated on.
     input: &'a FlowState,
     inv_area: &'a [f64],
@@ -909,7 +938,7 @@ impl Block {
                         let mut rec = if supercritical {
                             physical_inflow::<SECOND>(&gs, &a, cell, nx, ny, len, g)
                         } else {
-                            face::<SECOND>(&gs, &a, None, Some(cell), nx, ny, len, g)
+                            face::<SECOND, false>(&gs, &a, None, Some(cell), nx, ny, len, g)
                         };
                         rec[0] = q[j] * len;
                         rec
@@ -946,7 +975,7 @@ impl Block {
                     }
                     Downstream::Critical => outflow(None),
                 };
-                east[j] = face::<SECOND>(&a, &gs, Some(cell), None, nx, ny, len, g);
+                east[j] = face::<SECOND, false>(&a, &gs, Some(cell), None, nx, ny, len, g);
             }
         } else {
             let (cl, cr) = (&centre[(f - 1) % 3], &centre[f % 3]);
@@ -964,7 +993,7 @@ impl Block {
                     std::array::from_fn::<_, LANES, _>(|k| side(f - 1, idx[k], true)),
                     std::array::from_fn::<_, LANES, _>(|k| side(f, idx[k], false)),
                 );
-                let recs = faces::<SECOND>(
+                let recs = faces::<SECOND, false>(
                     &a,
                     &b,
                     Some(&idx.map(|j| cl[j])),
@@ -976,6 +1005,20 @@ impl Block {
                 );
                 for (k, rec) in recs.into_iter().enumerate().take(nj - j) {
                     east[j + k] = rec;
+                }
+            }
+            if let Some(steps) = s.steps {
+                for &j in &steps.xi_faces[f] {
+                    east[j] = face::<SECOND, true>(
+                        &side(f - 1, j, true),
+                        &side(f, j, false),
+                        Some(&cl[j]),
+                        Some(&cr[j]),
+                        nx[j],
+                        ny[j],
+                        len[j],
+                        g,
+                    );
                 }
             }
             if let Some(solid) = s.solid {
@@ -1091,7 +1134,7 @@ impl Block {
                 std::array::from_fn::<_, LANES, _>(|k| side(idx[k] - 1, true)),
                 std::array::from_fn::<_, LANES, _>(|k| side(idx[k], false)),
             );
-            let recs = faces::<SECOND>(
+            let recs = faces::<SECOND, false>(
                 &a,
                 &b,
                 Some(&idx.map(|j| p[j - 1])),
@@ -1103,6 +1146,20 @@ impl Block {
             );
             for (k, rec) in recs.into_iter().enumerate().take(nj - j) {
                 eta_faces[j + k] = rec;
+            }
+        }
+        if let Some(steps) = s.steps {
+            for &j in &steps.eta_faces[r] {
+                eta_faces[j] = face::<SECOND, true>(
+                    &side(j - 1, true),
+                    &side(j, false),
+                    Some(&p[j - 1]),
+                    Some(&p[j]),
+                    nx[j],
+                    ny[j],
+                    len[j],
+                    g,
+                );
             }
         }
         if let Some(solid) = s.solid {
@@ -1313,9 +1370,12 @@ fn zero_dry(h: &[f64], hu: &mut [f64], hv: &mut [f64], dry: f64) {
 /// Contributions to A dq/dt as in the module docs. At first order a side is its cell's centre,
 /// so the centred bed term g h_K (η_{K,f} − η_K) is zero and skipped. Always inlined, so that
 /// the sides stay in registers and the `Option`s are resolved where it is called.
+///
+/// `STEP`: the faces are bed steps, whose lower side is lifted along the stationary contact
+/// ([`super::step`]) instead of hydrostatically.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn faces<const SECOND: bool>(
+fn faces<const SECOND: bool, const STEP: bool>(
     a: &[FaceSide; LANES],
     b: &[FaceSide; LANES],
     cl: Option<&[FaceSide; LANES]>,
@@ -1328,6 +1388,9 @@ fn faces<const SECOND: bool>(
     let (mut hl, mut hr) = ([0.0; LANES], [0.0; LANES]);
     let (mut unl, mut utl, mut unr, mut utr) =
         ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    // Pressure terms ½ g h*² of each side (plus, at a step, the jump of h u² across the
+    // contact).
+    let (mut pl, mut pr) = ([0.0; LANES], [0.0; LANES]);
     for k in 0..LANES {
         (hl[k], hr[k]) = hydrostatic(&a[k], &b[k]);
         // Velocities in the face frame (normal, tangential).
@@ -1339,6 +1402,20 @@ fn faces<const SECOND: bool>(
             b[k].u * nx[k] + b[k].v * ny[k],
             -b[k].u * ny[k] + b[k].v * nx[k],
         );
+        (pl[k], pr[k]) = (0.5 * g * hl[k] * hl[k], 0.5 * g * hr[k] * hr[k]);
+        if STEP {
+            let (zl, zr) = (a[k].eta - a[k].h, b[k].eta - b[k].h);
+            // h' u' (u' − u) + ½ g h'²: the side's momentum flux minus that of its lifted state.
+            let lift = |h: f64, un: f64, hs: f64, rise: f64| {
+                let (h2, u2) = lifted_state(h, un, hs, rise, g);
+                (h2, u2, 0.5 * g * h2 * h2 + h2 * u2 * (u2 - un))
+            };
+            if zl < zr {
+                (hl[k], unl[k], pl[k]) = lift(a[k].h, unl[k], hl[k], zr - zl);
+            } else if zr < zl {
+                (hr[k], unr[k], pr[k]) = lift(b[k].h, unr[k], hr[k], zl - zr);
+            }
+        }
     }
     let f = hllc_lanes(hl, unl, utl, hr, unr, utr, g);
     let mut rec = [[0.0; 5]; LANES];
@@ -1348,7 +1425,7 @@ fn faces<const SECOND: bool>(
         let (fx, fy) = (f[1][k] * nx - f[2][k] * ny, f[1][k] * ny + f[2][k] * nx);
         rec[k][0] = f[0][k] * len;
         if let Some(l) = cl {
-            let pl = 0.5 * g * hl[k] * hl[k];
+            let pl = pl[k];
             rec[k][1] = -(fx - pl * nx) * len;
             rec[k][2] = -(fy - pl * ny) * len;
             if SECOND {
@@ -1358,7 +1435,7 @@ fn faces<const SECOND: bool>(
             }
         }
         if let Some(r) = cr {
-            let pr = 0.5 * g * hr[k] * hr[k];
+            let pr = pr[k];
             rec[k][3] = (fx - pr * nx) * len;
             rec[k][4] = (fy - pr * ny) * len;
             if SECOND {
@@ -1371,10 +1448,11 @@ fn faces<const SECOND: bool>(
     rec
 }
 
-/// One face through [`faces`] (boundary faces, a few per row): the same arithmetic as a lane.
+/// One face through [`faces`] (boundary and step faces, a few per row): the same arithmetic
+/// as a lane.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn face<const SECOND: bool>(
+fn face<const SECOND: bool, const STEP: bool>(
     a: &FaceSide,
     b: &FaceSide,
     cl: Option<&FaceSide>,
@@ -1386,7 +1464,7 @@ fn face<const SECOND: bool>(
 ) -> FaceRecord {
     let lanes = |s: &FaceSide| [*s; LANES];
     let (cl, cr) = (cl.map(lanes), cr.map(lanes));
-    faces::<SECOND>(
+    faces::<SECOND, STEP>(
         &lanes(a),
         &lanes(b),
         cl.as_ref(),
@@ -1461,9 +1539,9 @@ fn wall<const SECOND: bool>(
     let un = a.u * nx + a.v * ny;
     let gs = ghost(a, a.h, a.eta - a.h, -un, nx, ny);
     if interior_right {
-        face::<SECOND>(&gs, a, None, Some(cell), nx, ny, len, g)
+        face::<SECOND, false>(&gs, a, None, Some(cell), nx, ny, len, g)
     } else {
-        face::<SECOND>(a, &gs, Some(cell), None, nx, ny, len, g)
+        face::<SECOND, false>(a, &gs, Some(cell), None, nx, ny, len, g)
     }
 }
 

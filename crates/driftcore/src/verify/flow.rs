@@ -61,6 +61,10 @@ const SCENES: &[(&str, &str)] = &[
         include_str!("../../../../scenes/verification/thacker.toml"),
     ),
     (
+        "thacker_radial.toml",
+        include_str!("../../../../scenes/verification/thacker_radial.toml"),
+    ),
+    (
         "uniform_straight.toml",
         include_str!("../../../../scenes/verification/uniform_straight.toml"),
     ),
@@ -188,12 +192,19 @@ const DAM_LENGTH: f64 = 10.0;
 /// L1 and L∞ of the depth [m]; extra `front_cells`, the distance of the front (the shock at
 /// the mean of h_m and h_r; the dry front at 1 % of h_l) from the exact one, in cells.
 pub fn dam_break(n: usize, h_right: f64) -> Result<LevelOutcome> {
+    dam_break_with(n, h_right, &[])
+}
+
+/// [`dam_break`] with further scene overrides.
+pub fn dam_break_with(n: usize, h_right: f64, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let file = if h_right > 0.0 {
         "stoker.toml"
     } else {
         "ritter.toml"
     };
-    let run = run_scene(file, &[("grid.cells_along", n.to_string())])?;
+    let mut overrides = vec![("grid.cells_along", n.to_string())];
+    overrides.extend_from_slice(extra);
+    let run = run_scene(file, &overrides)?;
     let m = &run.sim.model;
     let t = m.time_s;
     let h_left = DAM_H_LEFT;
@@ -250,16 +261,28 @@ pub fn step_dam_break_solution() -> analytic::StepDamBreak {
 /// Position of the step and the dam of `dam_break_step.toml` [m].
 pub const STEP_X: f64 = 10.0;
 
-/// The dam break over a step at `n` cells, t = 1.5 s: L1 and L∞ of the depth [m]; extras
-/// `h1_error`, `h2_error` (the depths of the two cells either side of the step against the
+/// The dam break over a step at `n` cells, t = 1.5 s, with the step faces' flux `bed_steps`
+/// (`flow.bed_steps`: "energy" or "hydrostatic"): L1 and L∞ of the depth [m]; extras
+/// `h1_error`, `h2_error` (the depths of the cells 2 cells either side of the step against the
 /// exact states 1 and 2 [m]) and `shock_cells` (distance of the shock, where the depth crosses
 /// the mean of h₂ and h_R, from the exact one, in cells).
-pub fn step_dam_break(n: usize) -> Result<LevelOutcome> {
+pub fn step_dam_break(n: usize, bed_steps: &str) -> Result<LevelOutcome> {
+    step_dam_break_with(n, bed_steps, &[])
+}
+
+/// [`step_dam_break`] with further scene overrides.
+pub fn step_dam_break_with(
+    n: usize,
+    bed_steps: &str,
+    extra: &[(&str, String)],
+) -> Result<LevelOutcome> {
     let ex = step_dam_break_solution();
-    let run = run_scene(
-        "dam_break_step.toml",
-        &[("grid.cells_along", n.to_string())],
-    )?;
+    let mut overrides = vec![
+        ("grid.cells_along", n.to_string()),
+        ("flow.bed_steps", format!("\"{bed_steps}\"")),
+    ];
+    overrides.extend_from_slice(extra);
+    let run = run_scene("dam_break_step.toml", &overrides)?;
     let m = &run.sim.model;
     let t = m.time_s;
     let xc = &m.grid.metrics.xc;
@@ -315,13 +338,24 @@ pub fn steady(
     exact_h: impl Fn(f64) -> f64,
     q: f64,
 ) -> Result<LevelOutcome> {
-    let run = run_scene(
-        file,
-        &[
-            ("grid.cells_along", n.to_string()),
-            ("flow.order", order.to_string()),
-        ],
-    )?;
+    steady_with(file, n, order, exact_h, q, &[])
+}
+
+/// [`steady`] with further scene overrides.
+pub fn steady_with(
+    file: &str,
+    n: usize,
+    order: u8,
+    exact_h: impl Fn(f64) -> f64,
+    q: f64,
+    extra: &[(&str, String)],
+) -> Result<LevelOutcome> {
+    let mut overrides = vec![
+        ("grid.cells_along", n.to_string()),
+        ("flow.order", order.to_string()),
+    ];
+    overrides.extend_from_slice(extra);
+    let run = run_scene(file, &overrides)?;
     let m = &run.sim.model;
     let he: Vec<f64> = m.grid.metrics.xc.iter().map(|&x| exact_h(x)).collect();
     let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
@@ -504,13 +538,17 @@ pub const TRANSCRITICAL_H_OUT: f64 = 0.33;
 /// `l1_all` (L1 over every cell), `l1_q_away` (L1 of q away from the jump) and `jump_cells`
 /// (distance of the jump from the exact one, in cells).
 pub fn transcritical_bump(n: usize) -> Result<LevelOutcome> {
+    transcritical_bump_with(n, &[])
+}
+
+/// [`transcritical_bump`] with further scene overrides.
+pub fn transcritical_bump_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let tb = analytic::TranscriticalBump::new(TRANSCRITICAL_Q, TRANSCRITICAL_H_OUT, G);
     let xs = tb.jump_position();
     let (h1, h2) = tb.jump_depths();
-    let run = run_scene(
-        "bump_transcritical.toml",
-        &[("grid.cells_along", n.to_string())],
-    )?;
+    let mut overrides = vec![("grid.cells_along", n.to_string())];
+    overrides.extend_from_slice(extra);
+    let run = run_scene("bump_transcritical.toml", &overrides)?;
     let m = &run.sim.model;
     let xc = &m.grid.metrics.xc;
     let dx = analytic::BUMP_CHANNEL_LENGTH_M / n as f64;
@@ -532,6 +570,8 @@ pub fn transcritical_bump(n: usize) -> Result<LevelOutcome> {
             xc[c] + (mid - a) / (b - a) * dx
         })
         .unwrap_or(f64::NAN);
+    let converged = run.sim.spinup.is_some_and(|s| s.converged);
+    let residual = run.sim.spinup.map_or(f64::NAN, |s| s.max_dhdt_ms);
     Ok(LevelOutcome {
         cells_or_elements: m.grid.n_cells(),
         steps: run.steps,
@@ -542,6 +582,8 @@ pub fn transcritical_bump(n: usize) -> Result<LevelOutcome> {
             ("l1_all", l1_all),
             ("l1_q_away", l1q),
             ("jump_cells", (jump - xs).abs() / dx),
+            ("converged", f64::from(u8::from(converged))),
+            ("residual_ms", residual),
         ],
     })
 }
@@ -551,18 +593,41 @@ pub fn transcritical_bump(n: usize) -> Result<LevelOutcome> {
 /// Thacker's planar surface in a paraboloid (SWASHES 4.2.2) on n × n cells after one period:
 /// L1 and L∞ of the depth [m]; extra `mass_error` (relative volume error of the closed basin).
 pub fn thacker(n: usize) -> Result<LevelOutcome> {
+    thacker_with(n, &[])
+}
+
+/// [`thacker`] with further scene overrides.
+pub fn thacker_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let th = analytic::ThackerPlanar::default_swashes(G);
-    let run = run_scene(
-        "thacker.toml",
-        &[
-            ("grid.cells_along", n.to_string()),
-            ("grid.cells_across", n.to_string()),
-        ],
-    )?;
+    bowl("thacker.toml", n, extra, |x, y, t| th.state(x, y, t).0)
+}
+
+/// Thacker's radially symmetric paraboloid (SWASHES 4.2.1, curved surface, `initial.kind =
+/// "surface"`) on n × n cells after one period: L1 and L∞ of the depth [m]; extra
+/// `mass_error`.
+pub fn thacker_radial(n: usize) -> Result<LevelOutcome> {
+    let th = analytic::ThackerRadial::default_swashes(G);
+    bowl("thacker_radial.toml", n, &[], |x, y, t| th.state(x, y, t).0)
+}
+
+/// A Thacker bowl `file` on n × n cells with `extra` overrides, against the exact depth
+/// `exact_h(x, y, t)` at its end time.
+fn bowl(
+    file: &str,
+    n: usize,
+    extra: &[(&str, String)],
+    exact_h: impl Fn(f64, f64, f64) -> f64,
+) -> Result<LevelOutcome> {
+    let mut overrides = vec![
+        ("grid.cells_along", n.to_string()),
+        ("grid.cells_across", n.to_string()),
+    ];
+    overrides.extend_from_slice(extra);
+    let run = run_scene(file, &overrides)?;
     let m = &run.sim.model;
     let t = m.time_s;
     let he: Vec<f64> = (0..m.grid.n_cells())
-        .map(|c| th.state(m.grid.metrics.xc[c], m.grid.metrics.yc[c], t).0)
+        .map(|c| exact_h(m.grid.metrics.xc[c], m.grid.metrics.yc[c], t))
         .collect();
     let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
     Ok(LevelOutcome {
@@ -739,12 +804,22 @@ pub fn cases() -> Vec<Case> {
         flow(
             "dam_break_step",
             "order 2",
-            "depth at t = 1.5 s [m] (dam break over a 0.1 m step)",
+            "depth at t = 1.5 s [m] (dam break over a 0.1 m step, energy contact at the step)",
             "cells along",
             &[100, 200, 400, 800],
             &[100, 200, 400],
             true,
-            step_dam_break,
+            |n| step_dam_break(n, "energy"),
+        ),
+        flow(
+            "dam_break_step",
+            "order 2, bed_steps hydrostatic",
+            "depth at t = 1.5 s [m] (dam break over a 0.1 m step, hydrostatic reconstruction)",
+            "cells along",
+            &[100, 200, 400, 800],
+            &[100, 200, 400],
+            true,
+            |n| step_dam_break(n, "hydrostatic"),
         ),
         flow(
             "thacker",
@@ -755,6 +830,16 @@ pub fn cases() -> Vec<Case> {
             &[25, 50],
             true,
             thacker,
+        ),
+        flow(
+            "thacker_radial",
+            "order 2",
+            "depth after one period [m] (curved surface, initial.kind = surface)",
+            "cells along (and across)",
+            &[25, 50, 100],
+            &[25, 50],
+            true,
+            thacker_radial,
         ),
         flow(
             "uniform_straight",
