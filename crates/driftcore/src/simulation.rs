@@ -727,12 +727,21 @@ pub fn describe(sim: &Simulation) -> String {
     let area: f64 = g.metrics.area.iter().sum();
     let amin = g.metrics.area.iter().copied().fold(f64::MAX, f64::min);
     let _ = writeln!(s, "grid: {:?}, {} × {} = {} cells, centreline length {:.1} m, area {:.1} m², smallest cell {:.3} m²", f.grid.kind, g.ni, g.nj, g.n_cells(), g.length(), area, amin);
+    let _ = writeln!(
+        s,
+        "grid quality: {}",
+        crate::grid::GridQuality::of(g.ni, g.nj, &g.x, &g.y)
+    );
     let zmin = g.z_bed.iter().copied().fold(f64::MAX, f64::min);
     let zmax = g.z_bed.iter().copied().fold(f64::MIN, f64::max);
     let _ = writeln!(
         s,
-        "bed: slope {}, elevation {:.3} .. {:.3} m{}",
-        f.bed.slope,
+        "bed: {}, elevation {:.3} .. {:.3} m{}",
+        match (&f.bed.cross_sections, &f.bed.raster) {
+            (Some(c), _) => format!("cross-sections {}", c.path),
+            (_, Some(r)) => format!("raster {} ({})", r.path, r.crs),
+            _ => format!("slope {}", f.bed.slope),
+        },
         zmin,
         zmax,
         if f.bed.point_bar.is_some() {
@@ -741,6 +750,15 @@ pub fn describe(sim: &Simulation) -> String {
             ""
         }
     );
+    if let Some(n) = &g.manning_n_cells {
+        let (lo, hi) = n
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        let _ = writeln!(
+            s,
+            "roughness: Manning n {lo:.4} .. {hi:.4} s m^-1/3 from the grid file"
+        );
+    }
     let _ = writeln!(
         s,
         "boundaries: upstream {:?}; downstream {:?}",

@@ -68,6 +68,9 @@ pub struct BedSpec {
     pub outlet_elevation_m: f64,
     pub point_bar: Option<PointBar>,
     pub features: Vec<BedFeature>,
+    /// A surveyed bed (cross-sections or a raster), added to the rest (whose slope and outlet
+    /// elevation are then 0).
+    pub surface: Option<super::survey::BedSurface>,
 }
 
 impl Default for BedSpec {
@@ -77,6 +80,7 @@ impl Default for BedSpec {
             outlet_elevation_m: 0.0,
             point_bar: None,
             features: vec![],
+            surface: None,
         }
     }
 }

@@ -21,6 +21,9 @@ pub struct Grid {
     pub n_cols: Vec<f64>,
     /// The generating centreline, for generated channels.
     pub centreline: Option<Centreline>,
+    /// Manning n [s m^-1/3] per cell when the grid's file gives it (a CGNS roughness);
+    /// otherwise `flow.manning_n` everywhere.
+    pub manning_n_cells: Option<Vec<f64>>,
     pub(crate) locator: Locator,
 }
 
@@ -31,16 +34,20 @@ impl Grid {
         let nodes = spec.generate()?;
         let grid = Grid::from_generated(nodes, bed, g);
         match spec {
-            // A node file's grid errors name the file.
-            GridSpec::File { path } => grid.map_err(|e| match e {
-                Error::Grid { i, j, message } => Error::Grid {
-                    i,
-                    j,
-                    message: format!("{}: {message}", path.display()),
-                },
+            // A file's grid errors name the file.
+            GridSpec::File { path } | GridSpec::Cgns { path } => grid.map_err(|e| match e {
+                Error::Grid { i, j, message }
+                    if !message.starts_with(&path.display().to_string()) =>
+                {
+                    Error::Grid {
+                        i,
+                        j,
+                        message: format!("{}: {message}", path.display()),
+                    }
+                }
                 other => other,
             }),
-            GridSpec::Channel { .. } => grid,
+            GridSpec::Fitted(_) | GridSpec::Channel { .. } => grid,
         }
     }
 
@@ -96,6 +103,7 @@ impl Grid {
             x,
             y,
             z_nodes,
+            manning_n_cells,
             s_rows,
             n_cols,
             centreline,
@@ -128,6 +136,22 @@ impl Grid {
             })
             .collect();
         let mut z_bed = bed.evaluate(&points, s_end, half_width, kappa_max, g);
+        if let Some(surface) = &bed.surface {
+            if z_nodes.is_some() {
+                return Err(Error::Grid {
+                    i: 0,
+                    j: 0,
+                    message: format!(
+                        "the grid's file gives node elevations and the scene a surveyed bed ({}): keep one (remove [bed.cross_sections] / [bed.raster], or use a grid without elevations)",
+                        surface.source()
+                    ),
+                });
+            }
+            let z = surface.elevations(ni, nj, &x, &y, &s_rows, (&metrics.xc, &metrics.yc))?;
+            for (a, b) in z_bed.iter_mut().zip(z) {
+                *a += b;
+            }
+        }
         if let Some(zn) = &z_nodes {
             let nn = nj + 1;
             for (c, z) in z_bed.iter_mut().enumerate() {
@@ -157,6 +181,7 @@ impl Grid {
             s_rows,
             n_cols,
             centreline,
+            manning_n_cells,
             locator,
         })
     }

@@ -64,6 +64,12 @@ pub enum GridSpec {
     File {
         path: PathBuf,
     },
+    /// Fitted to bank lines or a centreline ([`super::fitted`]).
+    Fitted(super::fitted::FittedSpec),
+    /// The grid of an iRIC / Nays2DH CGNS file ([`super::cgns`]).
+    Cgns {
+        path: PathBuf,
+    },
 }
 
 /// Node clustering of a generated channel: along the centreline (s) and across it (n).
@@ -150,6 +156,7 @@ impl Centreline {
 }
 
 /// Nodes and channel coordinates produced by a generator.
+#[derive(Debug)]
 pub struct GeneratedNodes {
     pub ni: usize,
     pub nj: usize,
@@ -157,6 +164,8 @@ pub struct GeneratedNodes {
     pub y: Vec<f64>,
     /// Node bed elevations when the source gives them (files).
     pub z_nodes: Option<Vec<f64>>,
+    /// Manning n [s m^-1/3] of each cell when the source gives it (a CGNS file's roughness).
+    pub manning_n_cells: Option<Vec<f64>>,
     /// Centreline distance of each node row i [m] ((ni+1) values).
     pub s_rows: Vec<f64>,
     /// Signed offset from the centreline of each node column j [m] ((nj+1) values, + = left).
@@ -303,12 +312,15 @@ impl GridSpec {
                     x,
                     y,
                     z_nodes: None,
+                    manning_n_cells: None,
                     s_rows,
                     n_cols,
                     centreline: Some(cl),
                 })
             }
             GridSpec::File { path } => read_grid_file(path),
+            GridSpec::Fitted(f) => f.generate(),
+            GridSpec::Cgns { path } => super::cgns::read_cgns(path),
         }
     }
 }
@@ -483,6 +495,7 @@ pub fn nodes_from_arrays(
         x,
         y,
         z_nodes,
+        manning_n_cells: None,
         s_rows,
         n_cols,
         centreline: None,

@@ -36,6 +36,22 @@ fn required<T: Copy>(key: &str, v: Option<T>, when: &str) -> Result<T> {
     v.ok_or_else(|| Error::arg(key, "missing", &format!("required {when}")))
 }
 
+/// Node clustering of `[grid.cluster_along]` / `[grid.cluster_across]`.
+fn clustering(s: &GridSection) -> Clustering {
+    let stretching = |c: &Option<ClusterSection>| {
+        c.as_ref().map(|c| Stretching {
+            stations_m: c.stations_m.clone(),
+            cell_m: c.cell_m,
+            growth: c.growth,
+            uniform_m: c.uniform_m,
+        })
+    };
+    Clustering {
+        along: stretching(&s.cluster_along),
+        across: stretching(&s.cluster_across),
+    }
+}
+
 /// The grid spec of a scene.
 pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
     if s.kind == GridKind::Meander || s.kind == GridKind::Kinoshita {
@@ -71,7 +87,10 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
             skewness: in_range("grid.skewness", s.skewness, -10.0, 10.0, "skewness J_s [-]")?,
             flatness: in_range("grid.flatness", s.flatness, -10.0, 10.0, "flatness J_f [-]")?,
         },
-        GridKind::File => {
+        GridKind::Banks | GridKind::Centreline => {
+            return fitted_spec(s, scene, clustering(s)).map(GridSpec::Fitted);
+        }
+        GridKind::File | GridKind::Cgns => {
             if s.cluster_along.is_some() || s.cluster_across.is_some() {
                 return Err(Error::arg(
                     "grid.cluster_along",
@@ -83,11 +102,18 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
                 Error::arg(
                     "grid.path",
                     "missing",
-                    "the node file's path, required when kind = \"file\"",
+                    if s.kind == GridKind::File {
+                        "the node file's path, required when kind = \"file\""
+                    } else {
+                        "the iRIC project file's path (a CGNS file), required when kind = \"cgns\""
+                    },
                 )
             })?;
-            return Ok(GridSpec::File {
-                path: scene.base_dir.join(p),
+            let path = scene.base_dir.join(p);
+            return Ok(if s.kind == GridKind::File {
+                GridSpec::File { path }
+            } else {
+                GridSpec::Cgns { path }
             });
         }
     };
@@ -204,18 +230,7 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
             ));
         }
     }
-    let stretching = |c: &Option<ClusterSection>| {
-        c.as_ref().map(|c| Stretching {
-            stations_m: c.stations_m.clone(),
-            cell_m: c.cell_m,
-            growth: c.growth,
-            uniform_m: c.uniform_m,
-        })
-    };
-    let clustering = Clustering {
-        along: stretching(&s.cluster_along),
-        across: stretching(&s.cluster_across),
-    };
+    let clustering = clustering(s);
     if clustering != Clustering::default() && s.distortion != 0.0 {
         return Err(Error::arg(
             "grid.distortion",
@@ -425,7 +440,178 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
         )?,
         point_bar,
         features,
+        surface: surface(b)?,
     })
+}
+
+/// The surveyed bed of `[bed.cross_sections]` or `[bed.raster]` (their paths resolved when
+/// the scene was parsed), read.
+fn surface(b: &BedSection) -> Result<Option<crate::grid::survey::BedSurface>> {
+    use crate::grid::survey::{Crs, SurfaceSource};
+    let source = match (&b.cross_sections, &b.raster) {
+        (None, None) => return Ok(None),
+        (Some(_), Some(_)) => {
+            return Err(Error::arg(
+                "bed.raster",
+                "given with bed.cross_sections",
+                "one surveyed bed: [bed.cross_sections] or [bed.raster]",
+            ))
+        }
+        (Some(c), None) => SurfaceSource::CrossSections(c.path.clone().into()),
+        (None, Some(r)) => {
+            SurfaceSource::Raster(r.path.clone().into(), Crs::parse("bed.raster.crs", &r.crs)?)
+        }
+    };
+    let key = if b.raster.is_some() {
+        "bed.raster"
+    } else {
+        "bed.cross_sections"
+    };
+    for (k, v) in [
+        ("bed.slope", b.slope),
+        ("bed.outlet_elevation_m", b.outlet_elevation_m),
+    ] {
+        if v != 0.0 {
+            return Err(Error::arg(
+                k,
+                v,
+                &format!("0 with [{key}]: the survey gives the elevations (a normal-depth outflow takes boundaries.downstream.slope)"),
+            ));
+        }
+    }
+    if b.point_bar.is_some() {
+        return Err(Error::arg(
+            "bed.point_bar",
+            "set",
+            &format!("absent with [{key}]: the survey gives the bars"),
+        ));
+    }
+    source.load().map(Some)
+}
+
+/// The grid spec of a grid fitted to bank lines or a centreline.
+fn fitted_spec(
+    s: &GridSection,
+    scene: &Scene,
+    clustering: Clustering,
+) -> Result<crate::grid::fitted::FittedSpec> {
+    use crate::grid::fitted::{BankLines, CellCount, FittedSpec, Width};
+    use crate::grid::polyline::{arc_length, read_polyline};
+    let path = |key: &str, v: &Option<String>| -> Result<std::path::PathBuf> {
+        v.as_ref().map(|p| scene.base_dir.join(p)).ok_or_else(|| {
+            Error::arg(
+                key,
+                "missing",
+                &format!(
+                    "a GeoJSON or CSV file, required when kind = \"{}\"",
+                    if s.kind == GridKind::Banks {
+                        "banks"
+                    } else {
+                        "centreline"
+                    }
+                ),
+            )
+        })
+    };
+    let lines = if s.kind == GridKind::Banks {
+        BankLines::Banks {
+            left: read_polyline(&path("grid.left_bank", &s.left_bank)?, "left")?,
+            right: read_polyline(&path("grid.right_bank", &s.right_bank)?, "right")?,
+        }
+    } else {
+        let line = read_polyline(&path("grid.path", &s.path)?, "centreline")?;
+        let width = match (&s.widths_m, &line.values) {
+            (Some(rows), _) => {
+                if rows.is_empty() || rows.windows(2).any(|w| !(w[1][0] > w[0][0])) {
+                    return Err(Error::arg(
+                        "grid.widths_m",
+                        format!("{rows:?}"),
+                        "[[station_m, width_m], ...] with stations increasing",
+                    ));
+                }
+                Width::PerStation(rows.clone())
+            }
+            (None, Some(w)) => {
+                let s_vertex = arc_length(&line.points);
+                Width::PerStation(
+                    s_vertex
+                        .into_iter()
+                        .zip(w.iter())
+                        .map(|(a, b)| [a, *b])
+                        .collect(),
+                )
+            }
+            (None, None) => Width::Constant(s.width_m),
+        };
+        let widths: Vec<f64> = match &width {
+            Width::Constant(w) => vec![*w],
+            Width::PerStation(rows) => rows.iter().map(|r| r[1]).collect(),
+        };
+        for w in widths {
+            positive_up_to(
+                if s.widths_m.is_some() {
+                    "grid.widths_m"
+                } else {
+                    "grid.width_m"
+                },
+                w,
+                limits::MAX_CHANNEL_WIDTH_M,
+                "channel width [m]",
+            )?;
+        }
+        BankLines::Centreline { line, width }
+    };
+    let cells = match s.cell_size_m {
+        Some(h) => {
+            let text: toml::Table = scene.text.parse().unwrap_or_default();
+            let grid = text.get("grid").and_then(|g| g.as_table());
+            if let Some(k) = ["cells_along", "cells_across"]
+                .iter()
+                .find(|k| grid.is_some_and(|g| g.contains_key(**k)))
+            {
+                return Err(Error::arg(
+                    &format!("grid.{k}"),
+                    "given with grid.cell_size_m",
+                    "either the cell counts or a cell size",
+                ));
+            }
+            CellCount::Size(positive_up_to(
+                "grid.cell_size_m",
+                h,
+                limits::MAX_CHANNEL_WIDTH_M,
+                "cell side [m]",
+            )?)
+        }
+        None => CellCount::Counts {
+            along: s.cells_along,
+            across: s.cells_across,
+        },
+    };
+    let spec = FittedSpec {
+        lines,
+        cells,
+        clustering,
+        smoothing_iterations: s.smoothing_iterations,
+    };
+    let (ni, nj, length, width) = spec.counts()?;
+    let (key_i, key_j) = match cells {
+        CellCount::Size(_) => ("grid.cell_size_m", "grid.cell_size_m"),
+        CellCount::Counts { .. } => ("grid.cells_along", "grid.cells_across"),
+    };
+    limits::check_cells(ni as f64, nj as f64, key_i, key_j)?;
+    for (key, size, n, what) in [(key_i, length, ni, "along"), (key_j, width, nj, "across")] {
+        if size / n as f64 <= limits::MIN_CELL_SIZE_M {
+            return Err(Error::arg(
+                key,
+                format!("{n} cells over {size:.4e} m"),
+                &format!(
+                    "cells at least {} m {what} the channel",
+                    limits::MIN_CELL_SIZE_M
+                ),
+            ));
+        }
+    }
+    Ok(spec)
 }
 
 fn flow_params(f: &FlowSection) -> Result<FlowParams> {
@@ -1537,11 +1723,22 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
                 format!("{ni} × {nj} cells in the node file"),
             )
         }
+        GridSpec::Fitted(fs) => {
+            let (ni, nj, _, _) = fs.counts()?;
+            ((ni as f64) * (nj as f64), format!("{ni} × {nj} cells"))
+        }
+        GridSpec::Cgns { path } => {
+            let (ni, nj) = crate::grid::cgns::cgns_cells(path)?;
+            (
+                (ni as f64) * (nj as f64),
+                format!("{ni} × {nj} cells in the CGNS file"),
+            )
+        }
     };
     estimate.cells = cells;
     estimate.nodes = cells * 1.1 + 2.0;
     let mut main_value = cells_value;
-    estimate.main_key = if f.grid.kind == GridKind::File {
+    estimate.main_key = if matches!(f.grid.kind, GridKind::File | GridKind::Cgns) {
         "grid.path".into()
     } else {
         "grid.cells_along".into()
@@ -1549,7 +1746,7 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
     let reference_run = match &f.driftwood {
         Some(w) => {
             // A node file's width is known only once it is read: checked again at build.
-            let width = if f.grid.kind == GridKind::File {
+            let width = if !f.grid.kind.is_generated() {
                 limits::MAX_CHANNEL_WIDTH_M
             } else {
                 f.grid.width_m
@@ -1583,6 +1780,11 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
             ),
         });
     }
+    // A CGNS file's roughness sets n cell by cell; the boundaries take its mean.
+    let (n_cells, manning_n) = match &grid.manning_n_cells {
+        Some(n) => (n.clone(), n.iter().sum::<f64>() / n.len() as f64),
+        None => (vec![manning_n; grid.n_cells()], manning_n),
+    };
     let (up, down) = boundaries(&f.boundaries, &bed, manning_n)?;
     let PierBuild {
         geometry: pier_geometry,
@@ -1592,7 +1794,6 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
     let solid = crate::flow::SolidCells::new(grid.ni, grid.nj, solid);
     let (tree_zones, veg) = trees(&f.trees, &grid)?;
     let mut drag: Vec<Box<dyn DragTerm>> = vec![];
-    let n_cells = vec![manning_n; grid.n_cells()];
     if manning_n > 0.0 {
         drag.push(Box::new(ManningFriction::new(
             &n_cells,

@@ -240,7 +240,7 @@ pub fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count>
         super::schema::GridKind::Straight => {
             g.length_m.unwrap_or(0.0) + g.straight_in_m + g.straight_out_m
         }
-        super::schema::GridKind::File => limits::MAX_CHANNEL_LENGTH_M,
+        k if !k.is_generated() => limits::MAX_CHANNEL_LENGTH_M,
         _ => g.bends as f64 * g.wavelength_m / 2.0 + g.straight_in_m + g.straight_out_m,
     };
     let per_class: Vec<f64> = w

@@ -15,7 +15,7 @@
 //! with a margin), `logs × 512 B` and `tree circles × 64 B`. It is refused when that exceeds
 //! the budget: 80 % of `MemAvailable` in `/proc/meminfo` when it can be read, else a fixed
 //! 8 GiB. Tests can lower the budget for the calling thread with [`with_memory_budget`].
-use super::schema::{GridKind, SceneFile};
+use super::schema::SceneFile;
 use crate::error::{Error, Result};
 use std::cell::Cell;
 
@@ -194,7 +194,7 @@ impl Estimate {
 /// read, see [`check_cells`]).
 pub fn grid_cells(f: &SceneFile) -> Result<f64> {
     let g = &f.grid;
-    if g.kind == GridKind::File {
+    if !g.kind.is_generated() {
         return Ok(0.0);
     }
     check_cells(

@@ -176,6 +176,18 @@ impl Scene {
             overrides,
         };
         scene.text = text;
+        // Paths in [bed] are relative to the scene file; the bed spec is built without it.
+        let base = scene.base_dir.clone();
+        let bed = &mut scene.file.bed;
+        for p in [
+            bed.cross_sections.as_mut().map(|c| &mut c.path),
+            bed.raster.as_mut().map(|r| &mut r.path),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            *p = base.join(&*p).display().to_string();
+        }
         Ok(scene)
     }
 

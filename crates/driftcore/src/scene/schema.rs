@@ -19,18 +19,27 @@ fn pair_of(v: &[f64]) -> Result<[f64; 2], String> {
     }
 }
 
-/// A list of `[a, b]` rows, each exactly two numbers.
+/// A list of `[a, b]` rows, each exactly two numbers: [time_s, discharge_m3s].
 fn exact_pairs<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
+    pairs_of(d, "[time_s, discharge_m3s]")
+}
+
+/// [`exact_pairs`] of [station_m, width_m].
+fn station_widths<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
+    pairs_of(d, "[station_m, width_m]")
+}
+
+fn pairs_of<'de, D: Deserializer<'de>>(
+    d: D,
+    row_form: &str,
+) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
     let rows = Option::<Vec<Vec<f64>>>::deserialize(d)?;
     rows.map(|rows| {
         rows.iter()
             .enumerate()
             .map(|(k, r)| {
                 pair_of(r).map_err(|e| {
-                    serde::de::Error::custom(format!(
-                        "row {} (from 1): {e}: [time_s, discharge_m3s]",
-                        k + 1
-                    ))
+                    serde::de::Error::custom(format!("row {} (from 1): {e}: {row_form}", k + 1))
                 })
             })
             .collect()
@@ -142,6 +151,23 @@ pub enum GridKind {
     Meander,
     Kinoshita,
     File,
+    /// Fitted between two bank lines (`left_bank`, `right_bank`; GeoJSON or CSV).
+    Banks,
+    /// Fitted around a centreline (`path`) with a width (`width_m`, `widths_m` or a third
+    /// CSV column).
+    Centreline,
+    /// The grid of an iRIC / Nays2DH CGNS project file (`path`).
+    Cgns,
+}
+
+impl GridKind {
+    /// Whether the grid is generated from the section's numbers alone (no file to read).
+    pub fn is_generated(self) -> bool {
+        matches!(
+            self,
+            GridKind::Straight | GridKind::Meander | GridKind::Kinoshita
+        )
+    }
 }
 
 /// `[grid]`: the planform and its cells.
@@ -187,8 +213,24 @@ pub struct GridSection {
     /// World position of the upstream end of the centreline [m]; [0, 0].
     #[serde(default, deserialize_with = "exact_pair")]
     pub origin_m: [f64; 2],
-    /// `file`: path of the node file, relative to the scene file.
+    /// `file`: path of the node file; `centreline`: the centreline (GeoJSON or CSV `x,y` or
+    /// `x,y,width_m`); `cgns`: the iRIC project file. Relative to the scene file.
     pub path: Option<String>,
+    /// `banks`: the left and right bank lines looking downstream, each a GeoJSON or CSV file
+    /// from upstream to downstream (one GeoJSON file may hold both, as features whose
+    /// `properties.bank` is "left" and "right"). Relative to the scene file.
+    pub left_bank: Option<String>,
+    pub right_bank: Option<String>,
+    /// `centreline`: the width per station, [[station_m, width_m], ...] along the centreline,
+    /// linear in between; default `width_m` everywhere (or the CSV's third column).
+    #[serde(default, deserialize_with = "station_widths")]
+    pub widths_m: Option<Vec<[f64; 2]>>,
+    /// `banks` / `centreline`: target cell side [m] instead of `cells_along` / `cells_across`.
+    pub cell_size_m: Option<f64>,
+    /// `banks` / `centreline`: most elliptic smoothing sweeps (stop earlier when converged);
+    /// 0 keeps the transfinite interpolation; 2000.
+    #[serde(default = "d_smoothing")]
+    pub smoothing_iterations: usize,
     /// Nodes clustered along the centreline around stations s [m] (generated grids); uniform
     /// when absent.
     pub cluster_along: Option<ClusterSection>,
@@ -218,8 +260,11 @@ pub struct ClusterSection {
 fn d_growth() -> f64 {
     1.1
 }
+fn d_smoothing() -> usize {
+    2000
+}
 
-/// `[bed]`: slope, point bar, features.
+/// `[bed]`: slope, point bar, features, or a surveyed bed.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BedSection {
@@ -232,6 +277,30 @@ pub struct BedSection {
     pub point_bar: Option<PointBarSection>,
     #[serde(default)]
     pub features: Vec<BedFeatureSection>,
+    /// A bed from surveyed cross-sections (`grid::survey`); replaces the plane bed.
+    pub cross_sections: Option<CrossSectionsSection>,
+    /// A bed from a GeoTIFF raster (`grid::survey`); replaces the plane bed.
+    pub raster: Option<RasterSection>,
+}
+
+/// `[bed.cross_sections]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CrossSectionsSection {
+    /// CSV of `station_m, offset_m, elevation_m` rows (s along the centreline, n + = left),
+    /// sections from upstream to downstream. Relative to the scene file.
+    pub path: String,
+}
+
+/// `[bed.raster]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RasterSection {
+    /// A single-band GeoTIFF of bed elevation [m]. Relative to the scene file.
+    pub path: String,
+    /// The projected CRS of the raster and of the grid's coordinates, "EPSG:code" (metres)
+    /// or "local"; a CRS in degrees is refused.
+    pub crs: String,
 }
 
 /// `[bed.point_bar]`: a bar on the inner bank of each bend.

@@ -1,0 +1,138 @@
+//! The worked example `scenes/reach/` (a grid between bank lines, a bed from cross-sections)
+//! and bad reach input: each a scene error naming the file and the place, exit code 2.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn reach_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/reach")
+}
+
+fn driftwood(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_driftwood"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// The number after `label` in `text`.
+fn number_after(text: &str, label: &str) -> f64 {
+    let rest = &text[text
+        .find(label)
+        .unwrap_or_else(|| panic!("{label} in {text}"))
+        + label.len()..];
+    let n: String = rest
+        .trim_start()
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == '-')
+        .collect();
+    n.parse()
+        .unwrap_or_else(|_| panic!("a number after {label}: {rest}"))
+}
+
+#[test]
+fn the_example_reach_checks_with_its_grid_quality() {
+    let scene = reach_dir().join("reach.toml");
+    let out = driftwood(&[
+        "check",
+        scene.to_str().unwrap(),
+        "--set",
+        "initial.spinup_s=0",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("grid: Banks"), "{text}");
+    assert!(
+        text.contains("cross-sections") && text.contains("sections.csv"),
+        "{text}"
+    );
+    let ortho = number_after(&text, "orthogonality deviation max");
+    let aspect = number_after(&text, "aspect ratio max");
+    let growth = number_after(&text, "growth ratio max");
+    // Smoothed and orthogonal at the banks: a few degrees at most; the clustering at the
+    // bridge grows by its 1.1 a cell.
+    assert!(ortho < 10.0, "{text}");
+    assert!(aspect < 5.0, "{text}");
+    assert!(growth < 1.15, "{text}");
+}
+
+/// A copy of the example in a temporary directory with `edit` applied to its scene text.
+fn variant(dir: &Path, edit: impl Fn(String) -> String, files: &[(&str, &str)]) -> PathBuf {
+    for f in ["banks.geojson", "sections.csv"] {
+        std::fs::copy(reach_dir().join(f), dir.join(f)).unwrap();
+    }
+    for (name, text) in files {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    let text = std::fs::read_to_string(reach_dir().join("reach.toml")).unwrap();
+    let p = dir.join("reach.toml");
+    std::fs::write(&p, edit(text)).unwrap();
+    p
+}
+
+fn fails_with(scene: &Path, wants: &[&str]) {
+    let out = driftwood(&["check", scene.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    for w in wants {
+        assert!(err.contains(w), "`{w}` in {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bad_reach_input_is_a_scene_error_naming_the_file_and_the_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // Banks that cross.
+    let s = variant(
+        d,
+        |t| {
+            t.replace(
+                "left_bank = \"banks.geojson\"\nright_bank = \"banks.geojson\"",
+                "left_bank = \"left.csv\"\nright_bank = \"right.csv\"",
+            )
+        },
+        &[
+            ("left.csv", "x,y\n0,10\n300,-10\n600,10\n"),
+            ("right.csv", "x,y\n0,-10\n300,10\n600,-10\n"),
+        ],
+    );
+    fails_with(&s, &["left.csv", "right.csv", "crosses", "segment 1"]);
+    // A bank that crosses itself.
+    std::fs::write(d.join("left.csv"), "0,10\n300,10\n300,30\n200,5\n600,10\n").unwrap();
+    std::fs::write(d.join("right.csv"), "0,-10\n600,-10\n").unwrap();
+    fails_with(&s, &["left.csv", "crosses itself", "segment 1"]);
+    // Too few points.
+    std::fs::write(d.join("left.csv"), "x,y\n0,10\n").unwrap();
+    fails_with(&s, &["left.csv", "too few points"]);
+    // A CRS in degrees.
+    let s = variant(
+        d,
+        |t| {
+            t.replace(
+                "[bed.cross_sections]\npath = \"sections.csv\"",
+                "[bed.raster]\npath = \"bed.tif\"\ncrs = \"EPSG:4326\"",
+            )
+        },
+        &[],
+    );
+    fails_with(&s, &["bed.raster.crs", "EPSG:4326", "degrees", "line"]);
+    // Cross-sections that stop half way down the reach.
+    let half: String = std::fs::read_to_string(reach_dir().join("sections.csv"))
+        .unwrap()
+        .lines()
+        .filter(|l| {
+            l.split(',')
+                .next()
+                .and_then(|s| s.parse::<f64>().ok())
+                .is_none_or(|s| s <= 300.0)
+        })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let s = variant(d, |t| t, &[("sections.csv", &half)]);
+    fails_with(&s, &["sections.csv", "cover stations 0 .. 300", "cell i="]);
+}
