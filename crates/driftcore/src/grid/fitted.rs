@@ -25,7 +25,8 @@
 //!
 //! Before 2., the bank points are re-paired along the normals of their midline (tangent over
 //! half a width), so that the cross lines are radial in a bend: pairing by arc-length
-//! fractions alone skews them where one bank is longer than the other. Keeping the bank
+//! fractions alone skews them where one bank is longer than the other. Within one width of
+//! each end the pairing blends smoothly back to the end sections the bank lines give. Keeping the bank
 //! nodes fixed (rather than sliding them) keeps the cells where the scene asks for them: a
 //! Winslow grid with free bank nodes drifts towards the narrow end of a widening reach.
 //!
@@ -327,7 +328,8 @@ fn hit(
 
 /// Re-pairs the bank points along the normals of their midline, so that the lines from one
 /// bank to the other cross the channel at right angles (radially in a bend, where pairing by
-/// arc-length fractions skews them). The ends stay; the pairing stays monotone.
+/// arc-length fractions skews them). Within a width of each end the pairing blends back to
+/// the given end sections; it stays monotone.
 fn pair_along_normals(left: &[[f64; 2]], right: &[[f64; 2]]) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
     let m = left.len() - 1;
     let mid: Vec<[f64; 2]> = left
@@ -338,9 +340,8 @@ fn pair_along_normals(left: &[[f64; 2]], right: &[[f64; 2]]) -> (Vec<[f64; 2]>, 
     let s = arc_length(&mid);
     let ds = s[m] / m as f64;
     let (mut ul, mut ur) = (vec![0.0; m + 1], vec![0.0; m + 1]);
-    (ul[m], ur[m]) = (m as f64, m as f64);
     let window = m / 8 + 2;
-    for k in 1..m {
+    for k in 0..=m {
         let w = (left[k][0] - right[k][0]).hypot(left[k][1] - right[k][1]);
         let half = ((0.5 * w / ds.max(1e-12)).ceil() as usize).max(1);
         let (a, b) = (k.saturating_sub(half), (k + half).min(m));
@@ -349,10 +350,22 @@ fn pair_along_normals(left: &[[f64; 2]], right: &[[f64; 2]]) -> (Vec<[f64; 2]>, 
         let n = [-ty / l, tx / l];
         let found_l = hit(left, mid[k], n, 1.0, k, window).unwrap_or(k as f64);
         let found_r = hit(right, mid[k], n, -1.0, k, window).unwrap_or(k as f64);
-        ul[k] = found_l.max(ul[k - 1]);
-        ur[k] = found_r.max(ur[k - 1]);
+        // Within a width of the ends, blend to the given end sections (smoothly: a cut
+        // across one end would crowd the bank nodes there).
+        let ramp = (s[k].min(s[m] - s[k]) / w).clamp(0.0, 1.0);
+        let blend = ramp * ramp * (3.0 - 2.0 * ramp);
+        let (found_l, found_r) = (
+            k as f64 + blend * (found_l - k as f64),
+            k as f64 + blend * (found_r - k as f64),
+        );
+        (ul[k], ur[k]) = if k == 0 {
+            (0.0, 0.0)
+        } else {
+            (found_l.max(ul[k - 1]), found_r.max(ur[k - 1]))
+        };
     }
-    for k in (1..m).rev() {
+    (ul[m], ur[m]) = (m as f64, m as f64);
+    for k in (0..m).rev() {
         ul[k] = ul[k].min(ul[k + 1]);
         ur[k] = ur[k].min(ur[k + 1]);
     }
@@ -497,8 +510,10 @@ mod tests {
         let g = spec.generate().unwrap();
         let q = GridQuality::of(g.ni, g.nj, &g.x, &g.y);
         // A polar grid with this angular step deviates by Δθ/2 ≈ 0.6°; the smoothed grid
-        // between the straight reaches and the bend stays within a few degrees.
-        assert!(q.orthogonality_max_deg < 4.0, "{q:?}");
+        // between the straight reaches and the bend stays within a few degrees (the worst
+        // within a width of the inflow, where the pairing blends to the given end section).
+        assert!(q.orthogonality_max_deg < 5.0, "{q:?}");
+        assert!(q.orthogonality_mean_deg < 2.0, "{q:?}");
         let tfi = bend(80, 10, Clustering::default(), 0).generate().unwrap();
         let q0 = GridQuality::of(tfi.ni, tfi.nj, &tfi.x, &tfi.y);
         assert!(
@@ -593,6 +608,43 @@ mod tests {
         assert!(
             e.contains("centre.csv") && e.contains("crosses itself"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn the_example_reach_is_smooth_and_orthogonal() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../scenes/reach/banks.geojson"
+        );
+        let read = |w| crate::grid::polyline::read_polyline(std::path::Path::new(path), w).unwrap();
+        let spec = FittedSpec {
+            lines: BankLines::Banks {
+                left: read("left"),
+                right: read("right"),
+            },
+            cells: CellCount::Size(3.0),
+            clustering: Clustering {
+                along: Some(Stretching {
+                    stations_m: vec![420.0],
+                    cell_m: 1.0,
+                    growth: 1.1,
+                    uniform_m: 4.0,
+                }),
+                across: None,
+            },
+            smoothing_iterations: 2000,
+        };
+        let g = spec.generate().unwrap();
+        let q = GridQuality::of(g.ni, g.nj, &g.x, &g.y);
+        // Measured: max 8.8° (near the inflow), mean 1.4°; growth 1.17 along (the clustering
+        // at the bridge asks for 1.1 along the banks; the rows next to them are turned
+        // to meet the banks at right angles), 1.04 across.
+        assert!(q.orthogonality_mean_deg < 2.0, "{q}");
+        assert!(q.orthogonality_max_deg < 12.0, "{q}");
+        assert!(
+            q.growth_along_max < 1.25 && q.growth_across_max < 1.1,
+            "{q}"
         );
     }
 

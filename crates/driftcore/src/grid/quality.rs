@@ -21,6 +21,8 @@ pub struct GridQuality {
     pub aspect_max: f64,
     pub aspect_worst: (usize, usize),
     pub growth_along_max: f64,
+    /// Cell (i, j) whose ratio to cell (i + 1, j) is the largest along.
+    pub growth_along_worst: (usize, usize),
     pub growth_across_max: f64,
     pub area_min_m2: f64,
     pub area_max_m2: f64,
@@ -44,6 +46,7 @@ impl GridQuality {
             aspect_max: 0.0,
             aspect_worst: (0, 0),
             growth_along_max: 1.0,
+            growth_along_worst: (0, 0),
             growth_across_max: 1.0,
             area_min_m2: f64::INFINITY,
             area_max_m2: 0.0,
@@ -84,7 +87,11 @@ impl GridQuality {
                 }
                 let ratio = |u: f64, v: f64| u.max(v) / u.min(v);
                 if i + 1 < ni {
-                    q.growth_along_max = q.growth_along_max.max(ratio(a, along(i + 1, j)));
+                    let r = ratio(a, along(i + 1, j));
+                    if r > q.growth_along_max {
+                        q.growth_along_max = r;
+                        q.growth_along_worst = (i, j);
+                    }
                 }
                 if j + 1 < nj {
                     q.growth_across_max = q.growth_across_max.max(ratio(b, across(i, j + 1)));
@@ -100,7 +107,7 @@ impl std::fmt::Display for GridQuality {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "orthogonality deviation max {:.2}° (cell i={}, j={}), mean {:.2}°; aspect ratio max {:.2} (cell i={}, j={}); growth ratio max {:.3} along, {:.3} across; cell area {:.4} m² (cell i={}, j={}) .. {:.4} m²",
+            "orthogonality deviation max {:.2}° (cell i={}, j={}), mean {:.2}°; aspect ratio max {:.2} (cell i={}, j={}); growth ratio max {:.3} along (cell i={}, j={}), {:.3} across; cell area {:.4} m² (cell i={}, j={}) .. {:.4} m²",
             self.orthogonality_max_deg,
             self.orthogonality_worst.0,
             self.orthogonality_worst.1,
@@ -109,6 +116,8 @@ impl std::fmt::Display for GridQuality {
             self.aspect_worst.0,
             self.aspect_worst.1,
             self.growth_along_max,
+            self.growth_along_worst.0,
+            self.growth_along_worst.1,
             self.growth_across_max,
             self.area_min_m2,
             self.area_min_cell.0,
