@@ -53,33 +53,40 @@ pub fn read_polyline(path: &Path, want: &str) -> Result<Polyline> {
     Ok(line)
 }
 
+/// The data lines of a CSV of numbers: (1-based line, text, the numbers or None when a field
+/// is not a number). `#` starts a comment; commas, semicolons, tabs or spaces separate; the
+/// first data line, when it is not numbers, is a header and is skipped.
+pub(crate) fn csv_rows(text: &str) -> impl Iterator<Item = (usize, &str, Option<Vec<f64>>)> {
+    text.lines()
+        .enumerate()
+        .map(|(k, raw)| (k + 1, raw.split('#').next().unwrap_or("").trim()))
+        .filter(|(_, l)| !l.is_empty())
+        .map(|(k, l)| {
+            let nums = l
+                .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+                .filter(|t| !t.is_empty())
+                .map(|t| t.parse::<f64>().ok())
+                .collect();
+            (k, l, nums)
+        })
+        .enumerate()
+        .filter(|(n, (_, _, nums))| !(*n == 0 && nums.is_none()))
+        .map(|(_, row)| row)
+}
+
 fn read_csv(path: &Path, text: &str) -> Result<Polyline> {
     let mut points = vec![];
     let mut values = vec![];
     let mut columns = None;
-    let mut first = true;
-    for (k, raw) in text.lines().enumerate() {
-        let l = raw.split('#').next().unwrap_or("").trim();
-        if l.is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = l
-            .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
-            .filter(|t| !t.is_empty())
-            .collect();
-        let nums: Option<Vec<f64>> = fields.iter().map(|t| t.parse::<f64>().ok()).collect();
+    for (line, l, nums) in csv_rows(text) {
+        let k = line - 1;
         let Some(nums) = nums else {
-            if first {
-                first = false;
-                continue; // a header
-            }
             return Err(bad(
                 path,
                 k + 1,
                 format!("expected numbers `x,y` or `x,y,width_m`, found `{l}`"),
             ));
         };
-        first = false;
         if !(2..=3).contains(&nums.len()) || columns.is_some_and(|c| c != nums.len()) {
             return Err(bad(
                 path,

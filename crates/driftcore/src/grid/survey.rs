@@ -87,23 +87,10 @@ impl CrossSections {
             message: e.to_string(),
         })?;
         let mut sections: Vec<(usize, Section)> = vec![];
-        let mut first = true;
-        for (k, raw) in text.lines().enumerate() {
-            let l = raw.split('#').next().unwrap_or("").trim();
-            if l.is_empty() {
-                continue;
-            }
-            let fields: Vec<&str> = l
-                .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
-                .filter(|t| !t.is_empty())
-                .collect();
-            let nums: Option<Vec<f64>> = fields.iter().map(|t| t.parse().ok()).collect();
+        for (line, l, nums) in super::polyline::csv_rows(&text) {
+            let k = line - 1;
             let nums = match nums {
                 Some(n) if n.len() == 3 && n.iter().all(|v: &f64| v.is_finite()) => n,
-                None if first => {
-                    first = false;
-                    continue; // a header
-                }
                 _ => {
                     return Err(syntax(
                         path,
@@ -112,7 +99,6 @@ impl CrossSections {
                     ))
                 }
             };
-            first = false;
             let (s, n, z) = (nums[0], nums[1], nums[2]);
             match sections.last_mut() {
                 Some((_, sec)) if sec.station_m == s => {
