@@ -62,7 +62,7 @@ pub(crate) fn csv_rows(text: &str) -> impl Iterator<Item = (usize, &str, Option<
         .map(|(k, raw)| (k + 1, raw.split('#').next().unwrap_or("").trim()))
         .filter(|(_, l)| !l.is_empty())
         .map(|(k, l)| {
-            let nums = l
+            let nums: Option<Vec<f64>> = l
                 .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
                 .filter(|t| !t.is_empty())
                 .map(|t| t.parse::<f64>().ok())
