@@ -19,11 +19,7 @@ use crate::error::{Error, Result};
 use std::path::Path;
 
 fn fail(path: &Path, message: String) -> Error {
-    Error::SceneSyntax {
-        file: path.display().to_string(),
-        line: 0,
-        message,
-    }
+    super::polyline::bad(path, 0, message)
 }
 
 /// The first child group of `g` that satisfies `f`, in name order.

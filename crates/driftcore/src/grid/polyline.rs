@@ -23,7 +23,8 @@ pub struct Polyline {
     pub source: String,
 }
 
-fn bad(path: &Path, line: usize, message: String) -> Error {
+/// A file error at a line (0: no line).
+pub(crate) fn bad(path: &Path, line: usize, message: String) -> Error {
     Error::SceneSyntax {
         file: path.display().to_string(),
         line,

@@ -71,13 +71,7 @@ pub struct CrossSections {
     pub source: String,
 }
 
-fn syntax(path: &Path, line: usize, message: String) -> Error {
-    Error::SceneSyntax {
-        file: path.display().to_string(),
-        line,
-        message,
-    }
-}
+use super::polyline::bad as syntax;
 
 impl CrossSections {
     /// Reads the CSV described in the module docs.
