@@ -31,7 +31,7 @@ run: $(STAMP)
 # shared with the Rust tests). maturin sets the two PYO3_* variables for its own build; they are
 # exported here too so that `cargo test` sees the same environment and does not rebuild pyo3,
 # and crates/workspace-hack gives driftpy's build the workspace's features, so the wheel and
-# the tests share every compiled dependency.
+# the tests share every compiled dependency (scripts/check-features.sh says when they would not).
 export CARGO_TARGET_DIR := $(CURDIR)/target
 export PYO3_PYTHON := $(CURDIR)/$(PY)
 export PYO3_ENVIRONMENT_SIGNATURE := $(shell python3 -c 'import sys, struct; print("%s-%d.%d-%dbit" % (sys.implementation.name, *sys.version_info[:2], struct.calcsize("P") * 8))')
@@ -44,6 +44,7 @@ test: python
 
 # The Python package alone, installed into .venv.
 python: $(STAMP)
+	sh scripts/check-features.sh
 	$(PY) -m pip install --quiet ./crates/driftpy
 
 bench: $(STAMP)
