@@ -374,8 +374,8 @@ impl Driftwood {
         self.held_s.resize(self.system.n_logs(), -1.0);
         for (k, held) in self.held_s.iter_mut().enumerate() {
             let t = self.system.twist(k);
-            let spin_ok = self.trapped.after_s == 0.0
-                || t.omega.abs() * self.system.reach(k) < v_held;
+            let spin_ok =
+                self.trapped.after_s == 0.0 || t.omega.abs() * self.system.reach(k) < v_held;
             let still = t.vx.hypot(t.vy) < v_held && spin_ok;
             *held = match (still, *held >= 0.0) {
                 (false, _) => -1.0,
