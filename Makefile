@@ -39,7 +39,7 @@ export PYO3_ENVIRONMENT_SIGNATURE := $(shell python3 -c 'import sys, struct; pri
 # The whole test suite: the Python package first (importable before the long Rust tests run),
 # then the Rust unit, validation and CLI tests, then the pytest suite.
 test: python
-	cargo test --release --workspace
+	cargo test --release --workspace --no-fail-fast
 	$(VENV)/bin/pytest tests/python -q
 
 # The Python package alone, installed into .venv.

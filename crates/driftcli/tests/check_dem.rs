@@ -132,11 +132,11 @@ fn bad_force_and_trapped_keys_name_the_key_the_value_and_what_is_allowed() {
         ),
         (
             "dem.surface_slope_force=\"yes\"",
-            ["`dem.surface_slope_force`", "expected a boolean"],
+            ["`dem.surface_slope_force` = \"yes\"", "true or false"],
         ),
         (
             "dem.fluid_acceleration_force=2",
-            ["`dem.fluid_acceleration_force`", "expected a boolean"],
+            ["`dem.fluid_acceleration_force` = 2", "true or false"],
         ),
     ] {
         let out = run_check(&["--set", set]);

@@ -109,6 +109,23 @@ fn bad_reach_input_is_a_scene_error_naming_the_file_and_the_place() {
     // Too few points.
     std::fs::write(d.join("left.csv"), "x,y\n0,10\n").unwrap();
     fails_with(&s, &["left.csv", "too few points"]);
+    // Limits that bound the work of building the grid (the scene fuzzer found a hang).
+    let s = variant(
+        d,
+        |t| {
+            t.replace(
+                "smoothing_iterations = 2000",
+                "smoothing_iterations = 2000000000",
+            )
+        },
+        &[],
+    );
+    fails_with(
+        &s,
+        &["grid.smoothing_iterations", "2000000000", "at most 100000"],
+    );
+    let s = variant(d, |t| t.replace("cell_m = 1.0", "cell_m = 1e-300"), &[]);
+    fails_with(&s, &["grid.cluster_along.cell_m", "at least"]);
     // A CRS in degrees.
     let s = variant(
         d,

@@ -315,15 +315,28 @@ fn every_shipped_scene_builds() {
 }
 
 /// Cases the fuzzer found, kept as regression tests: (scene, overrides, what broke).
-const REPRODUCERS: &[(&str, &[(&str, &str)], &str)] = &[(
-    "paper/meander_piers.toml",
-    &[
-        ("grid.wavelength_m", "5e5"),
-        ("initial.spinup_tolerance_ms", "1000000000"),
-    ],
-    // Cells 3.6 km long against 0.2 m logs: the DEM's bank grid took minutes (a hang).
-    "bank segments",
-)];
+const REPRODUCERS: &[(&str, &[(&str, &str)], &str)] = &[
+    (
+        "paper/meander_piers.toml",
+        &[
+            ("grid.wavelength_m", "5e5"),
+            ("initial.spinup_tolerance_ms", "1000000000"),
+        ],
+        // Cells 3.6 km long against 0.2 m logs: the DEM's bank grid took minutes (a hang).
+        "bank segments",
+    ),
+    (
+        "reach/reach.toml",
+        &[("grid.cluster_along.cell_m", "1e-300")],
+        // ~1e303 samples of the stretching integral (a hang).
+        "grid.cluster_along.cell_m",
+    ),
+    (
+        "reach/reach.toml",
+        &[("grid.smoothing_iterations", "2000000000")],
+        "grid.smoothing_iterations",
+    ),
+];
 
 #[test]
 fn fuzz_reproducers_are_scene_errors() {

@@ -28,6 +28,9 @@ pub struct Stretching {
 /// positions are exact to a small fraction of the finest cell.
 const SAMPLES_PER_FINE_CELL: f64 = 16.0;
 const MIN_SAMPLES: usize = 4096;
+/// Most samples of Φ (2²⁴): a fine cell below 16/2²⁴ of the length is refused rather than
+/// integrated for minutes.
+const MAX_SAMPLES: f64 = 16_777_216.0;
 /// Far spacing H: bisection steps (relative precision 2^-60 of the range).
 const BISECTIONS: usize = 60;
 
@@ -97,6 +100,16 @@ impl Stretching {
                 self.cell_m,
                 &format!(
                     "a cell size [m] > 0 and below the uniform spacing {uniform:.4} m of {cells} cells over {length:.3} m"
+                ),
+            ));
+        }
+        let finest = SAMPLES_PER_FINE_CELL * length / MAX_SAMPLES;
+        if self.cell_m < finest {
+            return Err(Error::arg(
+                &k("cell_m"),
+                self.cell_m,
+                &format!(
+                    "a cell size of at least {finest:.4e} m over {length:.3} m (the spacing is integrated on {SAMPLES_PER_FINE_CELL} samples per fine cell, at most 2^24)"
                 ),
             ));
         }
@@ -191,6 +204,23 @@ mod tests {
         assert!(
             far > 0.6,
             "the far cells coarser than uniform (0.5 m): {far}"
+        );
+    }
+
+    #[test]
+    fn a_vanishing_fine_cell_is_refused_at_once() {
+        // 1e-300 m would ask for ~1e303 samples of Φ (a hang in the scene fuzzer).
+        let st = Stretching {
+            stations_m: vec![50.0],
+            cell_m: 1e-300,
+            growth: 1.1,
+            uniform_m: 0.0,
+        };
+        let e = st.nodes(0.0, 600.0, 200, "grid.cluster_along").unwrap_err();
+        assert!(
+            e.to_string().contains("grid.cluster_along.cell_m")
+                && e.to_string().contains("at least"),
+            "{e}"
         );
     }
 

@@ -587,6 +587,16 @@ fn fitted_spec(
             across: s.cells_across,
         },
     };
+    if s.smoothing_iterations > limits::MAX_SMOOTHING_ITERATIONS {
+        return Err(Error::arg(
+            "grid.smoothing_iterations",
+            s.smoothing_iterations,
+            &format!(
+                "at most {} sweeps (they stop earlier when the grid has converged); 0 keeps the transfinite interpolation",
+                limits::MAX_SMOOTHING_ITERATIONS
+            ),
+        ));
+    }
     let spec = FittedSpec {
         lines,
         cells,

@@ -25,6 +25,9 @@ pub const MAX_CELLS_PER_DIRECTION: usize = 1_000_000;
 pub const MAX_CELLS: usize = 100_000_000;
 /// Smallest cell side [m] along or across the channel.
 pub const MIN_CELL_SIZE_M: f64 = 1e-4;
+/// Most elliptic smoothing sweeps of a fitted grid (`grid.smoothing_iterations`): the sweeps
+/// stop earlier when converged, and this bounds the work of a grid that does not converge.
+pub const MAX_SMOOTHING_ITERATIONS: usize = 100_000;
 /// Longest channel (centreline) [m].
 pub const MAX_CHANNEL_LENGTH_M: f64 = 1e7;
 /// Widest channel [m].
