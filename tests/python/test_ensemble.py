@@ -160,15 +160,18 @@ def _ensemble_interrupted_after(seconds, scene, seeds):
 
 
 def test_ctrl_c_stops_an_ensemble_with_keyboard_interrupt():
-    # Four runs of 2000 simulated seconds: minutes of work, stopped after 1 s.
-    _ensemble_interrupted_after(1.0, _scene(2000.0), seeds=4)
+    # Four runs of 20000 simulated seconds: minutes of work, stopped after 1 s.
+    _ensemble_interrupted_after(1.0, _scene(20000.0), seeds=4)
     # The machinery is usable afterwards.
     again = dw.ensemble(_scene(1.0), seeds=1)
     assert again["error"].isna().all()
 
 
 def test_ctrl_c_stops_the_shared_spin_up_of_an_ensemble():
-    # A spin-up of 10^7 s to a tolerance it never meets: hours, stopped after 1 s.
-    scene = _scene(1.0).with_override("initial.spinup_s", 1e7)
+    # A spin-up of 10^7 s to a tolerance it never meets: hours, stopped after 1 s. The paper
+    # meander (5,600 cells): the small pier-pair channel can reach a bitwise steady state
+    # (max |dh/dt| = 0) within the second, and then the ensemble ends before Ctrl-C comes.
+    scene = dw.Scene(SCENES / "paper" / "meander_piers.toml").with_override("time.end_s", 1.0)
+    scene = scene.with_override("initial.spinup_s", 1e7)
     scene = scene.with_override("initial.spinup_tolerance_ms", 1e-300)
     assert _ensemble_interrupted_after(1.0, scene, seeds=2) < 10.0

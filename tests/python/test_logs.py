@@ -18,6 +18,14 @@ def one_log_in_uniform_flow():
         "classes": [{"name": "stem", "length_m": 10.0, "diameter_m": D, "density_ratio": SIGMA}],
         "supply": [{"class": "stem", "count": 1, "s_from_m": 480.0, "s_to_m": 520.0, "n_from_m": -3.0, "n_to_m": 3.0, "orientation": "along_flow"}],
     }
+    # The paper's eqs. 1-2 (isotropic drag, depth-averaged velocity, no forces beyond them),
+    # whose drag ODE the test solves in closed form.
+    scene["dem"] = {
+        "drag": "isotropic",
+        "floating_velocity": "depth_averaged",
+        "surface_slope_force": False,
+        "fluid_acceleration_force": False,
+    }
     return dw.Simulation(scene)
 
 
