@@ -30,18 +30,22 @@ def _toml_value(v) -> str:
 
 @pytest.fixture(scope="session")
 def cli():
-    """Runs the `driftwood` CLI, built from the same sources by cargo (so never stale)."""
+    """Runs the `driftwood` CLI, built from the same sources by cargo (so never stale).
+
+    `--workspace --bins`, not `-p driftcli`: with the whole workspace selected the dependencies
+    get the features `cargo test --workspace` gave them, so after the Rust tests this build is
+    fresh (with `-p driftcli` it compiled a second copy of a third of them, ~1 min)."""
     cargo = shutil.which("cargo")
     if cargo is None:
         pytest.skip("cargo is not on PATH: cannot build the CLI to compare against")
     build = subprocess.run(
-        [cargo, "build", "--release", "-q", "-p", "driftcli"],
+        [cargo, "build", "--release", "-q", "--workspace", "--bins"],
         cwd=ROOT,
         capture_output=True,
         text=True,
     )
     if build.returncode != 0:
-        pytest.fail(f"cargo build -p driftcli failed:\n{build.stderr}")
+        pytest.fail(f"cargo build --workspace --bins failed:\n{build.stderr}")
     target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
     binary = target / "release" / "driftwood"
 
