@@ -97,24 +97,7 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
     } else {
         (12, 60.0, 110.0, 40.0)
     };
-    let mut o: Vec<(&str, String)> = vec![
-        ("grid.length_m", "300.0".into()),
-        ("grid.cells_along", "60".into()),
-        ("grid.cells_across", "10".into()),
-        ("driftwood.supply[0].count", count.to_string()),
-        ("driftwood.supply[0].s_from_m", format!("{from:?}")),
-        ("driftwood.supply[0].s_to_m", format!("{to:?}")),
-        ("time.end_s", format!("{end:?}")),
-        ("output.interval_s", "10.0".into()),
-    ];
-    for k in [
-        "piers[0].s_m",
-        "piers[1].s_m",
-        "piers[2].s_m",
-        "piers[3].s_m",
-    ] {
-        o.push((k, "150.0".into()));
-    }
+    let o = common::reduced_straight(count, end, (from, to));
     let rel = "paper/straight_piers_no_branches.toml";
     let with = |local: bool, sleep: bool, resample: f64| {
         let mut o = o.clone();
@@ -190,24 +173,7 @@ fn reduced_paper_scenes_over_eight_seeds_agree_with_the_reference_within_a_stand
     // Long (ignored by default): the reduced straight paper scenes of
     // `paper_scenes.rs` (300 m, piers at 150 m, a lump of 40 logs 40-120 m upstream, 50 s),
     // both log kinds, seeds 1-8, every saving on against the uniform sub-step reference.
-    let mut o: Vec<(&str, String)> = vec![
-        ("grid.length_m", "300.0".into()),
-        ("grid.cells_along", "60".into()),
-        ("grid.cells_across", "10".into()),
-        ("driftwood.supply[0].count", "40".into()),
-        ("driftwood.supply[0].s_from_m", "40.0".into()),
-        ("driftwood.supply[0].s_to_m", "120.0".into()),
-        ("time.end_s", "50.0".into()),
-        ("output.interval_s", "10.0".into()),
-    ];
-    for k in [
-        "piers[0].s_m",
-        "piers[1].s_m",
-        "piers[2].s_m",
-        "piers[3].s_m",
-    ] {
-        o.push((k, "150.0".into()));
-    }
+    let o = common::reduced_straight(40, 50.0, (40.0, 120.0));
     for rel in [
         "paper/straight_piers_no_branches.toml",
         "paper/straight_piers_branches.toml",

@@ -13,25 +13,7 @@ use driftcore::{Scene, Simulation};
 /// The straight channel of Figs. 5–8, 300 m long, piers at s = 150 m, `logs` logs supplied
 /// over s = `supply.0` … `supply.1`, run for `end_s`.
 fn straight(rel: &str, logs: usize, end_s: f64, supply: (f64, f64)) -> Scene {
-    let mut o: Vec<(&str, String)> = vec![
-        ("grid.length_m", "300.0".into()),
-        ("grid.cells_along", "60".into()),
-        ("grid.cells_across", "10".into()),
-        ("driftwood.supply[0].count", logs.to_string()),
-        ("driftwood.supply[0].s_from_m", format!("{:?}", supply.0)),
-        ("driftwood.supply[0].s_to_m", format!("{:?}", supply.1)),
-        ("time.end_s", end_s.to_string()),
-        ("output.interval_s", "10.0".into()),
-    ];
-    for k in [
-        "piers[0].s_m",
-        "piers[1].s_m",
-        "piers[2].s_m",
-        "piers[3].s_m",
-    ] {
-        o.push((k, "150.0".into()));
-    }
-    common::scene(rel, &o)
+    common::scene(rel, &common::reduced_straight(logs, end_s, supply))
 }
 
 /// The meander of Figs. 3 and 4 reduced to one wavelength of 400 m (two bends) between

@@ -147,3 +147,32 @@ pub fn assert_physical(sim: &Simulation) -> Overlaps {
         pair: worst_pair,
     }
 }
+
+/// Overrides that reduce the straight paper scenes (Figs. 5-8) for tests: 300 m long on a
+/// 60 x 10 grid, piers at s = 150 m, `logs` logs supplied over s = `supply.0` ... `supply.1`,
+/// run for `end_s`, saved every 10 s.
+pub fn reduced_straight(
+    logs: usize,
+    end_s: f64,
+    supply: (f64, f64),
+) -> Vec<(&'static str, String)> {
+    let mut o: Vec<(&str, String)> = vec![
+        ("grid.length_m", "300.0".into()),
+        ("grid.cells_along", "60".into()),
+        ("grid.cells_across", "10".into()),
+        ("driftwood.supply[0].count", logs.to_string()),
+        ("driftwood.supply[0].s_from_m", format!("{:?}", supply.0)),
+        ("driftwood.supply[0].s_to_m", format!("{:?}", supply.1)),
+        ("time.end_s", format!("{end_s:?}")),
+        ("output.interval_s", "10.0".into()),
+    ];
+    for k in [
+        "piers[0].s_m",
+        "piers[1].s_m",
+        "piers[2].s_m",
+        "piers[3].s_m",
+    ] {
+        o.push((k, "150.0".into()));
+    }
+    o
+}
