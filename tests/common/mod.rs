@@ -2,8 +2,10 @@
 //! the physical checks of a driftwood state.
 #![allow(dead_code)]
 use driftcore::coupling::{STATE_NOT_SUPPLIED, STATE_PASSED};
+use driftcore::simulation::FlowStart;
 use driftcore::{Scene, Simulation};
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex, OnceLock};
 
 pub fn scene_path(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -24,9 +26,46 @@ pub fn scene(rel: &str, overrides: &[(&str, String)]) -> Scene {
 
 /// Builds (and spins up) the simulation and runs it to its end time.
 pub fn run(rel: &str, overrides: &[(&str, String)]) -> Simulation {
-    let mut sim = Simulation::new(scene(rel, overrides)).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    let mut sim = build(rel, overrides);
     sim.run(|_| true).unwrap_or_else(|e| panic!("{rel}: {e}"));
     sim
+}
+
+/// Builds the simulation of `scenes/<rel>` with `overrides`, spun up. Scenes of a test binary
+/// whose flow is the same (they differ in `[driftwood]` or `[dem]` only: a reference run and
+/// the run it checks, several seeds) share one spin-up, made by the first test that needs it
+/// ([`FlowStart`], bitwise the spin-up each would make alone).
+pub fn build(rel: &str, overrides: &[(&str, String)]) -> Simulation {
+    let scene = scene(rel, overrides);
+    let sim = if scene.file.initial.spinup_s > 0.0 {
+        let start = flow_start(&scene);
+        Simulation::from_flow_start(scene, &start)
+    } else {
+        Simulation::new(scene)
+    };
+    sim.unwrap_or_else(|e| panic!("{rel}: {e}"))
+}
+
+/// The spin-up of `scene`'s flow, made once per test binary (tests run in parallel: the first
+/// to ask makes it, the others wait for it).
+fn flow_start(scene: &Scene) -> Arc<FlowStart> {
+    static STARTS: Mutex<Vec<(String, Arc<OnceLock<Arc<FlowStart>>>)>> = Mutex::new(Vec::new());
+    let key = FlowStart::key(scene);
+    let cell = {
+        let mut starts = STARTS.lock().unwrap_or_else(|e| e.into_inner());
+        match starts.iter().find(|(k, _)| *k == key) {
+            Some((_, cell)) => cell.clone(),
+            None => {
+                let cell = Arc::new(OnceLock::new());
+                starts.push((key, cell.clone()));
+                cell
+            }
+        }
+    };
+    cell.get_or_init(|| {
+        Arc::new(FlowStart::of(scene).unwrap_or_else(|e| panic!("{}: {e}", scene.source)))
+    })
+    .clone()
 }
 
 /// The last value of the diagnostic series `name`.

@@ -206,7 +206,9 @@ impl FlowStart {
     }
 
     /// Scenes with the same key have the same spin-up: the scene text without its
-    /// `[driftwood]` table (and the directory its paths are read from).
+    /// `[driftwood]` and `[dem]` tables (and the directory its paths are read from). The
+    /// spin-up is flow alone, and `[dem]` is read only to build the logs of `[driftwood]`, so
+    /// a reference run with the DEM's savings off shares the spin-up of the run with them on.
     pub fn key(scene: &Scene) -> String {
         // A scene's text always parses (it was parsed to build the scene); if it did not, the
         // whole text is the key, so that it can share a spin-up only with itself.
@@ -214,6 +216,7 @@ impl FlowStart {
             .ok()
             .and_then(|mut doc| {
                 doc.remove("driftwood");
+                doc.remove("dem");
                 toml::to_string(&doc).ok()
             })
             .unwrap_or_else(|| scene.text.clone());
@@ -245,14 +248,14 @@ impl Simulation {
     }
 
     /// Like [`Simulation::new`], but starts from a spin-up already made for a scene that
-    /// differs from this one only in its `[driftwood]` table (e.g. the seed): the result is
+    /// differs from this one only in its `[driftwood]` and `[dem]` tables (e.g. the seed): the result is
     /// bitwise the same as spinning up again, since the spin-up is flow only.
     pub fn from_flow_start(scene: Scene, start: &FlowStart) -> Result<Simulation> {
         if FlowStart::key(&scene) != start.key {
             return Err(Error::arg(
                 "flow start",
                 &scene.source,
-                "a scene that differs from the spun-up one only in [driftwood]",
+                "a scene that differs from the spun-up one only in [driftwood] and [dem]",
             ));
         }
         Simulation::start(scene, Some(start), &AtomicBool::new(false))

@@ -7,7 +7,7 @@
 //!
 //! A run's result depends only on its scene, overrides and seed: the DEM and the flow are
 //! bitwise independent of the number of threads, and runs whose scenes differ only in
-//! `[driftwood]` start from one shared spin-up ([`FlowStart`]) that is bitwise the one each
+//! `[driftwood]` and `[dem]` start from one shared spin-up ([`FlowStart`]) that is bitwise the one each
 //! would make alone. So running runs side by side, one after the other, or on other machines
 //! gives exactly the same rows.
 pub mod stats;
@@ -150,7 +150,7 @@ fn run_scene(
 }
 
 /// Runs every (scene, spec) job, in parallel, and returns the outcomes in the order of
-/// `jobs`. Jobs whose scenes differ only in `[driftwood]` share one spin-up (made first, in
+/// `jobs`. Jobs whose scenes differ only in `[driftwood]` and `[dem]` share one spin-up (made first, in
 /// parallel over the distinct flows). `done(k, outcome)` is called as job k finishes (from
 /// the worker thread).
 pub fn run_many(
