@@ -1,5 +1,22 @@
-//! The scene file: TOML, one section per concern. Every field documents its unit and default;
-//! unknown keys are errors (`deny_unknown_fields`).
+//! A scene is a TOML file, one table per concern: the grid, the bed, the flow, the initial
+//! state, the boundaries, the time, the output, piers, riparian trees, driftwood and the DEM.
+//! The doc comments of the schema, `crates/driftcore/src/scene/schema.rs`, are this
+//! reference: `docs/scenes.md` is generated from them by `tests/scene_reference.rs`
+//! (`DRIFTWOOD_BLESS=1 cargo test --release --test scene_reference`), which fails when the
+//! two differ. Each key states its unit, its meaning and its default (in the code, or a
+//! sentence `Default: ...` of its doc comment), or that it is required.
+//!
+//! Units are SI, and a key's name ends in its unit: `_m` metres, `_s` seconds, `_ms` m/s,
+//! `_m3s` m³/s, `_m2s` m²/s, `_deg` degrees. Channel coordinates: `s` along the centreline
+//! from the upstream end, `n` across it, positive towards the left bank (looking downstream).
+//! Paths of files are relative to the scene file.
+//!
+//! Unknown keys are errors (`deny_unknown_fields`) that name the key and the nearest allowed
+//! one. Values are checked when the scene is built (`driftwood check` does it without running),
+//! and an error names the file, the line, the key, the value and what is allowed
+//! (docs/limits.md). On the command line (`driftwood run --set KEY=VALUE`) and in Python
+//! (`Scene.with_override`) a key is dotted, with an index into an array of tables:
+//! `grid.cells_along`, `piers[0].width_m`, `driftwood.classes[0].branches[1].angle_deg`.
 use serde::{Deserialize, Deserializer};
 
 /// A `[a, b]` pair that refuses arrays of any other length (serde's fixed-size arrays ignore
@@ -121,14 +138,21 @@ pub struct SceneFile {
     /// Free text shown by `driftwood check` and stored in the output.
     #[serde(default)]
     pub title: String,
+    /// The planform and its cells.
     pub grid: GridSection,
+    /// The bed: slope, point bars, verification features, or a surveyed bed.
     #[serde(default)]
     pub bed: BedSection,
+    /// Physics and numerics of the water.
     #[serde(default)]
     pub flow: FlowSection,
+    /// The water at t = 0, and the spin-up to a steady flow.
     pub initial: InitialSection,
+    /// Inflow and outflow; the banks are slip walls.
     pub boundaries: BoundariesSection,
+    /// Duration and flow time step.
     pub time: TimeSection,
+    /// What the output file holds and how often.
     #[serde(default)]
     pub output: OutputSection,
     /// Bridge piers: drag on the flow (eq. 19–20) and obstacles for the logs.
@@ -147,16 +171,26 @@ pub struct SceneFile {
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum GridKind {
+    /// A straight channel of `length_m` (+ `straight_in_m` + `straight_out_m`).
     Straight,
+    /// A sine-generated meander, θ(s) = θ₀ sin(2πs/λ) (Langbein & Leopold), `bends` half
+    /// wavelengths between straight reaches.
     Meander,
+    /// A Kinoshita curve: the meander with skewness J_s and flatness J_f.
     Kinoshita,
+    /// Nodes and bed from a text file (`path`): first data line `ni nj`, then (ni+1)(nj+1)
+    /// lines `x y z_b`, i-major (i downstream, j from the left bank); `#` starts a comment.
     File,
     /// Fitted between two bank lines (`left_bank`, `right_bank`; GeoJSON or CSV).
     Banks,
     /// Fitted around a centreline (`path`) with a width (`width_m`, `widths_m` or a third
     /// CSV column).
     Centreline,
-    /// The grid of an iRIC / Nays2DH CGNS project file (`path`).
+    /// The grid of an iRIC / Nays2DH project file (`path`, CGNS/HDF5):
+    /// `/iRIC/iRICZone/GridCoordinates/CoordinateX, CoordinateY`, `GridConditions/Elevation`
+    /// (bed at the nodes) and, where present, `GridConditions/roughness` (Manning n per node or
+    /// cell, which then replaces `flow.manning_n`; the boundaries take its mean); j is reversed
+    /// when the file's runs from the right bank.
     Cgns,
 }
 
@@ -170,12 +204,16 @@ impl GridKind {
     }
 }
 
-/// `[grid]`: the planform and its cells.
+/// `[grid]`: the planform and its cells: generated (straight, meander, Kinoshita), read from
+/// a node file or an iRIC project, or fitted between bank lines or around a centreline
+/// (docs/reach.md).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GridSection {
+    /// How the grid is made.
     pub kind: GridKind,
-    /// Straight channel: centreline length [m] (required for `straight`).
+    /// Straight channel: centreline length [m], not counting `straight_in_m` and
+    /// `straight_out_m`; refused for the other kinds. Required for `kind = "straight"`.
     pub length_m: Option<f64>,
     /// Channel width [m]; 50 (the paper).
     #[serde(default = "d_width")]
@@ -207,35 +245,42 @@ pub struct GridSection {
     /// Straight reach after the bends [m]; 0.
     #[serde(default)]
     pub straight_out_m: f64,
-    /// Interior node distortion, fraction of a cell [-]; 0 (verification only).
+    /// Interior node distortion, fraction of a cell [-]; 0 (verification: results must not
+    /// depend on it).
     #[serde(default)]
     pub distortion: f64,
     /// World position of the upstream end of the centreline [m]; [0, 0].
     #[serde(default, deserialize_with = "exact_pair")]
     pub origin_m: [f64; 2],
-    /// `file`: path of the node file; `centreline`: the centreline (GeoJSON or CSV `x,y` or
-    /// `x,y,width_m`); `cgns`: the iRIC project file. Relative to the scene file.
+    /// `file`: the node file (format under `kind`); `centreline`: the centreline, GeoJSON or
+    /// CSV `x,y` or `x,y,width_m`, from upstream to downstream; `cgns`: the iRIC project file.
+    /// Relative to the scene file. Required for `kind = "file"`, `"centreline"` and `"cgns"`.
     pub path: Option<String>,
-    /// `banks`: the left and right bank lines looking downstream, each a GeoJSON or CSV file
-    /// from upstream to downstream (one GeoJSON file may hold both, as features whose
-    /// `properties.bank` is "left" and "right"). Relative to the scene file.
+    /// `banks`: the left bank line (looking downstream), from upstream to downstream: GeoJSON
+    /// (a LineString, a Feature, or a FeatureCollection whose features carry
+    /// `properties.bank = "left"` / `"right"`, so one file can hold both banks) or CSV `x,y`.
+    /// Relative to the scene file. Required for `kind = "banks"`.
     pub left_bank: Option<String>,
+    /// `banks`: the right bank line, as `left_bank` (it may be the same GeoJSON file).
+    /// Required for `kind = "banks"`.
     pub right_bank: Option<String>,
     /// `centreline`: the width per station, [[station_m, width_m], ...] along the centreline,
-    /// linear in between; default `width_m` everywhere (or the CSV's third column).
+    /// linear in between. Default: `width_m` everywhere (or the CSV's third column).
     #[serde(default, deserialize_with = "station_widths")]
     pub widths_m: Option<Vec<[f64; 2]>>,
-    /// `banks` / `centreline`: target cell side [m] instead of `cells_along` / `cells_across`.
+    /// `banks` / `centreline`: target cell side [m] instead of `cells_along` / `cells_across`
+    /// (giving both is an error). Default: the cell counts.
     pub cell_size_m: Option<f64>,
-    /// `banks` / `centreline`: most elliptic smoothing sweeps (stop earlier when converged);
+    /// `banks` / `centreline`: most sweeps of the elliptic (Winslow) smoothing of the
+    /// transfinite grid, which stop earlier when no node moves 1e-6 of the smallest side;
     /// 0 keeps the transfinite interpolation; 2000.
     #[serde(default = "d_smoothing")]
     pub smoothing_iterations: usize,
-    /// Nodes clustered along the centreline around stations s [m] (generated grids); uniform
-    /// when absent.
+    /// Nodes clustered along the centreline around stations s [m] (generated and fitted grids;
+    /// for fitted grids s along the midline of the banks); uniform when absent.
     pub cluster_along: Option<ClusterSection>,
-    /// Nodes clustered across the channel around stations n [m] (+ = left bank); uniform when
-    /// absent.
+    /// Nodes clustered across the channel around stations n [m] (+ = left bank; for fitted
+    /// grids n across the mean width); uniform when absent.
     pub cluster_across: Option<ClusterSection>,
 }
 
@@ -274,32 +319,39 @@ pub struct BedSection {
     /// Bed elevation at the outlet [m]; 0.
     #[serde(default)]
     pub outlet_elevation_m: f64,
+    /// A point bar on the inner bank of each bend.
     pub point_bar: Option<PointBarSection>,
+    /// Bed shapes added to the plane bed (the verification cases).
     #[serde(default)]
     pub features: Vec<BedFeatureSection>,
-    /// A bed from surveyed cross-sections (`grid::survey`); replaces the plane bed.
+    /// A bed from surveyed cross-sections (`grid::survey`); replaces the plane bed, so
+    /// `slope` and `outlet_elevation_m` stay 0.
     pub cross_sections: Option<CrossSectionsSection>,
-    /// A bed from a GeoTIFF raster (`grid::survey`); replaces the plane bed.
+    /// A bed from a GeoTIFF raster (`grid::survey`); replaces the plane bed, so `slope` and
+    /// `outlet_elevation_m` stay 0.
     pub raster: Option<RasterSection>,
 }
 
-/// `[bed.cross_sections]`.
+/// `[bed.cross_sections]`: surveyed sections, interpolated along the thalweg between them
+/// (`grid::survey`; exact for a prismatic channel).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CrossSectionsSection {
     /// CSV of `station_m, offset_m, elevation_m` rows (s along the centreline, n + = left),
-    /// sections from upstream to downstream. Relative to the scene file.
+    /// sections from upstream to downstream. Relative to the scene file. Required.
     pub path: String,
 }
 
-/// `[bed.raster]`.
+/// `[bed.raster]`: a bed elevation raster, sampled bilinearly at the cell centroids; a cell
+/// outside the raster or on no-data is an error.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RasterSection {
-    /// A single-band GeoTIFF of bed elevation [m]. Relative to the scene file.
+    /// A single-band GeoTIFF of bed elevation [m] (float or integer samples; uncompressed,
+    /// deflate or LZW). Relative to the scene file.
     pub path: String,
     /// The projected CRS of the raster and of the grid's coordinates, "EPSG:code" (metres)
-    /// or "local"; a CRS in degrees is refused.
+    /// or "local"; a CRS in degrees, or a raster in another CRS, is refused.
     pub crs: String,
 }
 
@@ -317,39 +369,68 @@ fn d_bar_extent() -> f64 {
     0.4
 }
 
-/// `[[bed.features]]`: beds of the verification cases.
+/// `[[bed.features]]`: bed shapes added to the plane bed, for the verification cases; `kind`
+/// says which.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum BedFeatureSection {
+    /// The bump of the SWASHES bump cases (Delestre et al. 2013: centre 10 m, half width 2 m,
+    /// height 0.2 m): z += max(0, height (1 − ((s − centre)/half_width)²)).
     ParabolicBump {
+        /// Centre of the bump along the centreline [m].
         centre_s_m: f64,
+        /// Half its length [m].
         half_width_m: f64,
+        /// Height at the centre [m].
         height_m: f64,
     },
+    /// A Gaussian hill z += height exp(−r²/radius²) around a point (s, n), r measured in
+    /// channel coordinates: an island, as in the lake-at-rest case.
     GaussianHill {
+        /// Position along the centreline [m].
         s_m: f64,
+        /// Position across [m] (+ = left bank).
         n_m: f64,
+        /// Radius [m] of the Gaussian.
         radius_m: f64,
+        /// Height at the centre [m]; negative for a hollow.
         height_m: f64,
     },
+    /// The bed of MacDonald's steady flows with Manning friction (SWASHES 3.1.1), whose exact
+    /// depth `initial.kind = "macdonald"` starts from; it takes the role of the slope (set
+    /// `bed.slope = 0`).
     Macdonald {
+        /// Length of the channel of the solution [m].
         length_m: f64,
+        /// Unit discharge q [m²/s] of the solution.
         unit_discharge_m2s: f64,
+        /// Manning n [s m^-1/3] of the solution (set `flow.manning_n` to the same).
         manning_n: f64,
         /// Depth scale s of h(x) (1 = SWASHES); see `analytic::MacDonald::with_depth_scale`.
         #[serde(default = "d_one")]
         depth_scale: f64,
         /// Which member of the family: subcritical (1000 m SWASHES), supercritical (100 m),
-        /// sub_super_sub_jump (100 m, a jump at 2/3 L); subcritical.
+        /// sub_super_sub_jump (100 m, a jump at 2/3 L). Default: subcritical.
         #[serde(default)]
         profile: Option<crate::analytic::MacDonaldProfile>,
     },
-    /// A step in the bed: +height_m [m] for s ≥ s_m [m] along the centreline.
-    Step { s_m: f64, height_m: f64 },
+    /// A step in the bed: z += height_m for s ≥ s_m along the centreline, on the face nearest
+    /// to s_m (`flow.bed_steps`).
+    Step {
+        /// Position of the step along the centreline [m].
+        s_m: f64,
+        /// Height of the step [m]; negative for a drop.
+        height_m: f64,
+    },
+    /// Thacker's paraboloid bowl z += −h0 (1 − r²/a²) around (x, y), in world coordinates.
     Paraboloid {
+        /// Centre x [m].
         x_m: f64,
+        /// Centre y [m].
         y_m: f64,
+        /// Radius a [m] where the bowl reaches z = 0.
         a_m: f64,
+        /// Depth h0 [m] of the bowl at its centre.
         h0_m: f64,
     },
 }
@@ -370,9 +451,12 @@ pub struct FlowSection {
     /// 1 (first order, Euler) or 2 (MUSCL + SSP-RK2); 2.
     #[serde(default = "d_order")]
     pub order: u8,
-    /// Slope limiter of the second-order scheme: minmod, van_leer, mc or superbee; van_leer
-    /// (sharper wetting fronts than minmod, smooth profiles kept). superbee is the sharpest,
-    /// for dam breaks and fronts; it steepens smooth profiles.
+    /// Slope limiter of the second-order scheme (docs/verification.md compares them):
+    /// `minmod` is the most diffusive and the one that lets a steady state with a shock
+    /// settle; `van_leer` gives sharper wetting fronts and keeps smooth profiles; `van_albada`
+    /// is like van Leer on smooth profiles with a gentler slope where one difference goes to
+    /// zero; `mc` (monotonised central) is sharper; `superbee` is the sharpest, for dam breaks
+    /// and fronts, and steepens smooth profiles. Default: van_leer.
     #[serde(default)]
     pub limiter: Option<crate::flow::Limiter>,
     /// Courant number (0, 1]; 0.45.
@@ -380,7 +464,8 @@ pub struct FlowSection {
     pub cfl: f64,
     /// How the faces' wave speeds make the step limit: `directions` (per grid direction the
     /// faster of its two faces, so `cfl` is the Courant number of each direction) or `faces`
-    /// (the sum over all four faces, about twice as strict); directions.
+    /// (the sum over all four faces, about twice as strict; the paper scenes). Default:
+    /// directions.
     #[serde(default)]
     pub cfl_rule: Option<crate::flow::CflRule>,
     /// Dry-cell depth threshold [m]; 1e-6.
@@ -391,7 +476,7 @@ pub struct FlowSection {
     pub max_speed_ms: f64,
     /// Flux at faces on a step of the bed: `energy` (the stationary contact that conserves
     /// discharge and energy, `flow::step`) or `hydrostatic` (Audusse et al. 2004, as at every
-    /// other face); energy. Only beds with steps have such faces.
+    /// other face). Only beds with steps have such faces. Default: energy.
     #[serde(default)]
     pub bed_steps: Option<crate::flow::BedSteps>,
     /// Eddy viscosity (eq. 21), on when the section is present.
@@ -404,10 +489,12 @@ impl Default for FlowSection {
     }
 }
 
+/// `[flow.eddy_viscosity]`: eddy viscosity ν_t = α h u* with k = 2.07 u*² (eq. 21); present =
+/// on, absent = no diffusion pass.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EddyViscositySection {
-    /// α in D = α h u* [-]; 0.07.
+    /// α in ν_t = α h u* [-]; 0.07.
     #[serde(default = "d_alpha")]
     pub alpha: f64,
 }
@@ -416,43 +503,54 @@ pub struct EddyViscositySection {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InitialSection {
+    /// How the initial state is given.
     pub kind: InitialKind,
-    /// `depth`: uniform depth [m].
+    /// `depth`: uniform depth [m]. Required for `kind = "depth"`.
     pub depth_m: Option<f64>,
-    /// `level`: uniform water level [m] (dry where the bed is higher).
+    /// `level` / `surface`: uniform water level [m] (dry where the bed is higher). Required
+    /// for `kind = "level"` and `"surface"`.
     pub level_m: Option<f64>,
     /// `depth` / `level`: uniform velocity [m/s]; [0, 0].
     #[serde(default, deserialize_with = "exact_pair")]
     pub velocity_ms: [f64; 2],
-    /// `dam_break`: dam position along the centreline [m] and the levels either side [m].
+    /// `dam_break`: dam position along the centreline [m]. Required for `kind = "dam_break"`.
     pub dam_s_m: Option<f64>,
+    /// `dam_break`: water level upstream of the dam [m]. Required for `kind = "dam_break"`.
     pub level_left_m: Option<f64>,
+    /// `dam_break`: water level downstream of the dam [m]. Required for
+    /// `kind = "dam_break"`.
     pub level_right_m: Option<f64>,
-    /// `thacker_planar`: basin radius a [m] 1, centre depth h0 [m] 0.1, orbit η [m] 0.5,
-    /// domain side L [m] 4 (SWASHES).
+    /// `thacker_planar`: basin radius a [m]; 1 (SWASHES).
     #[serde(default = "d_thacker_a")]
     pub a_m: f64,
+    /// `thacker_planar`: depth h0 at the centre [m]; 0.1 (SWASHES).
     #[serde(default = "d_thacker_h0")]
     pub h0_m: f64,
+    /// `thacker_planar`: radius η of the orbit of the planar surface's centre [m]; 0.5
+    /// (SWASHES).
     #[serde(default = "d_thacker_eta")]
     pub eta_m: f64,
+    /// `thacker_planar`: side L of the square domain [m]; 4 (SWASHES).
     #[serde(default = "d_thacker_l")]
     pub domain_m: f64,
     /// `file`: the per-cell state, relative to the scene: first data line `ni nj`, then
     /// ni × nj lines `h u v` [m, m/s, m/s], i-major (i downstream, j from the left bank);
-    /// `#` comments.
+    /// `#` starts a comment. A wrong size or line, a negative depth or a speed above
+    /// `flow.max_speed_ms` is an error naming the line. Required for `kind = "file"`.
     pub path: Option<String>,
-    /// `surface`: the water level η = level_m + g·(x, y) + κ |(x, y) − centre|² [m], with
-    /// `level_gradient` g = [∂η/∂x, ∂η/∂y] [-] ([0, 0]), `level_curvature_per_m` κ [1/m] (0)
-    /// around `centre_m` [m] ([0, 0]); dry where the bed is higher, velocity `velocity_ms`.
+    /// `surface`: the water level is η = `level_m` + g·(x, y) + κ |(x, y) − `centre_m`|²,
+    /// dry where the bed is higher, velocity `velocity_ms`; this is the gradient
+    /// g = [∂η/∂x, ∂η/∂y] [-]; [0, 0].
     #[serde(default, deserialize_with = "exact_pair")]
     pub level_gradient: [f64; 2],
+    /// `surface`: curvature κ of the water level [1/m]; 0.
     #[serde(default)]
     pub level_curvature_per_m: f64,
+    /// `surface`: centre of the curvature, world (x, y) [m]; [0, 0].
     #[serde(default, deserialize_with = "exact_pair")]
     pub centre_m: [f64; 2],
-    /// Spin-up before t = 0 ("the flow field is calculated as the initial condition"): at most
-    /// this long [s]; 0 = none.
+    /// Spin-up of the flow alone before t = 0 ("the flow field is calculated as the initial
+    /// condition"): at most this long [s]; 0 = none.
     #[serde(default)]
     pub spinup_s: f64,
     /// Spin-up ends when max |∂h/∂t| < this [m/s] and |Q_out − Q_in| < 0.1 % of Q_in; 1e-5.
@@ -463,10 +561,17 @@ pub struct InitialSection {
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum InitialKind {
+    /// A uniform depth `depth_m`, velocity `velocity_ms`.
     Depth,
+    /// A flat water level `level_m`, velocity `velocity_ms`.
     Level,
+    /// Uniform flow at the Manning normal depth of the inflow discharge on `bed.slope` (needs
+    /// an upstream discharge, a slope and `flow.manning_n` > 0).
     NormalDepth,
+    /// Two levels either side of a dam at `dam_s_m` (Stoker, Ritter).
     DamBreak,
+    /// Thacker's planar solution in a paraboloid bowl (SWASHES): `a_m`, `h0_m`, `eta_m`,
+    /// `domain_m`.
     ThackerPlanar,
     /// The exact steady state of the scene's MacDonald bed feature (h(s) and q along the
     /// channel), which the spin-up then takes to the discrete steady state.
@@ -478,17 +583,25 @@ pub enum InitialKind {
     Surface,
 }
 
+/// `[boundaries]`: the inflow (upstream, i = 0) and outflow (downstream) sections; the banks
+/// are slip walls. A boundary takes as many conditions as characteristics enter there, and a
+/// scene that gives too many or too few is refused (docs/verification.md).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoundariesSection {
+    /// The upstream end.
     pub upstream: UpstreamSection,
+    /// The downstream end.
     pub downstream: DownstreamSection,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum UpstreamKind {
+    /// A closed end (slip wall).
     Wall,
+    /// A discharge (constant or a hydrograph), spread across the section by conveyance
+    /// ∝ h^(5/3)/n.
     Discharge,
 }
 
@@ -496,27 +609,37 @@ pub enum UpstreamKind {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct UpstreamSection {
+    /// What the upstream end is.
     pub kind: UpstreamKind,
-    /// Constant discharge [m³/s].
+    /// Constant discharge [m³/s]. Required for `kind = "discharge"` unless `hydrograph` is
+    /// given (not both).
     pub discharge_m3s: Option<f64>,
-    /// Hydrograph: [[time_s, discharge_m3s], ...], linear in between.
+    /// Hydrograph: [[time_s, discharge_m3s], ...], linear in between. Required for
+    /// `kind = "discharge"` unless `discharge_m3s` is given.
     #[serde(default, deserialize_with = "exact_pairs")]
     pub hydrograph: Option<Vec<[f64; 2]>>,
-    /// Supercritical inflow: the depth at the inflow face [m] (the second condition with the
-    /// discharge). Only for an inflow that is supercritical; default for one that is wet at
-    /// t = 0: the normal depth (bed.slope and flow.manning_n > 0), else an error; a dry inlet
-    /// takes the discharge alone (docs/verification.md).
+    /// Supercritical inflow: the depth at the inflow face [m], the second condition with the
+    /// discharge (docs/verification.md); refused at a subcritical inflow. Default: for a
+    /// supercritical inflow that is wet at t = 0 the normal depth (with `bed.slope` and
+    /// `flow.manning_n` > 0, else an error); a dry inlet takes the discharge alone.
     pub depth_m: Option<f64>,
-    /// Or the water level at the inflow face [m].
+    /// Supercritical inflow: the water level at the inflow face [m], instead of `depth_m`.
+    /// Default: see `depth_m`.
     pub level_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum DownstreamKind {
+    /// A closed end (slip wall).
     Wall,
+    /// Transmissive (zero gradient): for supercritical outflow, and dam breaks whose waves
+    /// must leave; it does not control the level of a subcritical outflow.
     Free,
+    /// A fixed water level `level_m` (subcritical outflow).
     Stage,
+    /// The Manning normal depth on the energy slope `slope`; at a supercritical outflow it is
+    /// accepted and not imposed.
     NormalDepth,
     /// Critical depth of the outgoing flow (a free overfall, a weir crest).
     Critical,
@@ -526,26 +649,29 @@ pub enum DownstreamKind {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DownstreamSection {
+    /// What the downstream end is.
     pub kind: DownstreamKind,
-    /// `stage`: water level [m].
+    /// `stage`: water level [m]. Required for `kind = "stage"`.
     pub level_m: Option<f64>,
-    /// `normal_depth`: energy slope [-]; default the bed slope.
+    /// `normal_depth`: energy slope [-] (needed with a surveyed bed, whose `bed.slope` is 0).
+    /// Default: `bed.slope`.
     pub slope: Option<f64>,
 }
 
-/// `[time]`.
+/// `[time]`: the run from t = 0 (after the spin-up) to `end_s`, in flow steps.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSection {
-    /// Simulated duration [s].
+    /// Simulated duration [s] after the spin-up.
     pub end_s: f64,
-    /// Upper bound on the flow step [s]; none.
+    /// Upper bound on the flow step [s]. Default: none, the CFL step alone.
     pub max_dt_s: Option<f64>,
-    /// Fixed flow step [s] instead of the adaptive CFL step; must not exceed the CFL limit.
+    /// Fixed flow step [s] instead of the adaptive CFL step; a step above the CFL limit is an
+    /// error that gives the limit. Default: none, the adaptive step.
     pub fixed_dt_s: Option<f64>,
 }
 
-/// `[output]`.
+/// `[output]`: the HDF5 file of a run (docs/output.md).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSection {
@@ -580,7 +706,9 @@ impl Default for OutputSection {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PierSection {
+    /// Centre along the centreline [m].
     pub s_m: f64,
+    /// Centre across the channel [m] (+ = left bank).
     pub n_m: f64,
     /// Width across the flow [m]; 1 (the paper).
     #[serde(default = "d_one")]
@@ -594,7 +722,8 @@ pub struct PierSection {
     pub drag_coefficient: f64,
     /// How the flow sees the pier: "drag" (eq. 19–20, a drag term in the cells it covers; the
     /// paper's, for grids coarser than the pier) or "resolved" (its cells solid, slip walls on
-    /// its faces; needs a grid on which it spans at least two cells each way); "drag".
+    /// its faces; needs a grid on which it spans at least two cells each way, e.g. with
+    /// `grid.cluster_along` / `cluster_across`); "drag". docs/piers.md compares them.
     #[serde(default)]
     pub model: PierModel,
     /// Plan shape: "rectangular" or "round_nosed" (semicircular nose and tail of diameter
@@ -642,13 +771,19 @@ impl PierShape {
     }
 }
 
-/// `[[trees]]`: a vegetated zone between s_from..s_to and n_from..n_to [m].
+/// `[[trees]]`: a zone of riparian trees between s_from..s_to and n_from..n_to [m]: drag
+/// ½ C_Dv λ h u|u| on the flow (eqs. 19–20), and, with `driftwood.trees_are_obstacles`,
+/// fixed circles for the logs.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TreeSection {
+    /// Upstream end of the zone along the centreline [m].
     pub s_from_m: f64,
+    /// Downstream end of the zone along the centreline [m].
     pub s_to_m: f64,
+    /// One side of the zone across the channel [m] (+ = left bank).
     pub n_from_m: f64,
+    /// The other side of the zone across the channel [m].
     pub n_to_m: f64,
     /// Stem diameter [m].
     pub stem_diameter_m: f64,
@@ -736,7 +871,9 @@ pub struct DriftwoodSection {
     /// Largest number of tree circles placed for the DEM; 20000.
     #[serde(default = "d_tree_dem_cap")]
     pub max_tree_obstacles: usize,
+    /// The kinds of log.
     pub classes: Vec<LogClassSection>,
+    /// Where and when logs of each class come in.
     #[serde(default)]
     pub supply: Vec<SupplySection>,
 }
@@ -744,16 +881,18 @@ fn d_true() -> bool {
     true
 }
 
-/// `[[driftwood.classes]]`: one kind of log (paper: 10 m × 0.2 m, σ/ρ = 0.7).
+/// `[[driftwood.classes]]`: one kind of log, a rigid chain of spherical elements of one
+/// diameter (paper: 10 m × 0.2 m, σ/ρ = 0.7), with branches and a root wad if given.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LogClassSection {
+    /// Name that `[[driftwood.supply]]` refers to.
     pub name: String,
     /// Stem length L [m].
     pub length_m: f64,
     /// Element (stem) diameter d [m].
     pub diameter_m: f64,
-    /// Element spacing [m]; d.
+    /// Distance between the centres of neighbouring elements [m]. Default: `diameter_m`.
     pub spacing_m: Option<f64>,
     /// σ/ρ [-]; 0.7 (the paper).
     #[serde(default = "d_density_ratio")]
@@ -764,16 +903,19 @@ pub struct LogClassSection {
     /// Added-mass coefficient C_M [-]; 0.5 (a sphere).
     #[serde(default = "d_cm_log")]
     pub added_mass_coefficient: f64,
-    /// A₂ [-]; π/4.
+    /// A₂ [-]: an element's projected area is A₂ d² (eq. 1). Default: π/4 (a sphere).
     pub a2: Option<f64>,
-    /// A₃ [-]; π/6.
+    /// A₃ [-]: an element's volume is A₃ d³ (eq. 2). Default: π/6 (a sphere).
     pub a3: Option<f64>,
+    /// Branches: extra chains of elements leaving the stem.
     #[serde(default)]
     pub branches: Vec<BranchSection>,
+    /// A root wad at the base of the stem.
     pub root_wad: Option<RootWadSection>,
 }
 
-/// `[[driftwood.classes.branches]]`.
+/// `[[driftwood.classes.branches]]`: a straight branch, a chain of elements of the stem's
+/// diameter and spacing.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BranchSection {
@@ -785,13 +927,14 @@ pub struct BranchSection {
     pub length_m: f64,
 }
 
-/// `[driftwood.classes.root_wad]`.
+/// `[driftwood.classes.root_wad]`: elements around the base of the stem.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RootWadSection {
     /// Radius of the outer ring [m].
     pub radius_m: f64,
-    /// "ring" or "disc"; "disc".
+    /// "disc" (concentric rings of elements out to the radius, a filled disc in plan) or
+    /// "ring" (one ring at the radius). Default: "disc".
     #[serde(default)]
     pub shape: Option<String>,
 }
@@ -802,27 +945,38 @@ pub struct RootWadSection {
 pub struct SupplySection {
     /// Name of a class in `[[driftwood.classes]]`.
     pub class: String,
-    /// Logs supplied at once at t = 0 (the paper: 100 at the upstream boundary).
+    /// Logs supplied at once at t = 0, after the spin-up (the paper: 100 at the upstream
+    /// boundary), placed without overlap. Required unless `rate_per_s` is given (not both).
     pub count: Option<usize>,
-    /// Or: logs per second from `from_s` to `until_s`.
+    /// Or: logs per second from `from_s` to `until_s`, each placed where it does not overlap.
+    /// Required unless `count` is given.
     pub rate_per_s: Option<f64>,
+    /// `rate_per_s`: start of the supply [s]; 0.
     #[serde(default)]
     pub from_s: f64,
+    /// `rate_per_s`: end of the supply [s]. Required with `rate_per_s`.
     pub until_s: Option<f64>,
-    /// Region of the log centres in channel coordinates [m]: s along the centreline, n across
-    /// (+ = left bank).
+    /// Region of the log centres: upstream end along the centreline [m].
     pub s_from_m: f64,
+    /// Region of the log centres: downstream end along the centreline [m].
     pub s_to_m: f64,
+    /// Region of the log centres: one side across the channel [m] (+ = left bank).
     pub n_from_m: f64,
+    /// Region of the log centres: the other side across the channel [m].
     pub n_to_m: f64,
     /// "random", "along_flow", or an angle in degrees from x given as a number; "random".
     #[serde(default = "d_orientation")]
     pub orientation: String,
-    /// This supply's seed; default driftwood.seed + its index.
+    /// This supply's seed. Default: `driftwood.seed` + the supply's index.
     pub seed: Option<u64>,
 }
 
-/// `[dem]`: contact law and time step.
+/// `[dem]`: the contact law (eqs. 3–5), the time step of the DEM, the savings that skip work
+/// that does not change the answer (docs/performance.md) and the forces on logs beyond
+/// eqs. 1–2 (docs/logs.md). `local_steps = false`, `sleep = false` and `resample_cells = 0`
+/// give the uniform sub-step reference; the paper scenes set `surface_slope_force = false`,
+/// `fluid_acceleration_force = false`, `drag = "isotropic"` and
+/// `floating_velocity = "depth_averaged"`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DemSection {
@@ -841,8 +995,8 @@ pub struct DemSection {
     /// Bed friction μ_b of grounded logs [-]; 0.5.
     #[serde(default = "d_bed_friction")]
     pub bed_friction: f64,
-    /// DEM sub-step [s]; automatic (dt_fraction × contact duration) when absent. A value above
-    /// the stability limit is an error that gives the limit.
+    /// DEM sub-step [s]; a value above the stability limit is an error that gives the limit.
+    /// Default: automatic, `dt_fraction` × the contact duration of the lightest pair.
     pub dt_s: Option<f64>,
     /// Fraction of the contact duration used as the automatic sub-step; 0.05 (1/20).
     #[serde(default = "d_dt_fraction")]
