@@ -1,4 +1,4 @@
-"""README "Ensembles": the probability that a single log is trapped at a pair of piers,
+"""docs/ensembles.md: the probability that a single log is trapped at a pair of piers,
 against log length over pier gap L/B, from many seeds a point.
 
     .venv/bin/python scripts/ensemble_pier_gap.py [--seeds 50] [--out docs/figures]

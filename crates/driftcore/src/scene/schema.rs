@@ -355,7 +355,9 @@ pub struct RasterSection {
     pub crs: String,
 }
 
-/// `[bed.point_bar]`: a bar on the inner bank of each bend.
+/// `[bed.point_bar]`: a bar on the inner bank of each bend, its height proportional to the
+/// local curvature of the centreline and falling linearly from the inner bank to zero at
+/// `extent` × the width.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PointBarSection {
@@ -468,7 +470,8 @@ pub struct FlowSection {
     /// directions.
     #[serde(default)]
     pub cfl_rule: Option<crate::flow::CflRule>,
-    /// Dry-cell depth threshold [m]; 1e-6.
+    /// Dry-cell depth threshold [m]: below it a cell is dry and its momentum is zeroed; 1e-6
+    /// (docs/validation.md on choosing it).
     #[serde(default = "d_dry")]
     pub dry_depth_m: f64,
     /// A velocity above this stops the run as a blow-up [m/s]; 1000.
