@@ -1,4 +1,4 @@
-# driftwood — the two commands of the README, and what they need.
+# driftwood — the two commands of the README (make run, make test), and what they need.
 #
 # The bundled HDF5 (hdf5-metno, feature "static") is built from source with cmake >= 3.26,
 # which a fresh machine lacks: it comes from PyPI into the project-local virtualenv .venv,
@@ -50,7 +50,7 @@ python: $(STAMP)
 bench: $(STAMP)
 	cargo bench
 
-# Shimizu & Osada (2008) §3 reproduced (README "Reproducing Shimizu & Osada (2008)"): the four
+# Shimizu & Osada (2008) §3 reproduced (docs/paper.md): the four
 # paper scenes, their figures in docs/figures/, and branches against no branches over seeds.
 # PAPER_SET adds --set overrides to every run (e.g. PAPER_SET="--set time.end_s=120").
 PAPER_OUT ?= paper_runs

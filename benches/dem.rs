@@ -2,7 +2,7 @@
 //! (contacts, rigid-body update with implicit drag, element rebuild and fluid sample, and the
 //! cell and neighbour lists when they are rebuilt), i.e. elements × sub-steps / time;
 //! criterion reports it as elements/s. Each case also prints a one-line summary on stderr for
-//! the README: the rate per wall second, the rate per CPU second of the process (user +
+//! docs/performance.md: the rate per wall second, the rate per CPU second of the process (user +
 //! system, all threads: the honest number on a shared machine, and the one that shows
 //! spinning workers, with the system share), contacts per second (element–element pairs +
 //! element–pier/wall contacts in contact, × sub-steps) and how often the neighbour list was

@@ -1,7 +1,7 @@
 //! Flow-solver throughput in cell updates per second: one cell advanced by one whole time step
 //! (both RK stages at second order, the CFL step, friction and eddy viscosity included), i.e.
 //! cells × steps / wall time. criterion reports it as elements/s; each case also prints a
-//! one-line summary on stderr for the README.
+//! one-line summary on stderr for docs/performance.md.
 //!
 //! Cases: the meander channel of `scenes/meander_channel.toml` (Manning friction, eddy
 //! viscosity) at 200 × 50 and 2000 × 100 cells, first and second order, on 1 and 2 threads,

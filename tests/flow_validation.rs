@@ -1,7 +1,7 @@
 //! Validation of the shallow-water solver against analytic solutions (issue: foundation §4).
 //! Each test asserts an error bound and, where the solution is smooth, an observed order of
 //! convergence from at least three resolutions. The numbers are printed (`--nocapture`) and
-//! reported in the README.
+//! reported in docs/validation.md.
 //!
 //! The runs and their measurements are the case set-ups of `driftcore::verify::flow` (the
 //! cases of `driftwood verify`); this file holds the bounds.
@@ -296,7 +296,7 @@ fn macdonald_near_critical_ends_converge() {
     // The SWASHES depth itself: both ends at Froude 0.987, a stage outlet. Known to fail with
     // DRIFTWOOD_LONG=1: at 200 cells the spin-up does not settle within 8000 s (an unsteady
     // ±1-2 mm sawtooth over the last 100 m before the stage outlet) and the order falls to 0.56
-    // (docs/verification.md).
+    // (docs/validation.md).
     let e = steady_errors(
         "MacDonald Froude 0.987 at both ends",
         &levels(&[50, 100], &[50, 100, 200, 400]),

@@ -10,7 +10,7 @@
 //! # Memory rule
 //!
 //! A scene needs about `cells × 400 B` for the flow (measured: a 10⁶-cell grid peaks at
-//! 366 MB RSS, README), twice that with driftwood and the backwater reference run, plus
+//! 366 MB RSS, docs/performance.md), twice that with driftwood and the backwater reference run, plus
 //! `nodes × 64 B` of grid, `log elements × 1 kB` (state, neighbour lists, contact history,
 //! with a margin), `logs × 512 B` and `tree circles × 64 B`. It is refused when that exceeds
 //! the budget: 80 % of `MemAvailable` in `/proc/meminfo` when it can be read, else a fixed

@@ -453,7 +453,7 @@ pub struct FlowSection {
     /// 1 (first order, Euler) or 2 (MUSCL + SSP-RK2); 2.
     #[serde(default = "d_order")]
     pub order: u8,
-    /// Slope limiter of the second-order scheme (docs/verification.md compares them):
+    /// Slope limiter of the second-order scheme (docs/validation.md compares them):
     /// `minmod` is the most diffusive and the one that lets a steady state with a shock
     /// settle; `van_leer` gives sharper wetting fronts and keeps smooth profiles; `van_albada`
     /// is like van Leer on smooth profiles with a gentler slope where one difference goes to
@@ -588,7 +588,7 @@ pub enum InitialKind {
 
 /// `[boundaries]`: the inflow (upstream, i = 0) and outflow (downstream) sections; the banks
 /// are slip walls. A boundary takes as many conditions as characteristics enter there, and a
-/// scene that gives too many or too few is refused (docs/verification.md).
+/// scene that gives too many or too few is refused (docs/validation.md).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoundariesSection {
@@ -622,7 +622,7 @@ pub struct UpstreamSection {
     #[serde(default, deserialize_with = "exact_pairs")]
     pub hydrograph: Option<Vec<[f64; 2]>>,
     /// Supercritical inflow: the depth at the inflow face [m], the second condition with the
-    /// discharge (docs/verification.md); refused at a subcritical inflow. Default: for a
+    /// discharge (docs/validation.md); refused at a subcritical inflow. Default: for a
     /// supercritical inflow that is wet at t = 0 the normal depth (with `bed.slope` and
     /// `flow.manning_n` > 0, else an error); a dry inlet takes the discharge alone.
     pub depth_m: Option<f64>,
