@@ -238,18 +238,28 @@ impl<'a> Reader<'a> {
         }
     }
 
-    /// Fields up to the closing `}` of a struct (or struct variant) body.
-    fn fields(&mut self) -> Vec<Field> {
+    /// The members of a body up to its closing `}`, each read by `each` from its doc
+    /// comment, attributes and first line.
+    fn members<T>(
+        &mut self,
+        what: &str,
+        mut each: impl FnMut(&mut Self, Vec<String>, Vec<String>, &'a str) -> T,
+    ) -> Vec<T> {
         let mut out = vec![];
         loop {
             let (doc, attrs, line) = self
                 .preamble()
-                .unwrap_or_else(|| panic!("{}: unterminated struct", self.here()));
+                .unwrap_or_else(|| panic!("{}: unterminated {what}", self.here()));
             if line.starts_with('}') {
                 return out;
             }
-            out.push(self.field(doc, &attrs, line));
+            out.push(each(self, doc, attrs, line));
         }
+    }
+
+    /// Fields up to the closing `}` of a struct (or struct variant) body.
+    fn fields(&mut self) -> Vec<Field> {
+        self.members("struct", |r, doc, attrs, line| r.field(doc, &attrs, line))
     }
 
     fn field(&self, doc: Vec<String>, attrs: &[String], line: &str) -> Field {
@@ -268,16 +278,9 @@ impl<'a> Reader<'a> {
     }
 
     fn variants(&mut self, snake: bool) -> Vec<Variant> {
-        let mut out = vec![];
-        loop {
-            let (doc, attrs, line) = self
-                .preamble()
-                .unwrap_or_else(|| panic!("{}: unterminated enum", self.here()));
-            if line.starts_with('}') {
-                return out;
-            }
+        self.members("enum", |r, doc, attrs, line| {
             let is_default = attrs.iter().any(|a| a == "#[default]");
-            parse_serde_attrs(&attrs, &self.here());
+            parse_serde_attrs(&attrs, &r.here());
             let ident: String = line
                 .chars()
                 .take_while(|c| c.is_alphanumeric() || *c == '_')
@@ -289,25 +292,22 @@ impl<'a> Reader<'a> {
                 split_top(&inner[1..inner.len() - 1], ',')
                     .into_iter()
                     .filter(|f| !f.trim().is_empty())
-                    .map(|f| self.field(vec![], &[], f.trim()))
+                    .map(|f| r.field(vec![], &[], f.trim()))
                     .collect()
             } else if rest.starts_with('{') {
-                self.fields()
+                r.fields()
             } else if rest == "," || rest.is_empty() {
                 vec![]
             } else {
-                panic!(
-                    "{}: a variant the generator cannot read: {line}",
-                    self.here()
-                );
+                panic!("{}: a variant the generator cannot read: {line}", r.here());
             };
-            out.push(Variant {
+            Variant {
                 name: if snake { snake_case(&ident) } else { ident },
                 doc,
                 fields,
                 is_default,
-            });
-        }
+            }
+        })
     }
 
     /// Reads every struct, enum and default function of the text.
@@ -374,24 +374,29 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// The enum `name` as defined somewhere in `crates/driftcore/src` (for enums of the schema
-/// that live with the code that uses them, e.g. `crate::flow::Limiter`).
-fn find_enum(name: &str) -> Option<(String, String)> {
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+/// The files under `dir` whose names end in `.ext`, sorted.
+fn files_under(dir: &Path, ext: &str) -> Vec<PathBuf> {
+    fn walk(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
         for e in std::fs::read_dir(dir).unwrap().flatten() {
             let p = e.path();
             if p.is_dir() {
-                walk(&p, out);
-            } else if p.extension().is_some_and(|x| x == "rs") {
+                walk(&p, ext, out);
+            } else if p.extension().is_some_and(|x| x == ext) {
                 out.push(p);
             }
         }
     }
     let mut files = vec![];
-    walk(&root().join("crates/driftcore/src"), &mut files);
+    walk(dir, ext, &mut files);
     files.sort();
+    files
+}
+
+/// The enum `name` as defined somewhere in `crates/driftcore/src` (for enums of the schema
+/// that live with the code that uses them, e.g. `crate::flow::Limiter`).
+fn find_enum(name: &str) -> Option<(String, String)> {
     let decl = format!("pub enum {name} {{");
-    for f in files {
+    for f in files_under(&root().join("crates/driftcore/src"), "rs") {
         let text = std::fs::read_to_string(&f).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         let Some(at) = lines.iter().position(|l| l.trim() == decl) else {
@@ -1401,19 +1406,7 @@ fn every_key_of_the_shipped_scenes_parses_and_is_in_the_reference() {
             })
         })
         .collect();
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
-        for e in std::fs::read_dir(dir).unwrap().flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                walk(&p, out);
-            } else if p.extension().is_some_and(|x| x == "toml") {
-                out.push(p);
-            }
-        }
-    }
-    let mut files = vec![];
-    walk(&root().join("scenes"), &mut files);
-    files.sort();
+    let files = files_under(&root().join("scenes"), "toml");
     assert!(files.len() > 20, "{files:?}");
     let mut missing = vec![];
     for f in &files {
