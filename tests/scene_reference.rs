@@ -169,6 +169,18 @@ fn brace_balance(line: &str) -> i32 {
     n
 }
 
+/// A declaration without its `pub`, `pub(crate)`, `pub(super)` or `pub(in path)`.
+fn without_visibility(decl: &str) -> &str {
+    match decl.strip_prefix("pub") {
+        Some(rest) if rest.starts_with(' ') => rest.trim_start(),
+        Some(rest) if rest.starts_with('(') => match rest.find(')') {
+            Some(end) => rest[end + 1..].trim_start(),
+            None => decl,
+        },
+        _ => decl,
+    }
+}
+
 fn snake_case(camel: &str) -> String {
     let mut out = String::new();
     for (i, c) in camel.chars().enumerate() {
@@ -264,7 +276,7 @@ impl<'a> Reader<'a> {
 
     fn field(&self, doc: Vec<String>, attrs: &[String], line: &str) -> Field {
         let decl = line.trim_end_matches(',');
-        let decl = decl.strip_prefix("pub ").unwrap_or(decl);
+        let decl = without_visibility(decl);
         let (name, ty) = decl
             .split_once(':')
             .unwrap_or_else(|| panic!("{}: not a field: {line}", self.here()));
@@ -313,7 +325,7 @@ impl<'a> Reader<'a> {
     /// Reads every struct, enum and default function of the text.
     fn read(&mut self, schema: &mut Schema) {
         while let Some((doc, attrs, line)) = self.preamble() {
-            let decl = line.strip_prefix("pub ").unwrap_or(line);
+            let decl = without_visibility(line);
             let name_of = |rest: &str| -> String {
                 rest.chars()
                     .take_while(|c| c.is_alphanumeric() || *c == '_')
@@ -395,11 +407,14 @@ fn files_under(dir: &Path, ext: &str) -> Vec<PathBuf> {
 /// The enum `name` as defined somewhere in `crates/driftcore/src` (for enums of the schema
 /// that live with the code that uses them, e.g. `crate::flow::Limiter`).
 fn find_enum(name: &str) -> Option<(String, String)> {
-    let decl = format!("pub enum {name} {{");
+    let decl = format!("enum {name} {{");
     for f in files_under(&root().join("crates/driftcore/src"), "rs") {
         let text = std::fs::read_to_string(&f).unwrap();
         let lines: Vec<&str> = text.lines().collect();
-        let Some(at) = lines.iter().position(|l| l.trim() == decl) else {
+        let Some(at) = lines
+            .iter()
+            .position(|l| without_visibility(l.trim()) == decl)
+        else {
             continue;
         };
         // the doc comments and attributes above it, and the block
@@ -433,6 +448,11 @@ fn read_schema() -> Schema {
         ..Schema::default()
     };
     Reader::new(&text, "crates/driftcore/src/scene/schema.rs").read(&mut schema);
+    assert!(
+        schema.structs.contains_key("SceneFile"),
+        "crates/driftcore/src/scene/schema.rs: no struct SceneFile read; the generator in \
+         tests/scene_reference.rs does not understand the file"
+    );
     // Enums named by path: read from where they are defined.
     loop {
         let missing: BTreeSet<String> = schema
@@ -1446,6 +1466,9 @@ fn the_generator_reads_numbers_and_defaults() {
     assert!(!states("50", 50.0, 60.0));
     assert_eq!(sig(1.0 / 2.6, 4), "0.3846");
     assert_eq!(snake_case("SubSuperSubJump"), "sub_super_sub_jump");
+    assert_eq!(without_visibility("pub(crate) enum X {"), "enum X {");
+    assert_eq!(without_visibility("pub width_m: f64,"), "width_m: f64,");
+    assert_eq!(without_visibility("public: f64,"), "public: f64,");
     assert_eq!(
         take_sentence("Upper bound [s]. Default: none. More.", "Default: "),
         (
