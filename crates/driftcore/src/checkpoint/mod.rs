@@ -322,6 +322,8 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
                 prev_velocity,
                 prev_time_s,
                 adv: _,
+                weights: _,
+                weights_wet: _,
             },
         slot_of_log,
         slot_class: _,

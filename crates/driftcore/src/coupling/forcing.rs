@@ -57,7 +57,16 @@ pub struct WaterForcing {
     pub(crate) prev_time_s: f64,
     /// Scratch: (u·∇)u per cell.
     pub(crate) adv: Vec<[f64; 2]>,
+    /// The least-squares gradient weights of each cell ([`lsq_weights`]), a function of the
+    /// grid and of which cells are wet: kept from one flow step to the next and made again
+    /// only around cells whose wetness changed (`weights_wet`: the wetness they were made
+    /// for; empty: none made yet).
+    pub(crate) weights: Vec<Weights>,
+    pub(crate) weights_wet: Vec<bool>,
 }
+
+/// [`lsq_weights`] of a cell: (neighbour, wx, wy) and how many of them count.
+pub(crate) type Weights = ([(usize, f64, f64); 4], usize);
 
 impl WaterForcing {
     pub fn new(forces: LogForces, manning_n: f64, gravity: f64) -> Self {
@@ -69,6 +78,8 @@ impl WaterForcing {
             prev_velocity: Vec::new(),
             prev_time_s: f64::NAN,
             adv: Vec::new(),
+            weights: Vec::new(),
+            weights_wet: Vec::new(),
         }
     }
 
@@ -84,6 +95,7 @@ impl WaterForcing {
         let dt_prev = time_s - self.prev_time_s;
         let has_prev = self.prev_velocity.len() == n && dt_prev > 0.0;
         let wet = |k: usize| table[k][2] != 0.0;
+        self.update_weights(grid, table);
         // per cell: ∇η, (u·∇)u
         let mut adv = std::mem::take(&mut self.adv);
         adv.clear();
@@ -92,22 +104,21 @@ impl WaterForcing {
             if !wet(c) {
                 continue;
             }
-            let (w, nw) = lsq_weights(grid, c, wet);
-            let w = &w[..nw];
+            let (w, nw) = &self.weights[c];
+            let w = &w[..*nw];
             let level = |k: usize| table[k][3] + grid.z_bed[k];
-            let grad = |f: &dyn Fn(usize) -> f64| {
-                let f0 = f(c);
-                w.iter().fold([0.0, 0.0], |g, &(k, wx, wy)| {
-                    let d = f(k) - f0;
-                    [g[0] + wx * d, g[1] + wy * d]
-                })
-            };
-            let (u, v) = (table[c][0], table[c][1]);
-            let gu = grad(&|k| table[k][0]);
-            let gv = grad(&|k| table[k][1]);
+            // ∇u, ∇v, ∇η in one pass over the neighbours (each sum in neighbour order)
+            let (u, v, eta) = (table[c][0], table[c][1], level(c));
+            let (mut gu, mut gv, mut ge) = ([0.0f64; 2], [0.0f64; 2], [0.0f64; 2]);
+            for &(k, wx, wy) in w {
+                let (du, dv, de) = (table[k][0] - u, table[k][1] - v, level(k) - eta);
+                gu = [gu[0] + wx * du, gu[1] + wy * du];
+                gv = [gv[0] + wx * dv, gv[1] + wy * dv];
+                ge = [ge[0] + wx * de, ge[1] + wy * de];
+            }
             adv[c] = [u * gu[0] + v * gu[1], u * gv[0] + v * gv[1]];
             let f = &mut self.cells[c];
-            f.grad_level = grad(&level);
+            f.grad_level = ge;
             f.accel = adv[c];
             if has_prev {
                 let p = self.prev_velocity[c];
@@ -123,6 +134,40 @@ impl WaterForcing {
         self.prev_velocity
             .extend(table.iter().map(|t| [t[0], t[1]]));
         self.prev_time_s = time_s;
+    }
+
+    /// Makes the gradient weights of every cell whose stencil (itself and its face
+    /// neighbours) changed wetness since they were made: all of them the first time, none in
+    /// a flow step where no cell wetted or dried.
+    fn update_weights(&mut self, grid: &Grid, table: &[CellFlow]) {
+        let n = table.len();
+        let nj = grid.nj;
+        let wet = |k: usize| table[k][2] != 0.0;
+        if self.weights_wet.len() != n {
+            self.weights = (0..n).map(|c| lsq_weights(grid, c, wet)).collect();
+            self.weights_wet = (0..n).map(wet).collect();
+            return;
+        }
+        for c in 0..n {
+            if wet(c) == self.weights_wet[c] {
+                continue;
+            }
+            // c changed: its own weights and those of its face neighbours
+            let (i, j) = (c / nj, c % nj);
+            let stencil = [
+                Some(c),
+                (i > 0).then(|| c - nj),
+                (i + 1 < grid.ni).then(|| c + nj),
+                (j > 0).then(|| c - 1),
+                (j + 1 < nj).then(|| c + 1),
+            ];
+            for k in stencil.into_iter().flatten() {
+                self.weights[k] = lsq_weights(grid, k, wet);
+            }
+        }
+        for (c, w) in self.weights_wet.iter_mut().enumerate() {
+            *w = wet(c);
+        }
     }
 
     /// The surface offsets of the helical flow (module docs), given (u·∇)u per cell.
@@ -172,11 +217,7 @@ impl WaterForcing {
 /// Least-squares gradient weights of wet cell `c` over its wet face neighbours: `∇φ ≈ Σ
 /// (wx, wy)_k (φ_k − φ_c)` over the first `n` entries; none when they do not span the
 /// plane.
-fn lsq_weights(
-    grid: &Grid,
-    c: usize,
-    wet: impl Fn(usize) -> bool,
-) -> ([(usize, f64, f64); 4], usize) {
+fn lsq_weights(grid: &Grid, c: usize, wet: impl Fn(usize) -> bool) -> Weights {
     let (ni, nj) = (grid.ni, grid.nj);
     let (i, j) = (c / nj, c % nj);
     let m = &grid.metrics;
@@ -275,6 +316,51 @@ mod tests {
         for cf in &f.cells {
             assert!(cf.grad_level[0].abs() < 1e-14 && cf.grad_level[1].abs() < 1e-14);
             assert_eq!((cf.accel, cf.surface_offset), ([0.0; 2], [0.0; 2]));
+        }
+    }
+
+    /// The weights kept from one flow step to the next give bitwise the forcing of weights
+    /// made afresh, as cells dry and wet again (a patch drying, then a shoreline moving).
+    #[test]
+    fn kept_gradient_weights_follow_cells_that_dry_and_wet() {
+        let g = straight(30, 6);
+        let n = g.n_cells();
+        let (x, y) = (&g.metrics.xc, &g.metrics.yc);
+        let table = |t: f64, dry: &dyn Fn(usize) -> bool| -> Vec<CellFlow> {
+            (0..n)
+                .map(|c| {
+                    let (u, v) = (1.0 + 0.01 * x[c] * y[c] + t, 0.2 - 0.03 * x[c]);
+                    let wet = if dry(c) { 0.0 } else { 1.0 };
+                    [u, v, wet, 1.0 + 0.001 * x[c] * x[c] - 0.01 * t]
+                })
+                .collect()
+        };
+        let patches: [&dyn Fn(usize) -> bool; 4] = [
+            &|_| false,
+            &|c| (40..46).contains(&c) || c == 100,
+            &|c| (41..47).contains(&c) || c % 6 == 0,
+            &|_| false,
+        ];
+        let mut kept = WaterForcing::new(LogForces::PHYSICAL, 0.03, 9.81);
+        for (k, dry) in patches.iter().enumerate() {
+            let t = k as f64;
+            let tab = table(t, dry);
+            kept.refresh(&g, &tab, t);
+            // the same earlier state (for ∂u/∂t), the weights made anew for this one
+            let mut fresh = WaterForcing::new(LogForces::PHYSICAL, 0.03, 9.81);
+            if k > 0 {
+                fresh.refresh(&g, &table(t - 1.0, patches[k - 1]), t - 1.0);
+                fresh.weights_wet.clear();
+            }
+            fresh.refresh(&g, &tab, t);
+            for c in 0..n {
+                let (a, b) = (kept.cells[c], fresh.cells[c]);
+                assert_eq!(
+                    (a.grad_level, a.accel, a.surface_offset),
+                    (b.grad_level, b.accel, b.surface_offset),
+                    "flow step {k}, cell {c}"
+                );
+            }
         }
     }
 }
