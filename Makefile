@@ -11,7 +11,7 @@ PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 
-.PHONY: run test build bench python paper clean-venv
+.PHONY: run test build bench python paper paper-factors clean-venv
 
 $(STAMP): Makefile
 	python3 -m venv $(VENV)
@@ -75,6 +75,13 @@ paper: $(STAMP)
 	$(DRIFTWOOD) plot accumulation $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" -o docs/figures/fig7_accumulation.png
 	$(DRIFTWOOD) plot profile $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" --rise -o docs/figures/fig8_backwater.png
 	$(DRIFTWOOD) compare scenes/paper/straight_piers_branches.toml scenes/paper/straight_piers_no_branches.toml --seeds $(PAPER_SEEDS) $(PAPER_SET) -o $(PAPER_OUT)/compare_branches.csv
+
+# Which of the paper's open choices move the branched / plain ratio of Fig. 7 (docs/paper.md): the
+# straight scenes at the paper's choices and with one factor changed at a time, PAPER_SEEDS seeds
+# a level and kind; PAPER_SCALE=full for the paper's whole scene (reduced: tests/paper_scenes.rs).
+PAPER_SCALE ?= reduced
+paper-factors: python
+	$(PY) scripts/paper_factors.py --seeds $(PAPER_SEEDS) --scale $(PAPER_SCALE) --out $(PAPER_OUT)
 
 clean-venv:
 	rm -rf $(VENV)
