@@ -164,3 +164,58 @@ def test_transposed_and_flipped_arrays_say_so_instead_of_a_fold():
     with pytest.raises(dw.GridError, match="j runs from the right bank") as info:
         dw.Grid.from_arrays(x[:, ::-1], y[:, ::-1], np.zeros_like(x))
     assert "x[:, ::-1]" in str(info.value)
+
+
+def test_grid_from_banks_and_from_centreline_arrays_agree_with_the_scene_from_files(tmp_path):
+    # A gently curved channel 20 m wide: its banks as arrays, and the same lines as CSV files
+    # of a banks scene; the fitted grids are the same node for node.
+    s = np.linspace(0.0, 200.0, 41)
+    c = np.column_stack([s, 15.0 * np.sin(np.pi * s / 200.0)])
+    t = np.gradient(c, axis=0)
+    normal = np.column_stack([-t[:, 1], t[:, 0]]) / np.hypot(t[:, 0], t[:, 1])[:, None]
+    left, right = c + 10.0 * normal, c - 10.0 * normal
+    g = dw.Grid.from_banks(left, right, cells_along=40, cells_across=8, bed={"slope": 0.001})
+    assert (g.ni, g.nj) == (40, 8)
+    for name, line in (("left.csv", left), ("right.csv", right)):
+        np.savetxt(tmp_path / name, line, delimiter=",")
+    scene = dw.Scene.from_dict(
+        {
+            "grid": {"kind": "banks", "left_bank": "left.csv", "right_bank": "right.csv",
+                     "cells_along": 40, "cells_across": 8},
+            "bed": {"slope": 0.001},
+            "initial": {"kind": "depth", "depth_m": 1.0},
+            "boundaries": {"upstream": {"kind": "wall"}, "downstream": {"kind": "wall"}},
+            "time": {"end_s": 1.0},
+        },
+        base_dir=tmp_path,
+    )
+    f = dw.Grid.from_scene(scene)
+    np.testing.assert_allclose(g.x, f.x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(g.y, f.y, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(g.z_b, f.z_b, rtol=0, atol=1e-12)
+    # the centreline with its width: a channel of the same width along the same line
+    k = dw.Grid.from_centreline(c, width_m=20.0, cells_along=40, cells_across=8)
+    assert (k.ni, k.nj) == (40, 8)
+    widths = np.hypot(k.x[:, 0] - k.x[:, -1], k.y[:, 0] - k.y[:, -1])
+    np.testing.assert_allclose(widths, 20.0, rtol=2e-2)
+    k3 = dw.Grid.from_centreline(np.column_stack([c, np.full(len(c), 20.0)]), cells_along=40, cells_across=8)
+    np.testing.assert_allclose(k3.x, k.x, rtol=0, atol=1e-9)
+
+
+def test_grid_from_banks_errors_name_the_array():
+    s = np.linspace(0.0, 100.0, 11)
+    left = np.column_stack([s, np.full_like(s, 5.0)])
+    right = np.column_stack([s, np.full_like(s, -5.0)])
+    with pytest.raises(dw.ArgumentError, match="left.*shape \\(11,\\)"):
+        dw.Grid.from_banks(s, right, cells_along=10, cells_across=4)
+    bad = left.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(dw.ArgumentError, match="left\\[3\\]"):
+        dw.Grid.from_banks(bad, right, cells_along=10, cells_across=4)
+    # banks that cross: the scene's error, naming the argument rather than a temporary file
+    crossing = right.copy()
+    crossing[5, 1] = 8.0
+    with pytest.raises(dw.SceneError) as e:
+        dw.Grid.from_banks(left, crossing, cells_along=10, cells_across=4)
+    assert "`right` (the array)" in str(e.value) or "`left` (the array)" in str(e.value), str(e.value)
+    assert "driftwood-lines-" not in str(e.value)

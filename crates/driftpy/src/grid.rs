@@ -99,6 +99,88 @@ impl PyGrid {
         w.flush().map_err(io)
     }
 
+    /// The grid of a scene's `[grid]` and `[bed]` sections given as dicts, as a scene builds
+    /// it. `lines`: polylines (argument name, rows of 2 or 3 numbers) written as CSV files
+    /// `NAME.csv` into a temporary directory the grid section's file names are relative to;
+    /// an error about such a file names the argument instead.
+    fn from_sections(
+        py: Python<'_>,
+        grid: Bound<'_, PyDict>,
+        bed: Option<&Bound<'_, PyDict>>,
+        lines: Option<&[(&str, Vec<Vec<f64>>)]>,
+    ) -> PyResult<Self> {
+        // The smallest complete scene around the two sections (the other sections are
+        // required by the schema but do not touch the grid).
+        let d = PyDict::new(py);
+        d.set_item("grid", grid)?;
+        d.set_item("bed", bed.cloned().unwrap_or_else(|| PyDict::new(py)))?;
+        let initial = PyDict::new(py);
+        initial.set_item("kind", "depth")?;
+        initial.set_item("depth_m", 0.0)?;
+        d.set_item("initial", initial)?;
+        let wall = PyDict::new(py);
+        wall.set_item("kind", "wall")?;
+        let b = PyDict::new(py);
+        b.set_item("upstream", wall.copy()?)?;
+        b.set_item("downstream", wall)?;
+        d.set_item("boundaries", b)?;
+        let time = PyDict::new(py);
+        time.set_item("end_s", 1.0)?;
+        d.set_item("time", time)?;
+        let Some(lines) = lines else {
+            let scene = crate::scene::scene_from_dict(&d, None, "<Grid.generate>")?;
+            return PyGrid::build_from_scene(&scene.scene);
+        };
+        let io = |e: std::io::Error| to_py(Error::arg("lines", "a temporary file", &e.to_string()));
+        let dir = tempfile::Builder::new()
+            .prefix("driftwood-lines-")
+            .tempdir()
+            .map_err(io)?;
+        let mut renames = vec![];
+        for (name, rows) in lines {
+            let path = dir.path().join(format!("{name}.csv"));
+            let mut w = std::io::BufWriter::new(std::fs::File::create(&path).map_err(io)?);
+            for r in rows {
+                let text: Vec<String> = r.iter().map(|v| format!("{v:?}")).collect();
+                writeln!(w, "{}", text.join(",")).map_err(io)?;
+            }
+            w.flush().map_err(io)?;
+            renames.push((path.display().to_string(), format!("`{name}` (the array)")));
+        }
+        let scene = crate::scene::scene_from_dict(
+            &d,
+            Some(dir.path().to_path_buf()),
+            "<Grid.from_banks / from_centreline>",
+        )?;
+        let f = &scene.scene.file;
+        let built = grid_spec(&f.grid, &scene.scene)
+            .and_then(|spec| Grid::build(&spec, &bed_spec(&f.bed)?, f.flow.gravity_ms2));
+        let grid = built
+            .map_err(|e| match e {
+                Error::SceneSyntax {
+                    file,
+                    line,
+                    message,
+                } => {
+                    let file = renames
+                        .iter()
+                        .find(|(p, _)| *p == file)
+                        .map_or(file, |(_, n)| n.clone());
+                    let message = renames
+                        .iter()
+                        .fold(message, |m, (p, n)| m.replace(p.as_str(), n));
+                    Error::SceneSyntax {
+                        file,
+                        line,
+                        message,
+                    }
+                }
+                e => scene.scene.locate_error(e),
+            })
+            .py()?;
+        Ok(PyGrid::new(grid, None))
+    }
+
     /// The grid of a scene, built as `Simulation::new` builds it.
     pub fn build_from_scene(scene: &driftcore::Scene) -> PyResult<PyGrid> {
         let f = &scene.file;
@@ -172,26 +254,60 @@ impl PyGrid {
         if let Some(k) = keys {
             grid.update(k.as_mapping())?;
         }
-        // The smallest complete scene around the two sections (the other sections are
-        // required by the schema but do not touch the grid).
-        let d = PyDict::new(py);
-        d.set_item("grid", grid)?;
-        d.set_item("bed", bed.cloned().unwrap_or_else(|| PyDict::new(py)))?;
-        let initial = PyDict::new(py);
-        initial.set_item("kind", "depth")?;
-        initial.set_item("depth_m", 0.0)?;
-        d.set_item("initial", initial)?;
-        let wall = PyDict::new(py);
-        wall.set_item("kind", "wall")?;
-        let b = PyDict::new(py);
-        b.set_item("upstream", wall.copy()?)?;
-        b.set_item("downstream", wall)?;
-        d.set_item("boundaries", b)?;
-        let time = PyDict::new(py);
-        time.set_item("end_s", 1.0)?;
-        d.set_item("time", time)?;
-        let scene = crate::scene::scene_from_dict(&d, None, "<Grid.generate>")?;
-        PyGrid::build_from_scene(&scene.scene)
+        PyGrid::from_sections(py, grid, bed, None)
+    }
+
+    /// A grid fitted between two bank lines (``grid.kind = "banks"``): ``left`` and ``right``
+    /// are arrays of shape (n, 2) of x, y [m] (n ≥ 2; ``left`` is the left bank looking
+    /// downstream), both from upstream to downstream. The keyword arguments are the other
+    /// keys of a scene's ``[grid]`` section (``cells_along`` and ``cells_across``, or
+    /// ``cell_size_m``; ``smoothing_iterations``, ``cluster_along``, ...) and ``bed`` a dict of
+    /// ``[bed]`` keys. Errors are those of the scene (banks that cross, too few points, ...),
+    /// naming ``left`` or ``right``.
+    #[staticmethod]
+    #[pyo3(signature = (left, right, *, bed = None, **keys))]
+    fn from_banks(
+        py: Python<'_>,
+        left: &Bound<'_, PyAny>,
+        right: &Bound<'_, PyAny>,
+        bed: Option<&Bound<'_, PyDict>>,
+        keys: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let lines = [
+            ("left", line_array("left", left, 2)?),
+            ("right", line_array("right", right, 2)?),
+        ];
+        let grid = PyDict::new(py);
+        grid.set_item("kind", "banks")?;
+        if let Some(k) = keys {
+            grid.update(k.as_mapping())?;
+        }
+        grid.set_item("left_bank", "left.csv")?;
+        grid.set_item("right_bank", "right.csv")?;
+        PyGrid::from_sections(py, grid, bed, Some(&lines))
+    }
+
+    /// A grid fitted around a centreline (``grid.kind = "centreline"``): ``centreline`` is an
+    /// array of shape (n, 2) of x, y [m] from upstream to downstream, or (n, 3) with the
+    /// width [m] at each vertex; else give ``width_m`` (constant) or ``widths_m``
+    /// ([[station_m, width_m], ...]) among the keyword arguments, which are the other keys of
+    /// a scene's ``[grid]`` section, as for ``from_banks``.
+    #[staticmethod]
+    #[pyo3(signature = (centreline, *, bed = None, **keys))]
+    fn from_centreline(
+        py: Python<'_>,
+        centreline: &Bound<'_, PyAny>,
+        bed: Option<&Bound<'_, PyDict>>,
+        keys: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let line = line_array("centreline", centreline, 3)?;
+        let grid = PyDict::new(py);
+        grid.set_item("kind", "centreline")?;
+        if let Some(k) = keys {
+            grid.update(k.as_mapping())?;
+        }
+        grid.set_item("path", "centreline.csv")?;
+        PyGrid::from_sections(py, grid, bed, Some(&[("centreline", line)]))
     }
 
     /// Writes the node file (readable by ``Grid.from_file`` and ``grid.kind = "file"``).
@@ -378,14 +494,7 @@ fn node_array(
             ))
         })?;
     let dims: Vec<usize> = arr.getattr("shape")?.extract()?;
-    let shape_text = format!(
-        "shape ({})",
-        dims.iter()
-            .map(usize::to_string)
-            .collect::<Vec<_>>()
-            .join(", ")
-            + if dims.len() == 1 { "," } else { "" }
-    );
+    let shape_text = shape_text(&dims);
     let ok = dims.len() == 2
         && match shape {
             None => dims[0] >= 2 && dims[1] >= 2,
@@ -396,6 +505,50 @@ fn node_array(
     }
     let arr = arr.downcast_into::<PyArray2<f64>>()?;
     Ok(arr.readonly().as_array().to_owned())
+}
+
+/// A polyline argument: an array of shape (n, 2) of x, y [m], or (n, 3) when `max_cols` is 3
+/// (a centreline with its width), n ≥ 2, finite; otherwise an ArgumentError naming it.
+fn line_array(name: &str, a: &Bound<'_, PyAny>, max_cols: usize) -> PyResult<Vec<Vec<f64>>> {
+    let py = a.py();
+    let expected = if max_cols == 3 {
+        "an array of shape (n, 2) of x, y [m], or (n, 3) with the width [m], n ≥ 2, from upstream to downstream"
+    } else {
+        "an array of shape (n, 2) of x, y [m], n ≥ 2, from upstream to downstream"
+    };
+    let np = py.import("numpy")?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", np.getattr("float64")?)?;
+    let arr = np
+        .call_method("asarray", (a,), Some(&kwargs))
+        .map_err(|_| to_py(Error::arg(name, describe(a), expected)))?;
+    let dims: Vec<usize> = arr.getattr("shape")?.extract()?;
+    if !(dims.len() == 2 && dims[0] >= 2 && (2..=max_cols).contains(&dims[1])) {
+        return Err(to_py(Error::arg(name, shape_text(&dims), expected)));
+    }
+    let arr = arr.downcast_into::<PyArray2<f64>>()?;
+    let rows: Vec<Vec<f64>> = arr
+        .readonly()
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| r.to_vec())
+        .collect();
+    if let Some(k) = rows.iter().position(|r| !r.iter().all(|v| v.is_finite())) {
+        return Err(to_py(Error::arg(
+            &format!("{name}[{k}]"),
+            format!("{:?}", rows[k]),
+            "finite coordinates [m]",
+        )));
+    }
+    Ok(rows)
+}
+
+/// numpy's spelling of a shape: "shape (11,)", "shape (3, 4)".
+fn shape_text(dims: &[usize]) -> String {
+    let dims: Vec<String> = dims.iter().map(usize::to_string).collect();
+    let comma = if dims.len() == 1 { "," } else { "" };
+    format!("shape ({}{comma})", dims.join(", "))
 }
 
 fn describe(a: &Bound<'_, PyAny>) -> String {

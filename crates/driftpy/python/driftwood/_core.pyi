@@ -165,6 +165,21 @@ class Grid:
         bed: Mapping[str, Any] | None = None,
         **keys: Any,
     ) -> Grid: ...
+    @staticmethod
+    def from_banks(
+        left: _ArrayLike,
+        right: _ArrayLike,
+        *,
+        bed: Mapping[str, Any] | None = None,
+        **keys: Any,
+    ) -> Grid: ...
+    @staticmethod
+    def from_centreline(
+        centreline: _ArrayLike,
+        *,
+        bed: Mapping[str, Any] | None = None,
+        **keys: Any,
+    ) -> Grid: ...
     def to_file(self, path: _Path) -> None: ...
     def locate(self, x: float, y: float) -> tuple[int, int] | None: ...
     def channel_to_world(self, s: float, n: float) -> tuple[float, float]: ...
