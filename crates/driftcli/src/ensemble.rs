@@ -106,6 +106,11 @@ pub fn run(a: EnsembleArgs, sets: &[(String, String)]) -> Result<(), Error> {
         &[a.scene.clone()],
     )?;
     let specs = sweep.specs(a.first_seed, a.seeds);
+    // Every point's scene is validated before the first run (the seed changes no check), so a
+    // bad value of a sweep fails at once, exit 2, instead of in every row of its point.
+    for spec in specs.iter().step_by(a.seeds) {
+        ensemble::check(&scene, spec)?;
+    }
     let jobs: Vec<(&Scene, RunSpec)> = specs.iter().map(|s| (&scene, s.clone())).collect();
     let label = |k: usize| point_label(&specs[k].overrides, &swept);
     let outcomes = crate::runs::run_jobs(&jobs, label, a.quiet);

@@ -1,6 +1,6 @@
 //! `driftwood ensemble`: one row per run and per point, the probability of each point from
-//! its runs with the Wilson interval, a PNG, failed runs in their rows, bad arguments refused
-//! before any run.
+//! its runs with the Wilson interval, a PNG; bad arguments and a bad value of any point
+//! refused before any run (as `driftwood.ensemble` in Python does).
 use std::path::Path;
 use std::process::Command;
 
@@ -20,14 +20,14 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 }
 
 #[test]
-fn a_sweep_gives_a_row_per_run_and_point_and_a_failed_point_keeps_its_error() {
+fn a_sweep_gives_a_row_per_run_and_point() {
     let dir = tempfile::tempdir().unwrap();
     let prefix = dir.path().join("out/pp");
     let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
         .arg("ensemble")
         .arg(scene())
         .args(["--seeds", "3", "--first-seed", "5", "-q"])
-        .args(["--set", "driftwood.classes[0].length_m=1.0,-2.0,4.0"])
+        .args(["--set", "driftwood.classes[0].length_m=1.0,4.0"])
         .args(["--set", "time.end_s=6.0", "-o"])
         .arg(&prefix)
         .output()
@@ -40,25 +40,18 @@ fn a_sweep_gives_a_row_per_run_and_point_and_a_failed_point_keeps_its_error() {
     );
     let (head, runs) = csv(&dir.path().join("out/pp_runs.csv"));
     let col = |name: &str| head.iter().position(|h| h == name).unwrap();
-    assert_eq!(runs.len(), 9);
+    assert_eq!(runs.len(), 6);
     let seeds: Vec<&str> = runs.iter().map(|r| r[col("seed")].as_str()).collect();
-    assert_eq!(seeds, ["5", "6", "7", "5", "6", "7", "5", "6", "7"]);
+    assert_eq!(seeds, ["5", "6", "7", "5", "6", "7"]);
     for r in &runs {
-        let bad = r[col("overrides")].contains("=-2.0");
-        assert_eq!(!r[col("error")].is_empty(), bad, "{r:?}");
-        if bad {
-            assert!(r[col("error")].contains("length_m"), "{r:?}");
-        } else {
-            assert_eq!(r[col("logs_supplied")], "1");
-            assert_eq!(r[col("simulated_s")].parse::<f64>().unwrap(), 6.0);
-        }
+        assert!(r[col("error")].is_empty(), "{r:?}");
+        assert_eq!(r[col("logs_supplied")], "1");
+        assert_eq!(r[col("simulated_s")].parse::<f64>().unwrap(), 6.0);
     }
     let (shead, points) = csv(&dir.path().join("out/pp_summary.csv"));
     let scol = |name: &str| shead.iter().position(|h| h == name).unwrap();
-    assert_eq!(points.len(), 3);
-    assert_eq!(points[1][scol("failed")], "3");
-    assert_eq!(points[1][scol("trap_probability")], "NaN");
-    for (p, rows) in [(0, &runs[0..3]), (2, &runs[6..9])] {
+    assert_eq!(points.len(), 2);
+    for (p, rows) in [(0, &runs[0..3]), (1, &runs[3..6])] {
         let trapped: f64 = rows
             .iter()
             .map(|r| r[col("logs_trapped")].parse::<f64>().unwrap())
@@ -93,6 +86,15 @@ fn bad_arguments_are_refused_before_any_run() {
             "one of the swept keys",
         ),
         (vec!["--set", "a=1", "--set", "a=2"], "each key once"),
+        // a value of one point that the scene refuses: no point runs
+        (
+            vec!["--set", "driftwood.classes[0].length_m=1.0,-2.0"],
+            "`driftwood.classes[0].length_m` = -2",
+        ),
+        (
+            vec!["--set", "driftwood.supply[0].n_to_m=1.0,50.0"],
+            "`driftwood.supply[0].n_to_m` = 50",
+        ),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
