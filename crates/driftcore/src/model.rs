@@ -132,7 +132,7 @@ impl Model {
             // a NaN or negative depth put into the state from outside is reported here, with
             // its cell, rather than as whatever it does to the logs.
             if let Some(c) = self.state.first_invalid() {
-                return Err(crate::flow::solver::invalid_state_error(
+                return Err(crate::flow::state::invalid_state_error(
                     &self.state,
                     c,
                     self.grid.nj,

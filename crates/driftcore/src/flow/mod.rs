@@ -1,14 +1,20 @@
 //! Depth-averaged shallow-water flow (eqs. 11–21) on the boundary-fitted grid.
 //!
 //! - [`state`]: h, hu, hv per cell (plain data);
+//! - [`params`]: the solver's numerical parameters;
 //! - [`riemann`]: the HLLC flux (pure);
 //! - [`reconstruction`]: MUSCL limiters and the hydrostatic reconstruction;
-//! - [`boundary`]: inflow, outflow and wall conditions;
+//! - [`face`]: the flux through one face (reconstruction, rotation, HLLC, bed term; pure);
+//! - [`boundary`]: inflow, outflow and wall conditions as ghost states;
 //! - [`sources`]: friction, vegetation, piers, eddy viscosity, external momentum;
 //! - [`solid`]: solid cells (resolved piers) and the wall faces around them;
 //! - [`step`]: the faces on bed steps and the stationary contact there;
-//! - [`solver`]: stages, CFL, scratch buffers.
+//! - [`cfl`]: the time step;
+//! - [`solver`]: the stage loop and its scratch buffers.
 pub mod boundary;
+pub mod cfl;
+pub mod face;
+pub mod params;
 pub mod reconstruction;
 pub mod riemann;
 pub mod solid;
@@ -17,9 +23,12 @@ pub mod sources;
 pub mod state;
 pub mod step;
 
-pub use boundary::{Downstream, Hydrograph, InflowDepth, Regime, Upstream};
+pub use boundary::{BoundaryVolumes, Downstream, Hydrograph, InflowDepth, Regime, Upstream};
+pub use cfl::CflRule;
+pub use params::{FlowParams, Order};
 pub use reconstruction::Limiter;
 pub use solid::SolidCells;
-pub use solver::{BoundaryVolumes, CflRule, FlowParams, FlowSolver, Order, SourceWork};
+pub use solver::FlowSolver;
+pub use sources::SourceWork;
 pub use state::FlowState;
 pub use step::{BedSteps, StepFaces};

@@ -89,6 +89,61 @@ pub struct FaceSide {
     pub v: f64,
 }
 
+impl FaceSide {
+    /// The side of a cell with centre state `self` towards +direction (`positive`) or
+    /// −direction, `half_slope` being half its limited slopes [h, η, u, v] in that direction.
+    #[inline(always)]
+    pub(crate) fn towards(&self, half_slope: &[f64; 4], positive: bool) -> FaceSide {
+        let (c, d) = (self, half_slope);
+        if positive {
+            FaceSide {
+                h: c.h + d[0],
+                eta: c.eta + d[1],
+                u: c.u + d[2],
+                v: c.v + d[3],
+            }
+        } else {
+            FaceSide {
+                h: c.h - d[0],
+                eta: c.eta - d[1],
+                u: c.u - d[2],
+                v: c.v - d[3],
+            }
+        }
+    }
+}
+
+/// Limited slopes [h, η, u, v] of cell `q` between its neighbours `a` (backward) and `b`.
+///
+/// A dry neighbour's velocity is no velocity (it is set to zero), so next to one the velocity
+/// slopes are the one-sided differences towards the wet neighbour, or zero if both are dry.
+/// Limited against the zero, the velocity at a flooding front would be a false extremum,
+/// reconstructed flat: the water wetting the next cell would run at the cell's mean velocity
+/// instead of the higher one towards the front (measured: the Ritter front moved from 2.56 to
+/// 2.25 cells behind at 100 cells).
+#[inline(always)]
+pub(crate) fn limited(
+    lim: Limiter,
+    a: &FaceSide,
+    q: &FaceSide,
+    b: &FaceSide,
+    dry: f64,
+) -> [f64; 4] {
+    let mut s = lim.slopes(
+        [q.h - a.h, q.eta - a.eta, q.u - a.u, q.v - a.v],
+        [b.h - q.h, b.eta - q.eta, b.u - q.u, b.v - q.v],
+    );
+    let (a_dry, b_dry) = (a.h <= dry, b.h <= dry);
+    if (a_dry || b_dry) && q.h > dry {
+        [s[2], s[3]] = match (a_dry, b_dry) {
+            (true, true) => [0.0, 0.0],
+            (true, false) => [b.u - q.u, b.v - q.v],
+            _ => [q.u - a.u, q.v - a.v],
+        };
+    }
+    s
+}
+
 /// Hydrostatic reconstruction: depths h*_L, h*_R at the face.
 #[inline(always)]
 pub fn hydrostatic(left: &FaceSide, right: &FaceSide) -> (f64, f64) {

@@ -1,4 +1,9 @@
-//! The finite-volume shallow-water solver on the curvilinear grid (eqs. 11–13).
+//! The stage loop of the finite-volume shallow-water solver on the curvilinear grid
+//! (eqs. 11–13): what a step does, in which order, over which cells. The pieces it calls live
+//! where they belong: the face flux in [`super::face`] (hydrostatic reconstruction, rotation to
+//! the face normal, HLLC, bed term), the slopes in [`super::reconstruction`], every boundary
+//! face and boundary cell in [`super::boundary`] (ghost states), the drag and eddy terms in
+//! [`super::sources`], the time step in [`super::cfl`].
 //!
 //! Why finite volumes with Cartesian discharges (M, N) are the paper's equations: integrating
 //! the strong-conservation form of (11)–(13) over a cell of the (ξ, η) index space gives, per
@@ -10,19 +15,13 @@
 //! identity Σ_f n_f L_f = 0 per cell, so a uniform flow on a distorted grid stays uniform to
 //! round-off and momentum is conserved exactly (up to walls and the bed).
 //!
-//! Per face: MUSCL reconstruction (second order) → hydrostatic reconstruction (Audusse et al.
-//! 2004) → HLLC flux in the face frame ([`super::riemann`]). The bed slope enters as the
-//! hydrostatic correction plus the centred second-order term, arranged per face as
-//!   A dq_K/dt ∋ −(F*·L − ½ g h*_K² n L) − g h_K (η_{K,f} − η_K) n L,
-//! which equals the textbook form −(F* + ½ g (h_{K,f}² − h*_K²) n) L + S_c with
-//! S_c = Σ_f [½ g h_{K,f}² − g h_K η_{K,f}] n_f L_f up to the term −g h_K η_K Σ_f n_f L_f,
-//! which the metric identity makes zero; leaving it out keeps a lake at rest at rest to
-//! round-off however high the water level (no cancellation of large numbers).
+//! Per face: MUSCL reconstruction (second order) → the face flux of [`super::face`]. Boundary
+//! faces (inlet, outlet, banks, solid cells) take a ghost side from [`super::boundary`] and go
+//! through the same flux; the inlet's mass flux is the prescribed discharge exactly (see
+//! [`super::boundary`] for its momentum flux).
 //!
 //! Time: SSP-RK2 (Heun) or forward Euler (first order), the point-implicit drag terms after
-//! each stage, so steady states do not depend on dt. Adaptive step
-//! dt = C min A / Σ_f L_f (|u·n_f| + √(g h)) over the cells holding water (u = 0 below the dry
-//! depth) and the inflow ghosts of dry inlet cells, and the diffusion limit with eddy viscosity.
+//! each stage, so steady states do not depend on dt. Adaptive step ([`super::cfl`]).
 //!
 //! Implementation: a stage is one pass over the grid. The grid is cut into blocks of whole rows
 //! (i constant). A block walks its rows downstream, keeping what it needs in small ring buffers
@@ -39,75 +38,24 @@
 //! kernels, each lane exactly the arithmetic of a lone face. The stages write to scratch
 //! states that are swapped with the caller's when the step succeeds: a failed step leaves the
 //! state untouched, and nothing is copied. Small grids run on the calling thread.
-use super::boundary::{inflow_ghost_depth, outflow_ghost, Downstream, InflowDepth, Upstream};
-use super::reconstruction::{hydrostatic, FaceSide, Limiter};
-use super::riemann::{hllc_lanes, lane_group, Lanes, LANES};
-use super::solid::{SolidCells, WallSide};
+use super::boundary::{
+    self, inflow_unit_discharges, inlet_face_bed, outlet_face_bed, wall, BoundaryVolumes,
+    Downstream, InflowDepth, Upstream,
+};
+use super::cfl;
+use super::face::{face, faces, FaceRecord};
+use super::params::{FlowParams, Order};
+use super::reconstruction::{limited, FaceSide, Limiter};
+use super::riemann::{lane_group, LANES};
+use super::solid::SolidCells;
 use super::sources::turbulence::Stress;
-use super::sources::{apply_implicit_drag, DragTerm, EddyViscosity};
-use super::state::FlowState;
-use super::step::{lifted_state, StepFaces};
-use crate::error::{Error, Result};
+use super::sources::{apply_implicit_drag, zero_dry, DragTerm, EddyViscosity, SourceWork};
+use super::state::{invalid_state_error, step_error, FlowState};
+use super::step::StepFaces;
+use crate::error::Result;
 use crate::grid::Grid;
 use rayon::prelude::*;
 use std::ops::Range;
-
-/// Spatial order of the scheme.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Order {
-    First,
-    Second,
-}
-
-/// How the wave speeds of a cell's faces make its step limit (`flow.cfl_rule`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CflRule {
-    /// dt = C A / Σ_d max_{f ∈ d} L_f (|u·n_f| + √(g h)): per grid direction d (ξ, η) the
-    /// faster of its two faces. The second-order update of a cell is a convex combination of
-    /// one-dimensional updates, one per direction, each positive for a Courant number ≤ ½ of
-    /// its faster face (Audusse et al. 2004 in 1-D), so C ≤ ½ keeps the depth positive; in a
-    /// channel one cell across C is the Courant number of the flow direction itself.
-    Directions,
-    /// dt = C A / Σ_f L_f (|u·n_f| + √(g h)) over all four faces: about twice as strict (in a
-    /// channel one cell across of square cells, four times), the rule before `directions`.
-    Faces,
-}
-
-/// Numerical parameters of the flow solver.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FlowParams {
-    /// Gravity [m/s²]; 9.81.
-    pub g: f64,
-    /// Courant number C [-]; 0.45 (≤ ½ keeps the second-order hydrostatic reconstruction
-    /// positive under [`CflRule::Directions`]).
-    pub cfl: f64,
-    pub cfl_rule: CflRule,
-    pub order: Order,
-    pub limiter: Limiter,
-    /// Depth below which a cell is dry and its momentum is zeroed [m]; 1e-6.
-    pub dry_depth: f64,
-    /// A velocity above this stops the run as a blow-up [m/s]; 1000.
-    pub max_speed: f64,
-}
-
-impl Default for FlowParams {
-    fn default() -> Self {
-        FlowParams {
-            g: 9.81,
-            cfl: 0.45,
-            cfl_rule: CflRule::Directions,
-            order: Order::Second,
-            limiter: Limiter::VanLeer,
-            dry_depth: 1e-6,
-            max_speed: 1000.0,
-        }
-    }
-}
-
-/// Face result: [mass flux × L into the right cell, left-cell momentum (x, y), right-cell
-/// momentum (x, y)] — contributions to A dq/dt.
-type FaceRecord = [f64; 5];
 
 /// Cells per row block, roughly: enough that what a block recomputes from its upstream
 /// neighbour (two rows of cell states, one of slopes and stresses, one row of ξ-faces) is a few
@@ -146,28 +94,6 @@ struct Scratch {
     block_rows: usize,
     /// Whether stages and the CFL step run their blocks on the rayon pool.
     parallel: bool,
-}
-
-/// Work done by the optional terms since the solver was built: cell evaluations (cells ×
-/// stages; rows a block recomputes from its upstream neighbour included), counted per row
-/// where the term is entered, so a term that is not in the scene shows no work at all. The
-/// counts are integers added per row, so they cost nothing measurable and do not depend on
-/// the number of threads (every block is counted once per stage).
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct SourceWork {
-    /// Stages run (two per step at second order, one at first).
-    pub stages: u64,
-    /// Cells passed to each drag term, in the order of [`FlowSolver::drag`].
-    pub drag_cells: Vec<u64>,
-    /// Cells whose eddy stresses were evaluated (0 without eddy viscosity).
-    pub eddy_cells: u64,
-}
-
-/// Water volume crossing the open boundaries [m³], accumulated over the run.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct BoundaryVolumes {
-    pub inflow_m3: f64,
-    pub outflow_m3: f64,
 }
 
 #[derive(Debug)]
@@ -216,7 +142,7 @@ impl FlowSolver {
             q2: FlowState::zeros(nc),
             inflow_q: vec![0.0; grid.nj],
             inv_area: grid.metrics.area.iter().map(|a| 1.0 / a).collect(),
-            inv_dt_gravity: inverse_gravity_times(grid, params.g),
+            inv_dt_gravity: cfl::inverse_gravity_times(grid, params.g),
             blocks: vec![],
             block_rows: 0,
             parallel: nc >= PARALLEL_MIN_CELLS,
@@ -253,126 +179,41 @@ impl FlowSolver {
     /// water and without inflow): the CFL limit of [`FlowParams::cfl_rule`], the diffusion
     /// limit and the gravity limit below.
     pub fn stable_dt(&self, grid: &Grid, state: &FlowState, time_s: f64) -> f64 {
-        let (nj, g, dry) = (grid.nj, self.params.g, self.params.dry_depth);
-        let per_direction = self.params.cfl_rule == CflRule::Directions;
-        let m = &grid.metrics;
-        let inv_area = &self.scratch.inv_area;
-        let inv_dt_gravity = &self.scratch.inv_dt_gravity;
-        // The largest inverse limit Σ_f L_f (|u·n_f| + √(g h)) / A of the cells of row i: dt
-        // without a division per cell. Every array is sliced to the row first, so the loop has
-        // no bounds checks.
-        let row_rate = |i: usize| -> (f64, f64) {
-            let (c, w, e, s) = (i * nj, i * nj, (i + 1) * nj, i * (nj + 1));
-            let (h, hu, hv, inv_a) = (
-                &state.h[c..c + nj],
-                &state.hu[c..c + nj],
-                &state.hv[c..c + nj],
-                &inv_area[c..c + nj],
-            );
-            let xi = |f: usize| {
-                (
-                    &m.xi_nx[f..f + nj],
-                    &m.xi_ny[f..f + nj],
-                    &m.xi_len[f..f + nj],
-                )
-            };
-            let eta = |f: usize| {
-                (
-                    &m.eta_nx[f..f + nj],
-                    &m.eta_ny[f..f + nj],
-                    &m.eta_len[f..f + nj],
-                )
-            };
-            let faces = [xi(w), xi(e), eta(s), eta(s + 1)];
-            let inv_g = &inv_dt_gravity[c..c + nj];
-            let (mut max, mut max_g): (f64, f64) = (0.0, 0.0);
-            for j in 0..nj {
-                // A cell at or below the dry depth keeps its water and sends it downhill
-                // through the hydrostatic reconstruction at the celerity √(g h), with u = v = 0
-                // as in the stages: it counts too (negligible next to any wet cell, but a
-                // domain of thin films left on a slope must not get an unbounded step).
-                let inv_h = if h[j] > dry { 1.0 / h[j] } else { 0.0 };
-                let (u, v) = (hu[j] * inv_h, hv[j] * inv_h);
-                let cw = (g * h[j]).sqrt();
-                let rate = faces.map(|(nx, ny, len)| len[j] * ((u * nx[j] + v * ny[j]).abs() + cw));
-                let sum = if per_direction {
-                    rate[0].max(rate[1]) + rate[2].max(rate[3])
-                } else {
-                    rate[0] + rate[1] + rate[2] + rate[3]
-                };
-                max = max.max(sum * inv_a[j]);
-                if h[j] > 0.0 {
-                    max_g = max_g.max(inv_g[j]);
-                }
-            }
-            (max, max_g)
+        let (p, sc) = (&self.params, &self.scratch);
+        let cells = cfl::CellRates {
+            grid,
+            state,
+            inv_area: &sc.inv_area,
+            inv_dt_gravity: &sc.inv_dt_gravity,
+            rule: p.cfl_rule,
+            g: p.g,
+            dry: p.dry_depth,
         };
-        // The maxima are exact in any order, so the split does not change the result.
-        let both_max = |a: (f64, f64), b: (f64, f64)| (a.0.max(b.0), a.1.max(b.1));
-        let rows_rate = |rows: &Range<usize>| rows.clone().map(row_rate).fold((0.0, 0.0), both_max);
-        let blocks = &self.scratch.blocks;
-        let (rate, rate_g) = if self.scratch.parallel {
-            blocks
+        let rates = |b: &Block| cells.of_rows(b.rows.clone());
+        let (rate, rate_g) = if sc.parallel {
+            sc.blocks
                 .par_iter()
-                .map(|b| rows_rate(&b.rows))
-                .reduce(|| (0.0, 0.0), both_max)
+                .map(rates)
+                .reduce(|| (0.0, 0.0), cfl::max_pair)
         } else {
-            blocks
-                .iter()
-                .map(|b| rows_rate(&b.rows))
-                .fold((0.0, 0.0), both_max)
+            sc.blocks.iter().map(rates).fold((0.0, 0.0), cfl::max_pair)
         };
-        // A dry inlet cell under a discharge inflow: the inflow ghost's wave speed |u_b| + c_b
-        // at its face (on a wet inlet the ghost is tied to the cell by the Riemann invariant
-        // and the cell's own speed bounds it). Without it a discharge into a dry channel would
-        // get an unbounded first step.
-        let mut rate = rate;
-        if let Upstream::Discharge {
-            hydrograph,
-            manning_n,
-            depth,
-        } = &self.upstream
-        {
-            if (0..nj).any(|j| state.h[j] <= dry) {
-                let q_total = hydrograph.at(time_s);
-                let weight = |j: usize| state.h[j].max(1e-3).powf(5.0 / 3.0) / manning_n;
-                let sum: f64 = (0..nj).map(|j| weight(j) * m.xi_len[j]).sum();
-                for j in (0..nj).filter(|&j| state.h[j] <= dry) {
-                    let q = q_total * weight(j) / sum;
-                    if q > 0.0 {
-                        let z_face = inlet_face_bed(grid, j);
-                        let given = depth.map(|d| d.at(q, z_face));
-                        let hb = inflow_ghost_depth(q, state.h[j], 0.0, g, given);
-                        let speed = q / hb + (g * hb).sqrt();
-                        rate = rate.max(m.xi_len[j] * speed * inv_area[j]);
-                    }
-                }
-            }
-        }
-        let dt_wave = if rate > 0.0 {
-            1.0 / rate
-        } else {
-            f64::INFINITY
-        };
+        let inlet = boundary::dry_inlet_rate(
+            &self.upstream,
+            grid,
+            state,
+            time_s,
+            p.g,
+            p.dry_depth,
+            &sc.inv_area,
+        );
         let dt_diff = self.eddy.as_ref().map_or(f64::INFINITY, |e| e.dt_limit());
-        // The bed slope accelerates water by g |∇z_b| within the step, which the wave speeds
-        // of the state at its start do not see: a film at rest (u = 0, c ≈ 0) on a steep bed
-        // gets a step of minutes, leaves the predictor at u* = g |∇z_b| dt and the corrector
-        // then moves u* dt ≫ ℓ of water out of its cell (a negative depth; found by the
-        // stability suite with films of ~1e-6 m left on a 1/10 slope). So also
-        // g |∇z_b| dt² ≤ C ℓ in every cell holding water; in a flowing river this is far
-        // above the CFL step (metres of water: c dt ≈ C ℓ with g |∇z_b| dt ≪ c).
-        let dt_gravity = if rate_g > 0.0 {
-            self.params.cfl.sqrt() / rate_g
-        } else {
-            f64::INFINITY
-        };
-        (self.params.cfl * dt_wave).min(dt_diff).min(dt_gravity)
+        cfl::time_step(p.cfl, rate.max(inlet), rate_g, dt_diff)
     }
 
     /// Advances the state by `dt` from time `time_s` (boundary values are taken at the stage
     /// times). On a NaN, a negative depth or a runaway velocity it returns
-    /// [`Error::Numerical`] with the cell and time, leaving `state` as it was before the step.
+    /// [`crate::Error::Numerical`] with the cell and time, leaving `state` as it was before the step.
     pub fn step(&mut self, grid: &Grid, state: &mut FlowState, dt: f64, time_s: f64) -> Result<()> {
         match self.params.order {
             Order::First => {
@@ -436,20 +277,10 @@ impl FlowSolver {
                 manning_n,
                 ..
             } => {
-                // Conveyance weights K_j = h^{5/3}/n of the inlet cells (nj values per stage,
-                // so `powf` costs nothing here).
-                let q_total = hydrograph.at(time_s);
-                let hmin = 1e-3;
-                for (w, &h) in inflow_q.iter_mut().zip(&input.h[..nj]) {
-                    *w = h.max(hmin).powf(5.0 / 3.0) / manning_n;
-                }
-                let sum: f64 = inflow_q
-                    .iter()
-                    .zip(&grid.metrics.xi_len[..nj])
-                    .map(|(w, l)| w * l)
-                    .sum();
-                for w in inflow_q.iter_mut() {
-                    *w = q_total * *w / sum;
+                let (h, len) = (&input.h[..nj], &grid.metrics.xi_len[..nj]);
+                let q_face = inflow_unit_discharges(hydrograph.at(time_s), *manning_n, h, len);
+                for (w, q) in inflow_q.iter_mut().zip(q_face) {
+                    *w = q;
                 }
                 Some(&inflow_q[..])
             }
@@ -524,24 +355,7 @@ impl FlowSolver {
         // Blocks are in row order and each reports its first bad cell: the first found is the
         // lowest index.
         if let Some(c) = blocks.iter().find_map(|b| b.first_bad) {
-            let (h, qx, qy) = (out.h[c], out.hu[c], out.hv[c]);
-            let vmax = self.params.max_speed;
-            let message = if !(h.is_finite() && qx.is_finite() && qy.is_finite()) {
-                format!("NaN or infinite state (h = {h}, hu = {qx}, hv = {qy})")
-            } else if h < 0.0 {
-                format!("negative depth h = {h:.3e} m")
-            } else {
-                format!(
-                    "velocity {:.3e} m/s above the limit flow.max_speed_ms = {vmax}",
-                    qx.hypot(qy) / h
-                )
-            };
-            return Err(Error::Numerical {
-                time_s: end_s,
-                i: c / nj,
-                j: c % nj,
-                message,
-            });
+            return Err(step_error(out, c, nj, end_s, self.params.max_speed));
         }
         let last = blocks.len() - 1;
         Ok((blocks[0].inflow, blocks[last].outflow))
@@ -794,37 +608,27 @@ impl Block {
                 out[j] = half(limited(lim, &a[j], &q[j], &b[j], s.dry));
             }
         } else if ni > 1 && r == 0 && s.open_up {
-            // Inflow cell: limited slopes of h and η against the inflow ghost (its depth from
-            // the boundary condition over the extrapolated bed). Zero slopes here would leave
-            // an odd-even error next to the inlet on a steep bed.
             let nb = &self.centre[1];
             for j in 0..nj {
-                let (q, nb, c) = (&q[j], &nb[j], j);
                 let q_in = s.inflow_q.map_or(0.0, |v| v[j]);
                 let (nx, ny) = (m.xi_nx[j], m.xi_ny[j]);
-                let z_face = z[c] + 0.5 * (z[c] - z[c + nj]);
-                let given = s.inflow_depth.map(|d| d.at(q_in, z_face));
-                let hb = inflow_ghost_depth(q_in, q.h, q.u * nx + q.v * ny, g, given);
-                // Ghost centre level from the face value: η_g = 2 η_face − η_0.
-                let eta_g = 2.0 * (hb + z_face) - q.eta;
-                out[j] = half([
-                    lim.slope(q.h - hb, nb.h - q.h),
-                    lim.slope(q.eta - eta_g, nb.eta - q.eta),
-                    0.0,
-                    0.0,
-                ]);
+                let z_face = boundary::extrapolated_face_bed(z[j], Some(z[j + nj]));
+                out[j] = half(boundary::inlet_slopes(
+                    lim,
+                    &q[j],
+                    &nb[j],
+                    q_in,
+                    z_face,
+                    s.inflow_depth,
+                    nx,
+                    ny,
+                    g,
+                ));
             }
         } else if ni > 1 && r + 1 == ni && s.open_down {
-            // Open boundary cell: the one-sided difference (a linearly extrapolated ghost),
-            // keeping both face depths ≥ 0. Without it the boundary cells would be first order
-            // and, on a steep bed, the hydrostatic reconstruction leaves an O(1) odd-even error
-            // next to them.
             let nb = &self.centre[(r - 1) % 3];
-            let sign = -1.0;
             for j in 0..nj {
-                let (q, nb) = (&q[j], &nb[j]);
-                let dh = (sign * (nb.h - q.h)).clamp(-2.0 * q.h, 2.0 * q.h);
-                out[j] = half([dh, sign * (nb.eta - q.eta), 0.0, 0.0]);
+                out[j] = half(boundary::outlet_slopes(&q[j], &nb[j]));
             }
         } else {
             out.fill([0.0; 4]);
@@ -869,7 +673,7 @@ impl Block {
     #[inline(always)]
     fn face_row<const SECOND: bool>(&mut self, s: &StageCtx, f: usize) {
         let (ni, nj, g) = (s.grid.ni, s.grid.nj, s.g);
-        let (m, z) = (&s.grid.metrics, &s.grid.z_bed);
+        let m = &s.grid.metrics;
         let Block {
             centre,
             half_slope_i,
@@ -888,29 +692,7 @@ impl Block {
             if !SECOND {
                 return p;
             }
-            let d = &half_slope_i[r % 2][j];
-            if east_side {
-                FaceSide {
-                    h: p.h + d[0],
-                    eta: p.eta + d[1],
-                    u: p.u + d[2],
-                    v: p.v + d[3],
-                }
-            } else {
-                FaceSide {
-                    h: p.h - d[0],
-                    eta: p.eta - d[1],
-                    u: p.u - d[2],
-                    v: p.v - d[3],
-                }
-            }
-        };
-        // Bed at an open boundary face: linear extrapolation from the boundary cell and its
-        // inner neighbour, so a sloping reach continues through the boundary. The ghost side
-        // of an open boundary is given at the face (its values are the boundary values), which
-        // keeps stage and normal-depth conditions second order on a slope.
-        let face_bed = |c: usize, inner: Option<usize>| -> f64 {
-            inner.map_or(z[c], |k| z[c] + 0.5 * (z[c] - z[k]))
+            p.towards(&half_slope_i[r % 2][j], east_side)
         };
         if f == 0 {
             for j in 0..nj {
@@ -919,29 +701,11 @@ impl Block {
                 east[j] = match s.inflow_q {
                     None => wall::<SECOND>(&a, cell, true, nx, ny, len, g),
                     Some(q) => {
-                        let un = a.u * nx + a.v * ny;
-                        let zg = face_bed(j, if ni > 1 { Some(j + nj) } else { None });
-                        let given = s.inflow_depth.map(|d| d.at(q[j], zg));
-                        let hb = inflow_ghost_depth(q[j], a.h, un, g, given);
-                        let ub = if hb > 0.0 { q[j] / hb } else { 0.0 };
-                        let mut gs = ghost(&a, hb, zg, ub, nx, ny);
-                        // Inflow enters along the face normal.
-                        gs.u = ub * nx;
-                        gs.v = ub * ny;
-                        // The mass flux is the prescribed discharge exactly. A supercritical
-                        // inflow (the given depth taken) has every wave entering: the flux is
-                        // the physical flux of the ghost state. Otherwise momentum takes the
-                        // HLLC flux against the ghost state, whose dissipation damps the
-                        // odd-even mode that a purely physical boundary flux leaves near the
-                        // inlet.
-                        let supercritical = given == Some(hb);
-                        let mut rec = if supercritical {
-                            physical_inflow::<SECOND>(&gs, &a, cell, nx, ny, len, g)
-                        } else {
-                            face::<SECOND, false>(&gs, &a, None, Some(cell), nx, ny, len, g)
-                        };
-                        rec[0] = q[j] * len;
-                        rec
+                        let z_face = inlet_face_bed(s.grid, j);
+                        let depth = s.inflow_depth;
+                        boundary::inlet_flux::<SECOND>(
+                            &a, cell, q[j], z_face, depth, nx, ny, len, g,
+                        )
                     }
                 };
             }
@@ -949,33 +713,10 @@ impl Block {
             for j in 0..nj {
                 let fi = ni * nj + j;
                 let (nx, ny, len) = (m.xi_nx[fi], m.xi_ny[fi], m.xi_len[fi]);
-                let c = (ni - 1) * nj + j;
                 let (a, cell) = (side(ni - 1, j, true), &centre[(ni - 1) % 3][j]);
-                let zg = face_bed(c, if ni > 1 { Some(c - nj) } else { None });
-                let un = a.u * nx + a.v * ny;
-                let outflow = |given: Option<f64>| {
-                    let (hb, ub) = outflow_ghost(given, a.h, un, g);
-                    ghost(&a, hb, zg, ub, nx, ny)
-                };
-                let gs = match s.downstream {
-                    Downstream::Wall => {
-                        east[j] = wall::<SECOND>(&a, cell, false, nx, ny, len, g);
-                        continue;
-                    }
-                    // Zero gradient of depth and velocity (transmissive).
-                    Downstream::Free => ghost(&a, a.h, zg, un, nx, ny),
-                    Downstream::Stage { level_m } => outflow(Some((level_m - zg).max(0.0))),
-                    Downstream::NormalDepth { slope, manning_n } => {
-                        let q = a.h * un;
-                        outflow(Some(if q > 0.0 {
-                            (manning_n * q / slope.sqrt()).powf(0.6)
-                        } else {
-                            a.h
-                        }))
-                    }
-                    Downstream::Critical => outflow(None),
-                };
-                east[j] = face::<SECOND, false>(&a, &gs, Some(cell), None, nx, ny, len, g);
+                let z_face = outlet_face_bed(s.grid, j);
+                east[j] =
+                    boundary::outlet_flux::<SECOND>(s.downstream, &a, cell, z_face, nx, ny, len, g);
             }
         } else {
             let (cl, cr) = (&centre[(f - 1) % 3], &centre[f % 3]);
@@ -1023,17 +764,15 @@ impl Block {
             }
             if let Some(solid) = s.solid {
                 for &(j, wall_side) in &solid.xi_faces[f] {
-                    let (nx, ny, len) = (nx[j], ny[j], len[j]);
-                    east[j] = match wall_side {
-                        WallSide::WaterLow => {
-                            wall::<SECOND>(&side(f - 1, j, true), &cl[j], false, nx, ny, len, g)
-                        }
-                        WallSide::WaterHigh => {
-                            wall::<SECOND>(&side(f, j, false), &cr[j], true, nx, ny, len, g)
-                        }
-                        WallSide::Closed => [0.0; 5],
-                    };
-                    east[j][0] = 0.0;
+                    east[j] = boundary::solid_wall::<SECOND>(
+                        wall_side,
+                        || (side(f - 1, j, true), cl[j]),
+                        || (side(f, j, false), cr[j]),
+                        nx[j],
+                        ny[j],
+                        len[j],
+                        g,
+                    );
                 }
             }
         }
@@ -1092,22 +831,7 @@ impl Block {
             if !SECOND {
                 return c;
             }
-            let d = &half_slope_j[j];
-            if north {
-                FaceSide {
-                    h: c.h + d[0],
-                    eta: c.eta + d[1],
-                    u: c.u + d[2],
-                    v: c.v + d[3],
-                }
-            } else {
-                FaceSide {
-                    h: c.h - d[0],
-                    eta: c.eta - d[1],
-                    u: c.u - d[2],
-                    v: c.v - d[3],
-                }
-            }
+            c.towards(&half_slope_j[j], north)
         };
         // η-faces of the row: walls at both banks, the interior ones in lane groups.
         let fr = r * (nj + 1);
@@ -1164,17 +888,15 @@ impl Block {
         }
         if let Some(solid) = s.solid {
             for &(j, wall_side) in &solid.eta_faces[r] {
-                let (nx, ny, len) = (nx[j], ny[j], len[j]);
-                eta_faces[j] = match wall_side {
-                    WallSide::WaterLow => {
-                        wall::<SECOND>(&side(j - 1, true), &p[j - 1], false, nx, ny, len, g)
-                    }
-                    WallSide::WaterHigh => {
-                        wall::<SECOND>(&side(j, false), &p[j], true, nx, ny, len, g)
-                    }
-                    WallSide::Closed => [0.0; 5],
-                };
-                eta_faces[j][0] = 0.0;
+                eta_faces[j] = boundary::solid_wall::<SECOND>(
+                    wall_side,
+                    || (side(j - 1, true), p[j - 1]),
+                    || (side(j, false), p[j]),
+                    nx[j],
+                    ny[j],
+                    len[j],
+                    g,
+                );
             }
         }
         for j in 0..nj {
@@ -1259,296 +981,10 @@ impl Block {
     }
 }
 
-/// Bed at the inlet face of column `j` [m]: linearly extrapolated from the first two rows, as
-/// in the stages.
-fn inlet_face_bed(grid: &Grid, j: usize) -> f64 {
-    let z = &grid.z_bed;
-    if grid.ni > 1 {
-        z[j] + 0.5 * (z[j] - z[j + grid.nj])
-    } else {
-        z[j]
-    }
-}
-
-/// √(g |∇z_b| / ℓ) of every cell [1/s]: |∇z_b| the steepest bed difference to a neighbour over
-/// the distance between the centres, ℓ = A / Σ_f L_f the cell's CFL length.
-fn inverse_gravity_times(grid: &Grid, g: f64) -> Vec<f64> {
-    let (ni, nj) = (grid.ni, grid.nj);
-    let m = &grid.metrics;
-    let z = &grid.z_bed;
-    (0..ni * nj)
-        .map(|c| {
-            let (i, j) = (c / nj, c % nj);
-            let mut nb = Vec::with_capacity(4);
-            if i > 0 {
-                nb.push(c - nj);
-            }
-            if i + 1 < ni {
-                nb.push(c + nj);
-            }
-            if j > 0 {
-                nb.push(c - 1);
-            }
-            if j + 1 < nj {
-                nb.push(c + 1);
-            }
-            let slope = nb
-                .iter()
-                .map(|&k| {
-                    let d = (m.xc[k] - m.xc[c]).hypot(m.yc[k] - m.yc[c]);
-                    (z[k] - z[c]).abs() / d
-                })
-                .fold(0.0, f64::max);
-            let perimeter = m.xi_len[c]
-                + m.xi_len[c + nj]
-                + m.eta_len[i * (nj + 1) + j]
-                + m.eta_len[i * (nj + 1) + j + 1];
-            let ell = m.area[c] / perimeter;
-            (g * slope / ell).sqrt()
-        })
-        .collect()
-}
-
-/// The error for cell `c` of a state that holds a NaN or a negative depth at the start of a
-/// step, at time `time_s` (see [`FlowState::first_invalid`]).
-pub(crate) fn invalid_state_error(state: &FlowState, c: usize, nj: usize, time_s: f64) -> Error {
-    let (h, qx, qy) = (state.h[c], state.hu[c], state.hv[c]);
-    let what = if !(h.is_finite() && qx.is_finite() && qy.is_finite()) {
-        format!("NaN or infinite state (h = {h}, hu = {qx}, hv = {qy})")
-    } else {
-        format!("negative depth h = {h:.3e} m")
-    };
-    Error::Numerical {
-        time_s,
-        i: c / nj,
-        j: c % nj,
-        message: format!(
-            "{what} in the state at the start of the step (not produced by the flow solver, \
-             whose every step is checked: written into the state from outside, or by a source \
-             applied after the step)"
-        ),
-    }
-}
-
-/// Limited slopes [h, η, u, v] of cell `q` between its neighbours `a` (backward) and `b`.
-///
-/// A dry neighbour's velocity is no velocity (it is set to zero), so next to one the velocity
-/// slopes are the one-sided differences towards the wet neighbour, or zero if both are dry.
-/// Limited against the zero, the velocity at a flooding front would be a false extremum,
-/// reconstructed flat: the water wetting the next cell would run at the cell's mean velocity
-/// instead of the higher one towards the front (measured: the Ritter front moved from 2.56 to
-/// 2.25 cells behind at 100 cells).
-#[inline(always)]
-fn limited(lim: Limiter, a: &FaceSide, q: &FaceSide, b: &FaceSide, dry: f64) -> [f64; 4] {
-    let mut s = lim.slopes(
-        [q.h - a.h, q.eta - a.eta, q.u - a.u, q.v - a.v],
-        [b.h - q.h, b.eta - q.eta, b.u - q.u, b.v - q.v],
-    );
-    let (a_dry, b_dry) = (a.h <= dry, b.h <= dry);
-    if (a_dry || b_dry) && q.h > dry {
-        [s[2], s[3]] = match (a_dry, b_dry) {
-            (true, true) => [0.0, 0.0],
-            (true, false) => [b.u - q.u, b.v - q.v],
-            _ => [q.u - a.u, q.v - a.v],
-        };
-    }
-    s
-}
-
-/// Zeroes the momentum of dry cells.
-fn zero_dry(h: &[f64], hu: &mut [f64], hv: &mut [f64], dry: f64) {
-    for ((&h, qx), qy) in h.iter().zip(hu.iter_mut()).zip(hv.iter_mut()) {
-        if h <= dry {
-            *qx = 0.0;
-            *qy = 0.0;
-        }
-    }
-}
-
-/// [`LANES`] faces between sides `a` and `b` (normal (nx, ny) from a to b, length `len`);
-/// `cl`/`cr` are the cell-centre states of the cells on each side, None for a ghost.
-/// Contributions to A dq/dt as in the module docs. At first order a side is its cell's centre,
-/// so the centred bed term g h_K (η_{K,f} − η_K) is zero and skipped. Always inlined, so that
-/// the sides stay in registers and the `Option`s are resolved where it is called.
-///
-/// `STEP`: the faces are bed steps, whose lower side is lifted along the stationary contact
-/// ([`super::step`]) instead of hydrostatically.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn faces<const SECOND: bool, const STEP: bool>(
-    a: &[FaceSide; LANES],
-    b: &[FaceSide; LANES],
-    cl: Option<&[FaceSide; LANES]>,
-    cr: Option<&[FaceSide; LANES]>,
-    nx: &Lanes,
-    ny: &Lanes,
-    len: &Lanes,
-    g: f64,
-) -> [FaceRecord; LANES] {
-    let (mut hl, mut hr) = ([0.0; LANES], [0.0; LANES]);
-    let (mut unl, mut utl, mut unr, mut utr) =
-        ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    // Pressure terms ½ g h*² of each side (plus, at a step, the jump of h u² across the
-    // contact).
-    let (mut pl, mut pr) = ([0.0; LANES], [0.0; LANES]);
-    for k in 0..LANES {
-        (hl[k], hr[k]) = hydrostatic(&a[k], &b[k]);
-        // Velocities in the face frame (normal, tangential).
-        (unl[k], utl[k]) = (
-            a[k].u * nx[k] + a[k].v * ny[k],
-            -a[k].u * ny[k] + a[k].v * nx[k],
-        );
-        (unr[k], utr[k]) = (
-            b[k].u * nx[k] + b[k].v * ny[k],
-            -b[k].u * ny[k] + b[k].v * nx[k],
-        );
-        (pl[k], pr[k]) = (0.5 * g * hl[k] * hl[k], 0.5 * g * hr[k] * hr[k]);
-        if STEP {
-            let (zl, zr) = (a[k].eta - a[k].h, b[k].eta - b[k].h);
-            // h' u' (u' − u) + ½ g h'²: the side's momentum flux minus that of its lifted state.
-            let lift = |h: f64, un: f64, hs: f64, rise: f64| {
-                let (h2, u2) = lifted_state(h, un, hs, rise, g);
-                (h2, u2, 0.5 * g * h2 * h2 + h2 * u2 * (u2 - un))
-            };
-            if zl < zr {
-                (hl[k], unl[k], pl[k]) = lift(a[k].h, unl[k], hl[k], zr - zl);
-            } else if zr < zl {
-                (hr[k], unr[k], pr[k]) = lift(b[k].h, unr[k], hr[k], zl - zr);
-            }
-        }
-    }
-    let f = hllc_lanes(hl, unl, utl, hr, unr, utr, g);
-    let mut rec = [[0.0; 5]; LANES];
-    for k in 0..LANES {
-        let (nx, ny, len) = (nx[k], ny[k], len[k]);
-        // Back to Cartesian components.
-        let (fx, fy) = (f[1][k] * nx - f[2][k] * ny, f[1][k] * ny + f[2][k] * nx);
-        rec[k][0] = f[0][k] * len;
-        if let Some(l) = cl {
-            let pl = pl[k];
-            rec[k][1] = -(fx - pl * nx) * len;
-            rec[k][2] = -(fy - pl * ny) * len;
-            if SECOND {
-                let cc = g * l[k].h * (a[k].eta - l[k].eta);
-                rec[k][1] -= cc * nx * len;
-                rec[k][2] -= cc * ny * len;
-            }
-        }
-        if let Some(r) = cr {
-            let pr = pr[k];
-            rec[k][3] = (fx - pr * nx) * len;
-            rec[k][4] = (fy - pr * ny) * len;
-            if SECOND {
-                let cc = g * r[k].h * (b[k].eta - r[k].eta);
-                rec[k][3] += cc * nx * len;
-                rec[k][4] += cc * ny * len;
-            }
-        }
-    }
-    rec
-}
-
-/// One face through [`faces`] (boundary and step faces, a few per row): the same arithmetic
-/// as a lane.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn face<const SECOND: bool, const STEP: bool>(
-    a: &FaceSide,
-    b: &FaceSide,
-    cl: Option<&FaceSide>,
-    cr: Option<&FaceSide>,
-    nx: f64,
-    ny: f64,
-    len: f64,
-    g: f64,
-) -> FaceRecord {
-    let lanes = |s: &FaceSide| [*s; LANES];
-    let (cl, cr) = (cl.map(lanes), cr.map(lanes));
-    faces::<SECOND, STEP>(
-        &lanes(a),
-        &lanes(b),
-        cl.as_ref(),
-        cr.as_ref(),
-        &[nx; LANES],
-        &[ny; LANES],
-        &[len; LANES],
-        g,
-    )[0]
-}
-
-/// Ghost side from the interior side `a`: depth h_g over bed z_g, normal velocity un_g,
-/// tangential velocity kept.
-#[inline(always)]
-fn ghost(a: &FaceSide, h_g: f64, z_g: f64, un_g: f64, nx: f64, ny: f64) -> FaceSide {
-    let ut = -a.u * ny + a.v * nx;
-    FaceSide {
-        h: h_g,
-        eta: h_g + z_g,
-        u: un_g * nx - ut * ny,
-        v: un_g * ny + ut * nx,
-    }
-}
-
-/// A supercritical inflow face: the physical flux of the ghost `gs` (normal velocity along
-/// (nx, ny)) into the cell with side `a` and centre state `cell`, with the same hydrostatic
-/// and centred bed terms as [`faces`].
-#[inline(always)]
-fn physical_inflow<const SECOND: bool>(
-    gs: &FaceSide,
-    a: &FaceSide,
-    cell: &FaceSide,
-    nx: f64,
-    ny: f64,
-    len: f64,
-    g: f64,
-) -> FaceRecord {
-    let (_, hr) = hydrostatic(gs, a);
-    let un = gs.u * nx + gs.v * ny;
-    let ut = -gs.u * ny + gs.v * nx;
-    let mass = gs.h * un;
-    let (fn_, ft) = (mass * un + 0.5 * g * gs.h * gs.h, mass * ut);
-    let (fx, fy) = (fn_ * nx - ft * ny, fn_ * ny + ft * nx);
-    let pr = 0.5 * g * hr * hr;
-    let mut rec = [
-        mass * len,
-        0.0,
-        0.0,
-        (fx - pr * nx) * len,
-        (fy - pr * ny) * len,
-    ];
-    if SECOND {
-        let cc = g * cell.h * (a.eta - cell.eta);
-        rec[3] += cc * nx * len;
-        rec[4] += cc * ny * len;
-    }
-    rec
-}
-
-/// Slip wall: the face between side `a` of the cell with centre state `cell` and its mirror
-/// state over the same bed; `interior_right` when the cell is on the +normal side.
-#[inline(always)]
-fn wall<const SECOND: bool>(
-    a: &FaceSide,
-    cell: &FaceSide,
-    interior_right: bool,
-    nx: f64,
-    ny: f64,
-    len: f64,
-    g: f64,
-) -> FaceRecord {
-    let un = a.u * nx + a.v * ny;
-    let gs = ghost(a, a.h, a.eta - a.h, -un, nx, ny);
-    if interior_right {
-        face::<SECOND, false>(&gs, a, None, Some(cell), nx, ny, len, g)
-    } else {
-        face::<SECOND, false>(a, &gs, Some(cell), None, nx, ny, len, g)
-    }
-}
-
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::{Scene, Simulation};
+    use crate::{Error, Scene, Simulation};
 
     /// A small meander (2,304 cells) with every term a scene can switch on: Manning friction,
     /// eddy viscosity, riparian trees and piers; `ORDER` stands for the scheme order.

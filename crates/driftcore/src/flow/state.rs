@@ -1,5 +1,6 @@
 //! The flow state: plain data (STYLE §1). Depth h [m] and Cartesian discharges
 //! (M, N) = (hu, hv) [m²/s] per cell, flattened `i * nj + j`.
+use crate::error::Error;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct FlowState {
@@ -54,5 +55,54 @@ impl FlowState {
             p[1] += rho * self.hv[c] * area[c];
         }
         p
+    }
+}
+
+/// What is wrong with cell `c` of `state`: a NaN or an infinity, a negative depth, or else a
+/// velocity above `max_speed` [m/s].
+fn fault(state: &FlowState, c: usize, max_speed: f64) -> String {
+    let (h, qx, qy) = (state.h[c], state.hu[c], state.hv[c]);
+    if !(h.is_finite() && qx.is_finite() && qy.is_finite()) {
+        format!("NaN or infinite state (h = {h}, hu = {qx}, hv = {qy})")
+    } else if h < 0.0 {
+        format!("negative depth h = {h:.3e} m")
+    } else {
+        format!(
+            "velocity {:.3e} m/s above the limit flow.max_speed_ms = {max_speed}",
+            qx.hypot(qy) / h
+        )
+    }
+}
+
+/// The error for cell `c` of a step's result `state` (a NaN, a negative depth or a velocity
+/// above `max_speed` [m/s]) at the end of the step, time `time_s`, on a grid `nj` cells across.
+pub(crate) fn step_error(
+    state: &FlowState,
+    c: usize,
+    nj: usize,
+    time_s: f64,
+    max_speed: f64,
+) -> Error {
+    Error::Numerical {
+        time_s,
+        i: c / nj,
+        j: c % nj,
+        message: fault(state, c, max_speed),
+    }
+}
+
+/// The error for cell `c` of a state that holds a NaN or a negative depth at the start of a
+/// step, at time `time_s` (see [`FlowState::first_invalid`]).
+pub(crate) fn invalid_state_error(state: &FlowState, c: usize, nj: usize, time_s: f64) -> Error {
+    let what = fault(state, c, f64::INFINITY);
+    Error::Numerical {
+        time_s,
+        i: c / nj,
+        j: c % nj,
+        message: format!(
+            "{what} in the state at the start of the step (not produced by the flow solver, \
+             whose every step is checked: written into the state from outside, or by a source \
+             applied after the step)"
+        ),
     }
 }

@@ -8,8 +8,8 @@ use crate::flow::sources::{
     VegetationZone,
 };
 use crate::flow::{
-    Downstream, FlowParams, FlowSolver, FlowState, Hydrograph, InflowDepth, Limiter, Order, Regime,
-    Upstream,
+    boundary, Downstream, FlowParams, FlowSolver, FlowState, Hydrograph, InflowDepth, Limiter,
+    Order, Regime, Upstream,
 };
 use crate::grid::generators::Planform;
 use crate::grid::stretching::Stretching;
@@ -845,7 +845,7 @@ pub fn boundary_regimes(
     };
     let normal = |q: f64| -> Option<f64> {
         (slope > 0.0 && manning_n > 0.0 && q > 0.0)
-            .then(|| (manning_n * q / slope.sqrt()).powf(0.6))
+            .then(|| boundary::normal_depth(q, slope, manning_n))
     };
     let judge = |h: Option<f64>, q: f64, what: &str| -> BoundaryRegime {
         match h {
@@ -872,14 +872,7 @@ pub fn boundary_regimes(
             Some(match depth {
                 Some(d) => {
                     let z_face: f64 = (0..nj)
-                        .map(|j| {
-                            let z = &grid.z_bed;
-                            if ni > 1 {
-                                z[j] + 0.5 * (z[j] - z[j + nj])
-                            } else {
-                                z[j]
-                            }
-                        })
+                        .map(|j| boundary::inlet_face_bed(grid, j))
                         .sum::<f64>()
                         / nj as f64;
                     judge(Some(d.at(q, z_face)), q, "at the given depth")
@@ -1660,7 +1653,11 @@ pub fn normal_depth_state(
                 .iter()
                 .zip(&w)
                 .map(|(&c, wj)| {
-                    (level - grid.z_bed[c]).max(0.0).powf(5.0 / 3.0) * slope.sqrt() / manning_n * wj
+                    boundary::manning_unit_discharge(
+                        (level - grid.z_bed[c]).max(0.0),
+                        slope,
+                        manning_n,
+                    ) * wj
                 })
                 .sum()
         };
@@ -1688,7 +1685,7 @@ pub fn normal_depth_state(
         let level = 0.5 * (lo + hi);
         for (jj, &c) in cells.iter().enumerate() {
             let h = (level - grid.z_bed[c]).max(0.0);
-            let speed = h.powf(2.0 / 3.0) * slope.sqrt() / manning_n;
+            let speed = boundary::manning_velocity(h, slope, manning_n);
             // Downstream direction: mean of the cell's two ξ-face normals.
             let (fw, fe) = (i * nj + jj, (i + 1) * nj + jj);
             let (tx, ty) = (m.xi_nx[fw] + m.xi_nx[fe], m.xi_ny[fw] + m.xi_ny[fe]);

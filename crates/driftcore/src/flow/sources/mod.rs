@@ -96,6 +96,31 @@ pub fn apply_implicit_drag(
     }
 }
 
+/// Work done by the optional terms since the solver was built: cell evaluations (cells ×
+/// stages; rows a block recomputes from its upstream neighbour included), counted per row
+/// where the term is entered, so a term that is not in the scene shows no work at all. The
+/// counts are integers added per row, so they cost nothing measurable and do not depend on
+/// the number of threads (every block is counted once per stage).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SourceWork {
+    /// Stages run (two per step at second order, one at first).
+    pub stages: u64,
+    /// Cells passed to each drag term, in the order of [`crate::flow::FlowSolver::drag`].
+    pub drag_cells: Vec<u64>,
+    /// Cells whose eddy stresses were evaluated (0 without eddy viscosity).
+    pub eddy_cells: u64,
+}
+
+/// Zeroes the momentum of dry cells.
+pub(crate) fn zero_dry(h: &[f64], hu: &mut [f64], hv: &mut [f64], dry: f64) {
+    for ((&h, qx), qy) in h.iter().zip(hu.iter_mut()).zip(hv.iter_mut()) {
+        if h <= dry {
+            *qx = 0.0;
+            *qy = 0.0;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

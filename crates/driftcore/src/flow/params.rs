@@ -1,0 +1,41 @@
+//! Numerical parameters of the flow solver: order, limiter, Courant number, tolerances.
+use super::cfl::CflRule;
+use super::reconstruction::Limiter;
+
+/// Spatial order of the scheme.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Order {
+    First,
+    Second,
+}
+
+/// Numerical parameters of the flow solver.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlowParams {
+    /// Gravity [m/s²]; 9.81.
+    pub g: f64,
+    /// Courant number C [-]; 0.45 (≤ ½ keeps the second-order hydrostatic reconstruction
+    /// positive under [`CflRule::Directions`]).
+    pub cfl: f64,
+    pub cfl_rule: CflRule,
+    pub order: Order,
+    pub limiter: Limiter,
+    /// Depth below which a cell is dry and its momentum is zeroed [m]; 1e-6.
+    pub dry_depth: f64,
+    /// A velocity above this stops the run as a blow-up [m/s]; 1000.
+    pub max_speed: f64,
+}
+
+impl Default for FlowParams {
+    fn default() -> Self {
+        FlowParams {
+            g: 9.81,
+            cfl: 0.45,
+            cfl_rule: CflRule::Directions,
+            order: Order::Second,
+            limiter: Limiter::VanLeer,
+            dry_depth: 1e-6,
+            max_speed: 1000.0,
+        }
+    }
+}
