@@ -83,19 +83,6 @@ pub fn orders(errors: &[f64]) -> Vec<f64> {
     errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
 }
 
-/// Area-weighted L1 and L∞ of numeric − exact over the cells where `mask` holds.
-pub fn l1_linf(
-    numeric: &[f64],
-    exact: &[f64],
-    area: &[f64],
-    mask: impl Fn(usize) -> bool,
-) -> (f64, f64) {
-    let w: Vec<f64> = (0..area.len())
-        .map(|c| if mask(c) { area[c] } else { 0.0 })
-        .collect();
-    driftcore::analytic::norms(numeric, exact, &w)
-}
-
 /// The largest overlaps of a driftwood state, as fractions of the element diameter.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Overlaps {

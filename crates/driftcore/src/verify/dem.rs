@@ -69,6 +69,30 @@ pub struct Collision {
     pub wall_s: f64,
 }
 
+impl Collision {
+    /// Relative error of the restitution |e/e_input − 1| [-].
+    fn restitution_error(&self) -> f64 {
+        (self.restitution / COLLISION_RESTITUTION - 1.0).abs()
+    }
+
+    /// Relative error of the contact duration |t/t_c − 1| [-].
+    fn duration_error(&self) -> f64 {
+        (self.duration_s / self.duration_exact_s - 1.0).abs()
+    }
+
+    /// The outcome of this collision with `err` as L1 and L∞ (one number).
+    fn outcome(&self, err: f64, extra: Vec<(&'static str, f64)>) -> LevelOutcome {
+        LevelOutcome {
+            cells_or_elements: self.elements,
+            steps: self.steps,
+            wall_s: self.wall_s,
+            l1: err,
+            linf: err,
+            extra,
+        }
+    }
+}
+
 /// Two single-element logs (d = 0.2 m, no drag) meet head-on at 0.5 m/s each, element-mass
 /// damping so that the input e is exact; dt_dem = t_c / `steps_per_contact`. The contact
 /// begins and ends where the interpolated overlap changes sign (positions move linearly
@@ -155,32 +179,26 @@ pub fn collision(steps_per_contact: usize) -> Result<Collision> {
 /// `restitution` and `duration_error`.
 pub fn collision_restitution(steps_per_contact: usize) -> Result<LevelOutcome> {
     let c = collision(steps_per_contact)?;
-    let err = (c.restitution / COLLISION_RESTITUTION - 1.0).abs();
-    let dur = (c.duration_s / c.duration_exact_s - 1.0).abs();
-    Ok(LevelOutcome {
-        cells_or_elements: c.elements,
-        steps: c.steps,
-        wall_s: c.wall_s,
-        l1: err,
-        linf: err,
-        extra: vec![("restitution", c.restitution), ("duration_error", dur)],
-    })
+    Ok(c.outcome(
+        c.restitution_error(),
+        vec![
+            ("restitution", c.restitution),
+            ("duration_error", c.duration_error()),
+        ],
+    ))
 }
 
 /// Relative error of the contact duration |t/t_c − 1|; extras `duration_s` and
 /// `restitution_error`.
 pub fn collision_duration(steps_per_contact: usize) -> Result<LevelOutcome> {
     let c = collision(steps_per_contact)?;
-    let err = (c.duration_s / c.duration_exact_s - 1.0).abs();
-    let rest = (c.restitution / COLLISION_RESTITUTION - 1.0).abs();
-    Ok(LevelOutcome {
-        cells_or_elements: c.elements,
-        steps: c.steps,
-        wall_s: c.wall_s,
-        l1: err,
-        linf: err,
-        extra: vec![("duration_s", c.duration_s), ("restitution_error", rest)],
-    })
+    Ok(c.outcome(
+        c.duration_error(),
+        vec![
+            ("duration_s", c.duration_s),
+            ("restitution_error", c.restitution_error()),
+        ],
+    ))
 }
 
 // ----- drag relaxation ------------------------------------------------------------------------

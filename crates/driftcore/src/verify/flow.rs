@@ -102,6 +102,41 @@ pub struct Run {
     pub steps: u64,
 }
 
+impl Run {
+    /// The outcome of this run (its cells, steps and wall time) with the measured errors.
+    fn outcome(&self, l1: f64, linf: f64, extra: Vec<(&'static str, f64)>) -> LevelOutcome {
+        LevelOutcome {
+            cells_or_elements: self.sim.model.grid.n_cells(),
+            steps: self.steps,
+            wall_s: self.wall_s,
+            l1,
+            linf,
+            extra,
+        }
+    }
+
+    /// The extras `converged` (1 if the spin-up met its tolerance) and `residual_ms` (max
+    /// |∂h/∂t| at the end of the spin-up).
+    fn spinup_extras(&self) -> [(&'static str, f64); 2] {
+        let converged = self.sim.spinup.is_some_and(|s| s.converged);
+        let residual = self.sim.spinup.map_or(f64::NAN, |s| s.max_dhdt_ms);
+        [
+            ("converged", f64::from(u8::from(converged))),
+            ("residual_ms", residual),
+        ]
+    }
+}
+
+/// [`run_scene`] with the level's `overrides` followed by the caller's `extra` ones.
+fn run_scene_with<'a>(
+    file: &str,
+    mut overrides: Vec<(&'a str, String)>,
+    extra: &[(&'a str, String)],
+) -> Result<Run> {
+    overrides.extend_from_slice(extra);
+    run_scene(file, &overrides)
+}
+
 /// Builds (and spins up) the scene and runs it to its end time.
 pub fn run_scene(file: &str, overrides: &[(&str, String)]) -> Result<Run> {
     let started = Instant::now();
@@ -128,7 +163,27 @@ pub fn l1_linf(
     analytic::norms(numeric, exact, &w)
 }
 
+/// The downstream-most place where the depth `h` falls through `level` (h[c] ≥ level >
+/// h[c + 1]), linearly interpolated between the cell centres `xc` [m]; NaN if nowhere.
+fn last_falling_crossing(h: &[f64], xc: &[f64], level: f64) -> f64 {
+    (0..h.len() - 1)
+        .rev()
+        .find(|&c| h[c] >= level && h[c + 1] < level)
+        .map(|c| {
+            let (a, b) = (h[c], h[c + 1]);
+            xc[c] + (a - level) / (a - b) * (xc[c + 1] - xc[c])
+        })
+        .unwrap_or(f64::NAN)
+}
+
 // ----- lake at rest -------------------------------------------------------------------------
+
+/// The free-surface level h + z_b of every cell [m].
+fn free_surface(m: &crate::Model) -> Vec<f64> {
+    (0..m.grid.n_cells())
+        .map(|c| m.state.h[c] + m.grid.z_bed[c])
+        .collect()
+}
 
 /// Flow steps of the lake at rest.
 pub const LAKE_STEPS: usize = 1000;
@@ -149,18 +204,14 @@ pub fn lake_at_rest(n: usize) -> Result<LevelOutcome> {
     let dry_cells = (0..m.grid.n_cells())
         .filter(|&c| m.state.h[c] == 0.0)
         .count();
-    let level0: Vec<f64> = (0..m.grid.n_cells())
-        .map(|c| m.state.h[c] + m.grid.z_bed[c])
-        .collect();
+    let level0 = free_surface(m);
     for _ in 0..LAKE_STEPS {
         sim.step()?;
     }
     let wall_s = started.elapsed().as_secs_f64();
     let m = &sim.model;
     let dry = m.solver.params.dry_depth;
-    let level: Vec<f64> = (0..m.grid.n_cells())
-        .map(|c| m.state.h[c] + m.grid.z_bed[c])
-        .collect();
+    let level = free_surface(m);
     let (l1, linf) = l1_linf(&level, &level0, &m.grid.metrics.area, |c| {
         m.state.h[c] > 0.0
     });
@@ -202,9 +253,7 @@ pub fn dam_break_with(n: usize, h_right: f64, extra: &[(&str, String)]) -> Resul
     } else {
         "ritter.toml"
     };
-    let mut overrides = vec![("grid.cells_along", n.to_string())];
-    overrides.extend_from_slice(extra);
-    let run = run_scene(file, &overrides)?;
+    let run = run_scene_with(file, vec![("grid.cells_along", n.to_string())], extra)?;
     let m = &run.sim.model;
     let t = m.time_s;
     let h_left = DAM_H_LEFT;
@@ -223,15 +272,7 @@ pub fn dam_break_with(n: usize, h_right: f64, extra: &[(&str, String)]) -> Resul
     } else {
         1e-2 * h_left
     };
-    // Downstream-most crossing of the threshold, linearly interpolated between cell centres.
-    let mut front = f64::NAN;
-    for c in 0..m.grid.n_cells() - 1 {
-        let (a, b) = (m.state.h[c], m.state.h[c + 1]);
-        if a >= threshold && b < threshold {
-            let (xa, xb) = (m.grid.metrics.xc[c], m.grid.metrics.xc[c + 1]);
-            front = xa + (a - threshold) / (a - b) * (xb - xa);
-        }
-    }
+    let front = last_falling_crossing(&m.state.h, &m.grid.metrics.xc, threshold);
     // The exact crossing on a fine sampling of the analytic profile.
     let fine = 100_000;
     let mut exact_front = f64::NAN;
@@ -242,14 +283,11 @@ pub fn dam_break_with(n: usize, h_right: f64, extra: &[(&str, String)]) -> Resul
             exact_front = xa;
         }
     }
-    Ok(LevelOutcome {
-        cells_or_elements: m.grid.n_cells(),
-        steps: run.steps,
-        wall_s: run.wall_s,
+    Ok(run.outcome(
         l1,
         linf,
-        extra: vec![("front_cells", (front - exact_front).abs() / dx)],
-    })
+        vec![("front_cells", (front - exact_front).abs() / dx)],
+    ))
 }
 
 /// The dam break over a step of `dam_break_step.toml`: still water at level 1 m over z = 0 left
@@ -277,12 +315,14 @@ pub fn step_dam_break_with(
     extra: &[(&str, String)],
 ) -> Result<LevelOutcome> {
     let ex = step_dam_break_solution();
-    let mut overrides = vec![
-        ("grid.cells_along", n.to_string()),
-        ("flow.bed_steps", format!("\"{bed_steps}\"")),
-    ];
-    overrides.extend_from_slice(extra);
-    let run = run_scene("dam_break_step.toml", &overrides)?;
+    let run = run_scene_with(
+        "dam_break_step.toml",
+        vec![
+            ("grid.cells_along", n.to_string()),
+            ("flow.bed_steps", format!("\"{bed_steps}\"")),
+        ],
+        extra,
+    )?;
     let m = &run.sim.model;
     let t = m.time_s;
     let xc = &m.grid.metrics.xc;
@@ -293,27 +333,17 @@ pub fn step_dam_break_with(
     let left = xc.iter().position(|&x| x > STEP_X - 2.5 * dx).unwrap_or(0);
     let right = xc.iter().position(|&x| x > STEP_X + 2.0 * dx).unwrap_or(0);
     let mid = 0.5 * (ex.h2 + ex.h_right);
-    let shock = (0..m.grid.n_cells() - 1)
-        .rev()
-        .find(|&c| m.state.h[c] >= mid && m.state.h[c + 1] < mid)
-        .map(|c| {
-            let (a, b) = (m.state.h[c], m.state.h[c + 1]);
-            xc[c] + (a - mid) / (a - b) * (xc[c + 1] - xc[c])
-        })
-        .unwrap_or(f64::NAN);
+    let shock = last_falling_crossing(&m.state.h, xc, mid);
     let exact_shock = STEP_X + ex.shock_speed * t;
-    Ok(LevelOutcome {
-        cells_or_elements: m.grid.n_cells(),
-        steps: run.steps,
-        wall_s: run.wall_s,
+    Ok(run.outcome(
         l1,
         linf,
-        extra: vec![
+        vec![
             ("h1_error", m.state.h[left] - ex.h1),
             ("h2_error", m.state.h[right] - ex.h2),
             ("shock_cells", (shock - exact_shock).abs() / dx),
         ],
-    })
+    ))
 }
 
 // ----- steady cases -------------------------------------------------------------------------
@@ -350,12 +380,14 @@ pub fn steady_with(
     q: f64,
     extra: &[(&str, String)],
 ) -> Result<LevelOutcome> {
-    let mut overrides = vec![
-        ("grid.cells_along", n.to_string()),
-        ("flow.order", order.to_string()),
-    ];
-    overrides.extend_from_slice(extra);
-    let run = run_scene(file, &overrides)?;
+    let run = run_scene_with(
+        file,
+        vec![
+            ("grid.cells_along", n.to_string()),
+            ("flow.order", order.to_string()),
+        ],
+        extra,
+    )?;
     let m = &run.sim.model;
     let he: Vec<f64> = m.grid.metrics.xc.iter().map(|&x| exact_h(x)).collect();
     let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
@@ -365,20 +397,9 @@ pub fn steady_with(
         &m.grid.metrics.area,
         |_| true,
     );
-    let converged = run.sim.spinup.is_some_and(|s| s.converged);
-    let residual = run.sim.spinup.map_or(f64::NAN, |s| s.max_dhdt_ms);
-    Ok(LevelOutcome {
-        cells_or_elements: m.grid.n_cells(),
-        steps: run.steps,
-        wall_s: run.wall_s,
-        l1,
-        linf,
-        extra: vec![
-            ("l1_q", l1q),
-            ("converged", f64::from(u8::from(converged))),
-            ("residual_ms", residual),
-        ],
-    })
+    let mut extras = vec![("l1_q", l1q)];
+    extras.extend(run.spinup_extras());
+    Ok(run.outcome(l1, linf, extras))
 }
 
 /// The supercritical MacDonald case of `macdonald_supercritical.toml`: L = 100 m, q = 2 m²/s,
@@ -448,61 +469,54 @@ pub fn macdonald_jump(n: usize) -> Result<LevelOutcome> {
         "macdonald_jump.toml",
         &[("grid.cells_along", n.to_string())],
     )?;
+    let mid = 0.5 * (h1 + h2);
+    let dx = mac.length_m() / n as f64;
+    // The crossing nearest to the exact jump.
     jump_outcome(
         &run,
-        n,
-        mac.length_m(),
+        dx,
         xs,
-        0.5 * (h1 + h2),
         MACDONALD_Q,
         |x| mac.depth(x),
+        |h, xc| {
+            (0..h.len() - 1)
+                .filter(|&c| h[c] < mid && h[c + 1] >= mid)
+                .map(|c| {
+                    let (a, b) = (h[c], h[c + 1]);
+                    xc[c] + (mid - a) / (b - a) * (xc[c + 1] - xc[c])
+                })
+                .min_by(|a, b| (a - xs).abs().total_cmp(&(b - xs).abs()))
+                .unwrap_or(f64::NAN)
+        },
     )
 }
 
-/// Measures a steady run with a jump at `xs` [m] (depth rising through `mid` [m]) against
-/// `exact_h`: see [`macdonald_jump`].
+/// Measures a steady run on cells of length `dx` [m] with an exact jump at `xs` [m] against
+/// `exact_h` and the unit discharge `q`, the numerical jump placed by `locate_jump(h, xc)`:
+/// see [`macdonald_jump`] and [`transcritical_bump`].
 fn jump_outcome(
     run: &Run,
-    n: usize,
-    length_m: f64,
+    dx: f64,
     xs: f64,
-    mid: f64,
     q: f64,
     exact_h: impl Fn(f64) -> f64,
+    locate_jump: impl FnOnce(&[f64], &[f64]) -> f64,
 ) -> Result<LevelOutcome> {
     let m = &run.sim.model;
     let xc = &m.grid.metrics.xc;
-    let dx = length_m / n as f64;
     let he: Vec<f64> = xc.iter().map(|&x| exact_h(x)).collect();
     let away = |c: usize| (xc[c] - xs).abs() > 3.0 * dx;
     let (l1_all, _) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
     let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, away);
     let (l1q, _) = l1_linf(&m.state.hu, &vec![q; he.len()], &m.grid.metrics.area, away);
-    // The crossing nearest to the exact jump.
-    let jump = (0..m.grid.n_cells() - 1)
-        .filter(|&c| m.state.h[c] < mid && m.state.h[c + 1] >= mid)
-        .map(|c| {
-            let (a, b) = (m.state.h[c], m.state.h[c + 1]);
-            xc[c] + (mid - a) / (b - a) * (xc[c + 1] - xc[c])
-        })
-        .min_by(|a, b| (a - xs).abs().total_cmp(&(b - xs).abs()))
-        .unwrap_or(f64::NAN);
-    let converged = run.sim.spinup.is_some_and(|s| s.converged);
-    let residual = run.sim.spinup.map_or(f64::NAN, |s| s.max_dhdt_ms);
-    Ok(LevelOutcome {
-        cells_or_elements: m.grid.n_cells(),
-        steps: run.steps,
-        wall_s: run.wall_s,
-        l1,
-        linf,
-        extra: vec![
-            ("l1_all", l1_all),
-            ("l1_q_away", l1q),
-            ("jump_cells", (jump - xs).abs() / dx),
-            ("converged", f64::from(u8::from(converged))),
-            ("residual_ms", residual),
-        ],
-    })
+    let jump = locate_jump(&m.state.h, xc);
+    let mut extras = vec![
+        ("l1_all", l1_all),
+        ("l1_q_away", l1q),
+        ("jump_cells", (jump - xs).abs() / dx),
+    ];
+    extras.extend(run.spinup_extras());
+    Ok(run.outcome(l1, linf, extras))
 }
 
 /// Subcritical flow over a bump (SWASHES 3.1.3), second order.
@@ -546,46 +560,30 @@ pub fn transcritical_bump_with(n: usize, extra: &[(&str, String)]) -> Result<Lev
     let tb = analytic::TranscriticalBump::new(TRANSCRITICAL_Q, TRANSCRITICAL_H_OUT, G);
     let xs = tb.jump_position();
     let (h1, h2) = tb.jump_depths();
-    let mut overrides = vec![("grid.cells_along", n.to_string())];
-    overrides.extend_from_slice(extra);
-    let run = run_scene("bump_transcritical.toml", &overrides)?;
-    let m = &run.sim.model;
-    let xc = &m.grid.metrics.xc;
+    let run = run_scene_with(
+        "bump_transcritical.toml",
+        vec![("grid.cells_along", n.to_string())],
+        extra,
+    )?;
     let dx = analytic::BUMP_CHANNEL_LENGTH_M / n as f64;
-    let he: Vec<f64> = xc.iter().map(|&x| tb.depth(x)).collect();
-    let away = |c: usize| (xc[c] - xs).abs() > 3.0 * dx;
-    let (l1_all, _) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
-    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, away);
-    let (l1q, _) = l1_linf(
-        &m.state.hu,
-        &vec![TRANSCRITICAL_Q; he.len()],
-        &m.grid.metrics.area,
-        away,
-    );
     let mid = 0.5 * (h1 + h2);
-    let jump = (0..m.grid.n_cells() - 1)
-        .find(|&c| xc[c] > 10.0 && m.state.h[c] < mid && m.state.h[c + 1] >= mid)
-        .map(|c| {
-            let (a, b) = (m.state.h[c], m.state.h[c + 1]);
-            xc[c] + (mid - a) / (b - a) * dx
-        })
-        .unwrap_or(f64::NAN);
-    let converged = run.sim.spinup.is_some_and(|s| s.converged);
-    let residual = run.sim.spinup.map_or(f64::NAN, |s| s.max_dhdt_ms);
-    Ok(LevelOutcome {
-        cells_or_elements: m.grid.n_cells(),
-        steps: run.steps,
-        wall_s: run.wall_s,
-        l1,
-        linf,
-        extra: vec![
-            ("l1_all", l1_all),
-            ("l1_q_away", l1q),
-            ("jump_cells", (jump - xs).abs() / dx),
-            ("converged", f64::from(u8::from(converged))),
-            ("residual_ms", residual),
-        ],
-    })
+    // The first crossing downstream of the bump's crest region (x > 10 m).
+    jump_outcome(
+        &run,
+        dx,
+        xs,
+        TRANSCRITICAL_Q,
+        |x| tb.depth(x),
+        |h, xc| {
+            (0..h.len() - 1)
+                .find(|&c| xc[c] > 10.0 && h[c] < mid && h[c + 1] >= mid)
+                .map(|c| {
+                    let (a, b) = (h[c], h[c + 1]);
+                    xc[c] + (mid - a) / (b - a) * dx
+                })
+                .unwrap_or(f64::NAN)
+        },
+    )
 }
 
 // ----- Thacker --------------------------------------------------------------------------------
@@ -618,26 +616,21 @@ fn bowl(
     extra: &[(&str, String)],
     exact_h: impl Fn(f64, f64, f64) -> f64,
 ) -> Result<LevelOutcome> {
-    let mut overrides = vec![
-        ("grid.cells_along", n.to_string()),
-        ("grid.cells_across", n.to_string()),
-    ];
-    overrides.extend_from_slice(extra);
-    let run = run_scene(file, &overrides)?;
+    let run = run_scene_with(
+        file,
+        vec![
+            ("grid.cells_along", n.to_string()),
+            ("grid.cells_across", n.to_string()),
+        ],
+        extra,
+    )?;
     let m = &run.sim.model;
     let t = m.time_s;
     let he: Vec<f64> = (0..m.grid.n_cells())
         .map(|c| exact_h(m.grid.metrics.xc[c], m.grid.metrics.yc[c], t))
         .collect();
     let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
-    Ok(LevelOutcome {
-        cells_or_elements: m.grid.n_cells(),
-        steps: run.steps,
-        wall_s: run.wall_s,
-        l1,
-        linf,
-        extra: vec![("mass_error", m.mass_error())],
-    })
+    Ok(run.outcome(l1, linf, vec![("mass_error", m.mass_error())]))
 }
 
 // ----- uniform flow ---------------------------------------------------------------------------
@@ -676,14 +669,11 @@ pub fn uniform_flow(file: &str, n: usize, across: usize) -> Result<LevelOutcome>
         sum += dev;
         rows += 1;
     }
-    Ok(LevelOutcome {
-        cells_or_elements: m.grid.n_cells(),
-        steps: run.steps,
-        wall_s: run.wall_s,
-        l1: sum / rows as f64,
-        linf: worst,
-        extra: vec![("mass_error", m.mass_error())],
-    })
+    Ok(run.outcome(
+        sum / rows as f64,
+        worst,
+        vec![("mass_error", m.mass_error())],
+    ))
 }
 
 /// The flow cases of the table.

@@ -57,11 +57,16 @@ pub struct LevelOutcome {
 impl LevelOutcome {
     /// The extra quantity `name` (NaN when the case does not measure it).
     pub fn get(&self, name: &str) -> f64 {
-        self.extra
-            .iter()
-            .find(|(k, _)| *k == name)
-            .map_or(f64::NAN, |&(_, v)| v)
+        extra_value(&self.extra, name)
     }
+}
+
+/// The value of the extra quantity `name` in `extra` (NaN when it is not there).
+fn extra_value(extra: &[(&'static str, f64)], name: &str) -> f64 {
+    extra
+        .iter()
+        .find(|(k, _)| *k == name)
+        .map_or(f64::NAN, |&(_, v)| v)
 }
 
 /// One analytic case: how to build, run and measure one level.
@@ -141,10 +146,7 @@ pub struct Row {
 impl Row {
     /// The extra quantity `name` (NaN when not measured).
     pub fn get(&self, name: &str) -> f64 {
-        self.extra
-            .iter()
-            .find(|(k, _)| *k == name)
-            .map_or(f64::NAN, |&(_, v)| v)
+        extra_value(&self.extra, name)
     }
 }
 
