@@ -2,6 +2,7 @@
 //! determinism over thread counts.
 mod common;
 use common::*;
+use driftcore::diagnostics::{self, LogCounts};
 use driftcore::Simulation;
 
 fn total_momentum(sim: &Simulation) -> ([f64; 2], [f64; 2]) {
@@ -162,9 +163,9 @@ fn trapped_needs_the_log_held_for_the_window() {
             ],
         );
         let d = sim.model.dem.as_ref().unwrap();
-        let held = d.held_s[0];
-        let counts = driftcore::coupling::Driftwood::counts(&d.slot_states());
-        (counts[2], held)
+        let held = d.trapping.held_s[0];
+        let counts = LogCounts::of(&diagnostics::slot_statuses(d));
+        (counts.trapped, held)
     };
     let (now, held) = trapped(0.0);
     println!("held for {held:.2} s at the end; trapped with window 0: {now}");

@@ -6,8 +6,9 @@
 //! cell or ends up inside a pier, a tree or another log.
 mod common;
 
-use driftcore::coupling::STATE_TRAPPED;
+use driftcore::diagnostics::{dem_log_statuses, slot_statuses};
 use driftcore::ensemble::{self, RunSpec};
+use driftcore::LogStatus;
 use driftcore::{Scene, Simulation};
 
 /// The straight channel of Figs. 5–8, 300 m long, piers at s = 150 m, `logs` logs supplied
@@ -147,8 +148,8 @@ fn meander_piers_trap_logs() {
         (170.0, 250.0),
         &[],
     ));
-    let states = sim.model.dem.as_ref().unwrap().slot_states();
-    let trapped = states.iter().filter(|&&s| s == STATE_TRAPPED).count();
+    let states = slot_statuses(sim.model.dem.as_ref().unwrap());
+    let trapped = states.iter().filter(|&&s| s == LogStatus::Trapped).count();
     eprintln!(
         "meander, 40 stems, 60 s: trapped {trapped}, passed {}",
         common::diagnostic(&sim, "logs_passed")
@@ -175,10 +176,10 @@ fn riparian_trees_on_the_bar_trap_logs() {
         &extra,
     ));
     let d = sim.model.dem.as_ref().unwrap();
-    let states = d.slot_states();
+    let states = dem_log_statuses(d);
     // Trapped logs upstream of the piers (s < 320 m) can only be held by trees.
     let by_trees = (0..d.system.n_logs())
-        .filter(|&k| states[k] == STATE_TRAPPED)
+        .filter(|&k| states[k] == LogStatus::Trapped)
         .filter(|&k| {
             let p = d.system.pose(k);
             let g = &sim.model.grid;

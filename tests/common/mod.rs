@@ -1,7 +1,6 @@
 //! Shared helpers of the validation tests: load a scene from `scenes/`, override keys, run;
 //! the physical checks of a driftwood state.
 #![allow(dead_code)]
-use driftcore::coupling::{STATE_NOT_SUPPLIED, STATE_PASSED};
 use driftcore::{Scene, Simulation};
 use std::path::PathBuf;
 
@@ -71,15 +70,8 @@ pub struct Overlaps {
 pub fn assert_physical(sim: &Simulation) -> Overlaps {
     let d = sim.model.dem.as_ref().expect("driftwood");
     let sys = &d.system;
-    let states = d.slot_states();
     let dry = sim.model.solver.params.dry_depth;
-    // Slots and DEM logs differ in order: a log's slot is `slot_of_log`.
-    let live: Vec<usize> = (0..sys.n_logs())
-        .filter(|&k| {
-            let slot = d.slot_of_log[k];
-            slot != usize::MAX && !matches!(states[slot], STATE_PASSED | STATE_NOT_SUPPLIED)
-        })
-        .collect();
+    let live: Vec<usize> = d.live_logs().collect();
     let mut worst_obstacle = 0.0f64;
     for &k in &live {
         for e in sys.element_range(k) {

@@ -334,7 +334,7 @@ fn plan(run_path: &Path, times: &[f64], opts: &PlanOptions, out: &Path) -> Resul
             }
             let mut shapes: Vec<Option<LogShape>> = (0..info.n_logs)
                 .map(|l| {
-                    LogState::from_code(step.state[l]).map(|state| LogShape {
+                    LogState::from_code(step.state[l].code()).map(|state| LogShape {
                         elements: vec![],
                         diameter_m: info.element_diameter[l],
                         state,

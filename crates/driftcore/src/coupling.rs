@@ -23,6 +23,7 @@ pub use forcing::WaterForcing;
 use crate::dem::{
     CellForcing, DemSystem, DemTimings, FluidField, FluidSample, LogState, SampleHint, StepReport,
 };
+use crate::diagnostics::{LogStatus, TrappedRule, Trapping};
 use crate::error::Result;
 use crate::flow::sources::apply_impulses;
 use crate::flow::FlowState;
@@ -30,6 +31,7 @@ use crate::grid::locate::{
     eval_quadrant_form, interpolate_cells, interpolate_masked_pair, quadrant_forms, LOCATE_BATCH,
 };
 use crate::grid::Grid;
+use crate::output_layout::LogSlots;
 use std::time::Instant;
 
 /// The flow as the DEM sees it.
@@ -203,12 +205,14 @@ impl FluidField for FrozenFlow<'_> {
     }
 }
 
-/// Log states as stored in the output (`/logs/state`).
-pub const STATE_FLOATING: u8 = 0;
-pub const STATE_GROUNDED: u8 = 1;
-pub const STATE_TRAPPED: u8 = 2;
-pub const STATE_PASSED: u8 = 3;
-pub const STATE_NOT_SUPPLIED: u8 = 4;
+/// The output codes of the log statuses, kept for `tests/stability.rs` (owned by another
+/// change) until it uses [`LogStatus`] and [`Driftwood::live_logs`].
+#[doc(hidden)]
+#[deprecated(note = "use diagnostics::LogStatus")]
+pub const STATE_PASSED: LogStatus = LogStatus::Passed;
+#[doc(hidden)]
+#[deprecated(note = "use diagnostics::LogStatus")]
+pub const STATE_NOT_SUPPLIED: LogStatus = LogStatus::NotSupplied;
 
 /// The driftwood part of a model: the DEM, its coupling buffers and its budget.
 pub struct Driftwood {
@@ -228,19 +232,18 @@ pub struct Driftwood {
     pub drag_impulse_total: [f64; 2],
     /// Part of it that fell on dry cells and was not taken from the water [N s].
     pub rejected_impulse: [f64; 2],
-    /// When a log counts as trapped.
-    pub trapped: TrappedRule,
-    /// How long each DEM log has been held (speed and spin below `trapped.speed_ms`) at the
-    /// end of the last flow step \[s\]: 0 from the step it was first seen held, negative
-    /// when it is not held.
-    pub held_s: Vec<f64>,
+    /// The trapped judgement: its rule and how long each log has been held.
+    pub trapping: Trapping,
     /// The forcing of the frozen flow for the forces beyond eqs. 1–2 ([`WaterForcing`]).
     pub water: WaterForcing,
-    /// Output slot of each DEM log (logs appear in the DEM as they are supplied).
+    /// The output slot of each DEM log (logs appear in the DEM as they are supplied).
+    pub slots: LogSlots,
+    /// [`LogSlots::slot_of`] of each DEM log with `usize::MAX` for none, kept in step with
+    /// `slots` for `tests/stability.rs` (owned by another change) until it uses
+    /// [`Driftwood::live_logs`].
+    #[doc(hidden)]
+    #[deprecated(note = "use Driftwood::slots or Driftwood::live_logs")]
     pub slot_of_log: Vec<usize>,
-    /// Class of each output slot, and whether it is taken.
-    pub slot_class: Vec<usize>,
-    pub(crate) slot_taken: Vec<bool>,
     /// Logs supplied at once after the spin-up: (placement, count, seed).
     pub initial_supply: Vec<(crate::dem::Placement, usize, u64)>,
 }
@@ -256,29 +259,16 @@ impl std::fmt::Debug for Driftwood {
     }
 }
 
-/// When a log counts as trapped (DESIGN §4): its contact cluster touches an obstacle (pier,
-/// tree) and it has been held — speed |v| and spin |ω| r_max (r_max: its farthest element
-/// from the centre of mass) both below `speed_ms` — for at least `after_s` seconds, judged
-/// at every flow step. `after_s = 0` is the paper's rule (the scenes in `scenes/paper/` set
-/// it): speed |v| below `speed_ms` at the moment it is looked at, spin not judged.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrappedRule {
-    /// [m/s].
-    pub speed_ms: f64,
-    /// \[s\].
-    pub after_s: f64,
-}
-
 impl Driftwood {
     pub fn new(
         system: DemSystem,
         n_cells: usize,
         trapped: TrappedRule,
-        slot_class: Vec<usize>,
+        slots: LogSlots,
         initial_supply: Vec<(crate::dem::Placement, usize, u64)>,
         water: WaterForcing,
     ) -> Driftwood {
-        let n_slots = slot_class.len();
+        #[allow(deprecated)]
         Driftwood {
             system,
             reaction: vec![[0.0; 2]; n_cells],
@@ -289,12 +279,10 @@ impl Driftwood {
             last_report: StepReport::default(),
             drag_impulse_total: [0.0; 2],
             rejected_impulse: [0.0; 2],
-            trapped,
-            held_s: vec![],
+            trapping: Trapping::new(trapped),
             water,
+            slots,
             slot_of_log: vec![],
-            slot_class,
-            slot_taken: vec![false; n_slots],
             initial_supply,
         }
     }
@@ -339,16 +327,30 @@ impl Driftwood {
 
     /// Gives each new DEM log the first free output slot of its class.
     fn assign_slots(&mut self) {
-        for k in self.slot_of_log.len()..self.system.n_logs() {
-            let class = self.system.class_of(k);
-            let slot = (0..self.slot_class.len())
-                .find(|&s| !self.slot_taken[s] && self.slot_class[s] == class)
-                .unwrap_or(usize::MAX);
-            if slot != usize::MAX {
-                self.slot_taken[slot] = true;
-            }
-            self.slot_of_log.push(slot);
+        self.slots.assign(&self.system);
+        self.sync_slot_of_log();
+    }
+
+    /// Restores the slots of the DEM logs ([`LogSlots::restore`]; checkpoints).
+    pub(crate) fn restore_slots(&mut self, slot_of: Vec<Option<usize>>) -> Option<()> {
+        self.slots.restore(slot_of)?;
+        self.sync_slot_of_log();
+        Some(())
+    }
+
+    fn sync_slot_of_log(&mut self) {
+        #[allow(deprecated)]
+        {
+            let slots = self.slots.slot_of_logs();
+            self.slot_of_log = slots.iter().map(|s| s.unwrap_or(usize::MAX)).collect();
         }
+    }
+
+    /// The DEM logs in the channel (supplied into an output slot, not passed), in DEM order.
+    pub fn live_logs(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.system.n_logs()).filter(|&k| {
+            self.slots.slot_of(k).is_some() && self.system.state(k) != LogState::Passed
+        })
     }
 
     /// The DEM sub-steps of one flow step, with the flow of `state` frozen.
@@ -363,34 +365,8 @@ impl Driftwood {
         };
         self.last_report = self.system.advance(dt, &field, &mut self.reaction)?;
         self.assign_slots();
-        self.update_held(dt);
+        self.trapping.update(&self.system, dt);
         Ok(())
-    }
-
-    /// Whether each log is held after a flow step of `dt` \[s\], and for how long
-    /// ([`TrappedRule`]).
-    fn update_held(&mut self, dt: f64) {
-        let v_held = self.trapped.speed_ms;
-        self.held_s.resize(self.system.n_logs(), -1.0);
-        for (k, held) in self.held_s.iter_mut().enumerate() {
-            let t = self.system.twist(k);
-            let spin_ok =
-                self.trapped.after_s == 0.0 || t.omega.abs() * self.system.reach(k) < v_held;
-            let still = t.vx.hypot(t.vy) < v_held && spin_ok;
-            *held = match (still, *held >= 0.0) {
-                (false, _) => -1.0,
-                (true, false) => 0.0,
-                (true, true) => *held + dt,
-            };
-        }
-    }
-
-    /// Whether DEM log `k` (not passed) is trapped, given the contact clusters
-    /// ([`TrappedRule`]): the one place that judges it.
-    fn is_trapped(&self, k: usize, clusters: &crate::dem::Clusters) -> bool {
-        let cl = clusters.cluster_of[k];
-        let held = self.held_s.get(k).copied().unwrap_or(-1.0);
-        cl != usize::MAX && clusters.touches_obstacle[cl] && held >= self.trapped.after_s
     }
 
     /// Takes the momentum the logs got from the water out of the water.
@@ -413,45 +389,12 @@ impl Driftwood {
         self.apply_s += t0.elapsed().as_secs_f64();
     }
 
-    /// Output state of every slot: floating, grounded, trapped, passed, not supplied.
-    pub fn slot_states(&self) -> Vec<u8> {
-        let mut out = vec![STATE_NOT_SUPPLIED; self.slot_class.len()];
-        let clusters = self.system.contact_clusters();
-        for k in 0..self.system.n_logs() {
-            let slot = self.slot_of_log[k];
-            if slot == usize::MAX {
-                continue;
-            }
-            out[slot] = match self.system.state(k) {
-                LogState::Passed => STATE_PASSED,
-                s => {
-                    if self.is_trapped(k, &clusters) {
-                        STATE_TRAPPED
-                    } else if s == LogState::Grounded {
-                        STATE_GROUNDED
-                    } else {
-                        STATE_FLOATING
-                    }
-                }
-            };
-        }
-        out
-    }
-
-    /// Counts of [floating, grounded, trapped, passed, supplied] from `slot_states`.
-    pub fn counts(states: &[u8]) -> [usize; 5] {
-        let mut c = [0usize; 5];
-        for &s in states {
-            match s {
-                STATE_FLOATING => c[0] += 1,
-                STATE_GROUNDED => c[1] += 1,
-                STATE_TRAPPED => c[2] += 1,
-                STATE_PASSED => c[3] += 1,
-                _ => {}
-            }
-        }
-        c[4] = states.iter().filter(|&&s| s != STATE_NOT_SUPPLIED).count();
-        c
+    /// The status of every output slot ([`crate::diagnostics::slot_statuses`]), kept for
+    /// `tests/stability.rs` (owned by another change).
+    #[doc(hidden)]
+    #[deprecated(note = "use diagnostics::slot_statuses")]
+    pub fn slot_states(&self) -> Vec<LogStatus> {
+        crate::diagnostics::slot_statuses(self)
     }
 }
 

@@ -2,7 +2,201 @@
 //! the driftwood counts join them when a scene has logs, and the backwater rise when the run
 //! carries a reference model (the same scene without logs, see
 //! [`crate::simulation::Simulation`]).
+//!
+//! The status of each log ([`LogStatus`]) is judged here too: what the DEM says (floating,
+//! grounded, passed), and "trapped" (DESIGN §4), from the contact clusters and how long the
+//! log has been held ([`Trapping`], [`TrappedRule`]).
+use crate::coupling::Driftwood;
+use crate::dem::{Clusters, DemSystem, LogState};
 use crate::model::Model;
+
+/// What a log is doing, as the output, the diagnostics and Python see it. The codes are
+/// those of `/logs/state` in the output (and of `Simulation.log_state` in Python), the names
+/// its `flag_meanings` (and Python's `LOG_STATES`), both here only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum LogStatus {
+    /// In the channel, not grounded, not trapped.
+    Floating = 0,
+    /// Resting on the bed somewhere (depth below its draft), not trapped.
+    Grounded = 1,
+    /// Held in a contact cluster that touches an obstacle ([`TrappedRule`]).
+    Trapped = 2,
+    /// Left the domain through the downstream boundary.
+    Passed = 3,
+    /// An output slot whose log has not been supplied yet.
+    NotSupplied = 4,
+}
+
+impl LogStatus {
+    /// Every status, by code.
+    pub const ALL: [LogStatus; 5] = [
+        LogStatus::Floating,
+        LogStatus::Grounded,
+        LogStatus::Trapped,
+        LogStatus::Passed,
+        LogStatus::NotSupplied,
+    ];
+
+    /// The names of the statuses, by code (`/logs/state` `flag_meanings`).
+    pub const NAMES: [&'static str; 5] = {
+        let mut names = [""; 5];
+        let mut k = 0;
+        while k < 5 {
+            names[k] = LogStatus::ALL[k].name();
+            k += 1;
+        }
+        names
+    };
+
+    /// The name of the status: `floating`, `grounded`, `trapped`, `passed`, `not_supplied`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            LogStatus::Floating => "floating",
+            LogStatus::Grounded => "grounded",
+            LogStatus::Trapped => "trapped",
+            LogStatus::Passed => "passed",
+            LogStatus::NotSupplied => "not_supplied",
+        }
+    }
+
+    /// The stored code (0 ..= 4).
+    pub const fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The status of a stored code; None for a code that is not one.
+    pub fn from_code(code: u8) -> Option<LogStatus> {
+        LogStatus::ALL.get(code as usize).copied()
+    }
+
+    /// Whether the log is in the channel (supplied and not passed).
+    pub fn in_channel(self) -> bool {
+        !matches!(self, LogStatus::Passed | LogStatus::NotSupplied)
+    }
+}
+
+impl std::fmt::Display for LogStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// When a log counts as trapped (DESIGN §4): its contact cluster touches an obstacle (pier,
+/// tree) and it has been held — speed |v| and spin |ω| r_max (r_max: its farthest element
+/// from the centre of mass) both below `speed_ms` — for at least `after_s` seconds, judged
+/// at every flow step. `after_s = 0` is the paper's rule (the scenes in `scenes/paper/` set
+/// it): speed |v| below `speed_ms` at the moment it is looked at, spin not judged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrappedRule {
+    /// [m/s].
+    pub speed_ms: f64,
+    /// \[s\].
+    pub after_s: f64,
+}
+
+/// The trapped judgement: the rule and how long each log has been held.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trapping {
+    pub rule: TrappedRule,
+    /// How long each DEM log has been held (speed and spin below `rule.speed_ms`) at the end
+    /// of the last flow step \[s\]: 0 from the step it was first seen held, negative when it
+    /// is not held.
+    pub held_s: Vec<f64>,
+}
+
+impl Trapping {
+    pub fn new(rule: TrappedRule) -> Trapping {
+        Trapping {
+            rule,
+            held_s: vec![],
+        }
+    }
+
+    /// Whether each log of `system` is held after a flow step of `dt` \[s\], and for how
+    /// long ([`TrappedRule`]).
+    pub fn update(&mut self, system: &DemSystem, dt: f64) {
+        let v_held = self.rule.speed_ms;
+        self.held_s.resize(system.n_logs(), -1.0);
+        for (k, held) in self.held_s.iter_mut().enumerate() {
+            let t = system.twist(k);
+            let spin_ok = self.rule.after_s == 0.0 || t.omega.abs() * system.reach(k) < v_held;
+            let still = t.vx.hypot(t.vy) < v_held && spin_ok;
+            *held = match (still, *held >= 0.0) {
+                (false, _) => -1.0,
+                (true, false) => 0.0,
+                (true, true) => *held + dt,
+            };
+        }
+    }
+
+    /// Whether DEM log `k` (not passed) is trapped, given the contact clusters
+    /// ([`TrappedRule`]): the one place that judges it.
+    pub fn is_trapped(&self, k: usize, clusters: &Clusters) -> bool {
+        let cl = clusters.cluster_of[k];
+        let held = self.held_s.get(k).copied().unwrap_or(-1.0);
+        cl != usize::MAX && clusters.touches_obstacle[cl] && held >= self.rule.after_s
+    }
+}
+
+/// The status of each DEM log, in DEM order (the order the logs were supplied in; see
+/// [`slot_statuses`] for the output's order).
+pub fn dem_log_statuses(d: &Driftwood) -> Vec<LogStatus> {
+    let clusters = d.system.contact_clusters();
+    (0..d.system.n_logs())
+        .map(|k| match d.system.state(k) {
+            LogState::Passed => LogStatus::Passed,
+            s => {
+                if d.trapping.is_trapped(k, &clusters) {
+                    LogStatus::Trapped
+                } else if s == LogState::Grounded {
+                    LogStatus::Grounded
+                } else {
+                    LogStatus::Floating
+                }
+            }
+        })
+        .collect()
+}
+
+/// The status of every output slot of the driftwood ([`crate::output_layout::LogSlots`]).
+pub fn slot_statuses(d: &Driftwood) -> Vec<LogStatus> {
+    let mut out = vec![LogStatus::NotSupplied; d.slots.len()];
+    for (k, status) in dem_log_statuses(d).into_iter().enumerate() {
+        if let Some(slot) = d.slots.slot_of(k) {
+            out[slot] = status;
+        }
+    }
+    out
+}
+
+/// How many logs have each status.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LogCounts {
+    pub floating: usize,
+    pub grounded: usize,
+    pub trapped: usize,
+    pub passed: usize,
+    /// Supplied so far (every status but not supplied).
+    pub supplied: usize,
+}
+
+impl LogCounts {
+    pub fn of(statuses: &[LogStatus]) -> LogCounts {
+        let mut c = LogCounts::default();
+        for s in statuses {
+            match s {
+                LogStatus::Floating => c.floating += 1,
+                LogStatus::Grounded => c.grounded += 1,
+                LogStatus::Trapped => c.trapped += 1,
+                LogStatus::Passed => c.passed += 1,
+                LogStatus::NotSupplied => continue,
+            }
+            c.supplied += 1;
+        }
+        c
+    }
+}
 
 /// Names and units of the time series in `/diagnostics`, in the order of [`record`].
 pub const FLOW_SERIES: &[(&str, &str)] = &[
@@ -57,9 +251,13 @@ pub fn series(model: &Model, reference: Option<&Model>) -> Vec<(&'static str, &'
 pub fn record(model: &Model, reference: Option<&Model>, last_dt: f64) -> Vec<f64> {
     let mut row = flow_record(model, last_dt);
     if let Some(d) = &model.dem {
-        let states = d.slot_states();
-        let [floating, grounded, trapped, passed, supplied] =
-            crate::coupling::Driftwood::counts(&states);
+        let LogCounts {
+            floating,
+            grounded,
+            trapped,
+            passed,
+            supplied,
+        } = LogCounts::of(&slot_statuses(d));
         let clusters = d.system.contact_clusters();
         let jam = clusters
             .size

@@ -19,6 +19,7 @@ pub mod simd;
 pub mod simulation;
 pub mod verify;
 
+pub use diagnostics::LogStatus;
 pub use error::{Error, Result};
 pub use model::Model;
 pub use scene::Scene;

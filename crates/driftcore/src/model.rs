@@ -298,7 +298,7 @@ impl Model {
             t.push(format!(
                 "driftwood DEM (eqs. 1-10): {} log classes, {} logs to supply, {} obstacles, {} wall segments, dt_dem {:.3e} s (limit {:.3e} s)",
                 sys.classes().len(),
-                d.slot_class.len(),
+                d.slots.len(),
                 sys.obstacles().len(),
                 sys.walls().len(),
                 sys.dt_dem(),
@@ -341,7 +341,7 @@ impl Model {
             ));
             t.push(format!(
                 "  trapped: contact cluster on an obstacle, speed and spin below {} m/s for {} s (driftwood.trapped_speed_ms, driftwood.trapped_after_s)",
-                d.trapped.speed_ms, d.trapped.after_s
+                d.trapping.rule.speed_ms, d.trapping.rule.after_s
             ));
             t.push("driftwood reaction on the flow (eqs. 18-20, first term)".into());
         }

@@ -30,7 +30,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // Names of the values of `Simulation.log_state` (and `/logs/state`), by value.
     m.add(
         "LOG_STATES",
-        pyo3::types::PyTuple::new(m.py(), driftcore::output::LOG_STATE_NAMES)?,
+        pyo3::types::PyTuple::new(m.py(), driftcore::LogStatus::NAMES)?,
     )?;
     m.add_class::<scene::PyScene>()?;
     m.add_class::<grid::PyGrid>()?;

@@ -341,7 +341,8 @@ impl PySimulation {
                 readonly_2d(py, &columns([&f.vx, &f.vy, &f.omega]), n, 3)?.into_any()
             }
             LogField::State => {
-                crate::arrays::freeze(PyArray1::from_slice(py, &f.state))?.into_any()
+                let codes: Vec<u8> = f.state.iter().map(|s| s.code()).collect();
+                crate::arrays::freeze(PyArray1::from_vec(py, codes))?.into_any()
             }
             LogField::Elements => {
                 let flat: Vec<f64> = f.element_xy.iter().flatten().copied().collect();
@@ -1023,11 +1024,7 @@ impl PySimulation {
     /// Number of driftwood logs: all that the scene will ever supply (0 without driftwood).
     #[getter]
     fn n_logs(&self) -> usize {
-        self.sim
-            .model
-            .dem
-            .as_ref()
-            .map_or(0, |d| d.slot_class.len())
+        self.sim.model.dem.as_ref().map_or(0, |d| d.slots.len())
     }
     /// Log poses, shape (n_logs, 3): centre of mass x [m], y [m], orientation θ [rad,
     /// counter-clockwise from x]. NaN for logs not supplied yet.
@@ -1102,7 +1099,7 @@ impl PySimulation {
                 "a log index, but the scene has no driftwood",
             )));
         };
-        let Some(k) = d.slot_of_log.iter().position(|&s| s == log) else {
+        let Some(k) = d.slots.log_in(log) else {
             return Err(to_py(Error::arg(
                 "log",
                 log,

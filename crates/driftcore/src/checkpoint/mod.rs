@@ -48,6 +48,7 @@ pub(crate) mod pack;
 
 use crate::coupling::{Driftwood, WaterForcing};
 use crate::dem::StepReport;
+use crate::diagnostics::Trapping;
 use crate::error::{Error, Result};
 use crate::model::{Model, StepTiming};
 use crate::output::{CsvWriter, KeptSteps, OutputWriter};
@@ -300,6 +301,8 @@ fn load_model(u: &mut Unpack, m: &mut Model) -> Result<()> {
     Ok(())
 }
 
+// The compatibility mirror `slot_of_log` is named in the destructuring, not saved.
+#[allow(deprecated)]
 fn save_driftwood(p: &mut Pack, d: &Driftwood) {
     let Driftwood {
         system,
@@ -311,8 +314,7 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
         last_report,
         drag_impulse_total,
         rejected_impulse,
-        trapped: _,
-        held_s,
+        trapping: Trapping { rule: _, held_s },
         water:
             WaterForcing {
                 forces: _,
@@ -323,9 +325,8 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
                 prev_time_s,
                 adv: _,
             },
-        slot_of_log,
-        slot_class: _,
-        slot_taken,
+        slots,
+        slot_of_log: _,
         initial_supply: _,
     } = d;
     p.tag("driftwood");
@@ -340,8 +341,15 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
         p.f64(x[0]);
         p.f64(x[1]);
     }
-    p.seq(slot_of_log, |p, &s| p.usize(s));
-    p.seq(slot_taken, |p, &t| p.bool(t));
+    // The slot of each DEM log (usize::MAX: none), then whether each slot is taken: the
+    // layout of the checkpoints before `LogSlots`, kept so that they resume.
+    p.seq(slots.slot_of_logs(), |p, s| {
+        p.usize(s.unwrap_or(usize::MAX))
+    });
+    let taken: Vec<bool> = (0..slots.len())
+        .map(|s| slots.log_in(s).is_some())
+        .collect();
+    p.seq(&taken, |p, &t| p.bool(t));
     p.seq(held_s, |p, &h| p.f64(h));
     p.seq(prev_velocity, |p, v| {
         p.f64(v[0]);
@@ -367,17 +375,16 @@ fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
     d.last_report = load_report(u)?;
     d.drag_impulse_total = [u.f64()?, u.f64()?];
     d.rejected_impulse = [u.f64()?, u.f64()?];
-    d.slot_of_log = u.seq(8, |u| u.usize())?;
+    let slot_of_log = u.seq(8, |u| u.usize())?;
     let taken = u.seq(1, |u| u.bool())?;
-    if taken.len() != d.slot_class.len() {
+    if taken.len() != d.slots.len() {
         return Err(u.error(format!(
             "it has {} log slots, the scene {}",
             taken.len(),
-            d.slot_class.len()
+            d.slots.len()
         )));
     }
-    d.slot_taken = taken;
-    d.held_s = u.seq(8, |u| u.f64())?;
+    d.trapping.held_s = u.seq(8, |u| u.f64())?;
     let prev = u.seq(16, |u| Ok([u.f64()?, u.f64()?]))?;
     if !prev.is_empty() && prev.len() != d.reaction.len() {
         return Err(u.error(format!(
@@ -389,13 +396,18 @@ fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
     d.water.prev_velocity = prev;
     d.water.prev_time_s = u.f64()?;
     d.system.load_state(u)?;
-    let n = d.slot_class.len();
-    if d.held_s.len() > d.system.n_logs() {
+    if d.trapping.held_s.len() > d.system.n_logs() {
         return Err(u.error("its held times do not match its logs"));
     }
-    if d.slot_of_log.len() != d.system.n_logs()
-        || d.slot_of_log.iter().any(|&s| s != usize::MAX && s >= n)
-    {
+    let slots: Vec<Option<usize>> = slot_of_log
+        .iter()
+        .map(|&s| (s != usize::MAX).then_some(s))
+        .collect();
+    let restored = (slots.len() == d.system.n_logs())
+        .then(|| d.restore_slots(slots))
+        .flatten();
+    let consistent = (0..taken.len()).all(|s| taken[s] == d.slots.log_in(s).is_some());
+    if restored.is_none() || !consistent {
         return Err(u.error("its log slots do not match its logs"));
     }
     Ok(())

@@ -11,15 +11,12 @@ use h5::{Dataset, Extent, Group};
 
 use super::dims;
 use super::xdmf::{self, Sidecar};
+use crate::diagnostics::LogStatus;
 use crate::error::{Error, Result};
 
 /// Version of the file layout, stored as the root attribute `layout_version`. Bump it when a
 /// dataset is renamed, removed or changes meaning (adding one is compatible).
 pub const LAYOUT_VERSION: u32 = 2;
-
-/// Meaning of the values of `/logs/state` (index = stored value).
-pub const LOG_STATE_NAMES: [&str; 5] =
-    ["floating", "grounded", "trapped", "passed", "not_supplied"];
 
 /// The time-dependent cell fields under `/flow`: (name, units, long_name), in the order the
 /// fields of [`FlowFrame`] are listed.
@@ -143,9 +140,8 @@ pub struct LogFrame<'a> {
     pub vy: &'a [f64],
     /// Angular velocity (rad/s), counter-clockwise.
     pub omega: &'a [f64],
-    /// 0 floating, 1 grounded, 2 trapped, 3 passed, 4 not yet supplied
-    /// ([`LOG_STATE_NAMES`]).
-    pub state: &'a [u8],
+    /// Status of each log, stored as its code ([`LogStatus::code`]).
+    pub state: &'a [LogStatus],
     /// World positions (m) of all elements, in the order of `LogLayout::element_offsets`.
     /// These are the XDMF points: keep them finite also for logs not supplied yet or passed
     /// (e.g. their last or planned pose), since NaN points upset ParaView's bounds.
@@ -592,11 +588,11 @@ impl OutputWriter {
         )?;
         state
             .new_attr::<u8>()
-            .shape(LOG_STATE_NAMES.len())
+            .shape(LogStatus::ALL.len())
             .create("flag_values")
-            .and_then(|a| a.write_raw(&[0u8, 1, 2, 3, 4][..]))
+            .and_then(|a| a.write_raw(&LogStatus::ALL.map(LogStatus::code)[..]))
             .ctx(path, "writing the attribute /logs/state/flag_values")?;
-        write_str_attr(path, &state, "flag_meanings", &LOG_STATE_NAMES.join(" "))?;
+        write_str_attr(path, &state, "flag_meanings", &LogStatus::NAMES.join(" "))?;
         write_str_attr(path, &state, "coordinates", LOG_COORDINATES)?;
         attach(&state, &[&time, &dim_log])?;
 
@@ -697,20 +693,6 @@ impl OutputWriter {
             n,
             "n_logs",
         )?;
-        if let Some(l) = frame
-            .state
-            .iter()
-            .position(|&s| s as usize >= LOG_STATE_NAMES.len())
-        {
-            return Err(out_err(
-                &self.path,
-                format!(
-                    "LogFrame::state[{l}] = {}: allowed 0..=4 ({})",
-                    frame.state[l],
-                    LOG_STATE_NAMES.join(", ")
-                ),
-            ));
-        }
         check_len(
             &self.path,
             "LogFrame::element_xy",
@@ -724,9 +706,10 @@ impl OutputWriter {
                 .and_then(|()| ds.write_slice(d, (k, ..)))
                 .ctx_with(&self.path, || format!("writing /logs/{name} step {k}"))?;
         }
+        let codes: Vec<u8> = frame.state.iter().map(|s| s.code()).collect();
         logs.state
             .resize((k + 1, n))
-            .and_then(|()| logs.state.write_slice(frame.state, (k, ..)))
+            .and_then(|()| logs.state.write_slice(&codes, (k, ..)))
             .ctx_with(&self.path, || format!("writing /logs/state step {k}"))?;
         logs.elements
             .resize((k + 1, logs.n_elements, 2))

@@ -127,7 +127,6 @@ mod xdmf;
 pub use self::csv::CsvWriter;
 pub use self::hdf5::{
     FlowFrame, GridData, KeptSteps, LogFrame, LogLayout, OutputWriter, LAYOUT_VERSION,
-    LOG_STATE_NAMES,
 };
 pub use self::paths::{check_output_files, check_output_paths, OutputPaths};
 pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep, RunFile, Series};
@@ -135,6 +134,7 @@ pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep, RunFile, Series};
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::diagnostics::LogStatus;
     use ::hdf5 as h5;
     use h5::types::VarLenUnicode;
     use std::path::{Path, PathBuf};
@@ -286,7 +286,7 @@ mod tests {
             vx: &[1.0, 1.1],
             vy: &[0.0, -0.1],
             omega: &[0.0, 0.01],
-            state: &[k as u8 % 5, 4],
+            state: &[LogStatus::ALL[k % 5], LogStatus::NotSupplied],
             element_xy: &elements,
         })
     }
@@ -936,17 +936,17 @@ mod tests {
             vx: &[0.0; 2],
             vy: &[0.0; 2],
             omega: &[0.0; 2],
-            state: &[0, 5],
+            state: &[LogStatus::Floating],
             element_xy: &el,
         };
         assert!(w
             .write_logs(&frame)
             .unwrap_err()
             .to_string()
-            .contains("state[1] = 5"));
+            .contains("LogFrame::state"));
         assert!(w
             .write_logs(&LogFrame {
-                state: &[0, 1],
+                state: &[LogStatus::Floating, LogStatus::Grounded],
                 element_xy: &el[1..],
                 ..frame
             })

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use ::hdf5 as h5;
 use h5::types::VarLenUnicode;
 
-use super::LOG_STATE_NAMES;
+use crate::diagnostics::LogStatus;
 use crate::error::{Error, Result};
 
 /// The grid as stored under `/grid`: node arrays `(ni+1)*(nj+1)`, index `i*(nj+1)+j`;
@@ -53,8 +53,8 @@ pub struct LogStep {
     pub time_s: f64,
     /// World (x, y) [m] of every element, in the order of `/logs/element_log`.
     pub element_xy: Vec<[f64; 2]>,
-    /// State of every log (index = [`LOG_STATE_NAMES`]).
-    pub state: Vec<u8>,
+    /// Status of every log.
+    pub state: Vec<LogStatus>,
 }
 
 /// A 1-D series with its units (the dataset's `units` attribute, empty when absent).
@@ -290,23 +290,21 @@ impl RunFile {
         let xy = r.frame("/logs/elements", k, nt, &[n_elem, 2])?;
         let ds = r.dataset("/logs/state")?;
         r.check_frame_shape("/logs/state", &ds, nt, &[info.n_logs])?;
-        let state = ds
+        let codes = ds
             .read_slice_1d::<u8, _>((k, ..))
-            .map_err(|e| r.err("/logs/state", format!("cannot read step {k}: {e}")))?
-            .to_vec();
-        if let Some(l) = state
-            .iter()
-            .position(|&s| s as usize >= LOG_STATE_NAMES.len())
-        {
-            return Err(r.err(
-                "/logs/state",
-                format!(
-                    "step {k}, log {l}: state {} is not one of 0..={} ({})",
-                    state[l],
-                    LOG_STATE_NAMES.len() - 1,
-                    LOG_STATE_NAMES.join(", ")
-                ),
-            ));
+            .map_err(|e| r.err("/logs/state", format!("cannot read step {k}: {e}")))?;
+        let mut state = Vec::with_capacity(codes.len());
+        for (l, &code) in codes.iter().enumerate() {
+            state.push(LogStatus::from_code(code).ok_or_else(|| {
+                r.err(
+                    "/logs/state",
+                    format!(
+                        "step {k}, log {l}: state {code} is not one of 0..={} ({})",
+                        LogStatus::ALL.len() - 1,
+                        LogStatus::NAMES.join(", ")
+                    ),
+                )
+            })?);
         }
         Ok(LogStep {
             time_s: info.time_s[k],
@@ -623,7 +621,7 @@ mod tests {
                     vx: &[0.0, 0.0],
                     vy: &[0.0, 0.0],
                     omega: &[0.0, 0.0],
-                    state: &[k as u8, 2],
+                    state: &[LogStatus::ALL[k], LogStatus::Trapped],
                     element_xy: &el,
                 })
                 .unwrap();
@@ -671,7 +669,7 @@ mod tests {
         assert_eq!(run.log_times(), [0.0, 15.0]);
         let l = run.log_frame(1).unwrap();
         assert_eq!(l.time_s, 15.0);
-        assert_eq!(l.state, [1, 2]);
+        assert_eq!(l.state, [LogStatus::Grounded, LogStatus::Trapped]);
         assert_eq!(l.element_xy[4], [5.0, -4.0]);
         assert_eq!(run.diagnostics_times(), [0.0, 10.0, 20.0]);
         let names: Vec<(&str, &str)> = run

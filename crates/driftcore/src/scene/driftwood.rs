@@ -2,15 +2,17 @@
 //! parameters; every value checked with its scene key.
 use super::limits::{self, in_range, positive_up_to};
 use super::schema::{DemSection, DriftwoodSection, LogClassSection, SceneFile, SupplySection};
-use crate::coupling::{Driftwood, TrappedRule, WaterForcing};
+use crate::coupling::{Driftwood, WaterForcing};
 use crate::dem::{
     bank_walls, BranchPosition, DemParams, DemSystem, DragModel, FluidField, FluidSample, LogClass,
     LogForces, Obstacle, Orientation, Placement, RateSupply, Region, Rng, RootWadShape,
 };
+use crate::diagnostics::TrappedRule;
 use crate::error::{Error, Result};
 use crate::flow::FlowState;
 use crate::grid::Grid;
 use crate::model::{Pier, TreeZone};
+use crate::output_layout::LogSlots;
 
 fn pos(key: &str, v: f64, what: &str) -> Result<f64> {
     if v.is_finite() && v > 0.0 {
@@ -932,7 +934,7 @@ pub fn build(
             speed_ms: w.trapped_speed_ms,
             after_s: w.trapped_after_s,
         },
-        slot_class,
+        LogSlots::new(slot_class),
         initial,
         WaterForcing::new(forces, manning_n, g),
     ))
