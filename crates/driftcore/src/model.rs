@@ -76,8 +76,6 @@ pub struct Model {
     pub time_s: f64,
     /// Water density ρ [kg/m³].
     pub rho: f64,
-    /// Manning n [s m^-1/3] (0 = no friction).
-    pub manning_n: f64,
     pub piers: Vec<Pier>,
     pub trees: Vec<TreeZone>,
     /// Water volume at t = 0 [m³], for the mass budget.
@@ -89,13 +87,11 @@ pub struct Model {
 }
 
 impl Model {
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         grid: Grid,
         state: FlowState,
         solver: FlowSolver,
         rho: f64,
-        manning_n: f64,
         piers: Vec<Pier>,
         trees: Vec<TreeZone>,
         dem: Option<Driftwood>,
@@ -107,12 +103,20 @@ impl Model {
             solver,
             time_s: 0.0,
             rho,
-            manning_n,
             piers,
             trees,
             initial_volume_m3,
             dem,
             timing: StepTiming::default(),
+        }
+    }
+
+    /// Which build of the hot kernels the flow stages and the DEM sub-steps run
+    /// ([`crate::simd`]; the same results): by default the widest the CPU has.
+    pub fn set_simd(&mut self, simd: crate::simd::Simd) {
+        self.solver.simd = simd;
+        if let Some(d) = self.dem.as_mut() {
+            d.system.set_simd(simd);
         }
     }
 

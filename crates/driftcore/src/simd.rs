@@ -13,50 +13,59 @@
 //!
 //! A kernel opts in by having its body `#[inline(always)]` (and the helpers it calls), called
 //! from two entry points: one plain, one `#[target_feature(enable = "avx2")]`, into which the
-//! body is inlined and so compiled with AVX2; the caller picks one with [`wide`] (a cached CPU
-//! check).
-use std::sync::atomic::{AtomicBool, Ordering};
+//! body is inlined and so compiled with AVX2; the caller picks one with [`Simd::wide`]. Which
+//! build runs is a setting of each model ([`crate::Model::set_simd`]), handed down to the
+//! flow stages and the DEM sub-steps, not a process-wide switch: by default the widest the
+//! CPU has ([`Simd::detect`]), [`Simd::BASELINE`] to compare the two builds.
 
-static WIDE_ALLOWED: AtomicBool = AtomicBool::new(true);
+/// Which build of the hot kernels runs. Only [`Simd::detect`] gives the AVX2 build, and only
+/// on a CPU that has AVX2, so a kernel may call its AVX2 entry point whenever
+/// [`Simd::wide`] says so.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Simd {
+    wide: bool,
+}
 
-/// Whether the AVX2 versions of the kernels run: the CPU has AVX2 and [`allow_wide`] has not
-/// turned them off.
-#[inline]
-pub fn wide() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        WIDE_ALLOWED.load(Ordering::Relaxed) && std::arch::is_x86_feature_detected!("avx2")
+impl Simd {
+    /// The baseline build (SSE2 on x86-64): the same results as the AVX2 one.
+    pub const BASELINE: Simd = Simd { wide: false };
+
+    /// The widest build this CPU runs: AVX2 where it has it.
+    pub fn detect() -> Simd {
+        #[cfg(target_arch = "x86_64")]
+        {
+            Simd {
+                wide: std::arch::is_x86_feature_detected!("avx2"),
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            Simd::BASELINE
+        }
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+
+    /// Whether the AVX2 versions of the kernels run (the CPU has AVX2).
+    #[inline(always)]
+    pub fn wide(self) -> bool {
+        self.wide
     }
 }
 
-/// Allows (the default) or forbids the AVX2 kernels for the whole process: for comparing the
-/// two builds, which give the same results.
-pub fn allow_wide(allowed: bool) {
-    WIDE_ALLOWED.store(allowed, Ordering::Relaxed);
+impl Default for Simd {
+    fn default() -> Simd {
+        Simd::detect()
+    }
 }
 
-/// Held by the tests that switch the AVX2 kernels off and on (the switch is process-wide).
+/// Runs `f` with the widest kernels and with the baseline ones; returns both results.
 #[cfg(test)]
-pub(crate) static SWITCH_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-/// Runs `f` once with the AVX2 kernels allowed and once without; returns both results.
-#[cfg(test)]
-pub(crate) fn with_and_without_wide<T>(mut f: impl FnMut() -> T) -> (T, T) {
-    let _switch = SWITCH_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+pub(crate) fn with_and_without_wide<T>(mut f: impl FnMut(Simd) -> T) -> (T, T) {
     #[cfg(target_arch = "x86_64")]
     assert_eq!(
-        wide(),
+        Simd::detect().wide(),
         std::arch::is_x86_feature_detected!("avx2"),
         "the AVX2 kernels run exactly where the CPU has AVX2"
     );
-    let wide_result = f();
-    allow_wide(false);
-    assert!(!wide());
-    let narrow_result = f();
-    allow_wide(true);
-    (wide_result, narrow_result)
+    assert!(!Simd::BASELINE.wide());
+    (f(Simd::detect()), f(Simd::BASELINE))
 }

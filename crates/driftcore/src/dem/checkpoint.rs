@@ -189,7 +189,7 @@ impl DemSystem {
                     cells: _,
                     dry_scratch: _,
                 },
-            schedule: Chunks { chunks },
+            schedule: Chunks { chunks, simd: _ },
             timings: t,
         } = self;
         p.tag("dem");

@@ -210,6 +210,8 @@ pub(crate) struct Shared<'a, F: FluidField> {
     pub(crate) mu_b: f64,
     /// `DemParams::forces`.
     pub(crate) forces: super::params::LogForces,
+    /// Which build of the kernels runs (`schedule`).
+    pub(crate) simd: crate::simd::Simd,
 }
 
 /// What the pass writes, for logs `log0..` and their elements `e0..` (global indices of the
@@ -661,6 +663,7 @@ impl DemSystem {
                 law: self.setup.law,
                 mode: self.setup.params.damping_mass,
                 dt,
+                simd: self.schedule.simd,
             };
             let n_own = self.contacts.nbr.own.len() - 1;
             super::schedule::pair_chunks(
@@ -698,6 +701,7 @@ impl DemSystem {
                 resample: self.setup.params.resample_cells,
                 mu_b: self.setup.params.bed_friction,
                 forces: self.setup.params.forces,
+                simd: self.schedule.simd,
             };
             let m = PassMut {
                 log0: 0,

@@ -335,6 +335,12 @@ impl DemSystem {
     pub fn walls(&self) -> &[Wall] {
         &self.setup.walls
     }
+    /// Which build of the sub-step kernels runs ([`crate::simd`]; the same results): by
+    /// default the widest the CPU has.
+    pub fn set_simd(&mut self, simd: crate::simd::Simd) {
+        self.schedule.simd = simd;
+    }
+
     /// The DEM sub-step \[s\] in use (a flow step of `dt` runs `ceil(dt/dt_dem)` equal sub-steps).
     pub fn dt_dem(&self) -> f64 {
         self.setup.dt_dem

@@ -54,6 +54,7 @@ use super::state::{invalid_state_error, step_error, FlowState};
 use super::step::StepFaces;
 use crate::error::Result;
 use crate::grid::Grid;
+use crate::simd::Simd;
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -112,6 +113,8 @@ pub struct FlowSolver {
     pub volumes: BoundaryVolumes,
     /// What the optional terms did ([`SourceWork`]).
     pub work: SourceWork,
+    /// Which build of the stage kernels runs ([`crate::simd`]; the same results).
+    pub simd: Simd,
     scratch: Scratch,
 }
 
@@ -157,6 +160,7 @@ impl FlowSolver {
             steps: None,
             volumes: BoundaryVolumes::default(),
             work: SourceWork::default(),
+            simd: Simd::detect(),
             scratch,
         };
         let blocks = (grid.n_cells().div_ceil(BLOCK_CELLS)).clamp(1, MAX_BLOCKS);
@@ -308,6 +312,7 @@ impl FlowSolver {
             inv_area,
             base,
             dt,
+            simd: self.simd,
         };
         let cells = *block_rows * nj;
         if *parallel {
@@ -385,6 +390,7 @@ struct StageCtx<'a> {
     /// q at the start of the step, for the RK average of the corrector.
     base: Option<&'a FlowState>,
     dt: f64,
+    simd: Simd,
 }
 
 /// A run of whole rows and the ring buffers it walks them with (see the module docs). Ring
@@ -465,8 +471,8 @@ impl Block {
         hv: &mut [f64],
     ) {
         #[cfg(target_arch = "x86_64")]
-        if crate::simd::wide() {
-            // SAFETY: `wide` has checked that the CPU has AVX2.
+        if s.simd.wide() {
+            // SAFETY: `Simd::wide` is true only where the CPU has AVX2.
             return unsafe { self.advance_avx2::<SECOND>(s, h, hu, hv) };
         }
         self.advance_body::<SECOND>(s, h, hu, hv)
@@ -944,7 +950,7 @@ impl Block {
             drag_k.fill(0.0);
             *drag_cells += nj as u64;
             for term in s.drag {
-                term.add_coefficient(cells.start, h, drag_k);
+                term.add_coefficient(cells.start, h, drag_k, s.simd);
             }
             apply_implicit_drag(drag_k, h, hu, hv, dt, dry);
         }
@@ -1044,10 +1050,16 @@ length_m = 5.0
     /// Runs 20 steps of the meander at `order` on a pool of `threads`, the stages cut into
     /// blocks of `block_rows` rows and run through the parallel path.
     fn run(order: u8, threads: usize, block_rows: usize) -> FlowState {
+        run_with(order, threads, block_rows, Simd::detect())
+    }
+
+    /// [`run`] with the kernels of `simd`.
+    fn run_with(order: u8, threads: usize, block_rows: usize, simd: Simd) -> FlowState {
         let text = MEANDER.replace("ORDER", &order.to_string());
         let scene = Scene::from_toml(&text, "<test meander>", std::path::Path::new(".")).unwrap();
         let mut sim = Simulation::new(scene).unwrap();
         let m = &mut sim.model;
+        m.set_simd(simd);
         m.solver.partition(&m.grid, block_rows);
         m.solver.scratch.parallel = true;
         let pool = rayon::ThreadPoolBuilder::new()
@@ -1094,7 +1106,8 @@ length_m = 5.0
         // On a CPU without AVX2 both runs take the baseline kernels (and the helper checks
         // that the AVX2 ones are not chosen there).
         for order in [1, 2] {
-            let (wide, narrow) = crate::simd::with_and_without_wide(|| run(order, 1, 5));
+            let (wide, narrow) =
+                crate::simd::with_and_without_wide(|simd| run_with(order, 1, 5, simd));
             assert!(wide.hu.iter().any(|&q| q != 0.0), "the flow must move");
             assert_bitwise_equal(&wide, &narrow, &format!("order {order}, AVX2 vs baseline"));
         }

@@ -1999,7 +1999,6 @@ fn build_model_inner(scene: &Scene) -> Result<Model> {
         state,
         solver,
         f.flow.density_kgm3,
-        manning_n,
         pier_geometry,
         tree_zones,
         dem,

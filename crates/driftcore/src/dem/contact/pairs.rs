@@ -17,6 +17,8 @@ pub(crate) struct PairShared<'a> {
     pub(crate) law: ContactLaw,
     pub(crate) mode: DampingMass,
     pub(crate) dt: f64,
+    /// Which build of the kernels runs (`schedule`).
+    pub(crate) simd: crate::simd::Simd,
 }
 
 /// Element–element contact of a listed pair (i, p.j), i < j, at the start of the

@@ -22,6 +22,7 @@ use super::contact::pairs::{pair_leaf, PairShared};
 use super::pipeline::{pass_leaf, PassMut, PassStats, Shared};
 use super::state::{Body, BodyScratch};
 use super::FluidField;
+use crate::simd::Simd;
 use rayon::prelude::*;
 
 /// Which logs a pass of the sub-step advances.
@@ -60,12 +61,15 @@ pub(crate) struct Chunks {
     /// (first log, first element) of each chunk, then (n_logs, n_elements). A function of
     /// the logs only, never of the number of threads.
     pub(crate) chunks: Vec<(u32, u32)>,
+    /// Which build of the chunk kernels runs ([`crate::simd`]; the same results).
+    pub(crate) simd: Simd,
 }
 
 impl Default for Chunks {
     fn default() -> Self {
         Chunks {
             chunks: vec![(0, 0)],
+            simd: Simd::detect(),
         }
     }
 }
@@ -103,8 +107,8 @@ pub(crate) fn pair_chunks(
 ) -> PassStats {
     if c1 - c0 <= 1 {
         #[cfg(target_arch = "x86_64")]
-        if crate::simd::wide() {
-            // SAFETY: `wide` has checked that the CPU has AVX2.
+        if sh.simd.wide() {
+            // SAFETY: `Simd::wide` is true only where the CPU has AVX2.
             return unsafe { pair_leaf_avx2(sh, k0, own, force) };
         }
         return pair_leaf(sh, k0, own, force);
@@ -183,8 +187,8 @@ pub(crate) fn pass_chunks<F: FluidField>(
 ) -> PassStats {
     if c1 - c0 <= 1 {
         #[cfg(target_arch = "x86_64")]
-        if crate::simd::wide() {
-            // SAFETY: `wide` has checked that the CPU has AVX2.
+        if sh.simd.wide() {
+            // SAFETY: `Simd::wide` is true only where the CPU has AVX2.
             return unsafe { pass_leaf_avx2(sh, m) };
         }
         return pass_leaf(sh, m);

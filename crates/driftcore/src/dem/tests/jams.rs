@@ -82,7 +82,7 @@ fn five_hundred_logs_jam_against_piers_without_passing_through() {
 #[test]
 fn results_are_bitwise_identical_for_one_and_two_threads() {
     let ch = CHANNEL;
-    let run_with = |threads: usize| {
+    let run_with = |threads: usize, simd: crate::simd::Simd| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -93,6 +93,7 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
                 ..DemParams::default()
             };
             let mut dem = jam_scene(&ch, params);
+            dem.set_simd(simd);
             let field = jam_field(&ch, 1.2);
             let region = Region::Rectangle {
                 centre: [47.0, 5.0],
@@ -138,15 +139,16 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
             (bits, contacts, dem.n_logs())
         })
     };
-    let (a, ca, na) = run_with(1);
-    let (b, cb, nb) = run_with(2);
+    let simd = crate::simd::Simd::detect();
+    let (a, ca, na) = run_with(1, simd);
+    let (b, cb, nb) = run_with(2, simd);
     assert_eq!(na, 220);
     assert!(ca > 100, "the test needs contacts ({ca})");
     assert_eq!((ca, na), (cb, nb));
     assert!(a == b, "poses differ between 1 and 2 threads");
     // The same with the AVX2 kernels off (on a CPU without AVX2 both runs take the baseline
     // ones, and the helper checks that the AVX2 ones are not chosen there).
-    let (wide, narrow) = crate::simd::with_and_without_wide(|| run_with(2));
+    let (wide, narrow) = crate::simd::with_and_without_wide(|simd| run_with(2, simd));
     assert!(wide.1 > 100, "the test needs contacts ({})", wide.1);
     assert!(
         wide == narrow,

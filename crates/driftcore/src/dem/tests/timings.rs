@@ -1,8 +1,9 @@
-//! Phase timings (a test), and the speed measurements (ignored tests that print rates).
+//! Phase timings (a test of what they count, not of how long anything takes), and the speed
+//! measurements (ignored tests that print rates; speed is measured in `benches/`).
 use super::*;
 
 #[test]
-fn phase_timings_count_the_work_and_add_up_to_the_wall_time() {
+fn phase_timings_count_the_work_and_time_every_phase() {
     let field = Field::new([-50.0, -50.0], [50.0, 50.0], 1.0, |_, _| (1.0, 0.2, 2.0));
     let class = LogClass::stem("log", 2.0, 0.2, 0.7);
     // every element in every sub-step: the uniform reference
@@ -19,12 +20,10 @@ fn phase_timings_count_the_work_and_add_up_to_the_wall_time() {
     assert_eq!(dem.timings(), DemTimings::default());
     let n_el = dem.n_elements() as u64;
     let mut reaction = vec![[0.0; 2]; field.n_cells()];
-    let started = std::time::Instant::now();
     let mut substeps = 0;
     for _ in 0..5 {
         substeps += dem.advance(0.01, &field, &mut reaction).unwrap().substeps as u64;
     }
-    let wall = started.elapsed().as_secs_f64();
     let t = dem.timings();
     assert_eq!(t.substeps, substeps);
     assert_eq!(t.element_substeps, substeps * n_el);
@@ -35,13 +34,8 @@ fn phase_timings_count_the_work_and_add_up_to_the_wall_time() {
         t.fluid_s > 0.0 && t.bodies_s > 0.0 && t.neighbours_s > 0.0,
         "{t:?}"
     );
-    // the phases are measured inside advance and cover all of it
-    assert!(
-        t.total_s() <= wall * (1.0 + 1e-9),
-        "{} > {wall}",
-        t.total_s()
-    );
-    assert!(t.total_s() > 0.5 * wall, "{} of {wall}", t.total_s());
+    let phases: f64 = t.phases().iter().map(|(_, s)| s).sum();
+    assert_eq!(t.total_s(), phases, "the total is the sum of the phases");
     assert!(t.element_substeps_per_s() > 0.0);
     assert!(t.summary().contains("fluid sampling"));
     let d = dem.timings() - t;
@@ -152,9 +146,10 @@ fn dem_speed() {
 }
 
 /// Where the time of the paper's scene goes (Fig. 3: 100 logs of 50 elements, four piers,
-/// 280 × 20 cells): wall and CPU time of the DEM sub-steps (`Driftwood::advance`, which
-/// includes sampling the flow at every element every sub-step) against the flow step,
-/// per simulated second, from t = 0 without spin-up. A measurement, not a test:
+/// 280 × 20 cells): wall time of the DEM sub-steps (`Driftwood::advance`, which includes
+/// sampling the flow at every element every sub-step) against the flow step, per simulated
+/// second, from t = 0 without spin-up, as [`crate::Model::step`] measures them
+/// ([`crate::model::StepTiming`]), and the CPU time of the whole. A measurement, not a test:
 /// `cargo test --release -p driftcore --lib -- --ignored --nocapture paper_scene_time_split`
 /// (PAPER_SCENE_SECONDS sets the simulated time, default 5; RAYON_NUM_THREADS the threads).
 #[test]
@@ -172,48 +167,32 @@ fn paper_scene_time_split() {
         .unwrap();
     let mut sim = crate::Simulation::new(scene).unwrap();
     let m = &mut sim.model;
-    let dry = m.solver.params.dry_depth;
-    let (mut dem_wall, mut flow_wall, mut dem_cpu, mut flow_cpu) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (before, cpu0) = (m.timing, process_cpu_seconds().unwrap_or(0.0));
     let (mut steps, mut substeps) = (0usize, 0usize);
     let t0 = m.time_s;
     while m.time_s < t0 + t_end - 1e-9 {
         let dt = m.stable_dt().min(t0 + t_end - m.time_s);
-        let (w, c) = (
-            std::time::Instant::now(),
-            process_cpu_seconds().unwrap_or(0.0),
-        );
-        let d = m.dem.as_mut().expect("the paper scene has driftwood");
-        d.advance(&m.grid, &m.state, dt, dry).unwrap();
+        m.step(dt).unwrap();
+        let d = m.dem.as_ref().expect("the paper scene has driftwood");
         substeps += d.last_report.substeps;
-        let (w1, c1) = (
-            std::time::Instant::now(),
-            process_cpu_seconds().unwrap_or(0.0),
-        );
-        m.solver.step(&m.grid, &mut m.state, dt, m.time_s).unwrap();
-        d_apply(m, dry);
-        m.time_s += dt;
-        dem_wall += (w1 - w).as_secs_f64();
-        dem_cpu += c1 - c;
-        flow_wall += w1.elapsed().as_secs_f64();
-        flow_cpu += process_cpu_seconds().unwrap_or(0.0) - c1;
         steps += 1;
     }
-    fn d_apply(m: &mut crate::Model, dry: f64) {
-        let rho = m.rho;
-        m.dem
-            .as_mut()
-            .unwrap()
-            .apply_reaction(&m.grid, &mut m.state, rho, dry);
-    }
+    let cpu = process_cpu_seconds().unwrap_or(0.0) - cpu0;
+    let t = m.timing;
+    let (dem_wall, flow_wall, reaction_wall) = (
+        t.dem_s - before.dem_s,
+        t.flow_s - before.flow_s,
+        t.reaction_s - before.reaction_s,
+    );
     let n_el = m.dem.as_ref().unwrap().system.n_elements();
     eprintln!(
         "paper scene, {t_end} s simulated on {} threads: {steps} flow steps, {substeps} DEM sub-steps of {n_el} elements; \
-         per simulated second: DEM {:.2} s wall ({:.2} s CPU), flow {:.3} s wall ({:.3} s CPU); DEM {:.3e} element sub-steps per CPU s",
+         per simulated second: DEM {:.2} s wall, flow {:.3} s wall, reaction {:.4} s wall, {:.2} s CPU in all; DEM {:.3e} element sub-steps per wall s",
         rayon::current_num_threads(),
         dem_wall / t_end,
-        dem_cpu / t_end,
         flow_wall / t_end,
-        flow_cpu / t_end,
-        (substeps * n_el) as f64 / dem_cpu.max(1e-9)
+        reaction_wall / t_end,
+        cpu / t_end,
+        (substeps * n_el) as f64 / dem_wall.max(1e-9)
     );
 }

@@ -1,5 +1,6 @@
 //! Bed friction, eq. (17): τ_b/ρ = g n² |u| u / h^{1/3} (Manning), i.e. K = g n² / h^{1/3}.
 use super::{inv_cbrt, DragTerm};
+use crate::simd::Simd;
 
 /// Manning friction, uniform or per cell.
 #[derive(Clone, Debug)]
@@ -24,11 +25,11 @@ impl DragTerm for ManningFriction {
     fn name(&self) -> &'static str {
         "bed friction (Manning)"
     }
-    fn add_coefficient(&self, first_cell: usize, depth: &[f64], k: &mut [f64]) {
+    fn add_coefficient(&self, first_cell: usize, depth: &[f64], k: &mut [f64], simd: Simd) {
         let g_n2 = &self.g_n2[first_cell..first_cell + depth.len()];
         #[cfg(target_arch = "x86_64")]
-        if crate::simd::wide() {
-            // SAFETY: `wide` has checked that the CPU has AVX2.
+        if simd.wide() {
+            // SAFETY: `Simd::wide` is true only where the CPU has AVX2.
             return unsafe { add_manning_avx2(g_n2, depth, self.dry_depth, k) };
         }
         add_manning(g_n2, depth, self.dry_depth, k)

@@ -21,6 +21,8 @@ pub use piers::{PierDrag, PierFootprint};
 pub use turbulence::EddyViscosity;
 pub use vegetation::{VegetationDrag, VegetationZone};
 
+use crate::simd::Simd;
+
 /// x^{−1/3}, to within 2 ulp for x ≥ `f64::MIN_POSITIVE` (smaller arguments, zero included,
 /// are taken as `MIN_POSITIVE`; callers pass depths, never NaN or ∞), without a division or a
 /// branch: a bit-level first guess (3.5 %) and Newton steps y ← y (4 − x y³)/3, the last in
@@ -49,8 +51,9 @@ pub trait DragTerm: Send + Sync + std::fmt::Debug {
     fn name(&self) -> &'static str;
     /// Adds this term's coefficient K [-] to `k` for the cells `first_cell .. first_cell +
     /// depth.len()` with depths `depth` (`k[i]` and `depth[i]` belong to cell `first_cell + i`),
-    /// in the cells of that run it covers.
-    fn add_coefficient(&self, first_cell: usize, depth: &[f64], k: &mut [f64]);
+    /// in the cells of that run it covers. `simd`: the build of a vectorised kernel to run
+    /// ([`crate::simd`]).
+    fn add_coefficient(&self, first_cell: usize, depth: &[f64], k: &mut [f64], simd: Simd);
     /// Called once when the solver is built: a term may reorganise its data for
     /// [`DragTerm::add_coefficient`] (e.g. sort its cells to find a run by bisection).
     fn prepare(&mut self) {}

@@ -2,6 +2,7 @@
 //! cells of each vegetation zone. λ [1/m] is the projected area of trees per unit volume of
 //! water: for stems of diameter D at a density N [stems/m²], λ = N D.
 use super::DragTerm;
+use crate::simd::Simd;
 
 /// One vegetated zone, resolved to cells.
 #[derive(Clone, Debug)]
@@ -21,7 +22,7 @@ impl DragTerm for VegetationDrag {
     fn name(&self) -> &'static str {
         "riparian trees (vegetation drag)"
     }
-    fn add_coefficient(&self, first_cell: usize, depth: &[f64], k: &mut [f64]) {
+    fn add_coefficient(&self, first_cell: usize, depth: &[f64], k: &mut [f64], _: Simd) {
         let end = first_cell + depth.len();
         for z in &self.zones {
             // Cells ascending (see `prepare`): the run's cells are one slice of the zone's.
