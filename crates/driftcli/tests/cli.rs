@@ -3,37 +3,12 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const BASE: &str = r#"
-[grid]
-kind = "straight"
-length_m = 200.0
-width_m = 20.0
-cells_along = 20
-cells_across = 4
+mod common;
 
-[bed]
-slope = 0.01
-
-[flow]
-manning_n = 0.04
-
-[initial]
-kind = "depth"
-depth_m = 1.0
-
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 20.0
-
-[boundaries.downstream]
-kind = "normal_depth"
-
-[time]
-end_s = 5.0
-
-[output]
-interval_s = 1.0
-"#;
+/// The scene the cases edit: [`common::channel`], 200 m long, run for 5 s.
+fn base() -> String {
+    common::channel(200.0, 5.0)
+}
 
 struct Outcome {
     code: i32,
@@ -83,14 +58,15 @@ fn rejects(text: &str, must_contain: &[&str]) -> String {
 }
 
 fn with(key_line: &str, replacement: &str) -> String {
-    assert!(BASE.contains(key_line), "{key_line}");
-    BASE.replace(key_line, replacement)
+    let base = base();
+    assert!(base.contains(key_line), "{key_line}");
+    base.replace(key_line, replacement)
 }
 
 #[test]
 fn good_scene_runs_and_writes_hdf5_and_xdmf() {
     let dir = tempfile::tempdir().unwrap();
-    let o = driftwood(dir.path(), Some(BASE), &[]);
+    let o = driftwood(dir.path(), Some(&base()), &[]);
     assert_eq!(o.code, 0, "{}", o.stderr);
     assert!(o.output.exists() && o.output.with_extension("xmf").exists());
     let xmf = std::fs::read_to_string(o.output.with_extension("xmf")).unwrap();

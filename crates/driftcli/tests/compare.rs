@@ -3,6 +3,8 @@
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+
 fn scene_dir() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/tests")
 }
@@ -36,12 +38,7 @@ fn two_scenes_with_the_same_file_name_get_their_own_rows_and_summaries() {
         .current_dir(dir.path())
         .output()
         .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stdout = common::success_stdout(&out);
     // One summary per scene, each over its own 2 runs.
     assert_eq!(stdout.matches("basin (").count(), 2, "{stdout}");
     assert_eq!(stdout.matches("n = 2)").count(), 8, "{stdout}");

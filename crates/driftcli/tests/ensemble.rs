@@ -4,6 +4,8 @@
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+
 fn scene() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/tests/pier_pair_small.toml")
 }
@@ -32,12 +34,7 @@ fn a_sweep_gives_a_row_per_run_and_point_and_a_failed_point_keeps_its_error() {
         .arg(&prefix)
         .output()
         .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stdout = common::success_stdout(&out);
     let (head, runs) = csv(&dir.path().join("out/pp_runs.csv"));
     let col = |name: &str| head.iter().position(|h| h == name).unwrap();
     assert_eq!(runs.len(), 9);

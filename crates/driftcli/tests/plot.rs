@@ -5,42 +5,18 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
+mod common;
+
 /// 100 m × 20 m, 20 × 4 cells, a pier, two logs, 4 s saved every second, and the same
 /// run without logs for the backwater (`centreline_level_reference`).
-const SCENE: &str = r#"
-title = "plot test channel"
+fn scene_text() -> String {
+    format!(
+        "\ntitle = \"plot test channel\"\n{}backwater_reference = true\n{PIER_AND_LOGS}",
+        common::channel(100.0, 4.0)
+    )
+}
 
-[grid]
-kind = "straight"
-length_m = 100.0
-width_m = 20.0
-cells_along = 20
-cells_across = 4
-
-[bed]
-slope = 0.01
-
-[flow]
-manning_n = 0.04
-
-[initial]
-kind = "depth"
-depth_m = 1.0
-
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 20.0
-
-[boundaries.downstream]
-kind = "normal_depth"
-
-[time]
-end_s = 4.0
-
-[output]
-interval_s = 1.0
-backwater_reference = true
-
+const PIER_AND_LOGS: &str = r#"
 [[piers]]
 s_m = 70.0
 n_m = 0.0
@@ -71,7 +47,7 @@ fn run_file() -> &'static Path {
     let (_, path) = RUN.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
         let scene = dir.path().join("scene.toml");
-        std::fs::write(&scene, SCENE).unwrap();
+        std::fs::write(&scene, scene_text()).unwrap();
         let out = dir.path().join("run.h5");
         let o = driftwood(&[
             "run".as_ref(),

@@ -4,39 +4,15 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const BASE: &str = r#"title = "reliability base"
+mod common;
 
-[grid]
-kind = "straight"
-length_m = 200.0
-width_m = 20.0
-cells_along = 20
-cells_across = 4
-
-[bed]
-slope = 0.01
-
-[flow]
-manning_n = 0.04
-
-[initial]
-kind = "depth"
-depth_m = 1.0
-
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 20.0
-
-[boundaries.downstream]
-kind = "normal_depth"
-
-[time]
-end_s = 2.0
-
-[output]
-interval_s = 1.0
-backwater_reference = false
-"#;
+/// The scene the cases edit: [`common::channel`], 200 m long, run for 2 s, no backwater run.
+fn base() -> String {
+    format!(
+        "title = \"reliability base\"\n{}backwater_reference = false\n",
+        common::channel(200.0, 2.0)
+    )
+}
 
 const LOGS: &str = r#"
 [driftwood]
@@ -75,7 +51,7 @@ fn driftwood(args: &[&str], dir: &Path) -> Outcome {
 /// The base scene (with logs when `logs`) with `from` replaced by `to` (`from` must occur),
 /// then `append` added at the end.
 fn scene(logs: bool, edits: &[(&str, &str)], append: &str) -> String {
-    let mut s = BASE.to_string();
+    let mut s = base();
     if logs {
         s.push_str(LOGS);
     }
@@ -318,7 +294,7 @@ fn node_file_errors_name_the_file_the_node_and_the_quantity() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let grid = "[grid]\nkind = \"file\"\npath = \"nodes.txt\"\n";
-    let text = BASE.replacen(
+    let text = base().replacen(
         "[grid]\nkind = \"straight\"\nlength_m = 200.0\nwidth_m = 20.0\ncells_along = 20\ncells_across = 4\n",
         grid,
         1,

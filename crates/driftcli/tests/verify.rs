@@ -3,11 +3,23 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+mod common;
+
 fn driftwood(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_driftwood"))
         .args(args)
         .output()
         .expect("the driftwood binary runs")
+}
+
+/// `driftwood verify --quick` of the given cases, written to `out`.
+fn quick_verify(cases: &[&str], out: &Path) -> Output {
+    let mut args = vec!["verify", "--quick"];
+    for case in cases {
+        args.extend(["--case", case]);
+    }
+    args.extend(["-o", out.to_str().unwrap()]);
+    driftwood(&args)
 }
 
 fn png_size(path: &Path) -> (u32, u32) {
@@ -22,22 +34,7 @@ fn png_size(path: &Path) -> (u32, u32) {
 fn quick_verify_writes_one_csv_row_per_level_and_a_work_precision_png() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("v");
-    let o = driftwood(&[
-        "verify",
-        "--quick",
-        "--case",
-        "stoker",
-        "--case",
-        "thacker",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let stdout = common::success_stdout(&quick_verify(&["stoker", "thacker"], &out));
     // the table: a header and one line per level (quick: 3 Stoker, 2 Thacker levels)
     assert!(
         stdout.lines().next().unwrap().starts_with("case"),
@@ -97,14 +94,7 @@ fn quick_verify_writes_one_csv_row_per_level_and_a_work_precision_png() {
 fn unknown_case_exits_2_naming_the_valid_cases_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("v");
-    let o = driftwood(&[
-        "verify",
-        "--quick",
-        "--case",
-        "stokr",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = quick_verify(&["stokr"], &out);
     assert_eq!(o.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(stderr.contains("stokr"), "{stderr}");

@@ -6,7 +6,32 @@ use plotters_backend::{
     BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingBackend, DrawingErrorKind,
 };
 
+use crate::error::draw_err;
 use crate::font;
+use crate::image::Image;
+use plotters::coord::Shift;
+use plotters::prelude::{DrawingArea, IntoDrawingArea, WHITE};
+
+/// A `w` × `h` image: a white canvas that `draw` draws on, with what `draw` returns.
+pub(crate) fn draw_image<T>(
+    (w, h): (u32, u32),
+    draw: impl FnOnce(DrawingArea<Canvas<'_>, Shift>) -> crate::Result<T>,
+) -> crate::Result<(Image, T)> {
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    let out = {
+        let root = Canvas::new(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let out = draw(root.clone())?;
+        root.present().map_err(draw_err)?;
+        out
+    };
+    let image = Image {
+        width: w,
+        height: h,
+        rgb: buf,
+    };
+    Ok((image, out))
+}
 
 /// An RGB buffer to draw on.
 pub struct Canvas<'a> {

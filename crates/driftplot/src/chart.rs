@@ -220,11 +220,7 @@ pub fn render(chart: &LineChart) -> Result<(Image, ChartFrame)> {
     let y = axis_scale(&chart.y, ys, "y")?;
 
     let (w, h) = (chart.width.max(200), chart.height.max(150));
-    let mut buf = vec![255u8; (w * h * 3) as usize];
-    let frame;
-    {
-        let root = crate::canvas::Canvas::new(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
+    crate::canvas::draw_image((w, h), |root| {
         let mut c = ChartBuilder::on(&root)
             .caption(&chart.title, (FAMILY, 24))
             .margin(14)
@@ -245,7 +241,7 @@ pub fn render(chart: &LineChart) -> Result<(Image, ChartFrame)> {
             .draw()
             .map_err(draw_err)?;
         let (xr, yr) = c.plotting_area().get_pixel_range();
-        frame = ChartFrame {
+        let frame = ChartFrame {
             left: xr.start,
             top: yr.start,
             right: xr.end,
@@ -348,16 +344,8 @@ pub fn render(chart: &LineChart) -> Result<(Image, ChartFrame)> {
                 .draw()
                 .map_err(draw_err)?;
         }
-        root.present().map_err(draw_err)?;
-    }
-    Ok((
-        Image {
-            width: w,
-            height: h,
-            rgb: buf,
-        },
-        frame,
-    ))
+        Ok(frame)
+    })
 }
 
 /// A probability (0 … 1) against a parameter: one series per curve, markers joined by lines,

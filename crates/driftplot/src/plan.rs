@@ -256,12 +256,8 @@ pub fn render(view: &PlanView) -> Result<(Image, PlanFrame)> {
     let title_h = if view.title.is_empty() { 0 } else { TITLE_H };
     let panel_h = PANEL_TITLE_H + MARGIN + plot_h + X_LABEL_H;
     let h = title_h + panel_h * view.panels.len() as u32 + KEY_H;
-    let mut buf = vec![255u8; (w * h * 3) as usize];
-    let mut frames = vec![];
-    let colour_bar;
-    {
-        let root = crate::canvas::Canvas::new(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
+    let (image, (frames, colour_bar)) = crate::canvas::draw_image((w, h), |root| {
+        let mut frames = vec![];
         if !view.title.is_empty() {
             root.draw(&Text::new(
                 view.title.clone(),
@@ -279,15 +275,11 @@ pub fn render(view: &PlanView) -> Result<(Image, PlanFrame)> {
         }
         let key_top = (title_h + view.panels.len() as u32 * panel_h) as i32;
         let key = root.clone().shrink((0, key_top), (w, KEY_H));
-        colour_bar = draw_key(view, &key, range, key_top)?;
-        root.present().map_err(draw_err)?;
-    }
+        let colour_bar = draw_key(view, &key, range, key_top)?;
+        Ok((frames, colour_bar))
+    })?;
     Ok((
-        Image {
-            width: w,
-            height: h,
-            rgb: buf,
-        },
+        image,
         PlanFrame {
             panels: frames,
             colour_bar,

@@ -1,0 +1,56 @@
+//! What the command tests share: the small straight channel they edit line by line, and the
+//! check that a command succeeded.
+#![allow(dead_code)]
+use std::process::Output;
+
+/// A straight channel 20 m wide and `length_m` long on 20 × 4 cells, bed slope 0.01, Manning
+/// n = 0.04, 1 m deep at the start, 20 m³/s in and normal depth out, run for `end_s` and saved
+/// every second. The text ends in the `[output]` table, so that a caller can add its keys;
+/// tests edit it by replacing whole lines (`length_m = 200.0`, `end_s = 5.0`).
+pub fn channel(length_m: f64, end_s: f64) -> String {
+    format!(
+        r#"
+[grid]
+kind = "straight"
+length_m = {length_m:.1}
+width_m = 20.0
+cells_along = 20
+cells_across = 4
+
+[bed]
+slope = 0.01
+
+[flow]
+manning_n = 0.04
+
+[initial]
+kind = "depth"
+depth_m = 1.0
+
+[boundaries.upstream]
+kind = "discharge"
+discharge_m3s = 20.0
+
+[boundaries.downstream]
+kind = "normal_depth"
+
+[time]
+end_s = {end_s:.1}
+
+[output]
+interval_s = 1.0
+"#
+    )
+}
+
+/// Asserts that the command succeeded (showing its stdout and stderr if not) and returns its
+/// stdout.
+pub fn success_stdout(out: &Output) -> String {
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
