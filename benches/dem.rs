@@ -65,18 +65,7 @@ fn dem_substep(c: &mut Criterion) {
     if std::env::var_os("DRIFTWOOD_BENCH_NO_500K").is_none() {
         sizes.push(10_000);
     }
-    let pools: Vec<_> = [1usize, 2]
-        .iter()
-        .map(|&n| {
-            (
-                n,
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .expect("thread pool"),
-            )
-        })
-        .collect();
+    let pools = dem_scenes::pools();
     let mut group = c.benchmark_group("dem_substep");
     for &n_logs in &sizes {
         for jam in [false, true] {

@@ -37,7 +37,7 @@ use std::time::{Duration, Instant};
 
 #[path = "support/dem_scenes.rs"]
 mod dem_scenes;
-use dem_scenes::{free_drifting, jammed, process_cpu_seconds, rss_bytes};
+use dem_scenes::{free_drifting, jammed, pools, process_cpu_seconds, rss_bytes};
 
 /// One measured case.
 #[derive(Clone, Debug)]
@@ -114,21 +114,6 @@ fn selected(name: &str) -> bool {
         filters.extend(v.split(',').filter(|f| !f.is_empty()).map(str::to_string));
     }
     filters.is_empty() || filters.iter().any(|f| name.contains(f.as_str()))
-}
-
-fn pools() -> Vec<(usize, rayon::ThreadPool)> {
-    [1usize, 2]
-        .iter()
-        .map(|&n| {
-            (
-                n,
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build()
-                    .expect("thread pool"),
-            )
-        })
-        .collect()
 }
 
 fn meander(along: usize, across: usize, eddy: bool) -> Simulation {

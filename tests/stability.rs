@@ -9,6 +9,9 @@
 //!
 //! `STABILITY_JAM_SECONDS=120 cargo test --release --test stability jam -- --nocapture` runs
 //! the 2,000-log jam for the full 120 s (the default is shorter, see the test).
+//!
+//! Each test writes its scene out in full, on purpose: the bound it asserts depends on those
+//! values, and the reader sees them beside it.
 mod common;
 
 use driftcore::coupling::{STATE_NOT_SUPPLIED, STATE_PASSED};

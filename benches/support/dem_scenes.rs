@@ -1,11 +1,28 @@
 //! Shared by the benches (`#[path]`-included; not a bench target itself): the synthetic DEM
 //! scenes of `benches/dem.rs` (free drifting logs and a jam against piers in a uniform
-//! current) and the process's CPU time and resident memory.
+//! current), the thread pools the benches compare, and the process's CPU time and resident
+//! memory.
 #![allow(dead_code)]
 use driftcore::dem::{
     bank_walls, DemParams, DemSystem, FluidField, FluidSample, LogClass, LogForces, Obstacle, Pose,
     Twist,
 };
+
+/// Thread pools of 1 and 2 threads, each with its size.
+pub fn pools() -> Vec<(usize, rayon::ThreadPool)> {
+    [1usize, 2]
+        .iter()
+        .map(|&n| {
+            (
+                n,
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .expect("thread pool"),
+            )
+        })
+        .collect()
+}
 
 /// The default parameters with the paper's forces (eqs. 1–2), so that the rates measure the
 /// same work as before the forces beyond the paper existed.

@@ -111,6 +111,22 @@ pub fn observed_order(err_coarse: f64, err_fine: f64, ratio: f64) -> f64 {
     (err_coarse / err_fine).ln() / ratio.ln()
 }
 
+/// The root on [a, b] when the values `fa`, `fb` at the ends decide it: an end where f is 0,
+/// or NaN when they do not have opposite signs (or are NaN); None when it is strictly inside.
+fn root_at_ends(a: f64, fa: f64, b: f64, fb: f64) -> Option<f64> {
+    if fa == 0.0 {
+        return Some(a);
+    }
+    if fb == 0.0 {
+        return Some(b);
+    }
+    // Signs, not the product, which could underflow to 0.
+    if fa.is_nan() || fb.is_nan() || fa.signum() == fb.signum() {
+        return Some(f64::NAN);
+    }
+    None
+}
+
 /// Root of `f` bracketed by `a` and `b` by Newton's method safeguarded with
 /// bisection (the "rtsafe" scheme of Numerical Recipes §9.4): a Newton step is
 /// taken only if it stays inside the current bracket and shrinks it fast
@@ -123,15 +139,8 @@ fn find_root_bracketed(f: impl Fn(f64) -> (f64, f64), a: f64, b: f64, x_tol: f64
     const MAX_ITERATIONS: usize = 200;
     let (fa, _) = f(a);
     let (fb, _) = f(b);
-    if fa == 0.0 {
-        return a;
-    }
-    if fb == 0.0 {
-        return b;
-    }
-    // Signs, not the product, which could underflow to 0.
-    if fa.is_nan() || fb.is_nan() || fa.signum() == fb.signum() {
-        return f64::NAN;
+    if let Some(root) = root_at_ends(a, fa, b, fb) {
+        return root;
     }
     // Keep f(neg) < 0 < f(pos); the two ends may be in either order.
     let (mut neg, mut pos) = if fa < 0.0 { (a, b) } else { (b, a) };

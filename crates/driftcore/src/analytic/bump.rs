@@ -273,14 +273,8 @@ pub fn transcritical_bump_jump_position(q: f64, h_out: f64, g: f64) -> f64 {
 fn bisect(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64, x_tol: f64) -> f64 {
     let fa = f(a);
     let fb = f(b);
-    if fa == 0.0 {
-        return a;
-    }
-    if fb == 0.0 {
-        return b;
-    }
-    if fa.is_nan() || fb.is_nan() || fa.signum() == fb.signum() {
-        return f64::NAN;
+    if let Some(root) = super::root_at_ends(a, fa, b, fb) {
+        return root;
     }
     let a_is_negative = fa < 0.0;
     while (b - a).abs() > x_tol {

@@ -401,6 +401,8 @@ fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
     Ok(())
 }
 
+// The field list is written twice on purpose: the destructure names every field (a new one
+// does not compile until it is saved), the arrays give the order of the bytes.
 fn save_report(p: &mut Pack, r: &StepReport) {
     let StepReport {
         substeps,

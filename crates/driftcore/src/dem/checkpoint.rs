@@ -11,7 +11,9 @@
 //! contact law, classes, shapes, obstacles, walls, the static grid, the time steps, the cell
 //! list (built just before each neighbour-list build), the dry-cell scratch and the exit
 //! predicate. `save` destructures every struct without `..`, so a field added to the DEM
-//! state does not compile until it is saved here or marked as rebuilt.
+//! state does not compile until it is saved here or marked as rebuilt. So every field is
+//! named where it is saved and again where it is read, in the order of the bytes: the two
+//! sides look alike on purpose.
 use super::broad_phase::Pair;
 use super::contact::{History, HISTORY_CAP};
 use super::drag::{ElemDrag, ReactionAcc, REACTION_SLOTS};

@@ -45,6 +45,23 @@ pub enum Obstacle {
     },
 }
 
+/// Axis-aligned bounding box (min, max) of the box of half extents `half` [m] centred at
+/// `centre`, turned by `angle_rad` from the x axis.
+#[inline]
+pub(crate) fn oriented_box_bbox(
+    centre: [f64; 2],
+    half: [f64; 2],
+    angle_rad: f64,
+) -> ([f64; 2], [f64; 2]) {
+    let (s, c) = angle_rad.sin_cos();
+    let ex = (c * half[0]).abs() + (s * half[1]).abs();
+    let ey = (s * half[0]).abs() + (c * half[1]).abs();
+    (
+        [centre[0] - ex, centre[1] - ey],
+        [centre[0] + ex, centre[1] + ey],
+    )
+}
+
 impl Obstacle {
     /// A round pier or a riparian tree.
     pub fn circle(centre: [f64; 2], radius: f64) -> Self {
@@ -117,15 +134,7 @@ impl Obstacle {
                 centre,
                 half_extents,
                 angle_rad,
-            } => {
-                let (s, c) = angle_rad.sin_cos();
-                let ex = (c * half_extents[0]).abs() + (s * half_extents[1]).abs();
-                let ey = (s * half_extents[0]).abs() + (c * half_extents[1]).abs();
-                (
-                    [centre[0] - ex, centre[1] - ey],
-                    [centre[0] + ex, centre[1] + ey],
-                )
-            }
+            } => oriented_box_bbox(centre, half_extents, angle_rad),
         }
     }
 

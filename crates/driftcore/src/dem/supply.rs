@@ -129,15 +129,7 @@ impl Region {
                 centre,
                 half_size,
                 angle_rad,
-            } => {
-                let (s, c) = angle_rad.sin_cos();
-                let ex = (c * half_size[0]).abs() + (s * half_size[1]).abs();
-                let ey = (s * half_size[0]).abs() + (c * half_size[1]).abs();
-                (
-                    [centre[0] - ex, centre[1] - ey],
-                    [centre[0] + ex, centre[1] + ey],
-                )
-            }
+            } => super::obstacles::oriented_box_bbox(*centre, *half_size, *angle_rad),
             Region::Polygon(p) => {
                 let mut lo = [f64::INFINITY; 2];
                 let mut hi = [f64::NEG_INFINITY; 2];

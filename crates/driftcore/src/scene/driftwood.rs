@@ -20,6 +20,26 @@ fn pos(key: &str, v: f64, what: &str) -> Result<f64> {
     }
 }
 
+/// Nothing if `ok`, else the error of `key` = `v`, which should be `expected`.
+fn require(ok: bool, key: &str, v: impl std::fmt::Display, expected: &str) -> Result<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::arg(key, v, expected))
+    }
+}
+
+/// The end time `until_s` of the rate supply `k` [s], which it must have.
+fn rate_supply_end(k: usize, until_s: Option<f64>) -> Result<f64> {
+    until_s.ok_or_else(|| {
+        Error::arg(
+            &format!("driftwood.supply[{k}].until_s"),
+            "missing",
+            "the end of a rate supply [s]",
+        )
+    })
+}
+
 /// DEM parameters of the scene; `dt_dem` is checked later against the classes' limit.
 fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams> {
     positive_up_to(
@@ -34,13 +54,12 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         10.0,
         "k_s/k_n [-]",
     )?;
-    if !(d.restitution > 0.0 && d.restitution <= 1.0) {
-        return Err(Error::arg(
-            "dem.restitution",
-            d.restitution,
-            "a coefficient of restitution in (0, 1]",
-        ));
-    }
+    require(
+        d.restitution > 0.0 && d.restitution <= 1.0,
+        "dem.restitution",
+        d.restitution,
+        "a coefficient of restitution in (0, 1]",
+    )?;
     in_range(
         "dem.friction",
         d.friction,
@@ -55,52 +74,46 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         limits::MAX_FRICTION,
         "a friction coefficient",
     )?;
-    if !(d.dt_fraction > 0.0 && d.dt_fraction <= 0.5) {
-        return Err(Error::arg(
-            "dem.dt_fraction",
-            d.dt_fraction,
-            "a fraction of the contact duration in (0, 0.5]",
-        ));
-    }
+    require(
+        d.dt_fraction > 0.0 && d.dt_fraction <= 0.5,
+        "dem.dt_fraction",
+        d.dt_fraction,
+        "a fraction of the contact duration in (0, 0.5]",
+    )?;
     if let Some(dt) = d.dt_s {
         pos("dem.dt_s", dt, "DEM sub-step [s]")?;
     }
-    if !(d.free_step_cells > 0.0 && d.free_step_cells <= 1.0) {
-        return Err(Error::arg(
-            "dem.free_step_cells",
-            d.free_step_cells,
-            "a fraction of a cell in (0, 1]",
-        ));
-    }
-    if !(d.resample_cells.is_finite() && (0.0..=0.5).contains(&d.resample_cells)) {
-        return Err(Error::arg(
-            "dem.resample_cells",
-            d.resample_cells,
-            "a fraction of a cell in [0, 0.5] (0: sample at every sub-step)",
-        ));
-    }
-    if !(d.sleep_speed_ms.is_finite() && d.sleep_speed_ms >= 0.0 && d.sleep_speed_ms <= 1.0) {
-        return Err(Error::arg(
-            "dem.sleep_speed_ms",
-            d.sleep_speed_ms,
-            "a speed in [0, 1] m/s",
-        ));
-    }
-    if !(d.sleep_after_s.is_finite() && d.sleep_after_s >= 0.0) {
-        return Err(Error::arg(
-            "dem.sleep_after_s",
-            d.sleep_after_s,
-            "a time >= 0 [s]",
-        ));
-    }
+    require(
+        d.free_step_cells > 0.0 && d.free_step_cells <= 1.0,
+        "dem.free_step_cells",
+        d.free_step_cells,
+        "a fraction of a cell in (0, 1]",
+    )?;
+    require(
+        d.resample_cells.is_finite() && (0.0..=0.5).contains(&d.resample_cells),
+        "dem.resample_cells",
+        d.resample_cells,
+        "a fraction of a cell in [0, 0.5] (0: sample at every sub-step)",
+    )?;
+    require(
+        d.sleep_speed_ms.is_finite() && d.sleep_speed_ms >= 0.0 && d.sleep_speed_ms <= 1.0,
+        "dem.sleep_speed_ms",
+        d.sleep_speed_ms,
+        "a speed in [0, 1] m/s",
+    )?;
+    require(
+        d.sleep_after_s.is_finite() && d.sleep_after_s >= 0.0,
+        "dem.sleep_after_s",
+        d.sleep_after_s,
+        "a time >= 0 [s]",
+    )?;
     // checked whatever `dem.drag` says: a bad value is a mistake either way
-    if !(d.axial_drag_ratio.is_finite() && d.axial_drag_ratio > 0.0 && d.axial_drag_ratio <= 1.0) {
-        return Err(Error::arg(
-            "dem.axial_drag_ratio",
-            d.axial_drag_ratio,
-            "axial over normal drag coefficient in (0, 1]",
-        ));
-    }
+    require(
+        d.axial_drag_ratio.is_finite() && d.axial_drag_ratio > 0.0 && d.axial_drag_ratio <= 1.0,
+        "dem.axial_drag_ratio",
+        d.axial_drag_ratio,
+        "axial over normal drag coefficient in (0, 1]",
+    )?;
     let drag = match d.drag.as_str() {
         "isotropic" => DragModel::Isotropic,
         "normal_axial" => DragModel::NormalAxial {
@@ -313,13 +326,7 @@ pub fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count>
             (None, Some(rate)) => {
                 let rkey = format!("driftwood.supply[{k}].rate_per_s");
                 positive_up_to(&rkey, rate, limits::MAX_LOGS, "logs per second")?;
-                let until = s.until_s.ok_or_else(|| {
-                    Error::arg(
-                        &format!("driftwood.supply[{k}].until_s"),
-                        "missing",
-                        "the end of a rate supply [s]",
-                    )
-                })?;
+                let until = rate_supply_end(k, s.until_s)?;
                 in_range(
                     &format!("driftwood.supply[{k}].until_s"),
                     until,
@@ -740,20 +747,18 @@ pub fn build(
 ) -> Result<Driftwood> {
     let params = dem_params(d, rho, g, grid)?;
     let classes = classes(w, grid)?;
-    if !(w.trapped_speed_ms.is_finite() && w.trapped_speed_ms >= 0.0) {
-        return Err(Error::arg(
-            "driftwood.trapped_speed_ms",
-            w.trapped_speed_ms,
-            "a speed ≥ 0 [m/s]",
-        ));
-    }
-    if !(w.trapped_after_s.is_finite() && w.trapped_after_s >= 0.0) {
-        return Err(Error::arg(
-            "driftwood.trapped_after_s",
-            w.trapped_after_s,
-            "a time ≥ 0 [s] (0: held at the output instant)",
-        ));
-    }
+    require(
+        w.trapped_speed_ms.is_finite() && w.trapped_speed_ms >= 0.0,
+        "driftwood.trapped_speed_ms",
+        w.trapped_speed_ms,
+        "a speed ≥ 0 [m/s]",
+    )?;
+    require(
+        w.trapped_after_s.is_finite() && w.trapped_after_s >= 0.0,
+        "driftwood.trapped_after_s",
+        w.trapped_after_s,
+        "a time ≥ 0 [s] (0: held at the output instant)",
+    )?;
     let mut obstacles: Vec<Obstacle> = piers
         .iter()
         .map(|p| Obstacle::rectangle([p.x, p.y], p.length_m, p.width_m, p.angle_rad))
@@ -853,13 +858,7 @@ pub fn build(
             (None, Some(rate)) => {
                 let rkey = format!("driftwood.supply[{k}].rate_per_s");
                 pos(&rkey, rate, "logs per second")?;
-                let until = s.until_s.ok_or_else(|| {
-                    Error::arg(
-                        &format!("driftwood.supply[{k}].until_s"),
-                        "missing",
-                        "the end of a rate supply [s]",
-                    )
-                })?;
+                let until = rate_supply_end(k, s.until_s)?;
                 if !(s.from_s.is_finite()
                     && s.from_s >= 0.0
                     && until > s.from_s

@@ -676,7 +676,8 @@ pub fn uniform_flow(file: &str, n: usize, across: usize) -> Result<LevelOutcome>
     ))
 }
 
-/// The flow cases of the table.
+/// The flow cases of the table. One record per row, alike by design (cases of one family
+/// share their levels): a table, not repeated logic.
 pub fn cases() -> Vec<Case> {
     let flow =
         |name, scheme, measures, resolution, levels, quick_levels, has_order, run_level| Case {

@@ -121,7 +121,8 @@ impl Case {
     }
 }
 
-/// One row of the verification table: one level of one case.
+/// One row of the verification table: one level of one case. It repeats the fields of
+/// [`LevelOutcome`] flat, beside the order, as the CLI and Python read them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
     pub case: &'static str,
