@@ -37,7 +37,7 @@ pub use channel::{critical_depth, normal_depth_rectangular};
 pub use dam_break::{ritter, ritter_front, stoker, stoker_state, StokerState};
 pub use macdonald::{MacDonald, MacDonaldProfile};
 pub use step::StepDamBreak;
-pub use thacker::{ThackerPlanar, ThackerRadial};
+pub use thacker::{ThackerParabola, ThackerPlanar, ThackerRadial};
 
 /// Depth of a lake at rest: `h = max(0, level − z)`.
 ///

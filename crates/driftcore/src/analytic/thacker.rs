@@ -1,5 +1,7 @@
-//! Thacker (1981) planar oscillation in a paraboloid, frictionless, with
-//! moving wet/dry front (SWASHES §4.2.2 "Planar surface in a paraboloid").
+//! Thacker's (1981) frictionless oscillations with a moving wet/dry front: the planar
+//! surface in a paraboloid (SWASHES "Planar surface in a paraboloid", [`ThackerPlanar`]),
+//! the radially symmetric paraboloid ([`ThackerRadial`]) and the 1-D planar surface in a
+//! parabola (SWASHES "Planar surface in a parabola without friction", [`ThackerParabola`]).
 
 use std::f64::consts::PI;
 
@@ -393,5 +395,216 @@ mod radial_tests {
         let p = th.state(2.3, 2.1, th.period());
         let q = th.state(2.3, 2.1, 0.0);
         assert!((p.0 - q.0).abs() < 1e-12 && p.1.abs() < 1e-12);
+    }
+}
+
+/// Thacker's 1-D planar surface oscillating in a parabola, frictionless (SWASHES
+/// "Planar surface in a parabola without friction"; §4.1.2 of the issue's numbering, §4.2.1
+/// in the published paper, whose 4.1.x are the dam breaks).
+///
+/// With X = x − L/2, ω = √(2 g h0)/a and the excursion s(t) = (B/ω) cos ωt:
+///
+/// ```text
+/// bed           z(x)    = h0 (X²/a² − 1)
+/// free surface  η(x, t) = −(h0/a²) s (2X + s)
+/// depth         h       = max(0, η − z) = max(0, h0/a² (a² − (X + s)²))
+/// velocity      u       = B sin ωt           (uniform over the wet interval; 0 where dry)
+/// shorelines    x₁,₂(t) = L/2 − s ∓ a
+/// ```
+///
+/// Derivation: with u = u(t) and η planar in x, momentum u' + g ∂η/∂x = 0 and continuity
+/// ∂h/∂t + u ∂h/∂x = 0 (∂u/∂x = 0) for h = η − z hold at every wet x iff ∂η/∂x = −2 h0 s/a²,
+/// s' = −u and u'' = −(2 g h0/a²) u. The water is a parabolic lens of half width a that
+/// slides rigidly with u and keeps the volume 4 a h0/3 per unit width. At t = 0 it is at rest
+/// under the tilted plane η = −(h0/a²)(2 s0 X + s0²), s0 = B/ω
+/// ([`ThackerParabola::initial_surface`]). SWASHES: a = 1 m, h0 = 0.5 m, L = 4 m,
+/// B = √(2 g h0)/(2a) (so s0 = a/2), domain [0, 4]; period 2π/ω = 2.0061 s for g = 9.81.
+///
+/// The lens stays inside the domain only if s0 + a ≤ L/2 (not checked).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThackerParabola {
+    /// Half width (m) of the bowl where the bed crosses z = 0; also the lens's half width.
+    pub a: f64,
+    /// Depth (m) of the bowl below z = 0 at its centre (the lens's depth at rest).
+    pub h0: f64,
+    /// Amplitude B (m/s) of the velocity u = B sin ωt.
+    pub b: f64,
+    /// Gravity (m/s²).
+    pub g: f64,
+    /// Length (m) of the domain [0, L]; the bowl is centred at L/2.
+    pub l: f64,
+}
+
+impl ThackerParabola {
+    /// The SWASHES parameters: a = 1 m, h0 = 0.5 m, L = 4 m, B = √(2 g h0)/(2a).
+    pub fn default_swashes(g: f64) -> Self {
+        let (a, h0) = (1.0, 0.5);
+        ThackerParabola {
+            a,
+            h0,
+            b: (2.0 * g * h0).sqrt() / (2.0 * a),
+            g,
+            l: 4.0,
+        }
+    }
+
+    /// Angular frequency ω = √(2 g h0)/a (rad/s).
+    pub fn omega(&self) -> f64 {
+        (2.0 * self.g * self.h0).sqrt() / self.a
+    }
+
+    /// Period T = 2π/ω (s).
+    pub fn period(&self) -> f64 {
+        2.0 * PI / self.omega()
+    }
+
+    /// Excursion s(t) = (B/ω) cos ωt (m): the lens's centre is at L/2 − s.
+    fn excursion(&self, t: f64) -> f64 {
+        self.b / self.omega() * (self.omega() * t).cos()
+    }
+
+    /// Bed elevation z = h0 (X²/a² − 1) (m), X = x − L/2.
+    pub fn bed(&self, x: f64) -> f64 {
+        let dx = x - 0.5 * self.l;
+        self.h0 * (dx * dx / (self.a * self.a) - 1.0)
+    }
+
+    /// Planar free-surface elevation η (m) at time `t` (s); the water surface only where it
+    /// lies above the bed (between [`ThackerParabola::shorelines`]).
+    pub fn free_surface(&self, x: f64, t: f64) -> f64 {
+        let s = self.excursion(t);
+        -self.h0 / (self.a * self.a) * s * (2.0 * (x - 0.5 * self.l) + s)
+    }
+
+    /// Exact (h, u) in (m, m/s) at `x` (m) and time `t` (s); formula on the type. Dry points
+    /// (h = 0, including the shorelines themselves) return (0, 0).
+    pub fn state(&self, x: f64, t: f64) -> (f64, f64) {
+        let offset = x - 0.5 * self.l + self.excursion(t);
+        // Equal to η − z, without the cancellation of the two near the shorelines.
+        let h = self.h0 / (self.a * self.a) * (self.a * self.a - offset * offset);
+        if h > 0.0 {
+            (h, self.b * (self.omega() * t).sin())
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
+    /// The wet interval `(x₁, x₂)` (m) at time `t` (s): L/2 − s(t) ∓ a.
+    pub fn shorelines(&self, t: f64) -> (f64, f64) {
+        let centre = 0.5 * self.l - self.excursion(t);
+        (centre - self.a, centre + self.a)
+    }
+
+    /// Where the exact depth equals `depth` (m), 0 ≤ depth < h0, at time `t` (s): the pair of
+    /// points `(x_left, x_right)` (m) inside the shorelines, L/2 − s ∓ a √(1 − depth/h0).
+    pub fn depth_contour(&self, depth: f64, t: f64) -> (f64, f64) {
+        let centre = 0.5 * self.l - self.excursion(t);
+        let half = self.a * (1.0 - depth / self.h0).sqrt();
+        (centre - half, centre + half)
+    }
+
+    /// Water volume per unit width 4 a h0/3 (m²), constant in time.
+    pub fn volume_per_width(&self) -> f64 {
+        4.0 * self.a * self.h0 / 3.0
+    }
+
+    /// The surface at t = 0 (water at rest) as (η at x = 0 [m], ∂η/∂x [-]):
+    /// η = −(h0/a²)(2 s0 X + s0²), s0 = B/ω.
+    pub fn initial_surface(&self) -> (f64, f64) {
+        let s0 = self.excursion(0.0);
+        let gradient = -2.0 * self.h0 * s0 / (self.a * self.a);
+        (self.free_surface(0.0, 0.0), gradient)
+    }
+}
+
+#[cfg(test)]
+mod parabola_tests {
+    use super::*;
+
+    const G: f64 = 9.81;
+
+    fn midpoint_volume(case: &ThackerParabola, t: f64, cells: usize) -> f64 {
+        let dx = case.l / cells as f64;
+        (0..cells)
+            .map(|i| case.state((i as f64 + 0.5) * dx, t).0)
+            .sum::<f64>()
+            * dx
+    }
+
+    #[test]
+    fn the_lens_keeps_its_volume_over_a_period() {
+        let case = ThackerParabola::default_swashes(G);
+        assert!((case.volume_per_width() - 2.0 / 3.0).abs() < 1e-15);
+        for k in 0..=10 {
+            let t = k as f64 * case.period() / 10.0;
+            let volume = midpoint_volume(&case, t, 20_000);
+            let relative = (volume - case.volume_per_width()) / case.volume_per_width();
+            // Midpoint rule on a lens with a kink at each end: error O(dx²).
+            assert!(relative.abs() < 1e-6, "t = {t}: volume {volume}");
+        }
+    }
+
+    #[test]
+    fn state_satisfies_the_1d_shallow_water_equations() {
+        let case = ThackerParabola::default_swashes(G);
+        let d = 1e-4;
+        let at = |x: f64, t: f64| {
+            let (h, u) = case.state(x, t);
+            (h, h * u, h * u * u + 0.5 * G * h * h)
+        };
+        let scale = case.omega() * case.h0;
+        for &(offset, t) in &[(0.0, 0.3), (0.5, 0.8), (-0.7, 1.1), (0.9, 1.7), (-0.3, 2.9)] {
+            let (x1, x2) = case.shorelines(t);
+            let x = 0.5 * (x1 + x2) + offset * case.a;
+            let (h, _, _) = at(x, t);
+            assert!(h > 0.05, "x = {x} t = {t} should be wet");
+            let ddt =
+                |f: fn((f64, f64, f64)) -> f64| (f(at(x, t + d)) - f(at(x, t - d))) / (2.0 * d);
+            let ddx =
+                |f: fn((f64, f64, f64)) -> f64| (f(at(x + d, t)) - f(at(x - d, t))) / (2.0 * d);
+            let zx = (case.bed(x + d) - case.bed(x - d)) / (2.0 * d);
+            let mass = ddt(|s| s.0) + ddx(|s| s.1);
+            let momentum = ddt(|s| s.1) + ddx(|s| s.2) + G * h * zx;
+            // Central differences of quadratics in x and of smooth functions of t: O(d²).
+            for (name, residual) in [("mass", mass), ("momentum", momentum)] {
+                assert!(
+                    residual.abs() < 1e-6 * scale,
+                    "{name} residual {residual:e} at x = {x}, t = {t}"
+                );
+            }
+            // The surface is the plane of `free_surface`, its slope the same everywhere.
+            assert!((h + case.bed(x) - case.free_surface(x, t)).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn depth_vanishes_at_the_shorelines_and_the_motion_is_periodic() {
+        let case = ThackerParabola::default_swashes(G);
+        let t = 0.37 * case.period();
+        let (x1, x2) = case.shorelines(t);
+        assert!((x2 - x1 - 2.0 * case.a).abs() < 1e-15);
+        for x in [x1, x2] {
+            let (h, _) = case.state(x, t);
+            assert!(h.abs() < 1e-15, "h = {h} at the shoreline {x}");
+            assert!((case.free_surface(x, t) - case.bed(x)).abs() < 1e-15);
+        }
+        assert!(case.state(x1 + 1e-6, t).0 > 0.0 && case.state(x1 - 1e-6, t) == (0.0, 0.0));
+        assert!(case.state(x2 - 1e-6, t).0 > 0.0 && case.state(x2 + 1e-6, t) == (0.0, 0.0));
+        let (c1, c2) = case.depth_contour(0.1, t);
+        assert!((case.state(c1, t).0 - 0.1).abs() < 1e-14);
+        assert!((case.state(c2, t).0 - 0.1).abs() < 1e-14);
+        // At t = 0 the lens is at rest in [0.5, 2.5] m under η = 0.875 − 0.5 x (SWASHES).
+        let (xa, xb) = case.shorelines(0.0);
+        assert!((xa - 0.5).abs() < 1e-15 && (xb - 2.5).abs() < 1e-15);
+        let (level, gradient) = case.initial_surface();
+        assert!((level - 0.875).abs() < 1e-15 && (gradient + 0.5).abs() < 1e-15);
+        assert_eq!(case.state(1.5, 0.0).1, 0.0);
+        // Its extreme excursions stay in [0.5, 3.5] ⊂ [0, 4]; after T it is back.
+        let (xa, xb) = case.shorelines(0.5 * case.period());
+        assert!((xa - 1.5).abs() < 1e-14 && (xb - 3.5).abs() < 1e-14);
+        let p = case.state(1.2, 0.3 + case.period());
+        let q = case.state(1.2, 0.3);
+        assert!((p.0 - q.0).abs() < 1e-13 && (p.1 - q.1).abs() < 1e-13);
+        assert!((case.period() - 2.006_066_7).abs() < 1e-6);
     }
 }
