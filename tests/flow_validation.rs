@@ -617,3 +617,94 @@ fn initial_state_from_a_file_is_taken_cell_by_cell_and_bad_files_are_refused() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Thacker's 1-D parabola (`thacker_1d.toml`) at `n` cells along after one period, with
+/// `extra` overrides, against `analytic::ThackerParabola`.
+struct Parabola1d {
+    steps: u64,
+    /// Area-weighted mean |h − h_exact| over the channel [m].
+    l1: f64,
+    /// Relative volume error of the closed basin.
+    mass_error: f64,
+    /// Largest |z_bed − z_exact| at the cell centres [m].
+    bed_error: f64,
+    /// Signed distance of the left and right 1 %-of-h0 contours from the exact ones, in cells.
+    contour_cells: (f64, f64),
+}
+
+fn thacker_1d(n: usize, extra: &[(&str, String)]) -> Parabola1d {
+    let mut overrides = vec![("grid.cells_along", n.to_string())];
+    overrides.extend(extra.iter().cloned());
+    let sim = run("verification/thacker_1d.toml", &overrides);
+    let th = driftcore::analytic::ThackerParabola::default_swashes(9.81);
+    let m = &sim.model;
+    let (t, xc) = (m.time_s, &m.grid.metrics.xc);
+    let exact: Vec<f64> = xc.iter().map(|&x| th.state(x, t).0).collect();
+    let (l1, _) = driftcore::analytic::norms(&m.state.h, &exact, &m.grid.metrics.area);
+    let bed_error = (0..m.grid.n_cells())
+        .map(|c| (m.grid.z_bed[c] - th.bed(xc[c])).abs())
+        .fold(0.0, f64::max);
+    // The contour h = δ along the first row, interpolated between cell centres.
+    let depth = 0.01 * th.h0;
+    let nj = m.grid.nj;
+    let row: Vec<(f64, f64)> = (0..m.grid.ni)
+        .map(|i| (xc[i * nj], m.state.h[i * nj]))
+        .collect();
+    let crossing = |w: &[(f64, f64)]| {
+        let ((xa, ha), (xb, hb)) = (w[0], w[1]);
+        xa + (depth - ha) / (hb - ha) * (xb - xa)
+    };
+    let rises = row.windows(2).find(|w| w[0].1 < depth && w[1].1 >= depth);
+    let falls = row
+        .windows(2)
+        .rev()
+        .find(|w| w[0].1 >= depth && w[1].1 < depth);
+    let (left, right) = (
+        rises.map_or(f64::NAN, crossing),
+        falls.map_or(f64::NAN, crossing),
+    );
+    let (left_exact, right_exact) = th.depth_contour(depth, t);
+    let dx = th.l / n as f64;
+    Parabola1d {
+        steps: sim.steps,
+        l1,
+        mass_error: m.mass_error(),
+        bed_error,
+        contour_cells: ((left - left_exact) / dx, (right - right_exact) / dx),
+    }
+}
+
+#[test]
+fn thacker_1d_parabola_after_one_period() {
+    let mut errs = vec![];
+    for n in levels(&[100, 200, 400, 800], &[50, 100, 200, 400, 800, 1600]) {
+        let r = thacker_1d(n, &[]);
+        println!(
+            "thacker 1-D n = {n}: steps {} L1(h) = {:.3e} m volume error {:.1e} bed error {:.1e} m \
+             1 % contours off by {:.2} / {:.2} cells",
+            r.steps, r.l1, r.mass_error, r.bed_error, r.contour_cells.0, r.contour_cells.1
+        );
+        assert!(
+            r.bed_error < 1e-11,
+            "bed {:e} m off the parabola",
+            r.bed_error
+        );
+        assert!(
+            r.mass_error.abs() < 1e-12,
+            "closed basin volume error {:e}",
+            r.mass_error
+        );
+        let (left, right) = r.contour_cells;
+        assert!(
+            left.abs() < 1.0 && right.abs() < 1.0,
+            "the 1 % contours {left:.2} / {right:.2} cells from the exact ones at n = {n}"
+        );
+        errs.push(r.l1);
+    }
+    let o = orders(&errs);
+    println!("thacker 1-D observed L1(h) orders {o:?}");
+    // Measured 1.69, 1.57, 1.62 from 100 to 800 cells (dry depth 1e-5 m; docs/validation.md).
+    assert!(o.iter().all(|&p| p > 1.3), "orders {o:?}: {errs:?}");
+    let last = *errs.last().unwrap();
+    assert!(last < 7e-5, "L1 at the finest level: {last:.3e} m");
+}
