@@ -128,6 +128,38 @@ def test_run_releases_the_gil():
     assert sim.time == sim.end_time and during > 10_000, during
 
 
+def test_another_thread_reads_the_simulation_while_it_runs():
+    # A run in a worker thread, watched from this one: every read waits for the step in
+    # progress (no "Already borrowed"), sees a completed step, and the run is bitwise the same.
+    sim = long_run()
+    sim.end_time = 600.0
+    errors = []
+
+    def work():
+        try:
+            sim.run()
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    seen = []
+    while worker.is_alive():
+        t, steps, h = sim.time, sim.steps, sim.h
+        seen.append((t, steps))
+        assert np.isfinite(h).all()
+        time.sleep(0.005)
+    worker.join()
+    assert not errors, errors
+    assert [s for s in seen] == sorted(seen)
+    assert len({s[1] for s in seen}) >= 3, seen  # read at several steps during the run
+    assert sim.time == 600.0
+    ref = dw.Simulation(dw.Scene(UNIFORM).with_override("time.end_s", 600.0))
+    ref.run()
+    assert sim.steps == ref.steps
+    np.testing.assert_array_equal(bits(sim.h), bits(ref.h))
+
+
 def test_run_until_and_end_time():
     sim = dw.Simulation(dw.Scene(UNIFORM).with_override("time.end_s", 20.0))
     sim.run(until=5.0)

@@ -13,9 +13,15 @@
 //! Construction runs the scene's spin-up, which Ctrl-C stops as well ([`crate::interrupt`]):
 //! `KeyboardInterrupt`, and no simulation.
 //!
-//! The `Simulation` object is not borrowed while the callback runs, so the callback may read
-//! its properties (`sim.time`, `sim.h`, ...). While a slice runs without the GIL, another
-//! Python thread touching the same object gets "Already borrowed".
+//! # Threads
+//!
+//! The class is frozen: its mutable state (the core simulation and the arrays made from it)
+//! sits behind a lock that `run` and `step` hold only while a slice steps, with the GIL
+//! released. Any other call — the progress callback, or another Python thread reading
+//! `sim.time` or `sim.h` during a run — takes the lock; while a slice holds it, the caller
+//! waits with the GIL released (at most one slice), and between slices the run lets waiting
+//! callers in before it takes the lock again. So a run can be watched from another thread, and
+//! the values read are those of a completed step.
 //!
 //! # Arrays
 //!
@@ -36,7 +42,8 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyBool, PyDict};
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
 use std::time::{Duration, Instant};
 
 /// Wall time advanced per slice with the GIL released: short enough for Ctrl-C and a live
@@ -65,7 +72,7 @@ impl PyOutput {
         _exc_value: Option<&Bound<'_, PyAny>>,
         _traceback: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<bool> {
-        let mut sim = self.sim.borrow_mut(py);
+        let sim = self.sim.get();
         let finished = if exc_type.is_none_or(|t| t.is_none()) {
             sim.finish_output(py)
         } else {
@@ -252,15 +259,24 @@ enum Field {
 ///
 /// Cell arrays have shape (ni, nj), node arrays (ni+1, nj+1); ``i`` runs downstream, ``j``
 /// from the left bank to the right bank. All arrays are read-only.
-#[pyclass(module = "driftwood", name = "Simulation")]
+#[pyclass(module = "driftwood", name = "Simulation", frozen)]
 pub struct PySimulation {
-    sim: Simulation,
+    /// The simulation and what is made from it, behind a lock that a run holds only while a
+    /// slice steps (module docs).
+    state: Mutex<State>,
+    /// Threads waiting for `state` while a run holds it: the run lets them in between slices.
+    waiting: AtomicUsize,
     scene: Py<PyScene>,
     grid: Py<PyGrid>,
-    fields: FieldCache,
-    derived: DerivedFields,
     /// The threads of its parallel loops (``threads=``); None: rayon's global pool.
     pool: Option<Arc<rayon::ThreadPool>>,
+}
+
+/// The mutable part of a `Simulation`.
+struct State {
+    sim: Simulation,
+    fields: FieldCache,
+    derived: DerivedFields,
 }
 
 impl PySimulation {
@@ -273,13 +289,62 @@ impl PySimulation {
     ) -> PyResult<Self> {
         let grid = Py::new(py, PyGrid::new(sim.model.grid.clone(), None))?;
         Ok(PySimulation {
-            sim,
+            state: Mutex::new(State {
+                sim,
+                fields: FieldCache::default(),
+                derived: DerivedFields::default(),
+            }),
+            waiting: AtomicUsize::new(0),
             scene: scene.unbind(),
             grid,
-            fields: FieldCache::default(),
-            derived: DerivedFields::default(),
             pool,
         })
+    }
+
+    /// The state, waiting with the GIL released while a run's slice holds it (at most one
+    /// slice, ~20 ms or one step). A lock poisoned by a panic is taken as it is: the state is
+    /// that of the last completed step.
+    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, State> {
+        fn take(m: &Mutex<State>) -> Option<MutexGuard<'_, State>> {
+            match m.try_lock() {
+                Ok(g) => Some(g),
+                Err(TryLockError::Poisoned(p)) => Some(p.into_inner()),
+                Err(TryLockError::WouldBlock) => None,
+            }
+        }
+        if let Some(g) = take(&self.state) {
+            return g;
+        }
+        self.waiting.fetch_add(1, Ordering::SeqCst);
+        let g = loop {
+            py.allow_threads(|| std::thread::sleep(Duration::from_micros(200)));
+            if let Some(g) = take(&self.state) {
+                break g;
+            }
+        };
+        self.waiting.fetch_sub(1, Ordering::SeqCst);
+        g
+    }
+
+    /// Between two slices of a run: lets threads waiting for the state take it first (for up
+    /// to one slice), so that a reader does not wait for the whole run.
+    fn let_waiting_in(&self, py: Python<'_>) {
+        if self.waiting.load(Ordering::SeqCst) == 0 {
+            return;
+        }
+        py.allow_threads(|| {
+            let started = Instant::now();
+            while self.waiting.load(Ordering::SeqCst) > 0 && started.elapsed() < SLICE {
+                std::thread::sleep(Duration::from_micros(100));
+            }
+        });
+    }
+}
+
+impl State {
+    /// Logs of the scene: all that it will ever supply (0 without driftwood).
+    fn n_logs(&self) -> usize {
+        self.sim.model.dem.as_ref().map_or(0, |d| d.slots.len())
     }
 
     fn changed(&mut self) {
@@ -505,8 +570,9 @@ impl PySimulation {
     /// Writes the state now into the open output's checkpoint (``open_output`` and
     /// ``finish_output`` write one, and the run one every ``output.checkpoint_interval_min``
     /// minutes of wall time), so that ``Simulation.resume`` continues from here.
-    fn write_checkpoint(&mut self, py: Python<'_>) -> PyResult<()> {
-        let sim = &mut self.sim;
+    fn write_checkpoint(&self, py: Python<'_>) -> PyResult<()> {
+        let mut st = self.lock(py);
+        let sim = &mut st.sim;
         py.allow_threads(|| sim.write_checkpoint()).py()
     }
 
@@ -526,9 +592,10 @@ impl PySimulation {
     ) -> PyResult<PyRunSummary> {
         let py = slf.py();
         let cb = progress_callback(py, progress)?;
+        let this = slf.get();
         let (start, end) = {
-            let this = slf.borrow();
-            let (now, end) = (this.sim.model.time_s, this.sim.end_s);
+            let st = this.lock(py);
+            let (now, end) = (st.sim.model.time_s, st.sim.end_s);
             let target = match until {
                 None => end,
                 Some(t) if t.is_finite() && t < now => {
@@ -549,19 +616,20 @@ impl PySimulation {
                     )))
                 }
             };
-            (this.run_start(), target)
+            (st.run_start(), target)
         };
         // The steps at the last report: the end is reported once, also when the slice that
         // reached it was reported already.
         let mut reported_steps = None;
         loop {
             py.check_signals()?;
-            let outcome = {
-                let mut this = slf.borrow_mut();
-                let this = &mut *this;
-                let (sim, pool) = (&mut this.sim, &this.pool);
+            this.let_waiting_in(py);
+            let (outcome, p) = {
+                let mut guard = this.lock(py);
+                let st: &mut State = &mut guard;
+                let sim = &mut st.sim;
                 let outcome = py.allow_threads(|| {
-                    on_pool(pool, || {
+                    on_pool(&this.pool, || {
                         let started = Instant::now();
                         match sim.run_until(end, |_: &Progress| started.elapsed() < SLICE) {
                             Ok(summary) => Slice::Done(summary),
@@ -570,10 +638,9 @@ impl PySimulation {
                         }
                     })
                 });
-                this.changed();
-                outcome
+                st.changed();
+                (outcome, st.progress(start, end))
             };
-            let p = slf.borrow().progress(start, end);
             match outcome {
                 Slice::Done(summary) => {
                     if reported_steps != Some(p.steps) {
@@ -589,7 +656,7 @@ impl PySimulation {
                     py.check_signals()?;
                     reported_steps = Some(p.steps);
                     if !report(&cb, p)? {
-                        let summary = slf.borrow().sim.summary();
+                        let summary = this.lock(py).sim.summary();
                         return Ok(PyRunSummary {
                             summary,
                             stopped: true,
@@ -608,9 +675,10 @@ impl PySimulation {
     fn step(slf: &Bound<'_, Self>, n: StepCount) -> PyResult<f64> {
         let py = slf.py();
         let n = n.0;
+        let this = slf.get();
         {
-            let this = slf.borrow();
-            let (t, end) = (this.sim.model.time_s, this.sim.end_s);
+            let st = this.lock(py);
+            let (t, end) = (st.sim.model.time_s, st.sim.end_s);
             if n > 0 && t >= end {
                 return Err(to_py(Error::arg(
                     "step",
@@ -622,13 +690,15 @@ impl PySimulation {
             }
         }
         let mut done = 0u64;
-        while done < n && slf.borrow().sim.model.time_s < slf.borrow().sim.end_s {
+        let running = |st: &State| st.sim.model.time_s < st.sim.end_s;
+        while done < n && running(&this.lock(py)) {
             py.check_signals()?;
-            let mut this = slf.borrow_mut();
-            let this = &mut *this;
-            let (sim, pool) = (&mut this.sim, &this.pool);
+            this.let_waiting_in(py);
+            let mut guard = this.lock(py);
+            let st: &mut State = &mut guard;
+            let sim = &mut st.sim;
             let result = py.allow_threads(|| {
-                on_pool(pool, || -> driftcore::Result<()> {
+                on_pool(&this.pool, || -> driftcore::Result<()> {
                     let started = Instant::now();
                     while done < n && sim.model.time_s < sim.end_s {
                         sim.step()?;
@@ -640,10 +710,12 @@ impl PySimulation {
                     Ok(())
                 })
             });
-            this.changed();
+            st.changed();
+            drop(guard);
             result.py()?;
         }
-        Ok(slf.borrow().sim.last_dt())
+        let dt = this.lock(py).sim.last_dt();
+        Ok(dt)
     }
 
     /// Opens the HDF5 output at ``path`` (and its XDMF sidecar ``.xmf``), in the CLI's layout,
@@ -652,16 +724,18 @@ impl PySimulation {
     /// ``close_output()``; call ``finish_output()`` before it, and open the file meanwhile
     /// with ``h5py.File(path, "r", locking=False)``. ``with sim.output(path):`` does all
     /// three.
-    fn open_output(&mut self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        let sim = &mut self.sim;
+    fn open_output(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let mut st = self.lock(py);
+        let sim = &mut st.sim;
         py.allow_threads(|| sim.open_output(&path)).py()
     }
 
     /// Closes the output file and its CSV: from then on any program (h5py, xarray, ParaView)
     /// opens it, with locking. Without an open output it does nothing. Call
     /// ``finish_output()`` first to add the run summary and the centreline profile.
-    fn close_output(&mut self, py: Python<'_>) -> PyResult<()> {
-        let sim = &mut self.sim;
+    fn close_output(&self, py: Python<'_>) -> PyResult<()> {
+        let mut st = self.lock(py);
+        let sim = &mut st.sim;
         py.allow_threads(|| sim.close_output()).py()
     }
 
@@ -673,7 +747,7 @@ impl PySimulation {
     /// The ``as`` target is the Simulation.
     fn output(slf: &Bound<'_, Self>, path: PathBuf) -> PyResult<PyOutput> {
         let py = slf.py();
-        slf.borrow_mut().open_output(py, path)?;
+        slf.get().open_output(py, path)?;
         Ok(PyOutput {
             sim: slf.clone().unbind(),
         })
@@ -681,15 +755,17 @@ impl PySimulation {
 
     /// Writes the run summary and the centreline profile to the output and flushes it
     /// (what the CLI does at the end of a run).
-    fn finish_output(&mut self, py: Python<'_>) -> PyResult<()> {
-        let sim = &mut self.sim;
+    fn finish_output(&self, py: Python<'_>) -> PyResult<()> {
+        let mut st = self.lock(py);
+        let sim = &mut st.sim;
         py.allow_threads(|| sim.finish_output()).py()
     }
 
     /// Writes the state now to a new HDF5 file at ``path`` (one saved step, the CLI's
     /// layout, sidecar ``.xmf`` beside it) and closes it, independent of ``open_output``.
-    fn write(&mut self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        let sim = &mut self.sim;
+    fn write(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let mut st = self.lock(py);
+        let sim = &mut st.sim;
         py.allow_threads(|| sim.write_snapshot(&path)).py()
     }
 
@@ -707,19 +783,22 @@ impl PySimulation {
 
     /// Simulated time [s] (0 at the end of the spin-up).
     #[getter]
-    fn time(&self) -> f64 {
-        self.sim.model.time_s
+    fn time(&self, py: Python<'_>) -> f64 {
+        let st = self.lock(py);
+        st.sim.model.time_s
     }
 
     /// End time of the run [s]; may be raised to run longer than the scene says.
     #[getter]
-    fn end_time(&self) -> f64 {
-        self.sim.end_s
+    fn end_time(&self, py: Python<'_>) -> f64 {
+        let st = self.lock(py);
+        st.sim.end_s
     }
 
     #[setter]
-    fn set_end_time(&mut self, t: f64) -> PyResult<()> {
-        let now = self.sim.model.time_s;
+    fn set_end_time(&self, py: Python<'_>, t: f64) -> PyResult<()> {
+        let mut st = self.lock(py);
+        let now = st.sim.model.time_s;
         if !(t.is_finite() && t >= now) {
             return Err(to_py(Error::arg(
                 "end_time",
@@ -727,59 +806,64 @@ impl PySimulation {
                 &format!("a finite time ≥ the current time, {now} s"),
             )));
         }
-        self.sim.end_s = t;
+        st.sim.end_s = t;
         Ok(())
     }
 
     /// Flow steps taken (spin-up not counted).
     #[getter]
-    fn steps(&self) -> u64 {
-        self.sim.steps
+    fn steps(&self, py: Python<'_>) -> u64 {
+        let st = self.lock(py);
+        st.sim.steps
     }
 
     /// The last flow step [s] (0 before the first).
     #[getter]
-    fn dt(&self) -> f64 {
-        self.sim.last_dt()
+    fn dt(&self, py: Python<'_>) -> f64 {
+        let st = self.lock(py);
+        st.sim.last_dt()
     }
 
     /// The largest stable flow step now [s] (CFL limit).
     #[getter]
-    fn stable_dt(&self) -> f64 {
-        self.sim.model.stable_dt()
+    fn stable_dt(&self, py: Python<'_>) -> f64 {
+        let st = self.lock(py);
+        st.sim.model.stable_dt()
     }
 
     /// Wall time spent stepping [s].
     #[getter]
-    fn wall_time(&self) -> f64 {
-        self.sim.wall_s
+    fn wall_time(&self, py: Python<'_>) -> f64 {
+        let st = self.lock(py);
+        st.sim.wall_s
     }
 
     /// Interval between saved output steps [s].
     #[getter]
-    fn output_interval(&self) -> f64 {
-        self.sim.output_interval_s
+    fn output_interval(&self, py: Python<'_>) -> f64 {
+        let st = self.lock(py);
+        st.sim.output_interval_s
     }
 
     /// Steps saved to the output so far.
     #[getter]
-    fn saved_steps(&self) -> usize {
-        self.sim.saved_steps
+    fn saved_steps(&self, py: Python<'_>) -> usize {
+        let st = self.lock(py);
+        st.sim.saved_steps
     }
 
     /// Relative water-volume error (V − V₀ − in + out) / max(V₀, in) [-].
     #[getter]
-    fn mass_error(&self) -> f64 {
-        self.sim.model.mass_error()
+    fn mass_error(&self, py: Python<'_>) -> f64 {
+        let st = self.lock(py);
+        st.sim.model.mass_error()
     }
 
     /// Water volume Σ h A [m³].
     #[getter]
-    fn volume(&self) -> f64 {
-        self.sim
-            .model
-            .state
-            .volume(&self.sim.model.grid.metrics.area)
+    fn volume(&self, py: Python<'_>) -> f64 {
+        let st = self.lock(py);
+        st.sim.model.state.volume(&st.sim.model.grid.metrics.area)
     }
 
     /// The diagnostics saved so far, one row per output step (what ``/diagnostics`` and the
@@ -787,8 +871,9 @@ impl PySimulation {
     /// ``diagnostics_now``; ``df.attrs["units"]`` maps each column to its units. Empty until
     /// an output is open; after ``Simulation.resume``, the rows of the file it continues.
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let series = self.sim.diagnostics_series();
-        let rows = self.sim.diagnostics_history();
+        let st = self.lock(py);
+        let series = st.sim.diagnostics_series();
+        let rows = st.sim.diagnostics_history();
         let column = |k: usize| -> Vec<f64> { rows.iter().map(|r| r[k]).collect() };
         let columns = PyDict::new(py);
         let units = PyDict::new(py);
@@ -817,9 +902,10 @@ impl PySimulation {
     /// (units in ``diagnostics_units``).
     #[getter]
     fn diagnostics_now<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let st = self.lock(py);
         let d = PyDict::new(py);
-        let row = self.sim.diagnostics_row();
-        for ((name, _units), v) in self.sim.diagnostics_series().iter().zip(row) {
+        let row = st.sim.diagnostics_row();
+        for ((name, _units), v) in st.sim.diagnostics_series().iter().zip(row) {
             d.set_item(*name, v)?;
         }
         Ok(d)
@@ -828,8 +914,9 @@ impl PySimulation {
     /// Units of the ``diagnostics_now`` entries (UDUNITS spelling, as in the HDF5 file).
     #[getter]
     fn diagnostics_units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let st = self.lock(py);
         let d = PyDict::new(py);
-        for (name, units) in self.sim.diagnostics_series() {
+        for (name, units) in st.sim.diagnostics_series() {
             d.set_item(name, units)?;
         }
         Ok(d)
@@ -839,20 +926,23 @@ impl PySimulation {
     /// max_dhdt [m/s], discharge_imbalance [-]; None when the scene has no spin-up.
     #[getter]
     fn spinup<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        spinup_dict(py, self.sim.spinup)
+        let st = self.lock(py);
+        spinup_dict(py, st.sim.spinup)
     }
 
     /// The physics terms evaluated each step.
     #[getter]
-    fn active_terms(&self) -> Vec<String> {
-        self.sim.model.active_terms()
+    fn active_terms(&self, py: Python<'_>) -> Vec<String> {
+        let st = self.lock(py);
+        st.sim.model.active_terms()
     }
 
     /// The bridge piers: dicts with x, y [m], angle [rad], width, length [m], s, n [m],
     /// model ("drag" or "resolved") and shape ("rectangular" or "round_nosed").
     #[getter]
     fn piers<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.sim
+        let st = self.lock(py);
+        st.sim
             .model
             .piers
             .iter()
@@ -876,7 +966,8 @@ impl PySimulation {
     /// coordinates, n + = left bank), stem_diameter [m], density [stems/m²].
     #[getter]
     fn trees<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.sim
+        let st = self.lock(py);
+        st.sim
             .model
             .trees
             .iter()
@@ -894,16 +985,18 @@ impl PySimulation {
     }
 
     /// The run summary now.
-    fn summary(&self) -> PyRunSummary {
+    fn summary(&self, py: Python<'_>) -> PyRunSummary {
+        let st = self.lock(py);
         PyRunSummary {
-            summary: self.sim.summary(),
+            summary: st.sim.summary(),
             stopped: false,
         }
     }
 
     /// What ``driftwood check`` prints: the scene's contents and the active physics terms.
-    fn describe(&self) -> String {
-        driftcore::simulation::describe(&self.sim)
+    fn describe(&self, py: Python<'_>) -> String {
+        let st = self.lock(py);
+        driftcore::simulation::describe(&st.sim)
     }
 
     /// Water level along the centreline: (s [m], level [m]), one value per cell row;
@@ -916,8 +1009,9 @@ impl PySimulation {
         py: Python<'py>,
         reference: bool,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        let st = self.lock(py);
         let model = if reference {
-            self.sim
+            st.sim
                 .reference
                 .as_ref()
                 .ok_or_else(|| {
@@ -929,7 +1023,7 @@ impl PySimulation {
                 })
                 .py()?
         } else {
-            &self.sim.model
+            &st.sim.model
         };
         let (s, level) = diagnostics::centreline_profile(model);
         Ok((PyArray1::from_vec(py, s), PyArray1::from_vec(py, level)))
@@ -969,51 +1063,60 @@ impl PySimulation {
     }
     /// Shape of the cell arrays, (ni, nj).
     #[getter]
-    fn shape(&self) -> (usize, usize) {
-        (self.sim.model.grid.ni, self.sim.model.grid.nj)
+    fn shape(&self, py: Python<'_>) -> (usize, usize) {
+        let st = self.lock(py);
+        (st.sim.model.grid.ni, st.sim.model.grid.nj)
     }
 
     // ---- flow fields (read-only snapshots, remade after each step) ------------------------
 
     /// Water depth h [m], shape (ni, nj).
     #[getter]
-    fn h<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.field(py, Field::H)
+    fn h<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut st = self.lock(py);
+        st.field(py, Field::H)
     }
     /// Discharge per unit width along x, hu [m²/s], shape (ni, nj).
     #[getter]
-    fn hu<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.field(py, Field::Hu)
+    fn hu<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut st = self.lock(py);
+        st.field(py, Field::Hu)
     }
     /// Discharge per unit width along y, hv [m²/s], shape (ni, nj).
     #[getter]
-    fn hv<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.field(py, Field::Hv)
+    fn hv<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut st = self.lock(py);
+        st.field(py, Field::Hv)
     }
     /// Depth-averaged velocity along x [m/s] (0 in dry cells), shape (ni, nj).
     #[getter]
-    fn u<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.field(py, Field::U)
+    fn u<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut st = self.lock(py);
+        st.field(py, Field::U)
     }
     /// Depth-averaged velocity along y [m/s] (0 in dry cells), shape (ni, nj).
     #[getter]
-    fn v<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.field(py, Field::V)
+    fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut st = self.lock(py);
+        st.field(py, Field::V)
     }
     /// Water-surface elevation z_b + h [m], shape (ni, nj).
     #[getter]
-    fn level<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.field(py, Field::Level)
+    fn level<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut st = self.lock(py);
+        st.field(py, Field::Level)
     }
     /// Contravariant velocity U = ξ_x u + ξ_y v (eq. 14) [cells/s along i], shape (ni, nj).
     #[getter(U)]
-    fn u_contra<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.field(py, Field::UContra)
+    fn u_contra<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut st = self.lock(py);
+        st.field(py, Field::UContra)
     }
     /// Contravariant velocity V = η_x u + η_y v (eq. 14) [cells/s along j], shape (ni, nj).
     #[getter(V)]
-    fn v_contra<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.field(py, Field::VContra)
+    fn v_contra<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let mut st = self.lock(py);
+        st.field(py, Field::VContra)
     }
 
     // ---- driftwood logs (DEM) --------------------------------------------------------------
@@ -1023,37 +1126,42 @@ impl PySimulation {
 
     /// Number of driftwood logs: all that the scene will ever supply (0 without driftwood).
     #[getter]
-    fn n_logs(&self) -> usize {
-        self.sim.model.dem.as_ref().map_or(0, |d| d.slots.len())
+    fn n_logs(&self, py: Python<'_>) -> usize {
+        self.lock(py).n_logs()
     }
     /// Log poses, shape (n_logs, 3): centre of mass x [m], y [m], orientation θ [rad,
     /// counter-clockwise from x]. NaN for logs not supplied yet.
     #[getter]
-    fn log_pose<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.log_array(py, LogField::Pose)
+    fn log_pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut st = self.lock(py);
+        st.log_array(py, LogField::Pose)
     }
     /// Log velocities, shape (n_logs, 3): vx [m/s], vy [m/s], ω [rad/s]. NaN for logs not
     /// supplied yet.
     #[getter]
-    fn log_velocity<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.log_array(py, LogField::Velocity)
+    fn log_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut st = self.lock(py);
+        st.log_array(py, LogField::Velocity)
     }
     /// Log states, shape (n_logs,), uint8: 0 floating, 1 grounded, 2 trapped, 3 passed,
     /// 4 not yet supplied (names in ``LOG_STATES``).
     #[getter]
-    fn log_state<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.log_array(py, LogField::State)
+    fn log_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut st = self.lock(py);
+        st.log_array(py, LogField::State)
     }
     /// World positions of all elements, shape (n_elements, 2) [m], log after log (the
     /// elements of log l are rows ``log_first_element[l]:log_first_element[l+1]``).
     #[getter]
-    fn log_elements<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        self.log_array(py, LogField::Elements)
+    fn log_elements<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut st = self.lock(py);
+        st.log_array(py, LogField::Elements)
     }
     /// Index of each log's first element in ``log_elements``, shape (n_logs+1,).
     #[getter]
     fn log_first_element<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u64>>> {
-        let first: Vec<u64> = match &self.sim.model.dem {
+        let st = self.lock(py);
+        let first: Vec<u64> = match &st.sim.model.dem {
             None => vec![0],
             Some(d) => LogLayoutData::new(d)
                 .layout()
@@ -1066,8 +1174,9 @@ impl PySimulation {
     }
     /// Class name of each log (the scene's ``[[driftwood.classes]]`` name).
     #[getter]
-    fn log_classes(&self) -> Vec<String> {
-        match &self.sim.model.dem {
+    fn log_classes(&self, py: Python<'_>) -> Vec<String> {
+        let st = self.lock(py);
+        match &st.sim.model.dem {
             None => vec![],
             Some(d) => LogLayoutData::new(d).layout().class_name.to_vec(),
         }
@@ -1077,13 +1186,15 @@ impl PySimulation {
     /// supplied.
     #[pyo3(signature = (log, vx, vy, omega = None))]
     fn set_log_velocity(
-        &mut self,
+        &self,
+        py: Python<'_>,
         log: &Bound<'_, PyAny>,
         vx: &Bound<'_, PyAny>,
         vy: &Bound<'_, PyAny>,
         omega: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let n = self.n_logs();
+        let mut st = self.lock(py);
+        let n = st.n_logs();
         let log: usize = extract_arg(
             log,
             "log",
@@ -1092,7 +1203,7 @@ impl PySimulation {
         let velocity = |v, name| extract_arg::<f64>(v, name, "a velocity [m/s or rad/s]");
         let (vx, vy) = (velocity(vx, "vx")?, velocity(vy, "vy")?);
         let omega = omega.map_or(Ok(0.0), |w| velocity(w, "omega"))?;
-        let Some(d) = self.sim.model.dem.as_mut() else {
+        let Some(d) = st.sim.model.dem.as_mut() else {
             return Err(to_py(Error::arg(
                 "log",
                 log,
@@ -1114,7 +1225,7 @@ impl PySimulation {
             )));
         }
         d.system.set_twist(k, Twist { vx, vy, omega });
-        self.changed();
+        st.changed();
         Ok(())
     }
 
@@ -1129,19 +1240,20 @@ impl PySimulation {
         )))
     }
 
-    fn __repr__(&self) -> String {
-        let g = &self.sim.model.grid;
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let st = self.lock(py);
+        let g = &st.sim.model.grid;
         format!(
             "Simulation({:?}: {} × {} cells, t = {:.3} / {:.3} s, {} steps, {} logs{})",
-            self.sim.scene.source,
+            st.sim.scene.source,
             g.ni,
             g.nj,
-            self.sim.model.time_s,
-            self.sim.end_s,
-            self.sim.steps,
-            self.n_logs(),
-            if self.sim.saved_steps > 0 {
-                format!(", {} steps saved", self.sim.saved_steps)
+            st.sim.model.time_s,
+            st.sim.end_s,
+            st.sim.steps,
+            st.n_logs(),
+            if st.sim.saved_steps > 0 {
+                format!(", {} steps saved", st.sim.saved_steps)
             } else {
                 String::new()
             }
