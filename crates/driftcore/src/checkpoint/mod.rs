@@ -253,7 +253,9 @@ fn save_model(p: &mut Pack, m: &Model) {
     p.u64(w.eddy_cells);
     p.bool(m.solver.eddy.is_some());
     if let Some(e) = &m.solver.eddy {
-        p.f64(e.dt_limit());
+        // The diffusion limit of the state: a checkpoint held the solver's (lagged) limit
+        // here; it is now computed from the state at every step and this value is not read.
+        p.f64(e.dt_limit(&m.state, m.solver.params.dry_depth));
     }
     p.bool(m.dem.is_some());
     if let Some(d) = &m.dem {
@@ -284,7 +286,9 @@ fn load_model(u: &mut Unpack, m: &mut Model) -> Result<()> {
     m.solver.work.eddy_cells = u.u64()?;
     let has_eddy = u.bool()?;
     match (&mut m.solver.eddy, has_eddy) {
-        (Some(e), true) => e.set_dt_limit(u.f64()?),
+        (Some(_), true) => {
+            u.f64()?;
+        }
         (None, false) => {}
         _ => {
             return Err(

@@ -1,8 +1,9 @@
 //! The time step: dt = C min over cells A / Σ_f L_f (|u·n_f| + √(g h)) (the CFL limit, per
-//! [`CflRule`]), the diffusion limit of the eddy viscosity and the gravity limit below,
-//! computed row by row ([`row_rates`]) so that the solver can spread the rows over its blocks.
-//! The cells counted are those holding water (u = 0 below the dry depth) and the inflow ghosts
-//! of dry inlet cells ([`super::boundary::dry_inlet_rate`]).
+//! [`CflRule`]), the diffusion limit of the eddy viscosity and the gravity limit below, all for
+//! the state the step starts from, computed row by row ([`CellRates`]) so that the solver can
+//! spread the rows over its blocks. The cells counted are those holding water (u = 0 below the
+//! dry depth) and the inflow ghosts of dry inlet cells ([`super::boundary::dry_inlet_rate`]).
+use super::sources::EddyViscosity;
 use super::state::FlowState;
 use crate::grid::Grid;
 use std::ops::Range;
@@ -35,20 +36,43 @@ pub(crate) struct CellRates<'a> {
     pub g: f64,
     /// Dry depth [m].
     pub dry: f64,
+    /// The eddy viscosity, for its diffusion limit (None: no such limit).
+    pub eddy: Option<&'a EddyViscosity>,
+}
+
+/// The inverse step limits [1/s] of a set of cells: the largest of each.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Rates {
+    /// Σ_f L_f (|u·n_f| + √(g h)) / A, combined per [`CflRule`].
+    pub wave: f64,
+    /// √(g |∇z_b| / ℓ) of the cells holding water ([`time_step`]).
+    pub gravity: f64,
+    /// 2 ν Σ_f L_f² / A² of the eddy viscosity ([`EddyViscosity::diffusion_rate`]).
+    pub diffusion: f64,
+}
+
+impl Rates {
+    /// The larger of each (exact in any order).
+    pub(crate) fn max(self, o: Rates) -> Rates {
+        Rates {
+            wave: self.wave.max(o.wave),
+            gravity: self.gravity.max(o.gravity),
+            diffusion: self.diffusion.max(o.diffusion),
+        }
+    }
 }
 
 impl CellRates<'_> {
-    /// The largest inverse CFL limit Σ_f L_f (|u·n_f| + √(g h)) / A [1/s] of the cells of
-    /// `rows` (combined per `rule`), and the largest inverse gravity time of their cells
-    /// holding water (see [`time_step`]). The maxima are exact in any order, so how the rows
+    /// The [`Rates`] of the cells of `rows`. The maxima are exact in any order, so how the rows
     /// are split does not change them.
-    pub(crate) fn of_rows(&self, rows: Range<usize>) -> (f64, f64) {
-        rows.map(|i| self.of_row(i)).fold((0.0, 0.0), max_pair)
+    pub(crate) fn of_rows(&self, rows: Range<usize>) -> Rates {
+        rows.map(|i| self.of_row(i))
+            .fold(Rates::default(), Rates::max)
     }
 
     /// [`CellRates::of_rows`] of row `i`: a division-free pass; every array is sliced to the
     /// row first, so the loop has no bounds checks.
-    fn of_row(&self, i: usize) -> (f64, f64) {
+    fn of_row(&self, i: usize) -> Rates {
         let CellRates {
             grid,
             state,
@@ -57,6 +81,7 @@ impl CellRates<'_> {
             rule,
             g,
             dry,
+            eddy,
         } = *self;
         let nj = grid.nj;
         let per_direction = rule == CflRule::Directions;
@@ -104,24 +129,34 @@ impl CellRates<'_> {
                 max_g = max_g.max(inv_g[j]);
             }
         }
-        (max, max_g)
+        // The diffusion limit, with the velocities as above (u = v = 0 in a dry cell).
+        let mut max_d: f64 = 0.0;
+        if let Some(eddy) = eddy {
+            for j in 0..nj {
+                let inv_h = if h[j] > dry { 1.0 / h[j] } else { 0.0 };
+                let (u, v) = (hu[j] * inv_h, hv[j] * inv_h);
+                max_d = max_d.max(eddy.diffusion_rate(c + j, h[j], u, v, dry));
+            }
+        }
+        Rates {
+            wave: max,
+            gravity: max_g,
+            diffusion: max_d,
+        }
     }
 }
 
-/// The larger of each of two pairs of rates.
-pub(crate) fn max_pair(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
-    (a.0.max(b.0), a.1.max(b.1))
-}
-
-/// The step [s] from the largest inverse CFL limit `rate` and inverse gravity time `rate_g`
-/// of the cells ([`row_rates`], the dry inlet included) with the Courant number `cfl` and the
-/// diffusion limit `dt_diffusion` [s] (∞ for a domain without water and without inflow).
-pub(crate) fn time_step(cfl: f64, rate: f64, rate_g: f64, dt_diffusion: f64) -> f64 {
-    let dt_wave = if rate > 0.0 {
-        1.0 / rate
-    } else {
-        f64::INFINITY
+/// The step [s] from the [`Rates`] of the cells (the dry inlet included in `wave`) with the
+/// Courant number `cfl` (∞ for a domain without water and without inflow).
+pub(crate) fn time_step(cfl: f64, rates: Rates) -> f64 {
+    let inverse = |rate: f64| {
+        if rate > 0.0 {
+            1.0 / rate
+        } else {
+            f64::INFINITY
+        }
     };
+    let (dt_wave, dt_diffusion) = (inverse(rates.wave), inverse(rates.diffusion));
     // The bed slope accelerates water by g |∇z_b| within the step, which the wave speeds
     // of the state at its start do not see: a film at rest (u = 0, c ≈ 0) on a steep bed
     // gets a step of minutes, leaves the predictor at u* = g |∇z_b| dt and the corrector
@@ -129,8 +164,8 @@ pub(crate) fn time_step(cfl: f64, rate: f64, rate_g: f64, dt_diffusion: f64) -> 
     // stability suite with films of ~1e-6 m left on a 1/10 slope). So also
     // g |∇z_b| dt² ≤ C ℓ in every cell holding water; in a flowing river this is far
     // above the CFL step (metres of water: c dt ≈ C ℓ with g |∇z_b| dt ≪ c).
-    let dt_gravity = if rate_g > 0.0 {
-        cfl.sqrt() / rate_g
+    let dt_gravity = if rates.gravity > 0.0 {
+        cfl.sqrt() / rates.gravity
     } else {
         f64::INFINITY
     };

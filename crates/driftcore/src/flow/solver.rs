@@ -192,15 +192,19 @@ impl FlowSolver {
             rule: p.cfl_rule,
             g: p.g,
             dry: p.dry_depth,
+            eddy: self.eddy.as_ref(),
         };
         let rates = |b: &Block| cells.of_rows(b.rows.clone());
-        let (rate, rate_g) = if sc.parallel {
+        let cells_rates = if sc.parallel {
             sc.blocks
                 .par_iter()
                 .map(rates)
-                .reduce(|| (0.0, 0.0), cfl::max_pair)
+                .reduce(cfl::Rates::default, cfl::Rates::max)
         } else {
-            sc.blocks.iter().map(rates).fold((0.0, 0.0), cfl::max_pair)
+            sc.blocks
+                .iter()
+                .map(rates)
+                .fold(cfl::Rates::default(), cfl::Rates::max)
         };
         let inlet = boundary::dry_inlet_rate(
             &self.upstream,
@@ -211,8 +215,14 @@ impl FlowSolver {
             p.dry_depth,
             &sc.inv_area,
         );
-        let dt_diff = self.eddy.as_ref().map_or(f64::INFINITY, |e| e.dt_limit());
-        cfl::time_step(p.cfl, rate.max(inlet), rate_g, dt_diff)
+        let wave = cells_rates.wave.max(inlet);
+        cfl::time_step(
+            p.cfl,
+            cfl::Rates {
+                wave,
+                ..cells_rates
+            },
+        )
     }
 
     /// Advances the state by `dt` from time `time_s` (boundary values are taken at the stage
@@ -339,14 +349,6 @@ impl FlowSolver {
                 *n += b.drag_cells;
             }
         }
-        if let Some(eddy) = self.eddy.as_mut() {
-            eddy.set_dt_limit(
-                blocks
-                    .iter()
-                    .map(|b| b.dt_diffusion)
-                    .fold(f64::INFINITY, f64::min),
-            );
-        }
         // The state the step started from: a NaN or a negative depth there did not come from
         // this solver (its own output is checked below before it is accepted) but from outside
         // it — a caller writing the state, or a source added after the step. Each block reports
@@ -418,13 +420,12 @@ struct Block {
     /// Drag coefficient of the row being updated (with drag terms).
     drag_k: Vec<f64>,
     /// Results of the last stage: first bad cell, boundary mass fluxes Σ_j F L [m³/s] (of the
-    /// first and the last block), smallest diffusion limit of the block's rows [s].
+    /// first and the last block).
     first_bad: Option<usize>,
     /// Lowest cell of the rows loaded in the stage whose input is NaN or has a negative depth.
     bad_input: Option<usize>,
     inflow: f64,
     outflow: f64,
-    dt_diffusion: f64,
     /// Cells of the last stage passed to the drag terms and whose eddy stresses were
     /// evaluated ([`SourceWork`]).
     drag_cells: u64,
@@ -448,7 +449,6 @@ impl Block {
             bad_input: None,
             inflow: 0.0,
             outflow: 0.0,
-            dt_diffusion: f64::INFINITY,
             drag_cells: 0,
             eddy_cells: 0,
         }
@@ -509,7 +509,6 @@ impl Block {
         self.bad_input = None;
         self.inflow = 0.0;
         self.outflow = 0.0;
-        self.dt_diffusion = f64::INFINITY;
         self.drag_cells = 0;
         self.eddy_cells = 0;
         // The rows upstream of the block that its first face row needs (recomputed here rather
@@ -534,10 +533,7 @@ impl Block {
                     self.slope_row(s, f);
                 }
                 if eddy {
-                    let dt = self.stress_row(s, f);
-                    if f < r1 {
-                        self.dt_diffusion = self.dt_diffusion.min(dt);
-                    }
+                    self.stress_row(s, f);
                 }
             }
             self.face_row::<SECOND>(s, f);
@@ -646,9 +642,9 @@ impl Block {
         }
     }
 
-    /// Eddy stresses of row `r`; returns the row's smallest diffusion limit [s].
+    /// Eddy stresses of row `r`.
     #[inline(always)]
-    fn stress_row(&mut self, s: &StageCtx, r: usize) -> f64 {
+    fn stress_row(&mut self, s: &StageCtx, r: usize) {
         let ni = s.grid.ni;
         let eddy = s
             .eddy
@@ -672,7 +668,7 @@ impl Block {
             east,
             s.dry,
             &mut self.stress[r % 3],
-        )
+        );
     }
 
     /// Fluxes of ξ-face row `f` into `self.east`.
@@ -1126,6 +1122,27 @@ length_m = 5.0
                     &format!("order {order}, blocks of {rows} rows"),
                 );
             }
+        }
+    }
+
+    #[test]
+    fn the_eddy_viscosity_limits_the_first_step() {
+        // A viscosity 10⁴ times the usual makes the diffusion limit the binding one. It is
+        // that of the state the step starts from: the first step is limited too, and by the
+        // same rule as every other (it was the limit of the last stage's input, ∞ before the
+        // first step).
+        let text = MEANDER
+            .replace("ORDER", "2")
+            .replace("alpha = 0.07", "alpha = 700.0");
+        let scene = Scene::from_toml(&text, "<test meander>", std::path::Path::new(".")).unwrap();
+        let mut sim = Simulation::new(scene).unwrap();
+        let m = &mut sim.model;
+        for _ in 0..3 {
+            let dry = m.solver.params.dry_depth;
+            let limit = m.solver.eddy.as_ref().unwrap().dt_limit(&m.state, dry);
+            let dt = m.stable_dt();
+            assert_eq!(dt, limit, "the diffusion limit binds");
+            m.step(dt).unwrap();
         }
     }
 

@@ -5,7 +5,9 @@
 //! depth-integrated stress T = h (−u'ᵢu'ⱼ) per cell, and at each face the mean of the two
 //! cells' T dotted with n L. The two cells of a face add equal and opposite fluxes, so the term
 //! conserves momentum. At boundary faces T is that of the interior cell (zero gradient). The
-//! explicit diffusion limits the step to dt ≤ A² / (2 ν Σ_f L_f²) (≈ Δx²/8ν on squares).
+//! explicit diffusion limits the step to dt ≤ A² / (2 ν Σ_f L_f²) (≈ Δx²/8ν on squares), for
+//! the state the step starts from ([`EddyViscosity::diffusion_rate`], taken by the time step of
+//! [`crate::flow::cfl`] with the CFL limit).
 //!
 //! Both face sums use the metric identity Σ_f n_f L_f = 0 of a closed cell: the cell's own half
 //! of every face mean, ½ φ_K Σ_f n_f L_f, is zero, so Σ_f ½ (φ_K + φ_f) n_f L_f = ½ Σ_f φ_f
@@ -15,9 +17,10 @@
 //! The solver evaluates the term row by row inside its fused stage pass (see
 //! [`crate::flow::solver`]): [`EddyViscosity::stress_row`] from the cell-centre states of three
 //! rows, then [`EddyViscosity::add_divergence_row`] from the stresses of three rows. Nothing is
-//! kept per cell between stages except the diffusion limit of the last evaluation.
+//! kept between stages.
 use super::inv_cbrt;
 use crate::flow::reconstruction::FaceSide;
+use crate::flow::state::FlowState;
 use crate::grid::Grid;
 
 /// Depth-integrated turbulent stress of a cell, [T_xx, T_xy, T_yy] [m³/s²].
@@ -30,8 +33,6 @@ pub struct EddyViscosity {
     /// g n² per cell, for u*.
     g_n2: Vec<f64>,
     geometry: Geometry,
-    /// Diffusion limit of the state of the last stress evaluation [s]; ∞ before the first.
-    dt_limit_s: f64,
 }
 
 /// What the face sums need of the grid, computed once.
@@ -112,15 +113,51 @@ impl EddyViscosity {
             alpha,
             g_n2: manning_n.iter().map(|m| g * m * m).collect(),
             geometry: Geometry::new(grid),
-            dt_limit_s: f64::INFINITY,
+        }
+    }
+
+    /// D = α h u* [m²/s] and k = 2.07 u*² [m²/s²] of a cell with depth `h`, velocity (u, v)
+    /// and g n² `g_n2`.
+    #[inline(always)]
+    fn viscosity(&self, g_n2: f64, h: f64, u: f64, v: f64) -> (f64, f64) {
+        let ustar2 = g_n2 * (u * u + v * v) * inv_cbrt(h);
+        (self.alpha * h * ustar2.sqrt(), 2.07 * ustar2)
+    }
+
+    /// The diffusion rate 2 D Σ_f L_f² / A² [1/s] of cell `c` with depth `h` [m] and velocity
+    /// (u, v) [m/s] (0 for a dry cell, h ≤ `dry`): the explicit step is stable for
+    /// dt ≤ 1 / rate.
+    #[inline(always)]
+    pub fn diffusion_rate(&self, c: usize, h: f64, u: f64, v: f64, dry: f64) -> f64 {
+        let (d, _) = self.viscosity(self.g_n2[c], h, u, v);
+        if h > dry {
+            d * self.geometry.rate_per_nu[c]
+        } else {
+            0.0
+        }
+    }
+
+    /// The largest stable explicit step for the diffusion in `state` [s] (∞ when ν = 0
+    /// everywhere): 1 / the largest [`EddyViscosity::diffusion_rate`], with the velocities of the
+    /// solver (zero at or below the dry depth `dry`).
+    pub fn dt_limit(&self, state: &FlowState, dry: f64) -> f64 {
+        let mut rate: f64 = 0.0;
+        for c in 0..state.h.len() {
+            let h = state.h[c];
+            let inv_h = if h > dry { 1.0 / h } else { 0.0 };
+            let (u, v) = (state.hu[c] * inv_h, state.hv[c] * inv_h);
+            rate = rate.max(self.diffusion_rate(c, h, u, v, dry));
+        }
+        if rate > 0.0 {
+            1.0 / rate
+        } else {
+            f64::INFINITY
         }
     }
 
     /// Stresses of the cells of row `i` into `stress` (nj values), from the cell-centre states
     /// of rows i−1 (`west`, None at the inflow end), i (`row`) and i+1 (`east`, None at the
-    /// outflow end); dry cells (h ≤ `dry`) have none. Returns the smallest diffusion limit
-    /// A² / (2 ν Σ_f L_f²) of the row's cells [s] (∞ where ν = 0). `inv_area` is 1/A of the
-    /// row's cells.
+    /// outflow end); dry cells (h ≤ `dry`) have none. `inv_area` is 1/A of the row's cells.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn stress_row(
@@ -132,7 +169,7 @@ impl EddyViscosity {
         east: Option<&[FaceSide]>,
         dry: f64,
         stress: &mut [Stress],
-    ) -> f64 {
+    ) {
         let geo = &self.geometry;
         let nj = geo.nj;
         let f = geo.row(i);
@@ -143,13 +180,11 @@ impl EddyViscosity {
             &row[..nj],
             &east.unwrap_or(row)[..nj],
         );
-        let (inv_a, rate_per_nu, g_n2, stress) = (
+        let (inv_a, g_n2, stress) = (
             &inv_area[..nj],
-            &geo.rate_per_nu[i * nj..][..nj],
             &self.g_n2[i * nj..][..nj],
             &mut stress[..nj],
         );
-        let mut rate_max: f64 = 0.0;
         // In chunks of CHUNK cells: first D and k, which depend on the cell alone (an inverse
         // cube root and a square root: a long dependency chain), in a short loop that the
         // compiler vectorises and whose iterations the CPU overlaps; then the face sums.
@@ -159,9 +194,7 @@ impl EddyViscosity {
             let (mut d_c, mut kt_c) = ([0.0; CHUNK], [0.0; CHUNK]);
             for (k, j) in (c0..c1).enumerate() {
                 let c = &row[j];
-                let ustar2 = g_n2[j] * (c.u * c.u + c.v * c.v) * inv_cbrt(c.h);
-                d_c[k] = self.alpha * c.h * ustar2.sqrt();
-                kt_c[k] = 2.07 * ustar2;
+                (d_c[k], kt_c[k]) = self.viscosity(g_n2[j], c.h, c.u, c.v);
             }
             for (k, j) in (c0..c1).enumerate() {
                 let (d, kt, hc) = (d_c[k], kt_c[k], row[j].h);
@@ -178,13 +211,7 @@ impl EddyViscosity {
                 ];
                 let wet = hc > dry;
                 stress[j] = if wet { t } else { [0.0; 3] };
-                rate_max = rate_max.max(if wet { d * rate_per_nu[j] } else { 0.0 });
             }
-        }
-        if rate_max > 0.0 {
-            1.0 / rate_max
-        } else {
-            f64::INFINITY
         }
     }
 
@@ -221,17 +248,6 @@ impl EddyViscosity {
             res[j][1] += 0.5 * (xx[0] + xy[1]);
             res[j][2] += 0.5 * (xy[0] + yy[1]);
         }
-    }
-
-    /// Largest stable explicit step for the diffusion [s], for the state of the last stress
-    /// evaluation (∞ when ν = 0 everywhere, or before the first step).
-    pub fn dt_limit(&self) -> f64 {
-        self.dt_limit_s
-    }
-
-    /// Records the diffusion limit of a whole stress evaluation (the minimum over its rows).
-    pub(crate) fn set_dt_limit(&mut self, dt_s: f64) {
-        self.dt_limit_s = dt_s;
     }
 }
 
@@ -290,7 +306,7 @@ mod tests {
                 .iter()
                 .map(|a| 1.0 / a)
                 .collect();
-            let dt = eddy.stress_row(
+            eddy.stress_row(
                 i,
                 &inv_a,
                 w,
@@ -299,7 +315,12 @@ mod tests {
                 dry,
                 &mut stress[i * nj..(i + 1) * nj],
             );
-            dt_min = dt_min.min(dt);
+        }
+        for (c, p) in state.iter().enumerate() {
+            let rate = eddy.diffusion_rate(c, p.h, p.u, p.v, dry);
+            if rate > 0.0 {
+                dt_min = dt_min.min(1.0 / rate);
+            }
         }
         let mut res = vec![[0.0; 3]; n];
         for i in 0..ni {
