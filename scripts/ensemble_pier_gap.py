@@ -41,6 +41,8 @@ def main() -> None:
     ap.add_argument("--slopes", type=float, nargs="+", help="bed slopes to sweep (default: the scene's)")
     ap.add_argument("--name", default="ensemble_pier_gap", help="file name stem of the outputs")
     ap.add_argument("--beside", type=Path, help="a per-point CSV of an earlier study, drawn dashed")
+    ap.add_argument("--beside-label", help="its legend entry (default: its file name)")
+    ap.add_argument("--label", help="the legend entry of this study's curve (one bed slope)")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     runs_csv = args.out / f"{args.name}_runs.csv"
@@ -72,7 +74,7 @@ def main() -> None:
         ax = plt.figure(figsize=(7, 4.5)).add_subplot()
         err = [old["trap_probability"] - old["ci_low"], old["ci_high"] - old["trap_probability"]]
         ax.errorbar(old["L/B"], old["trap_probability"], yerr=err, ls="--", marker="s", capsize=3,
-                    color="0.5", label=f"{args.beside.stem}")
+                    color="0.5", label=args.beside_label or args.beside.stem)
     ax = dw.plot_trapping_probability(
         p,
         x="L/B",
@@ -80,7 +82,11 @@ def main() -> None:
         x_label="log length / pier gap  L/B",
         title=f"One log at two piers {GAP_M:g} m apart: P(trapped), {args.seeds} seeds a point, 95 % Wilson",
     )
-    if args.beside is not None or args.slopes:
+    if args.label and not args.slopes:
+        handles, labels = ax.get_legend_handles_labels()
+        labels[-1] = args.label
+        ax.legend(handles, labels, fontsize=8)
+    elif args.beside is not None or args.slopes:
         ax.legend(fontsize=8)
     ax.figure.savefig(args.out / f"{args.name}.png", dpi=150)
     print(
