@@ -372,7 +372,12 @@ fn obstacles(run: &RunFile) -> Result<Obstacles, String> {
     let Some(text) = run.scene_text() else {
         return Err("the file has no scene text".into());
     };
-    let base = run.path().parent().unwrap_or(Path::new("."));
+    // The scene's own folder (its node file, bank lines, sections, raster), else the run's.
+    let base = run
+        .scene_dir()
+        .filter(|d| d.is_dir())
+        .or_else(|| run.path().parent())
+        .unwrap_or(Path::new("."));
     let scene =
         driftcore::Scene::from_toml(text, "the stored scene", base).map_err(|e| e.to_string())?;
     if scene.file.piers.is_empty() && scene.file.trees.is_empty() {

@@ -285,3 +285,36 @@ fn a_failure_keeps_the_existing_figure() {
         .collect();
     assert_eq!(names.len(), 1, "{names:?}");
 }
+
+/// A scene that reads files beside it (the reach: bank lines and cross-sections) run into
+/// another folder: the plan view rebuilds its piers from the scene's own folder, recorded in
+/// the output (`scene_dir`), not from the output's.
+#[test]
+fn plan_view_of_a_run_written_away_from_its_scene_draws_its_piers() {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/reach/reach.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("reach.h5");
+    let o = Command::new(env!("CARGO_BIN_EXE_driftwood"))
+        .arg("run")
+        .arg(&scene)
+        .args([
+            "-q",
+            "--set",
+            "initial.spinup_s=0",
+            "--set",
+            "time.end_s=1.0",
+        ])
+        .arg("-o")
+        .arg(&run)
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fig = dir.path().join("plan.png");
+    let o = plot(&["plan", run.to_str().unwrap(), "-o", fig.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("not drawn"), "{}", stderr(&o));
+    let (_, _, rgb) = decode(&fig);
+    let pier = count(&rgb, driftplot::plan::PIER_COLOUR);
+    assert!(pier > 100, "the bridge's piers drawn: {pier} px");
+}

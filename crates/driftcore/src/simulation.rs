@@ -524,14 +524,16 @@ impl Simulation {
             .dem
             .as_ref()
             .map(output_layout::LogLayoutData::new);
-        OutputWriter::create(
+        let w = OutputWriter::create(
             path,
             &grid,
             layout.as_ref().map(|l| l.layout()).as_ref(),
             &self.scene.text,
             env!("CARGO_PKG_VERSION"),
             &self.diagnostics_series(),
-        )
+        )?;
+        w.write_scene_dir(&self.scene.base_dir)?;
+        Ok(w)
     }
 
     /// Appends the flow, logs and diagnostics now to `w`; returns the diagnostics row.

@@ -211,6 +211,7 @@ impl Simulation {
         }
         let series = sim.diagnostics_series();
         let (writer, rows) = OutputWriter::reopen(path, &sim.scene.text, &series, kept)?;
+        writer.write_scene_dir(&sim.scene.base_dir)?;
         let mut csv = CsvWriter::create(&path.with_extension("csv"), &series)?;
         for row in &rows {
             csv.append(row[0], &row[1..])?;

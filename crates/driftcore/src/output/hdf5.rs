@@ -1399,6 +1399,22 @@ fn set_units(path: &Path, ds: &Dataset, units: &str, long: &str) -> Result<()> {
     Ok(())
 }
 
+impl OutputWriter {
+    /// Records the folder the scene's relative paths (node files, bank lines, sections,
+    /// rasters) are read from, as the root attribute `scene_dir` (absolute when it can be
+    /// made so), replacing an earlier one: `driftwood plot` rebuilds the stored scene from
+    /// there to draw its piers and trees, wherever the output was written.
+    pub fn write_scene_dir(&self, dir: &Path) -> Result<()> {
+        let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
+        if self.file.attr("scene_dir").is_ok() {
+            self.file
+                .delete_attr("scene_dir")
+                .ctx(&self.path, "replacing the attribute scene_dir")?;
+        }
+        write_str_attr(&self.path, &self.file, "scene_dir", &dir.to_string_lossy())
+    }
+}
+
 fn write_str_attr(path: &Path, loc: &h5::Location, name: &str, text: &str) -> Result<()> {
     let value = vlu(path, name, text)?;
     loc.new_attr::<VarLenUnicode>()

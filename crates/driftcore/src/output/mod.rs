@@ -14,7 +14,7 @@
 //!
 //! | path | shape | type | units | content |
 //! |---|---|---|---|---|
-//! | `/` attributes | | string | | `scene` (the scene TOML text), `program_version`, `created_by`, and whatever the run adds with [`OutputWriter::set_attribute`] (e.g. a run summary) |
+//! | `/` attributes | | string | | `scene` (the scene TOML text), `scene_dir` (the folder its relative paths are read from, [`OutputWriter::write_scene_dir`]), `program_version`, `created_by`, and whatever the run adds with [`OutputWriter::set_attribute`] (e.g. a run summary) |
 //! | `/` attribute `layout_version` | scalar | u32 | | version of this layout (currently 2) |
 //! | `/i`, `/j`, `/i_node`, `/j_node` | (ni,), (nj,), (ni+1,), (nj+1,) | f32 | 1 | bare dimensions of cells and nodes (no values; see "netCDF view" below) |
 //! | `/grid` attributes | scalar | u64 | | `ni`, `nj` |

@@ -89,6 +89,9 @@ pub struct RunFile {
     /// (name, units) of every `/diagnostics/<name>` with one value per diagnostics row.
     diagnostic_names: Vec<(String, String)>,
     scene_text: Option<String>,
+    /// The folder the scene's relative paths were read from (attribute `scene_dir`; files
+    /// written before it was recorded have none).
+    scene_dir: Option<PathBuf>,
 }
 
 impl std::fmt::Debug for RunFile {
@@ -193,11 +196,14 @@ impl RunFile {
         } else {
             (vec![], vec![])
         };
-        let scene_text = file
-            .attr("scene")
-            .ok()
-            .and_then(|a| a.read_scalar::<VarLenUnicode>().ok())
-            .map(|s| s.as_str().to_string());
+        let str_attr = |name: &str| {
+            file.attr(name)
+                .ok()
+                .and_then(|a| a.read_scalar::<VarLenUnicode>().ok())
+                .map(|s| s.as_str().to_string())
+        };
+        let scene_text = str_attr("scene");
+        let scene_dir = str_attr("scene_dir").map(PathBuf::from);
         let grid = GridNodes {
             ni,
             nj,
@@ -214,6 +220,7 @@ impl RunFile {
             diagnostics_time_s,
             diagnostic_names,
             scene_text,
+            scene_dir,
         })
     }
 
@@ -378,6 +385,11 @@ impl RunFile {
     /// The scene TOML text stored in the root attribute `scene`.
     pub fn scene_text(&self) -> Option<&str> {
         self.scene_text.as_deref()
+    }
+
+    /// The folder the run's scene read its relative paths from, when the file records it.
+    pub fn scene_dir(&self) -> Option<&Path> {
+        self.scene_dir.as_deref()
     }
 
     /// The scene's `title`, when the scene text has one.

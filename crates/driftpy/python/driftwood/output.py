@@ -23,7 +23,7 @@ def open_output(path: str | os.PathLike[str]) -> "xarray.DataTree":
     """Opens the output of a run (``driftwood run``, ``Simulation.open_output``,
     ``Simulation.output`` or ``Simulation.write``) lazily as an ``xarray.DataTree``:
 
-    - ``/`` — the attributes ``scene`` (the scene TOML), ``program_version``, ``created_by``,
+    - ``/`` — the attributes ``scene`` (the scene TOML), ``scene_dir`` (its folder), ``program_version``, ``created_by``,
       ``layout_version``, ``run_summary``;
     - ``grid`` — ``x``, ``y`` over (i_node, j_node); ``z_b``, ``area`` over (i, j) with the
       coordinates ``x_c``, ``y_c``;
