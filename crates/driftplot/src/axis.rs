@@ -197,7 +197,10 @@ fn format_linear_tick(v: f64, step: f64) -> String {
         return "0".into();
     }
     let a = v.abs();
-    if !(1e-4..1e6).contains(&a) {
+    // Scientific only for magnitudes no plan or chart needs written out; projected
+    // coordinates (a UTM northing of 4,000,100 m on ticks 50 m apart) keep every digit the
+    // step needs, else neighbouring ticks read the same ("4.0e6").
+    if !(1e-4..1e9).contains(&a) {
         return format!("{v:.1e}");
     }
     let decimals = if step >= 1.0 {
@@ -329,5 +332,24 @@ mod tests {
         assert_eq!(l.label(1e-4), "0.0001");
         assert_eq!(l.label(0.01), "0.01");
         assert_eq!(l.label(100.0), "100");
+    }
+}
+
+#[cfg(test)]
+mod tick_tests {
+    use super::format_linear_tick;
+
+    /// Ticks of projected coordinates differ in their labels; small and huge values stay short.
+    #[test]
+    fn linear_ticks_of_large_coordinates_keep_their_digits() {
+        let labels: Vec<String> = [4_000_000.0, 4_000_050.0, 4_000_100.0]
+            .iter()
+            .map(|&v| format_linear_tick(v, 50.0))
+            .collect();
+        assert_eq!(labels, ["4000000", "4000050", "4000100"]);
+        assert_eq!(format_linear_tick(386_250.0, 50.0), "386250");
+        assert_eq!(format_linear_tick(0.25, 0.05), "0.25");
+        assert_eq!(format_linear_tick(3.0e10, 1.0e9), "3.0e10");
+        assert_eq!(format_linear_tick(2.0e-5, 1.0e-5), "2.0e-5");
     }
 }
