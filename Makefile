@@ -36,15 +36,11 @@ export CARGO_TARGET_DIR := $(CURDIR)/target
 export PYO3_PYTHON := $(CURDIR)/$(PY)
 export PYO3_ENVIRONMENT_SIGNATURE := $(shell python3 -c 'import sys, struct; print("%s-%d.%d-%dbit" % (sys.implementation.name, *sys.version_info[:2], struct.calcsize("P") * 8))')
 
-# The whole test suite. Everything is compiled by one cargo invocation first, so that the two
-# longest compilations — driftcore's library and its unit-test harness, ~170 and ~265 CPU-s,
-# each on one core — run side by side instead of one after the other; then the Python package
-# (importable before the long Rust tests run; it reuses every compiled crate), the Rust unit,
-# validation and CLI tests, and the pytest suite.
-test: $(STAMP)
-	sh scripts/check-features.sh
-	cargo test --release --workspace --no-run
-	$(PY) -m pip install --quiet ./crates/driftpy
+# The whole test suite: the Python package first (importable before the long Rust tests run;
+# the Rust tests reuse every crate it compiled), then the Rust unit, validation and CLI tests,
+# then the pytest suite. (Compiling the tests first and the package after is ~100 s slower on
+# 2 cores: the package's cdylib then compiles and links alone at the end.)
+test: python
 	cargo test --release --workspace --no-fail-fast
 	$(VENV)/bin/pytest tests/python -q
 
