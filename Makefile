@@ -38,8 +38,9 @@ export PYO3_ENVIRONMENT_SIGNATURE := $(shell python3 -c 'import sys, struct; pri
 
 # The whole test suite: the Python package first (importable before the long Rust tests run;
 # the Rust tests reuse every crate it compiled), then the Rust unit, validation and CLI tests,
-# then the pytest suite. (Compiling the tests first and the package after is ~100 s slower on
-# 2 cores: the package's cdylib then compiles and links alone at the end.)
+# then the pytest suite. (Compiling every test first and the package after gains nothing:
+# driftcore's library and its test harness already share both cores, and the package's
+# cdylib then compiles and links alone at the end, ~100 s in a fresh-clone run.)
 test: python
 	cargo test --release --workspace --no-fail-fast
 	$(VENV)/bin/pytest tests/python -q
