@@ -9,7 +9,7 @@
 //! enabled: a fused multiply–add rounds once where a multiply and an add round twice, so it
 //! would change results between machines. Without it every operation is the same IEEE
 //! operation on the same operands in the same order, so both builds give the same bits
-//! (tested: `flow::solver` and `dem` runs with and without).
+//! (tested: `flow::solver` and `dem` runs with each).
 //!
 //! A kernel opts in by having its body `#[inline(always)]` (and the helpers it calls), called
 //! from two entry points: one plain, one `#[target_feature(enable = "avx2")]`, into which the

@@ -9,9 +9,8 @@
 //!    tangential t = (−n_y, n_x)): u_n = u·n, u_t = u·t;
 //! 3. the HLLC flux in that frame ([`super::riemann`]), rotated back to Cartesian (F_x, F_y);
 //! 4. the bed term of each cell K at the face, the hydrostatic correction plus the centred
-//!    second-order term, arranged per face as
-//!      A dq_K/dt ∋ −(F*·L − ½ g h*_K² n L) − g h_K (η_{K,f} − η_K) n L,
-//!    which equals the textbook form −(F* + ½ g (h_{K,f}² − h*_K²) n) L + S_c with
+//!    second-order term, arranged per face as A dq_K/dt ∋ −(F*·L − ½ g h*_K² n L)
+//!    − g h_K (η_{K,f} − η_K) n L, which equals the textbook form −(F* + ½ g (h_{K,f}² − h*_K²) n) L + S_c with
 //!    S_c = Σ_f [½ g h_{K,f}² − g h_K η_{K,f}] n_f L_f up to the term −g h_K η_K Σ_f n_f L_f,
 //!    which the metric identity Σ_f n_f L_f = 0 makes zero; leaving it out keeps a lake at
 //!    rest at rest to round-off however high the water level (no cancellation of large
@@ -32,9 +31,10 @@ pub type FaceRecord = [f64; 5];
 
 /// [`LANES`] faces between sides `a` and `b` (normal (nx, ny) from a to b, length `len`);
 /// `cl`/`cr` are the cell-centre states of the cells on each side, None for a ghost.
-/// Contributions to A dq/dt as in the module docs ([`FaceRecord`]). At first order a side is its cell's centre,
-/// so the centred bed term g h_K (η_{K,f} − η_K) is zero and skipped. Always inlined, so that
-/// the sides stay in registers and the `Option`s are resolved where it is called.
+/// Contributions to A dq/dt as in the module docs ([`FaceRecord`]). At first order a side is
+/// its cell's centre, so the centred bed term g h_K (η_{K,f} − η_K) is zero and skipped.
+/// Always inlined, so that the sides stay in registers and the `Option`s are resolved where it
+/// is called.
 ///
 /// `STEP`: the faces are bed steps, whose lower side is lifted along the stationary contact
 /// ([`super::step`]) instead of hydrostatically.

@@ -227,7 +227,8 @@ impl FlowSolver {
 
     /// Advances the state by `dt` from time `time_s` (boundary values are taken at the stage
     /// times). On a NaN, a negative depth or a runaway velocity it returns
-    /// [`crate::Error::Numerical`] with the cell and time, leaving `state` as it was before the step.
+    /// [`crate::Error::Numerical`] with the cell and time, leaving `state` as it was before the
+    /// step.
     pub fn step(&mut self, grid: &Grid, state: &mut FlowState, dt: f64, time_s: f64) -> Result<()> {
         match self.params.order {
             Order::First => {
