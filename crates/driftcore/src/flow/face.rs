@@ -10,7 +10,8 @@
 //! 3. the HLLC flux in that frame ([`super::riemann`]), rotated back to Cartesian (F_x, F_y);
 //! 4. the bed term of each cell K at the face, the hydrostatic correction plus the centred
 //!    second-order term, arranged per face as A dq_K/dt ∋ −(F*·L − ½ g h*_K² n L)
-//!    − g h_K (η_{K,f} − η_K) n L, which equals the textbook form −(F* + ½ g (h_{K,f}² − h*_K²) n) L + S_c with
+//!    − g h_K (η_{K,f} − η_K) n L, which equals the textbook form
+//!    −(F* + ½ g (h_{K,f}² − h*_K²) n) L + S_c with
 //!    S_c = Σ_f [½ g h_{K,f}² − g h_K η_{K,f}] n_f L_f up to the term −g h_K η_K Σ_f n_f L_f,
 //!    which the metric identity Σ_f n_f L_f = 0 makes zero; leaving it out keeps a lake at
 //!    rest at rest to round-off however high the water level (no cancellation of large
