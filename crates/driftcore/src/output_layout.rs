@@ -8,7 +8,7 @@ use crate::diagnostics::{slot_statuses, LogStatus};
 use crate::output::{LogFrame, LogLayout};
 
 /// The output slots of the logs: one per log the scene will ever supply, in supply order,
-/// each of one log class, given to the DEM's logs as they appear ([`LogSlots::assign`]). The
+/// each of one log class, given to the DEM's logs as they appear (`LogSlots::assign`). The
 /// output, the diagnostics, Python and the tests number logs by slot.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LogSlots {

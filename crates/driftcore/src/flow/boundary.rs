@@ -3,7 +3,7 @@
 //! depth / fixed stage / critical depth / free outflow; slip walls. Everything the flow knows
 //! about its boundaries is here: the stage loop ([`super::solver`]) asks this module for the
 //! flux of each boundary face and the slopes of each boundary cell, the time step for the
-//! inflow into a dry inlet ([`dry_inlet_rate`]), and the scene builder for the normal depth and
+//! inflow into a dry inlet (`dry_inlet_rate`), and the scene builder for the normal depth and
 //! the bed at the inlet.
 //!
 //! How many conditions a boundary takes is set by the characteristics u − c, u + c (in the
@@ -29,7 +29,7 @@
 //!   the domain upstream), a monotone equation with one root for any interior state, so the
 //!   condition also works on a dry bed and on both sides of Froude 1. The ghost velocity is
 //!   q_j/h_b along the face normal (no tangential part). The flux of an inlet face
-//!   ([`inlet_flux`]): the mass flux is exactly q_j L_j; the momentum flux is, for a
+//!   (`inlet_flux`): the mass flux is exactly q_j L_j; the momentum flux is, for a
 //!   supercritical inflow (every wave entering), the physical flux of the ghost state, and
 //!   otherwise the HLLC flux between the ghost and the interior side, whose dissipation damps
 //!   the odd-even mode that a purely physical boundary flux leaves near the inlet. Both take
@@ -50,7 +50,7 @@
 //!
 //! Every open-boundary face goes through the HLLC flux of [`super::face`] against its ghost
 //! (the supercritical inlet excepted, above). Outflow and inflow cells get second-order slopes
-//! too ([`inlet_slopes`], [`outlet_slopes`]), so the boundary cells are not first order.
+//! too (`inlet_slopes`, `outlet_slopes`), so the boundary cells are not first order.
 use super::face::{face, physical_inflow, FaceRecord};
 use super::reconstruction::{FaceSide, Limiter};
 use super::solid::WallSide;

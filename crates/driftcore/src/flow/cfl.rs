@@ -1,8 +1,8 @@
 //! The time step: dt = C min over cells A / Σ_f L_f (|u·n_f| + √(g h)) (the CFL limit, per
 //! [`CflRule`]), the diffusion limit of the eddy viscosity and the gravity limit below, all for
-//! the state the step starts from, computed row by row ([`CellRates`]) so that the solver can
+//! the state the step starts from, computed row by row (`CellRates`) so that the solver can
 //! spread the rows over its blocks. The cells counted are those holding water (u = 0 below the
-//! dry depth) and the inflow ghosts of dry inlet cells ([`super::boundary::dry_inlet_rate`]).
+//! dry depth) and the inflow ghosts of dry inlet cells (`super::boundary::dry_inlet_rate`).
 use super::sources::EddyViscosity;
 use super::state::FlowState;
 use crate::grid::Grid;

@@ -18,8 +18,8 @@
 //!    numbers): at rest every face's momentum contributions are zero on their own.
 //!
 //! The result is a [`FaceRecord`]: the contributions of the face to A dq/dt of its two cells.
-//! [`faces`] evaluates [`LANES`] faces at once, branch-free, each lane exactly the arithmetic
-//! of a lone face ([`face`]), so that the stage loop keeps them in SIMD registers; boundary
+//! `faces` evaluates [`LANES`] faces at once, branch-free, each lane exactly the arithmetic
+//! of a lone face (`face`), so that the stage loop keeps them in SIMD registers; boundary
 //! faces take a ghost side from [`super::boundary`] and go through the same function.
 use super::reconstruction::{hydrostatic, FaceSide};
 use super::riemann::{hllc_lanes, Lanes, LANES};

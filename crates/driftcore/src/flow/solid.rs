@@ -1,7 +1,7 @@
 //! Solid cells: resolved piers (and any other body the grid resolves) cut out of the water.
 //!
 //! A solid cell holds no water and takes no part in the update. A face between a solid cell
-//! and a water cell is a slip wall for the water cell ([`super::boundary::solid_wall`]) — the
+//! and a water cell is a slip wall for the water cell (`super::boundary::solid_wall`) — the
 //! same mirror-state flux as the banks: the water side's reconstructed state against its
 //! mirror over the same bed, so the flux is the pressure ½ g h² n alone at rest and the
 //! hydrostatic correction cancels it exactly (lake at rest to round-off around a pier). A face
