@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -116,8 +117,6 @@ def main() -> None:
         common = dict(REDUCED) if args.scale == "reduced" else {}
         for kv in args.set:
             key, _, value = kv.partition("=")
-            import tomllib
-
             common[key] = tomllib.loads(f"v = {value}")["v"]
         frames = []
         for kind, scene in SCENES.items():

@@ -152,10 +152,7 @@ impl PyGrid {
             Some(dir.path().to_path_buf()),
             "<Grid.from_banks / from_centreline>",
         )?;
-        let f = &scene.scene.file;
-        let built = grid_spec(&f.grid, &scene.scene)
-            .and_then(|spec| Grid::build(&spec, &bed_spec(&f.bed)?, f.flow.gravity_ms2));
-        let grid = built
+        let grid = PyGrid::build_core(&scene.scene)
             .map_err(|e| match e {
                 Error::SceneSyntax {
                     file,
@@ -175,7 +172,7 @@ impl PyGrid {
                         message,
                     }
                 }
-                e => scene.scene.locate_error(e),
+                e => e,
             })
             .py()?;
         Ok(PyGrid::new(grid, None))
@@ -183,14 +180,18 @@ impl PyGrid {
 
     /// The grid of a scene, built as `Simulation::new` builds it.
     pub fn build_from_scene(scene: &driftcore::Scene) -> PyResult<PyGrid> {
+        Ok(PyGrid::new(PyGrid::build_core(scene).py()?, None))
+    }
+
+    /// The grid of a scene's `[grid]` and `[bed]`, errors located in the scene's text.
+    fn build_core(scene: &driftcore::Scene) -> driftcore::Result<Grid> {
         let f = &scene.file;
         let build = || -> driftcore::Result<Grid> {
             let spec = grid_spec(&f.grid, scene)?;
             let bed = bed_spec(&f.bed)?;
             Grid::build(&spec, &bed, f.flow.gravity_ms2)
         };
-        let grid = build().map_err(|e| scene.locate_error(e)).py()?;
-        Ok(PyGrid::new(grid, None))
+        build().map_err(|e| scene.locate_error(e))
     }
 }
 
