@@ -143,6 +143,32 @@ impl Obstacle {
         self.contact(p, 0.0).is_some_and(|c| c.overlap > 0.0)
     }
 
+    /// The least distance \[m\] from the segment `a b` to the obstacle: 0 where they meet.
+    pub(crate) fn segment_distance(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
+        match *self {
+            Obstacle::Circle { centre, radius } => {
+                (segment_distance2(a, b, centre, centre).sqrt() - radius).max(0.0)
+            }
+            Obstacle::OrientedBox {
+                centre,
+                half_extents: [hx, hy],
+                angle_rad,
+            } => {
+                if self.contains(a) || self.contains(b) {
+                    return 0.0;
+                }
+                // the four sides, in the world frame (a crossing side gives 0)
+                let (s, c) = angle_rad.sin_cos();
+                let at = |x: f64, y: f64| [centre[0] + c * x - s * y, centre[1] + s * x + c * y];
+                let k = [at(-hx, -hy), at(hx, -hy), at(hx, hy), at(-hx, hy)];
+                (0..4)
+                    .map(|i| segment_distance2(a, b, k[i], k[(i + 1) % 4]))
+                    .fold(f64::INFINITY, f64::min)
+                    .sqrt()
+            }
+        }
+    }
+
     /// Contact of a sphere of radius `r` centred at `p`: `None` when they do not touch.
     #[inline]
     pub fn contact(&self, p: [f64; 2], r: f64) -> Option<Touch> {
@@ -214,6 +240,35 @@ impl Obstacle {
             }
         }
     }
+}
+
+/// Squared distance between the segments `a0 a1` and `b0 b1` (2-D).
+pub(crate) fn segment_distance2(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2]) -> f64 {
+    let cross = |o: [f64; 2], p: [f64; 2], q: [f64; 2]| {
+        (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
+    };
+    let (d1, d2) = (cross(b0, b1, a0), cross(b0, b1, a1));
+    let (d3, d4) = (cross(a0, a1, b0), cross(a0, a1, b1));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return 0.0;
+    }
+    let point_seg = |p: [f64; 2], s0: [f64; 2], s1: [f64; 2]| {
+        let (ex, ey) = (s1[0] - s0[0], s1[1] - s0[1]);
+        let l2 = ex * ex + ey * ey;
+        let t = if l2 > 0.0 {
+            (((p[0] - s0[0]) * ex + (p[1] - s0[1]) * ey) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (dx, dy) = (s0[0] + t * ex - p[0], s0[1] + t * ey - p[1]);
+        dx * dx + dy * dy
+    };
+    point_seg(a0, b0, b1)
+        .min(point_seg(a1, b0, b1))
+        .min(point_seg(b0, a0, a1))
+        .min(point_seg(b1, a0, a1))
 }
 
 /// Which side of a wall the water (and the logs) are on, looking from `a` to `b`.
@@ -431,6 +486,9 @@ pub(crate) struct StaticGrid {
     cnx: i64,
 }
 
+/// Most cells [`StaticGrid::items_in_box`] visits.
+const ITEMS_BOX_CELLS: f64 = 65536.0;
+
 /// Side of a coarse occupancy block, in cells.
 const COARSE: i64 = 4;
 
@@ -602,6 +660,41 @@ impl StaticGrid {
             }
         }
         false
+    }
+
+    /// Every item (obstacle or wall id) listed in a cell that overlaps the box `lo..hi`,
+    /// sorted, once each, into `out` (cleared first): every item with a point in the box.
+    /// False (and `out` empty) when the box is not finite or spans more than
+    /// [`ITEMS_BOX_CELLS`] cells.
+    pub(crate) fn items_in_box(&self, lo: [f64; 2], hi: [f64; 2], out: &mut Vec<u32>) -> bool {
+        out.clear();
+        if self.items.is_empty() {
+            return true;
+        }
+        let cell = 1.0 / self.inv_cell;
+        let span =
+            ((hi[0] - lo[0]) * self.inv_cell + 2.0) * ((hi[1] - lo[1]) * self.inv_cell + 2.0);
+        if !(span <= ITEMS_BOX_CELLS) {
+            return false;
+        }
+        let (x0, y0) = (
+            floor_i64(lo[0] * self.inv_cell),
+            floor_i64(lo[1] * self.inv_cell),
+        );
+        let (x1, y1) = (
+            floor_i64(hi[0] * self.inv_cell),
+            floor_i64(hi[1] * self.inv_cell),
+        );
+        for cy in y0..=y1 {
+            for cx in x0..=x1 {
+                out.extend_from_slice(
+                    self.query([(cx as f64 + 0.5) * cell, (cy as f64 + 0.5) * cell]),
+                );
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        true
     }
 
     /// Items (obstacle or wall ids) that may touch an element centred at `p`.
@@ -790,5 +883,65 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn segment_distance_cases() {
+        // crossing
+        assert_eq!(
+            segment_distance2([0.0, 0.0], [2.0, 2.0], [0.0, 2.0], [2.0, 0.0]),
+            0.0
+        );
+        // parallel, 1 apart
+        let d = segment_distance2([0.0, 0.0], [2.0, 0.0], [0.5, 1.0], [1.5, 1.0]);
+        assert!((d - 1.0).abs() < 1e-15, "{d}");
+        // end to end, collinear, 3 apart
+        let d = segment_distance2([0.0, 0.0], [1.0, 0.0], [4.0, 0.0], [5.0, 0.0]);
+        assert!((d - 9.0).abs() < 1e-12, "{d}");
+        // T: end of one 0.5 from the middle of the other
+        let d = segment_distance2([0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [1.0, 3.0]);
+        assert!((d - 0.25).abs() < 1e-15, "{d}");
+        // a point
+        let d = segment_distance2([0.0, 0.0], [0.0, 0.0], [3.0, -1.0], [3.0, 1.0]);
+        assert!((d - 9.0).abs() < 1e-12, "{d}");
+    }
+
+    #[test]
+    fn segment_distance_to_obstacles() {
+        let c = Obstacle::circle([0.0, 0.0], 1.0);
+        // beside, across, and with an end inside
+        assert!((c.segment_distance([-5.0, 3.0], [5.0, 3.0]) - 2.0).abs() < 1e-12);
+        assert_eq!(c.segment_distance([-5.0, 0.5], [5.0, 0.5]), 0.0);
+        assert_eq!(c.segment_distance([0.2, 0.2], [0.3, 0.3]), 0.0);
+        // box 4 x 2 turned by 90°: x ∈ [-1, 1], y ∈ [-2, 2]
+        let b = Obstacle::rectangle([0.0, 0.0], 4.0, 2.0, std::f64::consts::FRAC_PI_2);
+        let d = b.segment_distance([3.0, -1.0], [3.0, 1.0]);
+        assert!((d - 2.0).abs() < 1e-12, "{d}");
+        // towards a corner: from (2, 3) the corner (1, 2) is √2 away
+        let d = b.segment_distance([2.0, 3.0], [4.0, 5.0]);
+        assert!((d - 2f64.sqrt()).abs() < 1e-12, "{d}");
+        // through the box without an end inside, and wholly inside
+        assert_eq!(b.segment_distance([-3.0, 0.0], [3.0, 0.0]), 0.0);
+        assert_eq!(b.segment_distance([-0.5, 0.0], [0.5, 0.0]), 0.0);
+    }
+
+    #[test]
+    fn items_in_box_lists_every_item_with_a_point_in_the_box() {
+        let obstacles = vec![
+            Obstacle::circle([0.0, 0.0], 0.5),
+            Obstacle::rectangle([10.0, 0.0], 2.0, 0.5, 0.0),
+        ];
+        let walls = polyline_walls(&[[-20.0, -5.0], [20.0, -5.0]], WallSide::Left);
+        let g = StaticGrid::build(&obstacles, &walls, 0.22, 0.4);
+        let mut out = vec![];
+        assert!(g.items_in_box([-1.0, -1.0], [1.0, 1.0], &mut out));
+        assert_eq!(out, vec![0]);
+        assert!(g.items_in_box([-1.0, -6.0], [11.0, 1.0], &mut out));
+        assert_eq!(out, vec![0, 1, STATIC_WALL]);
+        assert!(g.items_in_box([3.0, -3.0], [6.0, 3.0], &mut out));
+        assert!(out.is_empty(), "{out:?}");
+        // a box too large to visit says so
+        assert!(!g.items_in_box([-1e6, -1e6], [1e6, 1e6], &mut out));
+        assert!(!g.items_in_box([0.0, 0.0], [f64::NAN, 1.0], &mut out));
     }
 }

@@ -138,6 +138,10 @@ pub struct DemParams {
     /// `S dt_block` in element diameters (`schedule`); default 1. Shorter blocks free more
     /// logs that drift close together, at the cost of a split and a long step per block.
     pub split_reach_diameters: f64,
+    /// How the split judges piers, trees and banks (`schedule`): measured from each log's
+    /// cover to the items around it; default on. Off, any item listed in the coarse blocks
+    /// (8 element diameters) around the log's box keeps it in the contact sub-steps.
+    pub split_exact_static: bool,
     /// Longest long step of a free log as a fraction of the shortest drag time m/β of its
     /// elements (`schedule`); default 0.02, which keeps a log released at rest in a current
     /// within 1 % of the exact drag relaxation.
@@ -181,6 +185,7 @@ impl Default for DemParams {
             free_step_m: 0.5,
             resample_cells: 0.01,
             split_reach_diameters: 1.0,
+            split_exact_static: true,
             free_step_drag_time: 0.02,
             sleep: true,
             sleep_speed_ms: 0.01,

@@ -164,6 +164,7 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         dt_dem: None,
         dt_fraction: d.dt_fraction,
         local_steps: d.local_steps,
+        split_exact_static: d.split_exact_static,
         free_step_m: d.free_step_cells * cell_m,
         resample_cells: d.resample_cells,
         sleep: d.sleep,

@@ -1009,6 +1009,11 @@ pub struct DemSection {
     /// sub-step (the uniform reference).
     #[serde(default = "d_true")]
     pub local_steps: bool,
+    /// Whether a log near a pier, tree or bank is judged by the distance from its shape to
+    /// them (true), or by any of them within about 8 element diameters of its box (false,
+    /// more logs take the contact sub-steps); true.
+    #[serde(default = "d_true")]
+    pub split_exact_static: bool,
     /// Furthest a free log moves in one long step, in cells (√ of the smallest cell area);
     /// 0.1.
     #[serde(default = "d_free_step_cells")]

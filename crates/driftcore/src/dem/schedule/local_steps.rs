@@ -32,6 +32,8 @@
 //! time. The split is a function of the state only (never of the threads), so results stay
 //! bitwise identical for any number of threads. With `DemParams::local_steps` off every log
 use super::PassMode;
+pub(super) use crate::dem::obstacles::segment_distance2;
+use crate::dem::obstacles::STATIC_WALL;
 use crate::dem::state::{Body, LogState};
 use crate::dem::system::{DemSystem, NEIGHBOUR_SKIN};
 
@@ -51,35 +53,6 @@ pub(crate) struct Split {
     pub supply_due: bool,
     /// Logs asleep in islands at rest.
     pub asleep: usize,
-}
-
-/// Squared distance between the segments `a0 a1` and `b0 b1` (2-D).
-pub(super) fn segment_distance2(a0: [f64; 2], a1: [f64; 2], b0: [f64; 2], b1: [f64; 2]) -> f64 {
-    let cross = |o: [f64; 2], p: [f64; 2], q: [f64; 2]| {
-        (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
-    };
-    let (d1, d2) = (cross(b0, b1, a0), cross(b0, b1, a1));
-    let (d3, d4) = (cross(a0, a1, b0), cross(a0, a1, b1));
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
-        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
-    {
-        return 0.0;
-    }
-    let point_seg = |p: [f64; 2], s0: [f64; 2], s1: [f64; 2]| {
-        let (ex, ey) = (s1[0] - s0[0], s1[1] - s0[1]);
-        let l2 = ex * ex + ey * ey;
-        let t = if l2 > 0.0 {
-            (((p[0] - s0[0]) * ex + (p[1] - s0[1]) * ey) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let (dx, dy) = (s0[0] + t * ex - p[0], s0[1] + t * ey - p[1]);
-        dx * dx + dy * dy
-    };
-    point_seg(a0, b0, b1)
-        .min(point_seg(a1, b0, b1))
-        .min(point_seg(b0, a0, a1))
-        .min(point_seg(b1, a0, a1))
 }
 
 /// The smallest gap between two covers (segments with their radius; [`DemSystem::cover`]):
@@ -142,6 +115,37 @@ impl DemSystem {
         };
         let r = 0.5 * shape.diameter_m * (1.0 + 2e-9);
         shape.hull.iter().map(|h| (at(h[0]), at(h[1]), r)).collect()
+    }
+
+    /// Whether an element covered by `cover` may come within contact of a pier, a tree or
+    /// a bank after moving at most `reach` \[m\]: measured from the cover's segments to the
+    /// items the static grid lists around them. An element centre lies within its segment's
+    /// radius of the segment; it touches an obstacle from less than its radius (≤ d/2) and a
+    /// one-sided wall from up to two radii (≤ d) on either side (`obstacles`).
+    fn cover_near_static(&self, cover: &[Segment], reach: f64, items: &mut Vec<u32>) -> bool {
+        let d = self.setup.d_max;
+        let grow = reach + d;
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for &(a, b, r) in cover {
+            for i in 0..2 {
+                lo[i] = lo[i].min(a[i].min(b[i]) - r - grow);
+                hi[i] = hi[i].max(a[i].max(b[i]) + r + grow);
+            }
+        }
+        if !self.setup.static_grid.items_in_box(lo, hi, items) {
+            return true;
+        }
+        items.iter().any(|&id| {
+            cover.iter().any(|&(a, b, r)| {
+                if id & STATIC_WALL != 0 {
+                    let w = &self.setup.walls[(id & !STATIC_WALL) as usize];
+                    !(segment_distance2(a, b, w.a, w.b).sqrt() > r + d + reach)
+                } else {
+                    let o = &self.setup.obstacles[id as usize];
+                    !(o.segment_distance(a, b) > r + 0.5 * d + reach)
+                }
+            })
+        })
     }
 
     /// Bound S of the speed of any element during a flow step (module docs) [m/s].
@@ -271,9 +275,13 @@ impl DemSystem {
         let caps: Vec<Option<Capsule>> = (0..n)
             .map(|k| live(&self.logs.bodies[k]).then(|| self.capsule(k)))
             .collect();
+        let covers: Vec<Vec<Segment>> = (0..n)
+            .map(|k| caps[k].map_or(vec![], |c| self.cover(k, &c)))
+            .collect();
         // static obstacles, walls and supplies: a log that may reach one takes the sub-steps
         let reach_static = s_any * dt_flow + skin;
         let mut free = vec![false; n];
+        let mut items = vec![];
         for k in 0..n {
             let Some(c) = caps[k] else { continue };
             let lo = [c.lo[0] - reach_static, c.lo[1] - reach_static];
@@ -281,8 +289,10 @@ impl DemSystem {
             let overlaps = |(slo, shi): &([f64; 2], [f64; 2])| {
                 lo[0] <= shi[0] && slo[0] <= hi[0] && lo[1] <= shi[1] && slo[1] <= hi[1]
             };
-            let near =
-                self.setup.static_grid.may_touch_box(lo, hi) || supply_boxes.iter().any(overlaps);
+            let near = (self.setup.static_grid.may_touch_box(lo, hi)
+                && (!self.setup.params.split_exact_static
+                    || self.cover_near_static(&covers[k], reach_static, &mut items)))
+                || supply_boxes.iter().any(overlaps);
             if asleep[k] && supply_boxes.iter().any(overlaps) {
                 // a log may land on the island
                 self.wake_island(self.logs.bscratch[k].island);
@@ -301,9 +311,6 @@ impl DemSystem {
             ca.lo[0].total_cmp(&cb.lo[0]).then(a.cmp(&b))
         });
         let mut near: Vec<(usize, usize, f64)> = vec![];
-        let covers: Vec<Vec<Segment>> = (0..n)
-            .map(|k| caps[k].map_or(vec![], |c| self.cover(k, &c)))
-            .collect();
         for (p, &i) in order.iter().enumerate() {
             let ci = caps[i].unwrap();
             for &j in &order[p + 1..] {
@@ -430,31 +437,5 @@ impl DemSystem {
                 self.samples.fluid_next[r.clone()].copy_from_slice(&self.samples.fluid_cur[r]);
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::segment_distance2;
-
-    #[test]
-    fn segment_distance_cases() {
-        // crossing
-        assert_eq!(
-            segment_distance2([0.0, 0.0], [2.0, 2.0], [0.0, 2.0], [2.0, 0.0]),
-            0.0
-        );
-        // parallel, 1 apart
-        let d = segment_distance2([0.0, 0.0], [2.0, 0.0], [0.5, 1.0], [1.5, 1.0]);
-        assert!((d - 1.0).abs() < 1e-15, "{d}");
-        // end to end, collinear, 3 apart
-        let d = segment_distance2([0.0, 0.0], [1.0, 0.0], [4.0, 0.0], [5.0, 0.0]);
-        assert!((d - 9.0).abs() < 1e-12, "{d}");
-        // T: end of one 0.5 from the middle of the other
-        let d = segment_distance2([0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [1.0, 3.0]);
-        assert!((d - 0.25).abs() < 1e-15, "{d}");
-        // a point
-        let d = segment_distance2([0.0, 0.0], [0.0, 0.0], [3.0, -1.0], [3.0, 1.0]);
-        assert!((d - 9.0).abs() < 1e-12, "{d}");
     }
 }

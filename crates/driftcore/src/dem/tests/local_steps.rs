@@ -61,3 +61,71 @@ fn branched_logs_are_free_unless_an_element_comes_within_reach() {
     assert!(gap < 0.02, "elements {gap} m apart");
     assert_eq!(free, 0, "logs {gap:.3} m apart were freed");
 }
+
+/// One 6 m stem at rest in still water parallel to a bank wall at y = 0 and `gap` m from it
+/// (between element surfaces), and a round pier 20 m away: whether it is free for one flow
+/// step, with the split judging banks by distance or by box.
+fn free_beside_bank(gap: f64, exact: bool) -> bool {
+    let class = LogClass::stem("stem", 6.0, 0.3, 0.7);
+    let d = 0.3;
+    let params = DemParams {
+        split_exact_static: exact,
+        ..DemParams::default()
+    };
+    let mut dem = Setup::of(class)
+        .params(params)
+        .walls(polyline_walls(&[[-50.0, 0.0], [50.0, 0.0]], WallSide::Left))
+        .obstacles(vec![Obstacle::circle([20.0, 5.0], 1.0)])
+        .log(pose(0.0, gap + 0.5 * d, 0.0), moving(0.0, 0.0, 0.0))
+        .build();
+    let field = still(1.0);
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    dem.advance(0.01, &field, &mut reaction).unwrap().free_logs == 1
+}
+
+#[test]
+fn a_log_beside_a_bank_is_free_unless_it_may_reach_it() {
+    // 1 m from the bank (3.3 diameters): free by distance, not by box (the coarse blocks
+    // around it list the bank)
+    assert!(
+        free_beside_bank(1.0, true),
+        "a log 1 m from the bank was not freed"
+    );
+    assert!(
+        !free_beside_bank(1.0, false),
+        "the box test freed a log 1 m from the bank"
+    );
+    // within one diameter (a wall acts on element centres up to 2 radii on either side)
+    // plus the reach: not free either way
+    assert!(
+        !free_beside_bank(0.05, true),
+        "a log 0.05 m from the bank was freed"
+    );
+    assert!(!free_beside_bank(0.05, false));
+    // far away: free either way
+    assert!(free_beside_bank(6.0, true) && free_beside_bank(6.0, false));
+}
+
+/// A 6 m stem at rest `gap` m upstream of a round pier of radius 0.5 m (between the stem's
+/// end and the pier), its axis through the pier's centre: whether it is free for one step.
+fn free_before_pier(gap: f64) -> bool {
+    let mut dem = Setup::of(LogClass::stem("stem", 6.0, 0.3, 0.7))
+        .obstacles(vec![Obstacle::circle([0.0, 0.0], 0.5)])
+        .log(pose(-0.5 - gap - 3.0, 0.0, 0.0), moving(0.0, 0.0, 0.0))
+        .build();
+    let field = still(1.0);
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    dem.advance(0.01, &field, &mut reaction).unwrap().free_logs == 1
+}
+
+#[test]
+fn a_log_before_a_pier_is_free_unless_it_may_reach_it() {
+    assert!(
+        free_before_pier(1.0),
+        "a log 1 m before the pier was not freed"
+    );
+    assert!(
+        !free_before_pier(0.1),
+        "a log 0.1 m before the pier was freed"
+    );
+}
