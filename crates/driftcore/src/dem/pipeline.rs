@@ -231,6 +231,10 @@ pub(crate) struct PassMut<'a> {
     pub(crate) history: &'a mut [History],
 }
 
+/// Elements per log whose water (velocity and force beyond eqs. 1–2) a sub-step keeps
+/// between its force sums and its booking of the impulse on the flow (4 KiB on the stack).
+const WATER_KEPT: usize = 128;
+
 /// The sub-step of the logs of one chunk, then the fluid at their new element positions.
 #[inline(always)]
 pub(crate) fn pass_leaf<F: FluidField>(sh: &Shared<'_, F>, mut m: PassMut<'_>) -> PassStats {
@@ -305,6 +309,10 @@ fn step_log<F: FluidField>(
     // the forces beyond eqs. 1–2 (`drag`), with the log's angle at the start of the sub-step
     let beyond_paper = sh.forces.any();
     let cs0 = [sc.cos, sc.sin];
+    // their water velocity and force per element, kept for the booking below (a log with
+    // more elements than the buffer evaluates them again there, from the same inputs)
+    let mut water = [([0.0f64; 2], [0.0f64; 2]); WATER_KEPT];
+    let keep = beyond_paper && n <= WATER_KEPT;
     // (during the long steps the neighbour list may not list these elements at all)
     let (own_start, mirror_start): (&[u32], &[u32]) = if pairs {
         (
@@ -343,6 +351,9 @@ fn step_log<F: FluidField>(
             let (beta, uf, f_ex) =
                 log_element_water(shape, i, cs0, fl, me, sh.fluid, &sh.forces, dry);
             drag[i].beta = beta;
+            if keep {
+                water[i] = (uf, f_ex);
+            }
             acc.add_force([me.ox, me.oy], f_ex);
             if beta > 0.0 {
                 acc.add_drag([me.ox, me.oy], beta, uf);
@@ -390,9 +401,14 @@ fn step_log<F: FluidField>(
     for i in 0..n {
         let st = &stat[i];
         let booked = if beyond_paper {
-            // the water of the pass above, evaluated again from the same inputs
-            let (_, uf, f_ex) =
-                log_element_water(shape, i, cs0, &fluid[i], &kin[i], sh.fluid, &sh.forces, dry);
+            // the water of the pass above
+            let (uf, f_ex) = if keep {
+                water[i]
+            } else {
+                let (_, uf, f_ex) =
+                    log_element_water(shape, i, cs0, &fluid[i], &kin[i], sh.fluid, &sh.forces, dry);
+                (uf, f_ex)
+            };
             book_fluid_impulse(
                 &mut drag[i],
                 &fluid[i],
