@@ -333,6 +333,77 @@ pub(crate) mod tests {
         }
     }
 
+    /// A project file written by iRIC itself, e.g. iriclib's
+    /// `unittests_cgnsfile/case_read_hdf5.cgn` (a Nays2DH result, 72 × 43 nodes), named by
+    /// `DRIFTWOOD_IRIC_CGNS`: its nodes, read with the raw HDF5 arrays, are the reader's
+    /// (with j reversed when iRIC's j runs from the right bank), node elevations and roughness
+    /// included.
+    #[test]
+    #[ignore = "needs an iRIC project file: DRIFTWOOD_IRIC_CGNS=FILE.cgn cargo test --release --workspace --lib real_iric -- --ignored"]
+    fn a_real_iric_project_file_is_read_node_for_node() {
+        let path = std::path::PathBuf::from(
+            std::env::var_os("DRIFTWOOD_IRIC_CGNS")
+                .expect("DRIFTWOOD_IRIC_CGNS names no iRIC project file"),
+        );
+        let f = hdf5::File::open(&path).unwrap();
+        let raw = |name: &str| -> Vec<f64> {
+            f.dataset(&format!("iRIC/iRICZone/{name}/ data"))
+                .unwrap()
+                .read_raw::<f64>()
+                .unwrap()
+        };
+        let (xs, ys) = (
+            raw("GridCoordinates/CoordinateX"),
+            raw("GridCoordinates/CoordinateY"),
+        );
+        let g = read_cgns(&path).unwrap();
+        let (isize, jsize) = (g.ni + 1, g.nj + 1);
+        assert_eq!(xs.len(), isize * jsize);
+        // the raw arrays are Fortran-ordered: node (i, j) at j * isize + i
+        let at = |v: &[f64], i: usize, j: usize| v[j * isize + i];
+        let same = (0..isize).all(|i| (0..jsize).all(|j| g.x[i * jsize + j] == at(&xs, i, j)));
+        let flip = |j: usize| if same { j } else { jsize - 1 - j };
+        for i in 0..isize {
+            for j in 0..jsize {
+                let k = i * jsize + flip(j);
+                assert_eq!(
+                    [g.x[k], g.y[k]],
+                    [at(&xs, i, j), at(&ys, i, j)],
+                    "node ({i}, {j})"
+                );
+            }
+        }
+        if f.group("iRIC/iRICZone/GridConditions/Elevation").is_ok() {
+            let z = raw("GridConditions/Elevation/Value");
+            let zn = g.z_nodes.as_ref().expect("the file has Elevation");
+            for i in 0..isize {
+                for j in 0..jsize {
+                    assert_eq!(
+                        zn[i * jsize + flip(j)],
+                        at(&z, i, j),
+                        "elevation ({i}, {j})"
+                    );
+                }
+            }
+        }
+        if f.group("iRIC/iRICZone/GridConditions/roughness").is_ok() {
+            let n = raw("GridConditions/roughness/Value");
+            let nc = g.manning_n_cells.as_ref().expect("the file has roughness");
+            let (lo, hi) = n
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+            assert!(
+                nc.iter().all(|v| *v >= lo && *v <= hi),
+                "cell roughness outside the nodes'"
+            );
+        }
+        eprintln!(
+            "{}: {isize} x {jsize} nodes, j {}",
+            path.display(),
+            if same { "as in the file" } else { "reversed" }
+        );
+    }
+
     #[test]
     fn an_iric_file_is_read_back_node_for_node() {
         let dir = tempfile::tempdir().unwrap();
