@@ -5,7 +5,9 @@
 //! (`iRIC`) with one structured zone (`iRICZone`), and in it:
 //! - `GridCoordinates/CoordinateX`, `CoordinateY`: node coordinates [m], `isize × jsize`;
 //! - `GridConditions/<name>/Value`: the grid attributes, `Elevation` at nodes [m] and, for
-//!   Nays2DH, `roughness` (Manning n [s m^-1/3]) at nodes or cells.
+//!   Nays2DH, `roughness` (Manning n [s m^-1/3]) at nodes or cells; the roughness of a file
+//!   made for another solver (`SolverInformation/Name`, e.g. FaSTMECH's drag coefficient) is
+//!   not read.
 //!
 //! The reader takes the first zone that holds `GridCoordinates` in the first base that has one,
 //! i (the first, fastest index) downstream, as iRIC's grid generators make it. The grid's j
@@ -79,6 +81,29 @@ fn attribute(path: &Path, zone: &hdf5::Group, name: &str) -> Result<Option<Vec<f
     let value =
         child_named(&a, "Value").ok_or_else(|| fail(path, format!("{}: no Value", a.name())))?;
     Ok(Some(data(path, &value)?.1))
+}
+
+/// The solver an iRIC project file was made for (`<base>/SolverInformation/Name`, a
+/// NUL-terminated string stored as bytes), if it names one.
+fn solver_name(zone: &hdf5::Group, file: &hdf5::File) -> Option<String> {
+    let base = zone.name();
+    let base = base.rsplit_once('/').map_or("", |(b, _)| b);
+    let g = file.group(&format!("{base}/SolverInformation/Name")).ok()?;
+    let bytes = g.dataset(" data").ok()?.read_raw::<i8>().ok()?;
+    let text: String = bytes
+        .iter()
+        .take_while(|b| **b != 0)
+        .map(|b| *b as u8 as char)
+        .collect();
+    Some(text.trim().to_string()).filter(|t| !t.is_empty())
+}
+
+/// Whether a file's `roughness` grid attribute is a Manning n: in the Nays family of solvers
+/// (Nays2DH, Nays2D Flood) it is; other solvers use the name for other laws (FaSTMECH: a drag
+/// coefficient C_d), so their roughness is not read. A file that names no solver is taken at
+/// its word.
+pub(crate) fn roughness_is_manning(solver: Option<&str>) -> bool {
+    solver.is_none_or(|s| s.to_ascii_lowercase().starts_with("nays"))
 }
 
 /// Reads the grid, the node elevations and the cell roughness of an iRIC CGNS file.
@@ -185,7 +210,9 @@ pub fn read_cgns(path: &Path) -> Result<GeneratedNodes> {
             ))
         }
     };
+    let manning = roughness_is_manning(solver_name(&zone, &file).as_deref());
     let roughness = match attribute(path, &zone, "roughness")? {
+        _ if !manning => None,
         None => None,
         Some(n) => {
             let n_max = crate::scene::limits::MAX_MANNING_N;
@@ -282,16 +309,29 @@ pub(crate) mod tests {
     }
 
     /// Writes an iRIC-layout CGNS file: `isize × jsize` nodes from `xy(i, j)`, node
-    /// `Elevation` and node `roughness` when given.
+    /// `Elevation` and node `roughness` when given, and the solver's name when given.
     pub(crate) fn write_iric(
         path: &Path,
         (isize, jsize): (usize, usize),
         xy: impl Fn(usize, usize) -> [f64; 2],
         z: Option<&dyn Fn(usize, usize) -> f64>,
         n: Option<&dyn Fn(usize, usize) -> f64>,
+        solver: Option<&str>,
     ) {
         let f = hdf5::File::create(path).unwrap();
         let base = node(&f, "iRIC", "CGNSBase_t", Some((&[2.0, 2.0], &[2])));
+        if let Some(name) = solver {
+            let info = node(&base, "SolverInformation", "UserDefinedData_t", None);
+            let g = node(&info, "Name", "DataArray_t", None);
+            let mut bytes: Vec<i8> = name.bytes().map(|b| b as i8).collect();
+            bytes.push(0);
+            g.new_dataset::<i8>()
+                .shape([bytes.len()])
+                .create(" data")
+                .unwrap()
+                .write_raw(&bytes)
+                .unwrap();
+        }
         let size = [
             isize as f64,
             jsize as f64,
@@ -386,7 +426,13 @@ pub(crate) mod tests {
                 }
             }
         }
-        if f.group("iRIC/iRICZone/GridConditions/roughness").is_ok() {
+        let zone = f.group("iRIC/iRICZone").unwrap();
+        let manning = roughness_is_manning(solver_name(&zone, &f).as_deref());
+        assert_eq!(
+            g.manning_n_cells.is_some(),
+            manning && f.group("iRIC/iRICZone/GridConditions/roughness").is_ok()
+        );
+        if manning && f.group("iRIC/iRICZone/GridConditions/roughness").is_ok() {
             let n = raw("GridConditions/roughness/Value");
             let nc = g.manning_n_cells.as_ref().expect("the file has roughness");
             let (lo, hi) = n
@@ -398,9 +444,11 @@ pub(crate) mod tests {
             );
         }
         eprintln!(
-            "{}: {isize} x {jsize} nodes, j {}",
+            "{}: {isize} x {jsize} nodes, j {}, solver {:?}, roughness read: {}",
             path.display(),
-            if same { "as in the file" } else { "reversed" }
+            if same { "as in the file" } else { "reversed" },
+            solver_name(&zone, &f),
+            g.manning_n_cells.is_some()
         );
     }
 
@@ -418,7 +466,7 @@ pub(crate) mod tests {
         };
         let z = |i: usize, j: usize| 3.0 - 0.01 * i as f64 + 0.1 * j as f64;
         let n = |i: usize, _j: usize| 0.02 + 0.001 * i as f64;
-        write_iric(&p, (isize, jsize), xy, Some(&z), Some(&n));
+        write_iric(&p, (isize, jsize), xy, Some(&z), Some(&n), Some("Nays2DH"));
         let g = read_cgns(&p).unwrap();
         assert_eq!((g.ni, g.nj), (6, 3));
         let zn = g.z_nodes.as_ref().unwrap();
@@ -433,6 +481,25 @@ pub(crate) mod tests {
         assert!((nc[0] - 0.0205).abs() < 1e-15 && (nc[5 * 3] - 0.0255).abs() < 1e-15);
         // Driftwood's order: the left bank (y = +10) is j = 0.
         assert_eq!(g.y[0], 10.0);
+    }
+
+    #[test]
+    fn roughness_is_read_as_manning_n_only_for_the_nays_solvers() {
+        let dir = tempfile::tempdir().unwrap();
+        let xy = |i: usize, j: usize| [5.0 * i as f64, 10.0 - 5.0 * j as f64];
+        let n = |_: usize, _: usize| 0.003;
+        for (solver, read) in [
+            (Some("Nays2DH"), true),
+            (Some("naysflood"), true),
+            (None, true),
+            (Some("fastmech"), false),
+        ] {
+            let p = dir.path().join(format!("{}.cgn", solver.unwrap_or("none")));
+            write_iric(&p, (4, 3), xy, None, Some(&n), solver);
+            let g = read_cgns(&p).unwrap();
+            assert_eq!(g.manning_n_cells.is_some(), read, "{solver:?}");
+            assert_eq!((g.ni, g.nj), (3, 2));
+        }
     }
 
     #[test]
