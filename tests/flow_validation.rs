@@ -109,12 +109,15 @@ fn subcritical_bump_steady_state() {
 #[test]
 fn transcritical_bump_with_shock_steady_state() {
     // With a shock the error concentrates in the one cell that straddles it: assert the L1
-    // error away from the jump falls with resolution, and the jump is within one cell.
+    // error away from the jump falls at second order, the jump is within one cell, and the run
+    // settles under the default limiter (van Leer; a limit cycle of 1.0e-2 m/s before the
+    // reconstruction went first order across the standing jump, flow::reconstruction).
     let mut away = vec![];
     for n in levels(&[50, 100, 200], &[50, 100, 200, 400]) {
         let r = flow::transcritical_bump(n).unwrap();
         let (l1_away, l1q, jump_cells) = (r.l1, r.get("l1_q_away"), r.get("jump_cells"));
-        println!("transcritical bump: n = {n:4} wall {:.3} s  L1(h) = {:.3e}  L1(h) away from the jump = {l1_away:.3e}  L1(q) away = {l1q:.3e}  jump {jump_cells:.2} cells off", r.wall_s, r.get("l1_all"));
+        let residual = r.get("residual_ms");
+        println!("transcritical bump: n = {n:4} wall {:.3} s  L1(h) = {:.3e}  L1(h) away from the jump = {l1_away:.3e}  L1(q) away = {l1q:.3e}  jump {jump_cells:.2} cells off  residual {residual:.2e} m/s", r.wall_s, r.get("l1_all"));
         assert!(
             jump_cells <= 1.0,
             "jump {jump_cells:.2} cells off at n = {n}"
@@ -123,14 +126,20 @@ fn transcritical_bump_with_shock_steady_state() {
             l1q < 5e-3 * flow::TRANSCRITICAL_Q,
             "L1(q) away from the jump {l1q:.3e} at n = {n}"
         );
+        // 50 cells reach 3.5e-9 m/s in the 1500 s spin-up, still falling.
+        let floor = if n >= 100 { 1e-9 } else { 1e-8 };
+        assert!(
+            residual <= floor,
+            "max |dh/dt| {residual:.2e} m/s at n = {n}: not settled"
+        );
         away.push(l1_away);
     }
-    for w in away.windows(2) {
-        assert!(
-            w[1] < 0.7 * w[0],
-            "L1(h) away from the jump must fall: {away:?}"
-        );
-    }
+    let o = orders(&away);
+    println!("transcritical bump: observed L1(h) orders away from the jump {o:?}");
+    assert!(
+        o.iter().all(|&p| p > 1.7),
+        "orders away from the jump {o:?}"
+    );
 }
 
 #[test]

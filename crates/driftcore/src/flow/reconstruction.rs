@@ -9,6 +9,16 @@
 //! The hydrostatic reconstruction then sets, at each face, z* = max(z_L, z_R) and
 //! h*_{L,R} = max(0, η_{L,R} − z*): the Riemann problem sees depths that are equal at rest, and
 //! the depth can never be driven negative by the bed slope (positivity).
+//!
+//! At a standing hydraulic jump the reconstruction is first order: a cell whose two neighbours
+//! in a grid direction straddle a jump ([`standing_jump`]) takes zero slopes in that direction.
+//! With the limiter's slopes there (van Leer, mc, superbee) the semi-discrete scheme has no
+//! stable steady state: the cell inside the jump and the one behind it oscillate (period 1.26 s
+//! in the transcritical bump at 100 cells, ±2.4 mm in the cell behind the jump) and send waves
+//! down the subcritical reach, whatever the time step. Minmod at those cells does not settle
+//! either; zero slopes do, and the jump stays within a cell of the exact position. A flow
+//! without a standing jump never meets the test, so smooth flows, moving shocks and fronts
+//! are reconstructed exactly as before.
 
 /// Slope limiters, applied to the backward and forward differences of a cell.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -113,7 +123,36 @@ impl FaceSide {
     }
 }
 
-/// Limited slopes [h, η, u, v] of cell `q` between its neighbours `a` (backward) and `b`.
+/// Whether a standing hydraulic jump lies between the cell states `a` and `b`, neighbours in
+/// the grid direction `dir` (unit vector, from `a` towards `b`): the flow crosses from
+/// supercritical to subcritical in its own direction (|u·dir| > √(g h) on the upstream side
+/// only, both sides wet), and the Rankine–Hugoniot speed of a jump between the two,
+/// s = Δ(h u·dir) / Δh, is less than half the larger normal flow speed. The second test is what
+/// tells a jump from a smooth unsteady transition, such as the film at Thacker's receding
+/// shoreline, which is supercritical next to subcritical water but moves with the flow
+/// (s ≈ u); a moving bore (s of the order of the flow speed or more) is not standing either.
+#[inline(always)]
+pub(crate) fn standing_jump(a: &FaceSide, b: &FaceSide, dir: [f64; 2], g: f64, dry: f64) -> bool {
+    let ua = a.u * dir[0] + a.v * dir[1];
+    let ub = b.u * dir[0] + b.v * dir[1];
+    let (ca2, cb2) = (g * a.h, g * b.h);
+    let super_plus = |u: f64, c2: f64| u > 0.0 && u * u > c2;
+    let super_minus = |u: f64, c2: f64| u < 0.0 && u * u > c2;
+    let crosses = (super_plus(ua, ca2) && !super_plus(ub, cb2))
+        || (super_minus(ub, cb2) && !super_minus(ua, ca2));
+    let (dh, dq) = (b.h - a.h, b.h * ub - a.h * ua);
+    let hydrostatic = 0.5 * g * (b.h * b.h - a.h * a.h);
+    let dm = b.h * ub * ub - a.h * ua * ua + hydrostatic;
+    crosses
+        && a.h > dry
+        && b.h > dry
+        && dq.abs() < 0.5 * dh.abs() * ua.abs().max(ub.abs())
+        && dm.abs() < 0.5 * hydrostatic.abs()
+}
+
+/// Limited slopes [h, η, u, v] of cell `q` between its neighbours `a` (backward) and `b`, the
+/// grid direction being `dir` (unit vector from `a` towards `b`); zero across a standing jump
+/// ([`standing_jump`], see the module docs).
 ///
 /// A dry neighbour's velocity is no velocity (it is set to zero), so next to one the velocity
 /// slopes are the one-sided differences towards the wet neighbour, or zero if both are dry.
@@ -127,8 +166,13 @@ pub(crate) fn limited(
     a: &FaceSide,
     q: &FaceSide,
     b: &FaceSide,
+    dir: [f64; 2],
+    g: f64,
     dry: f64,
 ) -> [f64; 4] {
+    if standing_jump(a, b, dir, g, dry) {
+        return [0.0; 4];
+    }
     let mut s = lim.slopes(
         [q.h - a.h, q.eta - a.eta, q.u - a.u, q.v - a.v],
         [b.h - q.h, b.eta - q.eta, b.u - q.u, b.v - q.v],
@@ -178,6 +222,58 @@ mod tests {
         assert_eq!(Limiter::Superbee.slope(1.0, 3.0), 2.0);
         assert_eq!(Limiter::Superbee.slope(1.0, 1.5), 1.5);
         assert_eq!(Limiter::Superbee.slope(-1.0, -0.25), -0.5);
+    }
+
+    #[test]
+    fn standing_jump_is_told_from_smooth_and_moving_transitions() {
+        let (g, dry, east) = (9.81, 1e-6, [1.0, 0.0]);
+        let state = |h: f64, u: f64| FaceSide {
+            h,
+            eta: h,
+            u,
+            v: 0.0,
+        };
+        // The transcritical bump's jump: q = 0.18 m²/s from 0.084 m to 0.30 m.
+        let (a, b) = (state(0.0842, 0.18 / 0.0842), state(0.301, 0.18 / 0.301));
+        assert!(standing_jump(&a, &b, east, g, dry));
+        // The same jump seen in the grid direction −x (flow towards −dir from b to a).
+        let flip = |p: FaceSide| FaceSide { u: -p.u, ..p };
+        assert!(standing_jump(&flip(b), &flip(a), east, g, dry));
+        // Smooth sub-to-super transition (over a crest): expansive, not a jump.
+        assert!(!standing_jump(&b, &a, east, g, dry));
+        // A thin film moving with the deeper water (Thacker's shoreline): s = u.
+        assert!(!standing_jump(
+            &state(0.001, 0.5),
+            &state(0.05, 0.5),
+            east,
+            g,
+            dry
+        ));
+        // Both supercritical, or both subcritical: no crossing.
+        assert!(!standing_jump(
+            &state(0.05, 2.0),
+            &state(0.06, 1.8),
+            east,
+            g,
+            dry
+        ));
+        assert!(!standing_jump(
+            &state(0.3, 0.6),
+            &state(0.33, 0.55),
+            east,
+            g,
+            dry
+        ));
+        // A dry downstream side is a front, not a jump.
+        assert!(!standing_jump(&a, &state(0.0, 0.0), east, g, dry));
+        // Across a standing jump the slopes are zero, elsewhere the limiter's.
+        let mid = state(0.144, 0.18 / 0.144);
+        assert_eq!(
+            limited(Limiter::VanLeer, &a, &mid, &b, east, g, dry),
+            [0.0; 4]
+        );
+        let s = limited(Limiter::VanLeer, &b, &mid, &a, east, g, dry);
+        assert!(s[0] != 0.0);
     }
 
     #[test]

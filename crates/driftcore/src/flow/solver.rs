@@ -608,7 +608,8 @@ impl Block {
         if r > 0 && r + 1 < ni {
             let (a, b) = (&self.centre[(r - 1) % 3], &self.centre[(r + 1) % 3]);
             for j in 0..nj {
-                out[j] = half(limited(lim, &a[j], &q[j], &b[j], s.dry));
+                let dir = [m.xi_nx[r * nj + j], m.xi_ny[r * nj + j]];
+                out[j] = half(limited(lim, &a[j], &q[j], &b[j], dir, g, s.dry));
             }
         } else if ni > 1 && r == 0 && s.open_up {
             let nb = &self.centre[1];
@@ -819,8 +820,10 @@ impl Block {
             half_slope_j[0] = [0.0; 4];
             half_slope_j[nj - 1] = [0.0; 4];
             for j in 1..nj.saturating_sub(1) {
+                let face = r * (nj + 1) + j;
+                let dir = [m.eta_nx[face], m.eta_ny[face]];
                 half_slope_j[j] =
-                    limited(s.limiter, &p[j - 1], &p[j], &p[j + 1], dry).map(|x| 0.5 * x);
+                    limited(s.limiter, &p[j - 1], &p[j], &p[j + 1], dir, g, dry).map(|x| 0.5 * x);
             }
             if let Some(solid) = s.solid {
                 for &j in &solid.flat_eta[r] {
