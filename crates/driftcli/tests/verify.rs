@@ -112,3 +112,73 @@ fn unknown_case_exits_2_naming_the_valid_cases_and_writes_nothing() {
     }
     assert!(!out.exists(), "nothing written for a bad case name");
 }
+
+#[test]
+fn quick_verify_of_the_steep_cases_gives_orders_where_smooth_and_positions_where_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let cases = [
+        "macdonald_supercritical",
+        "macdonald_near_critical",
+        "macdonald_jump",
+        "bump_transcritical",
+        "dam_break_step",
+        "thacker_1d",
+    ];
+    common::success_stdout(&quick_verify(&cases, &out));
+    let csv = std::fs::read_to_string(out.join("verify.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows = |case: &str, scheme: &str| -> Vec<Vec<String>> {
+        lines[1..]
+            .iter()
+            .map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>())
+            .filter(|f| f[0] == case && f[1] == scheme)
+            .collect()
+    };
+    let extra = |row: &[String], key: &str| -> f64 {
+        row[col("extra")]
+            .split(' ')
+            .find_map(|kv| kv.strip_prefix(&format!("{key}=")))
+            .unwrap_or_else(|| panic!("no {key} in {row:?}"))
+            .parse()
+            .unwrap()
+    };
+    // Smooth: the observed order from level 1 on.
+    for (case, min_order) in [
+        ("macdonald_supercritical", 1.7),
+        ("macdonald_near_critical", 1.5),
+        ("thacker_1d", 1.3),
+        ("bump_transcritical", 1.7),
+        ("macdonald_jump", 1.7),
+    ] {
+        let r = rows(case, "order 2");
+        assert!(r.len() >= 2, "{case}: {r:?}");
+        for f in &r[1..] {
+            let p: f64 = f[col("order_l1")].parse().unwrap();
+            assert!(
+                p > min_order,
+                "{case}: order {p} at {}",
+                f[col("resolution")]
+            );
+        }
+    }
+    // Not smooth: where the jump, the shock and the shorelines are, in cells.
+    for f in rows("macdonald_jump", "order 2")
+        .iter()
+        .chain(&rows("bump_transcritical", "order 2"))
+    {
+        assert!(extra(f, "jump_cells") <= 1.0, "{f:?}");
+    }
+    for f in &rows("bump_transcritical", "order 2")[1..] {
+        assert!(extra(f, "residual_ms") <= 1e-9, "not settled: {f:?}");
+    }
+    for f in &rows("dam_break_step", "order 2") {
+        assert!(extra(f, "shock_cells") <= 2.0, "{f:?}");
+    }
+    for f in &rows("thacker_1d", "order 2") {
+        assert!(extra(f, "contour_cells") <= 1.0, "{f:?}");
+        assert!(extra(f, "mass_error").abs() <= 1e-12, "{f:?}");
+    }
+}

@@ -61,6 +61,10 @@ const SCENES: &[(&str, &str)] = &[
         include_str!("../../../../scenes/verification/thacker.toml"),
     ),
     (
+        "thacker_1d.toml",
+        include_str!("../../../../scenes/verification/thacker_1d.toml"),
+    ),
+    (
         "thacker_radial.toml",
         include_str!("../../../../scenes/verification/thacker_radial.toml"),
     ),
@@ -608,6 +612,46 @@ pub fn thacker_radial(n: usize) -> Result<LevelOutcome> {
     bowl("thacker_radial.toml", n, &[], |x, y, t| th.state(x, y, t).0)
 }
 
+/// Thacker's planar surface in a 1-D parabola (SWASHES, `thacker_1d.toml`) at `n` cells along
+/// after one period: L1 and L∞ of the depth [m] against [`analytic::ThackerParabola`]; extras
+/// `mass_error` (relative volume error of the closed basin) and `contour_cells` (the larger
+/// distance of the left and right 1 %-of-h0 contours of the first row from the exact ones, in
+/// cells; the positions of the moving shorelines).
+pub fn thacker_1d(n: usize) -> Result<LevelOutcome> {
+    let run = run_scene("thacker_1d.toml", &[("grid.cells_along", n.to_string())])?;
+    let th = analytic::ThackerParabola::default_swashes(G);
+    let m = &run.sim.model;
+    let (t, xc) = (m.time_s, &m.grid.metrics.xc);
+    let he: Vec<f64> = xc.iter().map(|&x| th.state(x, t).0).collect();
+    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
+    let depth = 0.01 * th.h0;
+    let nj = m.grid.nj;
+    let row: Vec<(f64, f64)> = (0..m.grid.ni)
+        .map(|i| (xc[i * nj], m.state.h[i * nj]))
+        .collect();
+    let crossing = |w: &[(f64, f64)]| {
+        let ((xa, ha), (xb, hb)) = (w[0], w[1]);
+        xa + (depth - ha) / (hb - ha) * (xb - xa)
+    };
+    let left = row
+        .windows(2)
+        .find(|w| w[0].1 < depth && w[1].1 >= depth)
+        .map_or(f64::NAN, crossing);
+    let right = row
+        .windows(2)
+        .rev()
+        .find(|w| w[0].1 >= depth && w[1].1 < depth)
+        .map_or(f64::NAN, crossing);
+    let (left_exact, right_exact) = th.depth_contour(depth, t);
+    let dx = th.l / n as f64;
+    let contour = ((left - left_exact).abs().max((right - right_exact).abs())) / dx;
+    Ok(run.outcome(
+        l1,
+        linf,
+        vec![("mass_error", m.mass_error()), ("contour_cells", contour)],
+    ))
+}
+
 /// A Thacker bowl `file` on n × n cells with `extra` overrides, against the exact depth
 /// `exact_h(x, y, t)` at its end time.
 fn bowl(
@@ -821,6 +865,16 @@ pub fn cases() -> Vec<Case> {
             &[25, 50],
             true,
             thacker,
+        ),
+        flow(
+            "thacker_1d",
+            "order 2",
+            "depth after one period [m] (1-D parabola, moving shorelines)",
+            "cells along",
+            &[100, 200, 400, 800],
+            &[50, 100, 200],
+            true,
+            thacker_1d,
         ),
         flow(
             "thacker_radial",
