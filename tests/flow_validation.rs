@@ -304,7 +304,7 @@ fn macdonald_supercritical_converges_at_second_order() {
 fn macdonald_near_critical_ends_converge() {
     // The SWASHES depth itself: both ends at Froude 0.987, a stage outlet. Known to fail with
     // DRIFTWOOD_LONG=1: at 200 cells the spin-up does not settle within 8000 s (an unsteady
-    // ±1-2 mm sawtooth over the last 100 m before the stage outlet) and the order falls to 0.56
+    // ±1-2 mm sawtooth over the last 100 m before the stage outlet) and the order falls to 0.47
     // (docs/validation.md).
     let e = steady_errors(
         "MacDonald Froude 0.987 at both ends",
