@@ -130,13 +130,23 @@ fn quick_verify_of_the_steep_cases_gives_orders_where_smooth_and_positions_where
     let lines: Vec<&str> = csv.lines().collect();
     let header: Vec<&str> = lines[0].split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    // The scheme "order 2, bed_steps hydrostatic" holds a comma, unquoted: its rows split
-    // into one field more and are left out (only the energy contact's are asserted).
-    let rows = |case: &str, scheme: &str| -> Vec<Vec<String>> {
-        lines[1..]
+    // every line has the header's fields (the scheme "order 2, bed_steps hydrostatic" is
+    // quoted)
+    let parsed: Vec<Vec<String>> = lines[1..].iter().map(|l| common::csv_fields(l)).collect();
+    for f in &parsed {
+        assert_eq!(f.len(), header.len(), "{f:?}");
+    }
+    assert!(
+        parsed
             .iter()
-            .map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>())
-            .filter(|f| f.len() == header.len() && f[0] == case && f[1] == scheme)
+            .any(|f| f[1] == "order 2, bed_steps hydrostatic"),
+        "no row of the hydrostatic bed steps"
+    );
+    let rows = |case: &str, scheme: &str| -> Vec<Vec<String>> {
+        parsed
+            .iter()
+            .filter(|f| f[0] == case && f[1] == scheme)
+            .cloned()
             .collect()
     };
     let extra = |row: &[String], key: &str| -> f64 {

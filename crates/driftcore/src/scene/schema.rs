@@ -454,8 +454,9 @@ pub struct FlowSection {
     #[serde(default = "d_order")]
     pub order: u8,
     /// Slope limiter of the second-order scheme (docs/validation.md compares them):
-    /// `minmod` is the most diffusive and the one that lets a steady state with a shock
-    /// settle; `van_leer` gives sharper wetting fronts and keeps smooth profiles; `van_albada`
+    /// `minmod` is the most diffusive; `van_leer` gives sharper wetting fronts and keeps
+    /// smooth profiles (a cell inside a standing hydraulic jump takes zero slopes under any
+    /// limiter, so steady states with a jump settle); `van_albada`
     /// is like van Leer on smooth profiles with a gentler slope where one difference goes to
     /// zero; `mc` (monotonised central) is sharper; `superbee` is the sharpest, for dam breaks
     /// and fronts, and steepens smooth profiles. Default: van_leer.

@@ -233,8 +233,17 @@ pub fn run(cases: &[Case], quick: bool, mut on_row: impl FnMut(&Row) -> bool) ->
 pub const CSV_HEADER: &str =
     "case,scheme,level,resolution,cells_or_elements,steps,wall_s,l1,linf,order_l1,order_linf,extra";
 
+/// A CSV field: quoted (RFC 4180) when it holds a comma, a quote or a line break.
+fn csv_field(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\"")).into()
+    } else {
+        text.into()
+    }
+}
+
 /// The rows as CSV: a header line, one line per row; `extra` is `name=value` pairs separated
-/// by spaces; NaN orders are empty fields.
+/// by spaces; NaN orders are empty fields; a case or scheme name with a comma is quoted.
 pub fn csv(rows: &[Row]) -> String {
     let mut s = String::from(CSV_HEADER);
     s.push('\n');
@@ -250,8 +259,8 @@ pub fn csv(rows: &[Row]) -> String {
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{:.6},{},{},{},{},{}",
-            r.case,
-            r.scheme,
+            csv_field(r.case),
+            csv_field(r.scheme),
             r.level,
             r.resolution,
             r.cells_or_elements,
