@@ -20,6 +20,9 @@ pub struct FlowParams {
     pub cfl_rule: CflRule,
     pub order: Order,
     pub limiter: Limiter,
+    /// A cell inside a standing hydraulic jump takes zero slopes (`reconstruction`), so that
+    /// a steady jump settles under any limiter; true. False: the limiter's slopes there too.
+    pub first_order_at_jumps: bool,
     /// Depth below which a cell is dry and its momentum is zeroed [m]; 1e-6.
     pub dry_depth: f64,
     /// A velocity above this stops the run as a blow-up [m/s]; 1000.
@@ -34,6 +37,7 @@ impl Default for FlowParams {
             cfl_rule: CflRule::Directions,
             order: Order::Second,
             limiter: Limiter::VanLeer,
+            first_order_at_jumps: true,
             dry_depth: 1e-6,
             max_speed: 1000.0,
         }

@@ -152,7 +152,7 @@ pub(crate) fn standing_jump(a: &FaceSide, b: &FaceSide, dir: [f64; 2], g: f64, d
 
 /// Limited slopes [h, η, u, v] of cell `q` between its neighbours `a` (backward) and `b`, the
 /// grid direction being `dir` (unit vector from `a` towards `b`); zero across a standing jump
-/// ([`standing_jump`], see the module docs).
+/// when `jumps` ([`standing_jump`], see the module docs; `flow.first_order_at_jumps`).
 ///
 /// A dry neighbour's velocity is no velocity (it is set to zero), so next to one the velocity
 /// slopes are the one-sided differences towards the wet neighbour, or zero if both are dry.
@@ -169,8 +169,9 @@ pub(crate) fn limited(
     dir: [f64; 2],
     g: f64,
     dry: f64,
+    jumps: bool,
 ) -> [f64; 4] {
-    if standing_jump(a, b, dir, g, dry) {
+    if jumps && standing_jump(a, b, dir, g, dry) {
         return [0.0; 4];
     }
     let mut s = lim.slopes(
@@ -269,11 +270,13 @@ mod tests {
         // Across a standing jump the slopes are zero, elsewhere the limiter's.
         let mid = state(0.144, 0.18 / 0.144);
         assert_eq!(
-            limited(Limiter::VanLeer, &a, &mid, &b, east, g, dry),
+            limited(Limiter::VanLeer, &a, &mid, &b, east, g, dry, true),
             [0.0; 4]
         );
-        let s = limited(Limiter::VanLeer, &b, &mid, &a, east, g, dry);
+        let s = limited(Limiter::VanLeer, &b, &mid, &a, east, g, dry, true);
         assert!(s[0] != 0.0);
+        // switched off, the limiter's slopes across the jump too
+        assert!(limited(Limiter::VanLeer, &a, &mid, &b, east, g, dry, false)[0] != 0.0);
     }
 
     #[test]

@@ -307,6 +307,7 @@ impl FlowSolver {
             dry: p.dry_depth,
             max_speed: p.max_speed,
             limiter: p.limiter,
+            jumps: p.first_order_at_jumps,
             open_up: inflow_q.is_some(),
             open_down: !matches!(self.downstream, Downstream::Wall),
             inflow_q,
@@ -377,6 +378,8 @@ struct StageCtx<'a> {
     dry: f64,
     max_speed: f64,
     limiter: Limiter,
+    /// `FlowParams::first_order_at_jumps`.
+    jumps: bool,
     open_up: bool,
     open_down: bool,
     inflow_q: Option<&'a [f64]>,
@@ -609,7 +612,7 @@ impl Block {
             let (a, b) = (&self.centre[(r - 1) % 3], &self.centre[(r + 1) % 3]);
             for j in 0..nj {
                 let dir = [m.xi_nx[r * nj + j], m.xi_ny[r * nj + j]];
-                out[j] = half(limited(lim, &a[j], &q[j], &b[j], dir, g, s.dry));
+                out[j] = half(limited(lim, &a[j], &q[j], &b[j], dir, g, s.dry, s.jumps));
             }
         } else if ni > 1 && r == 0 && s.open_up {
             let nb = &self.centre[1];
@@ -823,7 +826,8 @@ impl Block {
                 let face = r * (nj + 1) + j;
                 let dir = [m.eta_nx[face], m.eta_ny[face]];
                 half_slope_j[j] =
-                    limited(s.limiter, &p[j - 1], &p[j], &p[j + 1], dir, g, dry).map(|x| 0.5 * x);
+                    limited(s.limiter, &p[j - 1], &p[j], &p[j + 1], dir, g, dry, s.jumps)
+                        .map(|x| 0.5 * x);
             }
             if let Some(solid) = s.solid {
                 for &j in &solid.flat_eta[r] {

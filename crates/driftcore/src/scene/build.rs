@@ -655,6 +655,7 @@ fn flow_params(f: &FlowSection) -> Result<FlowParams> {
         cfl_rule: f.cfl_rule.unwrap_or(crate::flow::CflRule::Directions),
         order,
         limiter: f.limiter.unwrap_or(Limiter::VanLeer),
+        first_order_at_jumps: f.first_order_at_jumps,
         dry_depth: positive_up_to(
             "flow.dry_depth_m",
             f.dry_depth_m,

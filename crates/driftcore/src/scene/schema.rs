@@ -483,6 +483,12 @@ pub struct FlowSection {
     /// other face). Only beds with steps have such faces. Default: energy.
     #[serde(default)]
     pub bed_steps: Option<crate::flow::BedSteps>,
+    /// Whether a cell inside a standing hydraulic jump takes zero slopes (first order across
+    /// the jump), so that a steady state with a jump settles under any limiter; true. false:
+    /// the limiter's slopes there too (under van Leer a steady jump may keep a limit cycle);
+    /// `paper/meander_bar_trees.toml` sets false, the scheme its results were measured with.
+    #[serde(default = "d_true")]
+    pub first_order_at_jumps: bool,
     /// Eddy viscosity (eq. 21), on when the section is present.
     pub eddy_viscosity: Option<EddyViscositySection>,
 }
