@@ -14,7 +14,8 @@
 //! values, and the reader sees them beside it.
 mod common;
 
-use driftcore::coupling::{STATE_NOT_SUPPLIED, STATE_PASSED};
+use driftcore::diagnostics::slot_statuses;
+use driftcore::LogStatus;
 use driftcore::{Error, Scene, Simulation};
 use std::time::Instant;
 
@@ -684,14 +685,7 @@ fn contact_stiffness_1e9_with_automatic_dt_dem() {
 
 /// Live (supplied, not passed) DEM logs.
 fn live_logs(sim: &Simulation) -> Vec<usize> {
-    let d = sim.model.dem.as_ref().unwrap();
-    let states = d.slot_states();
-    (0..d.system.n_logs())
-        .filter(|&k| {
-            let slot = d.slot_of_log[k];
-            slot != usize::MAX && !matches!(states[slot], STATE_PASSED | STATE_NOT_SUPPLIED)
-        })
-        .collect()
+    sim.model.dem.as_ref().unwrap().live_logs().collect()
 }
 
 /// No element of a live log on a cell at or below the dry depth; returns how many elements
@@ -801,7 +795,7 @@ fn logs_leave_through_the_outflow_boundary() {
     assert_eq!(passed, 30.0, "logs passed");
     assert!(left.is_empty(), "logs stuck in the domain: {left:?}");
     let d = sim.model.dem.as_ref().unwrap();
-    assert!(d.slot_states().iter().all(|&s| s == STATE_PASSED));
+    assert!(slot_statuses(d).iter().all(|&s| s == LogStatus::Passed));
 }
 
 #[test]

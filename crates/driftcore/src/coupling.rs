@@ -23,7 +23,7 @@ pub use forcing::WaterForcing;
 use crate::dem::{
     CellForcing, DemSystem, DemTimings, FluidField, FluidSample, LogState, SampleHint, StepReport,
 };
-use crate::diagnostics::{LogStatus, TrappedRule, Trapping};
+use crate::diagnostics::{TrappedRule, Trapping};
 use crate::error::Result;
 use crate::flow::sources::apply_impulses;
 use crate::flow::FlowState;
@@ -205,15 +205,6 @@ impl FluidField for FrozenFlow<'_> {
     }
 }
 
-/// The output codes of the log statuses, kept for `tests/stability.rs` (owned by another
-/// change) until it uses [`LogStatus`] and [`Driftwood::live_logs`].
-#[doc(hidden)]
-#[deprecated(note = "use diagnostics::LogStatus")]
-pub const STATE_PASSED: LogStatus = LogStatus::Passed;
-#[doc(hidden)]
-#[deprecated(note = "use diagnostics::LogStatus")]
-pub const STATE_NOT_SUPPLIED: LogStatus = LogStatus::NotSupplied;
-
 /// The driftwood part of a model: the DEM, its coupling buffers and its budget.
 pub struct Driftwood {
     pub system: DemSystem,
@@ -238,12 +229,6 @@ pub struct Driftwood {
     pub water: WaterForcing,
     /// The output slot of each DEM log (logs appear in the DEM as they are supplied).
     pub slots: LogSlots,
-    /// [`LogSlots::slot_of`] of each DEM log with `usize::MAX` for none, kept in step with
-    /// `slots` for `tests/stability.rs` (owned by another change) until it uses
-    /// [`Driftwood::live_logs`].
-    #[doc(hidden)]
-    #[deprecated(note = "use Driftwood::slots or Driftwood::live_logs")]
-    pub slot_of_log: Vec<usize>,
     /// Logs supplied at once after the spin-up: (placement, count, seed).
     pub initial_supply: Vec<(crate::dem::Placement, usize, u64)>,
 }
@@ -268,7 +253,6 @@ impl Driftwood {
         initial_supply: Vec<(crate::dem::Placement, usize, u64)>,
         water: WaterForcing,
     ) -> Driftwood {
-        #[allow(deprecated)]
         Driftwood {
             system,
             reaction: vec![[0.0; 2]; n_cells],
@@ -282,7 +266,6 @@ impl Driftwood {
             trapping: Trapping::new(trapped),
             water,
             slots,
-            slot_of_log: vec![],
             initial_supply,
         }
     }
@@ -328,22 +311,11 @@ impl Driftwood {
     /// Gives each new DEM log the first free output slot of its class.
     fn assign_slots(&mut self) {
         self.slots.assign(&self.system);
-        self.sync_slot_of_log();
     }
 
     /// Restores the slots of the DEM logs ([`LogSlots::restore`]; checkpoints).
     pub(crate) fn restore_slots(&mut self, slot_of: Vec<Option<usize>>) -> Option<()> {
-        self.slots.restore(slot_of)?;
-        self.sync_slot_of_log();
-        Some(())
-    }
-
-    fn sync_slot_of_log(&mut self) {
-        #[allow(deprecated)]
-        {
-            let slots = self.slots.slot_of_logs();
-            self.slot_of_log = slots.iter().map(|s| s.unwrap_or(usize::MAX)).collect();
-        }
+        self.slots.restore(slot_of)
     }
 
     /// The DEM logs in the channel (supplied into an output slot, not passed), in DEM order.
@@ -387,14 +359,6 @@ impl Driftwood {
         self.rejected_impulse[0] += rejected[0];
         self.rejected_impulse[1] += rejected[1];
         self.apply_s += t0.elapsed().as_secs_f64();
-    }
-
-    /// The status of every output slot ([`crate::diagnostics::slot_statuses`]), kept for
-    /// `tests/stability.rs` (owned by another change).
-    #[doc(hidden)]
-    #[deprecated(note = "use diagnostics::slot_statuses")]
-    pub fn slot_states(&self) -> Vec<LogStatus> {
-        crate::diagnostics::slot_statuses(self)
     }
 }
 

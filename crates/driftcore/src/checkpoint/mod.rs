@@ -306,8 +306,6 @@ fn load_model(u: &mut Unpack, m: &mut Model) -> Result<()> {
     Ok(())
 }
 
-// The compatibility mirror `slot_of_log` is named in the destructuring, not saved.
-#[allow(deprecated)]
 fn save_driftwood(p: &mut Pack, d: &Driftwood) {
     let Driftwood {
         system,
@@ -333,7 +331,6 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
                 weights_wet: _,
             },
         slots,
-        slot_of_log: _,
         initial_supply: _,
     } = d;
     p.tag("driftwood");
