@@ -199,12 +199,10 @@ fn one_run(
             per(live.saturating_sub(free + asleep))
         );
     }
-    let names = sim.diagnostics_series();
-    let row = sim.diagnostics_row();
-    let diagnostics = names
-        .iter()
-        .zip(row)
-        .filter(|((n, _), _)| {
+    let diagnostics = sim
+        .diagnostics_now()
+        .into_iter()
+        .filter(|d| {
             [
                 "logs_trapped",
                 "logs_passed",
@@ -212,9 +210,9 @@ fn one_run(
                 "accumulation_rate",
                 "backwater_rise",
             ]
-            .contains(n)
+            .contains(&d.name)
         })
-        .map(|((n, _), v)| (n.to_string(), v))
+        .map(|d| (d.name.to_string(), d.value))
         .collect();
     Measured {
         wall_per_s: wall / sim_s,

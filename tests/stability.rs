@@ -169,12 +169,8 @@ fn drive(
 }
 
 fn diagnostic(sim: &Simulation, name: &str) -> f64 {
-    let k = sim
-        .diagnostics_series()
-        .iter()
-        .position(|(n, _)| *n == name)
-        .unwrap_or_else(|| panic!("no diagnostic {name}"));
-    sim.diagnostics_row()[k]
+    sim.diagnostic(name)
+        .unwrap_or_else(|| panic!("no diagnostic {name}"))
 }
 
 /// Section-mean depth and unit discharge (along the channel) of row `i`.

@@ -69,12 +69,8 @@ fn flow_start(scene: &Scene) -> Arc<FlowStart> {
 
 /// The last value of the diagnostic series `name`.
 pub fn diagnostic(sim: &Simulation, name: &str) -> f64 {
-    let names = sim.diagnostics_series();
-    let k = names
-        .iter()
-        .position(|(n, _)| *n == name)
-        .unwrap_or_else(|| panic!("no diagnostic {name}"));
-    sim.diagnostics_row()[k]
+    sim.diagnostic(name)
+        .unwrap_or_else(|| panic!("no diagnostic {name}"))
 }
 
 /// Observed orders between successive levels of a doubling refinement.

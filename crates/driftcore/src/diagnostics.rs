@@ -198,57 +198,38 @@ impl LogCounts {
     }
 }
 
-/// Names and units of the time series in `/diagnostics`, in the order of [`record`].
-pub const FLOW_SERIES: &[(&str, &str)] = &[
-    ("dt", "s"),
-    ("volume", "m3"),
-    ("inflow_volume", "m3"),
-    ("outflow_volume", "m3"),
-    ("mass_error", "1"),
-    ("inflow_discharge", "m3 s-1"),
-    ("max_speed", "m s-1"),
-    ("wet_cells", "1"),
-];
-
-/// Series added when the scene has driftwood, in the order of [`record`].
-pub const DRIFTWOOD_SERIES: &[(&str, &str)] = &[
-    ("logs_supplied", "1"),
-    ("logs_floating", "1"),
-    ("logs_grounded", "1"),
-    ("logs_trapped", "1"),
-    ("logs_passed", "1"),
-    ("accumulation_rate", "1"),
-    ("largest_jam", "1"),
-    ("contacts", "1"),
-    ("boundary_contacts", "1"),
-    ("dt_dem", "s"),
-    ("dem_substeps", "1"),
-    ("max_overlap_ratio", "1"),
-    ("drag_impulse_x", "N s"),
-    ("drag_impulse_y", "N s"),
-    ("log_momentum_x", "kg m s-1"),
-    ("log_momentum_y", "kg m s-1"),
-];
-
-/// Series added when the run has a reference model without driftwood, in the order of
-/// [`record`]: the largest rise of the centreline water level over the reference's, and the
-/// centreline distance s where it occurs (see [`backwater`]).
-pub const BACKWATER_SERIES: &[(&str, &str)] = &[("backwater_rise", "m"), ("backwater_rise_s", "m")];
-
-/// Names and units of every series the model (and its reference, if any) records.
-pub fn series(model: &Model, reference: Option<&Model>) -> Vec<(&'static str, &'static str)> {
-    let mut s = FLOW_SERIES.to_vec();
-    if model.dem.is_some() {
-        s.extend_from_slice(DRIFTWOOD_SERIES);
-    }
-    if reference.is_some() {
-        s.extend_from_slice(BACKWATER_SERIES);
-    }
-    s
+/// One diagnostic: a time series of `/diagnostics` (and a column of the CSV), and its value
+/// now. Name, unit and value are made together in [`record`], so they cannot drift apart.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Diagnostic {
+    /// `/diagnostics/<name>`, the CSV column, the Python column.
+    pub name: &'static str,
+    /// UDUNITS spelling, as in the `units` attribute.
+    pub unit: &'static str,
+    pub value: f64,
 }
 
-/// One row of the diagnostics, matching [`series`].
-pub fn record(model: &Model, reference: Option<&Model>, last_dt: f64) -> Vec<f64> {
+impl Diagnostic {
+    pub const fn new(name: &'static str, unit: &'static str, value: f64) -> Diagnostic {
+        Diagnostic { name, unit, value }
+    }
+}
+
+use Diagnostic as D;
+
+/// Names and units of every series the model (and its reference, if any) records: those of
+/// [`record`].
+pub fn series(model: &Model, reference: Option<&Model>) -> Vec<(&'static str, &'static str)> {
+    record(model, reference, 0.0)
+        .iter()
+        .map(|d| (d.name, d.unit))
+        .collect()
+}
+
+/// The diagnostics now: the flow's; with driftwood the log counts and the DEM's step report;
+/// with a reference model without driftwood the backwater rise over it ([`backwater`]: the
+/// largest rise of the centreline water level, and the centreline distance s where it is).
+pub fn record(model: &Model, reference: Option<&Model>, last_dt: f64) -> Vec<Diagnostic> {
     let mut row = flow_record(model, last_dt);
     if let Some(d) = &model.dem {
         let LogCounts {
@@ -269,32 +250,36 @@ pub fn record(model: &Model, reference: Option<&Model>, last_dt: f64) -> Vec<f64
             .unwrap_or(0);
         let r = &d.last_report;
         let p = d.system.momentum();
+        let accumulation_rate = if supplied > 0 {
+            trapped as f64 / supplied as f64
+        } else {
+            0.0
+        };
         row.extend_from_slice(&[
-            supplied as f64,
-            floating as f64,
-            grounded as f64,
-            trapped as f64,
-            passed as f64,
-            if supplied > 0 {
-                trapped as f64 / supplied as f64
-            } else {
-                0.0
-            },
-            jam as f64,
-            r.contacts as f64,
-            r.boundary_contacts as f64,
-            d.system.dt_dem(),
-            r.substeps as f64,
-            r.max_overlap_ratio,
-            d.drag_impulse_total[0],
-            d.drag_impulse_total[1],
-            p[0],
-            p[1],
+            D::new("logs_supplied", "1", supplied as f64),
+            D::new("logs_floating", "1", floating as f64),
+            D::new("logs_grounded", "1", grounded as f64),
+            D::new("logs_trapped", "1", trapped as f64),
+            D::new("logs_passed", "1", passed as f64),
+            D::new("accumulation_rate", "1", accumulation_rate),
+            D::new("largest_jam", "1", jam as f64),
+            D::new("contacts", "1", r.contacts as f64),
+            D::new("boundary_contacts", "1", r.boundary_contacts as f64),
+            D::new("dt_dem", "s", d.system.dt_dem()),
+            D::new("dem_substeps", "1", r.substeps as f64),
+            D::new("max_overlap_ratio", "1", r.max_overlap_ratio),
+            D::new("drag_impulse_x", "N s", d.drag_impulse_total[0]),
+            D::new("drag_impulse_y", "N s", d.drag_impulse_total[1]),
+            D::new("log_momentum_x", "kg m s-1", p[0]),
+            D::new("log_momentum_y", "kg m s-1", p[1]),
         ]);
     }
     if let Some(r) = reference {
         let (rise, s) = backwater(model, r);
-        row.extend_from_slice(&[rise, s]);
+        row.extend_from_slice(&[
+            D::new("backwater_rise", "m", rise),
+            D::new("backwater_rise_s", "m", s),
+        ]);
     }
     row
 }
@@ -320,7 +305,7 @@ pub fn backwater(model: &Model, reference: &Model) -> (f64, f64) {
     }
 }
 
-fn flow_record(model: &Model, last_dt: f64) -> Vec<f64> {
+fn flow_record(model: &Model, last_dt: f64) -> Vec<Diagnostic> {
     let area = &model.grid.metrics.area;
     let b = model.solver.volumes;
     let dry = model.solver.params.dry_depth;
@@ -337,14 +322,14 @@ fn flow_record(model: &Model, last_dt: f64) -> Vec<f64> {
         crate::flow::Upstream::Wall => 0.0,
     };
     vec![
-        last_dt,
-        model.state.volume(area),
-        b.inflow_m3,
-        b.outflow_m3,
-        model.mass_error(),
-        q_in,
-        vmax,
-        wet as f64,
+        D::new("dt", "s", last_dt),
+        D::new("volume", "m3", model.state.volume(area)),
+        D::new("inflow_volume", "m3", b.inflow_m3),
+        D::new("outflow_volume", "m3", b.outflow_m3),
+        D::new("mass_error", "1", model.mass_error()),
+        D::new("inflow_discharge", "m3 s-1", q_in),
+        D::new("max_speed", "m s-1", vmax),
+        D::new("wet_cells", "1", wet as f64),
     ]
 }
 

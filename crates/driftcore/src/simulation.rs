@@ -1,6 +1,6 @@
 //! Run control (STYLE §4): the clock, stop conditions, spin-up, output schedule, progress and
 //! the run summary. The physics is in [`crate::model`].
-use crate::diagnostics;
+use crate::diagnostics::{self, Diagnostic};
 use crate::error::{Error, Result};
 use crate::model::{DerivedFields, Model, StepTiming};
 use crate::output::{CsvWriter, FlowFrame, GridData, OutputWriter};
@@ -407,9 +407,18 @@ impl Simulation {
         diagnostics::series(&self.model, self.reference.as_ref())
     }
 
-    /// The diagnostics now, matching [`Simulation::diagnostics_series`].
-    pub fn diagnostics_row(&self) -> Vec<f64> {
+    /// The diagnostics now, as (name, unit, value) records in the order of
+    /// [`Simulation::diagnostics_series`].
+    pub fn diagnostics_now(&self) -> Vec<Diagnostic> {
         diagnostics::record(&self.model, self.reference.as_ref(), self.last_dt)
+    }
+
+    /// The value now of the diagnostic `name`; None if this run does not record it.
+    pub fn diagnostic(&self, name: &str) -> Option<f64> {
+        self.diagnostics_now()
+            .iter()
+            .find(|d| d.name == name)
+            .map(|d| d.value)
     }
 
     /// The diagnostics rows saved to the output so far, one per output step (what
@@ -536,8 +545,8 @@ impl Simulation {
         Ok(w)
     }
 
-    /// Appends the flow, logs and diagnostics now to `w`; returns the diagnostics row.
-    fn write_frame(&mut self, w: &mut OutputWriter) -> Result<Vec<f64>> {
+    /// Appends the flow, logs and diagnostics now to `w`; returns the diagnostics.
+    fn write_frame(&mut self, w: &mut OutputWriter) -> Result<Vec<Diagnostic>> {
         self.model.derived(&mut self.derived);
         let d = &self.derived;
         w.write_flow(&FlowFrame {
@@ -553,9 +562,9 @@ impl Simulation {
             let f = output_layout::LogFrameData::new(dw);
             w.write_logs(&f.frame(self.model.time_s))?;
         }
-        let row = self.diagnostics_row();
-        w.write_diagnostics(self.model.time_s, &row)?;
-        Ok(row)
+        let now = self.diagnostics_now();
+        w.write_diagnostics(self.model.time_s, &now)?;
+        Ok(now)
     }
 
     fn save(&mut self) -> Result<()> {
@@ -564,14 +573,16 @@ impl Simulation {
         };
         let written = self.write_frame(&mut w);
         self.writer = Some(w);
-        let row = written?;
+        // The writer checked the names against its `/diagnostics` (and so against the CSV
+        // header, made from the same series); from here on the values are a table row.
+        let now = written?;
+        let mut row = Vec::with_capacity(now.len() + 1);
+        row.push(self.model.time_s);
+        row.extend(now.iter().map(|d| d.value));
         if let Some(c) = self.csv.as_mut() {
-            c.append(self.model.time_s, &row)?;
+            c.append(row[0], &row[1..])?;
         }
-        let mut saved = Vec::with_capacity(row.len() + 1);
-        saved.push(self.model.time_s);
-        saved.extend_from_slice(&row);
-        self.saved_diagnostics.push(saved);
+        self.saved_diagnostics.push(row);
         self.saved_steps += 1;
         self.next_output_s += self.output_interval_s;
         Ok(())

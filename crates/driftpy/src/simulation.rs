@@ -904,9 +904,8 @@ impl PySimulation {
     fn diagnostics_now<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let st = self.lock(py);
         let d = PyDict::new(py);
-        let row = st.sim.diagnostics_row();
-        for ((name, _units), v) in st.sim.diagnostics_series().iter().zip(row) {
-            d.set_item(*name, v)?;
+        for now in st.sim.diagnostics_now() {
+            d.set_item(now.name, now.value)?;
         }
         Ok(d)
     }

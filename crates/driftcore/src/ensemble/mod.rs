@@ -125,13 +125,11 @@ fn run_scene(
     let spinup_wall_s = sim.spinup.map_or(0.0, |s| s.wall_s);
     let own_spinup = if start.is_some() { 0.0 } else { spinup_wall_s };
     sim.run(|_| !stop.load(Ordering::Relaxed))?;
-    let names = sim.diagnostics_series();
-    let row = sim.diagnostics_row();
+    let now = sim.diagnostics_now();
     let get = |name: &str| {
-        names
-            .iter()
-            .position(|(n, _)| *n == name)
-            .map_or(f64::NAN, |k| row[k])
+        now.iter()
+            .find(|d| d.name == name)
+            .map_or(f64::NAN, |d| d.value)
     };
     Ok(RunOutcome {
         seed: spec.seed,
@@ -293,7 +291,10 @@ mod tests {
         shared.run(|_| true).unwrap();
         own.run(|_| true).unwrap();
         let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
-        assert_eq!(bits(shared.diagnostics_row()), bits(own.diagnostics_row()));
+        assert_eq!(shared.diagnostics_now().len(), own.diagnostics_now().len());
+        for (a, b) in shared.diagnostics_now().iter().zip(own.diagnostics_now()) {
+            assert_eq!((a.name, a.value.to_bits()), (b.name, b.value.to_bits()));
+        }
         assert_eq!(
             bits(shared.model.state.h.clone()),
             bits(own.model.state.h.clone())

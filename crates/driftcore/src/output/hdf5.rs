@@ -11,7 +11,7 @@ use h5::{Dataset, Extent, Group};
 
 use super::dims;
 use super::xdmf::{self, Sidecar};
-use crate::diagnostics::LogStatus;
+use crate::diagnostics::{Diagnostic, LogStatus};
 use crate::error::{Error, Result};
 
 /// Version of the file layout, stored as the root attribute `layout_version`. Bump it when a
@@ -723,22 +723,36 @@ impl OutputWriter {
         self.flush_and_sidecar()
     }
 
-    /// Appends one row: `values[i]` to `/diagnostics/<diagnostic_names[i]>` and `time_s` to
-    /// `/diagnostics/time` (extended last), then flushes. The sidecar does not show
-    /// diagnostics, so it is not rewritten.
-    pub fn write_diagnostics(&mut self, time_s: f64, values: &[f64]) -> Result<()> {
+    /// Appends one row: each record's value to `/diagnostics/<name>` and `time_s` to
+    /// `/diagnostics/time` (extended last), then flushes. The records must be those of
+    /// `diagnostic_names`, in that order (an error names the first that is not). The sidecar
+    /// does not show diagnostics, so it is not rewritten.
+    pub fn write_diagnostics(&mut self, time_s: f64, records: &[Diagnostic]) -> Result<()> {
         check_time(&self.path, "diagnostics row", time_s)?;
         check_len(
             &self.path,
-            "diagnostics values",
-            values.len(),
+            "diagnostics records",
+            records.len(),
             self.diag.series.len(),
             "diagnostic_names.len()",
         )?;
+        if let Some((d, name)) = records
+            .iter()
+            .zip(&self.diag.names)
+            .find(|(d, name)| d.name != name.as_str())
+        {
+            return Err(out_err(
+                &self.path,
+                format!(
+                    "a diagnostics record is {:?} where /diagnostics has {name:?}",
+                    d.name
+                ),
+            ));
+        }
         let k = self.diag.rows;
-        for ((ds, &value), name) in self.diag.series.iter().zip(values).zip(&self.diag.names) {
-            append_scalar(ds, k, value)
-                .ctx_with(&self.path, || format!("writing /diagnostics/{name}"))?;
+        for (ds, d) in self.diag.series.iter().zip(records) {
+            append_scalar(ds, k, d.value)
+                .ctx_with(&self.path, || format!("writing /diagnostics/{}", d.name))?;
         }
         append_scalar(&self.diag.time, k, time_s).ctx(&self.path, "writing /diagnostics/time")?;
         self.diag.rows += 1;

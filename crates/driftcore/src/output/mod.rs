@@ -134,7 +134,7 @@ pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep, RunFile, Series};
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::diagnostics::LogStatus;
+    use crate::diagnostics::{Diagnostic, LogStatus};
     use ::hdf5 as h5;
     use h5::types::VarLenUnicode;
     use std::path::{Path, PathBuf};
@@ -375,8 +375,11 @@ mod tests {
         check_sidecar(&path, 0, Some(0));
         for k in 0..3 {
             write_flow_step(&mut w, k);
-            w.write_diagnostics(0.5 * k as f64, &[10.0 + k as f64, k as f64])
-                .unwrap();
+            let now = [
+                Diagnostic::new("water_volume", "m3", 10.0 + k as f64),
+                Diagnostic::new("n_trapped", "1", k as f64),
+            ];
+            w.write_diagnostics(0.5 * k as f64, &now).unwrap();
         }
         for k in 0..2 {
             write_log_step(&mut w, k).unwrap();
@@ -601,7 +604,8 @@ mod tests {
         .unwrap();
         write_flow_step(&mut w, 0);
         write_log_step(&mut w, 0).unwrap();
-        w.write_diagnostics(0.0, &[1.0]).unwrap();
+        w.write_diagnostics(0.0, &[Diagnostic::new("water_volume", "m3", 1.0)])
+            .unwrap();
         w.write_series("diagnostics", "centreline_s", "m", &[0.0, 1.0])
             .unwrap();
         w.write_series_along(
@@ -910,7 +914,18 @@ mod tests {
             ..frame
         };
         assert!(w.write_flow(&frame).is_err());
-        assert!(w.write_diagnostics(0.0, &[1.0, 2.0]).is_err());
+        let a = Diagnostic::new("a", "1", 1.0);
+        assert!(w
+            .write_diagnostics(0.0, &[a, a])
+            .unwrap_err()
+            .to_string()
+            .contains("has 2 values, expected 1"));
+        let wrong = Diagnostic::new("b", "1", 1.0);
+        assert!(w
+            .write_diagnostics(0.0, &[wrong])
+            .unwrap_err()
+            .to_string()
+            .contains("\"b\" where /diagnostics has \"a\""));
         w.write_series("diagnostics", "z", "m", &[1.0]).unwrap();
         assert!(w.write_series("diagnostics", "z", "m", &[1.0]).is_err());
         assert!(w.write_series("diagnostics", "a", "m", &[1.0]).is_err());

@@ -522,6 +522,7 @@ impl Reader<'_> {
 mod tests {
     use super::super::{FlowFrame, GridData, LogFrame, LogLayout, OutputWriter};
     use super::*;
+    use crate::diagnostics::Diagnostic;
     use std::sync::atomic::{AtomicUsize, Ordering};
 
     /// A fresh directory under the system temp dir, removed when dropped.
@@ -618,8 +619,11 @@ mod tests {
                 v_contra: &f[5],
             })
             .unwrap();
-            w.write_diagnostics(10.0 * k as f64, &[k as f64, 0.5 * k as f64])
-                .unwrap();
+            let now = [
+                Diagnostic::new("logs_trapped", "1", k as f64),
+                Diagnostic::new("accumulation_rate", "s-1", 0.5 * k as f64),
+            ];
+            w.write_diagnostics(10.0 * k as f64, &now).unwrap();
         }
         if with_logs {
             for k in 0..2 {
