@@ -28,14 +28,18 @@ use crate::error::Result;
 use crate::flow::sources::apply_impulses;
 use crate::flow::FlowState;
 use crate::grid::locate::{
-    eval_quadrant_form, interpolate_cells, interpolate_masked_pair, quadrant_forms, LOCATE_BATCH,
+    eval_quadrant_form, interpolate_masked_pair, quadrant_forms, LOCATE_BATCH,
 };
+#[cfg(test)]
+use crate::grid::locate::interpolate_cells;
 use crate::grid::Grid;
 use crate::output_layout::LogSlots;
 use std::time::Instant;
 
-/// The flow as the DEM sees it.
-pub struct FlowField<'a> {
+/// The flow as the DEM sees it, sampled point by point: the reference the tests hold
+/// [`FrozenFlow`] to.
+#[cfg(test)]
+pub(crate) struct FlowField<'a> {
     pub grid: &'a Grid,
     pub depth: &'a [f64],
     pub u: &'a [f64],
@@ -43,6 +47,7 @@ pub struct FlowField<'a> {
     pub dry_depth: f64,
 }
 
+#[cfg(test)]
 impl FluidField for FlowField<'_> {
     fn sample(&self, x: f64, y: f64, hint: usize) -> Option<FluidSample> {
         let (c, a, b) = self.grid.locate(x, y, hint)?;
@@ -65,10 +70,10 @@ impl FluidField for FlowField<'_> {
 
 /// One cell of the frozen flow: `[m u, m v, m, h]` with m = 1 on a wet cell (depth above the
 /// dry depth) and 0 on a dry one, u and v the cell's velocity (0 when dry), h its depth.
-pub type CellFlow = [f64; 4];
+pub(crate) type CellFlow = [f64; 4];
 
 /// Packs the flow into `table` (one [`CellFlow`] per cell).
-pub fn pack_flow(state: &FlowState, dry: f64, table: &mut Vec<CellFlow>) {
+pub(crate) fn pack_flow(state: &FlowState, dry: f64, table: &mut Vec<CellFlow>) {
     table.clear();
     table.extend((0..state.h.len()).map(|c| {
         let h = state.h[c];
@@ -83,11 +88,11 @@ pub fn pack_flow(state: &FlowState, dry: f64, table: &mut Vec<CellFlow>) {
 
 /// The velocity of one cell's four quadrants as bilinear forms in the local coordinates
 /// ([`quadrant_forms`]).
-pub type CellForms = [[f64; 8]; 4];
+pub(crate) type CellForms = [[f64; 8]; 4];
 
 /// Packs the cached velocity forms of every cell from the packed flow `cells` into `forms`
 /// (`dem.cell_forms`).
-pub fn pack_forms(grid: &Grid, cells: &[CellFlow], forms: &mut Vec<CellForms>) {
+pub(crate) fn pack_forms(grid: &Grid, cells: &[CellFlow], forms: &mut Vec<CellForms>) {
     forms.clear();
     forms.extend((0..cells.len()).map(|c| quadrant_forms(grid, c, cells)));
 }
@@ -95,7 +100,7 @@ pub fn pack_forms(grid: &Grid, cells: &[CellFlow], forms: &mut Vec<CellForms>) {
 /// The flow frozen for the DEM sub-steps of a flow step: the same samples as [`FlowField`]
 /// (up to round-off), from a packed per-cell table and with the element's last local
 /// coordinates as the start of the point location.
-pub struct FrozenFlow<'a> {
+pub(crate) struct FrozenFlow<'a> {
     pub grid: &'a Grid,
     /// One entry per cell ([`pack_flow`]).
     pub cells: &'a [CellFlow],
@@ -245,7 +250,7 @@ impl std::fmt::Debug for Driftwood {
 }
 
 impl Driftwood {
-    pub fn new(
+    pub(crate) fn new(
         system: DemSystem,
         n_cells: usize,
         trapped: TrappedRule,
@@ -281,7 +286,7 @@ impl Driftwood {
     }
 
     /// Supplies the logs that come at once (after the spin-up, into the spun-up flow).
-    pub fn supply_initial(&mut self, grid: &Grid, state: &FlowState, dry: f64) -> Result<()> {
+    pub(crate) fn supply_initial(&mut self, grid: &Grid, state: &FlowState, dry: f64) -> Result<()> {
         self.refresh_table(grid, state, dry);
         let field = FrozenFlow {
             grid,
@@ -326,7 +331,7 @@ impl Driftwood {
     }
 
     /// The DEM sub-steps of one flow step, with the flow of `state` frozen.
-    pub fn advance(&mut self, grid: &Grid, state: &FlowState, dt: f64, dry: f64) -> Result<()> {
+    pub(crate) fn advance(&mut self, grid: &Grid, state: &FlowState, dt: f64, dry: f64) -> Result<()> {
         self.refresh_table(grid, state, dry);
         self.reaction.iter_mut().for_each(|r| *r = [0.0; 2]);
         let field = FrozenFlow {
@@ -342,7 +347,7 @@ impl Driftwood {
     }
 
     /// Takes the momentum the logs got from the water out of the water.
-    pub fn apply_reaction(&mut self, grid: &Grid, state: &mut FlowState, rho: f64, dry: f64) {
+    pub(crate) fn apply_reaction(&mut self, grid: &Grid, state: &mut FlowState, rho: f64, dry: f64) {
         let t0 = Instant::now();
         let rejected = apply_impulses(
             &self.reaction,

@@ -30,7 +30,7 @@ pub enum LogStatus {
 
 impl LogStatus {
     /// Every status, by code.
-    pub const ALL: [LogStatus; 5] = [
+    pub(crate) const ALL: [LogStatus; 5] = [
         LogStatus::Floating,
         LogStatus::Grounded,
         LogStatus::Trapped,
@@ -50,7 +50,7 @@ impl LogStatus {
     };
 
     /// The name of the status: `floating`, `grounded`, `trapped`, `passed`, `not_supplied`.
-    pub const fn name(self) -> &'static str {
+    pub(crate) const fn name(self) -> &'static str {
         match self {
             LogStatus::Floating => "floating",
             LogStatus::Grounded => "grounded",
@@ -66,13 +66,8 @@ impl LogStatus {
     }
 
     /// The status of a stored code; None for a code that is not one.
-    pub fn from_code(code: u8) -> Option<LogStatus> {
+    pub(crate) fn from_code(code: u8) -> Option<LogStatus> {
         LogStatus::ALL.get(code as usize).copied()
-    }
-
-    /// Whether the log is in the channel (supplied and not passed).
-    pub fn in_channel(self) -> bool {
-        !matches!(self, LogStatus::Passed | LogStatus::NotSupplied)
     }
 }
 
@@ -106,7 +101,7 @@ pub struct Trapping {
 }
 
 impl Trapping {
-    pub fn new(rule: TrappedRule) -> Trapping {
+    pub(crate) fn new(rule: TrappedRule) -> Trapping {
         Trapping {
             rule,
             held_s: vec![],
@@ -115,7 +110,7 @@ impl Trapping {
 
     /// Whether each log of `system` is held after a flow step of `dt` \[s\], and for how
     /// long ([`TrappedRule`]).
-    pub fn update(&mut self, system: &DemSystem, dt: f64) {
+    pub(crate) fn update(&mut self, system: &DemSystem, dt: f64) {
         let v_held = self.rule.speed_ms;
         self.held_s.resize(system.n_logs(), -1.0);
         for (k, held) in self.held_s.iter_mut().enumerate() {
@@ -132,7 +127,7 @@ impl Trapping {
 
     /// Whether DEM log `k` (not passed) is trapped, given the contact clusters
     /// ([`TrappedRule`]): the one place that judges it.
-    pub fn is_trapped(&self, k: usize, clusters: &Clusters) -> bool {
+    pub(crate) fn is_trapped(&self, k: usize, clusters: &Clusters) -> bool {
         let cl = clusters.cluster_of[k];
         let held = self.held_s.get(k).copied().unwrap_or(-1.0);
         cl != usize::MAX && clusters.touches_obstacle[cl] && held >= self.rule.after_s
@@ -210,7 +205,7 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
-    pub const fn new(name: &'static str, unit: &'static str, value: f64) -> Diagnostic {
+    pub(crate) const fn new(name: &'static str, unit: &'static str, value: f64) -> Diagnostic {
         Diagnostic { name, unit, value }
     }
 }
@@ -219,7 +214,7 @@ use Diagnostic as D;
 
 /// Names and units of every series the model (and its reference, if any) records: those of
 /// [`record`].
-pub fn series(model: &Model, reference: Option<&Model>) -> Vec<(&'static str, &'static str)> {
+pub(crate) fn series(model: &Model, reference: Option<&Model>) -> Vec<(&'static str, &'static str)> {
     record(model, reference, 0.0)
         .iter()
         .map(|d| (d.name, d.unit))
@@ -229,7 +224,7 @@ pub fn series(model: &Model, reference: Option<&Model>) -> Vec<(&'static str, &'
 /// The diagnostics now: the flow's; with driftwood the log counts and the DEM's step report;
 /// with a reference model without driftwood the backwater rise over it ([`backwater`]: the
 /// largest rise of the centreline water level, and the centreline distance s where it is).
-pub fn record(model: &Model, reference: Option<&Model>, last_dt: f64) -> Vec<Diagnostic> {
+pub(crate) fn record(model: &Model, reference: Option<&Model>, last_dt: f64) -> Vec<Diagnostic> {
     let mut row = flow_record(model, last_dt);
     if let Some(d) = &model.dem {
         let LogCounts {
@@ -289,7 +284,7 @@ pub fn record(model: &Model, reference: Option<&Model>, last_dt: f64) -> Vec<Dia
 /// both are wet [m], and the centreline distance s of that row [m]. A jam raises the level
 /// upstream of itself and lowers it downstream, so the maximum sits upstream of the jam.
 /// (0, NaN) when no row is wet in both.
-pub fn backwater(model: &Model, reference: &Model) -> (f64, f64) {
+pub(crate) fn backwater(model: &Model, reference: &Model) -> (f64, f64) {
     let (s, level) = centreline_profile(model);
     let (_, level_ref) = centreline_profile(reference);
     let mut best = (f64::NEG_INFINITY, f64::NAN);

@@ -92,7 +92,7 @@ fn at_line(line: usize) -> String {
 
 /// The text with control characters escaped (`\n`, `\t`, `\u{..}`), so that every error
 /// prints as one line whatever a file name, key or value holds.
-pub fn one_line(text: &str) -> std::borrow::Cow<'_, str> {
+pub(crate) fn one_line(text: &str) -> std::borrow::Cow<'_, str> {
     if !text.chars().any(char::is_control) {
         return std::borrow::Cow::Borrowed(text);
     }

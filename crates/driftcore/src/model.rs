@@ -87,7 +87,7 @@ pub struct Model {
 }
 
 impl Model {
-    pub fn new(
+    pub(crate) fn new(
         grid: Grid,
         state: FlowState,
         solver: FlowSolver,
@@ -113,7 +113,8 @@ impl Model {
 
     /// Which build of the hot kernels the flow stages and the DEM sub-steps run
     /// ([`crate::simd`]; the same results): by default the widest the CPU has.
-    pub fn set_simd(&mut self, simd: crate::simd::Simd) {
+    #[cfg(test)]
+    pub(crate) fn set_simd(&mut self, simd: crate::simd::Simd) {
         self.solver.simd = simd;
         if let Some(d) = self.dem.as_mut() {
             d.system.set_simd(simd);
@@ -164,7 +165,7 @@ impl Model {
     }
 
     /// Advances the flow alone (spin-up: the logs come after it).
-    pub fn step_flow(&mut self, dt: f64) -> Result<()> {
+    pub(crate) fn step_flow(&mut self, dt: f64) -> Result<()> {
         let t0 = Instant::now();
         self.solver
             .step(&self.grid, &mut self.state, dt, self.time_s)?;
@@ -175,7 +176,7 @@ impl Model {
     }
 
     /// Supplies the logs that come at once, into the current flow, and aligns the DEM clock.
-    pub fn supply_initial_logs(&mut self) -> Result<()> {
+    pub(crate) fn supply_initial_logs(&mut self) -> Result<()> {
         let dry = self.solver.params.dry_depth;
         if let Some(d) = self.dem.as_mut() {
             d.system.set_time(self.time_s);
@@ -185,7 +186,7 @@ impl Model {
     }
 
     /// Restarts the clock and the budgets (after a spin-up).
-    pub fn reset_clock(&mut self) {
+    pub(crate) fn reset_clock(&mut self) {
         self.time_s = 0.0;
         self.timing = StepTiming::default();
         self.solver.volumes = Default::default();
@@ -229,7 +230,7 @@ impl Model {
     /// shallow-water update and each term the solver holds in cell evaluations (cells ×
     /// stages), the driftwood in element sub-steps and the reaction in calls. A term that the
     /// scene does not have is not listed, because it is not built.
-    pub fn term_work(&self) -> Vec<(String, u64, &'static str)> {
+    pub(crate) fn term_work(&self) -> Vec<(String, u64, &'static str)> {
         let w = &self.solver.work;
         let cells = self.grid.n_cells() as u64;
         let mut out = vec![(

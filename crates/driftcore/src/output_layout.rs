@@ -22,7 +22,7 @@ pub struct LogSlots {
 
 impl LogSlots {
     /// Empty slots of the classes `class` (one entry per slot).
-    pub fn new(class: Vec<usize>) -> LogSlots {
+    pub(crate) fn new(class: Vec<usize>) -> LogSlots {
         LogSlots {
             log_in: vec![None; class.len()],
             class,
@@ -40,12 +40,12 @@ impl LogSlots {
     }
 
     /// The log class of each slot.
-    pub fn classes(&self) -> &[usize] {
+    pub(crate) fn classes(&self) -> &[usize] {
         &self.class
     }
 
     /// The slot of DEM log `k`, if it has one.
-    pub fn slot_of(&self, k: usize) -> Option<usize> {
+    pub(crate) fn slot_of(&self, k: usize) -> Option<usize> {
         self.slot_of.get(k).copied().flatten()
     }
 
@@ -174,7 +174,7 @@ impl LogFrameData {
         f
     }
 
-    pub fn frame(&self, time_s: f64) -> LogFrame<'_> {
+    pub(crate) fn frame(&self, time_s: f64) -> LogFrame<'_> {
         LogFrame {
             time_s,
             x: &self.x,

@@ -31,7 +31,7 @@ impl Simd {
     pub const BASELINE: Simd = Simd { wide: false };
 
     /// The widest build this CPU runs: AVX2 where it has it.
-    pub fn detect() -> Simd {
+    pub(crate) fn detect() -> Simd {
         #[cfg(target_arch = "x86_64")]
         {
             Simd {
@@ -46,7 +46,7 @@ impl Simd {
 
     /// Whether the AVX2 versions of the kernels run (the CPU has AVX2).
     #[inline(always)]
-    pub fn wide(self) -> bool {
+    pub(crate) fn wide(self) -> bool {
         self.wide
     }
 }

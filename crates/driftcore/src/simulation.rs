@@ -194,7 +194,7 @@ impl FlowStart {
     }
 
     /// [`FlowStart::of`] whose spin-up stops when `stop` is set ([`Simulation::new_until`]).
-    pub fn of_until(scene: &Scene, stop: &AtomicBool) -> Result<FlowStart> {
+    pub(crate) fn of_until(scene: &Scene, stop: &AtomicBool) -> Result<FlowStart> {
         let mut flow_only = scene.clone();
         flow_only.file.driftwood = None;
         let sim = Simulation::new_until(flow_only, stop)?;
@@ -431,11 +431,6 @@ impl Simulation {
     /// The last flow step taken [s] (0 before the first).
     pub fn last_dt(&self) -> f64 {
         self.last_dt
-    }
-
-    /// Parses a scene file and builds its simulation.
-    pub fn from_path(path: &Path) -> Result<Simulation> {
-        Simulation::new(Scene::from_path(path)?)
     }
 
     /// Runs the flow alone until max |∂h/∂t| < `tol` and |Q_out − Q_in| < 0.1 % Q_in, or for

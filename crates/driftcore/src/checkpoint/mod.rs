@@ -61,7 +61,7 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Scene keys that may differ between a run and its resumption.
-pub const MAY_CHANGE_ON_RESUME: [&str; 2] = ["time.end_s", "output.checkpoint_interval_min"];
+pub(crate) const MAY_CHANGE_ON_RESUME: [&str; 2] = ["time.end_s", "output.checkpoint_interval_min"];
 
 impl Simulation {
     /// Writes the state now into the open output's `/checkpoint` (nothing without an open
@@ -531,7 +531,7 @@ fn flatten(prefix: &str, v: &toml::Value, out: &mut BTreeMap<String, String>) {
 /// The first key (in sorted order) at which two scene texts differ, apart from
 /// [`MAY_CHANGE_ON_RESUME`]: (key, value in `old`, value in `new`), "absent" where a text
 /// does not have it.
-pub fn first_difference(old: &str, new: &str) -> Option<(String, String, String)> {
+pub(crate) fn first_difference(old: &str, new: &str) -> Option<(String, String, String)> {
     let leaves = |text: &str| {
         let mut out = BTreeMap::new();
         match toml::from_str::<toml::Table>(text) {

@@ -12,36 +12,36 @@ pub(crate) struct Pack {
 }
 
 impl Pack {
-    pub fn tag(&mut self, name: &str) {
+    pub(crate) fn tag(&mut self, name: &str) {
         self.u64(name.len() as u64);
         self.buf.extend_from_slice(name.as_bytes());
     }
-    pub fn u8(&mut self, v: u8) {
+    pub(crate) fn u8(&mut self, v: u8) {
         self.buf.push(v);
     }
-    pub fn bool(&mut self, v: bool) {
+    pub(crate) fn bool(&mut self, v: bool) {
         self.buf.push(u8::from(v));
     }
-    pub fn u32(&mut self, v: u32) {
+    pub(crate) fn u32(&mut self, v: u32) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
-    pub fn u64(&mut self, v: u64) {
+    pub(crate) fn u64(&mut self, v: u64) {
         self.buf.extend_from_slice(&v.to_le_bytes());
     }
-    pub fn usize(&mut self, v: usize) {
+    pub(crate) fn usize(&mut self, v: usize) {
         self.u64(v as u64);
     }
-    pub fn f64(&mut self, v: f64) {
+    pub(crate) fn f64(&mut self, v: f64) {
         self.u64(v.to_bits());
     }
-    pub fn f64s(&mut self, v: &[f64]) {
+    pub(crate) fn f64s(&mut self, v: &[f64]) {
         self.usize(v.len());
         for &x in v {
             self.f64(x);
         }
     }
     /// A sequence: its length, then `each` of its items.
-    pub fn seq<T>(&mut self, v: &[T], mut each: impl FnMut(&mut Pack, &T)) {
+    pub(crate) fn seq<T>(&mut self, v: &[T], mut each: impl FnMut(&mut Pack, &T)) {
         self.usize(v.len());
         for x in v {
             each(self, x);
@@ -57,7 +57,7 @@ pub(crate) struct Unpack<'a> {
 }
 
 impl<'a> Unpack<'a> {
-    pub fn new(buf: &'a [u8], path: &Path) -> Self {
+    pub(crate) fn new(buf: &'a [u8], path: &Path) -> Self {
         Unpack {
             buf,
             at: 0,
@@ -66,7 +66,7 @@ impl<'a> Unpack<'a> {
     }
 
     /// An error about the checkpoint of this file.
-    pub fn error(&self, message: impl std::fmt::Display) -> Error {
+    pub(crate) fn error(&self, message: impl std::fmt::Display) -> Error {
         Error::Output {
             path: self.path.clone(),
             message: format!("the checkpoint cannot be resumed: {message}"),
@@ -85,7 +85,7 @@ impl<'a> Unpack<'a> {
         Ok(s)
     }
 
-    pub fn done(&self) -> Result<()> {
+    pub(crate) fn done(&self) -> Result<()> {
         if self.at != self.buf.len() {
             return Err(self.error(format!(
                 "{} bytes are left over after the state",
@@ -95,7 +95,7 @@ impl<'a> Unpack<'a> {
         Ok(())
     }
 
-    pub fn tag(&mut self, name: &str) -> Result<()> {
+    pub(crate) fn tag(&mut self, name: &str) -> Result<()> {
         let n = self.u64()?;
         let found = if n as usize == name.len() {
             self.bytes(name.len())?
@@ -110,29 +110,29 @@ impl<'a> Unpack<'a> {
         }
         Ok(())
     }
-    pub fn u8(&mut self) -> Result<u8> {
+    pub(crate) fn u8(&mut self) -> Result<u8> {
         Ok(self.bytes(1)?[0])
     }
-    pub fn bool(&mut self) -> Result<bool> {
+    pub(crate) fn bool(&mut self) -> Result<bool> {
         match self.u8()? {
             0 => Ok(false),
             1 => Ok(true),
             b => Err(self.error(format!("a flag is {b}, not 0 or 1"))),
         }
     }
-    pub fn u32(&mut self) -> Result<u32> {
+    pub(crate) fn u32(&mut self) -> Result<u32> {
         let b = self.bytes(4)?;
         Ok(u32::from_le_bytes(b.try_into().expect("4 bytes")))
     }
-    pub fn u64(&mut self) -> Result<u64> {
+    pub(crate) fn u64(&mut self) -> Result<u64> {
         let b = self.bytes(8)?;
         Ok(u64::from_le_bytes(b.try_into().expect("8 bytes")))
     }
-    pub fn usize(&mut self) -> Result<usize> {
+    pub(crate) fn usize(&mut self) -> Result<usize> {
         let v = self.u64()?;
         usize::try_from(v).map_err(|_| self.error(format!("a count {v} does not fit")))
     }
-    pub fn f64(&mut self) -> Result<f64> {
+    pub(crate) fn f64(&mut self) -> Result<f64> {
         Ok(f64::from_bits(self.u64()?))
     }
     /// A length of items of at least `item_bytes` each, checked against the bytes left (so a
@@ -146,12 +146,12 @@ impl<'a> Unpack<'a> {
         }
         Ok(n)
     }
-    pub fn f64s(&mut self) -> Result<Vec<f64>> {
+    pub(crate) fn f64s(&mut self) -> Result<Vec<f64>> {
         let n = self.len(8)?;
         (0..n).map(|_| self.f64()).collect()
     }
     /// A sequence of items read by `each`, each at least `item_bytes` long.
-    pub fn seq<T>(
+    pub(crate) fn seq<T>(
         &mut self,
         item_bytes: usize,
         mut each: impl FnMut(&mut Unpack<'a>) -> Result<T>,
@@ -164,7 +164,7 @@ impl<'a> Unpack<'a> {
         Ok(out)
     }
     /// A sequence read into `out`, which must have the same length (a per-cell array).
-    pub fn f64s_into(&mut self, what: &str, out: &mut [f64]) -> Result<()> {
+    pub(crate) fn f64s_into(&mut self, what: &str, out: &mut [f64]) -> Result<()> {
         let v = self.f64s()?;
         if v.len() != out.len() {
             return Err(self.error(format!(

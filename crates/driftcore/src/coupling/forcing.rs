@@ -69,7 +69,7 @@ pub struct WaterForcing {
 pub(crate) type Weights = ([(usize, f64, f64); 4], usize);
 
 impl WaterForcing {
-    pub fn new(forces: LogForces, manning_n: f64, gravity: f64) -> Self {
+    pub(crate) fn new(forces: LogForces, manning_n: f64, gravity: f64) -> Self {
         WaterForcing {
             forces,
             manning_n,
@@ -85,7 +85,7 @@ impl WaterForcing {
 
     /// The forcing of every cell of the flow `table` ([`crate::coupling::pack_flow`]) at time
     /// `time_s` (nothing when no switch needs it).
-    pub fn refresh(&mut self, grid: &Grid, table: &[CellFlow], time_s: f64) {
+    pub(crate) fn refresh(&mut self, grid: &Grid, table: &[CellFlow], time_s: f64) {
         if !self.forces.needs_forcing() {
             return;
         }

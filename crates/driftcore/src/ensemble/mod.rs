@@ -80,7 +80,7 @@ impl RunOutcome {
 }
 
 /// The scene of one run: `scene` with the spec's overrides and seed.
-pub fn scene_of(scene: &Scene, spec: &RunSpec) -> Result<Scene> {
+pub(crate) fn scene_of(scene: &Scene, spec: &RunSpec) -> Result<Scene> {
     let mut s = scene.clone();
     for (k, v) in &spec.overrides {
         s = s.with_override(k, v)?;
@@ -103,7 +103,8 @@ pub fn check(scene: &Scene, spec: &RunSpec) -> Result<()> {
 }
 
 /// Runs one spec to the scene's end time, with its own spin-up, without output.
-pub fn run_one(scene: &Scene, spec: &RunSpec) -> RunOutcome {
+#[cfg(test)]
+pub(crate) fn run_one(scene: &Scene, spec: &RunSpec) -> RunOutcome {
     let started = Instant::now();
     match scene_of(scene, spec).and_then(|s| run_scene(s, spec, None, &AtomicBool::new(false))) {
         Ok(o) => o,

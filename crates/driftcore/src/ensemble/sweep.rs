@@ -96,7 +96,7 @@ impl Sweep {
     }
 
     /// Every parameter point: one (key, value) per key, the first key varying slowest.
-    pub fn points(&self) -> Vec<Vec<(String, String)>> {
+    pub(crate) fn points(&self) -> Vec<Vec<(String, String)>> {
         if self.zipped {
             let n = self.keys.iter().map(|(_, v)| v.len()).max().unwrap_or(1);
             return (0..n)

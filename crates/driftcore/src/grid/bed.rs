@@ -87,7 +87,7 @@ impl Default for BedSpec {
 
 /// Where a cell centre is, in both frames, plus the local centreline curvature.
 #[derive(Clone, Copy, Debug)]
-pub struct BedPoint {
+pub(crate) struct BedPoint {
     pub x: f64,
     pub y: f64,
     pub s: f64,
@@ -100,7 +100,7 @@ impl BedSpec {
     /// Bed elevation at each point. `s_end` is the centreline length, `half_width` the half
     /// width, `kappa_max` the largest |curvature| of the reach (scales the bar), `g` gravity
     /// (the MacDonald bed depends on it).
-    pub fn evaluate(
+    pub(crate) fn evaluate(
         &self,
         points: &[BedPoint],
         s_end: f64,

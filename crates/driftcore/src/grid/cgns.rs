@@ -82,7 +82,7 @@ fn attribute(path: &Path, zone: &hdf5::Group, name: &str) -> Result<Option<Vec<f
 }
 
 /// Reads the grid, the node elevations and the cell roughness of an iRIC CGNS file.
-pub fn read_cgns(path: &Path) -> Result<GeneratedNodes> {
+pub(crate) fn read_cgns(path: &Path) -> Result<GeneratedNodes> {
     let file = hdf5::File::open(path).map_err(|e| Error::Io {
         path: path.to_path_buf(),
         message: format!("not an HDF5 (CGNS) file: {e}"),
@@ -240,7 +240,7 @@ pub fn read_cgns(path: &Path) -> Result<GeneratedNodes> {
 }
 
 /// Cell counts (ni, nj) of a CGNS file's grid, read without the attributes.
-pub fn cgns_cells(path: &Path) -> Result<(usize, usize)> {
+pub(crate) fn cgns_cells(path: &Path) -> Result<(usize, usize)> {
     let n = read_cgns(path)?;
     Ok((n.ni, n.nj))
 }

@@ -204,14 +204,9 @@ impl Grid {
     }
 
     #[inline]
-    pub fn node(&self, i: usize, j: usize) -> [f64; 2] {
+    pub(crate) fn node(&self, i: usize, j: usize) -> [f64; 2] {
         let k = i * (self.nj + 1) + j;
         [self.x[k], self.y[k]]
-    }
-
-    /// Width of the channel at the inflow section [m] (sum of the inflow face lengths).
-    pub fn inflow_width(&self) -> f64 {
-        self.metrics.xi_len[..self.nj].iter().sum()
     }
 
     /// Centreline length [m].
@@ -263,14 +258,14 @@ impl Grid {
     }
 
     /// Bank polylines (left: j = 0, right: j = nj) as node lists from upstream to downstream.
-    pub fn banks(&self) -> [Vec<[f64; 2]>; 2] {
+    pub(crate) fn banks(&self) -> [Vec<[f64; 2]>; 2] {
         let left = (0..=self.ni).map(|i| self.node(i, 0)).collect();
         let right = (0..=self.ni).map(|i| self.node(i, self.nj)).collect();
         [left, right]
     }
 
     /// Section polylines (upstream: i = 0, downstream: i = ni) from left to right bank.
-    pub fn sections(&self) -> [Vec<[f64; 2]>; 2] {
+    pub(crate) fn sections(&self) -> [Vec<[f64; 2]>; 2] {
         let up = (0..=self.nj).map(|j| self.node(0, j)).collect();
         let down = (0..=self.nj).map(|j| self.node(self.ni, j)).collect();
         [up, down]

@@ -89,7 +89,7 @@ fn file_error(source: &str, message: String) -> Error {
 }
 
 /// The two banks resampled to corresponding points, left first.
-pub fn bank_pair(lines: &BankLines) -> Result<(Vec<[f64; 2]>, Vec<[f64; 2]>)> {
+pub(crate) fn bank_pair(lines: &BankLines) -> Result<(Vec<[f64; 2]>, Vec<[f64; 2]>)> {
     match lines {
         BankLines::Banks { left, right } => {
             if let Some((a, b, p)) = first_crossing(&left.points, &right.points) {
@@ -231,7 +231,7 @@ fn at(p: &[[f64; 2]], u: f64) -> [f64; 2] {
 
 impl FittedSpec {
     /// Cell counts (along, across) and the channel length and mean width [m].
-    pub fn counts(&self) -> Result<(usize, usize, f64, f64)> {
+    pub(crate) fn counts(&self) -> Result<(usize, usize, f64, f64)> {
         let (l, r) = bank_pair(&self.lines)?;
         let mid: Vec<[f64; 2]> = l
             .iter()
@@ -256,7 +256,7 @@ impl FittedSpec {
     }
 
     /// The nodes of the fitted grid.
-    pub fn generate(&self) -> Result<GeneratedNodes> {
+    pub(crate) fn generate(&self) -> Result<GeneratedNodes> {
         let (ni, nj, length, width) = self.counts()?;
         let (left, right) = bank_pair(&self.lines)?;
         let (left, right) = pair_along_normals(&left, &right);

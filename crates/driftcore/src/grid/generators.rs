@@ -89,12 +89,12 @@ pub struct Centreline {
 }
 
 impl Centreline {
-    pub fn length(&self) -> f64 {
+    pub(crate) fn length(&self) -> f64 {
         self.straight_in_m + self.curved_m + self.straight_out_m
     }
 
     /// Direction θ(s) [rad] of the centreline.
-    pub fn theta(&self, s: f64) -> f64 {
+    pub(crate) fn theta(&self, s: f64) -> f64 {
         let sc = s - self.straight_in_m;
         if sc <= 0.0 || sc >= self.curved_m {
             return 0.0;
@@ -122,14 +122,14 @@ impl Centreline {
     }
 
     /// Curvature dθ/ds [1/m] (central difference of θ; exact enough for the bar shape).
-    pub fn curvature(&self, s: f64) -> f64 {
+    pub(crate) fn curvature(&self, s: f64) -> f64 {
         let ds = 1e-3 * self.length().max(1.0) / 1000.0;
         (self.theta(s + ds) - self.theta(s - ds)) / (2.0 * ds)
     }
 
     /// Centreline points (x, y, θ) at `s` values, by Gauss–Legendre integration of
     /// (cos θ, sin θ) between consecutive stations (3 points each, 8 sub-intervals).
-    pub fn trace(&self, stations: &[f64]) -> Vec<[f64; 3]> {
+    pub(crate) fn trace(&self, stations: &[f64]) -> Vec<[f64; 3]> {
         let gl = [
             (-0.774_596_669_241_483_4, 5.0 / 9.0),
             (0.0, 8.0 / 9.0),
@@ -183,7 +183,7 @@ fn positive(key: &str, v: f64) -> Result<()> {
 
 impl GridSpec {
     /// Generates the node coordinates. Errors name the offending parameter.
-    pub fn generate(&self) -> Result<GeneratedNodes> {
+    pub(crate) fn generate(&self) -> Result<GeneratedNodes> {
         match self {
             GridSpec::Channel {
                 planform,
@@ -328,7 +328,7 @@ impl GridSpec {
 /// The `ni nj` header of a node file, read without reading the nodes (so that the size of
 /// the grid is checked before anything of that size is allocated). Errors name the file and
 /// line.
-pub fn read_grid_header(path: &Path) -> Result<(usize, usize)> {
+pub(crate) fn read_grid_header(path: &Path) -> Result<(usize, usize)> {
     use std::io::BufRead;
     let file = std::fs::File::open(path).map_err(|e| Error::Io {
         path: path.to_path_buf(),
@@ -466,7 +466,7 @@ pub fn read_grid_file(path: &Path) -> Result<GeneratedNodes> {
 
 /// Channel coordinates for user-supplied nodes: s along the middle node column, n from the
 /// mean spacing across (exact for generated grids, an approximation for any other).
-pub fn nodes_from_arrays(
+pub(crate) fn nodes_from_arrays(
     ni: usize,
     nj: usize,
     x: Vec<f64>,

@@ -354,7 +354,7 @@ fn newton_from(q: &[f64; 8], x: f64, y: f64, a: f64, b: f64) -> Option<(f64, f64
 }
 
 /// Local coordinates (a along i, b along j) of (x, y) in cell c, if inside (with a 1e-9 margin).
-pub fn local_coords(g: &Grid, c: usize, x: f64, y: f64) -> Option<(f64, f64)> {
+pub(crate) fn local_coords(g: &Grid, c: usize, x: f64, y: f64) -> Option<(f64, f64)> {
     let (i, j) = (c / g.nj, c % g.nj);
     let p00 = g.node(i, j);
     let p10 = g.node(i + 1, j);
@@ -401,8 +401,10 @@ pub fn local_coords(g: &Grid, c: usize, x: f64, y: f64) -> Option<(f64, f64)> {
 /// Bilinear interpolation of a cell-centred field at local coordinates (a, b) of cell c, over
 /// the four cell centres around the point in index space (clamped at the boundaries). Cells
 /// for which `weight_mask` is false are left out and the weights renormalised (so dry cells do
-/// not drag a velocity towards zero); returns None when all four are masked.
-pub fn interpolate_cells(
+/// not drag a velocity towards zero); returns None when all four are masked. The literal
+/// form, kept as the tests' reference for [`interpolate_masked_pair`].
+#[cfg(test)]
+pub(crate) fn interpolate_cells(
     g: &Grid,
     c: usize,
     a: f64,
@@ -429,7 +431,7 @@ pub fn interpolate_cells(
 
 /// The four cell centres around local coordinates (a, b) of cell c in index space, with their
 /// bilinear weights (clamped at the boundaries).
-#[inline]
+#[cfg(test)]
 fn stencil(g: &Grid, c: usize, a: f64, b: f64) -> [(usize, f64); 4] {
     let (i, j) = (c / g.nj, c % g.nj);
     let fi = (i as f64 + a - 0.5).clamp(0.0, (g.ni - 1) as f64);
@@ -470,7 +472,7 @@ fn quadrant_offsets(g: &Grid, c: usize, hi_a: bool, hi_b: bool) -> [isize; 4] {
 /// `u = u₀₀ + t_a u_a + t_b (u_b + t_a u_ab)`, quadrants in the order (a < ½, b < ½),
 /// (a ≥ ½, b < ½), (a < ½, b ≥ ½), (a ≥ ½, b ≥ ½). A quadrant whose stencil has a masked
 /// (dry) cell has NaN in u₀₀ (the general path renormalises there).
-pub fn quadrant_forms(g: &Grid, c: usize, cells: &[[f64; 4]]) -> [[f64; 8]; 4] {
+pub(crate) fn quadrant_forms(g: &Grid, c: usize, cells: &[[f64; 4]]) -> [[f64; 8]; 4] {
     let mut out = [[0.0; 8]; 4];
     for (q, form) in out.iter_mut().enumerate() {
         let [oi0, oi1, oj0, oj1] = quadrant_offsets(g, c, q & 1 != 0, q & 2 != 0);
@@ -496,7 +498,7 @@ pub fn quadrant_forms(g: &Grid, c: usize, cells: &[[f64; 4]]) -> [[f64; 8]; 4] {
 /// The velocity at local coordinates (a, b) ∈ [0, 1]² of a cell from its
 /// [`quadrant_forms`]; None in a quadrant next to a dry cell.
 #[inline(always)]
-pub fn eval_quadrant_form(forms: &[[f64; 8]; 4], a: f64, b: f64) -> Option<(f64, f64)> {
+pub(crate) fn eval_quadrant_form(forms: &[[f64; 8]; 4], a: f64, b: f64) -> Option<(f64, f64)> {
     let (hi_a, hi_b) = (a >= 0.5, b >= 0.5);
     let f = &forms[usize::from(hi_a) | (usize::from(hi_b) << 1)];
     if f[0].is_nan() {
@@ -516,7 +518,7 @@ pub fn eval_quadrant_form(forms: &[[f64; 8]; 4], a: f64, b: f64) -> Option<(f64,
 /// them. Gives the values of `interpolate_cells` for u and v with that mask up to
 /// round-off; None when all four cells are masked and c too.
 #[inline(always)]
-pub fn interpolate_masked_pair(
+pub(crate) fn interpolate_masked_pair(
     g: &Grid,
     c: usize,
     a: f64,

@@ -69,7 +69,7 @@ fn quad_centroid(p: [[f64; 2]; 4]) -> [f64; 2] {
 impl Metrics {
     /// Computes all metrics. Returns `Err((i, j, area))` for the first cell whose area is not
     /// positive (a folded grid).
-    pub fn compute(
+    pub(crate) fn compute(
         ni: usize,
         nj: usize,
         x: &[f64],
@@ -159,7 +159,8 @@ impl Metrics {
     }
 
     /// Σ_f n_f L_f for cell `c` of a grid with `nj` cells across (zero to round-off).
-    pub fn closure(&self, nj: usize, c: usize) -> [f64; 2] {
+    #[cfg(test)]
+    pub(crate) fn closure(&self, nj: usize, c: usize) -> [f64; 2] {
         let (i, j) = (c / nj, c % nj);
         let w = i * nj + j;
         let e = (i + 1) * nj + j;

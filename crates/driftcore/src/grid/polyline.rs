@@ -34,7 +34,7 @@ pub(crate) fn bad(path: &Path, line: usize, message: String) -> Error {
 
 /// Reads a polyline from a CSV or GeoJSON file (by extension `.geojson`/`.json`, else by a
 /// first non-blank character `{`). `want` names the line in a collection of several.
-pub fn read_polyline(path: &Path, want: &str) -> Result<Polyline> {
+pub(crate) fn read_polyline(path: &Path, want: &str) -> Result<Polyline> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
         path: path.to_path_buf(),
         message: e.to_string(),
@@ -274,7 +274,7 @@ fn check(line: &Polyline, path: &Path) -> Result<()> {
 }
 
 /// Cumulative arc length at each vertex [m].
-pub fn arc_length(p: &[[f64; 2]]) -> Vec<f64> {
+pub(crate) fn arc_length(p: &[[f64; 2]]) -> Vec<f64> {
     let mut s = Vec::with_capacity(p.len());
     let mut acc = 0.0;
     for k in 0..p.len() {
@@ -287,7 +287,7 @@ pub fn arc_length(p: &[[f64; 2]]) -> Vec<f64> {
 }
 
 /// The point at arc length `t` (clamped) along `p` with cumulative lengths `s`.
-pub fn point_at(p: &[[f64; 2]], s: &[f64], t: f64) -> [f64; 2] {
+pub(crate) fn point_at(p: &[[f64; 2]], s: &[f64], t: f64) -> [f64; 2] {
     let n = p.len() - 1;
     let k = s.partition_point(|&v| v <= t).clamp(1, n) - 1;
     let ds = s[k + 1] - s[k];
@@ -303,7 +303,7 @@ pub fn point_at(p: &[[f64; 2]], s: &[f64], t: f64) -> [f64; 2] {
 }
 
 /// `m + 1` points at equal arc-length steps from the first vertex to the last.
-pub fn resample(p: &[[f64; 2]], m: usize) -> Vec<[f64; 2]> {
+pub(crate) fn resample(p: &[[f64; 2]], m: usize) -> Vec<[f64; 2]> {
     let s = arc_length(p);
     let total = s[s.len() - 1];
     (0..=m)
@@ -329,7 +329,7 @@ fn segment_intersection(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> O
 
 /// The first pair of segments (index in `p`, index in `q`) that cross, and where. When `p`
 /// and `q` are the same line, neighbouring segments (which share a vertex) are skipped.
-pub fn first_crossing(p: &[[f64; 2]], q: &[[f64; 2]]) -> Option<(usize, usize, [f64; 2])> {
+pub(crate) fn first_crossing(p: &[[f64; 2]], q: &[[f64; 2]]) -> Option<(usize, usize, [f64; 2])> {
     let same = std::ptr::eq(p, q);
     // Bounding boxes of runs of segments prune the O(n m) search on long lines.
     for a in 0..p.len().saturating_sub(1) {

@@ -31,7 +31,7 @@ pub struct GridQuality {
 
 impl GridQuality {
     /// The quality of `ni × nj` cells with nodes `x`, `y` (index `i * (nj + 1) + j`).
-    pub fn of(ni: usize, nj: usize, x: &[f64], y: &[f64]) -> GridQuality {
+    pub(crate) fn of(ni: usize, nj: usize, x: &[f64], y: &[f64]) -> GridQuality {
         let nn = nj + 1;
         let p = |i: usize, j: usize| [x[i * nn + j], y[i * nn + j]];
         let d = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]).hypot(b[1] - a[1]);

@@ -67,14 +67,14 @@ impl Stretching {
 
     /// The fewest cells over [lo, hi] that hold the fine zones and their growth: Φ with no
     /// cap on the far spacing (the widest that can matter is the whole length).
-    pub fn least_cells(&self, lo: f64, hi: f64) -> f64 {
+    pub(crate) fn least_cells(&self, lo: f64, hi: f64) -> f64 {
         let m = self.samples(lo, hi);
         *self.phi(lo, hi, m, hi - lo).last().expect("m ≥ 1 samples")
     }
 
     /// `cells + 1` node positions from `lo` to `hi`, increasing. `key` names the scene table in
     /// errors (`grid.cluster_along`).
-    pub fn nodes(&self, lo: f64, hi: f64, cells: usize, key: &str) -> Result<Vec<f64>> {
+    pub(crate) fn nodes(&self, lo: f64, hi: f64, cells: usize, key: &str) -> Result<Vec<f64>> {
         let length = hi - lo;
         let k = |n: &str| format!("{key}.{n}");
         if self.stations_m.is_empty() {

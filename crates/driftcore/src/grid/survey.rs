@@ -75,7 +75,7 @@ use super::polyline::bad as syntax;
 
 impl CrossSections {
     /// Reads the CSV described in the module docs.
-    pub fn read(path: &Path) -> Result<CrossSections> {
+    pub(crate) fn read(path: &Path) -> Result<CrossSections> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
             path: path.to_path_buf(),
             message: e.to_string(),
@@ -168,7 +168,7 @@ impl CrossSections {
     }
 
     /// Elevation at channel coordinates (s, n), following the thalweg (module docs).
-    pub fn elevation(&self, s: f64, n: f64) -> f64 {
+    pub(crate) fn elevation(&self, s: f64, n: f64) -> f64 {
         let secs = &self.sections;
         let k = secs.partition_point(|c| c.station_m <= s);
         let (a, b, w) = if k == 0 {
@@ -201,7 +201,7 @@ impl CrossSections {
 
 /// A projected CRS stated in the scene.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Crs {
+pub(crate) struct Crs {
     /// The EPSG code, or None for `crs = "local"` (a local grid in metres, no GeoKeys).
     pub epsg: Option<u32>,
 }
@@ -216,7 +216,7 @@ fn geographic(code: u32) -> bool {
 impl Crs {
     /// Parses `EPSG:code` or `local`; a geographic CRS (degrees) is refused. `key` names the
     /// scene key in errors.
-    pub fn parse(key: &str, text: &str) -> Result<Crs> {
+    pub(crate) fn parse(key: &str, text: &str) -> Result<Crs> {
         let t = text.trim();
         if t.eq_ignore_ascii_case("local") {
             return Ok(Crs { epsg: None });
@@ -269,7 +269,7 @@ const METRE: u16 = 9001;
 
 impl Raster {
     /// Reads a single-band GeoTIFF and checks its CRS against the scene's.
-    pub fn read(path: &Path, crs: &Crs) -> Result<Raster> {
+    pub(crate) fn read(path: &Path, crs: &Crs) -> Result<Raster> {
         use tiff::decoder::{Decoder, DecodingResult};
         use tiff::tags::Tag;
         let src = path.display().to_string();
@@ -399,7 +399,7 @@ impl Raster {
     }
 
     /// Bilinear elevation at (x, y), or why there is none.
-    pub fn elevation(&self, x: f64, y: f64) -> std::result::Result<f64, String> {
+    pub(crate) fn elevation(&self, x: f64, y: f64) -> std::result::Result<f64, String> {
         let c = (x - self.x0) / self.dx;
         let r = (self.y0 - y) / self.dy;
         let (cmax, rmax) = ((self.width - 1) as f64, (self.height - 1) as f64);
@@ -435,7 +435,7 @@ impl Raster {
 
 impl BedSurface {
     /// The file it came from.
-    pub fn source(&self) -> &str {
+    pub(crate) fn source(&self) -> &str {
         match self {
             BedSurface::CrossSections(c) => &c.source,
             BedSurface::Raster(r) => &r.source,
@@ -444,7 +444,7 @@ impl BedSurface {
 
     /// Elevations at the cells of a grid with nodes `x`, `y`, node-row stations `s_rows` and
     /// centroids `xc`, `yc`. Errors name the file and the cell.
-    pub fn elevations(
+    pub(crate) fn elevations(
         &self,
         ni: usize,
         nj: usize,
@@ -514,13 +514,13 @@ impl BedSurface {
 
 /// Where a surveyed bed comes from, as the scene gives it (paths resolved).
 #[derive(Clone, Debug, PartialEq)]
-pub enum SurfaceSource {
+pub(crate) enum SurfaceSource {
     CrossSections(PathBuf),
     Raster(PathBuf, Crs),
 }
 
 impl SurfaceSource {
-    pub fn load(&self) -> Result<BedSurface> {
+    pub(crate) fn load(&self) -> Result<BedSurface> {
         Ok(match self {
             SurfaceSource::CrossSections(p) => BedSurface::CrossSections(CrossSections::read(p)?),
             SurfaceSource::Raster(p, crs) => BedSurface::Raster(Raster::read(p, crs)?),

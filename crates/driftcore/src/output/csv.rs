@@ -16,7 +16,7 @@ pub struct CsvWriter {
 
 impl CsvWriter {
     /// Creates (or truncates) `path` and writes the header `time,<name>,...`.
-    pub fn create(path: &Path, names: &[(&str, &str)]) -> Result<CsvWriter> {
+    pub(crate) fn create(path: &Path, names: &[(&str, &str)]) -> Result<CsvWriter> {
         let err = |e: std::io::Error| Error::Output {
             path: path.to_path_buf(),
             message: format!("cannot write the diagnostics CSV: {e}"),
@@ -35,7 +35,7 @@ impl CsvWriter {
     }
 
     /// Appends one row (time, then the values in header order) and flushes it.
-    pub fn append(&mut self, time_s: f64, values: &[f64]) -> Result<()> {
+    pub(crate) fn append(&mut self, time_s: f64, values: &[f64]) -> Result<()> {
         if values.len() != self.columns {
             return Err(Error::Output {
                 path: self.path.clone(),
@@ -59,10 +59,6 @@ impl CsvWriter {
         };
         self.file.write_all(line.as_bytes()).map_err(err)?;
         self.file.flush().map_err(err)
-    }
-
-    pub fn path(&self) -> &Path {
-        &self.path
     }
 }
 

@@ -234,7 +234,7 @@ impl OutputWriter {
     ///   never leaves a file behind; the previous contents of `path` are then lost.
     /// - if the directory does not exist or is not writable, HDF5 fails before anything is
     ///   written and nothing changes.
-    pub fn create(
+    pub(crate) fn create(
         path: &Path,
         grid: &GridData,
         logs: Option<&LogLayout>,
@@ -622,7 +622,7 @@ impl OutputWriter {
     /// Appends one time level to `/flow/{h,u,v,z_s,U,V}` and `/flow/time`, flushes the file
     /// and rewrites the sidecar. `/flow/time` is extended last, so its length is always the
     /// number of complete flow steps, even if a write fails half-way.
-    pub fn write_flow(&mut self, frame: &FlowFrame) -> Result<()> {
+    pub(crate) fn write_flow(&mut self, frame: &FlowFrame) -> Result<()> {
         let n = self.ni * self.nj;
         check_time(&self.path, "flow frame", frame.time_s)?;
         let data = [
@@ -658,7 +658,7 @@ impl OutputWriter {
     /// Appends one step to `/logs/{x,y,theta,vx,vy,omega,state,elements}` and `/logs/time`,
     /// flushes the file and rewrites the sidecar. `/logs/time` is extended last.
     /// Fails if the writer was created without a [`LogLayout`].
-    pub fn write_logs(&mut self, frame: &LogFrame) -> Result<()> {
+    pub(crate) fn write_logs(&mut self, frame: &LogFrame) -> Result<()> {
         let Some(logs) = &self.logs else {
             return Err(out_err(
                 &self.path,
@@ -727,7 +727,7 @@ impl OutputWriter {
     /// `/diagnostics/time` (extended last), then flushes. The records must be those of
     /// `diagnostic_names`, in that order (an error names the first that is not). The sidecar
     /// does not show diagnostics, so it is not rewritten.
-    pub fn write_diagnostics(&mut self, time_s: f64, records: &[Diagnostic]) -> Result<()> {
+    pub(crate) fn write_diagnostics(&mut self, time_s: f64, records: &[Diagnostic]) -> Result<()> {
         check_time(&self.path, "diagnostics row", time_s)?;
         check_len(
             &self.path,
@@ -761,7 +761,7 @@ impl OutputWriter {
 
     /// Sets a string attribute on the root group (e.g. a run summary), replacing an attribute
     /// of the same name, then flushes.
-    pub fn set_attribute(&mut self, name: &str, value: &str) -> Result<()> {
+    pub(crate) fn set_attribute(&mut self, name: &str, value: &str) -> Result<()> {
         if name.is_empty() || name.contains('\0') {
             return Err(out_err(
                 &self.path,
@@ -795,7 +795,7 @@ impl OutputWriter {
     ///
     /// The series is the coordinate variable of its own dimension (named after it); see
     /// [`write_series_along`](Self::write_series_along) for a series over another one.
-    pub fn write_series(
+    pub(crate) fn write_series(
         &mut self,
         group: &str,
         name: &str,
@@ -808,7 +808,7 @@ impl OutputWriter {
     /// As [`write_series`](Self::write_series), for a series over the dimension of the
     /// series `along` of the same group (written before with `write_series`, of the same
     /// length): e.g. `centreline_level` along `centreline_s`.
-    pub fn write_series_along(
+    pub(crate) fn write_series_along(
         &mut self,
         group: &str,
         name: &str,
@@ -887,12 +887,12 @@ impl OutputWriter {
 
     /// Flushes HDF5's buffers to the operating system (`H5Fflush`): after it returns, a
     /// killed process leaves a readable file with everything written so far.
-    pub fn flush(&mut self) -> Result<()> {
+    pub(crate) fn flush(&mut self) -> Result<()> {
         self.file.flush().ctx(&self.path, "flushing")
     }
 
     /// Flushes and closes the file, reporting errors that dropping the writer would hide.
-    pub fn close(self) -> Result<()> {
+    pub(crate) fn close(self) -> Result<()> {
         let OutputWriter {
             path,
             file,
@@ -917,7 +917,7 @@ impl OutputWriter {
     ///
     /// Everything is checked (datasets present, long enough, of the file's grid) before the
     /// first change; `/checkpoint` is never touched here.
-    pub fn reopen(
+    pub(crate) fn reopen(
         path: &Path,
         scene_text: &str,
         diagnostic_names: &[(&str, &str)],
@@ -1092,7 +1092,7 @@ impl OutputWriter {
     }
 
     /// Rows written to `/diagnostics`.
-    pub fn diagnostic_rows(&self) -> usize {
+    pub(crate) fn diagnostic_rows(&self) -> usize {
         self.diag.rows
     }
 
@@ -1101,22 +1101,17 @@ impl OutputWriter {
         &self.file
     }
 
-    pub fn path(&self) -> &Path {
+    pub(crate) fn path(&self) -> &Path {
         &self.path
     }
 
-    /// The XDMF sidecar (`path()` with the extension `.xmf`).
-    pub fn xdmf_path(&self) -> &Path {
-        &self.xmf_path
-    }
-
     /// Number of flow steps written so far.
-    pub fn flow_steps(&self) -> usize {
+    pub(crate) fn flow_steps(&self) -> usize {
         self.flow_times.len()
     }
 
     /// Number of log steps written so far.
-    pub fn log_steps(&self) -> usize {
+    pub(crate) fn log_steps(&self) -> usize {
         self.log_times.len()
     }
 
@@ -1418,7 +1413,7 @@ impl OutputWriter {
     /// rasters) are read from, as the root attribute `scene_dir` (absolute when it can be
     /// made so), replacing an earlier one: `driftwood plot` rebuilds the stored scene from
     /// there to draw its piers and trees, wherever the output was written.
-    pub fn write_scene_dir(&self, dir: &Path) -> Result<()> {
+    pub(crate) fn write_scene_dir(&self, dir: &Path) -> Result<()> {
         let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
         if self.file.attr("scene_dir").is_ok() {
             self.file

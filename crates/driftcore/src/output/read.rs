@@ -271,7 +271,7 @@ impl RunFile {
     }
 
     /// Time of each complete saved log step [s] (empty without driftwood).
-    pub fn log_times(&self) -> &[f64] {
+    pub(crate) fn log_times(&self) -> &[f64] {
         self.logs.as_ref().map_or(&[], |l| &l.time_s)
     }
 
@@ -326,7 +326,8 @@ impl RunFile {
     }
 
     /// (name, units) of the diagnostics time series, sorted by name.
-    pub fn diagnostic_names(&self) -> &[(String, String)] {
+    #[cfg(test)]
+    pub(crate) fn diagnostic_names(&self) -> &[(String, String)] {
         &self.diagnostic_names
     }
 

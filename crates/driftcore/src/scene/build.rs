@@ -804,7 +804,7 @@ fn boundaries(
 
 /// The regime of a boundary and what it was judged from.
 #[derive(Clone, Debug, PartialEq)]
-pub struct BoundaryRegime {
+pub(crate) struct BoundaryRegime {
     pub regime: Regime,
     /// E.g. "at the mean depth of the first row 0.5000 m, q = 2.0000 m²/s".
     pub basis: String,
@@ -819,7 +819,7 @@ pub struct BoundaryRegime {
 /// from the mean depth and discharge of the last row (the inflow's Q(0)/W where it is at rest;
 /// the normal depth where it is dry).
 #[allow(clippy::too_many_arguments)]
-pub fn boundary_regimes(
+pub(crate) fn boundary_regimes(
     grid: &Grid,
     st: &FlowState,
     up: &Upstream,
@@ -1633,7 +1633,7 @@ fn check_level_depth(key: &str, l: f64, grid: &Grid) -> Result<()> {
 /// conveyance, i.e. slip banks, as the 2-D model has), with the velocity along the local
 /// downstream direction. None when the depth would exceed `limits::MAX_DEPTH_M` (the search
 /// is bounded: at most 64 doublings of the bracket and 200 bisections).
-pub fn normal_depth_state(
+pub(crate) fn normal_depth_state(
     grid: &Grid,
     q: f64,
     slope: f64,

@@ -269,7 +269,7 @@ fn class_sizes(k: usize, c: &LogClassSection, width_m: f64, length_m: f64) -> Re
 }
 
 /// What the driftwood of a scene asks for, counted before anything is allocated.
-pub struct Count {
+pub(crate) struct Count {
     pub logs: f64,
     pub elements: f64,
     pub tree_circles: f64,
@@ -280,7 +280,7 @@ pub struct Count {
 /// Counts logs, elements and tree circles, checking every count against its bound.
 /// `width_m` is the channel width (the grid section's; a node file's is checked again at
 /// build).
-pub fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count> {
+pub(crate) fn count(w: &DriftwoodSection, f: &SceneFile, width_m: f64) -> Result<Count> {
     if w.supply.is_empty() {
         return Err(Error::arg(
             "driftwood.supply",
@@ -629,7 +629,7 @@ fn placement(s: &SupplySection, k: usize, class: usize, grid: &Grid) -> Result<P
 /// the scene is wrong — a scene error naming the supply, not a failure of the run. A rate
 /// supply is checked only when the inflow is steady (`steady`: no hydrograph), since a rising
 /// hydrograph may wet its region before its logs are due.
-pub fn check_supply_regions_wet(
+pub(crate) fn check_supply_regions_wet(
     w: &DriftwoodSection,
     grid: &Grid,
     depth: &[f64],
@@ -680,7 +680,7 @@ pub fn check_supply_regions_wet(
 
 /// The failure to place the logs supplied at once after the spin-up (`Error::Driftwood` of
 /// the log that found no room) as a scene error naming that supply's `count`.
-pub fn initial_supply_error(w: &DriftwoodSection, e: Error) -> Error {
+pub(crate) fn initial_supply_error(w: &DriftwoodSection, e: Error) -> Error {
     let Error::Driftwood { log, message, .. } = &e else {
         return e;
     };
@@ -735,7 +735,7 @@ fn tree_obstacles(trees: &[TreeZone], grid: &Grid, seed: u64, cap: usize) -> Res
 }
 
 /// Builds the driftwood of a scene (no logs yet: the initial supply comes after the spin-up).
-pub fn build(
+pub(crate) fn build(
     w: &DriftwoodSection,
     d: &DemSection,
     grid: &Grid,

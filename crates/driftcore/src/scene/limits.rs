@@ -20,67 +20,67 @@ use crate::error::{Error, Result};
 use std::cell::Cell;
 
 /// Cells in either direction of the grid [-].
-pub const MAX_CELLS_PER_DIRECTION: usize = 1_000_000;
+pub(crate) const MAX_CELLS_PER_DIRECTION: usize = 1_000_000;
 /// Cells of the whole grid [-] (memory is checked as well).
-pub const MAX_CELLS: usize = 100_000_000;
+pub(crate) const MAX_CELLS: usize = 100_000_000;
 /// Smallest cell side [m] along or across the channel.
-pub const MIN_CELL_SIZE_M: f64 = 1e-4;
+pub(crate) const MIN_CELL_SIZE_M: f64 = 1e-4;
 /// Most elliptic smoothing sweeps of a fitted grid (`grid.smoothing_iterations`): the sweeps
 /// stop earlier when converged, and this bounds the work of a grid that does not converge.
-pub const MAX_SMOOTHING_ITERATIONS: usize = 100_000;
+pub(crate) const MAX_SMOOTHING_ITERATIONS: usize = 100_000;
 /// Longest channel (centreline) [m].
-pub const MAX_CHANNEL_LENGTH_M: f64 = 1e7;
+pub(crate) const MAX_CHANNEL_LENGTH_M: f64 = 1e7;
 /// Widest channel [m].
-pub const MAX_CHANNEL_WIDTH_M: f64 = 1e5;
+pub(crate) const MAX_CHANNEL_WIDTH_M: f64 = 1e5;
 /// Largest |coordinate| of the origin and of node-file nodes [m]: keeps a cell size of
 /// `MIN_CELL_SIZE_M` well above the round-off of a coordinate.
-pub const MAX_COORDINATE_M: f64 = 1e8;
+pub(crate) const MAX_COORDINATE_M: f64 = 1e8;
 /// Largest |bed elevation| [m] anywhere (also from slope × length).
-pub const MAX_ELEVATION_M: f64 = 1e5;
+pub(crate) const MAX_ELEVATION_M: f64 = 1e5;
 /// Largest |bed slope| [-].
-pub const MAX_SLOPE: f64 = 1.0;
+pub(crate) const MAX_SLOPE: f64 = 1.0;
 /// Most bends of a meander or Kinoshita planform; also at most one bend per 4 cells along.
-pub const MAX_BENDS: usize = 10_000;
+pub(crate) const MAX_BENDS: usize = 10_000;
 /// Largest discharge [m³/s] (the Amazon carries about 2 × 10⁵).
-pub const MAX_DISCHARGE_M3S: f64 = 1e6;
+pub(crate) const MAX_DISCHARGE_M3S: f64 = 1e6;
 /// Largest Manning n [s m^-1/3] (0.2 is dense brush; 1 leaves room).
-pub const MAX_MANNING_N: f64 = 1.0;
+pub(crate) const MAX_MANNING_N: f64 = 1.0;
 /// Gravity range [m/s²].
-pub const GRAVITY_MS2: (f64, f64) = (0.01, 100.0);
+pub(crate) const GRAVITY_MS2: (f64, f64) = (0.01, 100.0);
 /// Water density range [kg/m³].
-pub const DENSITY_KGM3: (f64, f64) = (100.0, 1e5);
+pub(crate) const DENSITY_KGM3: (f64, f64) = (100.0, 1e5);
 /// Largest dry-cell depth threshold [m].
-pub const MAX_DRY_DEPTH_M: f64 = 0.1;
+pub(crate) const MAX_DRY_DEPTH_M: f64 = 0.1;
 /// Largest velocity limit [m/s].
-pub const MAX_SPEED_MS: f64 = 1e5;
+pub(crate) const MAX_SPEED_MS: f64 = 1e5;
 /// Largest initial depth or level above the bed [m].
-pub const MAX_DEPTH_M: f64 = 1e4;
+pub(crate) const MAX_DEPTH_M: f64 = 1e4;
 /// Longest simulated time and spin-up [s].
-pub const MAX_TIME_S: f64 = 1e9;
+pub(crate) const MAX_TIME_S: f64 = 1e9;
 /// Most saved output steps (`time.end_s / output.interval_s`).
-pub const MAX_SAVED_STEPS: f64 = 100_000.0;
+pub(crate) const MAX_SAVED_STEPS: f64 = 100_000.0;
 /// Most flow steps of a fixed step (`time.end_s / time.fixed_dt_s`).
-pub const MAX_FIXED_STEPS: f64 = 1e9;
+pub(crate) const MAX_FIXED_STEPS: f64 = 1e9;
 /// Most adaptive flow steps of spin-up and run, estimated from the initial CFL step.
-pub const MAX_FLOW_STEPS: f64 = 1e9;
+pub(crate) const MAX_FLOW_STEPS: f64 = 1e9;
 /// Most DEM sub-steps of a run (`time.end_s / dt_dem`).
-pub const MAX_DEM_SUBSTEPS: f64 = 1e9;
+pub(crate) const MAX_DEM_SUBSTEPS: f64 = 1e9;
 /// Largest normal contact stiffness [N/m].
-pub const MAX_STIFFNESS_N_PER_M: f64 = 1e12;
+pub(crate) const MAX_STIFFNESS_N_PER_M: f64 = 1e12;
 /// Most logs of one supply and of the whole scene.
-pub const MAX_LOGS: f64 = 1_000_000.0;
+pub(crate) const MAX_LOGS: f64 = 1_000_000.0;
 /// Most elements of one log (the DEM's own bound, [`crate::dem::log::MAX_ELEMENTS_PER_LOG`]).
-pub const MAX_ELEMENTS_PER_LOG: f64 = crate::dem::log::MAX_ELEMENTS_PER_LOG as f64;
+pub(crate) const MAX_ELEMENTS_PER_LOG: f64 = crate::dem::log::MAX_ELEMENTS_PER_LOG as f64;
 /// Longest log, branch or root-wad diameter [m] (the tallest trees are about 115 m).
-pub const MAX_LOG_LENGTH_M: f64 = 200.0;
+pub(crate) const MAX_LOG_LENGTH_M: f64 = 200.0;
 /// Largest element diameter [m]; also at most a quarter of the channel width.
-pub const MAX_LOG_DIAMETER_M: f64 = 10.0;
+pub(crate) const MAX_LOG_DIAMETER_M: f64 = 10.0;
 /// Largest drag, added-mass and geometric coefficient of a log, pier or tree [-].
-pub const MAX_COEFFICIENT: f64 = 100.0;
+pub(crate) const MAX_COEFFICIENT: f64 = 100.0;
 /// Largest friction coefficient [-].
-pub const MAX_FRICTION: f64 = 10.0;
+pub(crate) const MAX_FRICTION: f64 = 10.0;
 /// Largest tree stem diameter [m].
-pub const MAX_STEM_DIAMETER_M: f64 = 10.0;
+pub(crate) const MAX_STEM_DIAMETER_M: f64 = 10.0;
 
 const BYTES_PER_CELL: f64 = 400.0;
 const BYTES_PER_NODE: f64 = 64.0;
@@ -102,7 +102,7 @@ pub fn with_memory_budget<T>(bytes: f64, f: impl FnOnce() -> T) -> T {
 }
 
 /// The memory a scene may use [bytes] and where the number comes from.
-pub fn memory_budget() -> (f64, String) {
+pub(crate) fn memory_budget() -> (f64, String) {
     if let Some(b) = BUDGET_OVERRIDE.with(Cell::get) {
         return (b, "the budget set for this thread".into());
     }
@@ -121,7 +121,7 @@ pub fn memory_budget() -> (f64, String) {
 }
 
 /// A value in [lo, hi], finite.
-pub fn in_range(key: &str, v: f64, lo: f64, hi: f64, what: &str) -> Result<f64> {
+pub(crate) fn in_range(key: &str, v: f64, lo: f64, hi: f64, what: &str) -> Result<f64> {
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
@@ -134,7 +134,7 @@ pub fn in_range(key: &str, v: f64, lo: f64, hi: f64, what: &str) -> Result<f64> 
 }
 
 /// A value in (0, hi], finite.
-pub fn positive_up_to(key: &str, v: f64, hi: f64, what: &str) -> Result<f64> {
+pub(crate) fn positive_up_to(key: &str, v: f64, hi: f64, what: &str) -> Result<f64> {
     if v.is_finite() && v > 0.0 && v <= hi {
         Ok(v)
     } else {
@@ -147,7 +147,7 @@ pub fn positive_up_to(key: &str, v: f64, hi: f64, what: &str) -> Result<f64> {
 }
 
 /// Elements of a log class, counted as [`crate::dem::LogClass`] places them, in f64.
-pub fn elements_per_log(
+pub(crate) fn elements_per_log(
     length_m: f64,
     spacing_m: f64,
     branches: impl Iterator<Item = f64>,
@@ -173,7 +173,7 @@ pub fn elements_per_log(
 
 /// What the scene asks for, counted before anything is allocated.
 #[derive(Clone, Debug, Default)]
-pub struct Estimate {
+pub(crate) struct Estimate {
     pub cells: f64,
     pub nodes: f64,
     pub logs: f64,
@@ -184,7 +184,7 @@ pub struct Estimate {
 }
 
 impl Estimate {
-    pub fn bytes(&self, reference_run: bool) -> f64 {
+    pub(crate) fn bytes(&self, reference_run: bool) -> f64 {
         let flow = self.cells * BYTES_PER_CELL * if reference_run { 2.0 } else { 1.0 };
         flow + self.nodes * BYTES_PER_NODE
             + self.elements * BYTES_PER_ELEMENT
@@ -195,7 +195,7 @@ impl Estimate {
 
 /// Counts the cells of a grid section (generated channels; a node file is counted when it is
 /// read, see [`check_cells`]).
-pub fn grid_cells(f: &SceneFile) -> Result<f64> {
+pub(crate) fn grid_cells(f: &SceneFile) -> Result<f64> {
     let g = &f.grid;
     if !g.kind.is_generated() {
         return Ok(0.0);
@@ -209,7 +209,7 @@ pub fn grid_cells(f: &SceneFile) -> Result<f64> {
 }
 
 /// Bounds on the two cell counts and their product.
-pub fn check_cells(ni: f64, nj: f64, key_i: &str, key_j: &str) -> Result<f64> {
+pub(crate) fn check_cells(ni: f64, nj: f64, key_i: &str, key_j: &str) -> Result<f64> {
     for (key, n) in [(key_i, ni), (key_j, nj)] {
         if !(n >= 1.0 && n <= MAX_CELLS_PER_DIRECTION as f64) {
             return Err(Error::arg(
@@ -233,7 +233,7 @@ pub fn check_cells(ni: f64, nj: f64, key_i: &str, key_j: &str) -> Result<f64> {
 }
 
 /// Refuses an estimate above the memory budget, naming its main key.
-pub fn check_memory(
+pub(crate) fn check_memory(
     e: &Estimate,
     reference_run: bool,
     value: impl std::fmt::Display,

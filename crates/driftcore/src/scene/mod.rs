@@ -488,7 +488,7 @@ fn user_line_of<'a>(
 /// Line of a dotted key (`boundaries.upstream.discharge_m3s`, `piers[1].width_m`,
 /// `driftwood.classes[0].branches[1].length_m`) in TOML text, or of the innermost table
 /// that holds it when the key itself is absent; 0 if neither is in the text.
-pub fn key_line(text: &str, key: &str) -> usize {
+pub(crate) fn key_line(text: &str, key: &str) -> usize {
     key_span_line(text, key, false)
 }
 

@@ -196,7 +196,7 @@ pub enum GridKind {
 
 impl GridKind {
     /// Whether the grid is generated from the section's numbers alone (no file to read).
-    pub fn is_generated(self) -> bool {
+    pub(crate) fn is_generated(self) -> bool {
         matches!(
             self,
             GridKind::Straight | GridKind::Meander | GridKind::Kinoshita
