@@ -27,11 +27,11 @@ use crate::diagnostics::{TrappedRule, Trapping};
 use crate::error::Result;
 use crate::flow::sources::apply_impulses;
 use crate::flow::FlowState;
+#[cfg(test)]
+use crate::grid::locate::interpolate_cells;
 use crate::grid::locate::{
     eval_quadrant_form, interpolate_masked_pair, quadrant_forms, LOCATE_BATCH,
 };
-#[cfg(test)]
-use crate::grid::locate::interpolate_cells;
 use crate::grid::Grid;
 use crate::output_layout::LogSlots;
 use std::time::Instant;
@@ -286,7 +286,12 @@ impl Driftwood {
     }
 
     /// Supplies the logs that come at once (after the spin-up, into the spun-up flow).
-    pub(crate) fn supply_initial(&mut self, grid: &Grid, state: &FlowState, dry: f64) -> Result<()> {
+    pub(crate) fn supply_initial(
+        &mut self,
+        grid: &Grid,
+        state: &FlowState,
+        dry: f64,
+    ) -> Result<()> {
         self.refresh_table(grid, state, dry);
         let field = FrozenFlow {
             grid,
@@ -331,7 +336,13 @@ impl Driftwood {
     }
 
     /// The DEM sub-steps of one flow step, with the flow of `state` frozen.
-    pub(crate) fn advance(&mut self, grid: &Grid, state: &FlowState, dt: f64, dry: f64) -> Result<()> {
+    pub(crate) fn advance(
+        &mut self,
+        grid: &Grid,
+        state: &FlowState,
+        dt: f64,
+        dry: f64,
+    ) -> Result<()> {
         self.refresh_table(grid, state, dry);
         self.reaction.iter_mut().for_each(|r| *r = [0.0; 2]);
         let field = FrozenFlow {
@@ -347,7 +358,13 @@ impl Driftwood {
     }
 
     /// Takes the momentum the logs got from the water out of the water.
-    pub(crate) fn apply_reaction(&mut self, grid: &Grid, state: &mut FlowState, rho: f64, dry: f64) {
+    pub(crate) fn apply_reaction(
+        &mut self,
+        grid: &Grid,
+        state: &mut FlowState,
+        rho: f64,
+        dry: f64,
+    ) {
         let t0 = Instant::now();
         let rejected = apply_impulses(
             &self.reaction,

@@ -214,7 +214,10 @@ use Diagnostic as D;
 
 /// Names and units of every series the model (and its reference, if any) records: those of
 /// [`record`].
-pub(crate) fn series(model: &Model, reference: Option<&Model>) -> Vec<(&'static str, &'static str)> {
+pub(crate) fn series(
+    model: &Model,
+    reference: Option<&Model>,
+) -> Vec<(&'static str, &'static str)> {
     record(model, reference, 0.0)
         .iter()
         .map(|d| (d.name, d.unit))

@@ -10,9 +10,9 @@
 //! `[driftwood]` and `[dem]` start from one shared spin-up ([`FlowStart`]) that is bitwise the one each
 //! would make alone. So running runs side by side, one after the other, or on other machines
 //! gives exactly the same rows.
-pub mod stats;
-pub mod sweep;
-pub mod table;
+pub(crate) mod stats;
+pub(crate) mod sweep;
+pub(crate) mod table;
 
 pub use stats::{
     normal_quantile, probability_curves, summarise, wilson, Curve, PointSummary, Spread,

@@ -16,17 +16,17 @@
 //! - [`stretching`]: nodes clustered around stations (fine cells around resolved piers);
 //! - [`bed`]: bed elevation = slope + transverse shape (point bar) + verification features;
 //! - [`locate`]: point → cell and local coordinates, and interpolation of cell fields.
-pub mod bed;
-pub mod cgns;
-pub mod curvilinear;
-pub mod fitted;
+pub(crate) mod bed;
+pub(crate) mod cgns;
+pub(crate) mod curvilinear;
+pub(crate) mod fitted;
 pub mod generators;
-pub mod locate;
-pub mod metrics;
-pub mod polyline;
-pub mod quality;
-pub mod stretching;
-pub mod survey;
+pub(crate) mod locate;
+pub(crate) mod metrics;
+pub(crate) mod polyline;
+pub(crate) mod quality;
+pub(crate) mod stretching;
+pub(crate) mod survey;
 
 pub use bed::{BedFeature, BedSpec, PointBar};
 pub use curvilinear::Grid;

@@ -6,7 +6,7 @@
 //! `Error::InvalidArgument { name: "section.key", .. }` and turned here into
 //! `Error::SceneValue` with the line of that key in the file.
 pub mod build;
-pub mod driftwood;
+pub(crate) mod driftwood;
 pub mod limits;
 mod parse_error;
 pub mod schema;
