@@ -13,9 +13,9 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use driftcore::output::RunFile;
-use driftcore::Error;
+use driftcore::{Error, LogStatus};
 use driftplot::chart::{Axis, LineChart, Series, SeriesStyle};
-use driftplot::plan::{LogShape, LogState, PlanPanel, PlanView};
+use driftplot::plan::{LogKind, LogShape, PlanPanel, PlanView};
 use driftplot::PALETTE;
 
 #[derive(Args)]
@@ -159,6 +159,14 @@ pub fn run(args: PlotArgs) -> Result<(), Error> {
     }
 }
 
+/// The log statuses a plan view draws, in key and drawing order (trapped last, on top), with
+/// their colours; logs not in the channel (passed, not supplied) are not drawn.
+const DRAWN_STATUSES: [(LogStatus, (u8, u8, u8)); 3] = [
+    (LogStatus::Floating, (0, 0, 0)),
+    (LogStatus::Grounded, (255, 140, 0)),
+    (LogStatus::Trapped, (230, 0, 40)),
+];
+
 /// `-o`, or `<stem of run>_<what>.png` in the current directory; must end in `.png`.
 fn output_path(output: Option<PathBuf>, run: &Path, what: &str) -> Result<PathBuf, Error> {
     let out = output.unwrap_or_else(|| {
@@ -297,6 +305,13 @@ fn plan(run_path: &Path, times: &[f64], opts: &PlanOptions, out: &Path) -> Resul
     view.unit = unit.into();
     view.range = range;
     view.width = opts.width;
+    view.log_kinds = DRAWN_STATUSES
+        .iter()
+        .map(|&(s, colour)| LogKind {
+            name: s.name().into(),
+            colour,
+        })
+        .collect();
     view.title = match run.title() {
         Some(t) if !t.trim().is_empty() => t,
         _ => run_path.display().to_string(),
@@ -334,10 +349,11 @@ fn plan(run_path: &Path, times: &[f64], opts: &PlanOptions, out: &Path) -> Resul
             }
             let mut shapes: Vec<Option<LogShape>> = (0..info.n_logs)
                 .map(|l| {
-                    LogState::from_code(step.state[l].code()).map(|state| LogShape {
+                    let kind = DRAWN_STATUSES.iter().position(|&(s, _)| s == step.state[l]);
+                    kind.map(|kind| LogShape {
                         elements: vec![],
                         diameter_m: info.element_diameter[l],
-                        state,
+                        kind,
                     })
                 })
                 .collect();
@@ -348,7 +364,7 @@ fn plan(run_path: &Path, times: &[f64], opts: &PlanOptions, out: &Path) -> Resul
             }
             logs = shapes.into_iter().flatten().collect();
         }
-        let drawn = logs.iter().filter(|l| l.state.colour().is_some()).count();
+        let drawn = logs.len();
         println!(
             "plan: --time {} s: saved step {k} at t = {} s{note}, {drawn} logs in the channel",
             fmt_time(t),

@@ -50,7 +50,7 @@ impl LogStatus {
     };
 
     /// The name of the status: `floating`, `grounded`, `trapped`, `passed`, `not_supplied`.
-    pub(crate) const fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             LogStatus::Floating => "floating",
             LogStatus::Grounded => "grounded",
@@ -205,7 +205,7 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
-    pub(crate) const fn new(name: &'static str, unit: &'static str, value: f64) -> Diagnostic {
+    pub const fn new(name: &'static str, unit: &'static str, value: f64) -> Diagnostic {
         Diagnostic { name, unit, value }
     }
 }

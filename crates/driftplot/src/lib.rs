@@ -24,7 +24,7 @@ pub use chart::{line_chart, Axis, LineChart, Series, SeriesStyle};
 pub use colormap::Colormap;
 pub use error::{Error, Result};
 pub use image::Image;
-pub use plan::{plan_view, LogShape, LogState, PlanPanel, PlanView};
+pub use plan::{plan_view, LogKind, LogShape, PlanPanel, PlanView};
 
 /// Default colours of series, in order (the Tableau 10 palette).
 pub const PALETTE: [(u8, u8, u8); 10] = [

@@ -26,58 +26,22 @@ pub const PIER_COLOUR: (u8, u8, u8) = (60, 60, 60);
 /// Colour of riparian trees.
 pub const TREE_COLOUR: (u8, u8, u8) = (30, 110, 40);
 
-/// The state of a log, as stored in `/logs/state`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum LogState {
-    Floating,
-    Grounded,
-    Trapped,
-    Passed,
-    NotSupplied,
+/// A kind of log in the key, e.g. a log status: its name and the colour its logs are drawn
+/// in. The caller says which kinds there are (the CLI: the statuses of logs in the channel),
+/// so that the statuses are defined once, in driftcore.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogKind {
+    pub name: String,
+    pub colour: (u8, u8, u8),
 }
 
-impl LogState {
-    /// From the stored code (0 floating, 1 grounded, 2 trapped, 3 passed, 4 not supplied);
-    /// `None` for any other value.
-    pub fn from_code(code: u8) -> Option<LogState> {
-        Some(match code {
-            0 => LogState::Floating,
-            1 => LogState::Grounded,
-            2 => LogState::Trapped,
-            3 => LogState::Passed,
-            4 => LogState::NotSupplied,
-            _ => return None,
-        })
-    }
-
-    /// Colour the log is drawn in; `None` for logs that are not in the channel (passed, not
-    /// yet supplied), which are not drawn.
-    pub fn colour(self) -> Option<(u8, u8, u8)> {
-        match self {
-            LogState::Floating => Some((0, 0, 0)),
-            LogState::Grounded => Some((255, 140, 0)),
-            LogState::Trapped => Some((230, 0, 40)),
-            LogState::Passed | LogState::NotSupplied => None,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            LogState::Floating => "floating",
-            LogState::Grounded => "grounded",
-            LogState::Trapped => "trapped",
-            LogState::Passed => "passed",
-            LogState::NotSupplied => "not supplied",
-        }
-    }
-}
-
-/// One log: the world positions of its elements, their diameter, its state.
+/// One log: the world positions of its elements, their diameter, its kind.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogShape {
     pub elements: Vec<[f64; 2]>,
     pub diameter_m: f64,
-    pub state: LogState,
+    /// Index into [`PlanView::log_kinds`].
+    pub kind: usize,
 }
 
 /// One panel: a field at one time, and the logs then.
@@ -111,6 +75,9 @@ pub struct PlanView {
     pub piers: Vec<[[f64; 2]; 4]>,
     /// Riparian trees: centre and radius [m].
     pub trees: Vec<([f64; 2], f64)>,
+    /// The kinds of logs, in key order; the logs are drawn kind by kind in this order, so
+    /// the last kind shows on top.
+    pub log_kinds: Vec<LogKind>,
     /// Figure width [px].
     pub width: u32,
     pub colormap: Colormap,
@@ -131,6 +98,7 @@ impl PlanView {
             range: None,
             piers: vec![],
             trees: vec![],
+            log_kinds: vec![],
             width: 1400,
             colormap: Colormap::default(),
         }
@@ -374,10 +342,10 @@ fn draw_panel(
         )])
         .map_err(draw_err)?;
     }
-    // Logs: trapped last, so they show on top.
-    for state in [LogState::Floating, LogState::Grounded, LogState::Trapped] {
-        let colour = rgb(state.colour().expect("drawn states have a colour"));
-        for log in panel.logs.iter().filter(|l| l.state == state) {
+    // Logs: kind by kind, so the last kind shows on top.
+    for (kind, k) in view.log_kinds.iter().enumerate() {
+        let colour = rgb(k.colour);
+        for log in panel.logs.iter().filter(|l| l.kind == kind) {
             let r = ((0.5 * log.diameter_m * px_per_m).round() as i32).max(1);
             c.draw_series(
                 log.elements
@@ -475,11 +443,11 @@ fn draw_key(
     let key_left = bar_left + bar_w + 50;
     let mut x = key_left;
     let mut y = bar_top + bar_h / 2;
-    let mut entries: Vec<((u8, u8, u8), &str, bool)> =
-        [LogState::Floating, LogState::Grounded, LogState::Trapped]
-            .iter()
-            .map(|s| (s.colour().expect("drawn"), s.name(), true))
-            .collect();
+    let mut entries: Vec<((u8, u8, u8), &str, bool)> = view
+        .log_kinds
+        .iter()
+        .map(|k| (k.colour, k.name.as_str(), true))
+        .collect();
     entries.push((DRY_COLOUR, "dry", false));
     if !view.piers.is_empty() {
         entries.push((PIER_COLOUR, "pier", false));

@@ -2,7 +2,7 @@
 //! axes say they are.
 use driftplot::chart::{self, Axis, LineChart, Series, SeriesStyle};
 use driftplot::plan::{
-    self, LogShape, LogState, PlanPanel, PlanView, DRY_COLOUR, PIER_COLOUR, TREE_COLOUR,
+    self, LogKind, LogShape, PlanPanel, PlanView, DRY_COLOUR, PIER_COLOUR, TREE_COLOUR,
 };
 use driftplot::Colormap;
 use std::path::PathBuf;
@@ -199,20 +199,33 @@ fn plan_view_has_colour_bar_ends_dry_cells_piers_and_logs_where_they_are() {
     v.piers
         .push([[60.0, -1.0], [62.0, -1.0], [62.0, 1.0], [60.0, 1.0]]);
     v.trees.push(([80.0, -5.0], 0.5));
-    let log = |x0: f64, state| LogShape {
+    // Two kinds: black drawn first, red over it.
+    let (black, red) = ((0, 0, 0), (230, 0, 40));
+    v.log_kinds = vec![
+        LogKind {
+            name: "floating".into(),
+            colour: black,
+        },
+        LogKind {
+            name: "trapped".into(),
+            colour: red,
+        },
+    ];
+    let log = |x0: f64, kind| LogShape {
         elements: (0..20).map(|k| [x0 + 0.5 * k as f64, 5.0]).collect(),
         diameter_m: 0.3,
-        state,
+        kind,
     };
     v.panels.push(PlanPanel {
         title: "t = 10 s".into(),
         values: values.clone(),
-        logs: vec![log(20.0, LogState::Trapped), log(40.0, LogState::Passed)],
+        // A floating log under a trapped one at x 20..29.5: the trapped one shows.
+        logs: vec![log(20.0, 1), log(20.0, 0)],
     });
     v.panels.push(PlanPanel {
         title: "t = 20 s".into(),
         values,
-        logs: vec![log(30.0, LogState::Floating)],
+        logs: vec![log(30.0, 0)],
     });
     let frame = plan::plan_view(&v, &path).unwrap();
     let img = decode(&path);
@@ -247,17 +260,17 @@ fn plan_view_has_colour_bar_ends_dry_cells_piers_and_logs_where_they_are() {
     let (x, y) = p.to_pixel(80.0, -5.0);
     assert_eq!(img.pixel(x, y), TREE_COLOUR);
     assert!(img.count(TREE_COLOUR) > 2 * 40, "tree and key swatch");
-    // The trapped log in panel 0 at x 20..29.5, y = 5; the passed one (x 40..49.5) is
-    // not drawn; in panel 1 the floating log at x 30..39.5.
-    let red = LogState::Trapped.colour().unwrap();
+    // The trapped log in panel 0 at x 20..29.5, y = 5, over the floating one there (listed
+    // after it, drawn before it); nothing at x 40..49.5; in panel 1 the floating log at x
+    // 30..39.5.
     let (x, y) = p.to_pixel(25.0, 5.0);
     assert_eq!(img.pixel(x, y), red);
     let (x, y) = p.to_pixel(45.0, 5.0);
-    assert_ne!(img.pixel(x, y), LogState::Floating.colour().unwrap());
+    assert_ne!(img.pixel(x, y), black);
     assert_ne!(img.pixel(x, y), red);
     let q = &frame.panels[1];
     let (x, y) = q.to_pixel(35.0, 5.0);
-    assert_eq!(img.pixel(x, y), LogState::Floating.colour().unwrap());
+    assert_eq!(img.pixel(x, y), black);
     assert!(q.top > p.bottom, "panels stacked");
     // No log pixel off the log: a cell away from all logs keeps its field colour.
     let (x, y) = q.to_pixel(35.0, -7.5);

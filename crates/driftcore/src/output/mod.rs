@@ -137,8 +137,7 @@ mod tests {
     use crate::diagnostics::{Diagnostic, LogStatus};
     use ::hdf5 as h5;
     use h5::types::VarLenUnicode;
-    use std::path::{Path, PathBuf};
-    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::path::Path;
     use std::sync::{RwLock, RwLockReadGuard, RwLockWriteGuard};
 
     /// HDF5 opens files without `O_CLOEXEC`, so a child process spawned by one test inherits
@@ -153,30 +152,6 @@ mod tests {
 
     fn exclusive() -> RwLockWriteGuard<'static, ()> {
         SPAWN.write().unwrap_or_else(|e| e.into_inner())
-    }
-
-    /// A fresh directory under the system temp dir, removed when dropped.
-    struct TempDir(PathBuf);
-
-    impl TempDir {
-        fn new(tag: &str) -> Self {
-            static COUNT: AtomicUsize = AtomicUsize::new(0);
-            let n = COUNT.fetch_add(1, Ordering::Relaxed);
-            let dir = std::env::temp_dir()
-                .join(format!("driftwood_output_{}_{tag}_{n}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&dir);
-            std::fs::create_dir_all(&dir).unwrap();
-            TempDir(dir)
-        }
-        fn join(&self, name: &str) -> PathBuf {
-            self.0.join(name)
-        }
-    }
-
-    impl Drop for TempDir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
     }
 
     const NI: usize = 3;
@@ -356,8 +331,8 @@ mod tests {
     #[test]
     fn round_trip_of_grid_flow_logs_and_diagnostics() {
         let _serial = shared();
-        let dir = TempDir::new("roundtrip");
-        let path = dir.join("run.h5");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.h5");
         let g = grid();
         let classes = vec!["cedar".to_string(), "pine".to_string()];
         // Large enough to need the global heap / dense attribute storage.
@@ -589,8 +564,8 @@ mod tests {
     #[test]
     fn dimension_scales_and_coordinates_label_every_axis() {
         let _serial = shared();
-        let dir = TempDir::new("dims");
-        let path = dir.join("dims.h5");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("dims.h5");
         let g = grid();
         let classes = vec!["cedar".to_string(), "pine".to_string()];
         let mut w = OutputWriter::create(
@@ -714,13 +689,13 @@ mod tests {
         let _serial = shared();
         // A second HDF5 handle in this process would share the writer's cache and prove
         // nothing; a byte copy of the file (no lock involved) shows what is on disk.
-        let dir = TempDir::new("flushed");
-        let path = dir.join("live.h5");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("live.h5");
         let g = grid();
         let mut w = OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[]).unwrap();
         for k in 0..3 {
             write_flow_step(&mut w, k);
-            let copy = dir.join(&format!("copy{k}.h5"));
+            let copy = dir.path().join(&format!("copy{k}.h5"));
             std::fs::copy(&path, &copy).unwrap();
             std::fs::copy(path.with_extension("xmf"), copy.with_extension("xmf")).unwrap();
             let xmf = std::fs::read_to_string(copy.with_extension("xmf")).unwrap();
@@ -775,8 +750,8 @@ mod tests {
     #[test]
     fn a_killed_run_leaves_a_readable_file() {
         let _serial = exclusive();
-        let dir = TempDir::new("killed");
-        let path = dir.join("killed.h5");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("killed.h5");
         let test_name = format!(
             "{}::child_writes_two_steps_then_aborts",
             module_path!().split_once("::").unwrap().1
@@ -809,15 +784,15 @@ mod tests {
     #[test]
     fn a_failed_create_leaves_nothing_and_bad_arguments_keep_an_existing_file() {
         let _serial = shared();
-        let dir = TempDir::new("create");
+        let dir = tempfile::tempdir().unwrap();
         let g = grid();
 
-        let missing = dir.join("no/such/dir/run.h5");
+        let missing = dir.path().join("no/such/dir/run.h5");
         let err = OutputWriter::create(&missing, &grid_data(&g), None, "", "t", &[]).unwrap_err();
         assert!(matches!(err, crate::error::Error::Output { .. }), "{err}");
         assert!(!missing.exists() && !missing.with_extension("xmf").exists());
 
-        let existing = dir.join("old.h5");
+        let existing = dir.path().join("old.h5");
         std::fs::write(&existing, b"precious").unwrap();
         std::fs::write(existing.with_extension("xmf"), b"old sidecar").unwrap();
         let mut bad = grid_data(&g);
@@ -853,10 +828,17 @@ mod tests {
             b"old sidecar"
         );
 
-        let err = OutputWriter::create(&dir.join("run.xmf"), &grid_data(&g), None, "", "t", &[])
-            .unwrap_err();
+        let err = OutputWriter::create(
+            &dir.path().join("run.xmf"),
+            &grid_data(&g),
+            None,
+            "",
+            "t",
+            &[],
+        )
+        .unwrap_err();
         assert!(err.to_string().contains(".xmf"), "{err}");
-        assert!(!dir.join("run.xmf").exists());
+        assert!(!dir.path().join("run.xmf").exists());
 
         // Good arguments: the old file and sidecar are replaced.
         let w = OutputWriter::create(&existing, &grid_data(&g), None, "", "t", &[]).unwrap();
@@ -868,8 +850,8 @@ mod tests {
     #[test]
     fn create_refuses_a_file_that_is_open_for_writing() {
         let _serial = shared();
-        let dir = TempDir::new("locked");
-        let path = dir.join("busy.h5");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("busy.h5");
         let g = grid();
         let mut first = OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[]).unwrap();
         write_flow_step(&mut first, 0);
@@ -883,8 +865,8 @@ mod tests {
     #[test]
     fn misuse_is_reported_not_written() {
         let _serial = shared();
-        let dir = TempDir::new("misuse");
-        let path = dir.join("m.h5");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.h5");
         let g = grid();
         let mut w =
             OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[("a", "1")]).unwrap();
@@ -935,7 +917,7 @@ mod tests {
         check_sidecar(&path, 0, None);
 
         let classes = vec!["a".to_string(), "b".to_string()];
-        let path = dir.join("s.h5");
+        let path = dir.path().join("s.h5");
         let mut w =
             OutputWriter::create(&path, &grid_data(&g), Some(&layout(&classes)), "", "t", &[])
                 .unwrap();

@@ -524,31 +524,6 @@ mod tests {
     use super::super::{FlowFrame, GridData, LogFrame, LogLayout, OutputWriter};
     use super::*;
     use crate::diagnostics::Diagnostic;
-    use std::sync::atomic::{AtomicUsize, Ordering};
-
-    /// A fresh directory under the system temp dir, removed when dropped.
-    struct TempDir(PathBuf);
-
-    impl TempDir {
-        fn new(tag: &str) -> Self {
-            static COUNT: AtomicUsize = AtomicUsize::new(0);
-            let n = COUNT.fetch_add(1, Ordering::Relaxed);
-            let dir = std::env::temp_dir()
-                .join(format!("driftwood_read_{}_{tag}_{n}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&dir);
-            std::fs::create_dir_all(&dir).unwrap();
-            TempDir(dir)
-        }
-        fn join(&self, name: &str) -> PathBuf {
-            self.0.join(name)
-        }
-    }
-
-    impl Drop for TempDir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
 
     const NI: usize = 3;
     const NJ: usize = 2;
@@ -658,8 +633,8 @@ mod tests {
 
     #[test]
     fn reads_back_what_the_writer_wrote() {
-        let dir = TempDir::new("roundtrip");
-        let path = dir.join("run.h5");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.h5");
         write_run(&path, true);
         let run = RunFile::open(&path).unwrap();
         assert_eq!(run.title().as_deref(), Some("Two logs"));
@@ -706,8 +681,8 @@ mod tests {
 
     #[test]
     fn missing_parts_are_errors_naming_file_and_dataset() {
-        let dir = TempDir::new("missing");
-        let path = dir.join("run.h5");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.h5");
         write_run(&path, false);
         let run = RunFile::open(&path).unwrap();
         assert!(run.logs().is_none());
@@ -747,14 +722,14 @@ mod tests {
         assert!(e.to_string().contains("run.h5"), "{e}");
         assert!(message(e).contains("/grid/y: missing"));
 
-        let absent = dir.join("absent.h5");
+        let absent = dir.path().join("absent.h5");
         let e = RunFile::open(&absent).unwrap_err();
         assert!(e.to_string().contains("absent.h5"), "{e}");
-        let text = dir.join("notes.h5");
+        let text = dir.path().join("notes.h5");
         std::fs::write(&text, "not hdf5").unwrap();
         let m = message(RunFile::open(&text).unwrap_err());
         assert!(m.contains("not an HDF5 file"), "{m}");
-        let m = message(RunFile::open(&dir.0).unwrap_err());
+        let m = message(RunFile::open(dir.path()).unwrap_err());
         assert!(m.contains("directory"), "{m}");
     }
 
