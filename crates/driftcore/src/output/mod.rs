@@ -154,8 +154,9 @@ mod tests {
         SPAWN.write().unwrap_or_else(|e| e.into_inner())
     }
 
-    const NI: usize = 3;
-    const NJ: usize = 2;
+    // Shared with the tests of `read.rs`.
+    pub(super) const NI: usize = 3;
+    pub(super) const NJ: usize = 2;
 
     struct Grid {
         x: Vec<f64>,
@@ -206,28 +207,32 @@ mod tests {
     }
 
     /// Distinct value per (field, step, cell) so any mix-up shows.
-    fn cell_value(field: usize, k: usize, c: usize) -> f64 {
+    pub(super) fn cell_value(field: usize, k: usize, c: usize) -> f64 {
         100.0 * field as f64 + 10.0 * k as f64 + 0.01 * c as f64
     }
 
-    fn flow_fields(k: usize) -> Vec<Vec<f64>> {
+    pub(super) fn flow_fields(k: usize) -> Vec<Vec<f64>> {
         (0..6)
             .map(|f| (0..NI * NJ).map(|c| cell_value(f, k, c)).collect())
             .collect()
     }
 
-    fn write_flow_step(w: &mut OutputWriter, k: usize) {
-        let f = flow_fields(k);
-        w.write_flow(&FlowFrame {
-            time_s: 0.5 * k as f64,
+    /// The frame of the six fields `f` ([`flow_fields`]) at `time_s`.
+    pub(super) fn flow_frame(time_s: f64, f: &[Vec<f64>]) -> FlowFrame<'_> {
+        FlowFrame {
+            time_s,
             depth: &f[0],
             u: &f[1],
             v: &f[2],
             level: &f[3],
             u_contra: &f[4],
             v_contra: &f[5],
-        })
-        .unwrap();
+        }
+    }
+
+    fn write_flow_step(w: &mut OutputWriter, k: usize) {
+        let f = flow_fields(k);
+        w.write_flow(&flow_frame(0.5 * k as f64, &f)).unwrap();
     }
 
     // Two logs: 3 and 2 elements.
@@ -240,7 +245,7 @@ mod tests {
         [0.05, 0.0],
     ];
 
-    fn layout(classes: &[String]) -> LogLayout<'_> {
+    pub(super) fn layout(classes: &[String]) -> LogLayout<'_> {
         LogLayout {
             n_logs: 2,
             element_offsets: &OFFSETS,

@@ -521,17 +521,10 @@ impl Reader<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{FlowFrame, GridData, LogFrame, LogLayout, OutputWriter};
+    use super::super::tests::{cell_value, flow_fields, flow_frame, layout, NI, NJ};
+    use super::super::{GridData, LogFrame, OutputWriter};
     use super::*;
     use crate::diagnostics::Diagnostic;
-
-    const NI: usize = 3;
-    const NJ: usize = 2;
-
-    /// Distinct value per (field, step, cell).
-    fn cell_value(field: usize, k: usize, c: usize) -> f64 {
-        100.0 * field as f64 + 10.0 * k as f64 + 0.01 * c as f64
-    }
 
     /// Writes a run with 3 flow steps, 2 log steps (2 logs, 3 + 2 elements), 3 diagnostics
     /// rows of two series and one one-off series.
@@ -557,20 +550,7 @@ mod tests {
             y_cells: &ones,
         };
         let classes = vec!["cedar".to_string(), "pine".to_string()];
-        let offsets = [
-            [-0.1, 0.0],
-            [0.0, 0.0],
-            [0.1, 0.0],
-            [-0.05, 0.0],
-            [0.05, 0.0],
-        ];
-        let layout = LogLayout {
-            n_logs: 2,
-            element_offsets: &offsets,
-            first_element: &[0, 3, 5],
-            element_diameter: &[0.02, 0.03],
-            class_name: &classes,
-        };
+        let layout = layout(&classes);
         let scene = "title = \"Two logs\"\n[grid]\nkind = \"straight\"\n";
         let mut w = OutputWriter::create(
             path,
@@ -582,19 +562,8 @@ mod tests {
         )
         .unwrap();
         for k in 0..3 {
-            let f: Vec<Vec<f64>> = (0..6)
-                .map(|f| (0..NI * NJ).map(|c| cell_value(f, k, c)).collect())
-                .collect();
-            w.write_flow(&FlowFrame {
-                time_s: 10.0 * k as f64,
-                depth: &f[0],
-                u: &f[1],
-                v: &f[2],
-                level: &f[3],
-                u_contra: &f[4],
-                v_contra: &f[5],
-            })
-            .unwrap();
+            let f = flow_fields(k);
+            w.write_flow(&flow_frame(10.0 * k as f64, &f)).unwrap();
             let now = [
                 Diagnostic::new("logs_trapped", "1", k as f64),
                 Diagnostic::new("accumulation_rate", "s-1", 0.5 * k as f64),

@@ -294,32 +294,28 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
     let mut features = vec![];
     for (k, f) in b.features.iter().enumerate() {
         let key = |n: &str| format!("bed.features[{k}].{n}");
+        let (length, elevation, xy) = (
+            limits::MAX_CHANNEL_LENGTH_M,
+            limits::MAX_ELEVATION_M,
+            limits::MAX_COORDINATE_M,
+        );
+        let position = |n: &str, v| in_range(&key(n), v, -length, length, "position [m]");
+        let height = |n: &str, v| in_range(&key(n), v, -elevation, elevation, "height [m]");
+        let coordinate = |n: &str, v| in_range(&key(n), v, -xy, xy, "coordinate [m]");
         features.push(match *f {
             BedFeatureSection::ParabolicBump {
                 centre_s_m,
                 half_width_m,
                 height_m,
             } => BedFeature::ParabolicBump {
-                centre_s_m: in_range(
-                    &key("centre_s_m"),
-                    centre_s_m,
-                    -limits::MAX_CHANNEL_LENGTH_M,
-                    limits::MAX_CHANNEL_LENGTH_M,
-                    "position [m]",
-                )?,
+                centre_s_m: position("centre_s_m", centre_s_m)?,
                 half_width_m: positive_up_to(
                     &key("half_width_m"),
                     half_width_m,
                     limits::MAX_CHANNEL_LENGTH_M,
                     "half width [m]",
                 )?,
-                height_m: in_range(
-                    &key("height_m"),
-                    height_m,
-                    -limits::MAX_ELEVATION_M,
-                    limits::MAX_ELEVATION_M,
-                    "height [m]",
-                )?,
+                height_m: height("height_m", height_m)?,
             },
             BedFeatureSection::GaussianHill {
                 s_m,
@@ -327,33 +323,15 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 radius_m,
                 height_m,
             } => BedFeature::GaussianHill {
-                s_m: in_range(
-                    &key("s_m"),
-                    s_m,
-                    -limits::MAX_CHANNEL_LENGTH_M,
-                    limits::MAX_CHANNEL_LENGTH_M,
-                    "position [m]",
-                )?,
-                n_m: in_range(
-                    &key("n_m"),
-                    n_m,
-                    -limits::MAX_CHANNEL_LENGTH_M,
-                    limits::MAX_CHANNEL_LENGTH_M,
-                    "position [m]",
-                )?,
+                s_m: position("s_m", s_m)?,
+                n_m: position("n_m", n_m)?,
                 radius_m: positive_up_to(
                     &key("radius_m"),
                     radius_m,
                     limits::MAX_CHANNEL_LENGTH_M,
                     "radius [m]",
                 )?,
-                height_m: in_range(
-                    &key("height_m"),
-                    height_m,
-                    -limits::MAX_ELEVATION_M,
-                    limits::MAX_ELEVATION_M,
-                    "height [m]",
-                )?,
+                height_m: height("height_m", height_m)?,
             },
             BedFeatureSection::Macdonald {
                 length_m,
@@ -398,20 +376,8 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 a_m,
                 h0_m,
             } => BedFeature::Paraboloid {
-                x_m: in_range(
-                    &key("x_m"),
-                    x_m,
-                    -limits::MAX_COORDINATE_M,
-                    limits::MAX_COORDINATE_M,
-                    "coordinate [m]",
-                )?,
-                y_m: in_range(
-                    &key("y_m"),
-                    y_m,
-                    -limits::MAX_COORDINATE_M,
-                    limits::MAX_COORDINATE_M,
-                    "coordinate [m]",
-                )?,
+                x_m: coordinate("x_m", x_m)?,
+                y_m: coordinate("y_m", y_m)?,
                 a_m: positive_up_to(&key("a_m"), a_m, limits::MAX_CHANNEL_LENGTH_M, "radius [m]")?,
                 h0_m: in_range(
                     &key("h0_m"),
