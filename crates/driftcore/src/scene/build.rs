@@ -1339,26 +1339,12 @@ fn initial_state(
             }
         }
         InitialKind::DamBreak => {
-            let s0 = finite(
-                "initial.dam_s_m",
-                required("initial.dam_s_m", ini.dam_s_m, "for kind = \"dam_break\"")?,
-            )?;
-            let ll = finite(
-                "initial.level_left_m",
-                required(
-                    "initial.level_left_m",
-                    ini.level_left_m,
-                    "for kind = \"dam_break\"",
-                )?,
-            )?;
-            let lr = finite(
-                "initial.level_right_m",
-                required(
-                    "initial.level_right_m",
-                    ini.level_right_m,
-                    "for kind = \"dam_break\"",
-                )?,
-            )?;
+            let given = |key: &str, v: Option<f64>| {
+                finite(key, required(key, v, "for kind = \"dam_break\"")?)
+            };
+            let s0 = given("initial.dam_s_m", ini.dam_s_m)?;
+            let ll = given("initial.level_left_m", ini.level_left_m)?;
+            let lr = given("initial.level_right_m", ini.level_right_m)?;
             check_level_depth("initial.level_left_m", ll, grid)?;
             check_level_depth("initial.level_right_m", lr, grid)?;
             for c in 0..nc {
