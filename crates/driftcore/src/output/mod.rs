@@ -700,7 +700,7 @@ mod tests {
         let mut w = OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[]).unwrap();
         for k in 0..3 {
             write_flow_step(&mut w, k);
-            let copy = dir.path().join(&format!("copy{k}.h5"));
+            let copy = dir.path().join(format!("copy{k}.h5"));
             std::fs::copy(&path, &copy).unwrap();
             std::fs::copy(path.with_extension("xmf"), copy.with_extension("xmf")).unwrap();
             let xmf = std::fs::read_to_string(copy.with_extension("xmf")).unwrap();
