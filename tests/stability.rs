@@ -14,7 +14,8 @@
 //! values, and the reader sees them beside it.
 mod common;
 
-use driftcore::coupling::{STATE_NOT_SUPPLIED, STATE_PASSED};
+use driftcore::diagnostics::slot_statuses;
+use driftcore::LogStatus;
 use driftcore::{Error, Scene, Simulation};
 use std::time::Instant;
 
@@ -168,12 +169,8 @@ fn drive(
 }
 
 fn diagnostic(sim: &Simulation, name: &str) -> f64 {
-    let k = sim
-        .diagnostics_series()
-        .iter()
-        .position(|(n, _)| *n == name)
-        .unwrap_or_else(|| panic!("no diagnostic {name}"));
-    sim.diagnostics_row()[k]
+    sim.diagnostic(name)
+        .unwrap_or_else(|| panic!("no diagnostic {name}"))
 }
 
 /// Section-mean depth and unit discharge (along the channel) of row `i`.
@@ -684,14 +681,7 @@ fn contact_stiffness_1e9_with_automatic_dt_dem() {
 
 /// Live (supplied, not passed) DEM logs.
 fn live_logs(sim: &Simulation) -> Vec<usize> {
-    let d = sim.model.dem.as_ref().unwrap();
-    let states = d.slot_states();
-    (0..d.system.n_logs())
-        .filter(|&k| {
-            let slot = d.slot_of_log[k];
-            slot != usize::MAX && !matches!(states[slot], STATE_PASSED | STATE_NOT_SUPPLIED)
-        })
-        .collect()
+    sim.model.dem.as_ref().unwrap().live_logs().collect()
 }
 
 /// No element of a live log on a cell at or below the dry depth; returns how many elements
@@ -801,7 +791,7 @@ fn logs_leave_through_the_outflow_boundary() {
     assert_eq!(passed, 30.0, "logs passed");
     assert!(left.is_empty(), "logs stuck in the domain: {left:?}");
     let d = sim.model.dem.as_ref().unwrap();
-    assert!(d.slot_states().iter().all(|&s| s == STATE_PASSED));
+    assert!(slot_statuses(d).iter().all(|&s| s == LogStatus::Passed));
 }
 
 #[test]

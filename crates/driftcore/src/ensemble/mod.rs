@@ -10,9 +10,9 @@
 //! `[driftwood]` and `[dem]` start from one shared spin-up ([`FlowStart`]) that is bitwise the one each
 //! would make alone. So running runs side by side, one after the other, or on other machines
 //! gives exactly the same rows.
-pub mod stats;
-pub mod sweep;
-pub mod table;
+pub(crate) mod stats;
+pub(crate) mod sweep;
+pub(crate) mod table;
 
 pub use stats::{
     normal_quantile, probability_curves, summarise, wilson, Curve, PointSummary, Spread,
@@ -80,7 +80,7 @@ impl RunOutcome {
 }
 
 /// The scene of one run: `scene` with the spec's overrides and seed.
-pub fn scene_of(scene: &Scene, spec: &RunSpec) -> Result<Scene> {
+pub(crate) fn scene_of(scene: &Scene, spec: &RunSpec) -> Result<Scene> {
     let mut s = scene.clone();
     for (k, v) in &spec.overrides {
         s = s.with_override(k, v)?;
@@ -103,7 +103,8 @@ pub fn check(scene: &Scene, spec: &RunSpec) -> Result<()> {
 }
 
 /// Runs one spec to the scene's end time, with its own spin-up, without output.
-pub fn run_one(scene: &Scene, spec: &RunSpec) -> RunOutcome {
+#[cfg(test)]
+pub(crate) fn run_one(scene: &Scene, spec: &RunSpec) -> RunOutcome {
     let started = Instant::now();
     match scene_of(scene, spec).and_then(|s| run_scene(s, spec, None, &AtomicBool::new(false))) {
         Ok(o) => o,
@@ -125,13 +126,11 @@ fn run_scene(
     let spinup_wall_s = sim.spinup.map_or(0.0, |s| s.wall_s);
     let own_spinup = if start.is_some() { 0.0 } else { spinup_wall_s };
     sim.run(|_| !stop.load(Ordering::Relaxed))?;
-    let names = sim.diagnostics_series();
-    let row = sim.diagnostics_row();
+    let now = sim.diagnostics_now();
     let get = |name: &str| {
-        names
-            .iter()
-            .position(|(n, _)| *n == name)
-            .map_or(f64::NAN, |k| row[k])
+        now.iter()
+            .find(|d| d.name == name)
+            .map_or(f64::NAN, |d| d.value)
     };
     Ok(RunOutcome {
         seed: spec.seed,
@@ -293,7 +292,10 @@ mod tests {
         shared.run(|_| true).unwrap();
         own.run(|_| true).unwrap();
         let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
-        assert_eq!(bits(shared.diagnostics_row()), bits(own.diagnostics_row()));
+        assert_eq!(shared.diagnostics_now().len(), own.diagnostics_now().len());
+        for (a, b) in shared.diagnostics_now().iter().zip(own.diagnostics_now()) {
+            assert_eq!((a.name, a.value.to_bits()), (b.name, b.value.to_bits()));
+        }
         assert_eq!(
             bits(shared.model.state.h.clone()),
             bits(own.model.state.h.clone())

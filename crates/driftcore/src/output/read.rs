@@ -271,7 +271,7 @@ impl RunFile {
     }
 
     /// Time of each complete saved log step [s] (empty without driftwood).
-    pub fn log_times(&self) -> &[f64] {
+    pub(crate) fn log_times(&self) -> &[f64] {
         self.logs.as_ref().map_or(&[], |l| &l.time_s)
     }
 
@@ -326,7 +326,8 @@ impl RunFile {
     }
 
     /// (name, units) of the diagnostics time series, sorted by name.
-    pub fn diagnostic_names(&self) -> &[(String, String)] {
+    #[cfg(test)]
+    pub(crate) fn diagnostic_names(&self) -> &[(String, String)] {
         &self.diagnostic_names
     }
 
@@ -520,41 +521,10 @@ impl Reader<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{FlowFrame, GridData, LogFrame, LogLayout, OutputWriter};
+    use super::super::tests::{cell_value, flow_fields, flow_frame, layout, NI, NJ};
+    use super::super::{GridData, LogFrame, OutputWriter};
     use super::*;
-    use std::sync::atomic::{AtomicUsize, Ordering};
-
-    /// A fresh directory under the system temp dir, removed when dropped.
-    struct TempDir(PathBuf);
-
-    impl TempDir {
-        fn new(tag: &str) -> Self {
-            static COUNT: AtomicUsize = AtomicUsize::new(0);
-            let n = COUNT.fetch_add(1, Ordering::Relaxed);
-            let dir = std::env::temp_dir()
-                .join(format!("driftwood_read_{}_{tag}_{n}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&dir);
-            std::fs::create_dir_all(&dir).unwrap();
-            TempDir(dir)
-        }
-        fn join(&self, name: &str) -> PathBuf {
-            self.0.join(name)
-        }
-    }
-
-    impl Drop for TempDir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
-
-    const NI: usize = 3;
-    const NJ: usize = 2;
-
-    /// Distinct value per (field, step, cell).
-    fn cell_value(field: usize, k: usize, c: usize) -> f64 {
-        100.0 * field as f64 + 10.0 * k as f64 + 0.01 * c as f64
-    }
+    use crate::diagnostics::Diagnostic;
 
     /// Writes a run with 3 flow steps, 2 log steps (2 logs, 3 + 2 elements), 3 diagnostics
     /// rows of two series and one one-off series.
@@ -580,20 +550,7 @@ mod tests {
             y_cells: &ones,
         };
         let classes = vec!["cedar".to_string(), "pine".to_string()];
-        let offsets = [
-            [-0.1, 0.0],
-            [0.0, 0.0],
-            [0.1, 0.0],
-            [-0.05, 0.0],
-            [0.05, 0.0],
-        ];
-        let layout = LogLayout {
-            n_logs: 2,
-            element_offsets: &offsets,
-            first_element: &[0, 3, 5],
-            element_diameter: &[0.02, 0.03],
-            class_name: &classes,
-        };
+        let layout = layout(&classes);
         let scene = "title = \"Two logs\"\n[grid]\nkind = \"straight\"\n";
         let mut w = OutputWriter::create(
             path,
@@ -605,21 +562,13 @@ mod tests {
         )
         .unwrap();
         for k in 0..3 {
-            let f: Vec<Vec<f64>> = (0..6)
-                .map(|f| (0..NI * NJ).map(|c| cell_value(f, k, c)).collect())
-                .collect();
-            w.write_flow(&FlowFrame {
-                time_s: 10.0 * k as f64,
-                depth: &f[0],
-                u: &f[1],
-                v: &f[2],
-                level: &f[3],
-                u_contra: &f[4],
-                v_contra: &f[5],
-            })
-            .unwrap();
-            w.write_diagnostics(10.0 * k as f64, &[k as f64, 0.5 * k as f64])
-                .unwrap();
+            let f = flow_fields(k);
+            w.write_flow(&flow_frame(10.0 * k as f64, &f)).unwrap();
+            let now = [
+                Diagnostic::new("logs_trapped", "1", k as f64),
+                Diagnostic::new("accumulation_rate", "s-1", 0.5 * k as f64),
+            ];
+            w.write_diagnostics(10.0 * k as f64, &now).unwrap();
         }
         if with_logs {
             for k in 0..2 {
@@ -653,8 +602,8 @@ mod tests {
 
     #[test]
     fn reads_back_what_the_writer_wrote() {
-        let dir = TempDir::new("roundtrip");
-        let path = dir.join("run.h5");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.h5");
         write_run(&path, true);
         let run = RunFile::open(&path).unwrap();
         assert_eq!(run.title().as_deref(), Some("Two logs"));
@@ -701,8 +650,8 @@ mod tests {
 
     #[test]
     fn missing_parts_are_errors_naming_file_and_dataset() {
-        let dir = TempDir::new("missing");
-        let path = dir.join("run.h5");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.h5");
         write_run(&path, false);
         let run = RunFile::open(&path).unwrap();
         assert!(run.logs().is_none());
@@ -742,14 +691,14 @@ mod tests {
         assert!(e.to_string().contains("run.h5"), "{e}");
         assert!(message(e).contains("/grid/y: missing"));
 
-        let absent = dir.join("absent.h5");
+        let absent = dir.path().join("absent.h5");
         let e = RunFile::open(&absent).unwrap_err();
         assert!(e.to_string().contains("absent.h5"), "{e}");
-        let text = dir.join("notes.h5");
+        let text = dir.path().join("notes.h5");
         std::fs::write(&text, "not hdf5").unwrap();
         let m = message(RunFile::open(&text).unwrap_err());
         assert!(m.contains("not an HDF5 file"), "{m}");
-        let m = message(RunFile::open(&dir.0).unwrap_err());
+        let m = message(RunFile::open(dir.path()).unwrap_err());
         assert!(m.contains("directory"), "{m}");
     }
 

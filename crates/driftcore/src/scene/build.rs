@@ -294,32 +294,28 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
     let mut features = vec![];
     for (k, f) in b.features.iter().enumerate() {
         let key = |n: &str| format!("bed.features[{k}].{n}");
+        let (length, elevation, xy) = (
+            limits::MAX_CHANNEL_LENGTH_M,
+            limits::MAX_ELEVATION_M,
+            limits::MAX_COORDINATE_M,
+        );
+        let position = |n: &str, v| in_range(&key(n), v, -length, length, "position [m]");
+        let height = |n: &str, v| in_range(&key(n), v, -elevation, elevation, "height [m]");
+        let coordinate = |n: &str, v| in_range(&key(n), v, -xy, xy, "coordinate [m]");
         features.push(match *f {
             BedFeatureSection::ParabolicBump {
                 centre_s_m,
                 half_width_m,
                 height_m,
             } => BedFeature::ParabolicBump {
-                centre_s_m: in_range(
-                    &key("centre_s_m"),
-                    centre_s_m,
-                    -limits::MAX_CHANNEL_LENGTH_M,
-                    limits::MAX_CHANNEL_LENGTH_M,
-                    "position [m]",
-                )?,
+                centre_s_m: position("centre_s_m", centre_s_m)?,
                 half_width_m: positive_up_to(
                     &key("half_width_m"),
                     half_width_m,
                     limits::MAX_CHANNEL_LENGTH_M,
                     "half width [m]",
                 )?,
-                height_m: in_range(
-                    &key("height_m"),
-                    height_m,
-                    -limits::MAX_ELEVATION_M,
-                    limits::MAX_ELEVATION_M,
-                    "height [m]",
-                )?,
+                height_m: height("height_m", height_m)?,
             },
             BedFeatureSection::GaussianHill {
                 s_m,
@@ -327,33 +323,15 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 radius_m,
                 height_m,
             } => BedFeature::GaussianHill {
-                s_m: in_range(
-                    &key("s_m"),
-                    s_m,
-                    -limits::MAX_CHANNEL_LENGTH_M,
-                    limits::MAX_CHANNEL_LENGTH_M,
-                    "position [m]",
-                )?,
-                n_m: in_range(
-                    &key("n_m"),
-                    n_m,
-                    -limits::MAX_CHANNEL_LENGTH_M,
-                    limits::MAX_CHANNEL_LENGTH_M,
-                    "position [m]",
-                )?,
+                s_m: position("s_m", s_m)?,
+                n_m: position("n_m", n_m)?,
                 radius_m: positive_up_to(
                     &key("radius_m"),
                     radius_m,
                     limits::MAX_CHANNEL_LENGTH_M,
                     "radius [m]",
                 )?,
-                height_m: in_range(
-                    &key("height_m"),
-                    height_m,
-                    -limits::MAX_ELEVATION_M,
-                    limits::MAX_ELEVATION_M,
-                    "height [m]",
-                )?,
+                height_m: height("height_m", height_m)?,
             },
             BedFeatureSection::Macdonald {
                 length_m,
@@ -398,20 +376,8 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 a_m,
                 h0_m,
             } => BedFeature::Paraboloid {
-                x_m: in_range(
-                    &key("x_m"),
-                    x_m,
-                    -limits::MAX_COORDINATE_M,
-                    limits::MAX_COORDINATE_M,
-                    "coordinate [m]",
-                )?,
-                y_m: in_range(
-                    &key("y_m"),
-                    y_m,
-                    -limits::MAX_COORDINATE_M,
-                    limits::MAX_COORDINATE_M,
-                    "coordinate [m]",
-                )?,
+                x_m: coordinate("x_m", x_m)?,
+                y_m: coordinate("y_m", y_m)?,
                 a_m: positive_up_to(&key("a_m"), a_m, limits::MAX_CHANNEL_LENGTH_M, "radius [m]")?,
                 h0_m: in_range(
                     &key("h0_m"),
@@ -805,7 +771,7 @@ fn boundaries(
 
 /// The regime of a boundary and what it was judged from.
 #[derive(Clone, Debug, PartialEq)]
-pub struct BoundaryRegime {
+pub(crate) struct BoundaryRegime {
     pub regime: Regime,
     /// E.g. "at the mean depth of the first row 0.5000 m, q = 2.0000 m²/s".
     pub basis: String,
@@ -820,7 +786,7 @@ pub struct BoundaryRegime {
 /// from the mean depth and discharge of the last row (the inflow's Q(0)/W where it is at rest;
 /// the normal depth where it is dry).
 #[allow(clippy::too_many_arguments)]
-pub fn boundary_regimes(
+pub(crate) fn boundary_regimes(
     grid: &Grid,
     st: &FlowState,
     up: &Upstream,
@@ -1374,26 +1340,12 @@ fn initial_state(
             }
         }
         InitialKind::DamBreak => {
-            let s0 = finite(
-                "initial.dam_s_m",
-                required("initial.dam_s_m", ini.dam_s_m, "for kind = \"dam_break\"")?,
-            )?;
-            let ll = finite(
-                "initial.level_left_m",
-                required(
-                    "initial.level_left_m",
-                    ini.level_left_m,
-                    "for kind = \"dam_break\"",
-                )?,
-            )?;
-            let lr = finite(
-                "initial.level_right_m",
-                required(
-                    "initial.level_right_m",
-                    ini.level_right_m,
-                    "for kind = \"dam_break\"",
-                )?,
-            )?;
+            let given = |key: &str, v: Option<f64>| {
+                finite(key, required(key, v, "for kind = \"dam_break\"")?)
+            };
+            let s0 = given("initial.dam_s_m", ini.dam_s_m)?;
+            let ll = given("initial.level_left_m", ini.level_left_m)?;
+            let lr = given("initial.level_right_m", ini.level_right_m)?;
             check_level_depth("initial.level_left_m", ll, grid)?;
             check_level_depth("initial.level_right_m", lr, grid)?;
             for c in 0..nc {
@@ -1634,7 +1586,7 @@ fn check_level_depth(key: &str, l: f64, grid: &Grid) -> Result<()> {
 /// conveyance, i.e. slip banks, as the 2-D model has), with the velocity along the local
 /// downstream direction. None when the depth would exceed `limits::MAX_DEPTH_M` (the search
 /// is bounded: at most 64 doublings of the bracket and 200 bisections).
-pub fn normal_depth_state(
+pub(crate) fn normal_depth_state(
     grid: &Grid,
     q: f64,
     slope: f64,
