@@ -11,9 +11,12 @@
 //!   branch — with radius d/2, or for a shape without one its capsule, the segment along its
 //!   axis through its body box with radius the box's half width; every element is inside)
 //!   stays further than `2 S dt_flow + skin` from every other live log's cover (pairs are
-//!   found by a sweep over the capsules' boxes and measured on the covers), its box enlarged by
-//!   `S dt_flow + skin` lists no pier, tree or bank in the static grid, and it is not near a
-//!   rate supply that may place a log during the step. `S` bounds the speed of every element
+//!   found by a sweep over the capsules' boxes and measured on the covers), its cover stays
+//!   further than `S dt_flow + skin` plus half an element diameter from every pier and tree
+//!   and plus one diameter from every bank the static grid lists around it
+//!   (`dem.split_exact_static`; off: its box enlarged by `S dt_flow + skin` overlaps no coarse
+//!   block of the static grid that lists one), and it is not near a rate supply that may
+//!   place a log during the step. `S` bounds the speed of every element
 //!   during the step: twice the largest of the logs' speeds (|v| + |ω| r_max) and 1.25 times
 //!   the fluid speed sampled at any element (drag relaxes a log towards the water, contacts
 //!   redistribute momentum between logs; the factor 2 covers a light log struck by a heavy
