@@ -3,12 +3,18 @@ use super::*;
 
 /// The neighbour list serves many sub-steps; however fast the logs move it must never miss
 /// a contact: every sub-step's element–element contact count equals a brute-force count at
-/// the positions the sub-step started from.
+/// the positions the sub-step started from. Every log takes every sub-step (local steps
+/// off: a free log is out of the list by design, `schedule::local_steps` has its own tests).
 #[test]
 fn neighbour_list_never_misses_a_contact() {
     let class = LogClass::stem("short", 1.0, 0.2, 0.7);
     let walls = bank_walls(&[[-1.0, 6.0], [7.0, 6.0]], &[[-1.0, 0.0], [7.0, 0.0]]);
-    let mut dem = Setup::of(class).k_n(1e5).walls(walls).build();
+    let params = DemParams {
+        k_n: 1e5,
+        local_steps: false,
+        ..DemParams::default()
+    };
+    let mut dem = Setup::of(class).params(params).walls(walls).build();
     let field = still(2.0);
     let mut s = 77u64;
     let mut rnd = || {
