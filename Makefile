@@ -37,19 +37,13 @@ export PYO3_PYTHON := $(CURDIR)/$(PY)
 export PYO3_ENVIRONMENT_SIGNATURE := $(shell python3 -c 'import sys, struct; print("%s-%d.%d-%dbit" % (sys.implementation.name, *sys.version_info[:2], struct.calcsize("P") * 8))')
 
 # The whole test suite: the Python package first (importable before the long Rust tests run;
-# the Rust tests reuse every crate it compiled), then the Rust unit, validation and CLI tests
-# compiled, then those run with the pytest suite beside them: one Rust test binary after the
-# other often keeps one core busy, and pytest takes the other (its output, kept in
-# target/pytest.log, is printed after the Rust tests'; cargo holds no lock while tests run, so
-# the CLI fixture's `cargo build` does not wait). (Compiling every test first and the package
-# after gains nothing: driftcore's library and its test harness already share both cores, and
-# the package's cdylib then compiles and links alone at the end, ~100 s in a fresh-clone run.)
+# the Rust tests reuse every crate it compiled), then the Rust unit, validation and CLI tests,
+# then the pytest suite. (Compiling every test first and the package after gains nothing:
+# driftcore's library and its test harness already share both cores, and the package's
+# cdylib then compiles and links alone at the end, ~100 s in a fresh-clone run.)
 test: python
-	cargo test --release --workspace --no-fail-fast --no-run
-	$(VENV)/bin/pytest tests/python -q > target/pytest.log 2>&1 & py=$$!; \
-	cargo test --release --workspace --no-fail-fast; rust=$$?; \
-	wait $$py; pyrc=$$?; cat target/pytest.log; \
-	test $$rust -eq 0 && test $$pyrc -eq 0
+	cargo test --release --workspace --no-fail-fast
+	$(VENV)/bin/pytest tests/python -q
 
 # The Python package alone, installed into .venv.
 python: $(STAMP)
