@@ -4,10 +4,16 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 from pathlib import Path
 
 import pytest
+
+# A process a shell starts in the background (`cmd &`) begins with SIGINT ignored, and Python
+# then installs no handler of its own: `_thread.interrupt_main`, which the Ctrl-C tests use,
+# would do nothing and their endless runs would never stop. Python's handler, always.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENES = ROOT / "scenes"
