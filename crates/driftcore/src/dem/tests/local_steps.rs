@@ -72,12 +72,17 @@ fn free_beside_bank(gap: f64, exact: bool) -> bool {
         split_exact_static: exact,
         ..DemParams::default()
     };
-    let mut dem = Setup::of(class)
+    let setup = Setup::of(class)
         .params(params)
         .walls(polyline_walls(&[[-50.0, 0.0], [50.0, 0.0]], WallSide::Left))
         .obstacles(vec![Obstacle::circle([20.0, 5.0], 1.0)])
-        .log(pose(0.0, gap + 0.5 * d, 0.0), moving(0.0, 0.0, 0.0))
-        .build();
+        .log(pose(0.0, gap + 0.5 * d, 0.0), moving(0.0, 0.0, 0.0));
+    free_for_one_step(setup)
+}
+
+/// Whether the one log of `setup`, in still water, is free for one flow step of 0.01 s.
+fn free_for_one_step(setup: Setup) -> bool {
+    let mut dem = setup.build();
     let field = still(1.0);
     let mut reaction = vec![[0.0; 2]; field.n_cells()];
     dem.advance(0.01, &field, &mut reaction).unwrap().free_logs == 1
@@ -109,13 +114,11 @@ fn a_log_beside_a_bank_is_free_unless_it_may_reach_it() {
 /// A 6 m stem at rest `gap` m upstream of a round pier of radius 0.5 m (between the stem's
 /// end and the pier), its axis through the pier's centre: whether it is free for one step.
 fn free_before_pier(gap: f64) -> bool {
-    let mut dem = Setup::of(LogClass::stem("stem", 6.0, 0.3, 0.7))
-        .obstacles(vec![Obstacle::circle([0.0, 0.0], 0.5)])
-        .log(pose(-0.5 - gap - 3.0, 0.0, 0.0), moving(0.0, 0.0, 0.0))
-        .build();
-    let field = still(1.0);
-    let mut reaction = vec![[0.0; 2]; field.n_cells()];
-    dem.advance(0.01, &field, &mut reaction).unwrap().free_logs == 1
+    free_for_one_step(
+        Setup::of(LogClass::stem("stem", 6.0, 0.3, 0.7))
+            .obstacles(vec![Obstacle::circle([0.0, 0.0], 0.5)])
+            .log(pose(-0.5 - gap - 3.0, 0.0, 0.0), moving(0.0, 0.0, 0.0)),
+    )
 }
 
 #[test]
