@@ -655,23 +655,7 @@ fn thacker_1d(n: usize, extra: &[(&str, String)]) -> Parabola1d {
         .fold(0.0, f64::max);
     // The contour h = δ along the first row, interpolated between cell centres.
     let depth = 0.01 * th.h0;
-    let nj = m.grid.nj;
-    let row: Vec<(f64, f64)> = (0..m.grid.ni)
-        .map(|i| (xc[i * nj], m.state.h[i * nj]))
-        .collect();
-    let crossing = |w: &[(f64, f64)]| {
-        let ((xa, ha), (xb, hb)) = (w[0], w[1]);
-        xa + (depth - ha) / (hb - ha) * (xb - xa)
-    };
-    let rises = row.windows(2).find(|w| w[0].1 < depth && w[1].1 >= depth);
-    let falls = row
-        .windows(2)
-        .rev()
-        .find(|w| w[0].1 >= depth && w[1].1 < depth);
-    let (left, right) = (
-        rises.map_or(f64::NAN, crossing),
-        falls.map_or(f64::NAN, crossing),
-    );
+    let (left, right) = flow::depth_contours(&m.grid, &m.state.h, depth);
     let (left_exact, right_exact) = th.depth_contour(depth, t);
     let dx = th.l / n as f64;
     Parabola1d {

@@ -612,23 +612,12 @@ pub fn thacker_radial(n: usize) -> Result<LevelOutcome> {
     bowl("thacker_radial.toml", n, &[], |x, y, t| th.state(x, y, t).0)
 }
 
-/// Thacker's planar surface in a 1-D parabola (SWASHES, `thacker_1d.toml`) at `n` cells along
-/// after one period: L1 and L∞ of the depth [m] against [`analytic::ThackerParabola`]; extras
-/// `mass_error` (relative volume error of the closed basin) and `contour_cells` (the larger
-/// distance of the left and right 1 %-of-h0 contours of the first row from the exact ones, in
-/// cells; the positions of the moving shorelines).
-pub fn thacker_1d(n: usize) -> Result<LevelOutcome> {
-    let run = run_scene("thacker_1d.toml", &[("grid.cells_along", n.to_string())])?;
-    let th = analytic::ThackerParabola::default_swashes(G);
-    let m = &run.sim.model;
-    let (t, xc) = (m.time_s, &m.grid.metrics.xc);
-    let he: Vec<f64> = xc.iter().map(|&x| th.state(x, t).0).collect();
-    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
-    let depth = 0.01 * th.h0;
-    let nj = m.grid.nj;
-    let row: Vec<(f64, f64)> = (0..m.grid.ni)
-        .map(|i| (xc[i * nj], m.state.h[i * nj]))
-        .collect();
+/// Where the depth `depth` is reached along the first row of cells, interpolated between cell
+/// centres: the x of the first rise through it from the left and of the last fall through it
+/// (NaN where there is none).
+pub fn depth_contours(grid: &crate::grid::Grid, h: &[f64], depth: f64) -> (f64, f64) {
+    let (xc, nj) = (&grid.metrics.xc, grid.nj);
+    let row: Vec<(f64, f64)> = (0..grid.ni).map(|i| (xc[i * nj], h[i * nj])).collect();
     let crossing = |w: &[(f64, f64)]| {
         let ((xa, ha), (xb, hb)) = (w[0], w[1]);
         xa + (depth - ha) / (hb - ha) * (xb - xa)
@@ -642,6 +631,23 @@ pub fn thacker_1d(n: usize) -> Result<LevelOutcome> {
         .rev()
         .find(|w| w[0].1 >= depth && w[1].1 < depth)
         .map_or(f64::NAN, crossing);
+    (left, right)
+}
+
+/// Thacker's planar surface in a 1-D parabola (SWASHES, `thacker_1d.toml`) at `n` cells along
+/// after one period: L1 and L∞ of the depth [m] against [`analytic::ThackerParabola`]; extras
+/// `mass_error` (relative volume error of the closed basin) and `contour_cells` (the larger
+/// distance of the left and right 1 %-of-h0 contours of the first row from the exact ones, in
+/// cells; the positions of the moving shorelines).
+pub fn thacker_1d(n: usize) -> Result<LevelOutcome> {
+    let run = run_scene("thacker_1d.toml", &[("grid.cells_along", n.to_string())])?;
+    let th = analytic::ThackerParabola::default_swashes(G);
+    let m = &run.sim.model;
+    let (t, xc) = (m.time_s, &m.grid.metrics.xc);
+    let he: Vec<f64> = xc.iter().map(|&x| th.state(x, t).0).collect();
+    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
+    let depth = 0.01 * th.h0;
+    let (left, right) = depth_contours(&m.grid, &m.state.h, depth);
     let (left_exact, right_exact) = th.depth_contour(depth, t);
     let dx = th.l / n as f64;
     let contour = ((left - left_exact).abs().max((right - right_exact).abs())) / dx;
