@@ -59,22 +59,28 @@ pub fn compare(a: Args, load: impl Fn(&Path) -> Result<Scene, Error>) -> Result<
         let rise = Spread::of(mine.iter().map(|o| o.backwater_rise_m));
         let trapped = Spread::of(mine.iter().map(|o| o.logs_trapped));
         let passed = Spread::of(mine.iter().map(|o| o.logs_passed));
+        let jam = Spread::of(mine.iter().map(|o| o.largest_jam));
+        let rise_s = Spread::of(mine.iter().map(|o| o.backwater_rise_s_m));
         println!("{} ({}):", label, a.scenes[k].display());
         println!("  accumulation rate    {acc:.3}");
         println!("  backwater rise [m]   {rise:.3}");
         println!("  logs trapped         {trapped:.1}");
         println!("  logs passed          {passed:.1}");
+        println!("  largest jam [logs]   {jam:.1}");
+        println!("  rise at s [m]        {rise_s:.1}");
         if failed > 0 {
             println!("  {failed} of {} runs failed (see the CSV)", mine.len());
         }
-        means.push(acc.mean);
+        means.push(acc);
     }
-    if means.len() == 2 && means[1] > 0.0 {
+    if means.len() == 2 && means[1].mean > 0.0 {
+        let (r, half) = ensemble::ratio_of_means(&means[0], &means[1]);
         println!(
-            "ratio of mean accumulation rates {} / {}: {:.2}",
+            "ratio of mean accumulation rates {} / {}: {r:.2} (95 % interval {:.2} .. {:.2}, delta method)",
             labels[0],
             labels[1],
-            means[0] / means[1]
+            r - half,
+            r + half
         );
     }
     ensemble::write_csv(&out, &rows)?;

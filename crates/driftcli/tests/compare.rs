@@ -41,7 +41,8 @@ fn two_scenes_with_the_same_file_name_get_their_own_rows_and_summaries() {
     let stdout = common::success_stdout(&out);
     // One summary per scene, each over its own 2 runs.
     assert_eq!(stdout.matches("basin (").count(), 2, "{stdout}");
-    assert_eq!(stdout.matches("n = 2)").count(), 8, "{stdout}");
+    assert_eq!(stdout.matches("n = 2)").count(), 12, "{stdout}");
+    assert!(stdout.contains("largest jam"), "{stdout}");
     let text = std::fs::read_to_string(&csv).unwrap();
     let rows: Vec<Vec<&str>> = text
         .lines()

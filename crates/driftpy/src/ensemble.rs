@@ -15,7 +15,7 @@ use std::time::Instant;
 
 /// Runs ``runs`` — a list of ``(seed, [(key, value), ...])`` — of ``scene`` in parallel on
 /// all cores and returns one dict per run, in order: seed, accumulation_rate, logs_supplied,
-/// logs_trapped, logs_passed, backwater_rise_m, backwater_rise_s_m, simulated_s, wall_s,
+/// logs_trapped, logs_passed, backwater_rise_m, backwater_rise_s_m, largest_jam, simulated_s, wall_s,
 /// spinup_wall_s, error (None, or the message of the run that failed: a failed run does
 /// not stop the others). Runs that differ only in ``[driftwood]`` share one spin-up.
 /// Ctrl-C stops the runs (and spin-ups) after their current step and raises
@@ -81,6 +81,7 @@ fn run_ensemble(
             d.set_item("logs_passed", o.logs_passed)?;
             d.set_item("backwater_rise_m", o.backwater_rise_m)?;
             d.set_item("backwater_rise_s_m", o.backwater_rise_s_m)?;
+            d.set_item("largest_jam", o.largest_jam)?;
             d.set_item("simulated_s", o.simulated_s)?;
             d.set_item("wall_s", o.wall_s)?;
             d.set_item("spinup_wall_s", o.spinup_wall_s)?;

@@ -15,7 +15,8 @@ pub(crate) mod sweep;
 pub(crate) mod table;
 
 pub use stats::{
-    normal_quantile, probability_curves, summarise, wilson, Curve, PointSummary, Spread,
+    normal_quantile, probability_curves, ratio_of_means, student_t_975, summarise, wilson, Curve,
+    PointSummary, Spread,
 };
 pub use sweep::{split_values, Sweep};
 pub use table::{write_csv, write_summary_csv, CSV_COLUMNS, SUMMARY_COLUMNS};
@@ -52,6 +53,9 @@ pub struct RunOutcome {
     pub backwater_rise_m: f64,
     /// Where along the centreline that rise is [m].
     pub backwater_rise_s_m: f64,
+    /// Logs in the largest contact cluster that touches a pier or tree at the end (the
+    /// `largest_jam` diagnostic).
+    pub largest_jam: f64,
     pub simulated_s: f64,
     /// Wall time of the run after its spin-up [s].
     pub wall_s: f64,
@@ -71,6 +75,7 @@ impl RunOutcome {
             logs_passed: f64::NAN,
             backwater_rise_m: f64::NAN,
             backwater_rise_s_m: f64::NAN,
+            largest_jam: f64::NAN,
             simulated_s: f64::NAN,
             wall_s,
             spinup_wall_s: f64::NAN,
@@ -141,6 +146,7 @@ fn run_scene(
         logs_passed: get("logs_passed"),
         backwater_rise_m: get("backwater_rise"),
         backwater_rise_s_m: get("backwater_rise_s"),
+        largest_jam: get("largest_jam"),
         simulated_s: sim.model.time_s,
         wall_s: started.elapsed().as_secs_f64() - own_spinup,
         spinup_wall_s,

@@ -32,6 +32,50 @@ impl Spread {
             max: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         }
     }
+
+    /// Half-width of the 95 % confidence interval of the mean, t₀.₉₇₅(n − 1) sd / √n (Student's
+    /// t: the runs are independent draws with an unknown spread); NaN for n < 2.
+    pub fn ci95_half(&self) -> f64 {
+        if self.n < 2 {
+            return f64::NAN;
+        }
+        student_t_975(self.n - 1) * self.sd / (self.n as f64).sqrt()
+    }
+}
+
+/// The 0.975 quantile of Student's t with `df` degrees of freedom: tabulated to df = 10, the
+/// Cornish-Fisher expansion about the normal quantile beyond (error < 2e-4 at df = 11).
+pub fn student_t_975(df: usize) -> f64 {
+    const TABLE: [f64; 10] = [
+        12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622, 2.2281,
+    ];
+    if df == 0 {
+        return f64::NAN;
+    }
+    if df <= TABLE.len() {
+        return TABLE[df - 1];
+    }
+    let (z, v) = (1.959_963_984_540_054_f64, df as f64);
+    z + (z.powi(3) + z) / (4.0 * v)
+        + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * v * v)
+        + (3.0 * z.powi(7) + 19.0 * z.powi(5) + 17.0 * z.powi(3) - 15.0 * z) / (384.0 * v.powi(3))
+}
+
+/// The ratio of two means a / b with the half-width of its 95 % interval by the delta method,
+/// r · 1.96 √(sd_a² / (n_a a²) + sd_b² / (n_b b²)) (NaN with fewer than two runs on a side).
+pub fn ratio_of_means(a: &Spread, b: &Spread) -> (f64, f64) {
+    let r = a.mean / b.mean;
+    let rel2 = |s: &Spread| {
+        if s.n < 2 {
+            f64::NAN
+        } else {
+            s.sd * s.sd / (s.n as f64 * s.mean * s.mean)
+        }
+    };
+    (
+        r,
+        r.abs() * 1.959_963_984_540_054 * (rel2(a) + rel2(b)).sqrt(),
+    )
 }
 
 impl std::fmt::Display for Spread {
@@ -39,8 +83,14 @@ impl std::fmt::Display for Spread {
         let p = f.precision().unwrap_or(3);
         write!(
             f,
-            "{:.p$} ± {:.p$} (range {:.p$} .. {:.p$}, n = {})",
-            self.mean, self.sd, self.min, self.max, self.n
+            "{:.p$} ± {:.p$} (mean's 95 % interval {:.p$} .. {:.p$}, range {:.p$} .. {:.p$}, n = {})",
+            self.mean,
+            self.sd,
+            self.mean - self.ci95_half(),
+            self.mean + self.ci95_half(),
+            self.min,
+            self.max,
+            self.n
         )
     }
 }
@@ -272,6 +322,41 @@ pub fn probability_curves(
 mod tests {
     use super::*;
 
+    /// Against R's qt(0.975, df): the table's end, the expansion's start, and far out.
+    #[test]
+    fn student_t_quantile_matches_the_tables() {
+        for (df, t) in [
+            (1, 12.7062),
+            (9, 2.2622),
+            (11, 2.2010),
+            (20, 2.0860),
+            (30, 2.0423),
+        ] {
+            assert!(
+                (student_t_975(df) - t).abs() < 2e-4,
+                "df {df}: {}",
+                student_t_975(df)
+            );
+        }
+        assert!((student_t_975(100_000) - 1.95996).abs() < 1e-4);
+    }
+
+    /// The delta-method interval of a ratio: exact spreads give the sum of squared relative
+    /// standard errors.
+    #[test]
+    fn ratio_of_means_with_its_interval() {
+        let a = Spread::of([0.8, 1.0, 1.2]); // mean 1, sd 0.2
+        let b = Spread::of([0.4, 0.5, 0.6]); // mean 0.5, sd 0.1
+        let (r, half) = ratio_of_means(&a, &b);
+        assert!((r - 2.0).abs() < 1e-12);
+        let rel = (0.04 / 3.0 + 0.04 / 3.0f64).sqrt();
+        assert!(
+            (half - 2.0 * 1.959_963_984_540_054 * rel).abs() < 1e-9,
+            "{half}"
+        );
+        assert!(ratio_of_means(&Spread::of([1.0]), &b).1.is_nan());
+    }
+
     #[test]
     fn spread_of_known_values() {
         let s = Spread::of([1.0, 2.0, 3.0, 4.0, f64::NAN]);
@@ -280,6 +365,9 @@ mod tests {
         assert!((s.sd - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
         assert_eq!((s.min, s.max), (1.0, 4.0));
         assert!(Spread::of([7.0]).sd.is_nan());
+        assert!(Spread::of([7.0]).ci95_half().is_nan());
+        // 1, 2, 3, 4: sd √(5/3), t₀.₉₇₅(3) = 3.1824.
+        assert!((s.ci95_half() - 3.1824 * (5.0f64 / 3.0).sqrt() / 2.0).abs() < 1e-12);
     }
 
     #[test]
@@ -335,6 +423,7 @@ mod tests {
             logs_passed: 1.0 - trapped,
             backwater_rise_m: 0.0,
             backwater_rise_s_m: 0.0,
+            largest_jam: 0.0,
             simulated_s: 1.0,
             wall_s: 1.0,
             spinup_wall_s: 0.0,

@@ -16,6 +16,7 @@ pub const CSV_COLUMNS: &[&str] = &[
     "logs_passed",
     "backwater_rise_m",
     "backwater_rise_s_m",
+    "largest_jam",
     "simulated_s",
     "wall_s",
     "spinup_wall_s",
@@ -50,7 +51,7 @@ pub fn write_csv(path: &Path, rows: &[(String, RunOutcome)]) -> Result<()> {
     let mut text = format!("label,{}\n", CSV_COLUMNS.join(","));
     for (label, o) in rows {
         text.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             quote(label),
             o.seed,
             overrides_text(&o.overrides),
@@ -60,6 +61,7 @@ pub fn write_csv(path: &Path, rows: &[(String, RunOutcome)]) -> Result<()> {
             o.logs_passed,
             o.backwater_rise_m,
             o.backwater_rise_s_m,
+            o.largest_jam,
             o.simulated_s,
             o.wall_s,
             o.spinup_wall_s,

@@ -489,7 +489,7 @@ def run_ensemble(
 ) -> list[dict[str, Any]]:
     """Runs (seed, [(key, value), ...]) of scene in parallel; one dict per run: seed,
     accumulation_rate, logs_supplied, logs_trapped, logs_passed, backwater_rise_m,
-    backwater_rise_s_m, simulated_s, wall_s, spinup_wall_s, error (None or the message)."""
+    backwater_rise_s_m, largest_jam, simulated_s, wall_s, spinup_wall_s, error (None or the message)."""
     ...
 
 def wilson_interval(k: float, n: float, confidence: float = 0.95) -> tuple[float, float]: ...
