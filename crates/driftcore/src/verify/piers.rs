@@ -3,15 +3,23 @@
 //!
 //! The set-up is one pier of a row: by symmetry, a row of piers at spacing b is one pier in the
 //! middle of a channel of width b between slip walls (the planes half-way between piers). The
-//! channel is flat and frictionless (the methods leave friction out), b = 4 m, the downstream
-//! depth y₃ = 1 m held by a stage at the outlet; the discharge gives the downstream Froude
-//! number Fr₃ = V₃/√(g y₃) and the pier width w = α b the blockage α. The pier is 4 w long
-//! (Yarnell's piers had a length of four widths), its nose 3 b below the inlet, and the outlet
-//! 6 b below its tail.
+//! channel is flat, b = 4 m, the downstream depth y₃ = 1 m held by a stage at the outlet; the
+//! discharge gives the downstream Froude number Fr₃ = V₃/√(g y₃) and the pier width w = α b the
+//! blockage α. The pier is 4 w long (Yarnell's piers had a length of four widths), its nose 3 b
+//! below the inlet.
 //!
-//! Measured: y₁, the mean depth (weighted by cell width) of the cell row one spacing b upstream
-//! of the nose, and y₃ of the row one spacing above the outlet; afflux y₁ − y₃. Both averaged
-//! over the last [`AVERAGE_SPANS`] transit times of the run (see there).
+//! Two channels ([`Channel`]):
+//! - [`Channel::Frictionless`] (the methods leave friction out): the outlet 6 b below the
+//!   pier's tail; afflux y₁ − y₃, with y₁ the mean depth (weighted by cell width) of the cell
+//!   row one spacing b upstream of the nose and y₃ that of the row one spacing above the
+//!   outlet.
+//! - [`Channel::Mixing`]: bed friction (Manning n = [`MIXING_MANNING_N`]) and the eddy
+//!   viscosity of eq. (21), so that the wake mixes, and the outlet 20 b below the tail; afflux
+//!   y₁ − y₁⁰, against the same run without the pier (its y₁⁰ at the same row): the rise of the
+//!   level the pier causes, as bridge hydraulics defines it once the channel has friction. The
+//!   references take V₃ and y₃ of the run without the pier.
+//!
+//! Both averaged over the last [`AVERAGE_SPANS`] transit times of the run (see there).
 //!
 //! Grids: the drag model on the paper's cell shape (4 cells across a spacing, cells twice as
 //! long as wide, so the pier sits inside one cell as in the paper); the resolved model on a
@@ -33,6 +41,18 @@ const G: f64 = 9.81;
 /// which the window of four transits averages out.
 const SPINUP_SPANS: f64 = 8.0;
 const AVERAGE_SPANS: f64 = 4.0;
+/// Manning n of [`Channel::Mixing`] [s m^-1/3]: a concrete or smooth gravel channel.
+pub const MIXING_MANNING_N: f64 = 0.02;
+
+/// The channel around the pier.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Channel {
+    /// Flat, frictionless, outlet 6 b below the tail; afflux y₁ − y₃.
+    Frictionless,
+    /// Bed friction and eddy viscosity, outlet 20 b below the tail; afflux against the run
+    /// without the pier.
+    Mixing,
+}
 
 /// One afflux case.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,6 +65,7 @@ pub struct AffluxCase {
     pub model: PierModel,
     /// Resolved model: cells across the pier width.
     pub cells_across_pier: usize,
+    pub channel: Channel,
 }
 
 /// What a case measured, with the two references.
@@ -60,9 +81,14 @@ pub struct AffluxResult {
     pub blockage_cells: f64,
     pub y1_m: f64,
     pub y3_m: f64,
-    /// Measured afflux y₁ − y₃ [m].
+    /// [`Channel::Mixing`]: y₁ and y₃ of the run without the pier (NaN for the frictionless
+    /// channel).
+    pub y1_without_m: f64,
+    pub y3_without_m: f64,
+    /// Measured afflux [m]: y₁ − y₃ (frictionless), y₁ − y₁⁰ (mixing).
     pub afflux_m: f64,
-    /// Yarnell's afflux [m] for the nominal α and V₃, y₃.
+    /// Yarnell's afflux [m] for the nominal α and V₃, y₃ (of the run without the pier for the
+    /// mixing channel).
     pub yarnell_m: f64,
     /// Momentum-method afflux [m] for the nominal α and the HEC-RAS C_D of the shape.
     pub momentum_m: f64,
@@ -79,7 +105,11 @@ impl AffluxCase {
     fn layout(&self) -> (f64, f64) {
         let up = 3.0 * SPACING_M;
         let centre = up + 0.5 * self.length_m();
-        (centre, up + self.length_m() + 6.0 * SPACING_M)
+        let down = match self.channel {
+            Channel::Frictionless => 6.0,
+            Channel::Mixing => 20.0,
+        };
+        (centre, up + self.length_m() + down * SPACING_M)
     }
     /// Unit discharge q = V₃ y₃ [m²/s].
     pub fn unit_discharge(&self) -> f64 {
@@ -88,6 +118,11 @@ impl AffluxCase {
 
     /// The case's scene.
     pub fn scene_text(&self) -> String {
+        self.scene_text_with(true)
+    }
+
+    /// The case's scene, with or without its pier (the grid is the same either way).
+    fn scene_text_with(&self, pier: bool) -> String {
         let (s_p, length) = self.layout();
         let (w, lp) = (self.width_m(), self.length_m());
         let q = self.unit_discharge();
@@ -150,16 +185,36 @@ impl AffluxCase {
                 )
             }
         };
+        let flow = match self.channel {
+            Channel::Frictionless => "manning_n = 0.0\n".to_string(),
+            Channel::Mixing => {
+                format!("manning_n = {MIXING_MANNING_N}\n[flow.eddy_viscosity]\n")
+            }
+        };
+        let pier = if pier {
+            format!(
+                r#"[[piers]]
+s_m = {s_p}
+n_m = 0.0
+width_m = {w}
+length_m = {lp}
+drag_coefficient = {cd}
+model = "{model}"
+shape = "{shape}"
+"#
+            )
+        } else {
+            String::new()
+        };
         format!(
-            r#"title = "pier afflux: Fr3 = {fr}, blockage {alpha}, {shape}, {model}"
+            r#"title = "pier afflux: Fr3 = {fr}, blockage {alpha}, {shape}, {model}, {channel:?}"
 [grid]
 kind = "straight"
 length_m = {length}
 width_m = {SPACING_M}
 {grid}
 [flow]
-manning_n = 0.0
-[initial]
+{flow}[initial]
 kind = "depth"
 depth_m = {DEPTH_M}
 velocity_ms = [{v3}, 0.0]
@@ -175,15 +230,8 @@ level_m = {DEPTH_M}
 end_s = {avg}
 [output]
 backwater_reference = false
-[[piers]]
-s_m = {s_p}
-n_m = 0.0
-width_m = {w}
-length_m = {lp}
-drag_coefficient = {cd}
-model = "{model}"
-shape = "{shape}"
-"#,
+{pier}"#,
+            channel = self.channel,
             fr = self.froude,
             alpha = self.blockage,
             v3 = q / DEPTH_M,
@@ -193,9 +241,45 @@ shape = "{shape}"
         )
     }
 
-    /// Runs the case: spin-up, then the averaging window.
+    /// Runs the case: spin-up, then the averaging window (and the same for the channel
+    /// without the pier, for [`Channel::Mixing`]).
     pub fn run(&self) -> Result<AffluxResult> {
-        let text = self.scene_text();
+        let with = self.measure(true)?;
+        let without = match self.channel {
+            Channel::Frictionless => None,
+            Channel::Mixing => Some(self.measure(false)?),
+        };
+        let q = self.unit_discharge();
+        let (afflux, y3_ref) = match &without {
+            None => (with.y1 - with.y3, DEPTH_M),
+            Some(w) => (with.y1 - w.y1, w.y3),
+        };
+        let v3 = q / y3_ref;
+        Ok(AffluxResult {
+            case: *self,
+            cells: with.cells,
+            steps: with.steps,
+            spinup_dhdt_ms: with.spinup_dhdt_ms,
+            blockage_cells: with.blockage_cells,
+            y1_m: with.y1,
+            y3_m: with.y3,
+            y1_without_m: without.as_ref().map_or(f64::NAN, |w| w.y1),
+            y3_without_m: without.as_ref().map_or(f64::NAN, |w| w.y3),
+            afflux_m: afflux,
+            yarnell_m: yarnell_afflux(yarnell_k(self.shape), self.blockage, v3, y3_ref, G),
+            momentum_m: momentum_upstream_depth(
+                q,
+                y3_ref,
+                self.blockage,
+                momentum_cd(self.shape),
+                G,
+            ) - y3_ref,
+        })
+    }
+
+    /// One run, with or without the pier: the time-mean depths of sections 1 and 3.
+    fn measure(&self, pier: bool) -> Result<Measured> {
+        let text = self.scene_text_with(pier);
         let scene = Scene::from_toml(&text, "<pier afflux>", std::path::Path::new("."))?;
         let mut sim = Simulation::new(scene)?;
         let spinup = sim.spinup;
@@ -234,42 +318,40 @@ shape = "{shape}"
             y1 += dt * mean_depth(&m.state.h, r1);
             y3 += dt * mean_depth(&m.state.h, r3);
         }
-        let (y1, y3) = (y1 / t, y3 / t);
-        let q = self.unit_discharge();
-        let v3 = q / DEPTH_M;
-        Ok(AffluxResult {
-            case: *self,
+        Ok(Measured {
             cells: m.grid.n_cells(),
             steps,
             spinup_dhdt_ms: spinup.map_or(f64::NAN, |s| s.max_dhdt_ms),
             blockage_cells,
-            y1_m: y1,
-            y3_m: y3,
-            afflux_m: y1 - y3,
-            yarnell_m: yarnell_afflux(yarnell_k(self.shape), self.blockage, v3, DEPTH_M, G),
-            momentum_m: momentum_upstream_depth(
-                q,
-                DEPTH_M,
-                self.blockage,
-                momentum_cd(self.shape),
-                G,
-            ) - DEPTH_M,
+            y1: y1 / t,
+            y3: y3 / t,
         })
     }
 }
 
+/// What one run of a case measured.
+struct Measured {
+    cells: usize,
+    steps: u64,
+    spinup_dhdt_ms: f64,
+    blockage_cells: f64,
+    y1: f64,
+    y3: f64,
+}
+
 /// The CSV header of [`AffluxResult::csv_row`].
-pub const CSV_HEADER: &str = "froude,blockage,shape,model,cells_across_pier,cells,steps,spinup_dhdt_ms,blockage_cells,y1_m,y3_m,afflux_m,yarnell_m,momentum_m,afflux_over_momentum,afflux_over_yarnell";
+pub const CSV_HEADER: &str = "froude,blockage,shape,model,channel,cells_across_pier,cells,steps,spinup_dhdt_ms,blockage_cells,y1_m,y3_m,y1_without_m,y3_without_m,afflux_m,yarnell_m,momentum_m,afflux_over_momentum,afflux_over_yarnell";
 
 impl AffluxResult {
     pub fn csv_row(&self) -> String {
         let c = &self.case;
         format!(
-            "{},{},{:?},{:?},{},{},{},{:.1e},{:.4},{:.6},{:.6},{:.6},{:.6},{:.6},{:.3},{:.3}",
+            "{},{},{:?},{:?},{:?},{},{},{},{:.1e},{:.4},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.3},{:.3}",
             c.froude,
             c.blockage,
             c.shape,
             c.model,
+            c.channel,
             c.cells_across_pier,
             self.cells,
             self.steps,
@@ -277,6 +359,8 @@ impl AffluxResult {
             self.blockage_cells,
             self.y1_m,
             self.y3_m,
+            self.y1_without_m,
+            self.y3_without_m,
             self.afflux_m,
             self.yarnell_m,
             self.momentum_m,
@@ -297,6 +381,7 @@ mod tests {
             shape: PierShape::Rectangular,
             model: PierModel::Resolved,
             cells_across_pier: 2,
+            channel: Channel::Frictionless,
         }
         .run()
         .unwrap()
@@ -342,21 +427,31 @@ mod tests {
     /// The tables of docs/piers.md (minutes each; it prints and asserts nothing, so it is not
     /// part of the suite): `DRIFTWOOD_PIER_TABLE=table cargo test --release -p driftcore --lib
     /// pier_afflux_table -- --ignored --nocapture`, or `=round`, `=convergence`, or one case
-    /// `=froude,blockage,cells`.
+    /// `=froude,blockage,cells`; `mixing_` before any of them (`=mixing_table`) for the channel
+    /// with friction and eddy viscosity.
     #[test]
     #[ignore = "prints the afflux tables of docs/piers.md; minutes"]
     fn pier_afflux_table() {
         let which = std::env::var("DRIFTWOOD_PIER_TABLE").unwrap_or_else(|_| "table".into());
         println!("{CSV_HEADER}");
+        let (rect, round) = (PierShape::Rectangular, PierShape::RoundNosed);
+        let (drag, resolved) = (PierModel::Drag, PierModel::Resolved);
+        let mut channel = Channel::Frictionless;
+        let which = match which.strip_prefix("mixing_") {
+            Some(rest) => {
+                channel = Channel::Mixing;
+                rest.to_string()
+            }
+            None => which,
+        };
         let case = |froude, blockage, shape, model, n| AffluxCase {
             froude,
             blockage,
             shape,
             model,
             cells_across_pier: n,
+            channel,
         };
-        let (rect, round) = (PierShape::Rectangular, PierShape::RoundNosed);
-        let (drag, resolved) = (PierModel::Drag, PierModel::Resolved);
         // Four cells across the pier; two across the narrowest (0.2 m), whose four would take
         // minutes a case.
         let cells = |blockage: f64| if blockage < 0.1 { 2 } else { 4 };
@@ -380,7 +475,7 @@ mod tests {
             }
             // Grid convergence of the resolved model at Fr₃ = 0.5, α = 0.15.
             "convergence" => {
-                for n in [2, 4, 6] {
+                for n in [2, 4, 6, 8] {
                     cases.push(case(0.5, 0.15, rect, resolved, n));
                 }
             }
