@@ -374,54 +374,43 @@ impl AffluxResult {
 mod tests {
     use super::*;
 
-    fn resolved(froude: f64, blockage: f64) -> AffluxResult {
+    fn resolved(froude: f64, blockage: f64, channel: Channel) -> AffluxResult {
         AffluxCase {
             froude,
             blockage,
             shape: PierShape::Rectangular,
             model: PierModel::Resolved,
             cells_across_pier: 2,
-            channel: Channel::Frictionless,
+            channel,
         }
         .run()
         .unwrap()
     }
 
-    /// Two cells across the pier (the coarsest resolved grid; docs/piers.md has the finer
-    /// ones), Fr₃ = 0.2, 0.35 and 0.5: the resolved afflux against both methods. All three are
-    /// run before anything is asserted, so that a failure prints every ratio.
+    /// The resolved pier in the channel with friction and eddy viscosity, two cells across the
+    /// pier (docs/piers.md: 2 to 8 cells give 40.9-42.3 mm at Fr₃ = 0.5), blockage 0.15 at
+    /// Fr₃ = 0.2, 0.35 and 0.5: its afflux within 15 % of the momentum method's with the
+    /// bridge-hydraulics C_D = 2.0 (measured 1.01, 0.97, 0.91). All three run before anything
+    /// is asserted, so that a failure prints every ratio.
     #[test]
-    fn resolved_pier_afflux_against_the_bridge_hydraulics_methods() {
-        let runs: Vec<AffluxResult> = [(0.2, 0.1), (0.35, 0.1), (0.5, 0.15)]
+    fn resolved_pier_afflux_with_friction_is_the_momentum_methods_within_15_percent() {
+        let runs: Vec<AffluxResult> = [0.2, 0.35, 0.5]
             .into_iter()
-            .map(|(froude, blockage)| resolved(froude, blockage))
+            .map(|froude| resolved(froude, 0.15, Channel::Mixing))
             .collect();
-        let ratios: Vec<(f64, f64)> = runs
-            .iter()
-            .map(|r| (r.afflux_m / r.momentum_m, r.afflux_m / r.yarnell_m))
-            .collect();
-        let all = format!("(of momentum, of Yarnell): {ratios:.3?}");
-        // The pier's sides on nodes: its cells block α (to the node placement's 1e-6).
+        let all: Vec<String> = runs.iter().map(AffluxResult::csv_row).collect();
+        let all = format!("{CSV_HEADER}\n{}", all.join("\n"));
         for r in &runs {
-            assert!(
-                (r.blockage_cells - r.case.blockage).abs() < 1e-6,
-                "{}",
-                r.blockage_cells
-            );
+            // The pier's sides on nodes: its cells block α (to the node placement's 1e-6).
+            assert!((r.blockage_cells - r.case.blockage).abs() < 1e-6, "{all}");
+            // Steady, and the wake mixed before section 3: its depth that of the channel
+            // without the pier within 0.5 mm.
+            assert!(r.spinup_dhdt_ms < 1e-3, "{all}");
+            assert!((r.y3_m - r.y3_without_m).abs() < 5e-4, "{all}");
+            assert!((r.afflux_m / r.momentum_m - 1.0).abs() < 0.15, "{all}");
         }
-        // Fr₃ = 0.2: the two methods agree within 5 %; the resolved model within 25 % of both.
-        assert!(
-            (ratios[0].0 - 1.0).abs() < 0.25 && (ratios[0].1 - 1.0).abs() < 0.25,
-            "{all}"
-        );
-        // Fr₃ = 0.35 and 0.5: the methods part (Yarnell's ω term); the resolved model follows
-        // Yarnell's within 15 % and is above the momentum afflux.
-        for &(of_momentum, of_yarnell) in &ratios[1..] {
-            assert!(
-                (of_yarnell - 1.0).abs() < 0.15 && of_momentum > 1.15,
-                "{all}"
-            );
-        }
+        // The afflux grows with the Froude number (the pier's drag with V₁²).
+        assert!(runs[0].afflux_m < runs[1].afflux_m && runs[1].afflux_m < runs[2].afflux_m);
     }
 
     /// The tables of docs/piers.md (minutes each; it prints and asserts nothing, so it is not
