@@ -78,6 +78,26 @@ def factors(scale: str, kind: str) -> dict[str, dict[str, object]]:
             "driftwood.supply[0].s_from_m": mid - 0.25 * (s_hi - s_lo),
             "driftwood.supply[0].s_to_m": mid + 0.25 * (s_hi - s_lo),
         },
+        # the four piers (1 m x 5 m) resolved: solid cells with slip walls on a grid clustered to
+        # 0.5 m cells around them (two across each pier, ten along), instead of drag terms in
+        # the paper's 5 m x 2.5 m cells
+        "resolved piers": {
+            "grid.cells_along": 100 if scale == "reduced" else 150,
+            "grid.cells_across": 60,
+            "grid.cluster_along": {
+                "stations_m": [150.0 if scale == "reduced" else 400.0],
+                "cell_m": 0.5,
+                "growth": 1.2,
+                "uniform_m": 3.0,
+            },
+            "grid.cluster_across": {
+                "stations_m": [-15.0, -5.0, 5.0, 15.0],
+                "cell_m": 0.5,
+                "growth": 1.2,
+                "uniform_m": 0.5,
+            },
+            **{f"piers[{k}].model": "resolved" for k in range(4)},
+        },
         "cylinder (normal/axial) drag": {"dem.drag": "normal_axial"},
         "water-surface-slope force": {"dem.surface_slope_force": True},
         "Manning n 0.03": {"flow.manning_n": 0.03},
