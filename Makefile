@@ -57,7 +57,7 @@ bench: $(STAMP)
 # paper scenes, their figures in docs/figures/, and branches against no branches over seeds.
 # PAPER_SET adds --set overrides to every run (e.g. PAPER_SET="--set time.end_s=120").
 PAPER_OUT ?= paper_runs
-PAPER_SEEDS ?= 4
+PAPER_SEEDS ?= 10
 PAPER_SET ?=
 DRIFTWOOD := target/release/driftwood
 paper: $(STAMP)
@@ -72,6 +72,7 @@ paper: $(STAMP)
 	$(DRIFTWOOD) plot accumulation $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" -o docs/figures/fig7_accumulation.png
 	$(DRIFTWOOD) plot profile $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" --rise -o docs/figures/fig8_backwater.png
 	$(DRIFTWOOD) compare scenes/paper/straight_piers_branches.toml scenes/paper/straight_piers_no_branches.toml --seeds $(PAPER_SEEDS) $(PAPER_SET) -o $(PAPER_OUT)/compare_branches.csv
+	$(DRIFTWOOD) compare scenes/paper/meander_piers.toml scenes/paper/meander_bar_trees.toml --seeds $(PAPER_SEEDS) $(PAPER_SET) -o $(PAPER_OUT)/compare_meanders.csv
 
 # Which of the paper's open choices move the branched / plain ratio of Fig. 7 (docs/paper.md): the
 # straight scenes at the paper's choices and with one factor changed at a time, PAPER_SEEDS seeds

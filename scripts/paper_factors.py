@@ -11,7 +11,8 @@ effects design), on all cores. `reduced` is the scene of `tests/paper_scenes.rs`
 60 x 10 grid, piers at s = 150 m, 40 logs over s = 40 ... 120 m, 50 s); `full` is the paper's
 (600 m, 100 logs, 180 s). Per level it prints the mean accumulation rate of each kind with its
 standard deviation and the ratio of the means with a 95 % bootstrap interval over the seeds,
-and writes the runs to OUT/paper_factors_runs.csv and the table to OUT/paper_factors.csv.
+and writes the runs to OUT/paper_factors_runs.csv, the table to OUT/paper_factors.csv and the
+ratios with their intervals to OUT/paper_factors.png.
 """
 
 from __future__ import annotations
@@ -174,12 +175,36 @@ def main() -> None:
     table.to_csv(args.out / "paper_factors.csv", index=False)
     print(f"{len(runs)} runs, {runs['error'].notna().sum()} failed"
           + ("" if args.replot else f", {time.perf_counter() - started:.0f} s wall"))
+    plot(table, args.out / "paper_factors.png", args.scale)
     print("| level | seeds | branched | plain | ratio | 95 % interval |")
     print("|---|---|---|---|---|---|")
     for _, t in table.iterrows():
         print(f"| {t['level']} | {t['seeds']} | {t['branched_mean']:.3f} ± {t['branched_sd']:.3f} | "
               f"{t['plain_mean']:.3f} ± {t['plain_sd']:.3f} | {t['ratio']:.2f} | "
               f"{t['ratio_lo']:.2f} – {t['ratio_hi']:.2f} |")
+
+
+def plot(table, path: Path, scale: str) -> None:
+    """The ratio of each level with its bootstrap interval, against the paper's 4 and 1."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.0, 0.45 * len(table) + 1.2))
+    y = np.arange(len(table))[::-1]
+    r = table["ratio"].to_numpy()
+    ax.errorbar(r, y, xerr=[r - table["ratio_lo"].to_numpy(), table["ratio_hi"].to_numpy() - r],
+                fmt="o", color="k", capsize=3)
+    ax.axvline(4.0, color="tab:red", ls="--", label="the paper (Fig. 7): about 4")
+    ax.axvline(1.0, color="0.6", ls=":", label="no difference")
+    ax.set_yticks(y, table["level"])
+    ax.set_xlabel("accumulation rate, branched / plain (95 % bootstrap interval over seeds)")
+    ax.set_title(f"straight paper scene ({scale}), {int(table['seeds'].min())} seeds a level and kind")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 if __name__ == "__main__":
