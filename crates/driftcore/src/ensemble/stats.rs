@@ -217,8 +217,10 @@ pub fn summarise(outcomes: &[RunOutcome], confidence: f64) -> Result<Vec<PointSu
         .into_iter()
         .map(|(overrides, runs)| {
             let ok: Vec<&RunOutcome> = runs.iter().copied().filter(|o| o.error.is_none()).collect();
-            let supplied: f64 = ok.iter().map(|o| o.logs_supplied).sum();
-            let trapped: f64 = ok.iter().map(|o| o.logs_trapped).sum();
+            // Counted from +0 (an f64 `sum` starts at -0, which prints "-0" for a point
+            // whose runs all failed).
+            let supplied = ok.iter().fold(0.0, |a, o| a + o.logs_supplied);
+            let trapped = ok.iter().fold(0.0, |a, o| a + o.logs_trapped);
             let (p, (lo, hi)) = if supplied > 0.0 {
                 (trapped / supplied, wilson(trapped, supplied, confidence)?)
             } else {
@@ -448,6 +450,12 @@ mod tests {
         assert_eq!((s[0].ci_low, s[0].ci_high), wilson(2.0, 3.0, 0.95).unwrap());
         assert_eq!((s[1].runs, s[1].failed, s[1].logs_supplied), (2, 1, 1.0));
         assert_eq!(s[1].trap_probability, 0.0);
+        // A point whose every run failed counts +0 logs (printed "0", not "-0").
+        let failed = summarise(&[outcome(1, "c", f64::NAN, true)], 0.95).unwrap();
+        let (supplied, trapped) = (failed[0].logs_supplied, failed[0].logs_trapped);
+        assert!(supplied == 0.0 && supplied.is_sign_positive(), "{supplied}");
+        assert_eq!(format!("{supplied}/{trapped}"), "0/0");
+        assert!(failed[0].trap_probability.is_nan());
     }
 
     #[test]
