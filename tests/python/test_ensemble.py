@@ -59,6 +59,8 @@ def test_every_point_is_checked_before_the_first_run(capfd):
         with pytest.raises(error) as info:
             dw.ensemble(_scene(2.0), seeds=2, sweep=sweep, progress=True)
         assert key in str(info.value), str(info.value)
+        # named as Python gave it, not as a command-line option
+        assert "--set" not in str(info.value) and "with_override" in str(info.value), str(info.value)
         assert "runs done" not in capfd.readouterr().err, "nothing runs"
     with pytest.raises(dw.ArgumentError, match=r"\[driftwood\]"):
         dw.ensemble(dw.Scene(SCENES / "verification" / "uniform_straight.toml"), seeds=2)

@@ -7,6 +7,7 @@ use crate::interrupt::interruptible;
 use crate::scene::{to_toml, PyScene};
 use crate::threads::{on_pool, thread_pool};
 use driftcore::ensemble::{self, RunSpec};
+use driftcore::scene::OverrideFrom;
 use driftcore::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -107,7 +108,11 @@ fn run_specs(runs: &Bound<'_, PyList>) -> PyResult<Vec<RunSpec>> {
             .iter()
             .map(|(k, v)| Ok((k.clone(), to_toml(v, k)?.to_string())))
             .collect::<PyResult<Vec<_>>>()?;
-        specs.push(RunSpec { seed, overrides });
+        specs.push(RunSpec {
+            seed,
+            overrides,
+            from: OverrideFrom::Python,
+        });
     }
     Ok(specs)
 }

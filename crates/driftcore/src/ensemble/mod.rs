@@ -22,7 +22,7 @@ pub use sweep::{split_values, Sweep};
 pub use table::{write_csv, write_summary_csv, CSV_COLUMNS, SUMMARY_COLUMNS};
 
 use crate::error::{Error, Result};
-use crate::scene::Scene;
+use crate::scene::{OverrideFrom, Scene};
 use crate::simulation::{FlowStart, Simulation};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -34,6 +34,8 @@ use std::time::Instant;
 pub struct RunSpec {
     pub seed: u64,
     pub overrides: Vec<(String, String)>,
+    /// Where the overrides were given, for the messages of their errors.
+    pub from: OverrideFrom,
 }
 
 /// What one run ended with. `error` is set (and the numbers NaN) when the run failed; a
@@ -88,7 +90,7 @@ impl RunOutcome {
 pub(crate) fn scene_of(scene: &Scene, spec: &RunSpec) -> Result<Scene> {
     let mut s = scene.clone();
     for (k, v) in &spec.overrides {
-        s = s.with_override(k, v)?;
+        s = s.with_override_from(k, v, spec.from)?;
     }
     if s.file.driftwood.is_none() {
         return Err(Error::arg(
@@ -220,6 +222,7 @@ pub fn seed_specs(first: u64, n: usize, overrides: &[(String, String)]) -> Vec<R
         .map(|k| RunSpec {
             seed: first + k,
             overrides: overrides.to_vec(),
+            from: OverrideFrom::CommandLine,
         })
         .collect()
 }
