@@ -3,6 +3,7 @@ accumulation rates of branched and plain logs (their Fig. 7: about 4).
 
     .venv/bin/python scripts/paper_factors.py [--seeds 10] [--scale reduced|full] [--factors A B ...]
     .venv/bin/python scripts/paper_factors.py --replot     # the table again from the runs CSV
+    .venv/bin/python scripts/paper_factors.py --resume     # run the levels not yet in the runs CSV
 
 Runs the straight paper scenes with branched and with plain logs
 (`scenes/paper/straight_piers_{branches,no_branches}.toml`) over the seeds at the paper's
@@ -72,12 +73,14 @@ def factors(scale: str, kind: str) -> dict[str, dict[str, object]]:
             ]
         },
         "oriented along the flow": {"driftwood.supply[0].orientation": "along_flow"},
-        # a compact lump: a third of the width, half of the length, around the centreline
+        # a compact lump: 30 m of the 44 m the region spans across and 70 % of its length,
+        # around the centreline (the logs do not fit in much less: 32 of the reduced scene's
+        # 40 in a third of the width and half of the length, 90 of 100 in 24 m and 60 %)
         "a compact lump": {
-            "driftwood.supply[0].n_from_m": -8.0,
-            "driftwood.supply[0].n_to_m": 8.0,
-            "driftwood.supply[0].s_from_m": mid - 0.25 * (s_hi - s_lo),
-            "driftwood.supply[0].s_to_m": mid + 0.25 * (s_hi - s_lo),
+            "driftwood.supply[0].n_from_m": -15.0,
+            "driftwood.supply[0].n_to_m": 15.0,
+            "driftwood.supply[0].s_from_m": mid - 0.35 * (s_hi - s_lo),
+            "driftwood.supply[0].s_to_m": mid + 0.35 * (s_hi - s_lo),
         },
         # the four piers (1 m x 5 m) resolved: solid cells with slip walls on a grid clustered to
         # 0.5 m cells around them (two across each pier, ten along), instead of drag terms in
@@ -126,6 +129,8 @@ def main() -> None:
                     help="an override for every run, TOML value (e.g. time.end_s=20)")
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "figures")
     ap.add_argument("--replot", action="store_true")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the levels already in OUT/paper_factors_runs.csv, run the rest")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     runs_csv = args.out / "paper_factors_runs.csv"
@@ -139,24 +144,37 @@ def main() -> None:
         for kv in args.set:
             key, _, value = kv.partition("=")
             common[key] = tomllib.loads(f"v = {value}")["v"]
-        frames = []
+        # Every level's scenes are built (and so checked) before the first run; the levels
+        # run in order, both kinds each, and the runs CSV is written after each (with
+        # --resume, the levels already in it are kept and not run again).
+        jobs = []
         for kind, scene in SCENES.items():
             levels = {"baseline (the paper's choices)": {}}
             levels.update(factors(args.scale, kind))
             if args.factors:
                 levels = {k: v for k, v in levels.items() if k.startswith("baseline") or k in args.factors}
-            for level, overrides in levels.items():
+            for order, (level, overrides) in enumerate(levels.items()):
                 s = dw.Scene(scene)
                 for key, value in {**common, **overrides}.items():
                     s = s.with_override(key, value)
-                r = dw.ensemble(s, seeds=args.seeds)
-                r.insert(0, "level", level)
-                r.insert(0, "kind", kind)
-                frames.append(r)
-                print(f"{kind:8s} {level:34s} acc {r['accumulation_rate'].mean():.3f} "
-                      f"({r['error'].notna().sum()} failed)", flush=True)
+                s.validate()
+                jobs.append((order, kind, level, s))
+        jobs.sort(key=lambda j: j[0])
+        frames = []
+        if args.resume and runs_csv.exists():
+            frames.append(pd.read_csv(runs_csv))
+        done = {(k, lv) for f in frames for k, lv in zip(f["kind"], f["level"])}
+        for _, kind, level, s in jobs:
+            if (kind, level) in done:
+                continue
+            r = dw.ensemble(s, seeds=args.seeds)
+            r.insert(0, "level", level)
+            r.insert(0, "kind", kind)
+            frames.append(r)
+            pd.concat(frames, ignore_index=True).to_csv(runs_csv, index=False)
+            print(f"{kind:8s} {level:34s} acc {r['accumulation_rate'].mean():.3f} "
+                  f"({r['error'].notna().sum()} failed)", flush=True)
         runs = pd.concat(frames, ignore_index=True)
-        runs.to_csv(runs_csv, index=False)
     rng = np.random.default_rng(1)
     rows = []
     for level, g in runs.groupby("level", sort=False):
