@@ -131,6 +131,11 @@ impl Run {
     }
 }
 
+/// The override of a level of `n` cells along the channel.
+fn along(n: usize) -> (&'static str, String) {
+    ("grid.cells_along", n.to_string())
+}
+
 /// [`run_scene`] with the level's `overrides` followed by the caller's `extra` ones.
 fn run_scene_with<'a>(
     file: &str,
@@ -167,6 +172,15 @@ pub fn l1_linf(
     analytic::norms(numeric, exact, &w)
 }
 
+/// L1 and L∞ over every cell of the depth of `m` against `exact_h(x, y)` at the cell centres [m].
+fn depth_norms(m: &crate::Model, exact_h: impl Fn(f64, f64) -> f64) -> (f64, f64) {
+    let metrics = &m.grid.metrics;
+    let he: Vec<f64> = (0..m.grid.n_cells())
+        .map(|c| exact_h(metrics.xc[c], metrics.yc[c]))
+        .collect();
+    l1_linf(&m.state.h, &he, &metrics.area, |_| true)
+}
+
 /// The downstream-most place where the depth `h` falls through `level` (h[c] ≥ level >
 /// h[c + 1]), linearly interpolated between the cell centres `xc` [m]; NaN if nowhere.
 fn last_falling_crossing(h: &[f64], xc: &[f64], level: f64) -> f64 {
@@ -199,10 +213,7 @@ pub fn lake_at_rest(n: usize) -> Result<LevelOutcome> {
     let started = Instant::now();
     let mut sim = Simulation::new(scene(
         "lake_at_rest.toml",
-        &[
-            ("grid.cells_along", n.to_string()),
-            ("grid.cells_across", (n / 5).to_string()),
-        ],
+        &[along(n), ("grid.cells_across", (n / 5).to_string())],
     )?)?;
     let m = &sim.model;
     let dry_cells = (0..m.grid.n_cells())
@@ -257,7 +268,7 @@ pub fn dam_break_with(n: usize, h_right: f64, extra: &[(&str, String)]) -> Resul
     } else {
         "ritter.toml"
     };
-    let run = run_scene_with(file, vec![("grid.cells_along", n.to_string())], extra)?;
+    let run = run_scene_with(file, vec![along(n)], extra)?;
     let m = &run.sim.model;
     let t = m.time_s;
     let h_left = DAM_H_LEFT;
@@ -268,8 +279,7 @@ pub fn dam_break_with(n: usize, h_right: f64, extra: &[(&str, String)]) -> Resul
             analytic::ritter(x, t, DAM_X, h_left, G).0
         }
     };
-    let exact: Vec<f64> = m.grid.metrics.xc.iter().map(|&x| exact_h(x)).collect();
-    let (l1, linf) = l1_linf(&m.state.h, &exact, &m.grid.metrics.area, |_| true);
+    let (l1, linf) = depth_norms(m, |x, _| exact_h(x));
     let dx = DAM_LENGTH / n as f64;
     let threshold = if h_right > 0.0 {
         0.5 * (analytic::stoker_state(h_left, h_right, G).h_m + h_right)
@@ -321,17 +331,13 @@ pub fn step_dam_break_with(
     let ex = step_dam_break_solution();
     let run = run_scene_with(
         "dam_break_step.toml",
-        vec![
-            ("grid.cells_along", n.to_string()),
-            ("flow.bed_steps", format!("\"{bed_steps}\"")),
-        ],
+        vec![along(n), ("flow.bed_steps", format!("\"{bed_steps}\""))],
         extra,
     )?;
     let m = &run.sim.model;
     let t = m.time_s;
     let xc = &m.grid.metrics.xc;
-    let exact: Vec<f64> = xc.iter().map(|&x| ex.sample(x, t, STEP_X).0).collect();
-    let (l1, linf) = l1_linf(&m.state.h, &exact, &m.grid.metrics.area, |_| true);
+    let (l1, linf) = depth_norms(m, |x, _| ex.sample(x, t, STEP_X).0);
     let dx = 20.0 / n as f64;
     // The cells a few cells either side of the step (the states are constant there).
     let left = xc.iter().position(|&x| x > STEP_X - 2.5 * dx).unwrap_or(0);
@@ -386,18 +392,14 @@ pub fn steady_with(
 ) -> Result<LevelOutcome> {
     let run = run_scene_with(
         file,
-        vec![
-            ("grid.cells_along", n.to_string()),
-            ("flow.order", order.to_string()),
-        ],
+        vec![along(n), ("flow.order", order.to_string())],
         extra,
     )?;
     let m = &run.sim.model;
-    let he: Vec<f64> = m.grid.metrics.xc.iter().map(|&x| exact_h(x)).collect();
-    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
+    let (l1, linf) = depth_norms(m, |x, _| exact_h(x));
     let (l1q, _) = l1_linf(
         &m.state.hu,
-        &vec![q; he.len()],
+        &vec![q; m.grid.n_cells()],
         &m.grid.metrics.area,
         |_| true,
     );
@@ -439,26 +441,32 @@ pub fn macdonald_near_critical_solution() -> analytic::MacDonald {
 
 /// Supercritical MacDonald flow (discharge and depth in, free outflow), scheme order 2.
 pub fn macdonald_supercritical(n: usize) -> Result<LevelOutcome> {
-    let mac = macdonald_supercritical_solution();
-    steady(
+    steady_macdonald(
         "macdonald_supercritical.toml",
+        &macdonald_supercritical_solution(),
         n,
         2,
-        |x| mac.depth(x),
-        MACDONALD_Q,
     )
 }
 
 /// MacDonald flow with both ends at Froude 0.987, scheme order 2.
 pub fn macdonald_near_critical(n: usize) -> Result<LevelOutcome> {
-    let mac = macdonald_near_critical_solution();
-    steady(
+    steady_macdonald(
         "macdonald_near_critical.toml",
+        &macdonald_near_critical_solution(),
         n,
         2,
-        |x| mac.depth(x),
-        MACDONALD_Q,
     )
+}
+
+/// [`steady`] for a MacDonald case: the depth of `mac` at the discharge [`MACDONALD_Q`].
+fn steady_macdonald(
+    file: &str,
+    mac: &analytic::MacDonald,
+    n: usize,
+    order: u8,
+) -> Result<LevelOutcome> {
+    steady(file, n, order, |x| mac.depth(x), MACDONALD_Q)
 }
 
 /// The steady jump of `macdonald_jump.toml` at `n` cells: L1 and L∞ of the depth [m] more than
@@ -469,10 +477,7 @@ pub fn macdonald_jump(n: usize) -> Result<LevelOutcome> {
     let mac = macdonald_jump_solution();
     let xs = mac.jump_position().expect("the jump profile has a jump");
     let (h1, h2) = (mac.depth(xs), mac.depth(xs + 1e-9));
-    let run = run_scene(
-        "macdonald_jump.toml",
-        &[("grid.cells_along", n.to_string())],
-    )?;
+    let run = run_scene("macdonald_jump.toml", &[along(n)])?;
     let mid = 0.5 * (h1 + h2);
     let dx = mac.length_m() / n as f64;
     // The crossing nearest to the exact jump.
@@ -536,14 +541,12 @@ pub fn subcritical_bump(n: usize) -> Result<LevelOutcome> {
 
 /// MacDonald's steady flow with Manning friction, scheme order 2.
 pub fn macdonald_2(n: usize) -> Result<LevelOutcome> {
-    let mac = macdonald_solution();
-    steady("macdonald.toml", n, 2, |x| mac.depth(x), MACDONALD_Q)
+    steady_macdonald("macdonald.toml", &macdonald_solution(), n, 2)
 }
 
 /// The same, first order.
 pub fn macdonald_1(n: usize) -> Result<LevelOutcome> {
-    let mac = macdonald_solution();
-    steady("macdonald.toml", n, 1, |x| mac.depth(x), MACDONALD_Q)
+    steady_macdonald("macdonald.toml", &macdonald_solution(), n, 1)
 }
 
 /// Unit discharge and outlet depth of the transcritical bump [m²/s, m].
@@ -564,11 +567,7 @@ pub fn transcritical_bump_with(n: usize, extra: &[(&str, String)]) -> Result<Lev
     let tb = analytic::TranscriticalBump::new(TRANSCRITICAL_Q, TRANSCRITICAL_H_OUT, G);
     let xs = tb.jump_position();
     let (h1, h2) = tb.jump_depths();
-    let run = run_scene_with(
-        "bump_transcritical.toml",
-        vec![("grid.cells_along", n.to_string())],
-        extra,
-    )?;
+    let run = run_scene_with("bump_transcritical.toml", vec![along(n)], extra)?;
     let dx = analytic::BUMP_CHANNEL_LENGTH_M / n as f64;
     let mid = 0.5 * (h1 + h2);
     // The first crossing downstream of the bump's crest region (x > 10 m).
@@ -640,12 +639,11 @@ pub fn depth_contours(grid: &crate::grid::Grid, h: &[f64], depth: f64) -> (f64, 
 /// distance of the left and right 1 %-of-h0 contours of the first row from the exact ones, in
 /// cells; the positions of the moving shorelines).
 pub fn thacker_1d(n: usize) -> Result<LevelOutcome> {
-    let run = run_scene("thacker_1d.toml", &[("grid.cells_along", n.to_string())])?;
+    let run = run_scene("thacker_1d.toml", &[along(n)])?;
     let th = analytic::ThackerParabola::default_swashes(G);
     let m = &run.sim.model;
-    let (t, xc) = (m.time_s, &m.grid.metrics.xc);
-    let he: Vec<f64> = xc.iter().map(|&x| th.state(x, t).0).collect();
-    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
+    let t = m.time_s;
+    let (l1, linf) = depth_norms(m, |x, _| th.state(x, t).0);
     let depth = 0.01 * th.h0;
     let (left, right) = depth_contours(&m.grid, &m.state.h, depth);
     let (left_exact, right_exact) = th.depth_contour(depth, t);
@@ -668,18 +666,12 @@ fn bowl(
 ) -> Result<LevelOutcome> {
     let run = run_scene_with(
         file,
-        vec![
-            ("grid.cells_along", n.to_string()),
-            ("grid.cells_across", n.to_string()),
-        ],
+        vec![along(n), ("grid.cells_across", n.to_string())],
         extra,
     )?;
     let m = &run.sim.model;
     let t = m.time_s;
-    let he: Vec<f64> = (0..m.grid.n_cells())
-        .map(|c| exact_h(m.grid.metrics.xc[c], m.grid.metrics.yc[c], t))
-        .collect();
-    let (l1, linf) = l1_linf(&m.state.h, &he, &m.grid.metrics.area, |_| true);
+    let (l1, linf) = depth_norms(m, |x, y| exact_h(x, y, t));
     Ok(run.outcome(l1, linf, vec![("mass_error", m.mass_error())]))
 }
 
@@ -696,13 +688,7 @@ pub fn uniform_normal_depth() -> f64 {
 /// from the normal depth over the rows of the middle 60 % of the channel, L1 = mean over the
 /// rows, L∞ = worst row [-]; extra `mass_error`.
 pub fn uniform_flow(file: &str, n: usize, across: usize) -> Result<LevelOutcome> {
-    let run = run_scene(
-        file,
-        &[
-            ("grid.cells_along", n.to_string()),
-            ("grid.cells_across", across.to_string()),
-        ],
-    )?;
+    let run = run_scene(file, &[along(n), ("grid.cells_across", across.to_string())])?;
     let m = &run.sim.model;
     let hn = uniform_normal_depth();
     let (ni, nj) = (m.grid.ni, m.grid.nj);
