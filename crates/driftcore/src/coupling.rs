@@ -436,6 +436,49 @@ mod tests {
         (*s >> 11) as f64 / (1u64 << 53) as f64
     }
 
+    /// The test flow on `g` (dry depth 1 mm) packed as the DEM's table.
+    fn packed_flow(g: &Grid) -> (FlowState, Vec<CellFlow>) {
+        let st = flow(g, 1e-3);
+        let mut table = Vec::new();
+        pack_flow(&st, 1e-3, &mut table);
+        (st, table)
+    }
+
+    /// The frozen flow of `table` and `forms`, without forcing.
+    fn frozen<'a>(g: &'a Grid, table: &'a [CellFlow], forms: &'a [CellForms]) -> FrozenFlow<'a> {
+        FrozenFlow {
+            grid: g,
+            cells: table,
+            forms,
+            forcing: &[],
+        }
+    }
+
+    /// `n` points at cell centres spread over `g`: point k in cell (k·a + b) mod the cells.
+    fn cell_points(g: &Grid, n: usize, a: usize, b: usize) -> Vec<[f64; 2]> {
+        (0..n)
+            .map(|k| {
+                let c = (k * a + b) % g.n_cells();
+                [g.metrics.xc[c], g.metrics.yc[c]]
+            })
+            .collect()
+    }
+
+    /// Moves every point a random step: mostly DEM-sized, every 97th step a jump of a cell or
+    /// more.
+    fn random_step(pts: &mut [[f64; 2]], step: usize, seed: &mut u64) {
+        let scale = if step % 97 == 0 { 10.0 } else { 0.05 };
+        for p in pts.iter_mut() {
+            p[0] += scale * (rnd(seed) - 0.45);
+            p[1] += scale * (rnd(seed) - 0.5);
+        }
+    }
+
+    /// The velocity components of every cell of `st`.
+    fn velocities(st: &FlowState, dry: f64) -> (Vec<f64>, Vec<f64>) {
+        (0..st.h.len()).map(|c| st.velocity(c, dry)).unzip()
+    }
+
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()))
     }
@@ -468,40 +511,18 @@ mod tests {
     fn cached_cell_forms_give_the_interpolated_velocity_to_round_off() {
         for distortion in [0.0, 0.25] {
             let g = meander_grid(distortion);
-            let dry = 1e-3;
-            let st = flow(&g, dry);
-            let mut table = Vec::new();
-            pack_flow(&st, dry, &mut table);
+            let (_, table) = packed_flow(&g);
             let mut forms = Vec::new();
             pack_forms(&g, &table, &mut forms);
-            let plain = FrozenFlow {
-                grid: &g,
-                cells: &table,
-                forms: &[],
-                forcing: &[],
-            };
-            let cached = FrozenFlow {
-                grid: &g,
-                cells: &table,
-                forms: &forms,
-                forcing: &[],
-            };
+            let plain = frozen(&g, &table, &[]);
+            let cached = frozen(&g, &table, &forms);
             let mut seed = 0x2545_f491_4f6c_dd1du64;
             let n = 40;
-            let mut pts: Vec<[f64; 2]> = (0..n)
-                .map(|k| {
-                    let c = (k * 89 + 7) % g.n_cells();
-                    [g.metrics.xc[c], g.metrics.yc[c]]
-                })
-                .collect();
+            let mut pts = cell_points(&g, n, 89, 7);
             let mut hints = vec![SampleHint::NONE; n];
             let (mut by_form, mut worst) = (0usize, 0.0f64);
             for step in 0..3000 {
-                let scale = if step % 97 == 0 { 10.0 } else { 0.05 };
-                for p in pts.iter_mut() {
-                    p[0] += scale * (rnd(&mut seed) - 0.45);
-                    p[1] += scale * (rnd(&mut seed) - 0.5);
-                }
+                random_step(&mut pts, step, &mut seed);
                 for k in 0..n {
                     let p = pts[k];
                     let mut h = hints[k];
@@ -543,11 +564,8 @@ mod tests {
         for distortion in [0.0, 0.25] {
             let g = meander_grid(distortion);
             let dry = 1e-3;
-            let st = flow(&g, dry);
-            let (mut u, mut v) = (vec![0.0; g.n_cells()], vec![0.0; g.n_cells()]);
-            for c in 0..g.n_cells() {
-                (u[c], v[c]) = st.velocity(c, dry);
-            }
+            let (st, table) = packed_flow(&g);
+            let (u, v) = velocities(&st, dry);
             let full = FlowField {
                 grid: &g,
                 depth: &st.h,
@@ -555,32 +573,15 @@ mod tests {
                 v: &v,
                 dry_depth: dry,
             };
-            let mut table = Vec::new();
-            pack_flow(&st, dry, &mut table);
-            let fast = FrozenFlow {
-                grid: &g,
-                cells: &table,
-                forms: &[],
-                forcing: &[],
-            };
+            let fast = frozen(&g, &table, &[]);
             let mut seed = 0x9e37_79b9_7f4a_7c15u64;
             let n = 40;
-            let mut pts: Vec<[f64; 2]> = (0..n)
-                .map(|k| {
-                    let c = (k * 97 + 13) % g.n_cells();
-                    [g.metrics.xc[c], g.metrics.yc[c]]
-                })
-                .collect();
+            let mut pts = cell_points(&g, n, 97, 13);
             let mut hints = vec![SampleHint::NONE; n];
             let mut hints_b = vec![SampleHint::NONE; n];
             let (mut crossings, mut outside, mut steps) = (0, 0, 0);
             for step in 0..3000 {
-                // mostly DEM-sized steps, sometimes a jump of a cell or more
-                let scale = if step % 97 == 0 { 10.0 } else { 0.05 };
-                for p in pts.iter_mut() {
-                    p[0] += scale * (rnd(&mut seed) - 0.45);
-                    p[1] += scale * (rnd(&mut seed) - 0.5);
-                }
+                random_step(&mut pts, step, &mut seed);
                 let mut out_b = vec![None; n];
                 for k0 in (0..n).step_by(16) {
                     let r = k0..n.min(k0 + 16);
@@ -622,33 +623,17 @@ mod tests {
         }
     }
 
-    /// Throughput of the sampling alone: 5 000 points drifting 1.6·10⁻⁴ m per sub-step, as
-    /// the paper scene's elements (`cargo test --release -p driftcore -- --ignored
-    /// sampling_throughput --nocapture`).
-    #[test]
-    #[ignore]
-    fn sampling_throughput() {
-        let g = meander_grid(0.0);
-        let dry = 1e-3;
-        let st = flow(&g, dry);
-        let mut table = Vec::new();
-        pack_flow(&st, dry, &mut table);
-        let fast = FrozenFlow {
-            grid: &g,
-            cells: &table,
-            forms: &[],
-            forcing: &[],
-        };
-        let n = 5000;
-        let mut pts: Vec<[f64; 2]> = (0..n)
-            .map(|k| {
-                let c = (k * 7) % g.n_cells();
-                [g.metrics.xc[c], g.metrics.yc[c]]
-            })
-            .collect();
-        let mut hints = vec![SampleHint::NONE; n];
-        let mut out = vec![None; n];
-        let steps = 2000;
+    /// `steps` sub-steps of the points drifting 1.6·10⁻⁴ m along x, sampled from `flow` 16 at
+    /// a time: the wall time [s] and the sum of sample 17's u (kept so that nothing is
+    /// optimised away).
+    fn timed_walk(
+        flow: &FrozenFlow,
+        pts: &mut [[f64; 2]],
+        hints: &mut [SampleHint],
+        out: &mut [Option<FluidSample>],
+        steps: usize,
+    ) -> (f64, f64) {
+        let n = pts.len();
         let t0 = Instant::now();
         let mut acc = 0.0;
         for _ in 0..steps {
@@ -657,11 +642,29 @@ mod tests {
             }
             for k0 in (0..n).step_by(16) {
                 let r = k0..n.min(k0 + 16);
-                fast.sample_many(&pts[r.clone()], &mut hints[r.clone()], &mut out[r]);
+                flow.sample_many(&pts[r.clone()], &mut hints[r.clone()], &mut out[r]);
             }
             acc += out[17].map_or(0.0, |s| s.u);
         }
-        let dt = t0.elapsed().as_secs_f64();
+        (t0.elapsed().as_secs_f64(), acc)
+    }
+
+    /// Throughput of the sampling alone: 5 000 points drifting 1.6·10⁻⁴ m per sub-step, as
+    /// the paper scene's elements (`cargo test --release -p driftcore -- --ignored
+    /// sampling_throughput --nocapture`).
+    #[test]
+    #[ignore]
+    fn sampling_throughput() {
+        let g = meander_grid(0.0);
+        let dry = 1e-3;
+        let (st, table) = packed_flow(&g);
+        let fast = frozen(&g, &table, &[]);
+        let n = 5000;
+        let mut pts = cell_points(&g, n, 7, 0);
+        let mut hints = vec![SampleHint::NONE; n];
+        let mut out = vec![None; n];
+        let steps = 2000;
+        let (dt, mut acc) = timed_walk(&fast, &mut pts, &mut hints, &mut out, steps);
         println!("{:.1} ns per sample ({acc})", 1e9 * dt / (steps * n) as f64);
         // the same walk with the cached cell forms (`dem.cell_forms`)
         let mut forms = Vec::new();
@@ -671,27 +674,14 @@ mod tests {
             ..fast
         };
         let (mut pts_c, mut hints_c) = (pts.clone(), hints.clone());
-        let t0 = Instant::now();
-        for _ in 0..steps {
-            for p in pts_c.iter_mut() {
-                p[0] += 1.6e-4;
-            }
-            for k0 in (0..n).step_by(16) {
-                let r = k0..n.min(k0 + 16);
-                cached.sample_many(&pts_c[r.clone()], &mut hints_c[r.clone()], &mut out[r]);
-            }
-            acc += out[17].map_or(0.0, |s| s.u);
-        }
-        let dt = t0.elapsed().as_secs_f64();
+        let (dt, acc_c) = timed_walk(&cached, &mut pts_c, &mut hints_c, &mut out, steps);
+        acc += acc_c;
         println!(
             "{:.1} ns per sample with the cached cell forms ({acc})",
             1e9 * dt / (steps * n) as f64
         );
         // the reference: full search from the last cell, two interpolations
-        let (mut uu, mut vv) = (vec![0.0; g.n_cells()], vec![0.0; g.n_cells()]);
-        for c in 0..g.n_cells() {
-            (uu[c], vv[c]) = st.velocity(c, dry);
-        }
+        let (uu, vv) = velocities(&st, dry);
         let full = FlowField {
             grid: &g,
             depth: &st.h,
