@@ -417,88 +417,48 @@ fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
     Ok(())
 }
 
-// The field list is written twice on purpose: the destructure names every field (a new one
-// does not compile until it is saved), the arrays give the order of the bytes.
-fn save_report(p: &mut Pack, r: &StepReport) {
-    let StepReport {
-        substeps,
-        dt_sub,
-        contacts,
-        boundary_contacts,
-        max_overlap_ratio,
-        max_boundary_overlap_ratio,
-        drag_impulse,
-        boundary_impulse,
-        bed_impulse,
-        floating,
-        grounded,
-        passed,
-        newly_passed,
-        supplied,
-        history_overflow,
-        reaction_overflow,
-        dry_stops,
-        neighbour_rebuilds,
-        free_logs,
-        free_steps,
-        asleep_logs,
-    } = r;
-    for x in [*dt_sub, *max_overlap_ratio, *max_boundary_overlap_ratio] {
-        p.f64(x);
-    }
-    for x in [drag_impulse, boundary_impulse, bed_impulse] {
-        p.f64(x[0]);
-        p.f64(x[1]);
-    }
-    for x in [
-        substeps,
-        contacts,
-        boundary_contacts,
-        floating,
-        grounded,
-        passed,
-        newly_passed,
-        supplied,
-        history_overflow,
-        reaction_overflow,
-        dry_stops,
-        neighbour_rebuilds,
-        free_logs,
-        free_steps,
-        asleep_logs,
-    ] {
-        p.usize(*x);
-    }
+/// `save_report` and `load_report` from one field list, in the order of the bytes: the `f64`
+/// fields, the `[f64; 2]` ones, then the `usize` ones. The save side destructures every field
+/// without `..`, so a field added to [`StepReport`] does not compile until it is listed here.
+macro_rules! report_packing {
+    (f64: [$($f:ident),*], f64x2: [$($a:ident),*], usize: [$($n:ident),*]) => {
+        fn save_report(p: &mut Pack, r: &StepReport) {
+            let StepReport { $($f,)* $($a,)* $($n,)* } = r;
+            $(p.f64(*$f);)*
+            $(p.f64($a[0]);
+            p.f64($a[1]);)*
+            $(p.usize(*$n);)*
+        }
+
+        fn load_report(u: &mut Unpack) -> Result<StepReport> {
+            $(let $f = u.f64()?;)*
+            $(let $a = [u.f64()?, u.f64()?];)*
+            $(let $n = u.usize()?;)*
+            Ok(StepReport { $($f,)* $($a,)* $($n,)* })
+        }
+    };
 }
 
-fn load_report(u: &mut Unpack) -> Result<StepReport> {
-    let (dt_sub, max_overlap_ratio, max_boundary_overlap_ratio) = (u.f64()?, u.f64()?, u.f64()?);
-    let drag_impulse = [u.f64()?, u.f64()?];
-    let boundary_impulse = [u.f64()?, u.f64()?];
-    let bed_impulse = [u.f64()?, u.f64()?];
-    Ok(StepReport {
-        dt_sub,
-        max_overlap_ratio,
-        max_boundary_overlap_ratio,
-        drag_impulse,
-        boundary_impulse,
-        bed_impulse,
-        substeps: u.usize()?,
-        contacts: u.usize()?,
-        boundary_contacts: u.usize()?,
-        floating: u.usize()?,
-        grounded: u.usize()?,
-        passed: u.usize()?,
-        newly_passed: u.usize()?,
-        supplied: u.usize()?,
-        history_overflow: u.usize()?,
-        reaction_overflow: u.usize()?,
-        dry_stops: u.usize()?,
-        neighbour_rebuilds: u.usize()?,
-        free_logs: u.usize()?,
-        free_steps: u.usize()?,
-        asleep_logs: u.usize()?,
-    })
+report_packing! {
+    f64: [dt_sub, max_overlap_ratio, max_boundary_overlap_ratio],
+    f64x2: [drag_impulse, boundary_impulse, bed_impulse],
+    usize: [
+        substeps,
+        contacts,
+        boundary_contacts,
+        floating,
+        grounded,
+        passed,
+        newly_passed,
+        supplied,
+        history_overflow,
+        reaction_overflow,
+        dry_stops,
+        neighbour_rebuilds,
+        free_logs,
+        free_steps,
+        asleep_logs
+    ]
 }
 
 /// Every leaf of a TOML document by dotted key (`grid.cells_along`, `piers[1].s_m`), with its
