@@ -20,43 +20,32 @@ pub struct PointBar {
     pub extent: f64,
 }
 
-/// A bed feature added to the plane bed.
-#[derive(Clone, Debug, PartialEq)]
-pub enum BedFeature {
-    /// z += max(0, height − height (s − centre)² / half_width²): the Delestre et al. (2013)
-    /// bump is centre 10 m, half width 2 m, height 0.2 m.
-    ParabolicBump {
-        centre_s_m: f64,
-        half_width_m: f64,
-        height_m: f64,
-    },
-    /// z += height exp(−r²/radius²) around channel coordinates (s, n), r measured in (s, n):
-    /// an island, as for the lake-at-rest case.
-    GaussianHill {
-        s_m: f64,
-        n_m: f64,
-        radius_m: f64,
-        height_m: f64,
-    },
-    /// The MacDonald (SWASHES 3.1.1) bed for a reach of `length_m`, unit discharge q [m²/s],
-    /// Manning n; replaces the plane slope's role (set slope = 0).
-    MacDonald {
-        length_m: f64,
-        unit_discharge_m2s: f64,
-        manning_n: f64,
-        depth_scale: f64,
-        profile: analytic::MacDonaldProfile,
-    },
-    /// A step in the bed: z += height for s ≥ s_m (a sill or a drop; negative height steps
-    /// down). Evaluated at cell centres, so the step lies on the face nearest to s_m.
-    Step { s_m: f64, height_m: f64 },
-    /// Thacker's paraboloid z = −h0 (1 − r²/a²) around (x, y).
-    Paraboloid {
-        x_m: f64,
-        y_m: f64,
-        a_m: f64,
-        h0_m: f64,
-    },
+/// A bed feature added to the plane bed: the `[[bed.features]]` of the scene as parsed (one
+/// type, documented in the schema), checked by `scene::build`.
+pub use crate::scene::schema::BedFeatureSection as BedFeature;
+
+impl BedFeature {
+    /// The MacDonald solution whose bed a `macdonald` feature is (its profile subcritical
+    /// unless the scene says otherwise); `None` for the other kinds.
+    pub(crate) fn macdonald(&self, g: f64) -> Option<analytic::MacDonald> {
+        match *self {
+            BedFeature::Macdonald {
+                length_m,
+                unit_discharge_m2s,
+                manning_n,
+                depth_scale,
+                profile,
+            } => Some(analytic::MacDonald::with_profile(
+                length_m,
+                unit_discharge_m2s,
+                manning_n,
+                g,
+                depth_scale,
+                profile.unwrap_or(analytic::MacDonaldProfile::Subcritical),
+            )),
+            _ => None,
+        }
+    }
 }
 
 /// Everything that defines the bed.
@@ -109,27 +98,8 @@ impl BedSpec {
         g: f64,
     ) -> Vec<f64> {
         // Built once: the MacDonald bed is a quadrature table.
-        let macdonald: Vec<Option<analytic::MacDonald>> = self
-            .features
-            .iter()
-            .map(|f| match *f {
-                BedFeature::MacDonald {
-                    length_m,
-                    unit_discharge_m2s,
-                    manning_n,
-                    depth_scale,
-                    profile,
-                } => Some(analytic::MacDonald::with_profile(
-                    length_m,
-                    unit_discharge_m2s,
-                    manning_n,
-                    g,
-                    depth_scale,
-                    profile,
-                )),
-                _ => None,
-            })
-            .collect();
+        let macdonald: Vec<Option<analytic::MacDonald>> =
+            self.features.iter().map(|f| f.macdonald(g)).collect();
         points
             .iter()
             .map(|p| {
@@ -163,7 +133,7 @@ impl BedSpec {
                                 ((p.s - s_m).powi(2) + (p.n - n_m).powi(2)) / (radius_m * radius_m);
                             height_m * (-r2).exp()
                         }
-                        BedFeature::MacDonald { .. } => mac.as_ref().map_or(0.0, |m| m.bed(p.s)),
+                        BedFeature::Macdonald { .. } => mac.as_ref().map_or(0.0, |m| m.bed(p.s)),
                         BedFeature::Step { s_m, height_m } => {
                             if p.s >= s_m {
                                 height_m

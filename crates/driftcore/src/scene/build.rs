@@ -339,8 +339,8 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 manning_n,
                 depth_scale,
                 profile,
-            } => BedFeature::MacDonald {
-                profile: profile.unwrap_or(crate::analytic::MacDonaldProfile::Subcritical),
+            } => BedFeature::Macdonald {
+                profile,
                 depth_scale: positive_up_to(
                     &key("depth_scale"),
                     depth_scale,
@@ -1418,32 +1418,14 @@ fn initial_state(
             return Ok(st);
         }
         InitialKind::Macdonald => {
-            let Some(BedFeature::MacDonald {
-                length_m,
-                unit_discharge_m2s,
-                manning_n,
-                depth_scale,
-                profile,
-            }) = bed
-                .features
-                .iter()
-                .find(|f| matches!(f, BedFeature::MacDonald { .. }))
-                .cloned()
-            else {
+            let Some(mac) = bed.features.iter().find_map(|f| f.macdonald(g)) else {
                 return Err(Error::arg(
                     "initial.kind",
                     "\"macdonald\"",
                     "a [[bed.features]] of kind = \"macdonald\" to take the state from",
                 ));
             };
-            let mac = crate::analytic::MacDonald::with_profile(
-                length_m,
-                unit_discharge_m2s,
-                manning_n,
-                g,
-                depth_scale,
-                profile,
-            );
+            let unit_discharge_m2s = mac.q();
             for c in 0..nc {
                 let (s, _) = grid.cell_sn(c);
                 let (i, j) = (c / grid.nj, c % grid.nj);

@@ -373,7 +373,7 @@ fn d_bar_extent() -> f64 {
 
 /// `[[bed.features]]`: bed shapes added to the plane bed, for the verification cases; `kind`
 /// says which.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum BedFeatureSection {
     /// The bump of the SWASHES bump cases (Delestre et al. 2013: centre 10 m, half width 2 m,
