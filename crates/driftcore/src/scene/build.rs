@@ -302,22 +302,20 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
         let position = |n: &str, v| in_range(&key(n), v, -length, length, "position [m]");
         let height = |n: &str, v| in_range(&key(n), v, -elevation, elevation, "height [m]");
         let coordinate = |n: &str, v| in_range(&key(n), v, -xy, xy, "coordinate [m]");
+        let extent = |n: &str, v, what| positive_up_to(&key(n), v, length, what);
+        let positive = |n: &str, v, max, what| positive_up_to(&key(n), v, max, what);
+        // The parsed feature, its values checked.
         features.push(match *f {
-            BedFeatureSection::ParabolicBump {
+            BedFeature::ParabolicBump {
                 centre_s_m,
                 half_width_m,
                 height_m,
             } => BedFeature::ParabolicBump {
                 centre_s_m: position("centre_s_m", centre_s_m)?,
-                half_width_m: positive_up_to(
-                    &key("half_width_m"),
-                    half_width_m,
-                    limits::MAX_CHANNEL_LENGTH_M,
-                    "half width [m]",
-                )?,
+                half_width_m: extent("half_width_m", half_width_m, "half width [m]")?,
                 height_m: height("height_m", height_m)?,
             },
-            BedFeatureSection::GaussianHill {
+            BedFeature::GaussianHill {
                 s_m,
                 n_m,
                 radius_m,
@@ -325,15 +323,10 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
             } => BedFeature::GaussianHill {
                 s_m: position("s_m", s_m)?,
                 n_m: position("n_m", n_m)?,
-                radius_m: positive_up_to(
-                    &key("radius_m"),
-                    radius_m,
-                    limits::MAX_CHANNEL_LENGTH_M,
-                    "radius [m]",
-                )?,
+                radius_m: extent("radius_m", radius_m, "radius [m]")?,
                 height_m: height("height_m", height_m)?,
             },
-            BedFeatureSection::Macdonald {
+            BedFeature::Macdonald {
                 length_m,
                 unit_discharge_m2s,
                 manning_n,
@@ -341,36 +334,26 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 profile,
             } => BedFeature::Macdonald {
                 profile,
-                depth_scale: positive_up_to(
-                    &key("depth_scale"),
-                    depth_scale,
-                    1e3,
-                    "depth scale [-]",
-                )?,
-                length_m: positive_up_to(
-                    &key("length_m"),
-                    length_m,
-                    limits::MAX_CHANNEL_LENGTH_M,
-                    "reach length [m]",
-                )?,
-                unit_discharge_m2s: positive_up_to(
-                    &key("unit_discharge_m2s"),
+                depth_scale: positive("depth_scale", depth_scale, 1e3, "depth scale [-]")?,
+                length_m: extent("length_m", length_m, "reach length [m]")?,
+                unit_discharge_m2s: positive(
+                    "unit_discharge_m2s",
                     unit_discharge_m2s,
                     limits::MAX_DISCHARGE_M3S,
                     "unit discharge [m²/s]",
                 )?,
-                manning_n: positive_up_to(
-                    &key("manning_n"),
+                manning_n: positive(
+                    "manning_n",
                     manning_n,
                     limits::MAX_MANNING_N,
                     "Manning n [s m^-1/3]",
                 )?,
             },
-            BedFeatureSection::Step { s_m, height_m } => BedFeature::Step {
+            BedFeature::Step { s_m, height_m } => BedFeature::Step {
                 s_m: finite(&key("s_m"), s_m)?,
                 height_m: finite(&key("height_m"), height_m)?,
             },
-            BedFeatureSection::Paraboloid {
+            BedFeature::Paraboloid {
                 x_m,
                 y_m,
                 a_m,
@@ -378,14 +361,8 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
             } => BedFeature::Paraboloid {
                 x_m: coordinate("x_m", x_m)?,
                 y_m: coordinate("y_m", y_m)?,
-                a_m: positive_up_to(&key("a_m"), a_m, limits::MAX_CHANNEL_LENGTH_M, "radius [m]")?,
-                h0_m: in_range(
-                    &key("h0_m"),
-                    h0_m,
-                    -limits::MAX_ELEVATION_M,
-                    limits::MAX_ELEVATION_M,
-                    "depth [m]",
-                )?,
+                a_m: extent("a_m", a_m, "radius [m]")?,
+                h0_m: in_range(&key("h0_m"), h0_m, -elevation, elevation, "depth [m]")?,
             },
         });
     }
