@@ -280,6 +280,11 @@ mod tests {
             .to_string()
     }
 
+    /// All values of the dataset `name` of `g`.
+    fn read<T: h5::H5Type>(g: &h5::Group, name: &str) -> Vec<T> {
+        g.dataset(name).unwrap().read_raw::<T>().unwrap()
+    }
+
     /// Every dataset in the file, by full path.
     fn all_datasets(g: &h5::Group, out: &mut Vec<h5::Dataset>) {
         out.extend(g.datasets().unwrap());
@@ -406,10 +411,7 @@ mod tests {
         assert_eq!(y[[2, 1]], g.y[2 * (NJ + 1) + 1]);
 
         let flow = file.group("flow").unwrap();
-        assert_eq!(
-            flow.dataset("time").unwrap().read_raw::<f64>().unwrap(),
-            vec![0.0, 0.5, 1.0]
-        );
+        assert_eq!(read::<f64>(&flow, "time"), vec![0.0, 0.5, 1.0]);
         for (f, name) in ["h", "u", "v", "z_s", "U", "V"].into_iter().enumerate() {
             let ds = flow.dataset(name).unwrap();
             assert_eq!(ds.shape(), [3, NI, NJ], "{name}");
@@ -432,21 +434,12 @@ mod tests {
             logs.attr("n_logs").unwrap().read_scalar::<u64>().unwrap(),
             2
         );
-        assert_eq!(
-            logs.dataset("time").unwrap().read_raw::<f64>().unwrap(),
-            vec![0.0, 0.25]
-        );
+        assert_eq!(read::<f64>(&logs, "time"), vec![0.0, 0.25]);
         for name in ["x", "y", "theta", "vx", "vy", "omega", "state"] {
             assert_eq!(logs.dataset(name).unwrap().shape(), [2, 2], "{name}");
         }
-        assert_eq!(
-            logs.dataset("x").unwrap().read_raw::<f64>().unwrap(),
-            vec![0.0, 1.0, 1.0, 2.0]
-        );
-        assert_eq!(
-            logs.dataset("state").unwrap().read_raw::<u8>().unwrap(),
-            vec![0, 4, 1, 4]
-        );
+        assert_eq!(read::<f64>(&logs, "x"), vec![0.0, 1.0, 1.0, 2.0]);
+        assert_eq!(read::<u8>(&logs, "state"), vec![0, 4, 1, 4]);
         assert_eq!(
             str_attr(&logs.dataset("state").unwrap(), "flag_meanings"),
             "floating grounded trapped passed not_supplied"
@@ -458,67 +451,24 @@ mod tests {
         let offs = logs.dataset("element_offsets").unwrap();
         assert_eq!(offs.shape(), [5, 2]);
         assert_eq!(offs.read_raw::<f64>().unwrap()[4], 0.1);
-        assert_eq!(
-            logs.dataset("first_element")
-                .unwrap()
-                .read_raw::<u64>()
-                .unwrap(),
-            vec![0, 3, 5]
-        );
-        assert_eq!(
-            logs.dataset("element_log")
-                .unwrap()
-                .read_raw::<u64>()
-                .unwrap(),
-            vec![0, 0, 0, 1, 1]
-        );
-        assert_eq!(
-            logs.dataset("element_diameter")
-                .unwrap()
-                .read_raw::<f64>()
-                .unwrap(),
-            vec![0.02, 0.03]
-        );
-        let cls = logs
-            .dataset("class")
-            .unwrap()
-            .read_raw::<VarLenUnicode>()
-            .unwrap();
+        assert_eq!(read::<u64>(&logs, "first_element"), vec![0, 3, 5]);
+        assert_eq!(read::<u64>(&logs, "element_log"), vec![0, 0, 0, 1, 1]);
+        assert_eq!(read::<f64>(&logs, "element_diameter"), vec![0.02, 0.03]);
+        let cls = read::<VarLenUnicode>(&logs, "class");
         assert_eq!(
             cls.iter().map(|c| c.as_str()).collect::<Vec<_>>(),
             ["cedar", "pine"]
         );
 
         let diag = file.group("diagnostics").unwrap();
-        assert_eq!(
-            diag.dataset("time").unwrap().read_raw::<f64>().unwrap(),
-            vec![0.0, 0.5, 1.0]
-        );
-        assert_eq!(
-            diag.dataset("water_volume")
-                .unwrap()
-                .read_raw::<f64>()
-                .unwrap(),
-            vec![10.0, 11.0, 12.0]
-        );
+        assert_eq!(read::<f64>(&diag, "time"), vec![0.0, 0.5, 1.0]);
+        assert_eq!(read::<f64>(&diag, "water_volume"), vec![10.0, 11.0, 12.0]);
         assert_eq!(
             str_attr(&diag.dataset("water_volume").unwrap(), "units"),
             "m3"
         );
-        assert_eq!(
-            diag.dataset("n_trapped")
-                .unwrap()
-                .read_raw::<f64>()
-                .unwrap(),
-            vec![0.0, 1.0, 2.0]
-        );
-        assert_eq!(
-            diag.dataset("centreline_level")
-                .unwrap()
-                .read_raw::<f64>()
-                .unwrap(),
-            vec![1.0, 0.9, 0.8]
-        );
+        assert_eq!(read::<f64>(&diag, "n_trapped"), vec![0.0, 1.0, 2.0]);
+        assert_eq!(read::<f64>(&diag, "centreline_level"), vec![1.0, 0.9, 0.8]);
         assert_eq!(file.dataset("extra/deep/s").unwrap().shape(), [0]);
 
         let mut sets = Vec::new();
@@ -681,7 +631,7 @@ mod tests {
         );
         assert_eq!(str_attr(&file.dataset("flow/h").unwrap(), "units"), "m");
         assert_eq!(
-            file.dataset("flow/y_c").unwrap().read_raw::<f64>().unwrap(),
+            read::<f64>(&file, "flow/y_c"),
             g.yc,
             "the centroids under /flow are those of /grid"
         );
@@ -712,7 +662,7 @@ mod tests {
             {
                 let f = h5::File::open(&copy).unwrap();
                 assert_eq!(f.dataset("flow/time").unwrap().shape(), [k + 1]);
-                let h = f.dataset("flow/h").unwrap().read_raw::<f64>().unwrap();
+                let h = read::<f64>(&f, "flow/h");
                 assert_eq!(h.len(), (k + 1) * NI * NJ);
                 assert_eq!(h[k * NI * NJ + 5], cell_value(0, k, 5));
                 assert!(f.group("logs").is_err());
@@ -775,11 +725,8 @@ mod tests {
             .unwrap();
         assert!(!status.success(), "the child should have aborted");
         let f = h5::File::open(&path).unwrap();
-        assert_eq!(
-            f.dataset("flow/time").unwrap().read_raw::<f64>().unwrap(),
-            vec![0.0, 0.5]
-        );
-        let h = f.dataset("flow/h").unwrap().read_raw::<f64>().unwrap();
+        assert_eq!(read::<f64>(&f, "flow/time"), vec![0.0, 0.5]);
+        let h = read::<f64>(&f, "flow/h");
         assert_eq!(h[NI * NJ + 3], cell_value(0, 1, 3));
         assert_eq!(f.dataset("logs/x").unwrap().shape(), [1, 2]);
         drop(f);
