@@ -5,84 +5,24 @@ use super::*;
 #[test]
 fn invalid_parameters_are_errors_that_name_them() {
     let log = || Setup::of(LogClass::stem("log", 1.0, 0.2, 0.7));
+    // Default parameters but for one.
+    let with = |set: fn(&mut DemParams)| {
+        let mut p = DemParams::default();
+        set(&mut p);
+        p
+    };
     let cases: Vec<(DemParams, &str)> = vec![
-        (
-            DemParams {
-                k_n: 0.0,
-                ..Default::default()
-            },
-            "dem.k_n",
-        ),
-        (
-            DemParams {
-                k_n: f64::NAN,
-                ..Default::default()
-            },
-            "dem.k_n",
-        ),
-        (
-            DemParams {
-                restitution: 0.0,
-                ..Default::default()
-            },
-            "dem.restitution",
-        ),
-        (
-            DemParams {
-                restitution: 1.2,
-                ..Default::default()
-            },
-            "dem.restitution",
-        ),
-        (
-            DemParams {
-                friction: -0.1,
-                ..Default::default()
-            },
-            "dem.friction",
-        ),
-        (
-            DemParams {
-                bed_friction: f64::INFINITY,
-                ..Default::default()
-            },
-            "dem.bed_friction",
-        ),
-        (
-            DemParams {
-                k_s_ratio: 2.0,
-                ..Default::default()
-            },
-            "dem.k_s_ratio",
-        ),
-        (
-            DemParams {
-                rho: -1000.0,
-                ..Default::default()
-            },
-            "dem.rho",
-        ),
-        (
-            DemParams {
-                dt_dem: Some(-1e-4),
-                ..Default::default()
-            },
-            "dem.dt_s",
-        ),
-        (
-            DemParams {
-                dry_depth: 0.0,
-                ..Default::default()
-            },
-            "dem.dry_depth",
-        ),
-        (
-            DemParams {
-                dt_fraction: 0.5,
-                ..Default::default()
-            },
-            "dem.dt_fraction",
-        ),
+        (with(|p| p.k_n = 0.0), "dem.k_n"),
+        (with(|p| p.k_n = f64::NAN), "dem.k_n"),
+        (with(|p| p.restitution = 0.0), "dem.restitution"),
+        (with(|p| p.restitution = 1.2), "dem.restitution"),
+        (with(|p| p.friction = -0.1), "dem.friction"),
+        (with(|p| p.bed_friction = f64::INFINITY), "dem.bed_friction"),
+        (with(|p| p.k_s_ratio = 2.0), "dem.k_s_ratio"),
+        (with(|p| p.rho = -1000.0), "dem.rho"),
+        (with(|p| p.dt_dem = Some(-1e-4)), "dem.dt_s"),
+        (with(|p| p.dry_depth = 0.0), "dem.dry_depth"),
+        (with(|p| p.dt_fraction = 0.5), "dem.dt_fraction"),
     ];
     for (p, name) in cases {
         match log().params(p).try_build() {
@@ -152,19 +92,15 @@ fn a_non_finite_fluid_sample_is_an_error_naming_the_log() {
         .log(pose(2.0, 5.0, 0.0), Twist::default())
         .log(pose(5.0, 5.0, 0.0), moving(1.0, 0.0, 0.0))
         .build();
-    let mut reaction = vec![[0.0; 2]; field.n_cells()];
-    let err = loop {
-        match dem.advance(0.05, &field, &mut reaction) {
-            Ok(_) => assert!(dem.time_s() < 3.0, "the NaN should have been seen"),
-            Err(e) => break e,
-        }
-    };
-    match err {
-        Error::Driftwood {
-            log: 1, message, ..
-        } => assert!(message.contains("not finite"), "{message}"),
-        other => panic!("unexpected {other:?}"),
-    }
+    fails_on_log(
+        &mut dem,
+        &field,
+        0.05,
+        3.0,
+        "the NaN should have been seen",
+        1,
+        "not finite",
+    );
 }
 
 #[test]

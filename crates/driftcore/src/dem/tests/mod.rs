@@ -98,6 +98,33 @@ pub(super) fn run(
     worst
 }
 
+/// Advances `dem` by flow steps of `dt_flow` until it fails, which it must before `t_limit`
+/// [s] (`why`, the message if not): the error, which must be about log `log` and contain
+/// `says`.
+pub(super) fn fails_on_log(
+    dem: &mut DemSystem,
+    field: &impl FluidField,
+    dt_flow: f64,
+    t_limit: f64,
+    why: &str,
+    log: usize,
+    says: &str,
+) {
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let err = loop {
+        match dem.advance(dt_flow, field, &mut reaction) {
+            Ok(_) => assert!(dem.time_s() < t_limit, "{why}"),
+            Err(e) => break e,
+        }
+    };
+    match err {
+        Error::Driftwood {
+            log: l, message, ..
+        } if l == log => assert!(message.contains(says), "{message}"),
+        other => panic!("unexpected error {other:?}"),
+    }
+}
+
 /// The pose of a log: centre (x, y) \[m\], angle θ \[rad\].
 pub(super) fn pose(x: f64, y: f64, theta: f64) -> Pose {
     Pose { x, y, theta }

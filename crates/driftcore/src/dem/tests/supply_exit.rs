@@ -131,19 +131,15 @@ fn logs_leaving_downstream_pass_and_leaving_through_a_bank_is_an_error() {
         .exit_at(20.0)
         .log(pose(10.0, 8.0, 0.0), moving(0.0, 2.0, 0.0))
         .build();
-    let mut reaction = vec![[0.0; 2]; cross.n_cells()];
-    let err = loop {
-        match dem.advance(0.05, &cross, &mut reaction) {
-            Ok(_) => assert!(dem.time_s() < 5.0, "the log should have left"),
-            Err(e) => break e,
-        }
-    };
-    match err {
-        Error::Driftwood {
-            log: 0, message, ..
-        } => assert!(message.contains("bank"), "{message}"),
-        other => panic!("unexpected error {other:?}"),
-    }
+    fails_on_log(
+        &mut dem,
+        &cross,
+        0.05,
+        5.0,
+        "the log should have left",
+        0,
+        "bank",
+    );
 }
 
 /// Regression: a log that passes the downstream boundary freezes where it left; the log
