@@ -201,35 +201,31 @@ impl DemParams {
     /// Checks every value (the time-step limit, which needs the log classes, is checked by
     /// `DemSystem::new`).
     pub fn validate(&self) -> Result<()> {
-        let pos = |name: &str, v: f64| -> Result<()> {
-            if v.is_finite() && v > 0.0 {
+        // `v` must be finite and `ok`, else the error names `name` and what is `allowed`.
+        let check = |name: &str, v: f64, ok: bool, allowed: &str| -> Result<()> {
+            if v.is_finite() && ok {
                 Ok(())
             } else {
-                Err(Error::arg(name, v, "a finite number > 0"))
+                Err(Error::arg(name, v, allowed))
             }
         };
-        let nonneg = |name: &str, v: f64| -> Result<()> {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(Error::arg(name, v, "a finite number >= 0"))
-            }
-        };
+        let pos = |name: &str, v: f64| check(name, v, v > 0.0, "a finite number > 0");
+        let nonneg = |name: &str, v: f64| check(name, v, v >= 0.0, "a finite number >= 0");
         pos("dem.k_n", self.k_n)?;
-        if !(self.k_s_ratio.is_finite() && (0.0..=1.0).contains(&self.k_s_ratio)) {
-            return Err(Error::arg(
-                "dem.k_s_ratio",
-                self.k_s_ratio,
-                "a ratio k_s/k_n in [0, 1]",
-            ));
-        }
-        if !(self.restitution.is_finite() && self.restitution > 0.0 && self.restitution <= 1.0) {
-            return Err(Error::arg(
-                "dem.restitution",
-                self.restitution,
-                "a coefficient of restitution in (0, 1]",
-            ));
-        }
+        let r = self.k_s_ratio;
+        check(
+            "dem.k_s_ratio",
+            r,
+            (0.0..=1.0).contains(&r),
+            "a ratio k_s/k_n in [0, 1]",
+        )?;
+        let e = self.restitution;
+        check(
+            "dem.restitution",
+            e,
+            e > 0.0 && e <= 1.0,
+            "a coefficient of restitution in (0, 1]",
+        )?;
         nonneg("dem.friction", self.friction)?;
         nonneg("dem.bed_friction", self.bed_friction)?;
         pos("dem.rho", self.rho)?;
@@ -237,35 +233,34 @@ impl DemParams {
         if let Some(dt) = self.dt_dem {
             pos("dem.dt_s", dt)?;
         }
-        if !(self.dt_fraction.is_finite() && self.dt_fraction > 0.0 && self.dt_fraction <= 0.2) {
-            return Err(Error::arg(
-                "dem.dt_fraction",
-                self.dt_fraction,
-                "a fraction of the contact duration in (0, 0.2]",
-            ));
-        }
+        let f = self.dt_fraction;
+        check(
+            "dem.dt_fraction",
+            f,
+            f > 0.0 && f <= 0.2,
+            "a fraction of the contact duration in (0, 0.2]",
+        )?;
         pos("dem.dry_depth", self.dry_depth)?;
         pos("dem.free_step_m", self.free_step_m)?;
-        if !(self.resample_cells.is_finite() && (0.0..=0.5).contains(&self.resample_cells)) {
-            return Err(Error::arg(
-                "dem.resample_cells",
-                self.resample_cells,
-                "a fraction of a cell in [0, 0.5] (0: sample at every sub-step)",
-            ));
-        }
+        let c = self.resample_cells;
+        check(
+            "dem.resample_cells",
+            c,
+            (0.0..=0.5).contains(&c),
+            "a fraction of a cell in [0, 0.5] (0: sample at every sub-step)",
+        )?;
         pos("dem.split_reach_diameters", self.split_reach_diameters)?;
         pos("dem.free_step_drag_time", self.free_step_drag_time)?;
         nonneg("dem.sleep_speed_ms", self.sleep_speed_ms)?;
         nonneg("dem.sleep_after_s", self.sleep_after_s)?;
         pos("dem.wake_flow_change", self.wake_flow_change)?;
-        if let DragModel::NormalAxial { axial_ratio } = self.forces.drag {
-            if !(axial_ratio.is_finite() && axial_ratio > 0.0 && axial_ratio <= 1.0) {
-                return Err(Error::arg(
-                    "dem.axial_drag_ratio",
-                    axial_ratio,
-                    "axial over normal drag coefficient in (0, 1]",
-                ));
-            }
+        if let DragModel::NormalAxial { axial_ratio: a } = self.forces.drag {
+            check(
+                "dem.axial_drag_ratio",
+                a,
+                a > 0.0 && a <= 1.0,
+                "axial over normal drag coefficient in (0, 1]",
+            )?;
         }
         Ok(())
     }
