@@ -11,9 +11,9 @@
 //! contact law, classes, shapes, obstacles, walls, the static grid, the time steps, the cell
 //! list (built just before each neighbour-list build), the dry-cell scratch and the exit
 //! predicate. `save` destructures every struct without `..`, so a field added to the DEM
-//! state does not compile until it is saved here or marked as rebuilt. So every field is
-//! named where it is saved and again where it is read, in the order of the bytes: the two
-//! sides look alike on purpose.
+//! state does not compile until it is saved here or marked as rebuilt. The plain structs
+//! (all fields saved, in order) are listed once in `packed_struct!`, which writes both sides;
+//! the rest is saved and read by hand below, in the order of the bytes.
 use super::broad_phase::Pair;
 use super::contact::{History, HISTORY_CAP};
 use super::drag::{ElemDrag, ReactionAcc, REACTION_SLOTS};
@@ -28,116 +28,95 @@ use super::{DemTimings, Pose, Twist};
 use crate::checkpoint::pack::{Pack, Unpack};
 use crate::error::Result;
 
-fn pose(p: &mut Pack, v: &Pose) {
-    let Pose { x, y, theta } = *v;
-    p.f64(x);
-    p.f64(y);
-    p.f64(theta);
-}
-fn read_pose(u: &mut Unpack) -> Result<Pose> {
-    Ok(Pose {
-        x: u.f64()?,
-        y: u.f64()?,
-        theta: u.f64()?,
-    })
+/// A value with a fixed layout in the checkpoint: `save` appends its bytes, `load` reads them
+/// back in the same order.
+trait Packed: Sized {
+    fn save(&self, p: &mut Pack);
+    fn load(u: &mut Unpack) -> Result<Self>;
 }
 
-fn state_code(s: LogState) -> u8 {
-    match s {
-        LogState::Floating => 0,
-        LogState::Grounded => 1,
-        LogState::Passed => 2,
-    }
+macro_rules! packed_scalars {
+    ($($t:ident),*) => {$(
+        impl Packed for $t {
+            fn save(&self, p: &mut Pack) {
+                p.$t(*self);
+            }
+            fn load(u: &mut Unpack) -> Result<Self> {
+                u.$t()
+            }
+        }
+    )*};
 }
-fn read_state(u: &mut Unpack) -> Result<LogState> {
-    match u.u8()? {
-        0 => Ok(LogState::Floating),
-        1 => Ok(LogState::Grounded),
-        2 => Ok(LogState::Passed),
-        b => Err(u.error(format!("a log state is {b}"))),
+packed_scalars!(f64, u8, u32, u64, usize, bool);
+
+impl<const N: usize> Packed for [f64; N] {
+    fn save(&self, p: &mut Pack) {
+        for &x in self {
+            p.f64(x);
+        }
+    }
+    fn load(u: &mut Unpack) -> Result<Self> {
+        let mut a = [0.0; N];
+        for x in a.iter_mut() {
+            *x = u.f64()?;
+        }
+        Ok(a)
     }
 }
 
-fn fluid(p: &mut Pack, f: &ElemFluid) {
-    let ElemFluid {
-        u,
-        v,
-        h,
-        xi,
-        eta,
-        at,
-        room2,
-        cell,
-        inside,
-    } = *f;
-    for x in [u, v, h, xi, eta, at[0], at[1], room2] {
-        p.f64(x);
+impl Packed for LogState {
+    fn save(&self, p: &mut Pack) {
+        p.u8(match self {
+            LogState::Floating => 0,
+            LogState::Grounded => 1,
+            LogState::Passed => 2,
+        });
     }
-    p.u32(cell);
-    p.bool(inside);
-}
-fn read_fluid(u: &mut Unpack) -> Result<ElemFluid> {
-    Ok(ElemFluid {
-        u: u.f64()?,
-        v: u.f64()?,
-        h: u.f64()?,
-        xi: u.f64()?,
-        eta: u.f64()?,
-        at: [u.f64()?, u.f64()?],
-        room2: u.f64()?,
-        cell: u.u32()?,
-        inside: u.bool()?,
-    })
+    fn load(u: &mut Unpack) -> Result<Self> {
+        match u.u8()? {
+            0 => Ok(LogState::Floating),
+            1 => Ok(LogState::Grounded),
+            2 => Ok(LogState::Passed),
+            b => Err(u.error(format!("a log state is {b}"))),
+        }
+    }
 }
 
-fn timings(p: &mut Pack, t: &DemTimings) {
-    let DemTimings {
-        fluid_s,
-        neighbours_s,
-        contacts_s,
-        bodies_s,
-        other_s,
-        reaction_s,
-        substeps,
-        element_substeps,
-        free_steps,
-        free_element_steps,
-        element_samples,
-    } = *t;
-    for x in [
-        fluid_s,
-        neighbours_s,
-        contacts_s,
-        bodies_s,
-        other_s,
-        reaction_s,
-    ] {
-        p.f64(x);
-    }
-    for x in [
-        substeps,
-        element_substeps,
-        free_steps,
-        free_element_steps,
-        element_samples,
-    ] {
-        p.u64(x);
-    }
+/// [`Packed`] for a struct whose fields are saved one after the other in the order listed,
+/// which must be all of them: `save` destructures without `..`, so a field added to the
+/// struct does not compile until it is listed (or the struct is saved by hand).
+macro_rules! packed_struct {
+    ($($t:ident { $($f:ident),* $(,)? })*) => {$(
+        impl Packed for $t {
+            fn save(&self, p: &mut Pack) {
+                let $t { $($f),* } = self;
+                $($f.save(p);)*
+            }
+            fn load(u: &mut Unpack) -> Result<Self> {
+                Ok($t { $($f: Packed::load(u)?),* })
+            }
+        }
+    )*};
 }
-fn read_timings(u: &mut Unpack) -> Result<DemTimings> {
-    Ok(DemTimings {
-        fluid_s: u.f64()?,
-        neighbours_s: u.f64()?,
-        contacts_s: u.f64()?,
-        bodies_s: u.f64()?,
-        other_s: u.f64()?,
-        reaction_s: u.f64()?,
-        substeps: u.u64()?,
-        element_substeps: u.u64()?,
-        free_steps: u.u64()?,
-        free_element_steps: u.u64()?,
-        element_samples: u.u64()?,
-    })
+
+packed_struct! {
+    Pose { x, y, theta }
+    Twist { vx, vy, omega }
+    Body { pose, twist, r, r_max, half_extent, class, state, first, n }
+    PartnerConst { r, m_el, inv_mb, inv_ib }
+    BodyScratch {
+        old, cos, sin, q_star, bed_impulse, boundary_impulse, grounded, flags, free, asleep,
+        island, held_by_bed, calm_s,
+    }
+    ElemStatic { bx, by, log }
+    ElemKin { x, y, ux, uy, ox, oy }
+    ElemFluid { u, v, h, xi, eta, at, room2, cell, inside }
+    ElemDrag { beta, imp, cell }
+    Pair { spring, j, log }
+    DemTimings {
+        fluid_s, neighbours_s, contacts_s, bodies_s, other_s, reaction_s, substeps,
+        element_substeps, free_steps, free_element_steps, element_samples,
+    }
 }
 
 impl DemSystem {
@@ -197,100 +176,15 @@ impl DemSystem {
         p.tag("dem");
         p.f64(*dt_dem);
         p.f64(*time_s);
-        p.seq(bodies, |p, b| {
-            let Body {
-                pose: ps,
-                twist,
-                r,
-                r_max,
-                half_extent,
-                class,
-                state,
-                first,
-                n,
-            } = *b;
-            pose(p, &ps);
-            let Twist { vx, vy, omega } = twist;
-            for x in [vx, vy, omega, r, r_max, half_extent[0], half_extent[1]] {
-                p.f64(x);
-            }
-            p.u32(class);
-            p.u8(state_code(state));
-            p.u32(first);
-            p.u32(n);
-        });
-        p.seq(partner, |p, c| {
-            let PartnerConst {
-                r,
-                m_el,
-                inv_mb,
-                inv_ib,
-            } = *c;
-            for x in [r, m_el, inv_mb, inv_ib] {
-                p.f64(x);
-            }
-        });
-        p.seq(bscratch, |p, s| {
-            let BodyScratch {
-                old,
-                cos,
-                sin,
-                q_star,
-                bed_impulse,
-                boundary_impulse,
-                grounded,
-                flags,
-                free,
-                asleep,
-                island,
-                held_by_bed,
-                calm_s,
-            } = *s;
-            pose(p, &old);
-            for x in [cos, sin, q_star[0], q_star[1], q_star[2]] {
-                p.f64(x);
-            }
-            for x in [bed_impulse, boundary_impulse] {
-                p.f64(x[0]);
-                p.f64(x[1]);
-            }
-            p.bool(grounded);
-            p.u8(flags);
-            p.bool(free);
-            p.bool(asleep);
-            p.u32(island);
-            p.bool(held_by_bed);
-            p.f64(calm_s);
-        });
-        p.seq(stat, |p, s| {
-            let ElemStatic { bx, by, log } = *s;
-            p.f64(bx);
-            p.f64(by);
-            p.u32(log);
-        });
-        p.seq(kin, |p, k| {
-            let ElemKin {
-                x,
-                y,
-                ux,
-                uy,
-                ox,
-                oy,
-            } = *k;
-            for v in [x, y, ux, uy, ox, oy] {
-                p.f64(v);
-            }
-        });
+        p.seq(bodies, |p, b| b.save(p));
+        p.seq(partner, |p, c| c.save(p));
+        p.seq(bscratch, |p, s| s.save(p));
+        p.seq(stat, |p, s| s.save(p));
+        p.seq(kin, |p, k| k.save(p));
         for f in [fluid_cur, fluid_next, fluid_at_sleep] {
-            p.seq(f, fluid);
+            p.seq(f, |p, f| f.save(p));
         }
-        p.seq(drag, |p, d| {
-            let ElemDrag { beta, imp, cell } = *d;
-            p.f64(beta);
-            p.f64(imp[0]);
-            p.f64(imp[1]);
-            p.usize(cell);
-        });
+        p.seq(drag, |p, d| d.save(p));
         p.seq(history, |p, h| {
             let History { partner, spring } = h;
             for k in 0..HISTORY_CAP {
@@ -310,12 +204,7 @@ impl DemSystem {
         });
         p.tag("neighbours");
         p.seq(&nbr.own_start, |p, &x| p.u32(x));
-        p.seq(&nbr.own, |p, pair| {
-            let Pair { spring, j, log } = *pair;
-            p.f64(spring);
-            p.u32(j);
-            p.u32(log);
-        });
+        p.seq(&nbr.own, |p, pair| pair.save(p));
         p.seq(&nbr.force, |p, f| {
             p.f64(f[0]);
             p.f64(f[1]);
@@ -343,7 +232,7 @@ impl DemSystem {
         p.usize(last_contacts.0);
         p.usize(last_contacts.1);
         p.usize(*n_passed_total);
-        timings(p, t);
+        t.save(p);
     }
 
     /// Replaces the DEM state with the one [`DemSystem::save_state`] wrote, into a system
@@ -358,77 +247,15 @@ impl DemSystem {
             )));
         }
         self.run.time_s = u.f64()?;
-        self.logs.bodies = u.seq(60, |u| {
-            let ps = read_pose(u)?;
-            let twist = Twist {
-                vx: u.f64()?,
-                vy: u.f64()?,
-                omega: u.f64()?,
-            };
-            Ok(Body {
-                pose: ps,
-                twist,
-                r: u.f64()?,
-                r_max: u.f64()?,
-                half_extent: [u.f64()?, u.f64()?],
-                class: u.u32()?,
-                state: read_state(u)?,
-                first: u.u32()?,
-                n: u.u32()?,
-            })
-        })?;
-        self.logs.partner = u.seq(32, |u| {
-            Ok(PartnerConst {
-                r: u.f64()?,
-                m_el: u.f64()?,
-                inv_mb: u.f64()?,
-                inv_ib: u.f64()?,
-            })
-        })?;
-        self.logs.bscratch = u.seq(100, |u| {
-            Ok(BodyScratch {
-                old: read_pose(u)?,
-                cos: u.f64()?,
-                sin: u.f64()?,
-                q_star: [u.f64()?, u.f64()?, u.f64()?],
-                bed_impulse: [u.f64()?, u.f64()?],
-                boundary_impulse: [u.f64()?, u.f64()?],
-                grounded: u.bool()?,
-                flags: u.u8()?,
-                free: u.bool()?,
-                asleep: u.bool()?,
-                island: u.u32()?,
-                held_by_bed: u.bool()?,
-                calm_s: u.f64()?,
-            })
-        })?;
-        self.elements.stat = u.seq(20, |u| {
-            Ok(ElemStatic {
-                bx: u.f64()?,
-                by: u.f64()?,
-                log: u.u32()?,
-            })
-        })?;
-        self.elements.kin = u.seq(48, |u| {
-            Ok(ElemKin {
-                x: u.f64()?,
-                y: u.f64()?,
-                ux: u.f64()?,
-                uy: u.f64()?,
-                ox: u.f64()?,
-                oy: u.f64()?,
-            })
-        })?;
-        self.samples.fluid_cur = u.seq(45, read_fluid)?;
-        self.samples.fluid_next = u.seq(45, read_fluid)?;
-        self.samples.fluid_at_sleep = u.seq(45, read_fluid)?;
-        self.reaction.drag = u.seq(32, |u| {
-            Ok(ElemDrag {
-                beta: u.f64()?,
-                imp: [u.f64()?, u.f64()?],
-                cell: u.usize()?,
-            })
-        })?;
+        self.logs.bodies = u.seq(60, Body::load)?;
+        self.logs.partner = u.seq(32, PartnerConst::load)?;
+        self.logs.bscratch = u.seq(100, BodyScratch::load)?;
+        self.elements.stat = u.seq(20, ElemStatic::load)?;
+        self.elements.kin = u.seq(48, ElemKin::load)?;
+        self.samples.fluid_cur = u.seq(45, ElemFluid::load)?;
+        self.samples.fluid_next = u.seq(45, ElemFluid::load)?;
+        self.samples.fluid_at_sleep = u.seq(45, ElemFluid::load)?;
+        self.reaction.drag = u.seq(32, ElemDrag::load)?;
         self.contacts.history = u.seq(12 * HISTORY_CAP, |u| {
             let mut h = History::default();
             for k in 0..HISTORY_CAP {
@@ -449,13 +276,7 @@ impl DemSystem {
         u.tag("neighbours")?;
         let nbr = &mut self.contacts.nbr;
         nbr.own_start = u.seq(4, |u| u.u32())?;
-        nbr.own = u.seq(16, |u| {
-            Ok(Pair {
-                spring: u.f64()?,
-                j: u.u32()?,
-                log: u.u32()?,
-            })
-        })?;
+        nbr.own = u.seq(16, Pair::load)?;
         nbr.force = u.seq(16, |u| Ok([u.f64()?, u.f64()?]))?;
         nbr.mirror_start = u.seq(4, |u| u.u32())?;
         nbr.mirror = u.seq(4, |u| u.u32())?;
@@ -486,7 +307,7 @@ impl DemSystem {
         }
         self.contacts.last_contacts = (u.usize()?, u.usize()?);
         self.run.n_passed_total = u.usize()?;
-        self.timings = read_timings(u)?;
+        self.timings = DemTimings::load(u)?;
         self.check_loaded().map_err(|m| u.error(m))
     }
 
