@@ -429,12 +429,7 @@ mod tests {
         st
     }
 
-    fn rnd(s: &mut u64) -> f64 {
-        *s ^= *s << 13;
-        *s ^= *s >> 7;
-        *s ^= *s << 17;
-        (*s >> 11) as f64 / (1u64 << 53) as f64
-    }
+    use crate::test_util::xorshift_next as rnd;
 
     /// The test flow on `g` (dry depth 1 mm) packed as the DEM's table.
     fn packed_flow(g: &Grid) -> (FlowState, Vec<CellFlow>) {

@@ -22,6 +22,35 @@ pub(crate) mod simd;
 pub mod simulation;
 pub mod verify;
 
+/// What the unit tests of several modules share.
+#[cfg(test)]
+pub(crate) mod test_util {
+    /// Seeded uniform numbers in [0, 1) (a 64-bit LCG).
+    pub(crate) fn lcg(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The next number in [0, 1) of the xorshift64 sequence of state `s`.
+    pub(crate) fn xorshift_next(s: &mut u64) -> f64 {
+        *s ^= *s << 13;
+        *s ^= *s >> 7;
+        *s ^= *s << 17;
+        (*s >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Seeded uniform numbers in [0, 1) (xorshift64).
+    pub(crate) fn xorshift(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || xorshift_next(&mut s)
+    }
+}
+
 pub use coupling::Driftwood;
 pub use diagnostics::LogStatus;
 pub use error::{Error, Result};

@@ -530,13 +530,7 @@ mod tests {
 
     #[allow(clippy::needless_range_loop)]
     fn check(spread: f64, n: usize) -> Mode {
-        let mut s = 987654321u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = crate::test_util::xorshift(987654321);
         let xs: Vec<(f64, f64, f64, u32)> = (0..n)
             .map(|i| {
                 let far = if i % 7 == 0 { spread } else { 0.0 };
@@ -582,13 +576,7 @@ mod tests {
     /// mirror pointing at it; springs and contact flags survive a rebuild.
     #[test]
     fn neighbour_list_lists_each_pair_within_reach_once() {
-        let mut s = 42u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = crate::test_util::xorshift(42);
         let n = 2000;
         let mut xs: Vec<(f64, f64, f64, u32)> = (0..n)
             .map(|i| (rnd() * 6.0, rnd() * 6.0, 0.1, (i / 4) as u32))

@@ -810,13 +810,7 @@ mod tests {
         ];
         let walls = polyline_walls(&[[-30.0, -5.0], [10.0, -5.0], [30.0, 10.0]], WallSide::Left);
         let g = StaticGrid::build(&obstacles, &walls, 0.22, 0.4);
-        let mut s = 5u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = crate::test_util::xorshift(5);
         let mut skipped = 0;
         for _ in 0..20_000 {
             let lo = [-40.0 + 80.0 * rnd(), -20.0 + 40.0 * rnd()];
@@ -858,13 +852,7 @@ mod tests {
         far.push(Obstacle::circle([1.0e5, -1.0e5], 1.0));
         let h = StaticGrid::build(&far, &walls, 0.2 * 1.01, 0.4);
         assert!(!h.dense);
-        let mut rng = 12345u64;
-        let mut next = || {
-            rng = rng
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (rng >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::test_util::lcg(12345);
         for _ in 0..20000 {
             let p = [next() * 14.0 - 1.0, next() * 9.0 - 1.0];
             let found = g.query(p);

@@ -123,11 +123,9 @@ pub(crate) fn element_on_body(
 mod tests {
     use super::*;
 
+    /// Seeded numbers in [−0.5, 0.5).
     fn rnd(s: &mut u64) -> f64 {
-        *s ^= *s << 13;
-        *s ^= *s >> 7;
-        *s ^= *s << 17;
-        (*s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        crate::test_util::xorshift_next(s) - 0.5
     }
 
     /// Eqs. (6)–(10) applied literally: every element advanced by its own force, then the

@@ -180,18 +180,8 @@ pub(crate) fn physical_inflow<const SECOND: bool>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_util::lcg;
     const G: f64 = 9.81;
-
-    /// Seeded uniform numbers in [0, 1).
-    fn lcg(seed: u64) -> impl FnMut() -> f64 {
-        let mut s = seed;
-        move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
 
     fn side(h: f64, z: f64, u: f64, v: f64) -> FaceSide {
         FaceSide {

@@ -194,13 +194,7 @@ mod tests {
     #[test]
     fn contact_sign_matches_the_divided_contact_speed() {
         // Seeded LCG over wet/wet states with both signs of the velocities.
-        let mut seed = 12345u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::test_util::lcg(12345);
         for _ in 0..10_000 {
             let (hl, hr) = (0.01 + 3.0 * next(), 0.01 + 3.0 * next());
             let (ul, ur, tl, tr) = (4.0 * next() - 2.0, 4.0 * next() - 2.0, 0.5, -0.5);

@@ -16,13 +16,8 @@ fn neighbour_list_never_misses_a_contact() {
     };
     let mut dem = Setup::of(class).params(params).walls(walls).build();
     let field = still(2.0);
-    let mut s = 77u64;
-    let mut rnd = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut next = crate::test_util::xorshift(77);
+    let mut rnd = || next() - 0.5;
     // 40 logs of 5 elements on a loose lattice, shooting about at up to 3 m/s and spinning
     for k in 0..40 {
         let (i, j) = (k % 8, k / 8);
