@@ -279,30 +279,25 @@ mod tests {
         assert!(limited(Limiter::VanLeer, &a, &mid, &b, east, g, dry, false)[0] != 0.0);
     }
 
+    /// A side of depth `h` [m] and level `eta` [m] at rest.
+    fn at_rest(h: f64, eta: f64) -> FaceSide {
+        FaceSide {
+            h,
+            eta,
+            u: 0.0,
+            v: 0.0,
+        }
+    }
+
     #[test]
     fn lake_at_rest_gives_equal_star_depths() {
-        let l = FaceSide {
-            h: 0.7,
-            eta: 1.0,
-            u: 0.0,
-            v: 0.0,
-        };
-        let r = FaceSide {
-            h: 0.4,
-            eta: 1.0,
-            u: 0.0,
-            v: 0.0,
-        };
+        let l = at_rest(0.7, 1.0);
+        let r = at_rest(0.4, 1.0);
         let (a, b) = hydrostatic(&l, &r);
         assert_eq!(a, b);
         assert_eq!(a, 0.4);
         // Emerged step: right side dry and higher.
-        let dry = FaceSide {
-            h: 0.0,
-            eta: 1.2,
-            u: 0.0,
-            v: 0.0,
-        };
+        let dry = at_rest(0.0, 1.2);
         let (a, b) = hydrostatic(&l, &dry);
         assert_eq!((a, b), (0.0, 0.0));
     }

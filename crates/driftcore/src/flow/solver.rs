@@ -860,6 +860,10 @@ impl Block {
             len[nj],
             g,
         );
+        // This lane-group loop and the step-face loop after it have the shape of the ξ-face
+        // ones above and stay apart on purpose: the neighbours are (row f − 1, row f) there and
+        // (cell j − 1, cell j) of one row here, and each is a hot loop kept whole for the
+        // compiler; a shared generic over the indexing would hide which one runs.
         for j in (1..nj).step_by(LANES) {
             // Face j between cells j − 1 and j, for j = 1 .. nj − 1.
             let idx = lane_group(j - 1, nj - 1).map(|k| k + 1);
