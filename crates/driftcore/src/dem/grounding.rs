@@ -289,41 +289,19 @@ mod tests {
     fn bed_friction_stops_or_slows_and_never_reverses() {
         let offs: Vec<[f64; 2]> = (0..5).map(|i| [i as f64 * 0.2 - 0.4, 0.0]).collect();
         let (m, inertia) = (25.0, 5.0 * 0.04 * 2.5);
+        // five elements, each with a normal force of 20 N, μ = 0.5, dt = 1 ms
+        let uniform = |q| bed_friction_update(q, m, inertia, 5, |i| (offs[i], 20.0), 0.5, 1e-3);
         // capacity μ N dt per element = 0.5·20·1e-3 = 0.01 N s; 5 elements → 0.05 N s vs p = 25·0.001
-        let q = bed_friction_update(
-            [0.001, 0.0, 0.0],
-            m,
-            inertia,
-            5,
-            |i| (offs[i], 20.0),
-            0.5,
-            1e-3,
-        );
+        let q = uniform([0.001, 0.0, 0.0]);
         assert_eq!(q, [0.0, 0.0, 0.0]);
         // fast: slowed by exactly the capacity
-        let q = bed_friction_update(
-            [1.0, 0.0, 0.0],
-            m,
-            inertia,
-            5,
-            |i| (offs[i], 20.0),
-            0.5,
-            1e-3,
-        );
+        let q = uniform([1.0, 0.0, 0.0]);
         assert!(
             (q[0] - (1.0 - 0.05 / 25.0)).abs() < 1e-14 && q[1] == 0.0,
             "{q:?}"
         );
         // a spinning and sliding log that friction can hold stops exactly
-        let q = bed_friction_update(
-            [0.0005, 0.0002, 0.004],
-            m,
-            inertia,
-            5,
-            |i| (offs[i], 20.0),
-            0.5,
-            1e-3,
-        );
+        let q = uniform([0.0005, 0.0002, 0.004]);
         assert_eq!(q, [0.0, 0.0, 0.0]);
         // unequal support: the motion is reduced and energy never grows
         let q0 = [0.3, -0.2, 1.5];

@@ -145,26 +145,23 @@ fn head_on_logs_broadside_bounce_with_the_input_restitution_with_element_damping
     let class = LogClass::stem("log", 1.0, 0.2, 0.7).with_drag_coefficient(0.0);
     let shape = class.build(1000.0, 9.81).unwrap();
     let half = std::f64::consts::FRAC_PI_2;
-    for &e in &[0.5, 0.9] {
-        let m_star = 0.5 * shape.element_mass;
-        let p = collision_params(e, DampingMass::Element, 1.0 / 400.0, m_star);
+    let m_star = 0.5 * shape.element_mass;
+    // The broadside impact at restitution `e`: what was measured, and the damping ratio.
+    let broadside = |e: f64, damping: DampingMass| {
         let mut dem = Setup::of(class.clone())
-            .params(p)
+            .params(collision_params(e, damping, 1.0 / 400.0, m_star))
             .head_on(0.15, [half, half], 0.4)
             .build();
-        let c = measure_head_on(&mut dem);
-        let t_c = contact::contact_duration(1e6, m_star, dem.damping_ratio());
+        (measure_head_on(&mut dem), dem.damping_ratio())
+    };
+    for &e in &[0.5, 0.9] {
+        let (c, z) = broadside(e, DampingMass::Element);
+        let t_c = contact::contact_duration(1e6, m_star, z);
         check_collision(&c, e, t_c, &format!("broadside logs e={e}"));
     }
     // with body-mass damping the same broadside impact is over-damped (documented)
     let e = 0.5;
-    let m_star = 0.5 * shape.element_mass;
-    let p = collision_params(e, DampingMass::Body, 1.0 / 400.0, m_star);
-    let mut dem = Setup::of(class.clone())
-        .params(p)
-        .head_on(0.15, [half, half], 0.4)
-        .build();
-    let c = measure_head_on(&mut dem);
+    let (c, _) = broadside(e, DampingMass::Body);
     assert!(
         c.restitution < 0.8 * e && c.restitution > 0.0,
         "broadside with body damping: e = {}",
