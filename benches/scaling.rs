@@ -157,18 +157,28 @@ impl Tally {
     }
 }
 
+/// A benchmark group of 10 flat samples over 2 s each, after `warm_up_ms` of warm-up.
+fn group<'a>(
+    c: &'a mut Criterion,
+    name: &str,
+    warm_up_ms: u64,
+) -> criterion::BenchmarkGroup<'a, criterion::measurement::WallTime> {
+    let mut group = c.benchmark_group(name);
+    group
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(warm_up_ms))
+        .measurement_time(Duration::from_secs(2));
+    group
+}
+
 fn flow_cases(c: &mut Criterion, rows: &mut Vec<Row>) {
     let mut sizes = vec![(100usize, 100usize), (300, 100), (1000, 100), (3000, 100)];
     if million() {
         sizes.push((10_000, 100));
     }
     let pools = pools();
-    let mut group = c.benchmark_group("scaling_flow");
-    group
-        .sample_size(10)
-        .sampling_mode(SamplingMode::Flat)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(2));
+    let mut group = group(c, "scaling_flow", 300);
     for (along, across) in sizes {
         let cells = (along * across) as u64;
         if !pools
@@ -229,12 +239,7 @@ fn dem_cases(c: &mut Criterion, rows: &mut Vec<Row>) {
         logs.push(20_000);
     }
     let pools = pools();
-    let mut group = c.benchmark_group("scaling_dem");
-    group
-        .sample_size(10)
-        .sampling_mode(SamplingMode::Flat)
-        .warm_up_time(Duration::from_millis(200))
-        .measurement_time(Duration::from_secs(2));
+    let mut group = group(c, "scaling_dem", 200);
     for jam in [true, false] {
         let kind = if jam { "dem_jam" } else { "dem_free" };
         for &n_logs in &logs {
