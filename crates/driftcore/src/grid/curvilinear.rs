@@ -327,17 +327,30 @@ mod tests {
     use crate::grid::generators::Planform;
 
     fn meander(distortion: f64) -> GridSpec {
+        let planform = Planform::Meander {
+            theta0_rad: 30f64.to_radians(),
+            wavelength_m: 500.0,
+            bends: 4,
+        };
+        channel(planform, 100.0, 50.0, (240, 20), distortion)
+    }
+
+    /// A channel of `planform` with straight reaches of `straight_m` at both ends, `cells`
+    /// (along, across), no clustering.
+    fn channel(
+        planform: Planform,
+        straight_m: f64,
+        width_m: f64,
+        cells: (usize, usize),
+        distortion: f64,
+    ) -> GridSpec {
         GridSpec::Channel {
-            planform: Planform::Meander {
-                theta0_rad: 30f64.to_radians(),
-                wavelength_m: 500.0,
-                bends: 4,
-            },
-            straight_in_m: 100.0,
-            straight_out_m: 100.0,
-            width_m: 50.0,
-            cells_along: 240,
-            cells_across: 20,
+            planform,
+            straight_in_m: straight_m,
+            straight_out_m: straight_m,
+            width_m,
+            cells_along: cells.0,
+            cells_across: cells.1,
             distortion,
             clustering: Default::default(),
             origin_m: [0.0, 0.0],
@@ -404,21 +417,12 @@ mod tests {
 
     #[test]
     fn tight_meander_folds_and_is_reported() {
-        let spec = GridSpec::Channel {
-            planform: Planform::Meander {
-                theta0_rad: 110f64.to_radians(),
-                wavelength_m: 60.0,
-                bends: 2,
-            },
-            straight_in_m: 0.0,
-            straight_out_m: 0.0,
-            width_m: 50.0,
-            cells_along: 60,
-            cells_across: 10,
-            distortion: 0.0,
-            clustering: Default::default(),
-            origin_m: [0.0, 0.0],
+        let planform = Planform::Meander {
+            theta0_rad: 110f64.to_radians(),
+            wavelength_m: 60.0,
+            bends: 2,
         };
+        let spec = channel(planform, 0.0, 50.0, (60, 10), 0.0);
         let err = Grid::build(&spec, &BedSpec::default(), 9.81).unwrap_err();
         assert!(err.to_string().contains("folds"), "{err}");
     }
@@ -446,23 +450,14 @@ mod tests {
 
     #[test]
     fn kinoshita_curve_is_skewed_and_valid() {
-        let spec = GridSpec::Channel {
-            planform: Planform::Kinoshita {
-                theta0_rad: 110f64.to_radians(),
-                wavelength_m: 1000.0,
-                bends: 2,
-                skewness: 0.03125,
-                flatness: 0.00520833,
-            },
-            straight_in_m: 0.0,
-            straight_out_m: 0.0,
-            width_m: 20.0,
-            cells_along: 200,
-            cells_across: 8,
-            distortion: 0.0,
-            clustering: Default::default(),
-            origin_m: [0.0, 0.0],
+        let planform = Planform::Kinoshita {
+            theta0_rad: 110f64.to_radians(),
+            wavelength_m: 1000.0,
+            bends: 2,
+            skewness: 0.03125,
+            flatness: 0.00520833,
         };
+        let spec = channel(planform, 0.0, 20.0, (200, 8), 0.0);
         let g = Grid::build(&spec, &BedSpec::default(), 9.81).unwrap();
         let cl = g.centreline.as_ref().unwrap();
         // Skewness makes θ(s) asymmetric about the bend apex: θ(λ/4 − a) ≠ θ(λ/4 + a).
