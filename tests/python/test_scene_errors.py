@@ -18,35 +18,41 @@ def line_of(text, needle):
     return next(n for n, line in enumerate(text.splitlines(), 1) if needle in line)
 
 
-def test_bad_value_names_key_and_line_like_the_cli(tmp_path, cli):
-    text = GOOD.replace("width_m = 50.0", "width_m = -5.0")
+def file_error(tmp_path, text, build):
+    """The SceneError of `build` on a file holding `text`, and the file."""
     path = write(tmp_path, text)
     with pytest.raises(dw.SceneError) as info:
-        dw.Simulation(path)
-    e = info.value
-    assert e.key == "grid.width_m"
-    assert e.line == line_of(text, "width_m = -5.0")
-    assert e.file == str(path)
-    assert e.value == "-5" and "> 0" in e.allowed
-    # The same one-line message as `driftwood check`.
+        build(path)
+    return info.value, path
+
+
+def assert_cli_says(cli, path, e):
+    """`driftwood check` fails on `path` with exit 2 and the one-line message of `e`."""
     result = cli("check", str(path), check=False)
     assert result.returncode == 2
     assert result.stderr.strip() == f"driftwood: error: {e}"
 
 
+def test_bad_value_names_key_and_line_like_the_cli(tmp_path, cli):
+    text = GOOD.replace("width_m = 50.0", "width_m = -5.0")
+    e, path = file_error(tmp_path, text, dw.Simulation)
+    assert e.key == "grid.width_m"
+    assert e.line == line_of(text, "width_m = -5.0")
+    assert e.file == str(path)
+    assert e.value == "-5" and "> 0" in e.allowed
+    # The same one-line message as `driftwood check`.
+    assert_cli_says(cli, path, e)
+
+
 def test_unknown_key_names_key_value_allowed_and_the_nearest_key(tmp_path, cli):
     text = GOOD.replace("cells_across = 10", "cells_across = 10\ncells_acros = 12")
-    path = write(tmp_path, text)
-    with pytest.raises(dw.SceneError) as info:
-        dw.Scene(path)
-    e = info.value
+    e, path = file_error(tmp_path, text, dw.Scene)
     assert e.line == line_of(text, "cells_acros = 12")
     assert (e.key, e.value) == ("grid.cells_acros", "12")
     assert e.allowed.startswith("an unknown key; did you mean `grid.cells_across`?"), e.allowed
     assert "cells_along" in e.allowed and "width_m" in e.allowed  # what [grid] takes
     # the CLI prints the same line
-    result = cli("check", str(path), check=False)
-    assert result.returncode == 2 and result.stderr.strip() == f"driftwood: error: {e}"
+    assert_cli_says(cli, path, e)
 
 
 @pytest.mark.parametrize(
