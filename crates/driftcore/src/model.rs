@@ -27,12 +27,8 @@ pub struct Pier {
 /// A riparian tree zone and the cells it covers.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TreeZone {
-    pub s_from_m: f64,
-    pub s_to_m: f64,
-    pub n_from_m: f64,
-    pub n_to_m: f64,
-    pub stem_diameter_m: f64,
-    pub density_per_m2: f64,
+    /// The zone as the scene gives it (`[[trees]]`), checked.
+    pub section: crate::scene::schema::TreeSection,
     pub cells: Vec<usize>,
 }
 

@@ -832,7 +832,8 @@ pub fn describe(sim: &Simulation) -> String {
         let _ = writeln!(s, "  solid cells of resolved piers: {}", solid.count());
     }
     let _ = writeln!(s, "tree zones: {}", m.trees.len());
-    for t in &m.trees {
+    for zone in &m.trees {
+        let t = &zone.section;
         let _ = writeln!(
             s,
             "  - s {:.1}..{:.1} m, n {:.1}..{:.1} m: {} cells, {} stems/m² of {} m",
@@ -840,7 +841,7 @@ pub fn describe(sim: &Simulation) -> String {
             t.s_to_m,
             t.n_from_m,
             t.n_to_m,
-            t.cells.len(),
+            zone.cells.len(),
             t.density_per_m2,
             t.stem_diameter_m
         );

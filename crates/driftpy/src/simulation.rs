@@ -970,7 +970,8 @@ impl PySimulation {
             .model
             .trees
             .iter()
-            .map(|t| {
+            .map(|zone| {
+                let t = &zone.section;
                 let d = PyDict::new(py);
                 d.set_item("s_from", t.s_from_m)?;
                 d.set_item("s_to", t.s_to_m)?;

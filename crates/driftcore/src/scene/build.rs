@@ -1254,12 +1254,7 @@ fn trees(t: &[TreeSection], grid: &Grid) -> Result<(Vec<TreeZone>, Vec<Vegetatio
             half_cd_lambda: 0.5 * s.drag_coefficient * lambda,
         });
         zones.push(TreeZone {
-            s_from_m: s.s_from_m,
-            s_to_m: s.s_to_m,
-            n_from_m: s.n_from_m,
-            n_to_m: s.n_to_m,
-            stem_diameter_m: s.stem_diameter_m,
-            density_per_m2: s.density_per_m2,
+            section: s.clone(),
             cells,
         });
     }

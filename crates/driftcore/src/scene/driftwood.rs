@@ -706,7 +706,7 @@ pub(crate) fn initial_supply_error(w: &DriftwoodSection, e: Error) -> Error {
 fn tree_obstacles(trees: &[TreeZone], grid: &Grid, seed: u64, cap: usize) -> Result<Vec<Obstacle>> {
     let mut out = vec![];
     let mut rng = Rng::new(seed ^ 0x7265_6573);
-    for (k, t) in trees.iter().enumerate() {
+    for (k, t) in trees.iter().map(|z| &z.section).enumerate() {
         let a = 1.0 / t.density_per_m2.sqrt();
         // Counted in f64 and checked before the conversion to usize.
         let (ns, nn) = (

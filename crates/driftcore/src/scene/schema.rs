@@ -784,7 +784,7 @@ impl PierShape {
 /// `[[trees]]`: a zone of riparian trees between s_from..s_to and n_from..n_to [m]: drag
 /// ½ C_Dv λ h u|u| on the flow (eqs. 19–20), and, with `driftwood.trees_are_obstacles`,
 /// fixed circles for the logs.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TreeSection {
     /// Upstream end of the zone along the centreline [m].
