@@ -193,6 +193,11 @@ mod tests {
         g
     }
 
+    /// A writer of the test grid without logs, title or diagnostics.
+    fn flow_only(path: &Path, g: &Grid) -> crate::Result<OutputWriter> {
+        OutputWriter::create(path, &grid_data(g), None, "", "t", &[])
+    }
+
     fn grid_data(g: &Grid) -> GridData<'_> {
         GridData {
             ni: NI,
@@ -647,7 +652,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("live.h5");
         let g = grid();
-        let mut w = OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[]).unwrap();
+        let mut w = flow_only(&path, &g).unwrap();
         for k in 0..3 {
             write_flow_step(&mut w, k);
             let copy = dir.path().join(format!("copy{k}.h5"));
@@ -740,7 +745,7 @@ mod tests {
         let g = grid();
 
         let missing = dir.path().join("no/such/dir/run.h5");
-        let err = OutputWriter::create(&missing, &grid_data(&g), None, "", "t", &[]).unwrap_err();
+        let err = flow_only(&missing, &g).unwrap_err();
         assert!(matches!(err, crate::error::Error::Output { .. }), "{err}");
         assert!(!missing.exists() && !missing.with_extension("xmf").exists());
 
@@ -793,7 +798,7 @@ mod tests {
         assert!(!dir.path().join("run.xmf").exists());
 
         // Good arguments: the old file and sidecar are replaced.
-        let w = OutputWriter::create(&existing, &grid_data(&g), None, "", "t", &[]).unwrap();
+        let w = flow_only(&existing, &g).unwrap();
         drop(w);
         assert!(h5::File::open(&existing).unwrap().group("grid").is_ok());
         check_sidecar(&existing, 0, None);
@@ -805,9 +810,9 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("busy.h5");
         let g = grid();
-        let mut first = OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[]).unwrap();
+        let mut first = flow_only(&path, &g).unwrap();
         write_flow_step(&mut first, 0);
-        assert!(OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[]).is_err());
+        assert!(flow_only(&path, &g).is_err());
         write_flow_step(&mut first, 1);
         first.close().unwrap();
         let f = h5::File::open(&path).unwrap();
