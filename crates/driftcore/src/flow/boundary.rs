@@ -389,6 +389,10 @@ pub(crate) fn inlet_flux<const SECOND: bool>(
 /// Flux of an outlet face under the condition `down` (see the module docs): interior side `a`
 /// of the cell with centre state `cell`, face bed `z_face` [m], normal (nx, ny) out of the
 /// domain.
+///
+/// Its head (the face arguments, the normal velocity un) is that of [`wall`] and
+/// `inlet_flux`: each boundary flux is a separate `#[inline(always)]` function of the face
+/// loops, kept apart because their ghost states differ.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn outlet_flux<const SECOND: bool>(
