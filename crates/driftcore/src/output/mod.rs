@@ -193,6 +193,11 @@ mod tests {
         g
     }
 
+    /// A writer of the test grid without logs, title or diagnostics.
+    fn flow_only(path: &Path, g: &Grid) -> crate::Result<OutputWriter> {
+        OutputWriter::create(path, &grid_data(g), None, "", "t", &[])
+    }
+
     fn grid_data(g: &Grid) -> GridData<'_> {
         GridData {
             ni: NI,
@@ -278,6 +283,11 @@ mod tests {
             .unwrap()
             .as_str()
             .to_string()
+    }
+
+    /// All values of the dataset `name` of `g`.
+    fn read<T: h5::H5Type>(g: &h5::Group, name: &str) -> Vec<T> {
+        g.dataset(name).unwrap().read_raw::<T>().unwrap()
     }
 
     /// Every dataset in the file, by full path.
@@ -406,10 +416,7 @@ mod tests {
         assert_eq!(y[[2, 1]], g.y[2 * (NJ + 1) + 1]);
 
         let flow = file.group("flow").unwrap();
-        assert_eq!(
-            flow.dataset("time").unwrap().read_raw::<f64>().unwrap(),
-            vec![0.0, 0.5, 1.0]
-        );
+        assert_eq!(read::<f64>(&flow, "time"), vec![0.0, 0.5, 1.0]);
         for (f, name) in ["h", "u", "v", "z_s", "U", "V"].into_iter().enumerate() {
             let ds = flow.dataset(name).unwrap();
             assert_eq!(ds.shape(), [3, NI, NJ], "{name}");
@@ -432,21 +439,12 @@ mod tests {
             logs.attr("n_logs").unwrap().read_scalar::<u64>().unwrap(),
             2
         );
-        assert_eq!(
-            logs.dataset("time").unwrap().read_raw::<f64>().unwrap(),
-            vec![0.0, 0.25]
-        );
+        assert_eq!(read::<f64>(&logs, "time"), vec![0.0, 0.25]);
         for name in ["x", "y", "theta", "vx", "vy", "omega", "state"] {
             assert_eq!(logs.dataset(name).unwrap().shape(), [2, 2], "{name}");
         }
-        assert_eq!(
-            logs.dataset("x").unwrap().read_raw::<f64>().unwrap(),
-            vec![0.0, 1.0, 1.0, 2.0]
-        );
-        assert_eq!(
-            logs.dataset("state").unwrap().read_raw::<u8>().unwrap(),
-            vec![0, 4, 1, 4]
-        );
+        assert_eq!(read::<f64>(&logs, "x"), vec![0.0, 1.0, 1.0, 2.0]);
+        assert_eq!(read::<u8>(&logs, "state"), vec![0, 4, 1, 4]);
         assert_eq!(
             str_attr(&logs.dataset("state").unwrap(), "flag_meanings"),
             "floating grounded trapped passed not_supplied"
@@ -458,67 +456,24 @@ mod tests {
         let offs = logs.dataset("element_offsets").unwrap();
         assert_eq!(offs.shape(), [5, 2]);
         assert_eq!(offs.read_raw::<f64>().unwrap()[4], 0.1);
-        assert_eq!(
-            logs.dataset("first_element")
-                .unwrap()
-                .read_raw::<u64>()
-                .unwrap(),
-            vec![0, 3, 5]
-        );
-        assert_eq!(
-            logs.dataset("element_log")
-                .unwrap()
-                .read_raw::<u64>()
-                .unwrap(),
-            vec![0, 0, 0, 1, 1]
-        );
-        assert_eq!(
-            logs.dataset("element_diameter")
-                .unwrap()
-                .read_raw::<f64>()
-                .unwrap(),
-            vec![0.02, 0.03]
-        );
-        let cls = logs
-            .dataset("class")
-            .unwrap()
-            .read_raw::<VarLenUnicode>()
-            .unwrap();
+        assert_eq!(read::<u64>(&logs, "first_element"), vec![0, 3, 5]);
+        assert_eq!(read::<u64>(&logs, "element_log"), vec![0, 0, 0, 1, 1]);
+        assert_eq!(read::<f64>(&logs, "element_diameter"), vec![0.02, 0.03]);
+        let cls = read::<VarLenUnicode>(&logs, "class");
         assert_eq!(
             cls.iter().map(|c| c.as_str()).collect::<Vec<_>>(),
             ["cedar", "pine"]
         );
 
         let diag = file.group("diagnostics").unwrap();
-        assert_eq!(
-            diag.dataset("time").unwrap().read_raw::<f64>().unwrap(),
-            vec![0.0, 0.5, 1.0]
-        );
-        assert_eq!(
-            diag.dataset("water_volume")
-                .unwrap()
-                .read_raw::<f64>()
-                .unwrap(),
-            vec![10.0, 11.0, 12.0]
-        );
+        assert_eq!(read::<f64>(&diag, "time"), vec![0.0, 0.5, 1.0]);
+        assert_eq!(read::<f64>(&diag, "water_volume"), vec![10.0, 11.0, 12.0]);
         assert_eq!(
             str_attr(&diag.dataset("water_volume").unwrap(), "units"),
             "m3"
         );
-        assert_eq!(
-            diag.dataset("n_trapped")
-                .unwrap()
-                .read_raw::<f64>()
-                .unwrap(),
-            vec![0.0, 1.0, 2.0]
-        );
-        assert_eq!(
-            diag.dataset("centreline_level")
-                .unwrap()
-                .read_raw::<f64>()
-                .unwrap(),
-            vec![1.0, 0.9, 0.8]
-        );
+        assert_eq!(read::<f64>(&diag, "n_trapped"), vec![0.0, 1.0, 2.0]);
+        assert_eq!(read::<f64>(&diag, "centreline_level"), vec![1.0, 0.9, 0.8]);
         assert_eq!(file.dataset("extra/deep/s").unwrap().shape(), [0]);
 
         let mut sets = Vec::new();
@@ -681,7 +636,7 @@ mod tests {
         );
         assert_eq!(str_attr(&file.dataset("flow/h").unwrap(), "units"), "m");
         assert_eq!(
-            file.dataset("flow/y_c").unwrap().read_raw::<f64>().unwrap(),
+            read::<f64>(&file, "flow/y_c"),
             g.yc,
             "the centroids under /flow are those of /grid"
         );
@@ -697,7 +652,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("live.h5");
         let g = grid();
-        let mut w = OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[]).unwrap();
+        let mut w = flow_only(&path, &g).unwrap();
         for k in 0..3 {
             write_flow_step(&mut w, k);
             let copy = dir.path().join(format!("copy{k}.h5"));
@@ -712,7 +667,7 @@ mod tests {
             {
                 let f = h5::File::open(&copy).unwrap();
                 assert_eq!(f.dataset("flow/time").unwrap().shape(), [k + 1]);
-                let h = f.dataset("flow/h").unwrap().read_raw::<f64>().unwrap();
+                let h = read::<f64>(&f, "flow/h");
                 assert_eq!(h.len(), (k + 1) * NI * NJ);
                 assert_eq!(h[k * NI * NJ + 5], cell_value(0, k, 5));
                 assert!(f.group("logs").is_err());
@@ -775,11 +730,8 @@ mod tests {
             .unwrap();
         assert!(!status.success(), "the child should have aborted");
         let f = h5::File::open(&path).unwrap();
-        assert_eq!(
-            f.dataset("flow/time").unwrap().read_raw::<f64>().unwrap(),
-            vec![0.0, 0.5]
-        );
-        let h = f.dataset("flow/h").unwrap().read_raw::<f64>().unwrap();
+        assert_eq!(read::<f64>(&f, "flow/time"), vec![0.0, 0.5]);
+        let h = read::<f64>(&f, "flow/h");
         assert_eq!(h[NI * NJ + 3], cell_value(0, 1, 3));
         assert_eq!(f.dataset("logs/x").unwrap().shape(), [1, 2]);
         drop(f);
@@ -793,7 +745,7 @@ mod tests {
         let g = grid();
 
         let missing = dir.path().join("no/such/dir/run.h5");
-        let err = OutputWriter::create(&missing, &grid_data(&g), None, "", "t", &[]).unwrap_err();
+        let err = flow_only(&missing, &g).unwrap_err();
         assert!(matches!(err, crate::error::Error::Output { .. }), "{err}");
         assert!(!missing.exists() && !missing.with_extension("xmf").exists());
 
@@ -846,7 +798,7 @@ mod tests {
         assert!(!dir.path().join("run.xmf").exists());
 
         // Good arguments: the old file and sidecar are replaced.
-        let w = OutputWriter::create(&existing, &grid_data(&g), None, "", "t", &[]).unwrap();
+        let w = flow_only(&existing, &g).unwrap();
         drop(w);
         assert!(h5::File::open(&existing).unwrap().group("grid").is_ok());
         check_sidecar(&existing, 0, None);
@@ -858,9 +810,9 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("busy.h5");
         let g = grid();
-        let mut first = OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[]).unwrap();
+        let mut first = flow_only(&path, &g).unwrap();
         write_flow_step(&mut first, 0);
-        assert!(OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[]).is_err());
+        assert!(flow_only(&path, &g).is_err());
         write_flow_step(&mut first, 1);
         first.close().unwrap();
         let f = h5::File::open(&path).unwrap();

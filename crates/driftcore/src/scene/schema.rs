@@ -373,7 +373,7 @@ fn d_bar_extent() -> f64 {
 
 /// `[[bed.features]]`: bed shapes added to the plane bed, for the verification cases; `kind`
 /// says which.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum BedFeatureSection {
     /// The bump of the SWASHES bump cases (Delestre et al. 2013: centre 10 m, half width 2 m,
@@ -784,7 +784,7 @@ impl PierShape {
 /// `[[trees]]`: a zone of riparian trees between s_from..s_to and n_from..n_to [m]: drag
 /// ½ C_Dv λ h u|u| on the flow (eqs. 19–20), and, with `driftwood.trees_are_obstacles`,
 /// fixed circles for the logs.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TreeSection {
     /// Upstream end of the zone along the centreline [m].
