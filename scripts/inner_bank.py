@@ -10,8 +10,9 @@ bank), per saved time of each run:
     .venv/bin/python scripts/inner_bank.py RUN.h5 [RUN2.h5 ...] [--label A --label B] [-o FIG.png]
 
 Prints one line per saved time and run, and a summary per run (the mean of `lead` over the
-saved times at which at least five of the leading logs are in bends); with -o draws `lead`
-against time for every run.
+saved times at which at least five of the leading logs are in bends, and where the fastest
+column of the depth-averaged flow at t = 0 lies across the bend entries, where the curvature
+grows downstream, and the exits); with -o draws `lead` against time for every run.
 """
 
 from __future__ import annotations
@@ -53,6 +54,25 @@ def lateral(path: str):
     return out
 
 
+def fastest_column(path: str):
+    """Mean lateral position (+1 inner bank) of the fastest cell of each row in the bend
+    entries and in the bend exits, from the first saved flow."""
+    with h5py.File(path, "r", locking=False) as f:
+        xc, yc = f["grid/x_c"][()], f["grid/y_c"][()]
+        speed = np.hypot(f["flow/u"][0], f["flow/v"][0])
+    nj = xc.shape[1]
+    cx, cy = xc.mean(axis=1), yc.mean(axis=1)
+    tx, ty = np.gradient(cx), np.gradient(cy)
+    curv = tx * np.gradient(ty) - ty * np.gradient(tx)
+    bent = np.abs(curv) > 0.05 * np.abs(curv).max()
+    eta_left = 1.0 - 2.0 * (np.arange(nj) + 0.5) / nj
+    jmax = speed.argmax(axis=1)
+    eta = np.where(curv > 0, eta_left[jmax], -eta_left[jmax])
+    grows = np.gradient(np.abs(curv)) > 0
+    excess = (speed.max(axis=1) / speed.mean(axis=1) - 1.0)[bent].mean()
+    return eta[bent & grows].mean(), eta[bent & ~grows].mean(), excess
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+")
@@ -74,6 +94,9 @@ def main() -> None:
             print(f"{label}: leading fifth in bends, mean lateral position {eta.mean():+.2f} "
                   f"(sd {eta.std(ddof=1) if eta.size > 1 else np.nan:.2f} over {eta.size} saved times; "
                   "+1 inner bank, -1 outer bank)")
+    entry, exit_, excess = fastest_column(a.runs[0])
+    print(f"{labels[0]}: the fastest column of the flow at t = 0 lies at {entry:+.2f} in the bend "
+          f"entries and {exit_:+.2f} in the exits (its speed {100 * excess:.1f} % above the row's mean)")
     if a.output:
         import matplotlib
 
