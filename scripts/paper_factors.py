@@ -209,7 +209,7 @@ def plot(table, path: Path, scale: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.0, 0.45 * len(table) + 1.2))
+    fig, ax = plt.subplots(figsize=(8.0, 0.45 * len(table) + 1.4))
     y = np.arange(len(table))[::-1]
     r = table["ratio"].to_numpy()
     ax.errorbar(r, y, xerr=[r - table["ratio_lo"].to_numpy(), table["ratio_hi"].to_numpy() - r],
@@ -217,8 +217,9 @@ def plot(table, path: Path, scale: str) -> None:
     ax.axvline(4.0, color="tab:red", ls="--", label="the paper (Fig. 7): about 4")
     ax.axvline(1.0, color="0.6", ls=":", label="no difference")
     ax.set_yticks(y, table["level"])
-    ax.set_xlabel("accumulation rate, branched / plain (95 % bootstrap interval over seeds)")
-    ax.set_title(f"straight paper scene ({scale}), {int(table['seeds'].min())} seeds a level and kind")
+    ax.set_xlabel("accumulation rate branched / plain, 95 % bootstrap interval")
+    ax.set_title(f"straight paper scene ({scale}), {int(table['seeds'].min())} seeds a level and kind",
+                 fontsize=10)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
