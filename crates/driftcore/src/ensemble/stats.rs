@@ -55,14 +55,16 @@ pub fn student_t_975(df: usize) -> f64 {
     if df <= TABLE.len() {
         return TABLE[df - 1];
     }
-    let (z, v) = (1.959_963_984_540_054_f64, df as f64);
+    let (z, v) = (normal_quantile(0.975), df as f64);
     z + (z.powi(3) + z) / (4.0 * v)
         + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * v * v)
         + (3.0 * z.powi(7) + 19.0 * z.powi(5) + 17.0 * z.powi(3) - 15.0 * z) / (384.0 * v.powi(3))
 }
 
 /// The ratio of two means a / b with the half-width of its 95 % interval by the delta method,
-/// r · 1.96 √(sd_a² / (n_a a²) + sd_b² / (n_b b²)) (NaN with fewer than two runs on a side).
+/// r · z₀.₉₇₅ √(sd_a² / (n_a a²) + sd_b² / (n_b b²)) (NaN with fewer than two runs on a side).
+/// A first-order interval: when b's standard error is a large part of b it is too narrow
+/// above and can reach below zero (a bootstrap over the runs is then the better interval).
 pub fn ratio_of_means(a: &Spread, b: &Spread) -> (f64, f64) {
     let r = a.mean / b.mean;
     let rel2 = |s: &Spread| {
@@ -74,7 +76,7 @@ pub fn ratio_of_means(a: &Spread, b: &Spread) -> (f64, f64) {
     };
     (
         r,
-        r.abs() * 1.959_963_984_540_054 * (rel2(a) + rel2(b)).sqrt(),
+        r.abs() * normal_quantile(0.975) * (rel2(a) + rel2(b)).sqrt(),
     )
 }
 
