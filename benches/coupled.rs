@@ -1,7 +1,8 @@
 //! The coupled paper scene, `scenes/paper/meander_piers.toml` (meandering channel, four piers,
 //! 100 logs of 10 m × 0.2 m, 5 000 elements), run after its spin-up for some simulated
-//! seconds on 1 and 2 threads, with the DEM's savings (local time steps, sleeping islands
-//! and kept samples, `dem.local_steps`, `dem.sleep` and `dem.resample_cells`, the defaults)
+//! seconds on 1 and 2 threads, with the DEM's savings (local time steps, sleeping islands,
+//! kept samples and the sub-step of the lightest body pair, `dem.local_steps`, `dem.sleep`,
+//! `dem.resample_cells` and `dem.step_mass`, the defaults)
 //! and, in the same run, without
 //! them (the uniform sub-step reference). Prints per run: wall and CPU seconds (user +
 //! system, all threads: the honest number on a shared machine) per simulated second of the
@@ -131,6 +132,9 @@ fn one_run(
         scene = scene
             .with_override("dem.resample_cells", "0")
             .expect("dem.resample_cells");
+        scene = scene
+            .with_override("dem.step_mass", "\"element\"")
+            .expect("dem.step_mass");
     }
     let setup = Instant::now();
     let mut sim = Simulation::new(scene).unwrap_or_else(|e| panic!("{path}: {e}"));

@@ -1,6 +1,7 @@
 //! The DEM's savings — local time steps (`dem.local_steps`, `driftcore::dem` `schedule`),
-//! sleeping islands (`dem.sleep`) and kept fluid samples (`dem.resample_cells`) — against
-//! the uniform sub-step reference they replace (all three off): the same scene run both
+//! sleeping islands (`dem.sleep`), kept fluid samples (`dem.resample_cells`) and the
+//! sub-step from the lightest body pair (`dem.step_mass`) — against the uniform sub-step
+//! reference they replace (all off, the element pair's sub-step): the same scene run both
 //! ways in the same test, with the bounds of the coupled-speed issue.
 mod common;
 
@@ -99,11 +100,12 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
     };
     let o = common::reduced_straight(count, end, (from, to));
     let rel = "paper/straight_piers_no_branches.toml";
-    let with = |local: bool, sleep: bool, resample: f64| {
+    let with = |local: bool, sleep: bool, resample: f64, step: &str| {
         let mut o = o.clone();
         o.push(("dem.local_steps", local.to_string()));
         o.push(("dem.sleep", sleep.to_string()));
         o.push(("dem.resample_cells", format!("{resample:?}")));
+        o.push(("dem.step_mass", format!("{step:?}")));
         common::run(rel, &o)
     };
     let names = [
@@ -112,7 +114,7 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
         "backwater_rise",
         "logs_passed",
     ];
-    let reference = with(false, false, 0.0);
+    let reference = with(false, false, 0.0, "element");
     let r: Vec<f64> = names
         .iter()
         .map(|n| common::diagnostic(&reference, n))
@@ -123,24 +125,28 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
         tr.element_substeps
     );
     assert!(r[0] >= 2.0, "the reference traps only {} logs", r[0]);
-    for (local, sleep, resample) in [(true, false, 0.0), (true, true, 0.01)] {
-        let sim = with(local, sleep, resample);
+    for (local, sleep, resample, step) in [
+        (true, false, 0.0, "element"),
+        (false, false, 0.0, "body"),
+        (true, true, 0.01, "body"),
+    ] {
+        let sim = with(local, sleep, resample, step);
         let l: Vec<f64> = names.iter().map(|n| common::diagnostic(&sim, n)).collect();
         let t = sim.model.dem.as_ref().unwrap().timings();
         eprintln!(
-            "  local steps {local}, sleep {sleep}, resample_cells {resample}: {l:?} ({} element sub-steps + {} long steps, {} element samples)",
+            "  local steps {local}, sleep {sleep}, resample_cells {resample}, step_mass {step}: {l:?} ({} element sub-steps + {} long steps, {} element samples)",
             t.element_substeps, t.free_element_steps, t.element_samples
         );
         for k in 0..3 {
             assert!(
                 (l[k] - r[k]).abs() <= 0.02 * r[k].abs(),
-                "{}: {} with local steps {local}, sleep {sleep}, resample_cells {resample}; {} in the reference (bound 2 %)",
+                "{}: {} with local steps {local}, sleep {sleep}, resample_cells {resample}, step_mass {step}; {} in the reference (bound 2 %)",
                 names[k],
                 l[k],
                 r[k]
             );
         }
-        assert!(t.free_steps > 0, "no log took long steps");
+        assert!(!local || t.free_steps > 0, "no log took long steps");
         assert!(t.element_substeps < tr.element_substeps, "no saving");
         common::assert_physical(&sim);
     }
@@ -153,6 +159,7 @@ fn reference_overrides() -> Vec<(String, String)> {
         ("dem.sleep", "false"),
         ("dem.resample_cells", "0"),
         ("dem.cell_forms", "false"),
+        ("dem.step_mass", "\"element\""),
     ]
     .iter()
     .map(|(k, v)| (k.to_string(), v.to_string()))

@@ -620,8 +620,10 @@ orientation = "along_flow"
 fn contact_stiffness_1e9_with_automatic_dt_dem() {
     // k_n = 1e9 N/m, 100 × the default, with the automatic sub-step: dt_dem must scale as
     // √(m*/k_n) (1/10 of the default's) and be dt_fraction × the contact duration
-    // π / (ω₀ √(1 − ζ²)), ω₀ = √(k_n/m*), m* = half the lightest element mass; and the logs
-    // hitting the piers must then overlap far less than with the default stiffness.
+    // π / (ω₀ √(1 − ζ²)), ω₀ = √(k_n/m*), m* = half the least effective mass of a log
+    // (`dem.step_mass = "body"`), capped at a quarter of the element pair's stability
+    // limit; and the logs hitting the piers must then overlap far less than with the
+    // default stiffness.
     let soft = build(
         "k 1e7",
         &log_channel(12, 4.0, 48.0, 56.0, "normal_stiffness_n_per_m = 1e7", 2.5),
@@ -633,10 +635,11 @@ fn contact_stiffness_1e9_with_automatic_dt_dem() {
     let sys = &stiff.model.dem.as_ref().unwrap().system;
     let dt_soft = soft.model.dem.as_ref().unwrap().system.dt_dem();
     let dt = sys.dt_dem();
-    let m_star = 0.5 * sys.shapes()[0].element_mass;
+    let m_star = 0.5 * sys.shapes()[0].least_effective_mass();
     let zeta = sys.damping_ratio();
     let t_c = std::f64::consts::PI / ((1e9 / m_star).sqrt() * (1.0 - zeta * zeta).sqrt());
     let fraction = sys.params().dt_fraction;
+    let want = (fraction * t_c).min(0.25 * sys.dt_limit());
     eprintln!(
         "  dt_dem {dt:.4e} s at k_n = 1e9 (limit {:.4e} s), {dt_soft:.4e} s at 1e7: ratio {:.6}; dt_fraction × t_c = {:.4e} s",
         sys.dt_limit(),
@@ -644,11 +647,7 @@ fn contact_stiffness_1e9_with_automatic_dt_dem() {
         fraction * t_c
     );
     assert!((dt / dt_soft - 0.1).abs() < 1e-9, "ratio {}", dt / dt_soft);
-    assert!(
-        (dt / (fraction * t_c) - 1.0).abs() < 1e-9,
-        "dt_dem {dt} vs {}",
-        fraction * t_c
-    );
+    assert!((dt / want - 1.0).abs() < 1e-9, "dt_dem {dt} vs {want}");
     assert!(dt < sys.dt_limit());
     // Bound: the approach flow runs at 1.7 m/s and the piers only slow it; 3 m/s allows the
     // acceleration through the gaps (the contraction of 4 m of 20 m) twice over.

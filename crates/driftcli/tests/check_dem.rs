@@ -37,7 +37,8 @@ fn check(extra: &[&str]) -> String {
 fn check_lists_the_dem_savings_and_their_switches() {
     let on = check(&[]);
     assert!(
-        on.contains("local time steps on")
+        on.contains("sub-step from the lightest body pair")
+            && on.contains("local time steps on")
             && on.contains("sleeping islands on")
             && on.contains("samples kept on (within 0.01 cell"),
         "{on}"
@@ -49,9 +50,12 @@ fn check_lists_the_dem_savings_and_their_switches() {
         "dem.sleep=false",
         "--set",
         "dem.resample_cells=0",
+        "--set",
+        "dem.step_mass=\"element\"",
     ]);
     assert!(
-        off.contains("local time steps off")
+        off.contains("sub-step from the lightest element pair")
+            && off.contains("local time steps off")
             && off.contains("sleeping islands off")
             && off.contains("samples kept off"),
         "{off}"

@@ -27,7 +27,42 @@ fn loud(out: &Path, extra: &[&str]) -> Command {
 }
 
 fn run(out: &Path, extra: &[&str]) -> Output {
-    driftwood(out, extra).output().unwrap()
+    output(&mut driftwood(out, extra))
+}
+
+/// HDF5 opens files without close-on-exec, so a child forked while this process holds an
+/// HDF5 file open inherits the descriptor, and with it the file's lock (`flock`): a run told
+/// to write that file later says it "is open in another program" for as long as the child
+/// lives. The tests run in threads of one process, so children are started holding this lock
+/// for writing and files are opened holding it for reading ([`h5_open`]).
+static FORK: std::sync::RwLock<()> = std::sync::RwLock::new(());
+
+/// Starts `cmd` (no stdin, stdout and stderr captured) with no HDF5 file of this process
+/// open, and waits for it.
+fn output(cmd: &mut Command) -> Output {
+    spawn(cmd.stdout(Stdio::piped()).stderr(Stdio::piped()))
+        .wait_with_output()
+        .unwrap()
+}
+
+fn spawn(cmd: &mut Command) -> std::process::Child {
+    let _no_file_open = FORK.write().unwrap_or_else(|e| e.into_inner());
+    cmd.stdin(Stdio::null()).spawn().unwrap()
+}
+
+/// Runs `f` on the HDF5 file at `path` (read-only, or read-write with `rw`), closed again
+/// before any child can be started.
+fn h5_open<T>(path: &Path, rw: bool, f: impl FnOnce(&h5::File) -> T) -> T {
+    let _no_fork = FORK.read().unwrap_or_else(|e| e.into_inner());
+    let file = if rw {
+        h5::File::open_rw(path)
+    } else {
+        h5::File::open(path)
+    }
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let r = f(&file);
+    file.close().unwrap();
+    r
 }
 
 /// Every dataset of the file but those of `/checkpoint`, as (shape, bytes): f64 by their bit
@@ -70,21 +105,22 @@ fn contents(path: &Path) -> BTreeMap<String, (Vec<usize>, Vec<u8>)> {
             out.insert(full, (ds.shape(), bytes));
         }
     }
-    let f = h5::File::open(path).unwrap();
-    let mut out = BTreeMap::new();
-    walk(&f, "", &mut out);
-    for name in f.attr_names().unwrap() {
-        if name == "run_summary" {
-            continue;
+    h5_open(path, false, |f| {
+        let mut out = BTreeMap::new();
+        walk(f, "", &mut out);
+        for name in f.attr_names().unwrap() {
+            if name == "run_summary" {
+                continue;
+            }
+            let a = f.attr(&name).unwrap();
+            let text = match a.read_scalar::<VarLenUnicode>() {
+                Ok(s) => s.as_str().to_string(),
+                Err(_) => a.read_scalar::<u32>().unwrap().to_string(),
+            };
+            out.insert(format!("@{name}"), (vec![], text.into_bytes()));
         }
-        let a = f.attr(&name).unwrap();
-        let text = match a.read_scalar::<VarLenUnicode>() {
-            Ok(s) => s.as_str().to_string(),
-            Err(_) => a.read_scalar::<u32>().unwrap().to_string(),
-        };
-        out.insert(format!("@{name}"), (vec![], text.into_bytes()));
-    }
-    out
+        out
+    })
 }
 
 /// The file, its CSV and its sidecar against the reference run's, naming what differs.
@@ -118,11 +154,7 @@ fn uniform(state: &mut u64) -> f64 {
 
 /// Starts `cmd` and kills it (SIGKILL) after `after`, unless it finished first.
 fn kill_after(cmd: &mut Command, after: Duration) {
-    let mut child = cmd
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = spawn(cmd.stdout(Stdio::null()).stderr(Stdio::null()));
     let started = Instant::now();
     while started.elapsed() < after {
         if child.try_wait().unwrap().is_some() {
@@ -206,9 +238,7 @@ fn a_killed_run_resumed_writes_the_same_file_as_an_uninterrupted_one() {
 
 /// Writes bytes into a dataset of an existing file.
 fn poke(path: &Path, f: impl FnOnce(&h5::File)) {
-    let file = h5::File::open_rw(path).unwrap();
-    f(&file);
-    file.close().unwrap();
+    h5_open(path, true, f)
 }
 
 #[test]
@@ -220,12 +250,9 @@ fn a_run_extends_its_end_time_and_a_torn_checkpoint_falls_back_to_the_one_before
     // 6 s, a time the output is saved at, then on to the scene's 12 s
     let short = dir.path().join("short.h5");
     assert!(run(&short, &["--set", "time.end_s=6.0"]).status.success());
-    let t = h5::File::open(&short)
-        .unwrap()
-        .dataset("flow/time")
-        .unwrap()
-        .read_raw::<f64>()
-        .unwrap();
+    let t = h5_open(&short, false, |f| {
+        f.dataset("flow/time").unwrap().read_raw::<f64>().unwrap()
+    });
     assert_eq!(t.last(), Some(&6.0));
     let r = run(&short, &["--resume", "--set", "time.end_s=12.0"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -258,7 +285,7 @@ fn a_run_extends_its_end_time_and_a_torn_checkpoint_falls_back_to_the_one_before
     });
     let mut args = vec!["--resume"];
     args.extend(sparse);
-    let r = loud(&torn, &args).output().unwrap();
+    let r = output(&mut loud(&torn, &args));
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{stderr}");
     let at: f64 = stderr
@@ -303,11 +330,13 @@ fn bad_use_of_resume_is_exit_2_naming_the_file_and_leaves_it_as_it_was() {
 
     let other = dir.path().join("other.h5");
     {
+        let _no_fork = FORK.read().unwrap_or_else(|e| e.into_inner());
         let f = h5::File::create(&other).unwrap();
         f.new_dataset_builder()
             .with_data(&[1.0f64, 2.0][..])
             .create("x")
             .unwrap();
+        f.close().unwrap();
     }
     check(
         &other,

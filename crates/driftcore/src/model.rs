@@ -314,7 +314,11 @@ impl Model {
             let p = sys.params();
             let on = |b: bool| if b { "on" } else { "off" };
             t.push(format!(
-                "  DEM savings: local time steps {} (long steps of at most {:.3} m, dem.local_steps; piers, trees and banks judged {}, dem.split_exact_static), sleeping islands {} (below {} m/s for {} s, dem.sleep), samples kept {} (within {} cell, dem.resample_cells); all off = the uniform sub-step reference; cached cell velocity forms {} (dem.cell_forms)",
+                "  DEM savings: sub-step from the lightest {} pair (dem.step_mass), local time steps {} (long steps of at most {:.3} m, dem.local_steps; piers, trees and banks judged {}, dem.split_exact_static), sleeping islands {} (below {} m/s for {} s, dem.sleep), samples kept {} (within {} cell, dem.resample_cells); element pair and all off = the uniform sub-step reference; cached cell velocity forms {} (dem.cell_forms)",
+                match p.step_mass {
+                    crate::dem::ContactMass::Body => "body",
+                    crate::dem::ContactMass::Element => "element",
+                },
                 on(p.local_steps),
                 p.free_step_m,
                 if p.split_exact_static { "by distance" } else { "by box" },

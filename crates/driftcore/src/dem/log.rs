@@ -451,6 +451,22 @@ pub struct LogShape {
 }
 
 impl LogShape {
+    /// Least effective mass of the body at an element centre along any direction \[kg\]:
+    /// `1/m_eff = 1/M + r_max²/I` with r_max the furthest element centre from the centre of
+    /// mass (M for a one-element log). A force through an element centre at offset r along
+    /// n accelerates the contact point as a mass `1/(1/M + (r × n)²/I)` would, never less.
+    pub fn least_effective_mass(&self) -> f64 {
+        if self.inertia <= 0.0 {
+            return self.body_mass;
+        }
+        let r2 = self
+            .offsets
+            .iter()
+            .map(|o| o[0] * o[0] + o[1] * o[1])
+            .fold(0.0, f64::max);
+        1.0 / (1.0 / self.body_mass + r2 / self.inertia)
+    }
+
     /// Bed normal force \[N\] on one element standing in water of depth `h` (its submerged
     /// weight, weight minus the buoyancy of the part below the water surface), zero when the
     /// element floats (`h ≥ draft`). `h ≤ 0` gives the full weight.

@@ -29,9 +29,9 @@
 //!   e = 0.5, μ = 0.4. The damping is set so that a contact *with the no-tension clip*
 //!   rebounds with exactly e (the textbook relation η = −2√(m*k) ln e / √(π² + ln² e) gives
 //!   0.55 for e = 0.5 once tension is clipped). m* is by default the reduced mass of the two
-//!   *bodies* at the contact point ([`DampingMass::Body`]), so a log hitting a pier or another
+//!   *bodies* at the contact point ([`ContactMass::Body`]), so a log hitting a pier or another
 //!   log at one point bounces with the restitution asked for, whatever its number of elements;
-//!   [`DampingMass::Element`] (element masses, exact for single-element logs and broadside
+//!   [`ContactMass::Element`] (element masses, exact for single-element logs and broadside
 //!   impacts) is available.
 //! * **Normal spring** evaluated from the overlap (equal to the incremental form of eq. 4 for
 //!   a contact that starts at zero overlap); tangential spring incremental with history, one
@@ -115,7 +115,7 @@ mod tests;
 pub use grounding::bed_friction_update;
 pub use log::{Branch, BranchPosition, LogClass, LogShape, RootWad, RootWadShape};
 pub use obstacles::{bank_walls, polyline_walls, Obstacle, Wall, WallSide};
-pub use params::{DampingMass, DemParams, DragModel, LogForces};
+pub use params::{ContactMass, DemParams, DragModel, LogForces};
 pub use pipeline::StepReport;
 pub use rigid_body::{rigid_velocity_update, BodyAccum};
 pub use state::{LogState, Pose, Twist};

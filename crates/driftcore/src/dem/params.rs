@@ -1,9 +1,11 @@
 //! Parameters of the DEM: contact law, bed friction, fluid constants, time step.
 use crate::error::{Error, Result};
 
-/// Which mass enters the reduced mass m* of the restitution damping (eqs. 4–5).
+/// Which mass a contact's reduced mass m* is taken from: the restitution damping's
+/// (eqs. 4–5, [`DemParams::damping_mass`]) and the automatic time step's
+/// ([`DemParams::step_mass`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DampingMass {
+pub enum ContactMass {
     /// Reduced mass of the two *elements*, `m_i m_j / (m_i + m_j)` (`m_i` for an obstacle or
     /// wall). Exact restitution when every element pair is its own oscillator: single-element
     /// logs, or two parallel logs colliding broadside. A multi-element log hitting something
@@ -111,7 +113,8 @@ pub struct DemParams {
     /// Gravity g [m/s²]; default 9.81.
     pub gravity: f64,
     /// DEM time step \[s\]; `None` (default) = `dt_fraction` × the contact duration of the
-    /// lightest element pair. A set value must be below the explicit stability limit.
+    /// lightest pair ([`DemParams::step_mass`]). A set value must be below the explicit
+    /// stability limit of the lightest element pair.
     pub dt_dem: Option<f64>,
     /// Fraction of the contact duration used as the automatic time step [-]; default 1/20
     /// (DESIGN §3): ~20 steps per collision resolve the spring–dashpot to about 1 %.
@@ -119,8 +122,17 @@ pub struct DemParams {
     /// Depth \[m\] below which a cell is dry: no drag, and no element may be moved onto it;
     /// default 1e-3 (use the flow solver's dry tolerance).
     pub dry_depth: f64,
-    /// Mass used in the restitution damping; default [`DampingMass::Body`].
-    pub damping_mass: DampingMass,
+    /// Mass used in the restitution damping; default [`ContactMass::Body`].
+    pub damping_mass: ContactMass,
+    /// Mass whose contact duration sets the automatic time step; default
+    /// [`ContactMass::Body`]: `dt_fraction` × the contact duration of the lightest pair of
+    /// *bodies* at their most mobile points (1/m_eff = 1/M + r_max²/I for each log, the
+    /// duration every single-point impact of rigid logs lasts at least), capped at a quarter
+    /// of the lightest *element* pair's stability limit, which bounds a log pressed at many
+    /// elements at once (the stiffness of N contacts on a body of N elements is an element
+    /// pair's). [`ContactMass::Element`] (the reference) takes `dt_fraction` × the element
+    /// pair's duration: for logs of 50 elements 2.6× more sub-steps.
+    pub step_mass: ContactMass,
     /// Local time stepping (`schedule`): a log out of every contact's reach for a whole flow
     /// step takes a few long steps instead of the `dt_dem` sub-steps; default on. Off, every
     /// log takes every sub-step (the uniform reference).
@@ -180,7 +192,8 @@ impl Default for DemParams {
             dt_dem: None,
             dt_fraction: 1.0 / 20.0,
             dry_depth: 1.0e-3,
-            damping_mass: DampingMass::Body,
+            damping_mass: ContactMass::Body,
+            step_mass: ContactMass::Body,
             local_steps: true,
             free_step_m: 0.5,
             resample_cells: 0.01,

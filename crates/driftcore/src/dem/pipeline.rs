@@ -47,7 +47,7 @@ use super::drag::{
 };
 use super::grounding::{bed_friction_on_log, went_dry};
 use super::log::LogShape;
-use super::params::DampingMass;
+use super::params::ContactMass;
 use super::rigid_body::{advance_pose, element_on_body, rigid_velocity_update, BodyAccum};
 use super::schedule::PassMode;
 use super::state::{Body, BodyScratch, ElemFluid, ElemKin, ElemStatic, LogState, PartnerConst};
@@ -200,7 +200,7 @@ pub(crate) struct Shared<'a, F: FluidField> {
     pub(crate) walls: &'a [super::obstacles::Wall],
     pub(crate) fluid: &'a F,
     pub(crate) law: ContactLaw,
-    pub(crate) mode: DampingMass,
+    pub(crate) mode: ContactMass,
     /// Which logs this pass advances (`schedule`).
     pub(crate) pass: PassMode,
     pub(crate) dt: f64,

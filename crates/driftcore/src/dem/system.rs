@@ -6,7 +6,7 @@ use super::contact::{self, ContactLaw, History, OBSTACLE_ID, WALL_ID};
 use super::drag::{ElemDrag, ReactionAcc};
 use super::log::{LogClass, LogShape};
 use super::obstacles::{Obstacle, StaticGrid, Wall};
-use super::params::DemParams;
+use super::params::{ContactMass, DemParams};
 use super::pipeline::Scratch;
 use super::rigid_body::element_on_body;
 use super::schedule::Chunks;
@@ -74,8 +74,9 @@ impl DemSystem {
     /// Builds the model, checking every parameter, class, obstacle and wall once.
     ///
     /// The time step is `params.dt_dem` if given (an error if above the stability limit),
-    /// else `dt_fraction` × the contact duration of the lightest element pair, capped at a
-    /// quarter of the stability limit.
+    /// else `dt_fraction` × the contact duration of the lightest pair (of bodies or elements,
+    /// [`DemParams::step_mass`]), capped at a quarter of the lightest element pair's
+    /// stability limit.
     pub fn new(
         params: DemParams,
         classes: Vec<LogClass>,
@@ -117,8 +118,17 @@ impl DemSystem {
             .fold(f64::INFINITY, f64::min);
         let d_max = shapes.iter().map(|s| s.diameter_m).fold(0.0, f64::max);
         let m_star = 0.5 * m_min;
-        let t_c = contact::contact_duration(params.k_n, m_star, law.zeta);
         let dt_limit = contact::stability_limit(params.k_n, m_star, law.zeta);
+        let m_star_step = match params.step_mass {
+            ContactMass::Element => m_star,
+            ContactMass::Body => {
+                0.5 * shapes
+                    .iter()
+                    .map(LogShape::least_effective_mass)
+                    .fold(f64::INFINITY, f64::min)
+            }
+        };
+        let t_c = contact::contact_duration(params.k_n, m_star_step, law.zeta);
         let dt_auto = (params.dt_fraction * t_c).min(0.25 * dt_limit);
         let dt_dem = match params.dt_dem {
             Some(dt) if dt > dt_limit => {

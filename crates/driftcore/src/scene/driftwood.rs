@@ -4,7 +4,7 @@ use super::limits::{self, in_range, positive_up_to};
 use super::schema::{DemSection, DriftwoodSection, LogClassSection, SceneFile, SupplySection};
 use crate::coupling::{Driftwood, WaterForcing};
 use crate::dem::{
-    bank_walls, BranchPosition, DemParams, DemSystem, DragModel, FluidField, FluidSample, LogClass,
+    bank_walls, BranchPosition, ContactMass, DemParams, DemSystem, DragModel, FluidField, FluidSample, LogClass,
     LogForces, Obstacle, Orientation, Placement, RateSupply, Region, Rng, RootWadShape,
 };
 use crate::diagnostics::TrappedRule;
@@ -140,6 +140,17 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
             ))
         }
     };
+    let step_mass = match d.step_mass.as_str() {
+        "body" => ContactMass::Body,
+        "element" => ContactMass::Element,
+        other => {
+            return Err(Error::arg(
+                "dem.step_mass",
+                format!("{other:?}"),
+                "\"body\" (the lightest pair of logs) or \"element\" (the lightest pair of elements, the reference)",
+            ))
+        }
+    };
     let forces = LogForces {
         surface_slope: d.surface_slope_force,
         fluid_acceleration: d.fluid_acceleration_force,
@@ -163,6 +174,7 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         gravity: g,
         dt_dem: None,
         dt_fraction: d.dt_fraction,
+        step_mass,
         local_steps: d.local_steps,
         split_exact_static: d.split_exact_static,
         free_step_m: d.free_step_cells * cell_m,

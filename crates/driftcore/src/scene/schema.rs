@@ -983,8 +983,8 @@ pub struct SupplySection {
 
 /// `[dem]`: the contact law (eqs. 3–5), the time step of the DEM, the savings that skip work
 /// that does not change the answer (docs/performance.md) and the forces on logs beyond
-/// eqs. 1–2 (docs/logs.md). `local_steps = false`, `sleep = false` and `resample_cells = 0`
-/// give the uniform sub-step reference; the paper scenes set `surface_slope_force = false`,
+/// eqs. 1–2 (docs/logs.md). `local_steps = false`, `sleep = false`, `resample_cells = 0` and
+/// `step_mass = "element"` give the uniform sub-step reference; the paper scenes set `surface_slope_force = false`,
 /// `fluid_acceleration_force = false`, `drag = "isotropic"` and
 /// `floating_velocity = "depth_averaged"`.
 #[derive(Debug, Clone, Deserialize)]
@@ -1011,6 +1011,13 @@ pub struct DemSection {
     /// Fraction of the contact duration used as the automatic sub-step; 0.05 (1/20).
     #[serde(default = "d_dt_fraction")]
     pub dt_fraction: f64,
+    /// Whose contact duration sets the automatic sub-step: "body" (the lightest pair of logs
+    /// struck at their most mobile points, the shortest impact rigid logs have; capped at a
+    /// quarter of the element pair's stability limit) or "element" (the lightest pair of
+    /// elements, the uniform reference: 2.6× more sub-steps for logs of 50 elements);
+    /// "body".
+    #[serde(default = "d_step_mass")]
+    pub step_mass: String,
     /// Local time stepping: a log out of every contact's reach for a whole flow step takes a
     /// few long steps instead of the contact sub-steps; true. false = every log takes every
     /// sub-step (the uniform reference).
@@ -1073,6 +1080,9 @@ fn d_drag_model() -> String {
 }
 fn d_axial_drag_ratio() -> f64 {
     0.1
+}
+fn d_step_mass() -> String {
+    "body".into()
 }
 fn d_floating_velocity() -> String {
     "surface".into()

@@ -5,7 +5,7 @@
 //! branched log (its shape, exact to round-off).
 use super::{Case, CaseKind, LevelOutcome};
 use crate::dem::{
-    contact, BranchPosition, DampingMass, DemParams, DemSystem, FluidField, FluidSample, LogClass,
+    contact, BranchPosition, ContactMass, DemParams, DemSystem, FluidField, FluidSample, LogClass,
     LogForces, Pose, RootWadShape, Twist,
 };
 use crate::error::Result;
@@ -108,7 +108,7 @@ pub fn collision(steps_per_contact: usize) -> Result<Collision> {
     let params = DemParams {
         k_n: COLLISION_K_N,
         restitution: e,
-        damping_mass: DampingMass::Element,
+        damping_mass: ContactMass::Element,
         friction: 0.0,
         dt_dem: Some(t_c / steps_per_contact as f64),
         // the analytic solutions are those of eqs. 1–10 alone

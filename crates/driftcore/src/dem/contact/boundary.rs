@@ -2,7 +2,7 @@
 //! contacts with obstacles (piers, trees) and walls (banks) with their tangential springs.
 use super::{History, OBSTACLE_ID, WALL_ID};
 use crate::dem::obstacles::STATIC_WALL;
-use crate::dem::params::DampingMass;
+use crate::dem::params::ContactMass;
 use crate::dem::pipeline::{PassStats, Shared};
 use crate::dem::state::{ElemKin, PartnerConst};
 use crate::dem::FluidField;
@@ -87,8 +87,8 @@ fn static_contacts(
         let vn = me.ux * nx + me.uy * ny;
         let vt = -me.ux * ny + me.uy * nx;
         let sqrt_m = match sh.mode {
-            DampingMass::Element => own.m_el.sqrt(),
-            DampingMass::Body => 1.0 / a_self(nx, ny).sqrt(),
+            ContactMass::Element => own.m_el.sqrt(),
+            ContactMass::Body => 1.0 / a_self(nx, ny).sqrt(),
         };
         let cf = law.force_sqrt_m(t.overlap, vn, vt, sqrt_m, hist.spring_of(n_old, pid), dt);
         bx += -cf.f_n * nx + cf.f_s * ny;

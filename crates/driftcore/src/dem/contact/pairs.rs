@@ -2,7 +2,7 @@
 //! once per pair, with its tangential spring (the law is `contact`'s).
 use super::ContactLaw;
 use crate::dem::broad_phase::{Pair, TOUCHING};
-use crate::dem::params::DampingMass;
+use crate::dem::params::ContactMass;
 use crate::dem::pipeline::PassStats;
 use crate::dem::state::{ElemKin, PartnerConst};
 
@@ -15,7 +15,7 @@ pub(crate) struct PairShared<'a> {
     pub(crate) owner: &'a [[u32; 2]],
     pub(crate) chunks: &'a [(u32, u32)],
     pub(crate) law: ContactLaw,
-    pub(crate) mode: DampingMass,
+    pub(crate) mode: ContactMass,
     pub(crate) dt: f64,
     /// Which build of the kernels runs (`schedule`).
     pub(crate) simd: crate::simd::Simd,
@@ -54,8 +54,8 @@ fn pair_force(
     // Body damping mass: 1/m* = Σ (1/M + (r × n)²/I) = A + B/|d|² with r × d unnormalised,
     // so √m* = |d| / √(A|d|² + B): its square root runs alongside |d|'s, not after the normal.
     let sqrt_m_den = match sh.mode {
-        DampingMass::Element => 0.0,
-        DampingMass::Body => {
+        ContactMass::Element => 0.0,
+        ContactMass::Body => {
             let ci = me.ox * dy - me.oy * dx;
             let cj = pj.ox * dy - pj.oy * dx;
             ((own.inv_mb + bj.inv_mb) * d2 + (own.inv_ib * ci * ci + bj.inv_ib * cj * cj)).sqrt()
@@ -69,9 +69,9 @@ fn pair_force(
         (1.0, 0.0)
     };
     let sqrt_m = match sh.mode {
-        DampingMass::Element => (own.m_el * bj.m_el / (own.m_el + bj.m_el)).sqrt(),
-        DampingMass::Body if dist > 0.0 => dist / sqrt_m_den,
-        DampingMass::Body => {
+        ContactMass::Element => (own.m_el * bj.m_el / (own.m_el + bj.m_el)).sqrt(),
+        ContactMass::Body if dist > 0.0 => dist / sqrt_m_den,
+        ContactMass::Body => {
             let c = me.ox * ny - me.oy * nx;
             let ai = own.inv_mb + c * c * own.inv_ib;
             let c = pj.ox * ny - pj.oy * nx;
@@ -178,7 +178,7 @@ impl PairBatch {
         best: &mut (f64, f64),
     ) {
         const B: usize = PAIR_BATCH;
-        let body = sh.mode == DampingMass::Body;
+        let body = sh.mode == ContactMass::Body;
         let n = own.len();
         // padding lanes of a partial batch: far apart (not touching), no zero to divide by
         for b in n..B {
@@ -269,7 +269,7 @@ pub(crate) fn pair_leaf(
     force: &mut [[f64; 2]],
 ) -> PassStats {
     let mut stats = PassStats::default();
-    let body = sh.mode == DampingMass::Body;
+    let body = sh.mode == ContactMass::Body;
     let mut batch = PairBatch::new();
     let mut best = (0.0f64, 1.0f64);
     // the chunks' pairs are one run of the flat list (pairs are listed by their lower

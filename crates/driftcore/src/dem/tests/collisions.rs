@@ -56,7 +56,7 @@ fn measure_head_on(dem: &mut DemSystem) -> Collision {
     )
 }
 
-fn collision_params(e: f64, mode: DampingMass, dt_fraction_of_tc: f64, m_star: f64) -> DemParams {
+fn collision_params(e: f64, mode: ContactMass, dt_fraction_of_tc: f64, m_star: f64) -> DemParams {
     let k_n = 1e6;
     let zeta = contact::damping_ratio_for_restitution(e);
     let t_c = contact::contact_duration(k_n, m_star, zeta);
@@ -106,7 +106,7 @@ fn head_on_single_elements_have_the_input_restitution_and_duration() {
     let class = LogClass::stem("ball", 0.2, 0.2, 0.7).with_drag_coefficient(0.0);
     let m = class.build(1000.0, 9.81).unwrap().element_mass;
     for &e in &[0.5, 0.9] {
-        for mode in [DampingMass::Element, DampingMass::Body] {
+        for mode in [ContactMass::Element, ContactMass::Body] {
             let p = collision_params(e, mode, 1.0 / 400.0, 0.5 * m);
             let mut dem = Setup::of(class.clone())
                 .params(p)
@@ -127,7 +127,7 @@ fn head_on_logs_along_their_axis_bounce_with_the_input_restitution() {
     assert_eq!(shape.n_elements, 5);
     for &e in &[0.5, 0.9] {
         let m_star = 0.5 * shape.body_mass;
-        let p = collision_params(e, DampingMass::Body, 1.0 / 400.0, m_star);
+        let p = collision_params(e, ContactMass::Body, 1.0 / 400.0, m_star);
         let mut dem = Setup::of(class.clone())
             .params(p)
             .head_on(0.6, [0.0, std::f64::consts::PI], 0.4)
@@ -147,7 +147,7 @@ fn head_on_logs_broadside_bounce_with_the_input_restitution_with_element_damping
     let half = std::f64::consts::FRAC_PI_2;
     let m_star = 0.5 * shape.element_mass;
     // The broadside impact at restitution `e`: what was measured, and the damping ratio.
-    let broadside = |e: f64, damping: DampingMass| {
+    let broadside = |e: f64, damping: ContactMass| {
         let mut dem = Setup::of(class.clone())
             .params(collision_params(e, damping, 1.0 / 400.0, m_star))
             .head_on(0.15, [half, half], 0.4)
@@ -155,13 +155,13 @@ fn head_on_logs_broadside_bounce_with_the_input_restitution_with_element_damping
         (measure_head_on(&mut dem), dem.damping_ratio())
     };
     for &e in &[0.5, 0.9] {
-        let (c, z) = broadside(e, DampingMass::Element);
+        let (c, z) = broadside(e, ContactMass::Element);
         let t_c = contact::contact_duration(1e6, m_star, z);
         check_collision(&c, e, t_c, &format!("broadside logs e={e}"));
     }
     // with body-mass damping the same broadside impact is over-damped (documented)
     let e = 0.5;
-    let (c, _) = broadside(e, DampingMass::Body);
+    let (c, _) = broadside(e, ContactMass::Body);
     assert!(
         c.restitution < 0.8 * e && c.restitution > 0.0,
         "broadside with body damping: e = {}",
@@ -176,7 +176,7 @@ fn log_hitting_a_pier_end_on_bounces_with_the_input_restitution() {
     let pier = Obstacle::circle([1.0, 0.0], 0.3);
     for &e in &[0.5, 0.9] {
         // the pier has infinite mass: m* = M (no rotation for a contact on the axis)
-        let p = collision_params(e, DampingMass::Body, 1.0 / 400.0, shape.body_mass);
+        let p = collision_params(e, ContactMass::Body, 1.0 / 400.0, shape.body_mass);
         let mut dem = Setup::of(class.clone())
             .params(p)
             .obstacles(vec![pier])
@@ -194,7 +194,7 @@ fn log_hitting_a_pier_end_on_bounces_with_the_input_restitution() {
     let ball = LogClass::stem("ball", 0.2, 0.2, 0.7).with_drag_coefficient(0.0);
     let m = ball.build(1000.0, 9.81).unwrap().element_mass;
     let fixed = Obstacle::circle([0.5, 0.0], 0.1);
-    let p = collision_params(0.5, DampingMass::Element, 1.0 / 400.0, m);
+    let p = collision_params(0.5, ContactMass::Element, 1.0 / 400.0, m);
     let mut dem = Setup::of(ball)
         .params(p)
         .obstacles(vec![fixed])

@@ -60,8 +60,23 @@ fn dt_above_the_stability_limit_is_an_error_that_names_the_limit() {
     let z = dem.damping_ratio();
     assert!((limit - 2.0 * ((1.0 + z * z).sqrt() - z) * (0.5 * m / 1e7).sqrt()).abs() < 1e-15);
     assert!(dem.dt_dem() < limit / 4.0 + 1e-18);
-    // automatic: 1/20 of the contact duration of the lightest pair
-    assert!((dem.dt_dem() - contact::contact_duration(1e7, 0.5 * m, z) / 20.0).abs() < 1e-15);
+    // automatic (dem.step_mass = body): 1/20 of the contact duration of the lightest pair of
+    // logs struck at an end, 1/m_eff = 1/M + r_max²/I = 1/(5m) + (2d)²/(10 m d²) = 0.6/m for
+    // five elements in a row, capped at a quarter of the element pair's limit
+    let m_eff = dem.shapes()[0].least_effective_mass();
+    assert!((m_eff - m / 0.6).abs() < 1e-12 * m, "{m_eff} vs {}", m / 0.6);
+    let body = (contact::contact_duration(1e7, 0.5 * m_eff, z) / 20.0).min(limit / 4.0);
+    assert!((dem.dt_dem() - body).abs() < 1e-15, "{} vs {body}", dem.dt_dem());
+    // the reference (element): 1/20 of the contact duration of the lightest element pair
+    let element = log()
+        .params(DemParams {
+            step_mass: ContactMass::Element,
+            ..Default::default()
+        })
+        .build();
+    let want = contact::contact_duration(1e7, 0.5 * m, z) / 20.0;
+    assert!((element.dt_dem() - want).abs() < 1e-15);
+    assert!(dem.dt_dem() > 1.2 * element.dt_dem());
     let p = DemParams {
         dt_dem: Some(1.5 * limit),
         ..Default::default()
