@@ -314,7 +314,7 @@ impl Model {
             let p = sys.params();
             let on = |b: bool| if b { "on" } else { "off" };
             t.push(format!(
-                "  DEM savings: sub-step from the lightest {} pair (dem.step_mass), local time steps {} (long steps of at most {:.3} m, dem.local_steps; piers, trees and banks judged {}, dem.split_exact_static), sleeping islands {} (below {} m/s for {} s, dem.sleep), samples kept {} (within {} cell, dem.resample_cells); element pair and all off = the uniform sub-step reference; cached cell velocity forms {} (dem.cell_forms)",
+                "  DEM savings: sub-step from the lightest {} pair (dem.step_mass), local time steps {} (long steps of at most {:.3} m, dem.local_steps; piers, trees and banks judged {}, dem.split_exact_static), sleeping islands {} (below {} m/s for {} s, dem.sleep; calm logs without their whole cluster {}, woken by logs faster than {} m/s, dem.sleep_calm_logs), samples kept {} (within {} cell, dem.resample_cells); element pair and all off = the uniform sub-step reference; cached cell velocity forms {} (dem.cell_forms)",
                 match p.step_mass {
                     crate::dem::ContactMass::Body => "body",
                     crate::dem::ContactMass::Element => "element",
@@ -325,6 +325,8 @@ impl Model {
                 on(p.sleep),
                 p.sleep_speed_ms,
                 p.sleep_after_s,
+                on(p.sleep_calm_logs),
+                p.wake_speed_ms,
                 on(p.resample_cells > 0.0),
                 p.resample_cells,
                 on(p.cell_forms)

@@ -169,6 +169,18 @@ pub struct DemParams {
     /// Relative change of the water velocity or depth at an element of a sleeping island
     /// that wakes it [-]; default 0.05 (of at least 0.1 m/s and 0.01 m).
     pub wake_flow_change: f64,
+    /// Calm logs sleep without their whole cluster (`schedule`): the logs of a cluster that
+    /// have been calm for `sleep_after_s` and are held through calm logs by an obstacle, a
+    /// wall, the bed or a sleeping island sleep while the cluster's other logs stay awake
+    /// and press on them as on fixed elements; an awake log slower than `wake_speed_ms`
+    /// does not wake an island it touches. Default on; off = only whole clusters sleep.
+    pub sleep_calm_logs: bool,
+    /// Speed |v| + |ω| r_max [m/s] above which an awake log that may reach a sleeping island
+    /// wakes it when `sleep_calm_logs` is on (slower ones press on it as on fixed
+    /// elements, the island holding their push); default 0.3: logs arriving at drift speed
+    /// (metres per second) wake it, a log rattling in the jam at a few cm/s does not (seen:
+    /// 0.06 m/s plus 0.009 rad/s spin on a 10 m log in the paper's meander jam).
+    pub wake_speed_ms: f64,
     /// Sampling without searching (`coupling`): the coupled flow caches each cell's velocity
     /// as bilinear forms of its local coordinates once per flow step, and an element that
     /// stays in its cell evaluates its form instead of interpolating from the four cell
@@ -204,6 +216,8 @@ impl Default for DemParams {
             sleep_speed_ms: 0.01,
             sleep_after_s: 2.0,
             wake_flow_change: 0.05,
+            sleep_calm_logs: true,
+            wake_speed_ms: 0.3,
             cell_forms: false,
             forces: LogForces::PHYSICAL,
         }
@@ -267,6 +281,7 @@ impl DemParams {
         nonneg("dem.sleep_speed_ms", self.sleep_speed_ms)?;
         nonneg("dem.sleep_after_s", self.sleep_after_s)?;
         pos("dem.wake_flow_change", self.wake_flow_change)?;
+        nonneg("dem.wake_speed_ms", self.wake_speed_ms)?;
         if let DragModel::NormalAxial { axial_ratio: a } = self.forces.drag {
             check(
                 "dem.axial_drag_ratio",

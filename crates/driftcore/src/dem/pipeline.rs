@@ -278,6 +278,32 @@ fn step_log<F: FluidField>(
     }
     if sh.pass.skips(sc) {
         // sits this pass out, writing neither fluid buffer (`DemSystem::sync_skipped`)
+        if sc.asleep && sh.pass != PassMode::Free {
+            // asleep: what the pair pass found on its elements (the push of awake logs that
+            // press on it; its island's own contacts cancel in the sums) is held by the
+            // island's obstacles, walls or bed, like its drag (`schedule`)
+            let mut f = [0.0f64; 2];
+            for e in first..first + n {
+                let own_pairs = sh.own_start[e] as usize..sh.own_start[e + 1] as usize;
+                for p in &sh.force[own_pairs] {
+                    f[0] += p[0];
+                    f[1] += p[1];
+                }
+                let mirrored = sh.mirror_start[e] as usize..sh.mirror_start[e + 1] as usize;
+                for &q in &sh.mirror[mirrored] {
+                    let p = &sh.force[q as usize];
+                    f[0] -= p[0];
+                    f[1] -= p[1];
+                }
+            }
+            let held = if sc.held_by_bed {
+                &mut sc.bed_impulse
+            } else {
+                &mut sc.boundary_impulse
+            };
+            held[0] -= sh.dt * f[0];
+            held[1] -= sh.dt * f[1];
+        }
         return;
     }
     // a free log's pairs are out of reach: their forces are not read (the pair pass does
@@ -680,6 +706,8 @@ impl DemSystem {
                 mode: self.setup.params.damping_mass,
                 dt,
                 simd: self.schedule.simd,
+                bsc: &self.logs.bscratch,
+                sleeping: self.logs.bscratch.iter().any(|sc| sc.asleep),
             };
             let n_own = self.contacts.nbr.own.len() - 1;
             super::schedule::pair_chunks(

@@ -490,6 +490,17 @@ impl DemSystem {
     /// obstacle or a wall. Diagnostics call a log *trapped* when its cluster touches an
     /// obstacle and it is slow. Cluster ids are numbered in order of their lowest log index.
     pub fn contact_clusters(&self) -> Clusters {
+        self.clusters_where(|_| true, |_| None).0
+    }
+
+    /// [`DemSystem::contact_clusters`] through the logs that `link` accepts only (a log it
+    /// refuses is a cluster of its own), and per cluster the lowest `island` id of the logs
+    /// outside it that its logs touch (`u32::MAX`: none): the sleeping islands holding it.
+    pub(crate) fn clusters_where(
+        &self,
+        link: impl Fn(usize) -> bool,
+        island: impl Fn(usize) -> Option<u32>,
+    ) -> (Clusters, Vec<u32>) {
         let n = self.logs.bodies.len();
         let mut parent: Vec<usize> = (0..n).collect();
         fn find(p: &mut [usize], mut i: usize) -> usize {
@@ -501,6 +512,7 @@ impl DemSystem {
         }
         let mut touches_obstacle = vec![false; n];
         let mut touches_wall = vec![false; n];
+        let mut held_by = vec![u32::MAX; n];
         for (e, h) in self.contacts.history.iter().enumerate() {
             let a = self.elements.stat[e].log as usize;
             if self.logs.bodies[a].state == LogState::Passed {
@@ -522,6 +534,14 @@ impl DemSystem {
                     if self.logs.bodies[b].state == LogState::Passed {
                         continue;
                     }
+                    if !(link(a) && link(b)) {
+                        for (x, y) in [(a, b), (b, a)] {
+                            if let (true, Some(id)) = (link(x), island(y)) {
+                                held_by[x] = held_by[x].min(id);
+                            }
+                        }
+                        continue;
+                    }
                     let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
                     if ra != rb {
                         // the lower index becomes the root: ids follow the lowest log index
@@ -539,6 +559,7 @@ impl DemSystem {
             touches_obstacle: Vec::new(),
             touches_wall: Vec::new(),
         };
+        let mut held = Vec::new();
         for k in 0..n {
             if self.logs.bodies[k].state == LogState::Passed {
                 continue;
@@ -549,15 +570,17 @@ impl DemSystem {
                 out.size.push(0);
                 out.touches_obstacle.push(false);
                 out.touches_wall.push(false);
+                held.push(u32::MAX);
             }
             let c = root_id[r];
             cluster_of[k] = c;
             out.size[c] += 1;
             out.touches_obstacle[c] |= touches_obstacle[k];
             out.touches_wall[c] |= touches_wall[k];
+            held[c] = held[c].min(held_by[k]);
         }
         out.cluster_of = cluster_of;
-        out
+        (out, held)
     }
 }
 

@@ -104,6 +104,12 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         "a speed in [0, 1] m/s",
     )?;
     require(
+        d.wake_speed_ms.is_finite() && d.wake_speed_ms >= 0.0 && d.wake_speed_ms <= 10.0,
+        "dem.wake_speed_ms",
+        d.wake_speed_ms,
+        "a speed in [0, 10] m/s",
+    )?;
+    require(
         d.sleep_after_s.is_finite() && d.sleep_after_s >= 0.0,
         "dem.sleep_after_s",
         d.sleep_after_s,
@@ -182,6 +188,8 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         sleep: d.sleep,
         sleep_speed_ms: d.sleep_speed_ms,
         sleep_after_s: d.sleep_after_s,
+        sleep_calm_logs: d.sleep_calm_logs,
+        wake_speed_ms: d.wake_speed_ms,
         cell_forms: d.cell_forms,
         forces,
         ..DemParams::default()

@@ -1048,6 +1048,17 @@ pub struct DemSection {
     /// Time an island stays at rest before it sleeps [s]; 2.
     #[serde(default = "d_sleep_after")]
     pub sleep_after_s: f64,
+    /// Calm logs sleep without their whole cluster: those calm for `sleep_after_s` and held
+    /// through calm logs by a pier, tree, bank, the bed or a sleeping island sleep while the
+    /// rest of the jam stays awake and presses on them as on fixed elements; true. false =
+    /// only whole clusters sleep.
+    #[serde(default = "d_true")]
+    pub sleep_calm_logs: bool,
+    /// Speed |v| + |ω| r_max above which a log that may reach a sleeping island wakes it
+    /// (with `sleep_calm_logs`; slower logs, such as one rattling in the jam, press on it)
+    /// [m/s]; 0.3.
+    #[serde(default = "d_wake_speed")]
+    pub wake_speed_ms: f64,
     /// Sampling without searching: each cell's velocity is cached once per flow step as
     /// bilinear forms, and an element that stays in its cell evaluates its form instead of
     /// interpolating from the four cell centres (equal up to round-off); false.
@@ -1080,6 +1091,9 @@ fn d_drag_model() -> String {
 }
 fn d_axial_drag_ratio() -> f64 {
     0.1
+}
+fn d_wake_speed() -> f64 {
+    0.3
 }
 fn d_step_mass() -> String {
     "body".into()

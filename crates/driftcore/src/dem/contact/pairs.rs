@@ -19,6 +19,11 @@ pub(crate) struct PairShared<'a> {
     pub(crate) dt: f64,
     /// Which build of the kernels runs (`schedule`).
     pub(crate) simd: crate::simd::Simd,
+    /// Per log: asleep (`schedule`); with `sleeping`, a batch of pairs whose logs all sleep
+    /// is not evaluated again (nothing in it moves; its forces and springs stay as held).
+    pub(crate) bsc: &'a [crate::dem::state::BodyScratch],
+    /// Whether any log sleeps.
+    pub(crate) sleeping: bool,
 }
 
 /// Element–element contact of a listed pair (i, p.j), i < j, at the start of the
@@ -281,6 +286,15 @@ pub(crate) fn pair_leaf(
         .zip(force.chunks_mut(PAIR_BATCH))
         .zip(owner.chunks(PAIR_BATCH));
     for (k, ((own_b, force_b), owner_b)) in batches.enumerate() {
+        if sh.sleeping
+            && own_b.iter().zip(owner_b).all(|(p, &[_, li])| {
+                sh.bsc[li as usize].asleep && sh.bsc[(p.log & !TOUCHING) as usize].asleep
+            })
+        {
+            // held as they are; still counted as contacts
+            stats.ee += own_b.iter().filter(|p| p.log & TOUCHING != 0).count();
+            continue;
+        }
         for (b, (p, &[i, li])) in own_b.iter().zip(owner_b).enumerate() {
             let bj = &sh.partner[(p.log & !TOUCHING) as usize];
             let (me, mine) = (&sh.kin[i as usize], &sh.partner[li as usize]);

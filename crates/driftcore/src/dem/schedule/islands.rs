@@ -19,8 +19,20 @@ impl DemSystem {
         }
     }
 
+    /// Whether awake log `k` takes its contact sub-steps against a sleeping island it may
+    /// reach instead of waking it: with `sleep_calm_logs`, a log slower than
+    /// `wake_speed_ms` (it presses on the island's elements as on fixed ones, and the island
+    /// holds the push).
+    pub(super) fn presses_without_waking(&self, k: usize) -> bool {
+        let p = &self.setup.params;
+        let b = &self.logs.bodies[k];
+        let t = b.twist;
+        p.sleep_calm_logs && t.vx.hypot(t.vy) + t.omega.abs() * b.r_max < p.wake_speed_ms
+    }
+
     /// With local steps off: a sleeping island that a log may reach within `dt` (any log
-    /// moves at most `S dt`) wakes. `asleep` is updated.
+    /// moves at most `S dt`) wakes, unless the log is slow enough to press on it
+    /// ([`DemSystem::presses_without_waking`]). `asleep` is updated.
     pub(super) fn wake_near_awake(&mut self, dt: f64, asleep: &mut [bool]) {
         if !asleep.iter().any(|a| *a) {
             return;
@@ -38,6 +50,7 @@ impl DemSystem {
             let hit = (0..n).any(|o| {
                 caps[o].is_some_and(|co| {
                     !asleep[o]
+                        && !self.presses_without_waking(o)
                         && segment_distance2(ca.a, ca.b, co.a, co.b).sqrt() - ca.r - co.r <= reach
                 })
             });
@@ -105,7 +118,18 @@ impl DemSystem {
                 0.0
             };
         }
-        let cl = self.contact_clusters();
+        // the clusters that may sleep: whole contact clusters, or (`sleep_calm_logs`) the
+        // calm logs linked through calm logs, each held by a sleeping island it touches
+        let after = self.setup.params.sleep_after_s;
+        let (cl, held_by) = if self.setup.params.sleep_calm_logs {
+            let bsc = &self.logs.bscratch;
+            self.clusters_where(
+                |k| !bsc[k].asleep && !bsc[k].free && bsc[k].calm_s >= after,
+                |k| bsc[k].asleep.then_some(bsc[k].island),
+            )
+        } else {
+            (self.contact_clusters(), vec![])
+        };
         let n_cl = cl.size.len();
         // per cluster: every member awake and calm long enough, and whether all are grounded
         let mut ready = vec![true; n_cl];
@@ -116,7 +140,7 @@ impl DemSystem {
                 continue;
             }
             let sc = &self.logs.bscratch[k];
-            ready[c] &= !sc.asleep && !sc.free && sc.calm_s >= self.setup.params.sleep_after_s;
+            ready[c] &= !sc.asleep && !sc.free && sc.calm_s >= after;
             grounded[c] &= self.logs.bodies[k].state == LogState::Grounded;
         }
         let mut island_of = vec![u32::MAX; n_cl];
@@ -125,12 +149,18 @@ impl DemSystem {
             if c == usize::MAX {
                 continue;
             }
-            let held = cl.touches_obstacle[c] || cl.touches_wall[c];
+            let by_island = held_by.get(c).copied().unwrap_or(u32::MAX);
+            let held = cl.touches_obstacle[c] || cl.touches_wall[c] || by_island != u32::MAX;
             if !(ready[c] && (held || grounded[c])) {
                 continue;
             }
             if island_of[c] == u32::MAX {
-                island_of[c] = k as u32;
+                // calm logs held by a sleeping island join it: they wake with it
+                island_of[c] = if by_island != u32::MAX {
+                    by_island
+                } else {
+                    k as u32
+                };
             }
             let sc = &mut self.logs.bscratch[k];
             sc.asleep = true;

@@ -346,16 +346,22 @@ impl DemSystem {
                         continue;
                     }
                     // an awake log that may reach a sleeping island wakes it: the island's
-                    // logs take the contact sub-steps from this block on
+                    // logs take the contact sub-steps from this block on; a slow one
+                    // (`sleep_calm_logs`) takes them against the island, which holds it
                     let (a, o) = if asleep[i] { (i, j) } else { (j, i) };
                     let wo = if free[o] { w_free[o] } else { s_any };
                     let reach = (vel[o][0].hypot(vel[o][1]) + wo) * dt_flow + skin;
                     if !(gap > reach) {
-                        self.wake_island(self.logs.bscratch[a].island);
-                        for (k, sc) in self.logs.bscratch.iter().enumerate() {
-                            asleep[k] = sc.asleep;
+                        if self.presses_without_waking(o) {
+                            changed |= free[o];
+                            free[o] = false;
+                        } else {
+                            self.wake_island(self.logs.bscratch[a].island);
+                            for (k, sc) in self.logs.bscratch.iter().enumerate() {
+                                asleep[k] = sc.asleep;
+                            }
+                            changed = true;
                         }
-                        changed = true;
                     }
                     continue;
                 }

@@ -102,3 +102,82 @@ fn bank_walls_keep_logs_in_a_cross_flow() {
     }
     assert!(dem.contact_clusters().touches_wall[0]);
 }
+
+/// Two 2 m logs across the flow before the pier of [`log_across_the_flow_before_a_pier`]:
+/// the first rests against the pier, the second against the first, which `slide` keeps
+/// sliding sideways at `slide` m/s (set before every flow step). Returns the system after
+/// `steps` flow steps of 0.05 s, the most logs asleep at once, and the largest departure of
+/// the logs' momentum change from the impulses the step reports (drag, obstacles, bed).
+fn pressed_jam(params: DemParams, slide: f64, steps: usize) -> (DemSystem, usize, f64) {
+    let field = Field::new([-10.0, -10.0], [50.0, 20.0], 1.0, |_, _| (1.0, 0.0, 2.0));
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let mut dem = Setup::of(LogClass::stem("log", 2.0, 0.2, 0.7))
+        .params(DemParams { k_n: 1e6, ..params })
+        .obstacles(vec![Obstacle::circle([10.0, 5.0], 0.25)])
+        .log(pose(9.2, 5.0, half_pi), Twist::default())
+        .log(pose(8.7, 5.0, half_pi), Twist::default())
+        .build();
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let (mut most_asleep, mut worst) = (0, 0.0f64);
+    for k in 0..steps {
+        if k >= 40 {
+            let t = dem.twist(1);
+            dem.set_twist(1, Twist { vy: slide, ..t });
+        }
+        let p0 = dem.momentum();
+        let asleep_before = dem.logs.bscratch[0].asleep;
+        reaction.iter_mut().for_each(|r| *r = [0.0; 2]);
+        let r = dem.advance(0.05, &field, &mut reaction).unwrap();
+        let p1 = dem.momentum();
+        // (the step in which a log falls asleep zeroes its velocity: below sleep_speed_ms)
+        if asleep_before == dem.logs.bscratch[0].asleep {
+            for c in 0..2 {
+                let booked = r.drag_impulse[c] + r.boundary_impulse[c] + r.bed_impulse[c];
+                worst = worst.max((p1[c] - p0[c] - booked).abs());
+            }
+        }
+        most_asleep = most_asleep.max(r.asleep_logs);
+    }
+    (dem, most_asleep, worst)
+}
+
+#[test]
+fn calm_logs_sleep_while_a_slow_log_keeps_pressing_on_them_and_a_fast_one_wakes_them() {
+    // the second log slides at 0.05 m/s along the first: never calm (0.01 m/s), slower than
+    // dem.wake_speed_ms (0.3 m/s)
+    let (dem, asleep, worst) = pressed_jam(DemParams::default(), 0.05, 200);
+    assert_eq!(asleep, 1, "the log at rest against the pier did not sleep alone");
+    assert!(dem.logs.bscratch[0].asleep && !dem.logs.bscratch[1].asleep);
+    // the second log still presses on it (held, not through it: overlaps < 5 % of d) and
+    // was moved along it
+    let gap = dem
+        .element_range(0)
+        .flat_map(|i| dem.element_range(1).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            let (p, q) = (dem.element_position(i), dem.element_position(j));
+            (p[0] - q[0]).hypot(p[1] - q[1])
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(gap > 0.95 * 0.2 && gap < 0.2, "closest elements {gap} m apart");
+    assert!(dem.pose(1).y > dem.pose(0).y + 0.05);
+    // the push on the sleeping log is booked as held by the pier: the momentum balance of
+    // each step closes
+    let scale = 0.05 * dem.shapes()[0].drag_factor * dem.shapes()[0].n_elements as f64;
+    assert!(worst < 1e-12 * scale, "momentum change off the impulses by {worst} N s");
+    // without the switch only whole clusters sleep: none here
+    let whole = DemParams {
+        sleep_calm_logs: false,
+        ..Default::default()
+    };
+    let (_, asleep_whole, _) = pressed_jam(whole, 0.05, 200);
+    assert_eq!(asleep_whole, 0);
+    // a log faster than wake_speed_ms wakes the island it may reach
+    let (dem, _, _) = pressed_jam(DemParams::default(), 0.05, 200);
+    let mut dem = dem;
+    let field = Field::new([-10.0, -10.0], [50.0, 20.0], 1.0, |_, _| (1.0, 0.0, 2.0));
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let t = dem.twist(1);
+    dem.set_twist(1, Twist { vy: 0.5, ..t });
+    let r = dem.advance(0.05, &field, &mut reaction).unwrap();
+    assert_eq!(r.asleep_logs, 0, "a log at 0.5 m/s did not wake the island");
+}
