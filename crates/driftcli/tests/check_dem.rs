@@ -40,6 +40,7 @@ fn check_lists_the_dem_savings_and_their_switches() {
         on.contains("sub-step from the lightest body pair")
             && on.contains("local time steps on")
             && on.contains("sleeping islands on")
+            && on.contains("calm logs without their whole cluster on, woken by logs faster than 0.3 m/s")
             && on.contains("samples kept on (within 0.01 cell"),
         "{on}"
     );
@@ -52,11 +53,14 @@ fn check_lists_the_dem_savings_and_their_switches() {
         "dem.resample_cells=0",
         "--set",
         "dem.step_mass=\"element\"",
+        "--set",
+        "dem.sleep_calm_logs=false",
     ]);
     assert!(
         off.contains("sub-step from the lightest element pair")
             && off.contains("local time steps off")
             && off.contains("sleeping islands off")
+            && off.contains("calm logs without their whole cluster off")
             && off.contains("samples kept off"),
         "{off}"
     );
@@ -141,6 +145,18 @@ fn bad_force_and_trapped_keys_name_the_key_the_value_and_what_is_allowed() {
         (
             "dem.fluid_acceleration_force=2",
             ["`dem.fluid_acceleration_force` = 2", "true or false"],
+        ),
+        (
+            "dem.step_mass=\"log\"",
+            ["`dem.step_mass` = \"log\"", "\"body\"", "\"element\""],
+        ),
+        (
+            "dem.wake_speed_ms=-0.1",
+            ["`dem.wake_speed_ms` = -0.1", "a speed in [0, 10] m/s"],
+        ),
+        (
+            "dem.sleep_calm_logs=1",
+            ["`dem.sleep_calm_logs` = 1", "true or false"],
         ),
     ] {
         let out = run_check(&["--set", set]);
