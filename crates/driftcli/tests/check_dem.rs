@@ -148,7 +148,7 @@ fn bad_force_and_trapped_keys_name_the_key_the_value_and_what_is_allowed() {
         ),
         (
             "dem.step_mass=\"log\"",
-            ["`dem.step_mass` = \"log\"", "\"body\"", "\"element\""],
+            ["`dem.step_mass` = \"log\"", "\"body\" (the lightest pair of logs) or \"element\""],
         ),
         (
             "dem.wake_speed_ms=-0.1",

@@ -17,12 +17,17 @@ use super::state::{
 use super::FluidField;
 use crate::error::{Error, Result};
 
-/// Skin of the neighbour list as a fraction of the largest element diameter: pairs closer
-/// than r_i + r_j + skin are listed, and the list serves until some element may have moved
-/// skin/2. d/5 lets drifting logs (~2 m/s, dt_dem ~ 10⁻⁴ s) keep a list ~100 sub-steps,
-/// while a packed jam lists only its touching neighbours (the next shell of a hexagonal
-/// packing is at 1.73 d).
+/// Margin of the split of local time steps and of waking islands, as a fraction of the
+/// largest element diameter: a log further than its reach plus this margin from every
+/// other takes long steps (`schedule`).
 pub(crate) const NEIGHBOUR_SKIN: f64 = 0.2;
+
+/// Skin of the neighbour list itself, as a fraction of the largest element diameter (the
+/// split of local time steps keeps [`NEIGHBOUR_SKIN`] as its margin). 2d/5 still lists no
+/// second neighbour in a packed jam (the diagonal of a square packing is at 1.41 d, the
+/// next shell of a hexagonal one at 1.73 d) and halves the rebuilds of d/5: the paper
+/// meander's 360 s ran in 50.3 s against 57.0 s (0.6 d: 57.4 s), the same host and program.
+pub(crate) const LIST_SKIN: f64 = 0.4;
 
 /// Decides whether a point where the flow domain ends is the downstream boundary.
 pub type ExitPredicate = Box<dyn Fn(f64, f64) -> bool + Send + Sync>;
@@ -148,7 +153,7 @@ impl DemSystem {
         };
         let skin = 0.01 * d_max;
         let static_grid = StaticGrid::build(&obstacles, &walls, d_max + skin, 2.0 * d_max);
-        let list_skin = NEIGHBOUR_SKIN * d_max;
+        let list_skin = LIST_SKIN * d_max;
         Ok(DemSystem {
             setup: Setup {
                 params,
