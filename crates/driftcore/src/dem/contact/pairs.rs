@@ -20,7 +20,7 @@ pub(crate) struct PairShared<'a> {
     /// Which build of the kernels runs (`schedule`).
     pub(crate) simd: crate::simd::Simd,
     /// Per log: asleep (`schedule`); with `sleeping`, a batch of pairs whose logs all sleep
-    /// is not evaluated again (nothing in it moves; its forces and springs stay as held).
+    /// is not evaluated again (nothing in it moves; its springs stay as held).
     pub(crate) bsc: &'a [crate::dem::state::BodyScratch],
     /// Whether any log sleeps.
     pub(crate) sleeping: bool,
@@ -291,8 +291,11 @@ pub(crate) fn pair_leaf(
                 sh.bsc[li as usize].asleep && sh.bsc[(p.log & !TOUCHING) as usize].asleep
             })
         {
-            // held as they are; still counted as contacts
+            // held as they are (springs and contact flags); still counted as contacts. Their
+            // forces act on sleeping logs only, which do not move: zero, so that what the
+            // sleeping logs book as held (`pipeline`) is a function of the state alone
             stats.ee += own_b.iter().filter(|p| p.log & TOUCHING != 0).count();
+            force_b.fill([0.0, 0.0]);
             continue;
         }
         for (b, (p, &[i, li])) in own_b.iter().zip(owner_b).enumerate() {
