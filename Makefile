@@ -53,16 +53,19 @@ python: $(STAMP)
 bench: $(STAMP)
 	cargo bench
 
-# Shimizu & Osada (2008) §3 reproduced (docs/paper.md): the four
-# paper scenes, their figures in docs/figures/, and branches against no branches over seeds.
-# PAPER_SET adds --set overrides to every run (e.g. PAPER_SET="--set time.end_s=120").
+# Shimizu & Osada (2008) §3 reproduced (docs/paper.md), the whole study: the four paper
+# scenes and their figures in docs/figures/, branches against no branches and the two meanders
+# over PAPER_SEEDS seeds, the straight scenes with the logs released along the flow, the
+# inner-bank variants of the meander and the factor study (paper-factors); the wall time of it
+# all at the end. PAPER_SET adds --set overrides to every run (e.g. PAPER_SET="--set time.end_s=120").
 PAPER_OUT ?= paper_runs
 PAPER_SEEDS ?= 10
 PAPER_SET ?=
 DRIFTWOOD := target/release/driftwood
 paper: $(STAMP)
-	cargo build --release -p driftcli
 	mkdir -p $(PAPER_OUT) docs/figures
+	date +%s > $(PAPER_OUT)/.started
+	cargo build --release -p driftcli
 	for s in meander_piers meander_bar_trees straight_piers_branches straight_piers_no_branches; do \
 	  $(DRIFTWOOD) run scenes/paper/$$s.toml -o $(PAPER_OUT)/$$s.h5 -q $(PAPER_SET) || exit 1; done
 	$(DRIFTWOOD) plot plan $(PAPER_OUT)/meander_piers.h5 --time 120 --time 240 --time 360 --field speed -o docs/figures/fig3_meander_piers.png
@@ -73,6 +76,11 @@ paper: $(STAMP)
 	$(DRIFTWOOD) plot profile $(PAPER_OUT)/straight_piers_branches.h5 $(PAPER_OUT)/straight_piers_no_branches.h5 --label "with branches" --label "without branches" --rise -o docs/figures/fig8_backwater.png
 	$(DRIFTWOOD) compare scenes/paper/straight_piers_branches.toml scenes/paper/straight_piers_no_branches.toml --seeds $(PAPER_SEEDS) $(PAPER_SET) -o $(PAPER_OUT)/compare_branches.csv
 	$(DRIFTWOOD) compare scenes/paper/meander_piers.toml scenes/paper/meander_bar_trees.toml --seeds $(PAPER_SEEDS) $(PAPER_SET) -o $(PAPER_OUT)/compare_meanders.csv
+	$(DRIFTWOOD) compare scenes/paper/straight_piers_branches.toml scenes/paper/straight_piers_no_branches.toml --seeds $(PAPER_SEEDS) --set 'driftwood.supply[0].orientation="along_flow"' $(PAPER_SET) -o $(PAPER_OUT)/compare_branches_along_flow.csv
+	$(MAKE) python
+	sh scripts/inner_bank_variants.sh $(PAPER_OUT) $(DRIFTWOOD) $(PY) $(PAPER_SET)
+	$(PY) scripts/paper_factors.py --seeds $(PAPER_SEEDS) --scale $(PAPER_SCALE) --out $(PAPER_OUT)
+	@echo "make paper: the whole study took $$(( $$(date +%s) - $$(cat $(PAPER_OUT)/.started) )) s wall"
 
 # Which of the paper's open choices move the branched / plain ratio of Fig. 7 (docs/paper.md): the
 # straight scenes at the paper's choices and with one factor changed at a time, PAPER_SEEDS seeds
