@@ -4,8 +4,9 @@
 //! distance along the channel centreline and n the signed distance from it (positive towards
 //! the left bank). The longitudinal slope S is measured along the centreline, so a meander has
 //! the same bed slope along its axis as a straight channel (its valley slope is S / sinuosity).
-//! The features are the beds of the verification cases (a parabolic bump, a Gaussian hill, the
-//! MacDonald bed, a step, Thacker's paraboloid); they make analytic cases scenes like any other.
+//! The features are the beds of the verification cases (a parabolic bump, a parabola, a
+//! Gaussian hill, the MacDonald bed, a step, Thacker's paraboloid); they make analytic cases
+//! scenes like any other.
 use crate::analytic;
 
 /// A point bar on the inner bank of each bend (DESIGN §2).
@@ -123,6 +124,14 @@ impl BedSpec {
                             let r = (p.s - centre_s_m) / half_width_m;
                             (height_m * (1.0 - r * r)).max(0.0)
                         }
+                        BedFeature::Parabola {
+                            centre_s_m,
+                            rise_m,
+                            over_m,
+                        } => {
+                            let r = (p.s - centre_s_m) / over_m;
+                            rise_m * r * r
+                        }
                         BedFeature::GaussianHill {
                             s_m,
                             n_m,
@@ -155,5 +164,78 @@ impl BedSpec {
                 z
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::schema::BedSection;
+
+    fn on_centreline(s: f64) -> BedPoint {
+        BedPoint {
+            x: s,
+            y: 0.0,
+            s,
+            n: 0.0,
+            curvature: 0.0,
+        }
+    }
+
+    #[test]
+    fn parabola_feature_is_rise_times_the_squared_distance_over_its_length() {
+        // Thacker's 1-D bed z = h0 ((x − 2)²/a² − 1), h0 = 0.5 m, a = 1 m, plus a second
+        // parabola open downwards to check the scales.
+        let bed = BedSpec {
+            outlet_elevation_m: -0.5,
+            features: vec![
+                BedFeature::Parabola {
+                    centre_s_m: 2.0,
+                    rise_m: 0.5,
+                    over_m: 1.0,
+                },
+                BedFeature::Parabola {
+                    centre_s_m: 1.0,
+                    rise_m: -0.3,
+                    over_m: 4.0,
+                },
+            ],
+            ..BedSpec::default()
+        };
+        let stations = [0.0, 0.5, 1.23, 2.0, 2.7, 4.0];
+        let points: Vec<BedPoint> = stations.iter().map(|&s| on_centreline(s)).collect();
+        let z = bed.evaluate(&points, 4.0, 0.1, 0.0, 9.81);
+        for (&s, &z) in stations.iter().zip(&z) {
+            let exact = 0.5 * ((s - 2.0).powi(2) - 1.0) - 0.3 * ((s - 1.0) / 4.0).powi(2);
+            assert!((z - exact).abs() <= 1e-15, "s = {s}: z = {z}, exact {exact}");
+        }
+        // The vertex is the bed's lowest point of the first parabola, −h0 above the outlet.
+        assert_eq!(z[3], -0.5 - 0.3 / 16.0);
+    }
+
+    #[test]
+    fn parabola_feature_with_a_bad_value_is_an_error_naming_the_key() {
+        let with = |centre: f64, rise: f64, over: f64| BedSection {
+            features: vec![BedFeature::Parabola {
+                centre_s_m: centre,
+                rise_m: rise,
+                over_m: over,
+            }],
+            ..BedSection::default()
+        };
+        assert!(crate::scene::build::bed_spec(&with(2.0, 0.5, 1.0)).is_ok());
+        for (section, key, value) in [
+            (with(2.0, 0.5, 0.0), "bed.features[0].over_m", "0"),
+            (with(2.0, 0.5, -1.0), "bed.features[0].over_m", "-1"),
+            (with(2.0, f64::NAN, 1.0), "bed.features[0].rise_m", "NaN"),
+            (with(f64::INFINITY, 0.5, 1.0), "bed.features[0].centre_s_m", "inf"),
+        ] {
+            let e = crate::scene::build::bed_spec(&section).unwrap_err();
+            let m = e.to_string();
+            assert!(
+                m.contains(key) && m.contains(value) && m.contains("a finite number"),
+                "{m}"
+            );
+        }
     }
 }

@@ -315,6 +315,15 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
                 half_width_m: extent("half_width_m", half_width_m, "half width [m]")?,
                 height_m: height("height_m", height_m)?,
             },
+            BedFeature::Parabola {
+                centre_s_m,
+                rise_m,
+                over_m,
+            } => BedFeature::Parabola {
+                centre_s_m: position("centre_s_m", centre_s_m)?,
+                rise_m: height("rise_m", rise_m)?,
+                over_m: extent("over_m", over_m, "distance from the vertex [m]")?,
+            },
             BedFeature::GaussianHill {
                 s_m,
                 n_m,

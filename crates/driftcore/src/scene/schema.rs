@@ -386,6 +386,20 @@ pub enum BedFeatureSection {
         /// Height at the centre [m].
         height_m: f64,
     },
+    /// A parabola along the channel, open upwards for a positive rise: z += rise_m ((s −
+    /// centre_s_m)/over_m)², so the bed rises by `rise_m` at `over_m` either side of the vertex
+    /// and keeps rising beyond (the bed of Thacker's 1-D parabola, SWASHES: z = h0 ((x − 2)²/a²
+    /// − 1) is `centre_s_m = 2`, `rise_m = h0`, `over_m = a` with `bed.outlet_elevation_m = −h0`).
+    Parabola {
+        /// Position of the vertex along the centreline [m].
+        centre_s_m: f64,
+        /// Rise of the bed at `over_m` from the vertex [m]; negative for a parabola open
+        /// downwards.
+        rise_m: f64,
+        /// Distance from the vertex along the centreline over which the bed rises by `rise_m`
+        /// [m]; > 0.
+        over_m: f64,
+    },
     /// A Gaussian hill z += height exp(−r²/radius²) around a point (s, n), r measured in
     /// channel coordinates: an island, as in the lake-at-rest case.
     GaussianHill {
