@@ -207,9 +207,12 @@ mod tests {
         let z = bed.evaluate(&points, 4.0, 0.1, 0.0, 9.81);
         for (&s, &z) in stations.iter().zip(&z) {
             let exact = 0.5 * ((s - 2.0).powi(2) - 1.0) - 0.3 * ((s - 1.0) / 4.0).powi(2);
-            assert!((z - exact).abs() <= 1e-15, "s = {s}: z = {z}, exact {exact}");
+            assert!(
+                (z - exact).abs() <= 1e-15,
+                "s = {s}: z = {z}, exact {exact}"
+            );
         }
-        // The vertex is the bed's lowest point of the first parabola, −h0 above the outlet.
+        // At the vertex the first parabola adds nothing: the outlet elevation −h0 and the second.
         assert_eq!(z[3], -0.5 - 0.3 / 16.0);
     }
 
@@ -228,7 +231,11 @@ mod tests {
             (with(2.0, 0.5, 0.0), "bed.features[0].over_m", "0"),
             (with(2.0, 0.5, -1.0), "bed.features[0].over_m", "-1"),
             (with(2.0, f64::NAN, 1.0), "bed.features[0].rise_m", "NaN"),
-            (with(f64::INFINITY, 0.5, 1.0), "bed.features[0].centre_s_m", "inf"),
+            (
+                with(f64::INFINITY, 0.5, 1.0),
+                "bed.features[0].centre_s_m",
+                "inf",
+            ),
         ] {
             let e = crate::scene::build::bed_spec(&section).unwrap_err();
             let m = e.to_string();
