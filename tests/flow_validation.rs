@@ -696,7 +696,7 @@ fn thacker_1d_parabola_after_one_period() {
     }
     let o = orders(&errs);
     println!("thacker 1-D observed L1(h) orders {o:?}");
-    // Measured 1.69, 1.57, 1.62 from 100 to 800 cells (dry depth 1e-5 m; docs/validation.md).
+    // Measured 1.63, 1.57, 1.62 from 100 to 800 cells (dry depth 1e-5 m; docs/validation.md).
     assert!(o.iter().all(|&p| p > 1.3), "orders {o:?}: {errs:?}");
     let last = *errs.last().unwrap();
     assert!(last < 7e-5, "L1 at the finest level: {last:.3e} m");
