@@ -40,7 +40,9 @@ fn check_lists_the_dem_savings_and_their_switches() {
         on.contains("sub-step from the lightest body pair")
             && on.contains("local time steps on")
             && on.contains("sleeping islands on")
-            && on.contains("calm logs without their whole cluster on, woken by logs faster than 0.3 m/s")
+            && on.contains(
+                "calm logs without their whole cluster on, woken by logs faster than 0.3 m/s"
+            )
             && on.contains("samples kept on (within 0.01 cell"),
         "{on}"
     );
@@ -148,7 +150,10 @@ fn bad_force_and_trapped_keys_name_the_key_the_value_and_what_is_allowed() {
         ),
         (
             "dem.step_mass=\"log\"",
-            ["`dem.step_mass` = \"log\"", "\"body\" (the lightest pair of logs) or \"element\""],
+            [
+                "`dem.step_mass` = \"log\"",
+                "\"body\" (the lightest pair of logs) or \"element\"",
+            ],
         ),
         (
             "dem.wake_speed_ms=-0.1",

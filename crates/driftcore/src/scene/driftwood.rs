@@ -4,8 +4,9 @@ use super::limits::{self, in_range, positive_up_to};
 use super::schema::{DemSection, DriftwoodSection, LogClassSection, SceneFile, SupplySection};
 use crate::coupling::{Driftwood, WaterForcing};
 use crate::dem::{
-    bank_walls, BranchPosition, ContactMass, DemParams, DemSystem, DragModel, FluidField, FluidSample, LogClass,
-    LogForces, Obstacle, Orientation, Placement, RateSupply, Region, Rng, RootWadShape,
+    bank_walls, BranchPosition, ContactMass, DemParams, DemSystem, DragModel, FluidField,
+    FluidSample, LogClass, LogForces, Obstacle, Orientation, Placement, RateSupply, Region, Rng,
+    RootWadShape,
 };
 use crate::diagnostics::TrappedRule;
 use crate::error::{Error, Result};

@@ -64,9 +64,17 @@ fn dt_above_the_stability_limit_is_an_error_that_names_the_limit() {
     // logs struck at an end, 1/m_eff = 1/M + r_max²/I = 1/(5m) + (2d)²/(10 m d²) = 0.6/m for
     // five elements in a row, capped at a quarter of the element pair's limit
     let m_eff = dem.shapes()[0].least_effective_mass();
-    assert!((m_eff - m / 0.6).abs() < 1e-12 * m, "{m_eff} vs {}", m / 0.6);
+    assert!(
+        (m_eff - m / 0.6).abs() < 1e-12 * m,
+        "{m_eff} vs {}",
+        m / 0.6
+    );
     let body = (contact::contact_duration(1e7, 0.5 * m_eff, z) / 20.0).min(limit / 4.0);
-    assert!((dem.dt_dem() - body).abs() < 1e-15, "{} vs {body}", dem.dt_dem());
+    assert!(
+        (dem.dt_dem() - body).abs() < 1e-15,
+        "{} vs {body}",
+        dem.dt_dem()
+    );
     // the reference (element): 1/20 of the contact duration of the lightest element pair
     let element = log()
         .params(DemParams {

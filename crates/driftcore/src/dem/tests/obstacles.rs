@@ -146,7 +146,10 @@ fn calm_logs_sleep_while_a_slow_log_keeps_pressing_on_them_and_a_fast_one_wakes_
     // the second log slides at 0.05 m/s along the first: never calm (0.01 m/s), slower than
     // dem.wake_speed_ms (0.3 m/s)
     let (dem, asleep, worst) = pressed_jam(DemParams::default(), 0.05, 200);
-    assert_eq!(asleep, 1, "the log at rest against the pier did not sleep alone");
+    assert_eq!(
+        asleep, 1,
+        "the log at rest against the pier did not sleep alone"
+    );
     assert!(dem.logs.bscratch[0].asleep && !dem.logs.bscratch[1].asleep);
     // the second log still presses on it (held, not through it: overlaps < 5 % of d) and
     // was moved along it
@@ -158,12 +161,18 @@ fn calm_logs_sleep_while_a_slow_log_keeps_pressing_on_them_and_a_fast_one_wakes_
             (p[0] - q[0]).hypot(p[1] - q[1])
         })
         .fold(f64::INFINITY, f64::min);
-    assert!(gap > 0.95 * 0.2 && gap < 0.2, "closest elements {gap} m apart");
+    assert!(
+        gap > 0.95 * 0.2 && gap < 0.2,
+        "closest elements {gap} m apart"
+    );
     assert!(dem.pose(1).y > dem.pose(0).y + 0.05);
     // the push on the sleeping log is booked as held by the pier: the momentum balance of
     // each step closes
     let scale = 0.05 * dem.shapes()[0].drag_factor * dem.shapes()[0].n_elements as f64;
-    assert!(worst < 1e-12 * scale, "momentum change off the impulses by {worst} N s");
+    assert!(
+        worst < 1e-12 * scale,
+        "momentum change off the impulses by {worst} N s"
+    );
     // without the switch only whole clusters sleep: none here
     let whole = DemParams {
         sleep_calm_logs: false,
