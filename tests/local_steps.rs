@@ -240,6 +240,7 @@ fn a_jam_of_hundreds_of_logs_agrees_with_the_reference_within_two_percent() {
     ];
     let names = ["logs_trapped", "largest_jam", "backwater_rise"];
     let mut results = vec![];
+    let mut sims = vec![];
     for savings in [true, false] {
         let started = std::time::Instant::now();
         let sim = run("paper/straight_piers_no_branches.toml", &o, savings);
@@ -251,9 +252,23 @@ fn a_jam_of_hundreds_of_logs_agrees_with_the_reference_within_two_percent() {
             t.element_substeps,
             t.free_element_steps
         );
-        common::assert_physical(&sim);
         results.push(v);
+        sims.push(sim);
     }
+    // both runs reported (the panic message names what is wrong) before either is judged
+    let unphysical: Vec<bool> = sims
+        .iter()
+        .map(|sim| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                common::assert_physical(sim)
+            }))
+            .is_err()
+        })
+        .collect();
+    assert!(
+        !unphysical.iter().any(|u| *u),
+        "unphysical state (savings, reference): {unphysical:?}"
+    );
     let (s, r) = (&results[0], &results[1]);
     assert!(
         r[1] >= 20.0,

@@ -37,7 +37,7 @@
 //! boundary (the log becomes Passed and leaves contact detection) and a bank
 //! (`Error::Driftwood`). A log whose elements are all inside is taken to have its centre
 //! inside.
-use super::broad_phase::CellList;
+use super::broad_phase::{CellList, TOUCHING};
 use super::contact::boundary::element_contacts;
 use super::contact::pairs::PairShared;
 use super::contact::{ContactLaw, History};
@@ -303,6 +303,8 @@ fn step_log<F: FluidField>(
             };
             held[0] -= sh.dt * f[0];
             held[1] -= sh.dt * f[1];
+            // its contacts with piers, trees and banks, held with it, still count
+            stats.eb += m.hist_n[le..le + n].iter().map(|&h| h as usize).sum::<usize>();
         }
         return;
     }
@@ -666,6 +668,11 @@ impl DemSystem {
         rep.drag_impulse = drag;
         rep.boundary_impulse = bnd;
         rep.bed_impulse = bed;
+        if rep.substeps == 0 {
+            // no contact sub-step ran (every awake log free): the contacts are those the
+            // sleeping logs hold
+            self.contacts.last_contacts = self.held_contacts();
+        }
         rep.contacts = self.contacts.last_contacts.0;
         rep.boundary_contacts = self.contacts.last_contacts.1;
         let (f, g, p) = self.counts();
@@ -835,6 +842,29 @@ impl DemSystem {
         }
         std::mem::swap(&mut self.samples.fluid_cur, &mut self.samples.fluid_next);
         Ok(())
+    }
+
+    /// (element–element, element–obstacle/wall) contacts held by sleeping logs: the touching
+    /// pairs of the neighbour list between two of them, and their static contacts.
+    fn held_contacts(&self) -> (usize, usize) {
+        let bsc = &self.logs.bscratch;
+        let asleep = |e: usize| bsc[self.elements.stat[e].log as usize].asleep;
+        let nbr = &self.contacts.nbr;
+        let mut ee = 0;
+        for e in 0..nbr.own_start.len().saturating_sub(1) {
+            if asleep(e) {
+                ee += nbr
+                    .own_of(e)
+                    .iter()
+                    .filter(|p| p.log & TOUCHING != 0 && bsc[(p.log & !TOUCHING) as usize].asleep)
+                    .count();
+            }
+        }
+        let eb = (0..self.contacts.hist_n.len())
+            .filter(|&e| asleep(e))
+            .map(|e| self.contacts.hist_n[e] as usize)
+            .sum();
+        (ee, eb)
     }
 
     /// Rebuilds the cell list and the neighbour list from the current positions (and the

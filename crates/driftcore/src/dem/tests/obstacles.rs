@@ -66,6 +66,9 @@ fn a_log_at_rest_against_a_pier_sleeps_keeps_loading_the_flow_and_wakes_when_the
     // handed to the flow (and booked as held by the pier)
     assert_eq!(last.substeps, 0, "a sleeping log took sub-steps");
     assert_eq!(last.free_steps, 0);
+    // its contacts with the pier are held, and counted, while no sub-step runs
+    assert!(last.boundary_contacts > 0, "{last:?}");
+    assert_eq!(last.contacts, 0);
     let held = dem.pose(0);
     let shape = dem.shapes()[0].clone();
     let expected = 0.05 * shape.drag_factor * 1.0 * shape.n_elements as f64;
@@ -151,6 +154,9 @@ fn calm_logs_sleep_while_a_slow_log_keeps_pressing_on_them_and_a_fast_one_wakes_
         "the log at rest against the pier did not sleep alone"
     );
     assert!(dem.logs.bscratch[0].asleep && !dem.logs.bscratch[1].asleep);
+    // the sleeping log's pier contacts still count beside the awake log's pair contacts
+    let (ee, eb) = dem.contact_count();
+    assert!(ee > 0 && eb > 0, "contacts {ee}, boundary contacts {eb}");
     // the second log still presses on it (held, not through it: overlaps < 5 % of d) and
     // was moved along it
     let gap = dem
