@@ -40,11 +40,17 @@ fn check_lists_the_dem_savings_and_their_switches() {
         on.contains("sub-step from the lightest body pair")
             && on.contains("local time steps on")
             && on.contains("sleeping islands on")
-            && on.contains(
-                "calm logs without their whole cluster on, woken by logs faster than 0.3 m/s"
-            )
+            && on.contains("calm logs without their whole cluster off")
             && on.contains("samples kept on (within 0.01 cell"),
         "{on}"
+    );
+    // the switch that is off by default, on
+    let calm = check(&["--set", "dem.sleep_calm_logs=true"]);
+    assert!(
+        calm.contains(
+            "calm logs without their whole cluster on, woken by logs faster than 0.3 m/s"
+        ),
+        "{calm}"
     );
     let off = check(&[
         "--set",
@@ -55,8 +61,6 @@ fn check_lists_the_dem_savings_and_their_switches() {
         "dem.resample_cells=0",
         "--set",
         "dem.step_mass=\"element\"",
-        "--set",
-        "dem.sleep_calm_logs=false",
     ]);
     assert!(
         off.contains("sub-step from the lightest element pair")

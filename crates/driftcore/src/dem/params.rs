@@ -173,7 +173,10 @@ pub struct DemParams {
     /// have been calm for `sleep_after_s` and are held through calm logs by an obstacle, a
     /// wall, the bed or a sleeping island sleep while the cluster's other logs stay awake
     /// and press on them as on fixed elements; an awake log slower than `wake_speed_ms`
-    /// does not wake an island it touches. Default on; off = only whole clusters sleep.
+    /// does not wake an island it touches. Default off (only whole clusters sleep): in a jam
+    /// of 485 stems it froze the jam's slow compaction, trapped 355 logs instead of the
+    /// reference's 485 and backed the water up 4.7 % less (`tests/local_steps.rs`, 500
+    /// stems); in the paper meander it halves the run (docs/performance.md).
     pub sleep_calm_logs: bool,
     /// Speed |v| + |ω| r_max [m/s] above which an awake log that may reach a sleeping island
     /// wakes it when `sleep_calm_logs` is on (slower ones press on it as on fixed
@@ -216,7 +219,7 @@ impl Default for DemParams {
             sleep_speed_ms: 0.01,
             sleep_after_s: 2.0,
             wake_flow_change: 0.05,
-            sleep_calm_logs: true,
+            sleep_calm_logs: false,
             wake_speed_ms: 0.3,
             cell_forms: false,
             forces: LogForces::PHYSICAL,

@@ -304,7 +304,10 @@ fn step_log<F: FluidField>(
             held[0] -= sh.dt * f[0];
             held[1] -= sh.dt * f[1];
             // its contacts with piers, trees and banks, held with it, still count
-            stats.eb += m.hist_n[le..le + n].iter().map(|&h| h as usize).sum::<usize>();
+            stats.eb += m.hist_n[le..le + n]
+                .iter()
+                .map(|&h| h as usize)
+                .sum::<usize>();
         }
         return;
     }

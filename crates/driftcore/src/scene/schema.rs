@@ -1064,9 +1064,10 @@ pub struct DemSection {
     pub sleep_after_s: f64,
     /// Calm logs sleep without their whole cluster: those calm for `sleep_after_s` and held
     /// through calm logs by a pier, tree, bank, the bed or a sleeping island sleep while the
-    /// rest of the jam stays awake and presses on them as on fixed elements; true. false =
-    /// only whole clusters sleep.
-    #[serde(default = "d_true")]
+    /// rest of the jam stays awake and presses on them as on fixed elements; false (only
+    /// whole clusters sleep): in a jam of 485 stems it trapped 355 logs instead of 485 and
+    /// backed the water up 4.7 % less than the reference (docs/performance.md).
+    #[serde(default)]
     pub sleep_calm_logs: bool,
     /// Speed |v| + |ω| r_max above which a log that may reach a sleeping island wakes it
     /// (with `sleep_calm_logs`; slower logs, such as one rattling in the jam, press on it)

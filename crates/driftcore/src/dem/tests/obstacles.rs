@@ -148,7 +148,11 @@ fn pressed_jam(params: DemParams, slide: f64, steps: usize) -> (DemSystem, usize
 fn calm_logs_sleep_while_a_slow_log_keeps_pressing_on_them_and_a_fast_one_wakes_them() {
     // the second log slides at 0.05 m/s along the first: never calm (0.01 m/s), slower than
     // dem.wake_speed_ms (0.3 m/s)
-    let (dem, asleep, worst) = pressed_jam(DemParams::default(), 0.05, 200);
+    let calm = DemParams {
+        sleep_calm_logs: true,
+        ..Default::default()
+    };
+    let (dem, asleep, worst) = pressed_jam(calm.clone(), 0.05, 200);
     assert_eq!(
         asleep, 1,
         "the log at rest against the pier did not sleep alone"
@@ -187,7 +191,7 @@ fn calm_logs_sleep_while_a_slow_log_keeps_pressing_on_them_and_a_fast_one_wakes_
     let (_, asleep_whole, _) = pressed_jam(whole, 0.05, 200);
     assert_eq!(asleep_whole, 0);
     // a log faster than wake_speed_ms wakes the island it may reach
-    let (dem, _, _) = pressed_jam(DemParams::default(), 0.05, 200);
+    let (dem, _, _) = pressed_jam(calm, 0.05, 200);
     let mut dem = dem;
     let field = Field::new([-10.0, -10.0], [50.0, 20.0], 1.0, |_, _| (1.0, 0.0, 2.0));
     let mut reaction = vec![[0.0; 2]; field.n_cells()];
