@@ -176,7 +176,8 @@ pub struct DemParams {
     /// does not wake an island it touches. Default off (only whole clusters sleep): in a jam
     /// of 485 stems it froze the jam's slow compaction, trapped 355 logs instead of the
     /// reference's 485 and backed the water up 4.7 % less (`tests/local_steps.rs`, 500
-    /// stems); in the paper meander it halves the run (docs/performance.md).
+    /// stems); in the paper meander it takes a quarter off the run (57.9 against 76.9 s,
+    /// docs/performance.md).
     pub sleep_calm_logs: bool,
     /// Speed |v| + |ω| r_max [m/s] above which an awake log that may reach a sleeping island
     /// wakes it when `sleep_calm_logs` is on (slower ones press on it as on fixed

@@ -203,6 +203,8 @@ pub(crate) struct Shared<'a, F: FluidField> {
     pub(crate) mode: ContactMass,
     /// Which logs this pass advances (`schedule`).
     pub(crate) pass: PassMode,
+    /// `dem.sleep_calm_logs`: awake logs may press on sleeping ones.
+    pub(crate) calm_logs: bool,
     pub(crate) dt: f64,
     pub(crate) dry: f64,
     /// `DemParams::resample_cells`.
@@ -278,10 +280,11 @@ fn step_log<F: FluidField>(
     }
     if sh.pass.skips(sc) {
         // sits this pass out, writing neither fluid buffer (`DemSystem::sync_skipped`)
-        if sc.asleep && sh.pass != PassMode::Free {
-            // asleep: what the pair pass found on its elements (the push of awake logs that
-            // press on it; its island's own contacts cancel in the sums) is held by the
-            // island's obstacles, walls or bed, like its drag (`schedule`)
+        if sc.asleep && sh.calm_logs && sh.pass != PassMode::Free {
+            // asleep, with awake logs allowed to press on it (`dem.sleep_calm_logs`; whole
+            // islands wake before anything touches them): what the pair pass found on its
+            // elements (their push; its island's own contacts cancel in the sums) is held by
+            // the island's obstacles, walls or bed, like its drag (`schedule`)
             let mut f = [0.0f64; 2];
             for e in first..first + n {
                 let own_pairs = sh.own_start[e] as usize..sh.own_start[e + 1] as usize;
@@ -303,6 +306,8 @@ fn step_log<F: FluidField>(
             };
             held[0] -= sh.dt * f[0];
             held[1] -= sh.dt * f[1];
+        }
+        if sc.asleep {
             // its contacts with piers, trees and banks, held with it, still count
             stats.eb += m.hist_n[le..le + n]
                 .iter()
@@ -750,6 +755,7 @@ impl DemSystem {
                 law: self.setup.law,
                 mode: self.setup.params.damping_mass,
                 pass,
+                calm_logs: self.setup.params.sleep_calm_logs,
                 dt,
                 dry: self.setup.params.dry_depth,
                 resample: self.setup.params.resample_cells,
