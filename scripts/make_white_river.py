@@ -214,7 +214,7 @@ def main():
     s = np.arange(len(mid)) * 1.0
     mid_all = mid
     mid = mid[(s >= S_FROM - 50) & (s <= S_TO + 50)]
-    # Centre the midline in the surveyed channel, twice.
+    # Centre the midline in the surveyed channel, three times.
     for _ in range(3):
         e, nrm = edges(raster, resample(mid, STEP))
         m = resample(mid, STEP)

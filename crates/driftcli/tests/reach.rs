@@ -29,21 +29,27 @@ fn number_after(text: &str, label: &str) -> f64 {
         .unwrap_or_else(|_| panic!("a number after {label}: {rest}"))
 }
 
-#[test]
-fn the_example_reach_checks_with_its_grid_quality() {
-    let scene = reach_dir().join("reach.toml");
+/// What `driftwood check` prints for the scene `name` of `scenes/reach/` (no spin-up); it must
+/// succeed.
+fn check(name: &str) -> String {
+    let scene = reach_dir().join(name);
     let out = driftwood(&[
         "check",
         scene.to_str().unwrap(),
         "--set",
         "initial.spinup_s=0",
     ]);
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn the_example_reach_checks_with_its_grid_quality() {
+    let text = check("reach.toml");
     assert!(text.contains("grid: Banks"), "{text}");
     assert!(
         text.contains("cross-sections") && text.contains("sections.csv"),
@@ -57,6 +63,49 @@ fn the_example_reach_checks_with_its_grid_quality() {
     assert!(ortho < 12.0, "{text}");
     assert!(aspect < 5.0, "{text}");
     assert!(growth < 1.25, "{text}");
+}
+
+/// The surveyed reach `scenes/reach/white_river.toml` (the West Fork White River at Muncie,
+/// from the HEC-RAS example project Muncie): a grid between the edges of the surveyed channel,
+/// its bed sampled from the shipped raster in EPSG:26973.
+#[test]
+fn the_white_river_checks_with_its_grid_and_surveyed_bed() {
+    let text = check("white_river.toml");
+    // 3 m cells along the ~1 km centreline, 1.5 m at the bridge; 16 across the 41-61 m channel.
+    assert!(
+        text.contains("grid: Banks, 334 × 16 = 5344 cells"),
+        "{text}"
+    );
+    let length = number_after(&text, "centreline length");
+    let area = number_after(&text, "area");
+    assert!((990.0..1010.0).contains(&length), "{text}");
+    // The banks 46.1 m apart on average: the channel 49.1 m wide (scripts/make_white_river.py)
+    // less the 1.5 m they keep inside its edges.
+    assert!((area / length - 46.2).abs() < 1.0, "{text}");
+    assert!(
+        text.contains("bed: raster") && text.contains("white_river/bed.tif (EPSG:26973)"),
+        "{text}"
+    );
+    // Every cell centre on a surveyed pixel, within the channel's elevations (279.91-287.14 m).
+    let zmin = number_after(&text, "elevation");
+    let zmax = number_after(&text, &format!("elevation {zmin:.3} .."));
+    assert!(
+        zmin >= 279.9 && zmax <= 287.2 && zmax - zmin > 4.0,
+        "{text}"
+    );
+    let ortho = number_after(&text, "orthogonality deviation max");
+    let mean = number_after(&text, "), mean");
+    let aspect = number_after(&text, "aspect ratio max");
+    let growth = number_after(&text, "growth ratio max");
+    // The edges of the survey are rougher than drawn banks: 18.1° at worst where the channel
+    // narrows from 60 to 41 m, 1.7° on average.
+    assert!(ortho < 20.0 && mean < 2.5, "{text}");
+    assert!(aspect < 2.0, "{text}");
+    assert!(growth < 1.25, "{text}");
+    assert!(
+        text.contains("piers: 3") && text.contains("60 logs to supply"),
+        "{text}"
+    );
 }
 
 /// A copy of the example in a temporary directory with `edit` applied to its scene text.
