@@ -36,9 +36,7 @@
 //! the positions only — never of the number of threads — which is what makes the force sums
 //! bitwise reproducible. All buffers are kept between sub-steps.
 use super::obstacles::floor_i64;
-use super::schedule::{
-    fill_blocks, fold_elements, for_each_element, for_each_element_pair, gather_elements,
-};
+use super::schedule::{fill_blocks, fold_elements, for_each_element, gather_elements, scan_blocks};
 
 /// Bounding box of the active elements and their number (min/max: order-independent, so a
 /// parallel reduction is deterministic).
@@ -361,10 +359,24 @@ pub(crate) struct NeighbourList {
     pub owner: Vec<[u32; 2]>,
     old_start: Vec<u32>,
     old_own: Vec<Pair>,
+    /// Scratch of the rebuild's scan, one per block of [`SCAN_BLOCK`] elements.
+    blocks: Vec<BlockScan>,
     /// Upper bound of the distance any element has moved since the build \[m\].
     pub moved: f64,
     /// Set when elements were added, removed or moved outside the sub-step update.
     pub stale: bool,
+}
+
+/// Elements per block of the rebuild's scan (fixed: the blocks are a function of the
+/// element count only).
+const SCAN_BLOCK: usize = 1024;
+
+/// What the rebuild's scan found for a block of elements, element by element in candidate
+/// order: the higher partners (with their logs) and the lower ones.
+#[derive(Clone, Debug, Default)]
+struct BlockScan {
+    own: Vec<[u32; 2]>,
+    mirror: Vec<u32>,
 }
 
 impl NeighbourList {
@@ -379,6 +391,7 @@ impl NeighbourList {
             owner: Vec::new(),
             old_start: Vec::new(),
             old_own: Vec::new(),
+            blocks: Vec::new(),
             moved: 0.0,
             stale: true,
         }
@@ -405,34 +418,48 @@ impl NeighbourList {
         std::mem::swap(&mut self.own_start, &mut self.old_start);
         std::mem::swap(&mut self.own, &mut self.old_own);
         let skin = self.skin;
-        // candidates of e within reach, in the cell list's order (a symmetric relation: the
-        // squared distance and the reach are the same numbers from both sides)
-        let scan = |e: usize, f: &mut dyn FnMut(u32, u32)| {
-            let Some((x, y, r, log)) = pos(e) else { return };
-            let runs = cells.candidate_runs(x, y);
-            for &(a, b) in &runs.run[..runs.n] {
-                for k in a as usize..b as usize {
-                    let dx = cells.sx[k] - x;
-                    let dy = cells.sy[k] - y;
-                    let reach = r + cells.sr[k] + skin;
-                    if dx * dx + dy * dy < reach * reach && cells.slog[k] != log {
-                        f(cells.sorted[k], cells.slog[k]);
-                    }
-                }
-            }
-        };
+        // one scan per element: its candidates within reach, in the cell list's order (a
+        // symmetric relation: the squared distance and the reach are the same numbers from
+        // both sides), the higher ones (its own pairs, with their logs) and the lower ones
+        // (the pairs it mirrors) into its block's scratch, their counts into the CSR starts
         self.own_start.clear();
         self.own_start.resize(n + 1, 0);
         self.mirror_start.clear();
         self.mirror_start.resize(n + 1, 0);
-        for_each_element_pair(
+        self.blocks
+            .resize_with(n.div_ceil(SCAN_BLOCK), BlockScan::default);
+        scan_blocks(
+            SCAN_BLOCK,
             &mut self.own_start[1..],
             &mut self.mirror_start[1..],
-            |e, c_own, c_mir| {
-                let (mut a, mut b) = (0u32, 0u32);
-                scan(e, &mut |j, _| if j as usize > e { a += 1 } else { b += 1 });
-                *c_own = a;
-                *c_mir = b;
+            &mut self.blocks,
+            |e0, n_own, n_mir, blk: &mut BlockScan| {
+                blk.own.clear();
+                blk.mirror.clear();
+                for (i, (c_own, c_mir)) in n_own.iter_mut().zip(n_mir.iter_mut()).enumerate() {
+                    let e = e0 + i;
+                    let (a, b) = (blk.own.len(), blk.mirror.len());
+                    if let Some((x, y, r, log)) = pos(e) {
+                        let runs = cells.candidate_runs(x, y);
+                        for &(ra, rb) in &runs.run[..runs.n] {
+                            for k in ra as usize..rb as usize {
+                                let dx = cells.sx[k] - x;
+                                let dy = cells.sy[k] - y;
+                                let reach = r + cells.sr[k] + skin;
+                                if dx * dx + dy * dy < reach * reach && cells.slog[k] != log {
+                                    let j = cells.sorted[k];
+                                    if j as usize > e {
+                                        blk.own.push([j, cells.slog[k]]);
+                                    } else {
+                                        blk.mirror.push(j);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    *c_own = (blk.own.len() - a) as u32;
+                    *c_mir = (blk.mirror.len() - b) as u32;
+                }
             },
         );
         for e in 0..n {
@@ -448,48 +475,49 @@ impl NeighbourList {
         self.mirror.clear();
         self.mirror
             .resize(self.mirror_start[n] as usize, n_own as u32);
-        let (old_start, old_own) = (&self.old_start, &self.old_own);
+        // the pairs of element e in its block's scratch
+        let blocks = &self.blocks;
+        let of_block = |start: &[u32], e: usize| {
+            let b = e / SCAN_BLOCK;
+            let at = (start[e] - start[b * SCAN_BLOCK]) as usize;
+            (b, at..at + (start[e + 1] - start[e]) as usize)
+        };
+        let (old_start, old_own, own_start) = (&self.old_start, &self.old_own, &self.own_start);
         let fill_own = |e: usize, out: &mut [Pair]| {
             let old: &[Pair] = if e + 1 < old_start.len() {
                 &old_own[old_start[e] as usize..old_start[e + 1] as usize]
             } else {
                 &[]
             };
-            let mut m = 0;
-            scan(e, &mut |j, log| {
-                if j as usize > e {
-                    out[m] = match old.iter().find(|o| o.j == j) {
-                        Some(o) => Pair {
-                            spring: o.spring,
-                            j,
-                            log: log | (o.log & TOUCHING),
-                        },
-                        None => Pair {
-                            spring: 0.0,
-                            j,
-                            log,
-                        },
-                    };
-                    m += 1;
-                }
-            });
+            let (b, r) = of_block(own_start, e);
+            for (o, &[j, log]) in out.iter_mut().zip(&blocks[b].own[r]) {
+                *o = match old.iter().find(|o| o.j == j) {
+                    Some(o) => Pair {
+                        spring: o.spring,
+                        j,
+                        log: log | (o.log & TOUCHING),
+                    },
+                    None => Pair {
+                        spring: 0.0,
+                        j,
+                        log,
+                    },
+                };
+            }
         };
         fill_blocks(0, n, 0, &mut self.own[..n_own], &self.own_start, &fill_own);
-        let (own_start, own) = (&self.own_start, &self.own);
+        let (own_start, own, mirror_start) = (&self.own_start, &self.own, &self.mirror_start);
         let fill_mirror = |e: usize, out: &mut [u32]| {
-            let mut m = 0;
-            scan(e, &mut |j, _| {
-                if (j as usize) < e {
-                    let (a, b) = (
-                        own_start[j as usize] as usize,
-                        own_start[j as usize + 1] as usize,
-                    );
-                    if let Some(k) = own[a..b].iter().position(|p| p.j as usize == e) {
-                        out[m] = (a + k) as u32;
-                    }
-                    m += 1;
+            let (b, r) = of_block(mirror_start, e);
+            for (o, &j) in out.iter_mut().zip(&blocks[b].mirror[r]) {
+                let (a, b) = (
+                    own_start[j as usize] as usize,
+                    own_start[j as usize + 1] as usize,
+                );
+                if let Some(k) = own[a..b].iter().position(|p| p.j as usize == e) {
+                    *o = (a + k) as u32;
                 }
-            });
+            }
         };
         fill_blocks(0, n, 0, &mut self.mirror, &self.mirror_start, &fill_mirror);
         self.owner.clear();

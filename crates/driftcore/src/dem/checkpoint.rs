@@ -169,6 +169,8 @@ impl DemSystem {
                 Scratch {
                     cells: _,
                     dry_scratch: _,
+                    fluid_share: _,
+                    passes: _,
                 },
             schedule: Chunks { chunks, simd: _ },
             timings: t,

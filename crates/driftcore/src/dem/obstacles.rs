@@ -715,6 +715,17 @@ impl StaticGrid {
         }
         let cx = floor_i64(p[0] * self.inv_cell);
         let cy = floor_i64(p[1] * self.inv_cell);
+        // most elements of a log near a pier or a bank are in empty blocks: the coarse
+        // occupancy answers for them without hashing
+        if !self.coarse.is_empty() {
+            if cx < self.cx0 || cx > self.cx1 || cy < self.cy0 || cy > self.cy1 {
+                return &[];
+            }
+            let b = (cy - self.cy0) / COARSE * self.cnx + (cx - self.cx0) / COARSE;
+            if !self.coarse[b as usize] {
+                return &[];
+            }
+        }
         let key = cell_key(cx, cy);
         let mut h = hash_key(key) as usize & self.mask;
         loop {

@@ -67,6 +67,10 @@ pub(crate) struct Scratch {
     pub(crate) cells: CellList,
     /// Scratch of the dry-cell rule: (element, offset, normal).
     pub(crate) dry_scratch: Vec<(usize, [f64; 2], [f64; 2])>,
+    /// The fluid's share of the pass's time when it was last timed ([`TIMED_EVERY`]).
+    pub(crate) fluid_share: f64,
+    /// Passes run (which of them are timed).
+    pub(crate) passes: usize,
 }
 
 /// What one call of [`DemSystem::advance`] did.
@@ -214,7 +218,14 @@ pub(crate) struct Shared<'a, F: FluidField> {
     pub(crate) forces: super::params::LogForces,
     /// Which build of the kernels runs (`schedule`).
     pub(crate) simd: crate::simd::Simd,
+    /// Whether the chunks time their two parts (`DemTimings`' split of the pass; one
+    /// sub-step in [`TIMED_EVERY`]).
+    pub(crate) timed: bool,
 }
+
+/// One sub-step in this many has its pass's split between the bodies and the fluid timed
+/// (the clock costs ~1 % of a sub-step); the others take the last measured split.
+const TIMED_EVERY: usize = 16;
 
 /// What the pass writes, for logs `log0..` and their elements `e0..` (global indices of the
 /// first item of each slice).
@@ -241,16 +252,18 @@ const WATER_KEPT: usize = 128;
 #[inline(always)]
 pub(crate) fn pass_leaf<F: FluidField>(sh: &Shared<'_, F>, mut m: PassMut<'_>) -> PassStats {
     let mut stats = PassStats::default();
-    let t0 = std::time::Instant::now();
+    let t0 = sh.timed.then(std::time::Instant::now);
     for l in 0..m.bodies.len() {
         step_log(sh, &mut m, l, &mut stats);
     }
-    let t1 = std::time::Instant::now();
+    let t1 = sh.timed.then(std::time::Instant::now);
     for l in 0..m.bodies.len() {
         sample_log(sh, &mut m, l, &mut stats);
     }
-    stats.cpu_bodies = (t1 - t0).as_secs_f64();
-    stats.cpu_fluid = t1.elapsed().as_secs_f64();
+    if let (Some(t0), Some(t1)) = (t0, t1) {
+        stats.cpu_bodies = (t1 - t0).as_secs_f64();
+        stats.cpu_fluid = t1.elapsed().as_secs_f64();
+    }
     stats
 }
 
@@ -347,8 +360,15 @@ fn step_log<F: FluidField>(
     let cs0 = [sc.cos, sc.sin];
     // their water velocity and force per element, kept for the booking below (a log with
     // more elements than the buffer evaluates them again there, from the same inputs)
-    let mut water = [([0.0f64; 2], [0.0f64; 2]); WATER_KEPT];
     let keep = beyond_paper && n <= WATER_KEPT;
+    // (written only where it is kept: a 4 KiB memset per log and sub-step otherwise)
+    let mut water_buf;
+    let water: &mut [([f64; 2], [f64; 2])] = if keep {
+        water_buf = [([0.0f64; 2], [0.0f64; 2]); WATER_KEPT];
+        &mut water_buf[..n]
+    } else {
+        &mut []
+    };
     // (during the long steps the neighbour list may not list these elements at all)
     let (own_start, mirror_start): (&[u32], &[u32]) = if pairs {
         (
@@ -762,7 +782,9 @@ impl DemSystem {
                 mu_b: self.setup.params.bed_friction,
                 forces: self.setup.params.forces,
                 simd: self.schedule.simd,
+                timed: self.scratch.passes % TIMED_EVERY == 0,
             };
+            self.scratch.passes += 1;
             let m = PassMut {
                 log0: 0,
                 e0: 0,
@@ -780,11 +802,10 @@ impl DemSystem {
         // the pass's wall time, split by the chunks' own times of the two parts
         let wall = t2.elapsed().as_secs_f64();
         let cpu = stats.cpu_bodies + stats.cpu_fluid;
-        let fluid_share = if cpu > 0.0 {
-            stats.cpu_fluid / cpu
-        } else {
-            0.0
-        };
+        if cpu > 0.0 {
+            self.scratch.fluid_share = stats.cpu_fluid / cpu;
+        }
+        let fluid_share = self.scratch.fluid_share;
         self.timings.fluid_s += wall * fluid_share;
         self.timings.bodies_s += wall * (1.0 - fluid_share);
         self.timings.element_samples += stats.samples as u64;

@@ -182,6 +182,8 @@ impl DemSystem {
             scratch: Scratch {
                 cells: CellList::new(d_max + list_skin),
                 dry_scratch: Vec::new(),
+                fluid_share: 0.0,
+                passes: 0,
             },
             schedule: Chunks::default(),
             timings: Default::default(),

@@ -241,17 +241,21 @@ pub(crate) fn for_each_element<T: Send>(items: &mut [T], f: impl Fn(usize, &mut 
         .for_each(|(e, k)| f(e, k));
 }
 
-/// `f(e, &mut a[e], &mut b[e])` for every e, in parallel blocks of at least [`MIN_LEN`].
-pub(crate) fn for_each_element_pair<T: Send, U: Send>(
+/// `f(e0, a_block, b_block, &mut scratch[k])` for each block k of `block` consecutive
+/// entries of `a` and `b` (entry i of a block is item `e0 + i`), the blocks in parallel: the
+/// blocks are fixed by the lengths, never by the number of threads.
+pub(crate) fn scan_blocks<T: Send, S: Send>(
+    block: usize,
     a: &mut [T],
-    b: &mut [U],
-    f: impl Fn(usize, &mut T, &mut U) + Sync + Send,
+    b: &mut [T],
+    scratch: &mut [S],
+    f: impl Fn(usize, &mut [T], &mut [T], &mut S) + Sync + Send,
 ) {
-    a.par_iter_mut()
-        .zip(b.par_iter_mut())
-        .with_min_len(MIN_LEN)
+    a.par_chunks_mut(block)
+        .zip(b.par_chunks_mut(block))
+        .zip(scratch.par_iter_mut())
         .enumerate()
-        .for_each(|(e, (x, y))| f(e, x, y));
+        .for_each(|(k, ((x, y), s))| f(k * block, x, y, s));
 }
 
 /// The broad phase's gather of the sorted coordinates, radii and log ids: entry k of the four
