@@ -263,7 +263,16 @@ pub(crate) fn record(model: &Model, reference: Option<&Model>, last_dt: f64) -> 
             D::new("largest_jam", "1", jam as f64),
             D::new("contacts", "1", r.contacts as f64),
             D::new("boundary_contacts", "1", r.boundary_contacts as f64),
-            D::new("dt_dem", "s", d.system.dt_dem()),
+            // the sub-step the last flow step took (within the contacts' stability limit)
+            D::new(
+                "dt_dem",
+                "s",
+                if r.dt_sub > 0.0 {
+                    r.dt_sub
+                } else {
+                    d.system.dt_dem()
+                },
+            ),
             D::new("dem_substeps", "1", r.substeps as f64),
             D::new("max_overlap_ratio", "1", r.max_overlap_ratio),
             D::new("drag_impulse_x", "N s", d.drag_impulse_total[0]),

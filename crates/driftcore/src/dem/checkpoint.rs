@@ -171,6 +171,7 @@ impl DemSystem {
                     dry_scratch: _,
                     fluid_share: _,
                     passes: _,
+                    step_sums: _,
                 },
             schedule: Chunks { chunks, simd: _ },
             timings: t,

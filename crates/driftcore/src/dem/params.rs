@@ -190,6 +190,13 @@ pub struct DemParams {
     /// stays in its cell evaluates its form instead of interpolating from the four cell
     /// centres; equal to the interpolation up to round-off. Default off.
     pub cell_forms: bool,
+    /// Fraction of the explicit stability limit of the contacts in force that the sub-step
+    /// keeps within, judged once per flow step (`contact::step_limit`); default 0.9, 0 =
+    /// off (`dt_dem` alone). The automatic `dt_dem` bounds one contact; a log pressed by a
+    /// jam along its whole length carries ~75 contacts at once, whose dashpots add up: at
+    /// the lightest log pair's sub-step such a log in the paper meander's jam rattled at
+    /// ±0.025 m/s, reversing every sub-step, and kept its island awake.
+    pub contact_stability: f64,
     /// The forces on logs beyond eqs. (1)–(2); default all ([`LogForces::PHYSICAL`]),
     /// [`LogForces::PAPER`] is the paper's.
     pub forces: LogForces,
@@ -223,6 +230,7 @@ impl Default for DemParams {
             sleep_calm_logs: false,
             wake_speed_ms: 0.3,
             cell_forms: false,
+            contact_stability: 0.9,
             forces: LogForces::PHYSICAL,
         }
     }
@@ -286,6 +294,12 @@ impl DemParams {
         nonneg("dem.sleep_after_s", self.sleep_after_s)?;
         pos("dem.wake_flow_change", self.wake_flow_change)?;
         nonneg("dem.wake_speed_ms", self.wake_speed_ms)?;
+        check(
+            "dem.contact_stability",
+            self.contact_stability,
+            (0.0..1.0).contains(&self.contact_stability),
+            "a fraction in [0, 1) of the contacts' stability limit (0 = off)",
+        )?;
         if let DragModel::NormalAxial { axial_ratio: a } = self.forces.drag {
             check(
                 "dem.axial_drag_ratio",

@@ -71,6 +71,8 @@ pub(crate) struct Scratch {
     pub(crate) fluid_share: f64,
     /// Passes run (which of them are timed).
     pub(crate) passes: usize,
+    /// Per log, the sums of `contact::step_limit`.
+    pub(crate) step_sums: Vec<[f64; 4]>,
 }
 
 /// What one call of [`DemSystem::advance`] did.
@@ -601,7 +603,13 @@ impl DemSystem {
         fluid: &impl FluidField,
         reaction: &mut [[f64; 2]],
     ) -> Result<StepReport> {
-        let n_sub = (dt_flow / self.setup.dt_dem).ceil().max(1.0) as usize;
+        // the sub-step, within the stability limit of the contacts in force
+        let mut dt_dem = self.setup.dt_dem;
+        let fraction = self.setup.params.contact_stability;
+        if fraction > 0.0 {
+            dt_dem = dt_dem.min(fraction * self.contact_step_limit());
+        }
+        let n_sub = (dt_flow / dt_dem).ceil().max(1.0) as usize;
         let dt = dt_flow / n_sub as f64;
         let mut rep = StepReport {
             substeps: 0,

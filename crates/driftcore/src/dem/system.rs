@@ -184,6 +184,7 @@ impl DemSystem {
                 dry_scratch: Vec::new(),
                 fluid_share: 0.0,
                 passes: 0,
+                step_sums: Vec::new(),
             },
             schedule: Chunks::default(),
             timings: Default::default(),

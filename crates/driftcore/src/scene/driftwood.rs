@@ -192,6 +192,7 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         sleep_calm_logs: d.sleep_calm_logs,
         wake_speed_ms: d.wake_speed_ms,
         cell_forms: d.cell_forms,
+        contact_stability: d.contact_stability,
         forces,
         ..DemParams::default()
     })

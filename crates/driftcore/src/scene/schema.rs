@@ -1079,6 +1079,12 @@ pub struct DemSection {
     /// interpolating from the four cell centres (equal up to round-off); false.
     #[serde(default)]
     pub cell_forms: bool,
+    /// The sub-step is also kept within this fraction of the explicit stability limit of the
+    /// contacts in force, judged once per flow step from the log with the stiffest and most
+    /// damped set of contacts (a log pressed by a jam along its length carries dozens); 0.9,
+    /// 0 = off (`dt_s` / `dt_fraction` alone).
+    #[serde(default = "d_contact_stability")]
+    pub contact_stability: f64,
     /// The water-surface-slope (Froude–Krylov) force −ρ g V_sub ∇η on the submerged volume
     /// of each element; true (the paper: false).
     #[serde(default = "d_true")]
@@ -1109,6 +1115,9 @@ fn d_axial_drag_ratio() -> f64 {
 }
 fn d_wake_speed() -> f64 {
     0.3
+}
+fn d_contact_stability() -> f64 {
+    0.9
 }
 fn d_step_mass() -> String {
     "body".into()

@@ -40,6 +40,7 @@
 //! `boundary` (the sum on each element, obstacles and walls).
 pub(crate) mod boundary;
 pub(crate) mod pairs;
+pub(crate) mod step_limit;
 
 /// Restitution of the linear spring–dashpot contact *with* the no-tension clip, as a function
 /// of the damping ratio ζ = η / (2√(m* k)).

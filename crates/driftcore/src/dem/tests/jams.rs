@@ -155,3 +155,58 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
         "poses differ between the AVX2 and baseline kernels"
     );
 }
+
+/// Four of the paper's logs (10 m × 0.2 m, 50 elements) side by side across a 2 m/s current,
+/// the first held by two piers at its ends: the logs behind press on it along their whole
+/// length (dozens of element contacts each). Returns the largest speed |v| + |ω| r_max over
+/// the four logs at the end of each of the last ten flow steps, after 8 s.
+fn pressed_raft_speed(contact_stability: f64) -> f64 {
+    const N_RAFT: usize = 6;
+    let class = LogClass::stem("stem", 10.0, 0.2, 0.7);
+    // (awake: a sleeping island would stop whatever it does)
+    let params = DemParams {
+        contact_stability,
+        sleep: false,
+        ..DemParams::default()
+    };
+    let mut setup = Setup::of(class).params(params).obstacles(vec![
+        Obstacle::circle([0.3, -4.0], 0.5),
+        Obstacle::circle([0.3, 4.0], 0.5),
+    ]);
+    // staggered by half an element, so that each element touches two of the next log
+    for k in 0..N_RAFT {
+        setup = setup.log(
+            pose(
+                -0.2 - 0.18 * k as f64,
+                0.1 * (k % 2) as f64,
+                std::f64::consts::FRAC_PI_2,
+            ),
+            moving(0.0, 0.0, 0.0),
+        );
+    }
+    let mut dem = setup.build();
+    let field = Field::new([-50.0, -50.0], [50.0, 50.0], 1.0, |_, _| (2.0, 0.0, 1.0));
+    run(&mut dem, &field, 0.05, 7.5);
+    let mut worst = 0.0f64;
+    let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    for _ in 0..10 {
+        dem.advance(0.05, &field, &mut reaction).unwrap();
+        for k in 0..N_RAFT {
+            let t = dem.twist(k);
+            worst = worst.max(t.vx.hypot(t.vy) + t.omega.abs() * 5.0);
+        }
+    }
+    worst
+}
+
+#[test]
+fn logs_pressed_along_their_length_come_to_rest_within_the_contacts_stability_limit() {
+    let kept = pressed_raft_speed(DemParams::default().contact_stability);
+    let alone = pressed_raft_speed(0.0);
+    eprintln!("pressed raft: largest speed {kept:.3e} m/s within the contacts' limit, {alone:.3e} m/s at dt_dem alone");
+    assert!(kept < 1e-3, "held logs still move at {kept} m/s");
+    assert!(
+        alone > 10.0 * kept.max(1e-4),
+        "the set-up does not rattle without the limit: {alone} m/s"
+    );
+}
