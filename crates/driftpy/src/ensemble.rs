@@ -76,16 +76,9 @@ fn run_ensemble(
         .map(|o| {
             let d = PyDict::new(py);
             d.set_item("seed", o.seed)?;
-            d.set_item("accumulation_rate", o.accumulation_rate)?;
-            d.set_item("logs_supplied", o.logs_supplied)?;
-            d.set_item("logs_trapped", o.logs_trapped)?;
-            d.set_item("logs_passed", o.logs_passed)?;
-            d.set_item("backwater_rise_m", o.backwater_rise_m)?;
-            d.set_item("backwater_rise_s_m", o.backwater_rise_s_m)?;
-            d.set_item("largest_jam", o.largest_jam)?;
-            d.set_item("simulated_s", o.simulated_s)?;
-            d.set_item("wall_s", o.wall_s)?;
-            d.set_item("spinup_wall_s", o.spinup_wall_s)?;
+            for (name, value) in o.numbers() {
+                d.set_item(name, value)?;
+            }
             d.set_item("error", o.error.as_deref())?;
             Ok(d.into_any().unbind())
         })
@@ -144,11 +137,8 @@ fn wilson_interval(k: f64, n: f64, confidence: f64) -> PyResult<(f64, f64)> {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // The keys of run_ensemble's dicts: the columns of the runs CSV but the overrides (which
     // the Python table spreads over one column per key).
-    let columns: Vec<&str> = ensemble::CSV_COLUMNS
-        .iter()
-        .copied()
-        .filter(|c| *c != "overrides")
-        .collect();
+    let mut columns = ensemble::csv_columns();
+    columns.retain(|c| *c != "overrides");
     m.add(
         "ENSEMBLE_COLUMNS",
         pyo3::types::PyTuple::new(m.py(), columns)?,

@@ -13,6 +13,10 @@ use pyo3::types::PyDict;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// The `nodes` argument of [`PyGrid::array`]: a node array, a cell array.
+const NODES: bool = true;
+const CELLS: bool = false;
+
 /// The read-only arrays of a grid, each made on first use.
 #[derive(Default)]
 pub struct GridArrays {
@@ -44,6 +48,20 @@ pub struct PyGrid {
 }
 
 impl PyGrid {
+    /// `data` as the read-only array in `cell` (made on first use): of shape (ni+1, nj+1) for
+    /// a node array, (ni, nj) for a cell array.
+    fn array<'py>(
+        &self,
+        py: Python<'py>,
+        cell: &GILOnceCell<Py<PyArray2<f64>>>,
+        data: &[f64],
+        nodes: bool,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let extra = usize::from(nodes);
+        let (rows, cols) = (self.grid.ni + extra, self.grid.nj + extra);
+        cached(py, cell, || readonly_2d(py, data, rows, cols))
+    }
+
     pub fn new(grid: Grid, z_nodes: Option<Vec<f64>>) -> PyGrid {
         PyGrid {
             grid,
@@ -195,263 +213,192 @@ impl PyGrid {
     }
 }
 
-#[pymethods]
-impl PyGrid {
-    /// A grid from node arrays: ``x``, ``y`` [m] and bed elevation ``z_b`` [m], each of shape
-    /// ``(ni+1, nj+1)``, ``i`` downstream and ``j`` from the left to the right bank (from
-    /// ``numpy.meshgrid(s, n, indexing="ij")``, not the default ``"xy"``). Cell bed elevations
-    /// are the mean of their four nodes. A wrong shape or a NaN raises ArgumentError naming
-    /// the array (and the node (i, j)); arrays that are transposed or run from the right bank
-    /// raise GridError saying so; folded cells raise GridError with the cell.
-    #[staticmethod]
-    fn from_arrays(
-        x: &Bound<'_, PyAny>,
-        y: &Bound<'_, PyAny>,
-        z_b: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let x = node_array("x", x, None)?;
-        let shape = x.dim();
-        let y = node_array("y", y, Some(shape))?;
-        let z = node_array("z_b", z_b, Some(shape))?;
-        let (ni, nj) = (shape.0 - 1, shape.1 - 1);
-        let flat = |a: numpy::ndarray::Array2<f64>| a.iter().copied().collect::<Vec<f64>>();
-        let z = flat(z);
-        let grid = Grid::from_node_arrays(ni, nj, flat(x), flat(y), z.clone()).py()?;
-        Ok(PyGrid::new(grid, Some(z)))
-    }
-
-    /// Reads a node file: ``ni nj`` on the first data line, then ``(ni+1)(nj+1)`` lines
-    /// ``x y z_b`` [m], i-major; ``#`` starts a comment (the format of ``grid.kind = "file"``).
-    #[staticmethod]
-    fn from_file(path: PathBuf) -> PyResult<Self> {
-        let nodes = driftcore::grid::generators::read_grid_file(&path).py()?;
-        let z = nodes.z_nodes.clone().unwrap_or_default();
-        let grid = Grid::from_node_arrays(nodes.ni, nodes.nj, nodes.x, nodes.y, z.clone()).py()?;
-        Ok(PyGrid::new(grid, Some(z)))
-    }
-
-    /// The grid of a scene's ``[grid]`` and ``[bed]`` sections, exactly as a simulation of
-    /// the scene has it (without building the rest).
-    #[staticmethod]
-    fn from_scene(scene: &Bound<'_, PyScene>) -> PyResult<Self> {
-        PyGrid::build_from_scene(&scene.get().scene)
-    }
-
-    /// A generated channel: ``kind`` is "straight", "meander" or "kinoshita", the keyword
-    /// arguments are the keys of a scene's ``[grid]`` section (``length_m``, ``width_m``,
-    /// ``cells_along``, ``cells_across``, ``theta0_deg``, ``wavelength_m``, ``bends``, ...)
-    /// and ``bed`` a dict of ``[bed]`` keys (``slope``, ``point_bar``, ...). Validated as a
-    /// scene is; errors name the scene key (``grid.width_m``).
-    #[staticmethod]
-    #[pyo3(signature = (kind, *, bed = None, **keys))]
-    fn generate(
-        py: Python<'_>,
-        kind: &str,
-        bed: Option<&Bound<'_, PyDict>>,
-        keys: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<Self> {
-        let grid = PyDict::new(py);
-        grid.set_item("kind", kind)?;
-        if let Some(k) = keys {
-            grid.update(k.as_mapping())?;
+pymethods_with_getters! {
+    #[pymethods]
+    impl PyGrid {
+        get(self, py, 'py) {
+            /// Number of cells along the channel (i).
+            ni -> usize = self.grid.ni;
+            /// Number of cells across the channel (j).
+            nj -> usize = self.grid.nj;
+            /// Shape of the cell arrays, (ni, nj).
+            shape -> (usize, usize) = (self.grid.ni, self.grid.nj);
+            /// Centreline distance of each node row [m], shape (ni+1,).
+            s -> PyResult<Bound<'py, PyArray1<f64>>> = cached(py, &self.arrays.s, || readonly_1d(py, &self.grid.s_rows));
+            /// Offset of each node column from the centreline [m] (+ = left bank), shape (nj+1,).
+            n -> PyResult<Bound<'py, PyArray1<f64>>> = cached(py, &self.arrays.n, || readonly_1d(py, &self.grid.n_cols));
+            /// Centreline length [m].
+            length -> f64 = self.grid.length();
+            /// Node x coordinates [m], shape (ni+1, nj+1).
+            x -> PyResult<Bound<'py, PyArray2<f64>>> = self.array(py, &self.arrays.x, &self.grid.x, NODES);
+            /// Node y coordinates [m], shape (ni+1, nj+1).
+            y -> PyResult<Bound<'py, PyArray2<f64>>> = self.array(py, &self.arrays.y, &self.grid.y, NODES);
+            /// Cell centroid x [m], shape (ni, nj).
+            xc -> PyResult<Bound<'py, PyArray2<f64>>> = self.array(py, &self.arrays.xc, &self.grid.metrics.xc, CELLS);
+            /// Cell centroid y [m], shape (ni, nj).
+            yc -> PyResult<Bound<'py, PyArray2<f64>>> = self.array(py, &self.arrays.yc, &self.grid.metrics.yc, CELLS);
+            /// Bed elevation per cell [m], shape (ni, nj).
+            z_b -> PyResult<Bound<'py, PyArray2<f64>>> = self.array(py, &self.arrays.z_b, &self.grid.z_bed, CELLS);
+            /// Cell area [m²], shape (ni, nj).
+            area -> PyResult<Bound<'py, PyArray2<f64>>> = self.array(py, &self.arrays.area, &self.grid.metrics.area, CELLS);
+            /// Node bed elevations [m], shape (ni+1, nj+1), for grids made from nodes; None for a
+            /// generated grid (its bed is defined per cell).
+            z_nodes -> PyResult<Option<Bound<'py, PyArray2<f64>>>> =
+                self.z_nodes.as_ref().map(|z| self.array(py, &self.arrays.z_nodes, z, NODES)).transpose();
         }
-        PyGrid::from_sections(py, grid, bed, None)
-    }
 
-    /// A grid fitted between two bank lines (``grid.kind = "banks"``): ``left`` and ``right``
-    /// are arrays of shape (n, 2) of x, y [m] (n ≥ 2; ``left`` is the left bank looking
-    /// downstream), both from upstream to downstream. The keyword arguments are the other
-    /// keys of a scene's ``[grid]`` section (``cells_along`` and ``cells_across``, or
-    /// ``cell_size_m``; ``smoothing_iterations``, ``cluster_along``, ...) and ``bed`` a dict of
-    /// ``[bed]`` keys. Errors are those of the scene (banks that cross, too few points, ...),
-    /// naming ``left`` or ``right``.
-    #[staticmethod]
-    #[pyo3(signature = (left, right, *, bed = None, **keys))]
-    fn from_banks(
-        py: Python<'_>,
-        left: &Bound<'_, PyAny>,
-        right: &Bound<'_, PyAny>,
-        bed: Option<&Bound<'_, PyDict>>,
-        keys: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<Self> {
-        let lines = [
-            ("left", line_array("left", left, 2)?),
-            ("right", line_array("right", right, 2)?),
-        ];
-        let grid = PyDict::new(py);
-        grid.set_item("kind", "banks")?;
-        if let Some(k) = keys {
-            grid.update(k.as_mapping())?;
+        /// A grid from node arrays: ``x``, ``y`` [m] and bed elevation ``z_b`` [m], each of shape
+        /// ``(ni+1, nj+1)``, ``i`` downstream and ``j`` from the left to the right bank (from
+        /// ``numpy.meshgrid(s, n, indexing="ij")``, not the default ``"xy"``). Cell bed elevations
+        /// are the mean of their four nodes. A wrong shape or a NaN raises ArgumentError naming
+        /// the array (and the node (i, j)); arrays that are transposed or run from the right bank
+        /// raise GridError saying so; folded cells raise GridError with the cell.
+        #[staticmethod]
+        fn from_arrays(
+            x: &Bound<'_, PyAny>,
+            y: &Bound<'_, PyAny>,
+            z_b: &Bound<'_, PyAny>,
+        ) -> PyResult<Self> {
+            let x = node_array("x", x, None)?;
+            let shape = x.dim();
+            let y = node_array("y", y, Some(shape))?;
+            let z = node_array("z_b", z_b, Some(shape))?;
+            let (ni, nj) = (shape.0 - 1, shape.1 - 1);
+            let flat = |a: numpy::ndarray::Array2<f64>| a.iter().copied().collect::<Vec<f64>>();
+            let z = flat(z);
+            let grid = Grid::from_node_arrays(ni, nj, flat(x), flat(y), z.clone()).py()?;
+            Ok(PyGrid::new(grid, Some(z)))
         }
-        grid.set_item("left_bank", "left.csv")?;
-        grid.set_item("right_bank", "right.csv")?;
-        PyGrid::from_sections(py, grid, bed, Some(&lines))
-    }
 
-    /// A grid fitted around a centreline (``grid.kind = "centreline"``): ``centreline`` is an
-    /// array of shape (n, 2) of x, y [m] from upstream to downstream, or (n, 3) with the
-    /// width [m] at each vertex; else give ``width_m`` (constant) or ``widths_m``
-    /// ([[station_m, width_m], ...]) among the keyword arguments, which are the other keys of
-    /// a scene's ``[grid]`` section, as for ``from_banks``.
-    #[staticmethod]
-    #[pyo3(signature = (centreline, *, bed = None, **keys))]
-    fn from_centreline(
-        py: Python<'_>,
-        centreline: &Bound<'_, PyAny>,
-        bed: Option<&Bound<'_, PyDict>>,
-        keys: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<Self> {
-        let line = line_array("centreline", centreline, 3)?;
-        let grid = PyDict::new(py);
-        grid.set_item("kind", "centreline")?;
-        if let Some(k) = keys {
-            grid.update(k.as_mapping())?;
+        /// Reads a node file: ``ni nj`` on the first data line, then ``(ni+1)(nj+1)`` lines
+        /// ``x y z_b`` [m], i-major; ``#`` starts a comment (the format of ``grid.kind = "file"``).
+        #[staticmethod]
+        fn from_file(path: PathBuf) -> PyResult<Self> {
+            let nodes = driftcore::grid::generators::read_grid_file(&path).py()?;
+            let z = nodes.z_nodes.clone().unwrap_or_default();
+            let grid = Grid::from_node_arrays(nodes.ni, nodes.nj, nodes.x, nodes.y, z.clone()).py()?;
+            Ok(PyGrid::new(grid, Some(z)))
         }
-        grid.set_item("path", "centreline.csv")?;
-        PyGrid::from_sections(py, grid, bed, Some(&[("centreline", line)]))
-    }
 
-    /// Writes the node file (readable by ``Grid.from_file`` and ``grid.kind = "file"``).
-    /// Only for grids with node elevations (from arrays or a file).
-    fn to_file(&self, path: PathBuf) -> PyResult<()> {
-        self.write_node_file(&path)
-    }
-
-    /// Number of cells along the channel (i).
-    #[getter]
-    fn ni(&self) -> usize {
-        self.grid.ni
-    }
-
-    /// Number of cells across the channel (j).
-    #[getter]
-    fn nj(&self) -> usize {
-        self.grid.nj
-    }
-
-    /// Shape of the cell arrays, (ni, nj).
-    #[getter]
-    fn shape(&self) -> (usize, usize) {
-        (self.grid.ni, self.grid.nj)
-    }
-
-    /// Node x coordinates [m], shape (ni+1, nj+1).
-    #[getter]
-    fn x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let g = &self.grid;
-        cached(py, &self.arrays.x, || {
-            readonly_2d(py, &g.x, g.ni + 1, g.nj + 1)
-        })
-    }
-
-    /// Node y coordinates [m], shape (ni+1, nj+1).
-    #[getter]
-    fn y<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let g = &self.grid;
-        cached(py, &self.arrays.y, || {
-            readonly_2d(py, &g.y, g.ni + 1, g.nj + 1)
-        })
-    }
-
-    /// Cell centroid x [m], shape (ni, nj).
-    #[getter]
-    fn xc<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let g = &self.grid;
-        cached(py, &self.arrays.xc, || {
-            readonly_2d(py, &g.metrics.xc, g.ni, g.nj)
-        })
-    }
-
-    /// Cell centroid y [m], shape (ni, nj).
-    #[getter]
-    fn yc<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let g = &self.grid;
-        cached(py, &self.arrays.yc, || {
-            readonly_2d(py, &g.metrics.yc, g.ni, g.nj)
-        })
-    }
-
-    /// Bed elevation per cell [m], shape (ni, nj).
-    #[getter]
-    fn z_b<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let g = &self.grid;
-        cached(py, &self.arrays.z_b, || {
-            readonly_2d(py, &g.z_bed, g.ni, g.nj)
-        })
-    }
-
-    /// Cell area [m²], shape (ni, nj).
-    #[getter]
-    fn area<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let g = &self.grid;
-        cached(py, &self.arrays.area, || {
-            readonly_2d(py, &g.metrics.area, g.ni, g.nj)
-        })
-    }
-
-    /// Node bed elevations [m], shape (ni+1, nj+1), for grids made from nodes; None for a
-    /// generated grid (its bed is defined per cell).
-    #[getter]
-    fn z_nodes<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
-        let g = &self.grid;
-        match &self.z_nodes {
-            None => Ok(None),
-            Some(z) => cached(py, &self.arrays.z_nodes, || {
-                readonly_2d(py, z, g.ni + 1, g.nj + 1)
-            })
-            .map(Some),
+        /// The grid of a scene's ``[grid]`` and ``[bed]`` sections, exactly as a simulation of
+        /// the scene has it (without building the rest).
+        #[staticmethod]
+        fn from_scene(scene: &Bound<'_, PyScene>) -> PyResult<Self> {
+            PyGrid::build_from_scene(&scene.get().scene)
         }
-    }
 
-    /// Centreline distance of each node row [m], shape (ni+1,).
-    #[getter]
-    fn s<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        cached(py, &self.arrays.s, || readonly_1d(py, &self.grid.s_rows))
-    }
-
-    /// Offset of each node column from the centreline [m] (+ = left bank), shape (nj+1,).
-    #[getter]
-    fn n<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        cached(py, &self.arrays.n, || readonly_1d(py, &self.grid.n_cols))
-    }
-
-    /// Centreline length [m].
-    #[getter]
-    fn length(&self) -> f64 {
-        self.grid.length()
-    }
-
-    /// The cell containing the point (x, y) [m] as (i, j), or None if outside the grid.
-    fn locate(&self, x: f64, y: f64) -> Option<(usize, usize)> {
-        self.grid
-            .locate(x, y, usize::MAX)
-            .map(|(c, _, _)| (c / self.grid.nj, c % self.grid.nj))
-    }
-
-    /// World position (x, y) [m] of channel coordinates s (along the centreline) and
-    /// n (across, + = left) [m].
-    fn channel_to_world(&self, s: f64, n: f64) -> (f64, f64) {
-        let p = self.grid.channel_to_world(s, n);
-        (p[0], p[1])
-    }
-
-    fn __repr__(&self) -> String {
-        let g = &self.grid;
-        let area: f64 = g.metrics.area.iter().sum();
-        format!(
-            "Grid({} × {} cells, {} × {} nodes, centreline {:.1} m, area {:.1} m²{})",
-            g.ni,
-            g.nj,
-            g.ni + 1,
-            g.nj + 1,
-            g.length(),
-            area,
-            if self.z_nodes.is_some() {
-                ", from nodes"
-            } else {
-                ""
+        /// A generated channel: ``kind`` is "straight", "meander" or "kinoshita", the keyword
+        /// arguments are the keys of a scene's ``[grid]`` section (``length_m``, ``width_m``,
+        /// ``cells_along``, ``cells_across``, ``theta0_deg``, ``wavelength_m``, ``bends``, ...)
+        /// and ``bed`` a dict of ``[bed]`` keys (``slope``, ``point_bar``, ...). Validated as a
+        /// scene is; errors name the scene key (``grid.width_m``).
+        #[staticmethod]
+        #[pyo3(signature = (kind, *, bed = None, **keys))]
+        fn generate(
+            py: Python<'_>,
+            kind: &str,
+            bed: Option<&Bound<'_, PyDict>>,
+            keys: Option<&Bound<'_, PyDict>>,
+        ) -> PyResult<Self> {
+            let grid = PyDict::new(py);
+            grid.set_item("kind", kind)?;
+            if let Some(k) = keys {
+                grid.update(k.as_mapping())?;
             }
-        )
+            PyGrid::from_sections(py, grid, bed, None)
+        }
+
+        /// A grid fitted between two bank lines (``grid.kind = "banks"``): ``left`` and ``right``
+        /// are arrays of shape (n, 2) of x, y [m] (n ≥ 2; ``left`` is the left bank looking
+        /// downstream), both from upstream to downstream. The keyword arguments are the other
+        /// keys of a scene's ``[grid]`` section (``cells_along`` and ``cells_across``, or
+        /// ``cell_size_m``; ``smoothing_iterations``, ``cluster_along``, ...) and ``bed`` a dict of
+        /// ``[bed]`` keys. Errors are those of the scene (banks that cross, too few points, ...),
+        /// naming ``left`` or ``right``.
+        #[staticmethod]
+        #[pyo3(signature = (left, right, *, bed = None, **keys))]
+        fn from_banks(
+            py: Python<'_>,
+            left: &Bound<'_, PyAny>,
+            right: &Bound<'_, PyAny>,
+            bed: Option<&Bound<'_, PyDict>>,
+            keys: Option<&Bound<'_, PyDict>>,
+        ) -> PyResult<Self> {
+            let lines = [
+                ("left", line_array("left", left, 2)?),
+                ("right", line_array("right", right, 2)?),
+            ];
+            let grid = PyDict::new(py);
+            grid.set_item("kind", "banks")?;
+            if let Some(k) = keys {
+                grid.update(k.as_mapping())?;
+            }
+            grid.set_item("left_bank", "left.csv")?;
+            grid.set_item("right_bank", "right.csv")?;
+            PyGrid::from_sections(py, grid, bed, Some(&lines))
+        }
+
+        /// A grid fitted around a centreline (``grid.kind = "centreline"``): ``centreline`` is an
+        /// array of shape (n, 2) of x, y [m] from upstream to downstream, or (n, 3) with the
+        /// width [m] at each vertex; else give ``width_m`` (constant) or ``widths_m``
+        /// ([[station_m, width_m], ...]) among the keyword arguments, which are the other keys of
+        /// a scene's ``[grid]`` section, as for ``from_banks``.
+        #[staticmethod]
+        #[pyo3(signature = (centreline, *, bed = None, **keys))]
+        fn from_centreline(
+            py: Python<'_>,
+            centreline: &Bound<'_, PyAny>,
+            bed: Option<&Bound<'_, PyDict>>,
+            keys: Option<&Bound<'_, PyDict>>,
+        ) -> PyResult<Self> {
+            let line = line_array("centreline", centreline, 3)?;
+            let grid = PyDict::new(py);
+            grid.set_item("kind", "centreline")?;
+            if let Some(k) = keys {
+                grid.update(k.as_mapping())?;
+            }
+            grid.set_item("path", "centreline.csv")?;
+            PyGrid::from_sections(py, grid, bed, Some(&[("centreline", line)]))
+        }
+
+        /// Writes the node file (readable by ``Grid.from_file`` and ``grid.kind = "file"``).
+        /// Only for grids with node elevations (from arrays or a file).
+        fn to_file(&self, path: PathBuf) -> PyResult<()> {
+            self.write_node_file(&path)
+        }
+
+        /// The cell containing the point (x, y) [m] as (i, j), or None if outside the grid.
+        fn locate(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+            self.grid
+                .locate(x, y, usize::MAX)
+                .map(|(c, _, _)| (c / self.grid.nj, c % self.grid.nj))
+        }
+
+        /// World position (x, y) [m] of channel coordinates s (along the centreline) and
+        /// n (across, + = left) [m].
+        fn channel_to_world(&self, s: f64, n: f64) -> (f64, f64) {
+            let p = self.grid.channel_to_world(s, n);
+            (p[0], p[1])
+        }
+
+        fn __repr__(&self) -> String {
+            let g = &self.grid;
+            let area: f64 = g.metrics.area.iter().sum();
+            format!(
+                "Grid({} × {} cells, {} × {} nodes, centreline {:.1} m, area {:.1} m²{})",
+                g.ni,
+                g.nj,
+                g.ni + 1,
+                g.nj + 1,
+                g.length(),
+                area,
+                if self.z_nodes.is_some() {
+                    ", from nodes"
+                } else {
+                    ""
+                }
+            )
+        }
     }
 }
 

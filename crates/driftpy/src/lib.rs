@@ -13,6 +13,9 @@
 //! - [`arrays`]: numpy arrays from the core's flat vectors.
 use pyo3::prelude::*;
 
+#[macro_use]
+mod getters;
+
 mod analytic;
 mod arrays;
 mod ensemble;

@@ -19,7 +19,7 @@ pub use stats::{
     PointSummary, Spread,
 };
 pub use sweep::{split_values, Sweep};
-pub use table::{write_csv, write_summary_csv, CSV_COLUMNS, SUMMARY_COLUMNS};
+pub use table::{csv_columns, write_csv, write_summary_csv, SUMMARY_COLUMNS};
 
 use crate::error::{Error, Result};
 use crate::scene::{OverrideFrom, Scene};
@@ -66,7 +66,39 @@ pub struct RunOutcome {
     pub error: Option<String>,
 }
 
+/// Names of the numbers of a [`RunOutcome`] ([`RunOutcome::numbers`]), in their order.
+pub const OUTCOME_NUMBERS: [&str; 10] = [
+    "accumulation_rate",
+    "logs_supplied",
+    "logs_trapped",
+    "logs_passed",
+    "backwater_rise_m",
+    "backwater_rise_s_m",
+    "largest_jam",
+    "simulated_s",
+    "wall_s",
+    "spinup_wall_s",
+];
+
 impl RunOutcome {
+    /// The numbers of the outcome, named by [`OUTCOME_NUMBERS`] (the columns of the runs CSV
+    /// between `overrides` and `error`, and the keys of the Python records).
+    pub fn numbers(&self) -> impl Iterator<Item = (&'static str, f64)> {
+        let values = [
+            self.accumulation_rate,
+            self.logs_supplied,
+            self.logs_trapped,
+            self.logs_passed,
+            self.backwater_rise_m,
+            self.backwater_rise_s_m,
+            self.largest_jam,
+            self.simulated_s,
+            self.wall_s,
+            self.spinup_wall_s,
+        ];
+        OUTCOME_NUMBERS.into_iter().zip(values)
+    }
+
     fn failed(spec: &RunSpec, wall_s: f64, e: &Error) -> RunOutcome {
         RunOutcome {
             seed: spec.seed,

@@ -1,27 +1,18 @@
 //! The ensemble tables as CSV: one row per run ([`write_csv`]) and one row per parameter
 //! point ([`write_summary_csv`]). Both are written to a temporary file beside the target and
 //! renamed, so a failure leaves an older file intact.
-use super::{PointSummary, RunOutcome};
+use super::{PointSummary, RunOutcome, OUTCOME_NUMBERS};
 use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::Path;
 
 /// Column names of [`write_csv`], after the `label` column.
-pub const CSV_COLUMNS: &[&str] = &[
-    "seed",
-    "overrides",
-    "accumulation_rate",
-    "logs_supplied",
-    "logs_trapped",
-    "logs_passed",
-    "backwater_rise_m",
-    "backwater_rise_s_m",
-    "largest_jam",
-    "simulated_s",
-    "wall_s",
-    "spinup_wall_s",
-    "error",
-];
+pub fn csv_columns() -> Vec<&'static str> {
+    let mut columns = vec!["seed", "overrides"];
+    columns.extend(OUTCOME_NUMBERS);
+    columns.push("error");
+    columns
+}
 
 /// Column names of [`write_summary_csv`], after the `label` column.
 pub const SUMMARY_COLUMNS: &[&str] = &[
@@ -48,25 +39,18 @@ fn overrides_text(o: &[(String, String)]) -> String {
 
 /// Writes one row per outcome, `label` naming the scene or group of each.
 pub fn write_csv(path: &Path, rows: &[(String, RunOutcome)]) -> Result<()> {
-    let mut text = format!("label,{}\n", CSV_COLUMNS.join(","));
+    let mut text = format!("label,{}\n", csv_columns().join(","));
     for (label, o) in rows {
         text.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{}",
             quote(label),
             o.seed,
-            overrides_text(&o.overrides),
-            o.accumulation_rate,
-            o.logs_supplied,
-            o.logs_trapped,
-            o.logs_passed,
-            o.backwater_rise_m,
-            o.backwater_rise_s_m,
-            o.largest_jam,
-            o.simulated_s,
-            o.wall_s,
-            o.spinup_wall_s,
-            quote(o.error.as_deref().unwrap_or(""))
+            overrides_text(&o.overrides)
         ));
+        for (_, value) in o.numbers() {
+            text.push_str(&format!(",{value}"));
+        }
+        text.push_str(&format!(",{}\n", quote(o.error.as_deref().unwrap_or(""))));
     }
     write_atomically(path, &text, "runs")
 }
