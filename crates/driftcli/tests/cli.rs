@@ -1,7 +1,6 @@
 //! The `driftwood` command on bad input: one clear line naming the key or file, a non-zero
 //! exit, and no output file (issue: foundation §8). Plus a run that writes a readable file.
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 mod common;
 
@@ -10,30 +9,31 @@ fn base() -> String {
     common::channel(200.0, 5.0)
 }
 
-struct Outcome {
+/// A `driftwood run` of `dir/scene.toml` to `output`, `dir/out.h5`.
+struct Run {
     code: i32,
     stderr: String,
     output: PathBuf,
 }
 
-fn driftwood(dir: &Path, scene_text: Option<&str>, extra: &[&str]) -> Outcome {
+fn driftwood(dir: &Path, scene_text: Option<&str>, extra: &[&str]) -> Run {
     let scene = dir.join("scene.toml");
     if let Some(text) = scene_text {
         std::fs::write(&scene, text).unwrap();
     }
     let output = dir.join("out.h5");
-    let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
-        .arg("run")
-        .arg(&scene)
-        .arg("-o")
-        .arg(&output)
-        .arg("--quiet")
-        .args(extra)
-        .output()
-        .unwrap();
-    Outcome {
-        code: out.status.code().unwrap_or(-1),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    let common::Outcome { code, stderr } = common::outcome(
+        common::driftwood()
+            .arg("run")
+            .arg(&scene)
+            .arg("-o")
+            .arg(&output)
+            .arg("--quiet")
+            .args(extra),
+    );
+    Run {
+        code,
+        stderr,
         output,
     }
 }
@@ -102,62 +102,27 @@ fn unknown_key_is_rejected_with_its_line() {
     );
 }
 
-#[test]
-fn bad_widths() {
-    for v in ["0.0", "-5.0", "nan"] {
-        rejects(
-            &with("width_m = 20.0", &format!("width_m = {v}")),
-            &["grid.width_m", "line 5", "> 0"],
-        );
-    }
-}
-
-#[test]
-fn bad_depths() {
-    for v in ["-1.0", "nan"] {
-        rejects(
-            &with("depth_m = 1.0", &format!("depth_m = {v}")),
-            &["initial.depth_m", "line 17"],
-        );
-    }
-}
-
-#[test]
-fn bad_manning() {
-    for v in ["-0.01", "nan"] {
-        rejects(
-            &with("manning_n = 0.04", &format!("manning_n = {v}")),
-            &["flow.manning_n", "line 13"],
-        );
-    }
+/// Values that keys reject: (the line of [`base`] to edit, its replacement with `{v}` for
+/// the value, the values, what the one-line message must name).
+#[rustfmt::skip]
+const BAD_VALUES: &[(&str, &str, &[&str], &[&str])] = &[
+    ("width_m = 20.0", "width_m = {v}", &["0.0", "-5.0", "nan"], &["grid.width_m", "line 5", "> 0"]),
+    ("depth_m = 1.0", "depth_m = {v}", &["-1.0", "nan"], &["initial.depth_m", "line 17"]),
+    ("manning_n = 0.04", "manning_n = {v}", &["-0.01", "nan"], &["flow.manning_n", "line 13"]),
     // Zero friction with a normal-depth outflow: the outflow needs n.
-    rejects(
-        &with("manning_n = 0.04", "manning_n = 0.0"),
-        &["flow.manning_n", "normal-depth"],
-    );
-}
+    ("manning_n = 0.04", "manning_n = {v}", &["0.0"], &["flow.manning_n", "normal-depth"]),
+    ("manning_n = 0.04", "manning_n = 0.04\ncfl = {v}", &["1.5"], &["flow.cfl", "(0, 1]"]),
+    ("discharge_m3s = 20.0", "discharge_m3s = {v}", &["0.0", "-20.0", "nan"], &["boundaries.upstream.discharge_m3s", "line 21"]),
+    ("end_s = 5.0", "end_s = 5.0\nfixed_dt_s = {v}", &["0.0", "-1.0", "nan"], &["time.fixed_dt_s", "line 28"]),
+    ("end_s = 5.0", "end_s = {v}", &["0.0", "-1.0", "nan"], &["time.end_s", "line 27"]),
+];
 
 #[test]
-fn bad_discharges() {
-    for v in ["0.0", "-20.0", "nan"] {
-        rejects(
-            &with("discharge_m3s = 20.0", &format!("discharge_m3s = {v}")),
-            &["boundaries.upstream.discharge_m3s", "line 21"],
-        );
-    }
-}
-
-#[test]
-fn bad_time_steps() {
-    for v in ["0.0", "-1.0", "nan"] {
-        rejects(
-            &with("end_s = 5.0", &format!("end_s = 5.0\nfixed_dt_s = {v}")),
-            &["time.fixed_dt_s", "line 28"],
-        );
-        rejects(
-            &with("end_s = 5.0", &format!("end_s = {v}")),
-            &["time.end_s", "line 27"],
-        );
+fn bad_values_are_rejected_naming_the_key() {
+    for (line, edit, values, names) in BAD_VALUES {
+        for v in *values {
+            rejects(&with(line, &edit.replace("{v}", v)), names);
+        }
     }
 }
 
@@ -183,17 +148,8 @@ fn folded_grid() {
         "kind = \"straight\"\nlength_m = 200.0",
         "kind = \"meander\"\ntheta0_deg = 110.0\nwavelength_m = 60.0\nbends = 2",
     )
-    .replace("slope = 0.01", "slope = 0.01")
     .replace("width_m = 20.0", "width_m = 50.0");
     rejects(&text, &["grid", "folds"]);
-}
-
-#[test]
-fn cfl_above_one() {
-    rejects(
-        &with("manning_n = 0.04", "manning_n = 0.04\ncfl = 1.5"),
-        &["flow.cfl", "(0, 1]"],
-    );
 }
 
 #[test]

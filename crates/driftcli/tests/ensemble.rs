@@ -10,6 +10,13 @@ fn scene() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/tests/pier_pair_small.toml")
 }
 
+/// `driftwood ensemble` of [`scene`], to be given the rest of its arguments.
+fn ensemble() -> Command {
+    let mut c = common::driftwood();
+    c.arg("ensemble").arg(scene());
+    c
+}
+
 fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
@@ -25,9 +32,7 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 fn a_sweep_gives_a_row_per_run_and_point() {
     let dir = tempfile::tempdir().unwrap();
     let prefix = dir.path().join("out/pp");
-    let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
-        .arg("ensemble")
-        .arg(scene())
+    let out = ensemble()
         .args(["--seeds", "3", "--first-seed", "5", "-q"])
         .args(["--set", "driftwood.classes[0].length_m=1.0,4.0"])
         .args(["--set", "time.end_s=6.0", "-o"])
@@ -94,9 +99,7 @@ fn bad_arguments_are_refused_before_any_run() {
         ),
     ] {
         let dir = tempfile::tempdir().unwrap();
-        let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
-            .arg("ensemble")
-            .arg(scene())
+        let out = ensemble()
             .args(&args)
             .current_dir(dir.path())
             .output()
@@ -116,9 +119,7 @@ fn bad_arguments_are_refused_before_any_run() {
 fn zipped_keys_make_one_point_per_value_pair() {
     let dir = tempfile::tempdir().unwrap();
     let prefix = dir.path().join("gap");
-    let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
-        .arg("ensemble")
-        .arg(scene())
+    let out = ensemble()
         .args(["--seeds", "2", "-q", "--zip"])
         .args([
             "--set",
@@ -145,9 +146,7 @@ fn zipped_keys_make_one_point_per_value_pair() {
             "piers[0].n_m=-3.0;piers[1].n_m=3.0;time.end_s=1.0"
         ]
     );
-    let bad = Command::new(env!("CARGO_BIN_EXE_driftwood"))
-        .arg("ensemble")
-        .arg(scene())
+    let bad = ensemble()
         .args([
             "--zip",
             "--set",

@@ -1,8 +1,8 @@
 //! Bad input through the `driftwood` command (issue 16): each case of the issue as a row of a
 //! table, checked for its exit code (2 = a scene or output error), a message of one line that
 //! names the key (or file), no "line 0", and no file written or changed.
+use common::Outcome;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 mod common;
 
@@ -31,21 +31,8 @@ n_from_m = -5.0
 n_to_m = 5.0
 "#;
 
-struct Outcome {
-    code: i32,
-    stderr: String,
-}
-
 fn driftwood(args: &[&str], dir: &Path) -> Outcome {
-    let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    Outcome {
-        code: out.status.code().unwrap_or(-1),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
+    common::outcome(common::driftwood().args(args).current_dir(dir))
 }
 
 /// The base scene (with logs when `logs`) with `from` replaced by `to` (`from` must occur),

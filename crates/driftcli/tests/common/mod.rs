@@ -1,7 +1,27 @@
-//! What the command tests share: the small straight channel they edit line by line, and the
-//! check that a command succeeded.
+//! What the command tests share: the command itself, the small straight channel they edit
+//! line by line, and the checks of how a command ended.
 #![allow(dead_code)]
-use std::process::Output;
+use std::process::{Command, Output};
+
+/// The `driftwood` command under test, to be given its arguments.
+pub fn driftwood() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_driftwood"))
+}
+
+/// How a command ended: its exit code (-1 when a signal ended it) and what it wrote to stderr.
+pub struct Outcome {
+    pub code: i32,
+    pub stderr: String,
+}
+
+/// Runs `command` to its end.
+pub fn outcome(command: &mut Command) -> Outcome {
+    let out = command.output().expect("the command starts");
+    Outcome {
+        code: out.status.code().unwrap_or(-1),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
 
 /// A straight channel 20 m wide and `length_m` long on 20 × 4 cells, bed slope 0.01, Manning
 /// n = 0.04, 1 m deep at the start, 20 m³/s in and normal depth out, run for `end_s` and saved
