@@ -27,26 +27,9 @@ fn meander(
     supply: (f64, f64),
     extra: &[(&str, String)],
 ) -> Scene {
-    let mut o: Vec<(&str, String)> = vec![
-        ("grid.bends", "2".into()),
-        ("grid.wavelength_m", "400.0".into()),
-        ("grid.straight_in_m", "60.0".into()),
-        ("grid.straight_out_m", "60.0".into()),
-        ("grid.cells_along", "110".into()),
-        ("grid.cells_across", "10".into()),
-        ("driftwood.supply[0].count", logs.to_string()),
-        ("driftwood.supply[0].s_from_m", format!("{:?}", supply.0)),
-        ("driftwood.supply[0].s_to_m", format!("{:?}", supply.1)),
-        ("time.end_s", end_s.to_string()),
-    ];
-    for k in [
-        "piers[0].s_m",
-        "piers[1].s_m",
-        "piers[2].s_m",
-        "piers[3].s_m",
-    ] {
-        o.push((k, "330.0".into()));
-    }
+    let mut o = common::reduced_meander();
+    o.extend(common::supply_until(logs, supply, end_s));
+    o.extend(common::piers_at(330.0));
     o.extend(extra.iter().cloned());
     common::scene(rel, &o)
 }

@@ -85,6 +85,17 @@ impl Measured {
             self.dry_stops
         );
     }
+
+    /// Asserts that no element overlapped another log, a pier, a tree or a wall by `bound`
+    /// of its diameter or more in any sub-step.
+    fn assert_overlaps_below(&self, bound: f64) {
+        assert!(
+            self.max_overlap < bound && self.max_boundary_overlap < bound,
+            "overlaps over the run {} (logs), {} (piers/walls) of d, bound {bound}",
+            self.max_overlap,
+            self.max_boundary_overlap
+        );
+    }
 }
 
 /// Checks the state after a step: finite, h ≥ 0, wet speeds ≤ `speed_bound`, the volume
@@ -200,16 +211,7 @@ fn dam_break_onto_a_dry_bed_down_a_slope_of_one_in_ten() {
     for n in [0.03, 0.0] {
         let text = format!(
             r#"
-[grid]
-kind = "straight"
-length_m = 200.0
-width_m = 10.0
-cells_along = 200
-cells_across = 5
-[bed]
-slope = 0.1
-[flow]
-manning_n = {n:?}
+{channel}
 [initial]
 kind = "dam_break"
 dam_s_m = 40.0
@@ -221,7 +223,8 @@ kind = "wall"
 kind = "free"
 [time]
 end_s = 40.0
-"#
+"#,
+            channel = straight(200.0, 10.0, (200, 5), 0.1, n)
         );
         let name = format!("dam break, n = {n}");
         let mut sim = build(&name, &text);
@@ -261,16 +264,7 @@ fn one_millimetre_film_on_a_one_in_ten_slope_with_manning_n_0_1() {
     let q = h_n * u_n * w;
     let text = format!(
         r#"
-[grid]
-kind = "straight"
-length_m = 100.0
-width_m = {w:?}
-cells_along = 100
-cells_across = 5
-[bed]
-slope = {s:?}
-[flow]
-manning_n = {n:?}
+{channel}
 [initial]
 kind = "depth"
 depth_m = {h_n:?}
@@ -281,7 +275,8 @@ discharge_m3s = {q:e}
 kind = "normal_depth"
 [time]
 end_s = 600.0
-"#
+"#,
+        channel = straight(100.0, w, (100, 5), s, n)
     );
     let mut sim = build("film", &text);
     // A film of depth ≤ h_max cannot run faster than its terminal (normal) velocity; allow 2×.
@@ -319,16 +314,7 @@ fn supercritical_inflow_forms_a_hydraulic_jump_with_the_belanger_depth_ratio() {
     let (q, w, slope, drop) = (2.0, 5.0, 0.002, 0.8);
     let text = format!(
         r#"
-[grid]
-kind = "straight"
-length_m = 400.0
-width_m = {w:?}
-cells_along = 400
-cells_across = 2
-[bed]
-slope = {slope:?}
-[flow]
-manning_n = 0.005
+{channel}
 [initial]
 kind = "dam_break"
 dam_s_m = 100.0
@@ -343,7 +329,8 @@ level_m = 1.8
 [time]
 end_s = 600.0
 "#,
-        q * w
+        q * w,
+        channel = straight(400.0, w, (400, 2), slope, 0.005),
     );
     let h_b = (q * q / (4.0 * G)).cbrt();
     let bound = q / h_b + 2.0 * (G * h_b).sqrt() + (2.0 * G * drop).sqrt();
@@ -403,17 +390,9 @@ end_s = 600.0
 fn discharge_into_a_dry_channel() {
     // 10 m³/s onto a dry 1/100 bed: the first step must be a CFL step of the inflow (before the
     // fix the domain had no wet cell, so the step was unbounded: the whole run in one step).
-    let text = r#"
-[grid]
-kind = "straight"
-length_m = 200.0
-width_m = 10.0
-cells_along = 100
-cells_across = 5
-[bed]
-slope = 0.01
-[flow]
-manning_n = 0.03
+    let text = format!(
+        r#"
+{channel}
 [initial]
 kind = "depth"
 depth_m = 0.0
@@ -424,8 +403,10 @@ discharge_m3s = 10.0
 kind = "free"
 [time]
 end_s = 120.0
-"#;
-    let mut sim = build("dry channel inflow", text);
+"#,
+        channel = straight(200.0, 10.0, (100, 5), 0.01, 0.03)
+    );
+    let mut sim = build("dry channel inflow", &text);
     let first = sim.model.stable_dt();
     // The inflow ghost on a dry bed: h_b = (q²/4g)^{1/3}, u_b = 2 c_b.
     let q = 1.0;
@@ -452,20 +433,23 @@ end_s = 120.0
     assert!(sim.model.solver.volumes.outflow_m3 > 0.0);
 }
 
+/// The head of a scene of a straight channel: `[grid]`, `length_m` × `width_m` on `cells` =
+/// (along, across), `[bed]` with its `slope` and `[flow]` with Manning's `n`; the caller adds
+/// the other keys of `[flow]` first.
+fn straight(length_m: f64, width_m: f64, cells: (usize, usize), slope: f64, n: f64) -> String {
+    let (along, across) = cells;
+    format!(
+        "[grid]\nkind = \"straight\"\nlength_m = {length_m:?}\nwidth_m = {width_m:?}\n\
+         cells_along = {along}\ncells_across = {across}\n[bed]\nslope = {slope:?}\n\
+         [flow]\nmanning_n = {n:?}\n"
+    )
+}
+
 /// The paper's straight channel reduced to 300 m (W = 50 m, S = 1/100, 60 × 10 cells).
 fn straight_channel(n: f64, hydrograph: &str, extra: &str, end_s: f64) -> String {
     format!(
         r#"
-[grid]
-kind = "straight"
-length_m = 300.0
-width_m = 50.0
-cells_along = 60
-cells_across = 10
-[bed]
-slope = 0.01
-[flow]
-manning_n = {n:?}
+{channel}
 [flow.eddy_viscosity]
 alpha = 0.07
 [initial]
@@ -478,7 +462,8 @@ kind = "normal_depth"
 [time]
 end_s = {end_s:?}
 {extra}
-"#
+"#,
+        channel = straight(300.0, 50.0, (60, 10), 0.01, n)
     )
 }
 
@@ -565,16 +550,7 @@ fn sudden_hydrograph_rise_from_20_to_400_m3s() {
 fn log_channel(count: usize, length: f64, from: f64, to: f64, dem: &str, end_s: f64) -> String {
     format!(
         r#"
-[grid]
-kind = "straight"
-length_m = 100.0
-width_m = 20.0
-cells_along = 50
-cells_across = 10
-[bed]
-slope = 0.002
-[flow]
-manning_n = 0.03
+{channel}
 [initial]
 kind = "normal_depth"
 [boundaries.upstream]
@@ -612,7 +588,8 @@ n_to_m = 9.0
 orientation = "along_flow"
 [dem]
 {dem}
-"#
+"#,
+        channel = straight(100.0, 20.0, (50, 10), 0.002, 0.03)
     )
 }
 
@@ -670,12 +647,7 @@ fn contact_stiffness_1e9_with_automatic_dt_dem() {
         "no log touched a pier or wall"
     );
     // Overlap ~ v √(m*/k): below 1 % of d at 1e9 (about 3 % at the default 1e7 for 1.7 m/s).
-    assert!(
-        m.max_overlap < 0.01 && m.max_boundary_overlap < 0.01,
-        "overlaps {} (logs), {} (piers/walls) of d",
-        m.max_overlap,
-        m.max_boundary_overlap
-    );
+    m.assert_overlaps_below(0.01);
 }
 
 /// Live (supplied, not passed) DEM logs.
@@ -711,23 +683,15 @@ fn logs_supplied_over_a_dry_bar() {
     // supplied over the whole width of the first bend, bar included: the supply may only
     // place them on wet cells (dem/supply.rs), and the dry-cell rule (dem/mod.rs) must keep
     // every element off dry cells afterwards, however the logs drift along the bar's shore.
-    let o: Vec<(&str, String)> = vec![
-        ("grid.bends", "2".into()),
-        ("grid.wavelength_m", "400.0".into()),
-        ("grid.straight_in_m", "60.0".into()),
-        ("grid.straight_out_m", "60.0".into()),
-        ("grid.cells_along", "110".into()),
-        ("grid.cells_across", "10".into()),
+    let mut o = common::reduced_meander();
+    o.extend(common::supply_until(20, (100.0, 240.0), 30.0));
+    o.extend::<[(&str, String); 5]>([
         ("bed.point_bar", "{ height_m = 6.0, extent = 0.5 }".into()),
         ("initial.spinup_s", "300.0".into()),
-        ("driftwood.supply[0].count", "20".into()),
         ("driftwood.classes[0].length_m", "5.0".into()),
-        ("driftwood.supply[0].s_from_m", "100.0".into()),
-        ("driftwood.supply[0].s_to_m", "240.0".into()),
         ("driftwood.supply[0].n_from_m", "-24.0".into()),
         ("driftwood.supply[0].n_to_m", "24.0".into()),
-        ("time.end_s", "30.0".into()),
-    ];
+    ]);
     let mut s = common::scene("paper/meander_piers.toml", &o);
     s.file.piers.clear();
     let mut sim = Simulation::new(s).unwrap_or_else(|e| panic!("dry bar: {e}"));
@@ -793,22 +757,25 @@ fn logs_leave_through_the_outflow_boundary() {
     assert!(slot_statuses(d).iter().all(|&s| s == LogStatus::Passed));
 }
 
+/// Asserts that the scene `text` is refused when the simulation is built, with a scene value
+/// error whose message holds each of `parts`.
+fn refused_naming(text: &str, parts: &[&str]) {
+    let err = Simulation::new(scene(parts[0], text)).unwrap_err();
+    let msg = err.to_string();
+    eprintln!("  {}: {msg}", parts[0]);
+    assert!(matches!(err, Error::SceneValue { .. }), "{err:?}");
+    for part in parts {
+        assert!(msg.contains(part), "{msg} must contain {part:?}");
+    }
+}
+
 #[test]
 fn a_step_above_the_stability_limit_is_a_scene_error() {
     // time.fixed_dt_s far above the CFL limit: refused when the simulation is built (before
     // any output), naming the key, the value and the limit.
     let base = straight_channel(0.04, "discharge_m3s = 200.0", "", 10.0);
     let text = base.replace("end_s = 10.0", "end_s = 10.0\nfixed_dt_s = 5.0");
-    let err = Simulation::new(scene("fixed dt", &text)).unwrap_err();
-    let msg = err.to_string();
-    eprintln!("  time.fixed_dt_s = 5: {msg}");
-    assert!(matches!(err, Error::SceneValue { .. }), "{err:?}");
-    assert!(
-        msg.contains("time.fixed_dt_s")
-            && msg.contains("= 5")
-            && msg.contains("at most the CFL limit"),
-        "{msg}"
-    );
+    refused_naming(&text, &["time.fixed_dt_s", "= 5", "at most the CFL limit"]);
     // A fixed step below the limit runs (the check is not stricter than the limit).
     let stable = build("adaptive", &base).model.stable_dt();
     let ok = base.replace(
@@ -827,16 +794,7 @@ fn a_step_above_the_stability_limit_is_a_scene_error() {
         "normal_stiffness_n_per_m = 1e9\ndt_s = 1e-3",
         1.0,
     );
-    let err = Simulation::new(scene("dem dt", &text)).unwrap_err();
-    let msg = err.to_string();
-    eprintln!("  dem.dt_s = 1e-3 at k_n = 1e9: {msg}");
-    assert!(matches!(err, Error::SceneValue { .. }), "{err:?}");
-    assert!(
-        msg.contains("dem.dt_s")
-            && msg.contains("0.001")
-            && msg.contains("at most the stability limit"),
-        "{msg}"
-    );
+    refused_naming(&text, &["dem.dt_s", "0.001", "at most the stability limit"]);
 }
 
 #[test]
@@ -912,16 +870,7 @@ fn two_thousand_logs_jam_against_piers() {
         .collect();
     let text = format!(
         r#"
-[grid]
-kind = "straight"
-length_m = 300.0
-width_m = 30.0
-cells_along = 150
-cells_across = 15
-[bed]
-slope = 0.001
-[flow]
-manning_n = 0.03
+{channel}
 [initial]
 kind = "normal_depth"
 spinup_s = 200.0
@@ -946,7 +895,8 @@ s_from_m = 20.0
 s_to_m = 195.0
 n_from_m = -14.5
 n_to_m = 14.5
-"#
+"#,
+        channel = straight(300.0, 30.0, (150, 15), 0.001, 0.03)
     );
     let started = Instant::now();
     let mut sim = build("jam", &text);
@@ -988,12 +938,7 @@ n_to_m = 14.5
         jam >= need,
         "largest jam at the piers only {jam} logs after {seconds} s"
     );
-    assert!(
-        m.max_overlap < 0.05 && m.max_boundary_overlap < 0.05,
-        "overlaps over the run {} (logs), {} (piers/walls) of d",
-        m.max_overlap,
-        m.max_boundary_overlap
-    );
+    m.assert_overlaps_below(0.05);
 }
 
 #[test]
@@ -1002,23 +947,15 @@ fn logs_driven_onto_an_island_stop_at_its_shore() {
     // straight 30 m channel, and 15 logs supplied right upstream of it, aimed at it along the
     // flow: they reach the shore, where the water thins below their draft (grounding) and the
     // cells are dry. The dry-cell rule (dem/mod.rs) must hold every element on wet cells.
-    let text = r#"
-[grid]
-kind = "straight"
-length_m = 120.0
-width_m = 30.0
-cells_along = 60
-cells_across = 15
-[bed]
-slope = 0.002
+    let text = format!(
+        r#"
+{channel}
 [[bed.features]]
 kind = "gaussian_hill"
 s_m = 70.0
 n_m = 0.0
 radius_m = 6.0
 height_m = 3.0
-[flow]
-manning_n = 0.03
 [initial]
 kind = "normal_depth"
 spinup_s = 300.0
@@ -1043,8 +980,10 @@ s_to_m = 58.0
 n_from_m = -4.0
 n_to_m = 4.0
 orientation = "along_flow"
-"#;
-    let mut sim = build("island", text);
+"#,
+        channel = straight(120.0, 30.0, (60, 15), 0.002, 0.03)
+    );
+    let mut sim = build("island", &text);
     let dry = sim.model.solver.params.dry_depth;
     let island = (0..sim.model.grid.n_cells())
         .filter(|&c| sim.model.state.h[c] <= dry)

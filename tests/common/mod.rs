@@ -174,19 +174,46 @@ pub fn reduced_straight(
         ("grid.length_m", "300.0".into()),
         ("grid.cells_along", "60".into()),
         ("grid.cells_across", "10".into()),
+        ("output.interval_s", "10.0".into()),
+    ];
+    o.extend(supply_until(logs, supply, end_s));
+    o.extend(piers_at(150.0));
+    o
+}
+
+/// Overrides that reduce the meander paper scenes (Figs. 3-4) for tests: one wavelength of
+/// 400 m (two bends) between straight reaches of 60 m, 520 m in all, on a 110 x 10 grid.
+pub fn reduced_meander() -> Vec<(&'static str, String)> {
+    vec![
+        ("grid.bends", "2".into()),
+        ("grid.wavelength_m", "400.0".into()),
+        ("grid.straight_in_m", "60.0".into()),
+        ("grid.straight_out_m", "60.0".into()),
+        ("grid.cells_along", "110".into()),
+        ("grid.cells_across", "10".into()),
+    ]
+}
+
+/// Overrides of a paper scene's first supply, `logs` logs over s = `supply.0` ...
+/// `supply.1`, and of its end time, `end_s`.
+pub fn supply_until(logs: usize, supply: (f64, f64), end_s: f64) -> Vec<(&'static str, String)> {
+    vec![
         ("driftwood.supply[0].count", logs.to_string()),
         ("driftwood.supply[0].s_from_m", format!("{:?}", supply.0)),
         ("driftwood.supply[0].s_to_m", format!("{:?}", supply.1)),
         ("time.end_s", format!("{end_s:?}")),
-        ("output.interval_s", "10.0".into()),
-    ];
-    for k in [
+    ]
+}
+
+/// Overrides that put the four piers of a paper scene at s = `s_m` (their n stays).
+pub fn piers_at(s_m: f64) -> Vec<(&'static str, String)> {
+    [
         "piers[0].s_m",
         "piers[1].s_m",
         "piers[2].s_m",
         "piers[3].s_m",
-    ] {
-        o.push((k, "150.0".into()));
-    }
-    o
+    ]
+    .into_iter()
+    .map(|k| (k, format!("{s_m:?}")))
+    .collect()
 }
