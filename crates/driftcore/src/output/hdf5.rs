@@ -18,42 +18,84 @@ use crate::error::{Error, Result};
 /// dataset is renamed, removed or changes meaning (adding one is compatible).
 pub const LAYOUT_VERSION: u32 = 2;
 
-/// The time-dependent cell fields under `/flow`: (name, units, long_name), in the order the
-/// fields of [`FlowFrame`] are listed.
-const FLOW_FIELDS: [(&str, &str, &str); 6] = [
-    ("h", "m", "water depth"),
-    ("u", "m s-1", "depth-averaged velocity, x component"),
-    ("v", "m s-1", "depth-averaged velocity, y component"),
-    ("z_s", "m", "water-surface elevation z_b + h"),
-    (
+/// A time series of `/flow` or `/logs`: its dataset name, the field of the frame that holds
+/// it, its units and long name.
+struct Series {
+    name: &'static str,
+    field: &'static str,
+    units: &'static str,
+    long: &'static str,
+}
+
+const fn series(
+    name: &'static str,
+    field: &'static str,
+    units: &'static str,
+    long: &'static str,
+) -> Series {
+    Series {
+        name,
+        field,
+        units,
+        long,
+    }
+}
+
+/// The time-dependent cell fields under `/flow`, in the order of [`FlowFrame::fields`].
+const FLOW_FIELDS: [Series; 6] = [
+    series("h", "depth", "m", "water depth"),
+    series("u", "u", "m s-1", "depth-averaged velocity, x component"),
+    series("v", "v", "m s-1", "depth-averaged velocity, y component"),
+    series("z_s", "level", "m", "water-surface elevation z_b + h"),
+    series(
         "U",
+        "u_contra",
         "s-1",
         "contravariant velocity component along xi (eq. 14), xi counted in cells",
     ),
-    (
+    series(
         "V",
+        "v_contra",
         "s-1",
         "contravariant velocity component along eta (eq. 14), eta counted in cells",
     ),
 ];
 
-/// Per-log time series under `/logs` besides `state`: (name, units, long_name).
-const LOG_FIELDS: [(&str, &str, &str); 6] = [
-    ("x", "m", "log centre of mass, x"),
-    ("y", "m", "log centre of mass, y"),
-    (
+/// Per-log time series under `/logs` besides `state`, in the order of [`LogFrame::fields`].
+const LOG_FIELDS: [Series; 6] = [
+    series("x", "x", "m", "log centre of mass, x"),
+    series("y", "y", "m", "log centre of mass, y"),
+    series(
+        "theta",
         "theta",
         "rad",
         "log orientation, counter-clockwise from the x axis",
     ),
-    ("vx", "m s-1", "log velocity, x component"),
-    ("vy", "m s-1", "log velocity, y component"),
-    (
+    series("vx", "vx", "m s-1", "log velocity, x component"),
+    series("vy", "vy", "m s-1", "log velocity, y component"),
+    series(
+        "omega",
         "omega",
         "rad s-1",
         "log angular velocity, counter-clockwise",
     ),
 ];
+
+/// Checks that each of `data`, the fields of a `frame` (`FlowFrame`, `LogFrame`) that `table`
+/// describes, holds `n` values (`what`).
+fn check_fields(
+    path: &Path,
+    frame: &str,
+    table: &[Series],
+    data: &[&[f64]],
+    n: usize,
+    what: &str,
+) -> Result<()> {
+    for (d, s) in data.iter().zip(table) {
+        check_len(path, &format!("{frame}::{}", s.field), d.len(), n, what)?;
+    }
+    Ok(())
+}
 
 /// The `coordinates` attribute (CF) of the cell fields of `/grid` and `/flow`.
 const CELL_COORDINATES: &str = "x_c y_c";
@@ -107,6 +149,20 @@ pub struct FlowFrame<'a> {
     pub v_contra: &'a [f64],
 }
 
+impl FlowFrame<'_> {
+    /// The cell fields, in the order of [`FLOW_FIELDS`].
+    fn fields(&self) -> [&[f64]; 6] {
+        [
+            self.depth,
+            self.u,
+            self.v,
+            self.level,
+            self.u_contra,
+            self.v_contra,
+        ]
+    }
+}
+
 /// The fixed description of the driftwood, written once to `/logs`.
 #[derive(Debug, Clone, Copy)]
 pub struct LogLayout<'a> {
@@ -146,6 +202,13 @@ pub struct LogFrame<'a> {
     /// These are the XDMF points: keep them finite also for logs not supplied yet or passed
     /// (e.g. their last or planned pose), since NaN points upset ParaView's bounds.
     pub element_xy: &'a [[f64; 2]],
+}
+
+impl LogFrame<'_> {
+    /// The per-log series but the state, in the order of [`LOG_FIELDS`].
+    fn fields(&self) -> [&[f64]; 6] {
+        [self.x, self.y, self.theta, self.vx, self.vy, self.omega]
+    }
 }
 
 /// Steps of an output file that a resumed run keeps ([`OutputWriter::reopen`]): the numbers
@@ -363,14 +426,7 @@ impl OutputWriter {
 
         // /flow
         let g = create_group(path, &file, "flow")?;
-        let time = growing_1d::<f64>(
-            path,
-            &g,
-            "time",
-            "s",
-            "simulated time of each saved flow step",
-        )?;
-        dims::make_coordinate(&time).ctx(path, "making /flow/time a dimension")?;
+        let time = time_axis(path, &g, "saved flow step")?;
         // The cell centroids once more under /flow (hard links: the same datasets), so that
         // the fields' `coordinates` attribute finds them in their own group.
         for name in ["x_c", "y_c"] {
@@ -379,7 +435,10 @@ impl OutputWriter {
         }
         let plane_bytes = ni * nj * std::mem::size_of::<f64>();
         let mut fields = Vec::with_capacity(FLOW_FIELDS.len());
-        for (name, units, long) in FLOW_FIELDS {
+        for Series {
+            name, units, long, ..
+        } in FLOW_FIELDS
+        {
             let ds = g
                 .new_dataset::<f64>()
                 .shape([Extent::resizable(0), Extent::fixed(ni), Extent::fixed(nj)])
@@ -404,14 +463,7 @@ impl OutputWriter {
 
         // /diagnostics
         let g = create_group(path, &file, "diagnostics")?;
-        let time = growing_1d::<f64>(
-            path,
-            &g,
-            "time",
-            "s",
-            "simulated time of each diagnostics row",
-        )?;
-        dims::make_coordinate(&time).ctx(path, "making /diagnostics/time a dimension")?;
+        let time = time_axis(path, &g, "diagnostics row")?;
         let mut series = Vec::with_capacity(diagnostic_names.len());
         for (name, units) in diagnostic_names {
             let ds = growing_1d::<f64>(path, &g, name, units, "")?;
@@ -428,19 +480,18 @@ impl OutputWriter {
             rows: 0,
         };
 
-        let writer = OutputWriter::with_sidecar(
+        OutputWriter::with_sidecar(
             path,
             xmf_path,
             file,
             (ni, nj),
             (flow, logs, diag),
             (Vec::new(), Vec::new()),
-        );
-        writer.flush_and_sidecar()?;
-        Ok(writer)
+        )
     }
 
-    /// The writer of an open file and its datasets, with the sidecar of its layout.
+    /// The writer of an open file and its datasets, with the sidecar of its layout, flushed
+    /// and the sidecar written.
     fn with_sidecar(
         path: &Path,
         xmf_path: PathBuf,
@@ -448,12 +499,12 @@ impl OutputWriter {
         (ni, nj): (usize, usize),
         (flow, logs, diag): (FlowSets, Option<LogSets>, DiagSets),
         (flow_times, log_times): (Vec<f64>, Vec<f64>),
-    ) -> OutputWriter {
+    ) -> Result<OutputWriter> {
         let h5_name = path
             .file_name()
             .and_then(|n| n.to_str())
             .expect("check_path guarantees a UTF-8 file name");
-        let field_names: Vec<&'static str> = FLOW_FIELDS.iter().map(|f| f.0).collect();
+        let field_names: Vec<&'static str> = FLOW_FIELDS.iter().map(|f| f.name).collect();
         let sidecar = Sidecar::new(
             h5_name,
             ni,
@@ -461,7 +512,7 @@ impl OutputWriter {
             &field_names,
             logs.as_ref().map(|l| l.n_elements),
         );
-        OutputWriter {
+        let writer = OutputWriter {
             path: path.to_path_buf(),
             xmf_path,
             file,
@@ -473,7 +524,9 @@ impl OutputWriter {
             sidecar,
             flow_times,
             log_times,
-        }
+        };
+        writer.flush_and_sidecar()?;
+        Ok(writer)
     }
 
     fn build_logs(path: &Path, file: &h5::File, layout: &LogLayout) -> Result<LogSets> {
@@ -503,75 +556,71 @@ impl OutputWriter {
             })
         };
 
-        let ds = g
-            .new_dataset_builder()
-            .with_data::<_, f64, _>(layout.element_offsets)
-            .create("element_offsets")
-            .ctx(path, "writing /logs/element_offsets")?;
-        set_units(
-            path,
-            &ds,
-            "m",
-            "element centre in the body frame of its log",
+        // The fixed datasets, each made and filled by `create` (called with its name).
+        let write = |name: &str,
+                     create: &dyn Fn(&str) -> h5::Result<Dataset>,
+                     (units, long): (&str, &str),
+                     scales: &[&Dataset]| {
+            let ds = create(name).ctx_with(path, || format!("writing /logs/{name}"))?;
+            set_units(path, &ds, units, long)?;
+            attach(&ds, scales)
+        };
+        let offsets = |name: &str| {
+            g.new_dataset_builder()
+                .with_data::<_, f64, _>(layout.element_offsets)
+                .create(name)
+        };
+        let long = "element centre in the body frame of its log";
+        write(
+            "element_offsets",
+            &offsets,
+            ("m", long),
+            &[&dim_el, &dim_xy],
         )?;
-        attach(&ds, &[&dim_el, &dim_xy])?;
         let first: Vec<u64> = layout.first_element.iter().map(|&e| e as u64).collect();
-        let ds = g
-            .new_dataset_builder()
-            .with_data(first.as_slice())
-            .create("first_element")
-            .ctx(path, "writing /logs/first_element")?;
-        set_units(
-            path,
-            &ds,
-            "1",
-            "elements of log l are first_element[l] .. first_element[l+1]",
-        )?;
-        attach(&ds, &[&dim_edge])?;
+        let first = |name: &str| g.new_dataset_builder().with_data(&first[..]).create(name);
+        let long = "elements of log l are first_element[l] .. first_element[l+1]";
+        write("first_element", &first, ("1", long), &[&dim_edge])?;
         let mut element_log = Vec::with_capacity(n_elements);
         for l in 0..n_logs {
             let count = layout.first_element[l + 1] - layout.first_element[l];
             element_log.extend(std::iter::repeat_n(l as u64, count));
         }
-        let ds = g
-            .new_dataset_builder()
-            .with_data(element_log.as_slice())
-            .create("element_log")
-            .ctx(path, "writing /logs/element_log")?;
-        set_units(path, &ds, "1", "index of the log each element belongs to")?;
-        attach(&ds, &[&dim_el])?;
-        let ds = g
-            .new_dataset_builder()
-            .with_data(layout.element_diameter)
-            .create("element_diameter")
-            .ctx(path, "writing /logs/element_diameter")?;
-        set_units(path, &ds, "m", "element diameter of each log")?;
-        attach(&ds, &[&dim_log])?;
+        let element_log = |name: &str| {
+            g.new_dataset_builder()
+                .with_data(&element_log[..])
+                .create(name)
+        };
+        let long = "index of the log each element belongs to";
+        write("element_log", &element_log, ("1", long), &[&dim_el])?;
+        let diameter = |name: &str| {
+            g.new_dataset_builder()
+                .with_data(layout.element_diameter)
+                .create(name)
+        };
+        let long = "element diameter of each log";
+        write("element_diameter", &diameter, ("m", long), &[&dim_log])?;
         let classes = layout
             .class_name
             .iter()
             .map(|c| vlu(path, "log class name", c))
             .collect::<Result<Vec<_>>>()?;
-        let ds = g
-            .new_dataset::<VarLenUnicode>()
-            .shape(n_logs)
-            .create("class")
-            .and_then(|ds| ds.write_raw(classes.as_slice()).map(|()| ds))
-            .ctx(path, "writing /logs/class")?;
-        set_units(path, &ds, "1", "log class (scene name of the log type)")?;
-        attach(&ds, &[&dim_log])?;
+        let class = |name: &str| {
+            g.new_dataset::<VarLenUnicode>()
+                .shape(n_logs)
+                .create(name)
+                .and_then(|ds| ds.write_raw(classes.as_slice()).map(|()| ds))
+        };
+        let long = "log class (scene name of the log type)";
+        write("class", &class, ("1", long), &[&dim_log])?;
 
-        let time = growing_1d::<f64>(
-            path,
-            &g,
-            "time",
-            "s",
-            "simulated time of each saved log step",
-        )?;
-        dims::make_coordinate(&time).ctx(path, "making /logs/time a dimension")?;
+        let time = time_axis(path, &g, "saved log step")?;
         let steps = steps_per_chunk(n_logs * 8);
         let mut fields = Vec::with_capacity(LOG_FIELDS.len());
-        for (name, units, long) in LOG_FIELDS {
+        for Series {
+            name, units, long, ..
+        } in LOG_FIELDS
+        {
             let ds = growing_2d::<f64>(path, &g, name, n_logs, steps, units, long)?;
             write_str_attr(path, &ds, "coordinates", LOG_COORDINATES)?;
             attach(&ds, &[&time, &dim_log])?;
@@ -625,27 +674,10 @@ impl OutputWriter {
     pub(crate) fn write_flow(&mut self, frame: &FlowFrame) -> Result<()> {
         let n = self.ni * self.nj;
         check_time(&self.path, "flow frame", frame.time_s)?;
-        let data = [
-            frame.depth,
-            frame.u,
-            frame.v,
-            frame.level,
-            frame.u_contra,
-            frame.v_contra,
-        ];
-        let names = [
-            "FlowFrame::depth",
-            "FlowFrame::u",
-            "FlowFrame::v",
-            "FlowFrame::level",
-            "FlowFrame::u_contra",
-            "FlowFrame::v_contra",
-        ];
-        for (d, name) in data.iter().zip(names) {
-            check_len(&self.path, name, d.len(), n, "ni*nj")?;
-        }
+        let data = frame.fields();
+        check_fields(&self.path, "FlowFrame", &FLOW_FIELDS, &data, n, "ni*nj")?;
         let k = self.flow_times.len();
-        for ((ds, d), (name, ..)) in self.flow.fields.iter().zip(data).zip(FLOW_FIELDS) {
+        for ((ds, d), Series { name, .. }) in self.flow.fields.iter().zip(data).zip(FLOW_FIELDS) {
             ds.resize((k + 1, self.ni, self.nj))
                 .and_then(|()| write_rows(ds, Some(k), d, self.nj))
                 .ctx_with(&self.path, || format!("writing /flow/{name} step {k}"))?;
@@ -667,25 +699,8 @@ impl OutputWriter {
         };
         check_time(&self.path, "log frame", frame.time_s)?;
         let n = logs.n_logs;
-        let data = [
-            frame.x,
-            frame.y,
-            frame.theta,
-            frame.vx,
-            frame.vy,
-            frame.omega,
-        ];
-        let names = [
-            "LogFrame::x",
-            "LogFrame::y",
-            "LogFrame::theta",
-            "LogFrame::vx",
-            "LogFrame::vy",
-            "LogFrame::omega",
-        ];
-        for (d, name) in data.iter().zip(names) {
-            check_len(&self.path, name, d.len(), n, "n_logs")?;
-        }
+        let data = frame.fields();
+        check_fields(&self.path, "LogFrame", &LOG_FIELDS, &data, n, "n_logs")?;
         check_len(
             &self.path,
             "LogFrame::state",
@@ -701,7 +716,7 @@ impl OutputWriter {
             "the number of elements",
         )?;
         let k = self.log_times.len();
-        for ((ds, d), (name, ..)) in logs.fields.iter().zip(data).zip(LOG_FIELDS) {
+        for ((ds, d), Series { name, .. }) in logs.fields.iter().zip(data).zip(LOG_FIELDS) {
             ds.resize((k + 1, n))
                 .and_then(|()| ds.write_slice(d, (k, ..)))
                 .ctx_with(&self.path, || format!("writing /logs/{name} step {k}"))?;
@@ -958,7 +973,7 @@ impl OutputWriter {
             time: open(&g, "time")?,
             fields: FLOW_FIELDS
                 .iter()
-                .map(|(name, ..)| open(&g, name))
+                .map(|s| open(&g, s.name))
                 .collect::<Result<_>>()?,
         };
         for ds in std::iter::once(&flow.time).chain(&flow.fields) {
@@ -978,7 +993,7 @@ impl OutputWriter {
                 time: open(&g, "time")?,
                 fields: LOG_FIELDS
                     .iter()
-                    .map(|(name, ..)| open(&g, name))
+                    .map(|s| open(&g, s.name))
                     .collect::<Result<_>>()?,
                 state: open(&g, "state")?,
                 elements,
@@ -1086,8 +1101,7 @@ impl OutputWriter {
             (ni, nj),
             (flow, logs, diag),
             (flow_times, log_times),
-        );
-        writer.flush_and_sidecar()?;
+        )?;
         Ok((writer, rows))
     }
 
@@ -1348,13 +1362,8 @@ fn fixed_2d(
     units: &str,
     long: &str,
 ) -> Result<Dataset> {
-    let ds = g
-        .new_dataset::<f64>()
-        .shape((n0, n1))
-        .create(name)
-        .ctx_with(path, || format!("creating {}/{name}", g.name()))?;
-    set_units(path, &ds, units, long)?;
-    Ok(ds)
+    let b = g.new_dataset::<f64>().shape((n0, n1));
+    created(path, g, name, b, units, long)
 }
 
 fn growing_1d<T: h5::H5Type>(
@@ -1364,14 +1373,11 @@ fn growing_1d<T: h5::H5Type>(
     units: &str,
     long: &str,
 ) -> Result<Dataset> {
-    let ds = g
+    let b = g
         .new_dataset::<T>()
         .shape([Extent::resizable(0)])
-        .chunk(steps_per_chunk(std::mem::size_of::<T>()))
-        .create(name)
-        .ctx_with(path, || format!("creating {}/{name}", g.name()))?;
-    set_units(path, &ds, units, long)?;
-    Ok(ds)
+        .chunk(steps_per_chunk(std::mem::size_of::<T>()));
+    created(path, g, name, b, units, long)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -1384,14 +1390,37 @@ fn growing_2d<T: h5::H5Type>(
     units: &str,
     long: &str,
 ) -> Result<Dataset> {
-    let ds = g
+    let b = g
         .new_dataset::<T>()
         .shape([Extent::resizable(0), Extent::fixed(n)])
-        .chunk((steps, n))
+        .chunk((steps, n));
+    created(path, g, name, b, units, long)
+}
+
+/// Creates the dataset `b` describes as `name` in `g`, with its units and long name.
+fn created(
+    path: &Path,
+    g: &Group,
+    name: &str,
+    b: h5::DatasetBuilderEmptyShape,
+    units: &str,
+    long: &str,
+) -> Result<Dataset> {
+    let ds = b
         .create(name)
         .ctx_with(path, || format!("creating {}/{name}", g.name()))?;
     set_units(path, &ds, units, long)?;
     Ok(ds)
+}
+
+/// The growing `time` dataset of group `g` (simulated time of each `row`), made its
+/// dimension scale.
+fn time_axis(path: &Path, g: &Group, row: &str) -> Result<Dataset> {
+    let long = format!("simulated time of each {row}");
+    let time = growing_1d::<f64>(path, g, "time", "s", &long)?;
+    dims::make_coordinate(&time)
+        .ctx_with(path, || format!("making {}/time a dimension", g.name()))?;
+    Ok(time)
 }
 
 /// How many steps of `bytes_per_step` fit in one chunk of about [`SMALL_CHUNK_BYTES`].

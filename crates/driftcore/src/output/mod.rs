@@ -137,7 +137,7 @@ mod tests {
     use crate::diagnostics::{Diagnostic, LogStatus};
     use ::hdf5 as h5;
     use h5::types::VarLenUnicode;
-    use std::path::Path;
+    use std::path::{Path, PathBuf};
     use std::sync::{RwLock, RwLockReadGuard, RwLockWriteGuard};
 
     /// HDF5 opens files without `O_CLOEXEC`, so a child process spawned by one test inherits
@@ -148,6 +148,15 @@ mod tests {
 
     fn shared() -> RwLockReadGuard<'static, ()> {
         SPAWN.read().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The path `name` in a new temporary directory (removed when it is dropped), with the
+    /// [`shared`] lock held.
+    fn temp_file(name: &str) -> (RwLockReadGuard<'static, ()>, tempfile::TempDir, PathBuf) {
+        let serial = shared();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(name);
+        (serial, dir, path)
     }
 
     fn exclusive() -> RwLockWriteGuard<'static, ()> {
@@ -345,9 +354,7 @@ mod tests {
 
     #[test]
     fn round_trip_of_grid_flow_logs_and_diagnostics() {
-        let _serial = shared();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("run.h5");
+        let (_serial, _dir, path) = temp_file("run.h5");
         let g = grid();
         let classes = vec!["cedar".to_string(), "pine".to_string()];
         // Large enough to need the global heap / dense attribute storage.
@@ -523,9 +530,7 @@ mod tests {
     /// lists the datasets attached to it back, and the cell fields name their coordinates.
     #[test]
     fn dimension_scales_and_coordinates_label_every_axis() {
-        let _serial = shared();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("dims.h5");
+        let (_serial, _dir, path) = temp_file("dims.h5");
         let g = grid();
         let classes = vec!["cedar".to_string(), "pine".to_string()];
         let mut w = OutputWriter::create(
@@ -646,11 +651,9 @@ mod tests {
 
     #[test]
     fn every_step_is_on_disk_while_the_writer_is_alive() {
-        let _serial = shared();
         // A second HDF5 handle in this process would share the writer's cache and prove
         // nothing; a byte copy of the file (no lock involved) shows what is on disk.
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("live.h5");
+        let (_serial, dir, path) = temp_file("live.h5");
         let g = grid();
         let mut w = flow_only(&path, &g).unwrap();
         for k in 0..3 {
@@ -806,9 +809,7 @@ mod tests {
 
     #[test]
     fn create_refuses_a_file_that_is_open_for_writing() {
-        let _serial = shared();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("busy.h5");
+        let (_serial, _dir, path) = temp_file("busy.h5");
         let g = grid();
         let mut first = flow_only(&path, &g).unwrap();
         write_flow_step(&mut first, 0);
@@ -821,9 +822,7 @@ mod tests {
 
     #[test]
     fn misuse_is_reported_not_written() {
-        let _serial = shared();
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("m.h5");
+        let (_serial, dir, path) = temp_file("m.h5");
         let g = grid();
         let mut w =
             OutputWriter::create(&path, &grid_data(&g), None, "", "t", &[("a", "1")]).unwrap();

@@ -593,6 +593,23 @@ mod tests {
         w.close().unwrap();
     }
 
+    /// A run written by [`write_run`] into a new temporary directory (removed when dropped).
+    fn written_run(with_logs: bool) -> (tempfile::TempDir, std::path::PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.h5");
+        write_run(&path, with_logs);
+        (dir, path)
+    }
+
+    /// Removes the object `name` from the file at `path`.
+    fn unlink(path: &Path, name: &str) {
+        let f = h5::File::with_options()
+            .with_fapl(|p| p.file_locking(false))
+            .open_rw(path)
+            .unwrap();
+        f.unlink(name).unwrap();
+    }
+
     fn message(e: Error) -> String {
         match e {
             Error::Output { message, .. } => message,
@@ -602,9 +619,7 @@ mod tests {
 
     #[test]
     fn reads_back_what_the_writer_wrote() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("run.h5");
-        write_run(&path, true);
+        let (_dir, path) = written_run(true);
         let run = RunFile::open(&path).unwrap();
         assert_eq!(run.title().as_deref(), Some("Two logs"));
         let g = run.grid();
@@ -650,9 +665,7 @@ mod tests {
 
     #[test]
     fn missing_parts_are_errors_naming_file_and_dataset() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("run.h5");
-        write_run(&path, false);
+        let (dir, path) = written_run(false);
         let run = RunFile::open(&path).unwrap();
         assert!(run.logs().is_none());
         let m = message(run.log_frame(0).unwrap_err());
@@ -669,24 +682,12 @@ mod tests {
         drop(run);
 
         // Remove /flow/h: opening still works, reading a frame names the dataset.
-        {
-            let f = h5::File::with_options()
-                .with_fapl(|p| p.file_locking(false))
-                .open_rw(&path)
-                .unwrap();
-            f.unlink("flow/h").unwrap();
-        }
+        unlink(&path, "flow/h");
         let run = RunFile::open(&path).unwrap();
         let m = message(run.flow_frame(0).unwrap_err());
         assert!(m.contains("/flow/h: missing"), "{m}");
         drop(run);
-        {
-            let f = h5::File::with_options()
-                .with_fapl(|p| p.file_locking(false))
-                .open_rw(&path)
-                .unwrap();
-            f.unlink("grid/y").unwrap();
-        }
+        unlink(&path, "grid/y");
         let e = RunFile::open(&path).unwrap_err();
         assert!(e.to_string().contains("run.h5"), "{e}");
         assert!(message(e).contains("/grid/y: missing"));

@@ -57,12 +57,9 @@ impl Sidecar {
         s.push_str("<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n");
         s.push_str("  <Domain>\n");
 
-        s.push_str(
-            "    <Grid Name=\"flow\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
-        );
+        open_collection(&mut s, "flow");
         for (k, &t) in flow_times.iter().enumerate() {
-            let _ = writeln!(s, "      <Grid Name=\"flow_{k:06}\" GridType=\"Uniform\">");
-            let _ = writeln!(s, "        <Time Value=\"{}\"/>", time(t));
+            open_step(&mut s, "flow", k, t);
             let _ = writeln!(
                 s,
                 "        <Topology TopologyType=\"2DSMesh\" Dimensions=\"{} {}\"/>",
@@ -110,12 +107,9 @@ impl Sidecar {
 
         if let Some(ne) = self.n_elements {
             let nt = log_times.len();
-            s.push_str(
-                "    <Grid Name=\"logs\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
-            );
+            open_collection(&mut s, "logs");
             for (k, &t) in log_times.iter().enumerate() {
-                let _ = writeln!(s, "      <Grid Name=\"logs_{k:06}\" GridType=\"Uniform\">");
-                let _ = writeln!(s, "        <Time Value=\"{}\"/>", time(t));
+                open_step(&mut s, "logs", k, t);
                 let _ = writeln!(
                     s,
                     "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{ne}\" \
@@ -169,6 +163,23 @@ fn hyperslab(s: &mut String, indent: &str, k: usize, nt: usize, rest: &[usize], 
          Format=\"HDF\">{source}</DataItem>"
     );
     let _ = writeln!(s, "{indent}</DataItem>");
+}
+
+/// Opens the temporal collection `name` of the sidecar.
+fn open_collection(s: &mut String, name: &str) {
+    let _ = writeln!(
+        s,
+        "    <Grid Name=\"{name}\" GridType=\"Collection\" CollectionType=\"Temporal\">"
+    );
+}
+
+/// Opens the grid of step `k`, at simulated time `t`, of the collection `name`.
+fn open_step(s: &mut String, name: &str, k: usize, t: f64) {
+    let _ = writeln!(
+        s,
+        "      <Grid Name=\"{name}_{k:06}\" GridType=\"Uniform\">"
+    );
+    let _ = writeln!(s, "        <Time Value=\"{}\"/>", time(t));
 }
 
 /// Shortest text that reads back as the same `f64` (callers only pass finite times).

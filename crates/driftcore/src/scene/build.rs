@@ -218,17 +218,7 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
                 ),
             ));
         }
-        if size / n as f64 <= limits::MIN_CELL_SIZE_M {
-            return Err(Error::arg(
-                key,
-                format!("{n} (over {size:e} m)"),
-                &format!(
-                    "cells at least {} m {what} the channel (this gives {:.3e} m)",
-                    limits::MIN_CELL_SIZE_M,
-                    size / n as f64
-                ),
-            ));
-        }
+        limits::check_cell_size(key, n, size, what)?;
     }
     let clustering = clustering(s);
     if clustering != Clustering::default() && s.distortion != 0.0 {
@@ -562,16 +552,7 @@ fn fitted_spec(
     };
     limits::check_cells(ni as f64, nj as f64, key_i, key_j)?;
     for (key, size, n, what) in [(key_i, length, ni, "along"), (key_j, width, nj, "across")] {
-        if size / n as f64 <= limits::MIN_CELL_SIZE_M {
-            return Err(Error::arg(
-                key,
-                format!("{n} cells over {size:.4e} m"),
-                &format!(
-                    "cells at least {} m {what} the channel",
-                    limits::MIN_CELL_SIZE_M
-                ),
-            ));
-        }
+        limits::check_cell_size(key, n, size, what)?;
     }
     Ok(spec)
 }
@@ -997,13 +978,7 @@ fn piers(p: &[PierSection], grid: &Grid) -> Result<PierBuild> {
             0.5 * grid.length(),
             "pier length along the flow [m], at most half the channel length",
         )?;
-        in_range(
-            &key("drag_coefficient"),
-            s.drag_coefficient,
-            0.0,
-            limits::MAX_COEFFICIENT,
-            "drag coefficient C_Db [-]",
-        )?;
+        drag_coefficient(&key("drag_coefficient"), s.drag_coefficient, "C_Db")?;
         let half_l = 0.5 * s.length_m;
         if s.s_m - half_l < 0.0 || s.s_m + half_l > grid.length() {
             return Err(Error::arg(
@@ -1194,6 +1169,12 @@ fn resolved_cells(
     Ok(())
 }
 
+/// A drag coefficient (`symbol`) of a pier or a tree zone, in [0, MAX_COEFFICIENT].
+fn drag_coefficient(key: &str, value: f64, symbol: &str) -> Result<f64> {
+    let what = format!("drag coefficient {symbol} [-]");
+    in_range(key, value, 0.0, limits::MAX_COEFFICIENT, &what)
+}
+
 fn trees(t: &[TreeSection], grid: &Grid) -> Result<(Vec<TreeZone>, Vec<VegetationZone>)> {
     let mut zones = vec![];
     let mut veg = vec![];
@@ -1237,13 +1218,7 @@ fn trees(t: &[TreeSection], grid: &Grid) -> Result<(Vec<TreeZone>, Vec<Vegetatio
                 s.stem_diameter_m
             ),
         )?;
-        in_range(
-            &key("drag_coefficient"),
-            s.drag_coefficient,
-            0.0,
-            limits::MAX_COEFFICIENT,
-            "drag coefficient C_Dv [-]",
-        )?;
+        drag_coefficient(&key("drag_coefficient"), s.drag_coefficient, "C_Dv")?;
         let cells: Vec<usize> = (0..grid.n_cells())
             .filter(|&c| {
                 let (sc, nc) = grid.cell_sn(c);

@@ -43,6 +43,15 @@ fn rate_supply_end(k: usize, until_s: Option<f64>) -> Result<f64> {
     })
 }
 
+/// The option `value` of `key` names: one of `options` (name, what it stands for); an error
+/// gives `allowed` otherwise.
+fn choice<T: Clone>(key: &str, value: &str, options: &[(&str, T)], allowed: &str) -> Result<T> {
+    match options.iter().find(|(name, _)| *name == value) {
+        Some((_, v)) => Ok(v.clone()),
+        None => Err(Error::arg(key, format!("{value:?}"), allowed)),
+    }
+}
+
 /// DEM parameters of the scene; `dt_dem` is checked later against the classes' limit.
 fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams> {
     positive_up_to(
@@ -123,41 +132,32 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         d.axial_drag_ratio,
         "axial over normal drag coefficient in (0, 1]",
     )?;
-    let drag = match d.drag.as_str() {
-        "isotropic" => DragModel::Isotropic,
-        "normal_axial" => DragModel::NormalAxial {
-            axial_ratio: d.axial_drag_ratio,
-        },
-        other => {
-            return Err(Error::arg(
-                "dem.drag",
-                format!("{other:?}"),
-                "\"normal_axial\" (a cylinder) or \"isotropic\" (the paper)",
-            ))
-        }
-    };
-    let surface_velocity = match d.floating_velocity.as_str() {
-        "surface" => true,
-        "depth_averaged" => false,
-        other => {
-            return Err(Error::arg(
-                "dem.floating_velocity",
-                format!("{other:?}"),
-                "\"surface\" (secondary flow of bends) or \"depth_averaged\" (the paper)",
-            ))
-        }
-    };
-    let step_mass = match d.step_mass.as_str() {
-        "body" => ContactMass::Body,
-        "element" => ContactMass::Element,
-        other => {
-            return Err(Error::arg(
-                "dem.step_mass",
-                format!("{other:?}"),
-                "\"body\" (the lightest pair of logs) or \"element\" (the lightest pair of elements, the reference)",
-            ))
-        }
-    };
+    let drag = choice(
+        "dem.drag",
+        &d.drag,
+        &[
+            ("isotropic", DragModel::Isotropic),
+            (
+                "normal_axial",
+                DragModel::NormalAxial {
+                    axial_ratio: d.axial_drag_ratio,
+                },
+            ),
+        ],
+        "\"normal_axial\" (a cylinder) or \"isotropic\" (the paper)",
+    )?;
+    let surface_velocity = choice(
+        "dem.floating_velocity",
+        &d.floating_velocity,
+        &[("surface", true), ("depth_averaged", false)],
+        "\"surface\" (secondary flow of bends) or \"depth_averaged\" (the paper)",
+    )?;
+    let step_mass = choice(
+        "dem.step_mass",
+        &d.step_mass,
+        &[("body", ContactMass::Body), ("element", ContactMass::Element)],
+        "\"body\" (the lightest pair of logs) or \"element\" (the lightest pair of elements, the reference)",
+    )?;
     let forces = LogForces {
         surface_slope: d.surface_slope_force,
         fluid_acceleration: d.fluid_acceleration_force,

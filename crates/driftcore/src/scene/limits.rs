@@ -232,6 +232,22 @@ pub(crate) fn check_cells(ni: f64, nj: f64, key_i: &str, key_j: &str) -> Result<
     Ok(ni * nj)
 }
 
+/// Refuses `n` cells (`key`) over `size` m `what` ("along", "across") the channel when they
+/// are smaller than [`MIN_CELL_SIZE_M`].
+pub(crate) fn check_cell_size(key: &str, n: usize, size: f64, what: &str) -> Result<()> {
+    if size / n as f64 <= MIN_CELL_SIZE_M {
+        return Err(Error::arg(
+            key,
+            format!("{n} (over {size:e} m)"),
+            &format!(
+                "cells at least {MIN_CELL_SIZE_M} m {what} the channel (this gives {:.3e} m)",
+                size / n as f64
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Refuses an estimate above the memory budget, naming its main key.
 pub(crate) fn check_memory(
     e: &Estimate,
