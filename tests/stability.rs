@@ -388,8 +388,9 @@ end_s = 600.0
 
 #[test]
 fn discharge_into_a_dry_channel() {
-    // 10 m³/s onto a dry 1/100 bed: the first step must be a CFL step of the inflow (before the
-    // fix the domain had no wet cell, so the step was unbounded: the whole run in one step).
+    // 10 m³/s onto a dry 1/100 bed: the first step must be a CFL step of the inflow, although
+    // the domain has no wet cell yet (a step bounded by the wet cells alone is unbounded: the
+    // whole run in one step).
     let text = format!(
         r#"
 {channel}
@@ -852,7 +853,7 @@ fn two_thousand_logs_jam_against_piers() {
     // 2,000 logs 3 m × 0.3 m (10 elements each, 20,000 elements, 35 % of the area) supplied
     // over s = 20 … 195 m of a 30 m channel (h_n = 1.47 m, 1.36 m/s), eleven piers 1 m wide
     // at s = 200 m with gaps of 1.5 m, the default contact stiffness 1e7 N/m. The full case is
-    // 120 s (STABILITY_JAM_SECONDS=120, ~30 min), in which the whole supply packs into one jam against
+    // 120 s (STABILITY_JAM_SECONDS=120, long), in which the whole supply packs into one jam against
     // the piers; by default 4 s, in which its front packs against them. (With k_n = 1e6 N/m,
     // a third of the sub-steps, the full jam compressed to overlaps of 19 % of d between logs
     // and 9.6 % at the piers: too soft a spring for the drag of 2,000 logs.)
@@ -931,8 +932,7 @@ n_to_m = 14.5
         o.pair, o.obstacle
     );
     // In the full case the supply ends up as one jam (1,992 of 2,000 logs, 8 passed, largest
-    // overlap 2.5 % of d, in 32 min of wall time on a loaded 2-core machine); in the short
-    // default only its front has reached the piers.
+    // overlap 2.5 % of d); in the short default only its front has reached the piers.
     let need = if seconds >= 60.0 { 1000.0 } else { 3.0 };
     assert!(
         jam >= need,

@@ -99,7 +99,7 @@ type Row = (
 );
 
 const ROWS: &[Row] = &[
-    // Panics before (capacity overflow, index out of bounds, string slicing).
+    // Values that, unchecked, panic (capacity overflow, index out of bounds, string slicing).
     ("log length 1e308", true, &[("length_m = 2.0", "length_m = 1e308")], "", &[], &["`driftwood.classes[0].length_m`"]),
     ("spacing 1e-300", true, &[("diameter_m = 0.2", "diameter_m = 0.2\nspacing_m = 1e-300")], "", &[], &["`driftwood.classes[0].spacing_m`"]),
     ("root wad radius 1e308", true, &[], "\n[driftwood.classes.root_wad]\nradius_m = 1e308\n", &[], &["`driftwood.classes[0].root_wad.radius_m`"]),
@@ -111,7 +111,7 @@ const ROWS: &[Row] = &[
     ("channel 1e-300 m long", false, &[("length_m = 200.0", "length_m = 1e-300")], "", &[], &["`grid.length_m` = 1e-300", "a channel longer than 0.0001 m"]),
     ("--set piers[=1", false, &[], "", &["piers[=1"], &["piers["]),
     ("--set a[é=1", false, &[], "", &["a[é=1"], &["a[é"]),
-    // Aborts on memory before.
+    // Values that, unchecked, abort on memory.
     ("1e9 cells along", false, &[("cells_along = 20", "cells_along = 1000000000")], "", &[], &["`grid.cells_along`"]),
     ("1e9 cells across", false, &[("cells_across = 4", "cells_across = 1000000000")], "", &[], &["`grid.cells_across`"]),
     ("100k x 100k cells", false, &[("cells_along = 20", "cells_along = 100000"), ("cells_across = 4", "cells_across = 100000")], "", &[], &["`grid.cells_along`"]),
@@ -121,14 +121,14 @@ const ROWS: &[Row] = &[
     ("root wad radius 1e5", true, &[], "\n[driftwood.classes.root_wad]\nradius_m = 1e5\n", &[], &["`driftwood.classes[0].root_wad.radius_m`"]),
     ("pier 1e308 wide", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 0.0\nwidth_m = 1e308\n", &[], &["`piers[0].width_m`"]),
     ("tree density 1e40", false, &[], "\n[[trees]]\ns_from_m = 50.0\ns_to_m = 80.0\nn_from_m = 2.0\nn_to_m = 8.0\nstem_diameter_m = 0.3\ndensity_per_m2 = 1e40\n", &[], &["`trees[0].density_per_m2`"]),
-    // Hangs before.
+    // Values that, unchecked, hang.
     ("bed slope 1e15", false, &[("slope = 0.01", "slope = 1e15")], "", &[], &["`bed.slope`"]),
     ("bends 1e9", false, &[("kind = \"straight\"\nlength_m = 200.0", "kind = \"meander\"\nbends = 1000000000")], "", &[], &["`grid.bends`"]),
     ("output interval 1e-300", false, &[("interval_s = 1.0", "interval_s = 1e-300")], "", &[], &["`output.interval_s`"]),
     ("checkpoint interval -1 min", false, &[("interval_s = 1.0", "interval_s = 1.0\ncheckpoint_interval_min = -1.0")], "", &[], &["`output.checkpoint_interval_min` = -1", "(0: a checkpoint after every flow step)"]),
     ("stiffness 1e308", true, &[], "\n[dem]\nnormal_stiffness_n_per_m = 1e308\n", &[], &["`dem.normal_stiffness_n_per_m`"]),
     ("stiffness 1e12 gives too many sub-steps", true, &[("end_s = 2.0", "end_s = 100000.0")], "\n[dem]\nnormal_stiffness_n_per_m = 1e12\n", &[], &["`dem.normal_stiffness_n_per_m`", "sub-steps"]),
-    // Numerical failures (exit 3) before.
+    // Values that, unchecked, end in a numerical failure (exit 3).
     ("supply region outside the channel", true, &[("n_to_m = 5.0", "n_to_m = 50.0")], "", &[], &["`driftwood.supply[0].n_to_m`"]),
     ("supply on dry cells", true, &[("kind = \"depth\"\ndepth_m = 1.0", "kind = \"level\"\nlevel_m = 0.5")], "", &[], &["`driftwood.supply[0].count`", "wet"]),
     ("more logs than fit", true, &[("count = 2", "count = 5000")], "", &[], &["`driftwood.supply[0].count`", "could be placed"]),
@@ -139,7 +139,7 @@ const ROWS: &[Row] = &[
     ("discharge 1e308", false, &[("discharge_m3s = 20.0", "discharge_m3s = 1e308")], "", &[], &["`boundaries.upstream.discharge_m3s`"]),
     ("manning 1e308", false, &[("manning_n = 0.04", "manning_n = 1e308")], "", &[], &["`flow.manning_n`"]),
     ("gravity 1e308", false, &[("manning_n = 0.04", "manning_n = 0.04\ngravity_ms2 = 1e308")], "", &[], &["`flow.gravity_ms2`"]),
-    // Silently accepted before.
+    // Values that, unchecked, are silently accepted.
     ("pier outside the channel", false, &[], "\n[[piers]]\ns_m = 100.0\nn_m = 100.0\n", &[], &["`piers[0].n_m`"]),
     ("velocity with 3 elements", false, &[("depth_m = 1.0", "depth_m = 1.0\nvelocity_ms = [1, 2, 3]")], "", &[], &["initial.velocity_ms", "exactly 2"]),
     ("hydrograph row with junk", false, &[("discharge_m3s = 20.0", "hydrograph = [[0, 10], [10, 9, \"junk\"]]")], "", &[], &["boundaries.upstream.hydrograph"]),

@@ -221,43 +221,36 @@ fn observed_order(err_coarse: f64, err_fine: f64, ratio: f64) -> f64 {
 #[pyclass(module = "driftwood.analytic", name = "TranscriticalBump", frozen)]
 struct PyTranscriticalBump(an::TranscriticalBump);
 
-#[pymethods]
-impl PyTranscriticalBump {
-    /// Case for discharge per unit width q [m²/s], outlet depth h_out [m], gravity g [m/s²].
-    #[new]
-    #[pyo3(signature = (q, h_out, g = G), text_signature = "(q, h_out, g=9.81)")]
-    fn new(q: f64, h_out: f64, g: f64) -> Self {
-        PyTranscriticalBump(an::TranscriticalBump::new(q, h_out, g))
-    }
-    /// Exact depth [m] at x [m].
-    fn depth(&self, py: Python<'_>, x: In<'_>) -> PyResult<PyObject> {
-        one(py, [&x], |[x]| self.0.depth(x))
-    }
-    /// Jump position [m] (NaN if there is none on the lee face).
-    #[getter]
-    fn jump_position(&self) -> f64 {
-        self.0.jump_position()
-    }
-    /// Depths [m] just upstream and downstream of the jump.
-    #[getter]
-    fn jump_depths(&self) -> (f64, f64) {
-        self.0.jump_depths()
-    }
-    /// Upstream energy head [m].
-    #[getter]
-    fn upstream_head(&self) -> f64 {
-        self.0.upstream_head()
-    }
-    /// Outlet energy head [m].
-    #[getter]
-    fn downstream_head(&self) -> f64 {
-        self.0.downstream_head()
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "TranscriticalBump(jump at x = {:.4} m)",
-            self.0.jump_position()
-        )
+pymethods_with_getters! {
+    #[pymethods]
+    impl PyTranscriticalBump {
+        get(self, py, 'py) {
+            /// Jump position [m] (NaN if there is none on the lee face).
+            jump_position -> f64 = self.0.jump_position();
+            /// Depths [m] just upstream and downstream of the jump.
+            jump_depths -> (f64, f64) = self.0.jump_depths();
+            /// Upstream energy head [m].
+            upstream_head -> f64 = self.0.upstream_head();
+            /// Outlet energy head [m].
+            downstream_head -> f64 = self.0.downstream_head();
+        }
+
+        /// Case for discharge per unit width q [m²/s], outlet depth h_out [m], gravity g [m/s²].
+        #[new]
+        #[pyo3(signature = (q, h_out, g = G), text_signature = "(q, h_out, g=9.81)")]
+        fn new(q: f64, h_out: f64, g: f64) -> Self {
+            PyTranscriticalBump(an::TranscriticalBump::new(q, h_out, g))
+        }
+        /// Exact depth [m] at x [m].
+        fn depth(&self, py: Python<'_>, x: In<'_>) -> PyResult<PyObject> {
+            one(py, [&x], |[x]| self.0.depth(x))
+        }
+        fn __repr__(&self) -> String {
+            format!(
+                "TranscriticalBump(jump at x = {:.4} m)",
+                self.0.jump_position()
+            )
+        }
     }
 }
 
@@ -266,61 +259,54 @@ impl PyTranscriticalBump {
 #[pyclass(module = "driftwood.analytic", name = "MacDonald", frozen)]
 struct PyMacDonald(an::MacDonald);
 
-#[pymethods]
-impl PyMacDonald {
-    /// Case of length length_m [m], discharge per unit width q [m²/s], Manning n
-    /// [s m^-1/3], gravity g [m/s²], depth scale s [-] (1 = SWASHES). SWASHES:
-    /// MacDonald(1000, 2, 0.033).
-    #[new]
-    #[pyo3(signature = (length_m, q, manning_n, g = G, depth_scale = 1.0), text_signature = "(length_m, q, manning_n, g=9.81, depth_scale=1.0)")]
-    fn new(length_m: f64, q: f64, manning_n: f64, g: f64, depth_scale: f64) -> Self {
-        PyMacDonald(an::MacDonald::with_depth_scale(
-            length_m,
-            q,
-            manning_n,
-            g,
-            depth_scale,
-        ))
-    }
-    /// Exact depth h(x) [m].
-    fn depth(&self, py: Python<'_>, x: In<'_>) -> PyResult<PyObject> {
-        one(py, [&x], |[x]| self.0.depth(x))
-    }
-    /// Bed elevation z(x) [m], z(L) = 0.
-    fn bed(&self, py: Python<'_>, x: In<'_>) -> PyResult<PyObject> {
-        one(py, [&x], |[x]| self.0.bed(x))
-    }
-    /// Bed slope z'(x) [-].
-    fn bed_slope(&self, py: Python<'_>, x: In<'_>) -> PyResult<PyObject> {
-        one(py, [&x], |[x]| self.0.bed_slope(x))
-    }
-    /// Outlet depth h(L) [m] (the downstream boundary condition).
-    #[getter]
-    fn downstream_depth(&self) -> f64 {
-        self.0.downstream_depth()
-    }
-    /// Inlet depth h(0) [m].
-    #[getter]
-    fn upstream_depth(&self) -> f64 {
-        self.0.upstream_depth()
-    }
-    /// Channel length [m].
-    #[getter]
-    fn length_m(&self) -> f64 {
-        self.0.length_m()
-    }
-    /// Discharge per unit width [m²/s].
-    #[getter]
-    fn q(&self) -> f64 {
-        self.0.q()
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "MacDonald(L = {} m, q = {} m²/s, n = {})",
-            self.0.length_m(),
-            self.0.q(),
-            self.0.manning_n()
-        )
+pymethods_with_getters! {
+    #[pymethods]
+    impl PyMacDonald {
+        get(self, py, 'py) {
+            /// Outlet depth h(L) [m] (the downstream boundary condition).
+            downstream_depth -> f64 = self.0.downstream_depth();
+            /// Inlet depth h(0) [m].
+            upstream_depth -> f64 = self.0.upstream_depth();
+            /// Channel length [m].
+            length_m -> f64 = self.0.length_m();
+            /// Discharge per unit width [m²/s].
+            q -> f64 = self.0.q();
+        }
+
+        /// Case of length length_m [m], discharge per unit width q [m²/s], Manning n
+        /// [s m^-1/3], gravity g [m/s²], depth scale s [-] (1 = SWASHES). SWASHES:
+        /// MacDonald(1000, 2, 0.033).
+        #[new]
+        #[pyo3(signature = (length_m, q, manning_n, g = G, depth_scale = 1.0), text_signature = "(length_m, q, manning_n, g=9.81, depth_scale=1.0)")]
+        fn new(length_m: f64, q: f64, manning_n: f64, g: f64, depth_scale: f64) -> Self {
+            PyMacDonald(an::MacDonald::with_depth_scale(
+                length_m,
+                q,
+                manning_n,
+                g,
+                depth_scale,
+            ))
+        }
+        /// Exact depth h(x) [m].
+        fn depth(&self, py: Python<'_>, x: In<'_>) -> PyResult<PyObject> {
+            one(py, [&x], |[x]| self.0.depth(x))
+        }
+        /// Bed elevation z(x) [m], z(L) = 0.
+        fn bed(&self, py: Python<'_>, x: In<'_>) -> PyResult<PyObject> {
+            one(py, [&x], |[x]| self.0.bed(x))
+        }
+        /// Bed slope z'(x) [-].
+        fn bed_slope(&self, py: Python<'_>, x: In<'_>) -> PyResult<PyObject> {
+            one(py, [&x], |[x]| self.0.bed_slope(x))
+        }
+        fn __repr__(&self) -> String {
+            format!(
+                "MacDonald(L = {} m, q = {} m²/s, n = {})",
+                self.0.length_m(),
+                self.0.q(),
+                self.0.manning_n()
+            )
+        }
     }
 }
 
@@ -328,66 +314,62 @@ impl PyMacDonald {
 #[pyclass(module = "driftwood.analytic", name = "ThackerPlanar", frozen)]
 struct PyThackerPlanar(an::ThackerPlanar);
 
-#[pymethods]
-impl PyThackerPlanar {
-    /// Basin radius a [m], centre depth h0 [m], orbit radius eta [m], domain side l [m],
-    /// gravity g [m/s²]; the defaults are SWASHES'.
-    #[new]
-    #[pyo3(signature = (a = 1.0, h0 = 0.1, eta = 0.5, l = 4.0, g = G), text_signature = "(a=1.0, h0=0.1, eta=0.5, l=4.0, g=9.81)")]
-    fn new(a: f64, h0: f64, eta: f64, l: f64, g: f64) -> Self {
-        PyThackerPlanar(an::ThackerPlanar::new(a, 0.8, h0, eta, g, l))
-    }
-    /// Exact (h [m], u [m/s], v [m/s]) at x, y [m] and t [s] (broadcast).
-    fn state(
-        &self,
-        py: Python<'_>,
-        x: In<'_>,
-        y: In<'_>,
-        t: In<'_>,
-    ) -> PyResult<(PyObject, PyObject, PyObject)> {
-        let [h, u, v] = eval(py, [&x, &y, &t], |[x, y, t]| {
-            let (h, u, v) = self.0.state(x, y, t);
-            [h, u, v]
-        })?;
-        Ok((h, u, v))
-    }
-    /// Bed elevation [m] at x, y [m].
-    fn bed(&self, py: Python<'_>, x: In<'_>, y: In<'_>) -> PyResult<PyObject> {
-        one(py, [&x, &y], |[x, y]| self.0.bed(x, y))
-    }
-    /// Planar free-surface elevation [m] at x, y [m], t [s].
-    fn free_surface(&self, py: Python<'_>, x: In<'_>, y: In<'_>, t: In<'_>) -> PyResult<PyObject> {
-        one(py, [&x, &y, &t], |[x, y, t]| self.0.free_surface(x, y, t))
-    }
-    /// Wet disc (centre x [m], centre y [m], radius [m]) at time t [s].
-    fn wet_disc(&self, t: f64) -> (f64, f64, f64) {
-        self.0.wet_disc(t)
-    }
-    /// Angular frequency ω [rad/s].
-    #[getter]
-    fn omega(&self) -> f64 {
-        self.0.omega()
-    }
-    /// Period 2π/ω [s].
-    #[getter]
-    fn period(&self) -> f64 {
-        self.0.period()
-    }
-    /// Water volume [m³] (constant).
-    #[getter]
-    fn volume(&self) -> f64 {
-        self.0.volume()
-    }
-    fn __repr__(&self) -> String {
-        let c = &self.0;
-        format!(
-            "ThackerPlanar(a = {} m, h0 = {} m, eta = {} m, L = {} m, period {:.4} s)",
-            c.a,
-            c.h0,
-            c.eta,
-            c.l,
-            c.period()
-        )
+pymethods_with_getters! {
+    #[pymethods]
+    impl PyThackerPlanar {
+        get(self, py, 'py) {
+            /// Angular frequency ω [rad/s].
+            omega -> f64 = self.0.omega();
+            /// Period 2π/ω [s].
+            period -> f64 = self.0.period();
+            /// Water volume [m³] (constant).
+            volume -> f64 = self.0.volume();
+        }
+
+        /// Basin radius a [m], centre depth h0 [m], orbit radius eta [m], domain side l [m],
+        /// gravity g [m/s²]; the defaults are SWASHES'.
+        #[new]
+        #[pyo3(signature = (a = 1.0, h0 = 0.1, eta = 0.5, l = 4.0, g = G), text_signature = "(a=1.0, h0=0.1, eta=0.5, l=4.0, g=9.81)")]
+        fn new(a: f64, h0: f64, eta: f64, l: f64, g: f64) -> Self {
+            PyThackerPlanar(an::ThackerPlanar::new(a, 0.8, h0, eta, g, l))
+        }
+        /// Exact (h [m], u [m/s], v [m/s]) at x, y [m] and t [s] (broadcast).
+        fn state(
+            &self,
+            py: Python<'_>,
+            x: In<'_>,
+            y: In<'_>,
+            t: In<'_>,
+        ) -> PyResult<(PyObject, PyObject, PyObject)> {
+            let [h, u, v] = eval(py, [&x, &y, &t], |[x, y, t]| {
+                let (h, u, v) = self.0.state(x, y, t);
+                [h, u, v]
+            })?;
+            Ok((h, u, v))
+        }
+        /// Bed elevation [m] at x, y [m].
+        fn bed(&self, py: Python<'_>, x: In<'_>, y: In<'_>) -> PyResult<PyObject> {
+            one(py, [&x, &y], |[x, y]| self.0.bed(x, y))
+        }
+        /// Planar free-surface elevation [m] at x, y [m], t [s].
+        fn free_surface(&self, py: Python<'_>, x: In<'_>, y: In<'_>, t: In<'_>) -> PyResult<PyObject> {
+            one(py, [&x, &y, &t], |[x, y, t]| self.0.free_surface(x, y, t))
+        }
+        /// Wet disc (centre x [m], centre y [m], radius [m]) at time t [s].
+        fn wet_disc(&self, t: f64) -> (f64, f64, f64) {
+            self.0.wet_disc(t)
+        }
+        fn __repr__(&self) -> String {
+            let c = &self.0;
+            format!(
+                "ThackerPlanar(a = {} m, h0 = {} m, eta = {} m, L = {} m, period {:.4} s)",
+                c.a,
+                c.h0,
+                c.eta,
+                c.l,
+                c.period()
+            )
+        }
     }
 }
 
