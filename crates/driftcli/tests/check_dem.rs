@@ -1,12 +1,12 @@
 //! `driftwood check` lists the DEM's savings (local time steps, sleeping islands, kept
-//! samples) and whether
-//! each is on, as the scene sets them.
-use std::process::Command;
+//! samples) and whether each is on, as the scene sets them.
+
+mod common;
 
 /// `driftwood check` of `scenes/tests/<scene>` with `extra` arguments.
 fn run_check_of(scene: &str, extra: &[&str]) -> std::process::Output {
     let path = format!("{}/../../scenes/tests/{scene}", env!("CARGO_MANIFEST_DIR"));
-    Command::new(env!("CARGO_BIN_EXE_driftwood"))
+    common::driftwood()
         .arg("check")
         .arg(path)
         .args(extra)
@@ -33,16 +33,24 @@ fn check(extra: &[&str]) -> String {
     check_of("pier_pair_small.toml", extra)
 }
 
+/// Asserts that the output `out` of `driftwood check` holds each of `lines`.
+fn assert_lists(out: &str, lines: &[&str]) {
+    for line in lines {
+        assert!(out.contains(line), "no {line:?} in {out}");
+    }
+}
+
 #[test]
 fn check_lists_the_dem_savings_and_their_switches() {
-    let on = check(&[]);
-    assert!(
-        on.contains("sub-step from the lightest body pair")
-            && on.contains("local time steps on")
-            && on.contains("sleeping islands on")
-            && on.contains("calm logs without their whole cluster off")
-            && on.contains("samples kept on (within 0.01 cell"),
-        "{on}"
+    assert_lists(
+        &check(&[]),
+        &[
+            "sub-step from the lightest body pair",
+            "local time steps on",
+            "sleeping islands on",
+            "calm logs without their whole cluster off",
+            "samples kept on (within 0.01 cell",
+        ],
     );
     // the switch that is off by default, on
     let calm = check(&["--set", "dem.sleep_calm_logs=true"]);
@@ -62,13 +70,15 @@ fn check_lists_the_dem_savings_and_their_switches() {
         "--set",
         "dem.step_mass=\"element\"",
     ]);
-    assert!(
-        off.contains("sub-step from the lightest element pair")
-            && off.contains("local time steps off")
-            && off.contains("sleeping islands off")
-            && off.contains("calm logs without their whole cluster off")
-            && off.contains("samples kept off"),
-        "{off}"
+    assert_lists(
+        &off,
+        &[
+            "sub-step from the lightest element pair",
+            "local time steps off",
+            "sleeping islands off",
+            "calm logs without their whole cluster off",
+            "samples kept off",
+        ],
     );
 }
 
@@ -112,10 +122,7 @@ fn check_lists_the_forces_on_logs_and_the_trapped_window() {
         ),
     ];
     for (args, expect) in cases {
-        let out = check_of("closed_basin_logs.toml", args);
-        for e in expect {
-            assert!(out.contains(e), "{args:?}: no {e:?} in {out}");
-        }
+        assert_lists(&check_of("closed_basin_logs.toml", args), &expect);
     }
 }
 

@@ -1,7 +1,6 @@
 //! `driftwood compare`: one summary per scene (even when two scenes share a file name), one
 //! CSV row per run, failed runs reported in their rows.
 use std::path::Path;
-use std::process::Command;
 
 mod common;
 
@@ -24,7 +23,7 @@ fn two_scenes_with_the_same_file_name_get_their_own_rows_and_summaries() {
         std::fs::write(dir.path().join(sub).join("basin.toml"), text).unwrap();
     }
     let csv = dir.path().join("runs.csv");
-    let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
+    let out = common::driftwood()
         .args([
             "compare",
             "a/basin.toml",
@@ -61,7 +60,7 @@ fn two_scenes_with_the_same_file_name_get_their_own_rows_and_summaries() {
 
 #[test]
 fn a_bad_override_value_fails_before_any_run_and_names_the_key() {
-    let out = Command::new(env!("CARGO_BIN_EXE_driftwood"))
+    let out = common::driftwood()
         .args(["compare", "closed_basin_logs.toml", "--seeds", "2"])
         .args(["--set", "grid.width_m=-3.0"])
         .current_dir(scene_dir())

@@ -2,7 +2,7 @@
 //! input gives exit code 2 and one line naming the file or option, and never replaces an
 //! existing figure.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::OnceLock;
 
 mod common;
@@ -67,16 +67,16 @@ fn run_file() -> &'static Path {
 }
 
 fn driftwood<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_driftwood"))
-        .args(args)
-        .output()
-        .unwrap()
+    common::driftwood().args(args).output().unwrap()
 }
 
 fn plot(args: &[&str]) -> Output {
-    let mut all = vec!["plot"];
-    all.extend_from_slice(args);
-    driftwood(&all)
+    common::driftwood().arg("plot").args(args).output().unwrap()
+}
+
+/// `driftwood plot` with `args`, which must succeed; its stdout.
+fn plotted(args: &[&str]) -> String {
+    common::success_stdout(&plot(args))
 }
 
 /// (width, height, rgb) of a PNG file.
@@ -116,7 +116,7 @@ fn plan_view_of_two_times_with_logs_and_pier() {
     let dir = tempfile::tempdir().unwrap();
     let fig = dir.path().join("plan.png");
     let fig_s = fig.to_str().unwrap();
-    let o = plot(&[
+    let out = plotted(&[
         "plan",
         run.to_str().unwrap(),
         "--time",
@@ -126,8 +126,6 @@ fn plan_view_of_two_times_with_logs_and_pier() {
         "-o",
         fig_s,
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = String::from_utf8_lossy(&o.stdout);
     assert!(
         out.contains("--time 1.2 s: saved step 1 at t = 1 s, 2 logs in the channel"),
         "{out}"
@@ -148,7 +146,7 @@ fn plan_view_of_two_times_with_logs_and_pier() {
     assert!(count(&rgb, lo) >= 20 && count(&rgb, hi) >= 20);
 
     let speed = dir.path().join("speed.png");
-    let o = plot(&[
+    plotted(&[
         "plan",
         run.to_str().unwrap(),
         "--field",
@@ -158,7 +156,6 @@ fn plan_view_of_two_times_with_logs_and_pier() {
         "-o",
         speed.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(decode(&speed).0, 900);
 }
 
@@ -167,7 +164,7 @@ fn accumulation_and_profile_figures() {
     let run = run_file().to_str().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let fig = dir.path().join("acc.png");
-    let o = plot(&[
+    plotted(&[
         "accumulation",
         run,
         run,
@@ -178,10 +175,9 @@ fn accumulation_and_profile_figures() {
         "-o",
         fig.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(decode(&fig).0, 1000);
     // Any diagnostic series by name.
-    let o = plot(&[
+    plotted(&[
         "accumulation",
         run,
         "--diagnostic",
@@ -189,20 +185,15 @@ fn accumulation_and_profile_figures() {
         "-o",
         fig.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
 
     let prof = dir.path().join("profile.png");
-    let o = plot(&["profile", run, "--bed", "-o", prof.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = String::from_utf8_lossy(&o.stdout);
+    let out = plotted(&["profile", run, "--bed", "-o", prof.to_str().unwrap()]);
     assert!(out.contains("with and without driftwood"), "{out}");
     let (w, h, rgb) = decode(&prof);
     assert_eq!((w, h), (1000, 650));
     assert!(count(&rgb, (120, 80, 40)) > 100, "bed line drawn");
 
-    let o = plot(&["profile", run, "--rise", "-o", prof.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let out = String::from_utf8_lossy(&o.stdout);
+    let out = plotted(&["profile", run, "--rise", "-o", prof.to_str().unwrap()]);
     assert!(out.contains("largest rise"), "{out}");
     assert_eq!(decode(&prof).0, 1000);
 }
@@ -276,8 +267,7 @@ fn a_failure_keeps_the_existing_figure() {
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(std::fs::read(&fig).unwrap(), b"previous figure");
     // A successful plot replaces it, and leaves no temporary file behind.
-    let o = plot(&["plan", run, "-o", fig.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    plotted(&["plan", run, "-o", fig.to_str().unwrap()]);
     assert_eq!(decode(&fig).0, 1400);
     let names: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()
@@ -294,7 +284,7 @@ fn plan_view_of_a_run_written_away_from_its_scene_draws_its_piers() {
     let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/reach/reach.toml");
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("reach.h5");
-    let o = Command::new(env!("CARGO_BIN_EXE_driftwood"))
+    let o = common::driftwood()
         .arg("run")
         .arg(&scene)
         .args([

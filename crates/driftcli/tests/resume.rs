@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
 fn scene() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/tests/resume_small.toml")
 }
@@ -21,7 +23,7 @@ fn driftwood(out: &Path, extra: &[&str]) -> Command {
 
 /// With the progress lines on stderr.
 fn loud(out: &Path, extra: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_driftwood"));
+    let mut c = common::driftwood();
     c.arg("run").arg(scene()).arg("-o").arg(out).args(extra);
     c
 }
