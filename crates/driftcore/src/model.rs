@@ -364,57 +364,18 @@ mod tests {
     //! and on call and work counters, never on time.
     use crate::{Scene, Simulation};
 
-    const LEAN: &str = r#"
-title = "flow only: Manning friction, no eddy viscosity, no trees, no piers, no logs"
-[grid]
-kind = "meander"
-width_m = 50.0
-cells_along = 60
-cells_across = 10
-theta0_deg = 30.0
-wavelength_m = 500.0
-bends = 1
-straight_in_m = 100.0
-straight_out_m = 100.0
-[bed]
-slope = 0.01
-[flow]
-manning_n = 0.04
-[initial]
-kind = "normal_depth"
-spinup_s = 0.0
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 200.0
-[boundaries.downstream]
-kind = "normal_depth"
-[time]
-end_s = 1000.0
-"#;
-
-    /// The same channel with every optional flow term.
+    /// The solver tests' meander with every flow term a scene can switch on (Manning
+    /// friction, eddy viscosity, riparian trees, a pier), second order.
     fn full() -> String {
-        let mut s = LEAN.replace(
-            "[flow]\nmanning_n = 0.04\n",
-            "[flow]\nmanning_n = 0.04\n[flow.eddy_viscosity]\nalpha = 0.07\n",
-        );
-        s.push_str(
-            r#"
-[[piers]]
-s_m = 350.0
-n_m = 0.0
-width_m = 1.0
-length_m = 5.0
-[[trees]]
-s_from_m = 150.0
-s_to_m = 300.0
-n_from_m = -25.0
-n_to_m = -12.0
-stem_diameter_m = 0.3
-density_per_m2 = 0.04
-"#,
-        );
-        s
+        crate::flow::solver::tests::MEANDER.replace("ORDER", "2")
+    }
+
+    /// The same channel with Manning friction alone: no eddy viscosity, no trees, no piers,
+    /// no logs (the trees and piers are the last tables of [`full`]).
+    fn lean() -> String {
+        let full = full();
+        let tables = full.find("[[trees]]").expect("the meander has trees");
+        full[..tables].replace("[flow.eddy_viscosity]\nalpha = 0.07\n", "")
     }
 
     fn run(text: &str, steps: u64) -> Simulation {
@@ -433,7 +394,7 @@ density_per_m2 = 0.04
     #[test]
     fn a_flow_only_scene_builds_and_enters_nothing_else() {
         let steps = 25;
-        let sim = run(LEAN, steps);
+        let sim = run(&lean(), steps);
         let m = &sim.model;
         let cells = m.grid.n_cells() as u64;
         // not built
