@@ -378,13 +378,16 @@ mod tests {
         full[..tables].replace("[flow.eddy_viscosity]\nalpha = 0.07\n", "")
     }
 
-    fn run(text: &str, steps: u64) -> Simulation {
+    /// `steps` steps of the scene `text`, and its number of cells (the unit of the work
+    /// counters).
+    fn run(text: &str, steps: u64) -> (Simulation, u64) {
         let scene = Scene::from_toml(text, "<test>", std::path::Path::new(".")).expect("scene");
         let mut sim = Simulation::new(scene).expect("builds");
         for _ in 0..steps {
             sim.step().expect("step");
         }
-        sim
+        let cells = sim.model.grid.n_cells() as u64;
+        (sim, cells)
     }
 
     fn drag_names(sim: &Simulation) -> Vec<&'static str> {
@@ -394,9 +397,8 @@ mod tests {
     #[test]
     fn a_flow_only_scene_builds_and_enters_nothing_else() {
         let steps = 25;
-        let sim = run(&lean(), steps);
+        let (sim, cells) = run(&lean(), steps);
         let m = &sim.model;
-        let cells = m.grid.n_cells() as u64;
         // not built
         assert!(m.dem.is_none(), "no logs: no DEM");
         assert!(
@@ -440,9 +442,8 @@ mod tests {
         // the counterpart: the counters above are zero because the terms are absent, not
         // because nothing is counted
         let steps = 10;
-        let sim = run(&full(), steps);
+        let (sim, cells) = run(&full(), steps);
         let m = &sim.model;
-        let cells = m.grid.n_cells() as u64;
         assert_eq!(
             drag_names(&sim),
             [
