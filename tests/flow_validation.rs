@@ -301,24 +301,30 @@ fn macdonald_supercritical_converges_at_second_order() {
 }
 
 #[test]
-fn macdonald_near_critical_ends_converge() {
-    // The SWASHES depth itself: both ends at Froude 0.987, a stage outlet. Known to fail with
-    // DRIFTWOOD_LONG=1: at 200 cells the spin-up does not settle within 8000 s (an unsteady
-    // ±1-2 mm sawtooth over the last 100 m before the stage outlet) and the order falls to 0.47
-    // (docs/validation.md).
-    let e = steady_errors(
-        "MacDonald Froude 0.987 at both ends",
-        &levels(&[50, 100], &[50, 100, 200, 400]),
-        flow::macdonald_near_critical,
-    );
-    let o = orders(&e.iter().map(|r| r.1).collect::<Vec<_>>());
+fn macdonald_near_critical_ends_settle_and_converge_at_second_order() {
+    // The SWASHES depth itself: both ends at Froude 0.987, a stage outlet. Where the depth
+    // varies little against the bed its slope is the surface's minus the bed's
+    // (flow::reconstruction); limited on its own, the last tenth before the outlet (Froude
+    // 0.95-0.98) kept a limit cycle of 4.7e-5 m/s from 200 cells on and the order fell to 0.47.
+    let mut l1 = vec![];
+    for n in levels(&[50, 100, 200], &[50, 100, 200, 400]) {
+        let r = flow::macdonald_near_critical(n).unwrap();
+        let residual = r.get("residual_ms");
+        println!(
+            "MacDonald Froude 0.987 at both ends: n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  Linf(h) = {:.3e}  L1(q) = {:.3e}  residual {residual:.2e} m/s",
+            r.steps, r.wall_s, r.l1, r.linf, r.get("l1_q")
+        );
+        // the spin-up tolerance of the scene
+        assert!(
+            residual < 1e-11,
+            "n = {n}: max |dh/dt| {residual:e} m/s, not settled"
+        );
+        l1.push(r.l1);
+    }
+    let o = orders(&l1);
     println!("MacDonald near-critical observed L1(h) orders {o:?}");
-    assert!(o.iter().all(|&p| p > 1.5), "orders {o:?}");
-    assert!(
-        e.last().unwrap().1 < 1e-3,
-        "L1(h) {:.3e}",
-        e.last().unwrap().1
-    );
+    assert!(o.iter().all(|&p| p > 1.9), "orders {o:?}");
+    assert!(l1[2] < 2.5e-5, "L1(h) at 200 cells {:.3e}", l1[2]);
 }
 
 #[test]

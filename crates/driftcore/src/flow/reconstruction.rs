@@ -6,6 +6,32 @@
 //! reconstructed exactly whatever h does. Limited h stays between the neighbouring means, so
 //! it is never negative.
 //!
+//! On a sloping bed where the depth varies little against the bed, the depth's slope is
+//! instead the surface's limited slope minus the bed's centred slope (z_{k+1} − z_{k−1})/2,
+//! clipped to ±2h so that both face depths stay ≥ 0: then the two sides of a face see the
+//! same bed to second order (exactly on a quadratic bed). Limited on its own, the depth there
+//! clips at any small extremum (its slope zero) while the surface keeps the bed's slope, the
+//! face beds of the two sides differ by O(Δx S₀), and the hydrostatic reconstruction below
+//! cuts the depth of the side that looks lower, a false step in the bed. Near critical flow,
+//! where the steady balance (1 − Fr²) ∂h/∂x = S₀ − S_f barely restores the depth, that kept a
+//! limit cycle: MacDonald's long channel with both ends at Froude 0.987 (a stage outlet) had
+//! a sawtooth of ±1.5 mm with a period of 3 cells and max |∂h/∂t| 4.7e-5 / 1.4e-4 m/s at 200 /
+//! 400 cells in the last tenth before the outlet (Froude 0.95–0.98) after 8000 s, under every
+//! limiter, at cfl 0.2, with `cfl_rule = "faces"`, with zero or one-sided velocity slopes at
+//! the outlet and with a discharge-keeping or a physical-flux outlet; first order and the
+//! `critical` outlet settle. With this rule it settles to 1e-11 m/s at 50–400 cells.
+//!
+//! The ratio ρ = |h_{k+1} − h_{k−1}| / |z_{k+1} − z_{k−1}| decides ([`SURFACE_RHO`]): the
+//! surface's rule up to ρ = 0.1, the depth's own slope from ρ = 0.3, linear in between, so the
+//! reconstruction stays continuous in the state (a switch on the depth's extremum alone, or on
+//! the Froude number, left limit cycles of its own: measured, the MacDonald case at 50–400
+//! cells did not settle with the former, the transcritical bump over the crest with the
+//! latter). Where the depth changes as fast as the bed or faster (bumps, jumps, fronts, flat
+//! beds) and next to a bed step (one bed difference more than twice the other, whose contact
+//! [`super::step`] treats) the depth keeps its own slope, as next to a dry cell. Applied
+//! everywhere, the surface's rule put the transcritical bump into a limit cycle at its jump
+//! (max |∂h/∂t| 2.1e-2 m/s at 50 cells).
+//!
 //! The hydrostatic reconstruction then sets, at each face, z* = max(z_L, z_R) and
 //! h*_{L,R} = max(0, η_{L,R} − z*): the Riemann problem sees depths that are equal at rest, and
 //! the depth can never be driven negative by the bed slope (positivity).
@@ -179,6 +205,9 @@ pub(crate) fn limited(
         [b.h - q.h, b.eta - q.eta, b.u - q.u, b.v - q.v],
     );
     let (a_dry, b_dry) = (a.h <= dry, b.h <= dry);
+    if !(a_dry || b_dry) && q.h > dry {
+        s[0] = depth_slope_on_a_slope(s[0], s[1], a, q, b);
+    }
     if (a_dry || b_dry) && q.h > dry {
         [s[2], s[3]] = match (a_dry, b_dry) {
             (true, true) => [0.0, 0.0],
@@ -188,6 +217,33 @@ pub(crate) fn limited(
     }
     s
 }
+
+/// The depth's slope of cell `q` between its wet neighbours `a` and `b`, from its own limited
+/// slope `s_h` and the surface's `s_eta` (module docs): on a smooth sloping bed where the
+/// depth varies little against the bed, ρ = |h_b − h_a| / |z_b − z_a| ≤ [`SURFACE_RHO`], the
+/// surface's slope minus the bed's centred slope (clipped to ±2h); where ρ ≥ 3 ×
+/// [`SURFACE_RHO`], or next to a bed step (one bed difference more than twice the other),
+/// `s_h`; linear in ρ in between.
+#[inline(always)]
+fn depth_slope_on_a_slope(s_h: f64, s_eta: f64, a: &FaceSide, q: &FaceSide, b: &FaceSide) -> f64 {
+    let zq = q.eta - q.h;
+    let (dzb, dzf) = (zq - (a.eta - a.h), (b.eta - b.h) - zq);
+    if dzb.abs() > 2.0 * dzf.abs() || dzf.abs() > 2.0 * dzb.abs() {
+        return s_h;
+    }
+    let dz = dzb + dzf;
+    let rho = (b.h - a.h).abs() / dz.abs().max(f64::MIN_POSITIVE);
+    let w = ((3.0 * SURFACE_RHO - rho) / (2.0 * SURFACE_RHO)).clamp(0.0, 1.0);
+    if w == 0.0 {
+        return s_h;
+    }
+    let from_surface = (s_eta - 0.5 * dz).clamp(-2.0 * q.h, 2.0 * q.h);
+    w * from_surface + (1.0 - w) * s_h
+}
+
+/// Below this ratio of the depth's to the bed's centred difference the depth's slope is the
+/// surface's minus the bed's ([`depth_slope_on_a_slope`]).
+pub const SURFACE_RHO: f64 = 0.1;
 
 /// Hydrostatic reconstruction: depths h*_L, h*_R at the face.
 #[inline(always)]
@@ -277,6 +333,71 @@ mod tests {
         assert!(s[0] != 0.0);
         // switched off, the limiter's slopes across the jump too
         assert!(limited(Limiter::VanLeer, &a, &mid, &b, east, g, dry, false)[0] != 0.0);
+    }
+
+    #[test]
+    fn on_a_slope_the_two_sides_of_a_face_see_one_bed_where_the_depth_has_an_extremum() {
+        // A quadratic bed falling 5 cm per cell, a depth with a maximum at cell 1 and a
+        // minimum at cell 2 (the near-critical sawtooth); the surface falls monotonically.
+        let (g, dry, east) = (9.81, 1e-6, [1.0, 0.0]);
+        let z = |x: f64| -0.05 * x + 1e-3 * x * x;
+        let cells = |h: [f64; 4]| -> Vec<FaceSide> {
+            (0..4)
+                .map(|k| FaceSide {
+                    h: h[k],
+                    eta: h[k] + z(k as f64),
+                    u: 1.0 / h[k],
+                    v: 0.0,
+                })
+                .collect()
+        };
+        let c = cells([0.750, 0.752, 0.749, 0.751]);
+        let half = |s: [f64; 4]| s.map(|x| 0.5 * x);
+        for lim in [Limiter::Minmod, Limiter::VanLeer, Limiter::Superbee] {
+            let s1 = limited(lim, &c[0], &c[1], &c[2], east, g, dry, true);
+            let s2 = limited(lim, &c[1], &c[2], &c[3], east, g, dry, true);
+            assert!(s1[1] < 0.0 && s2[1] < 0.0, "{lim:?}: the surface's slopes");
+            let l = c[1].towards(&half(s1), true);
+            let r = c[2].towards(&half(s2), false);
+            let (zl, zr) = (l.eta - l.h, r.eta - r.h);
+            assert!((zl - zr).abs() < 1e-15, "{lim:?}: face beds {zl} and {zr}");
+            // so the hydrostatic reconstruction keeps both depths
+            assert_eq!(hydrostatic(&l, &r), (l.h, r.h), "{lim:?}");
+            // The depth's own limited slope is zero at its extrema, and the face beds differ.
+            assert_eq!(lim.slope(c[1].h - c[0].h, c[2].h - c[1].h), 0.0);
+        }
+        // Where the depth varies as much as the bed (ρ ≥ 0.3), its own limited slope.
+        let steep = cells([0.70, 0.75, 0.80, 0.86]);
+        let s = limited(
+            Limiter::VanLeer,
+            &steep[0],
+            &steep[1],
+            &steep[2],
+            east,
+            g,
+            dry,
+            true,
+        );
+        let own = Limiter::VanLeer.slope(steep[1].h - steep[0].h, steep[2].h - steep[1].h);
+        assert_eq!(s[0], own);
+        // Next to a dry cell too.
+        let dry_side = FaceSide {
+            h: 0.0,
+            eta: z(0.0),
+            u: 0.0,
+            v: 0.0,
+        };
+        let s = limited(
+            Limiter::VanLeer,
+            &dry_side,
+            &c[1],
+            &c[2],
+            east,
+            g,
+            dry,
+            true,
+        );
+        assert_eq!(s[0], Limiter::VanLeer.slope(c[1].h, c[2].h - c[1].h));
     }
 
     /// A side of depth `h` [m] and level `eta` [m] at rest.

@@ -814,7 +814,7 @@ pub fn cases() -> Vec<Case> {
             "steady depth [m] (both ends at Froude 0.987, stage out)",
             "cells along",
             &[50, 100, 200, 400],
-            &[50, 100],
+            &[50, 100, 200],
             true,
             macdonald_near_critical,
         ),
