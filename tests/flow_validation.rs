@@ -126,7 +126,7 @@ fn transcritical_bump_with_shock_steady_state() {
             l1q < 5e-3 * flow::TRANSCRITICAL_Q,
             "L1(q) away from the jump {l1q:.3e} at n = {n}"
         );
-        // 50 cells reach 3.5e-9 m/s in the 1500 s spin-up, still falling.
+        // 50 cells reach 3.4e-9 m/s in the 1500 s spin-up, still falling.
         let floor = if n >= 100 { 1e-9 } else { 1e-8 };
         assert!(
             residual <= floor,

@@ -160,7 +160,7 @@ fn quick_verify_of_the_steep_cases_gives_orders_where_smooth_and_positions_where
     // Smooth: the observed order from level 1 on.
     for (case, min_order) in [
         ("macdonald_supercritical", 1.7),
-        ("macdonald_near_critical", 1.5),
+        ("macdonald_near_critical", 1.9),
         ("thacker_1d", 1.3),
         ("bump_transcritical", 1.7),
         ("macdonald_jump", 1.7),
