@@ -89,15 +89,11 @@ fn lone_log_in_the_meander(forces: &[(&str, String)]) {
 
 #[test]
 fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
-    // The reduced straight paper scene of `paper_scenes.rs`: stems caught by the piers at
-    // s = 150 m. Default: 12 stems supplied 40–90 m upstream, 40 s; DRIFTWOOD_LONG=1: 20
-    // stems over 10–100 m, 60 s (a jam of 8).
-    let long = std::env::var_os("DRIFTWOOD_LONG").is_some();
-    let (count, from, to, end) = if long {
-        (20, 10.0, 100.0, 60.0)
-    } else {
-        (12, 60.0, 110.0, 40.0)
-    };
+    // The reduced straight paper scene of `paper_scenes.rs`: 20 stems supplied over 10–100 m,
+    // caught by the piers at s = 150 m within 60 s in a jam of 8. (12 stems over 60–110 m in
+    // 40 s trap two lone logs, whose count one log more or less moves by 50 %: a one-seed
+    // comparison of that says nothing within 2 %.)
+    let (count, from, to, end) = (20, 10.0, 100.0, 60.0);
     let o = common::reduced_straight(count, end, (from, to));
     let rel = "paper/straight_piers_no_branches.toml";
     let with = |local: bool, sleep: bool, resample: f64, step: &str| {
