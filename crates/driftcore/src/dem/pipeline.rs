@@ -3,7 +3,9 @@
 //! handed back to the flow.
 //!
 //! One call of [`DemSystem::advance`] runs `n = ceil(dt_flow / dt_dem)` equal sub-steps of
-//! `dt = dt_flow / n ≤ dt_dem` with the flow frozen. Each sub-step:
+//! `dt = dt_flow / n ≤ dt_dem` with the flow frozen, `dt_dem` kept within
+//! `dem.contact_stability` of the stability limit of the contacts in force at the start of the
+//! step (`contact::step_limit`). Each sub-step:
 //!
 //! 1. supplies the logs that are due (rate supplies), samples their elements;
 //! 2. rebuilds the cell list and the neighbour list if some element may have moved half
