@@ -474,6 +474,22 @@ mod tests {
         (0..st.h.len()).map(|c| st.velocity(c, dry)).unzip()
     }
 
+    /// The full-search field of the flow `st` with its velocities `uv` ([`velocities`]).
+    fn full_search<'a>(
+        g: &'a Grid,
+        st: &'a FlowState,
+        uv: &'a (Vec<f64>, Vec<f64>),
+        dry: f64,
+    ) -> FlowField<'a> {
+        FlowField {
+            grid: g,
+            depth: &st.h,
+            u: &uv.0,
+            v: &uv.1,
+            dry_depth: dry,
+        }
+    }
+
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()))
     }
@@ -560,14 +576,8 @@ mod tests {
             let g = meander_grid(distortion);
             let dry = 1e-3;
             let (st, table) = packed_flow(&g);
-            let (u, v) = velocities(&st, dry);
-            let full = FlowField {
-                grid: &g,
-                depth: &st.h,
-                u: &u,
-                v: &v,
-                dry_depth: dry,
-            };
+            let uv = velocities(&st, dry);
+            let full = full_search(&g, &st, &uv, dry);
             let fast = frozen(&g, &table, &[]);
             let mut seed = 0x9e37_79b9_7f4a_7c15u64;
             let n = 40;
@@ -584,7 +594,8 @@ mod tests {
                 }
                 for k in 0..n {
                     let p = pts[k];
-                    let before = hints[k].cell;
+                    let hint_before = hints[k];
+                    let before = hint_before.cell;
                     let f = fast.sample_from(p[0], p[1], &mut hints[k]);
                     let r = full.sample(p[0], p[1], before);
                     assert_same(p, f, r);
@@ -593,7 +604,8 @@ mod tests {
                     steps += 1;
                     match f {
                         Some(s) => {
-                            crossings += usize::from(s.cell != before && before != usize::MAX);
+                            crossings +=
+                                usize::from(hint_before.known_cell().is_some_and(|c| c != s.cell));
                             let (c, a, b) = g.locate(p[0], p[1], before).unwrap();
                             assert_eq!(hints[k].cell, c);
                             assert!(
@@ -676,14 +688,8 @@ mod tests {
             1e9 * dt / (steps * n) as f64
         );
         // the reference: full search from the last cell, two interpolations
-        let (uu, vv) = velocities(&st, dry);
-        let full = FlowField {
-            grid: &g,
-            depth: &st.h,
-            u: &uu,
-            v: &vv,
-            dry_depth: dry,
-        };
+        let uv = velocities(&st, dry);
+        let full = full_search(&g, &st, &uv, dry);
         let mut cells: Vec<usize> = hints.iter().map(|h| h.cell).collect();
         let t0 = Instant::now();
         for _ in 0..steps / 4 {

@@ -17,6 +17,7 @@ pub mod grid;
 pub mod model;
 pub mod output;
 pub mod output_layout;
+pub(crate) mod roots;
 pub mod scene;
 pub(crate) mod simd;
 pub mod simulation;

@@ -1,8 +1,11 @@
 //! Run control (STYLE §4): the clock, stop conditions, spin-up, output schedule, progress and
 //! the run summary. The physics is in [`crate::model`].
+use crate::coupling::Driftwood;
 use crate::diagnostics::{self, Diagnostic};
 use crate::error::{Error, Result};
-use crate::model::{DerivedFields, Model, StepTiming};
+use crate::flow::FlowState;
+use crate::grid::Grid;
+use crate::model::{DerivedFields, Model, Pier, StepTiming, TreeZone};
 use crate::output::{CsvWriter, FlowFrame, GridData, OutputWriter};
 use crate::output_layout;
 use crate::scene::{build::build_model, Scene};
@@ -431,6 +434,88 @@ impl Simulation {
     /// The last flow step taken [s] (0 before the first).
     pub fn last_dt(&self) -> f64 {
         self.last_dt
+    }
+
+    /// Simulated time [s] (0 at the end of the spin-up).
+    pub fn time_s(&self) -> f64 {
+        self.model.time_s
+    }
+
+    /// Whether the run has not reached its end time yet.
+    pub fn is_running(&self) -> bool {
+        self.model.time_s < self.end_s
+    }
+
+    /// The grid of the flow.
+    pub fn grid(&self) -> &Grid {
+        &self.model.grid
+    }
+
+    /// The conserved flow variables h, hu, hv now.
+    pub fn flow_state(&self) -> &FlowState {
+        &self.model.state
+    }
+
+    /// Writes the derived fields of the flow now (velocities, level, contravariant
+    /// velocities) into `out` ([`Model::derived`]).
+    pub fn derived_fields(&self, out: &mut DerivedFields) {
+        self.model.derived(out)
+    }
+
+    /// The largest stable flow step now [s] (CFL limit).
+    pub fn stable_dt(&self) -> f64 {
+        self.model.stable_dt()
+    }
+
+    /// Relative water-volume error ([`Model::mass_error`]) [-].
+    pub fn mass_error(&self) -> f64 {
+        self.model.mass_error()
+    }
+
+    /// The physics terms evaluated each step.
+    pub fn active_terms(&self) -> Vec<String> {
+        self.model.active_terms()
+    }
+
+    /// Water volume Σ h A [m³].
+    pub fn volume_m3(&self) -> f64 {
+        self.model.state.volume(&self.model.grid.metrics.area)
+    }
+
+    /// The bridge piers of the scene.
+    pub fn piers(&self) -> &[Pier] {
+        &self.model.piers
+    }
+
+    /// The riparian tree zones of the scene.
+    pub fn trees(&self) -> &[TreeZone] {
+        &self.model.trees
+    }
+
+    /// The driftwood, when the scene has logs.
+    pub fn driftwood(&self) -> Option<&Driftwood> {
+        self.model.dem.as_ref()
+    }
+
+    /// See [`Simulation::driftwood`].
+    pub fn driftwood_mut(&mut self) -> Option<&mut Driftwood> {
+        self.model.dem.as_mut()
+    }
+
+    /// Logs of the scene: all the output slots it will ever fill (0 without driftwood).
+    pub fn n_log_slots(&self) -> usize {
+        self.driftwood().map_or(0, |d| d.slots.len())
+    }
+
+    /// Water level along the centreline ([`diagnostics::centreline_profile`]) of this run,
+    /// or with `reference` of its reference run without driftwood (None when it has none).
+    pub fn centreline_profile(&self, reference: bool) -> Option<(Vec<f64>, Vec<f64>)> {
+        let model = if reference {
+            self.reference.as_ref()?
+        } else {
+            &self.model
+        };
+        Some(diagnostics::centreline_profile(model))
     }
 
     /// Runs the flow alone until max |∂h/∂t| < `tol` and |Q_out − Q_in| < 0.1 % Q_in, or for

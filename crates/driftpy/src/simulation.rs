@@ -37,7 +37,7 @@ use crate::threads::{on_pool, thread_pool};
 use driftcore::dem::Twist;
 use driftcore::model::DerivedFields;
 use driftcore::output_layout::{LogFrameData, LogLayoutData};
-use driftcore::{diagnostics, Error, Progress, RunSummary, Simulation};
+use driftcore::{Error, Progress, RunSummary, Simulation};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyBool, PyDict};
@@ -268,7 +268,7 @@ impl PySimulation {
         scene: Bound<'_, PyScene>,
         pool: Option<Arc<rayon::ThreadPool>>,
     ) -> PyResult<Self> {
-        let grid = Py::new(py, PyGrid::new(sim.model.grid.clone(), None))?;
+        let grid = Py::new(py, PyGrid::new(sim.grid().clone(), None))?;
         Ok(PySimulation {
             state: Mutex::new(State {
                 sim,
@@ -325,7 +325,7 @@ impl PySimulation {
 impl State {
     /// Logs of the scene: all that it will ever supply (0 without driftwood).
     fn n_logs(&self) -> usize {
-        self.sim.model.dem.as_ref().map_or(0, |d| d.slots.len())
+        self.sim.n_log_slots()
     }
 
     fn changed(&mut self) {
@@ -337,12 +337,12 @@ impl State {
         if let Some(a) = &self.fields.arrays[k] {
             return Ok(a.bind(py).clone());
         }
-        let (ni, nj) = (self.sim.model.grid.ni, self.sim.model.grid.nj);
+        let (ni, nj) = (self.sim.grid().ni, self.sim.grid().nj);
         if !matches!(which, Field::H | Field::Hu | Field::Hv) && !self.fields.derived_valid {
-            self.sim.model.derived(&mut self.derived);
+            self.sim.derived_fields(&mut self.derived);
             self.fields.derived_valid = true;
         }
-        let st = &self.sim.model.state;
+        let st = self.sim.flow_state();
         let d = &self.derived;
         let data: &[f64] = match which {
             Field::H => &st.h,
@@ -365,7 +365,7 @@ impl State {
             return Ok(a.bind(py).clone());
         }
         if self.fields.logs.is_none() {
-            self.fields.logs = self.sim.model.dem.as_ref().map(LogFrameData::new);
+            self.fields.logs = self.sim.driftwood().map(LogFrameData::new);
         }
         let empty = LogFrameData {
             x: vec![],
@@ -403,7 +403,7 @@ impl State {
     /// `end_time`.
     fn progress(&self, start: RunStart, end_time: f64) -> PyProgress {
         PyProgress {
-            time: self.sim.model.time_s,
+            time: self.sim.time_s(),
             end_time,
             start_time: start.time,
             steps: self.sim.steps,
@@ -416,7 +416,7 @@ impl State {
 
     fn run_start(&self) -> RunStart {
         RunStart {
-            time: self.sim.model.time_s,
+            time: self.sim.time_s(),
             steps: self.sim.steps,
             wall: self.sim.wall_s,
         }
@@ -504,7 +504,7 @@ pymethods_with_getters! {
             /// The grid (arrays shared with the x, y, xc, ... properties).
             grid -> Py<PyGrid> = self.grid.clone_ref(py);
             /// Simulated time [s] (0 at the end of the spin-up).
-            time -> f64 = self.lock(py).sim.model.time_s;
+            time -> f64 = self.lock(py).sim.time_s();
             /// End time of the run [s]; may be raised to run longer than the scene says.
             end_time -> f64 = self.lock(py).sim.end_s;
             /// Flow steps taken (spin-up not counted).
@@ -512,7 +512,7 @@ pymethods_with_getters! {
             /// The last flow step [s] (0 before the first).
             dt -> f64 = self.lock(py).sim.last_dt();
             /// The largest stable flow step now [s] (CFL limit).
-            stable_dt -> f64 = self.lock(py).sim.model.stable_dt();
+            stable_dt -> f64 = self.lock(py).sim.stable_dt();
             /// Wall time spent stepping [s].
             wall_time -> f64 = self.lock(py).sim.wall_s;
             /// Interval between saved output steps [s].
@@ -520,12 +520,12 @@ pymethods_with_getters! {
             /// Steps saved to the output so far.
             saved_steps -> usize = self.lock(py).sim.saved_steps;
             /// Relative water-volume error (V − V₀ − in + out) / max(V₀, in) [-].
-            mass_error -> f64 = self.lock(py).sim.model.mass_error();
+            mass_error -> f64 = self.lock(py).sim.mass_error();
             /// The spin-up report: dict with simulated_time [s], steps, converged (bool),
             /// max_dhdt [m/s], discharge_imbalance [-]; None when the scene has no spin-up.
             spinup -> PyResult<Option<Bound<'py, PyDict>>> = spinup_dict(py, self.lock(py).sim.spinup);
             /// The physics terms evaluated each step.
-            active_terms -> Vec<String> = self.lock(py).sim.model.active_terms();
+            active_terms -> Vec<String> = self.lock(py).sim.active_terms();
             // ---- grid arrays (made once, read-only) -------------------------------------------
 
             /// Node x coordinates [m], shape (ni+1, nj+1).
@@ -662,7 +662,7 @@ pymethods_with_getters! {
             let this = slf.get();
             let (start, end) = {
                 let st = this.lock(py);
-                let (now, end) = (st.sim.model.time_s, st.sim.end_s);
+                let (now, end) = (st.sim.time_s(), st.sim.end_s);
                 let target = match until {
                     None => end,
                     Some(t) if t.is_finite() && t < now => {
@@ -745,7 +745,7 @@ pymethods_with_getters! {
             let this = slf.get();
             {
                 let st = this.lock(py);
-                let (t, end) = (st.sim.model.time_s, st.sim.end_s);
+                let (t, end) = (st.sim.time_s(), st.sim.end_s);
                 if n > 0 && t >= end {
                     return Err(to_py(Error::arg(
                         "step",
@@ -757,7 +757,7 @@ pymethods_with_getters! {
                 }
             }
             let mut done = 0u64;
-            let running = |st: &State| st.sim.model.time_s < st.sim.end_s;
+            let running = |st: &State| st.sim.is_running();
             while done < n && running(&this.lock(py)) {
                 py.check_signals()?;
                 this.let_waiting_in(py);
@@ -767,7 +767,7 @@ pymethods_with_getters! {
                 let result = py.allow_threads(|| {
                     on_pool(&this.pool, || -> driftcore::Result<()> {
                         let started = Instant::now();
-                        while done < n && sim.model.time_s < sim.end_s {
+                        while done < n && sim.is_running() {
                             sim.step()?;
                             done += 1;
                             if started.elapsed() >= SLICE {
@@ -839,7 +839,7 @@ pymethods_with_getters! {
         #[setter]
         fn set_end_time(&self, py: Python<'_>, t: f64) -> PyResult<()> {
             let mut st = self.lock(py);
-            let now = st.sim.model.time_s;
+            let now = st.sim.time_s();
             if !(t.is_finite() && t >= now) {
                 return Err(to_py(Error::arg(
                     "end_time",
@@ -855,7 +855,7 @@ pymethods_with_getters! {
         #[getter]
         fn volume(&self, py: Python<'_>) -> f64 {
             let st = self.lock(py);
-            st.sim.model.state.volume(&st.sim.model.grid.metrics.area)
+            st.sim.volume_m3()
         }
 
         /// The diagnostics saved so far, one row per output step (what ``/diagnostics`` and the
@@ -919,8 +919,7 @@ pymethods_with_getters! {
         fn piers<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
             let st = self.lock(py);
             st.sim
-                .model
-                .piers
+                .piers()
                 .iter()
                 .map(|p| {
                     let d = PyDict::new(py);
@@ -944,8 +943,7 @@ pymethods_with_getters! {
         fn trees<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
             let st = self.lock(py);
             st.sim
-                .model
-                .trees
+                .trees()
                 .iter()
                 .map(|zone| {
                     let t = &zone.section;
@@ -987,22 +985,17 @@ pymethods_with_getters! {
             reference: bool,
         ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
             let st = self.lock(py);
-            let model = if reference {
-                st.sim
-                    .reference
-                    .as_ref()
-                    .ok_or_else(|| {
-                        driftcore::Error::arg(
-                            "reference",
-                            "True",
-                            "a run with driftwood and output.backwater_reference = true",
-                        )
-                    })
-                    .py()?
-            } else {
-                &st.sim.model
-            };
-            let (s, level) = diagnostics::centreline_profile(model);
+            let (s, level) = st
+                .sim
+                .centreline_profile(reference)
+                .ok_or_else(|| {
+                    driftcore::Error::arg(
+                        "reference",
+                        "True",
+                        "a run with driftwood and output.backwater_reference = true",
+                    )
+                })
+                .py()?;
             Ok((PyArray1::from_vec(py, s), PyArray1::from_vec(py, level)))
         }
 
@@ -1012,7 +1005,7 @@ pymethods_with_getters! {
         #[getter]
         fn log_first_element<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<u64>>> {
             let st = self.lock(py);
-            let first: Vec<u64> = match &st.sim.model.dem {
+            let first: Vec<u64> = match st.sim.driftwood() {
                 None => vec![0],
                 Some(d) => LogLayoutData::new(d)
                     .layout()
@@ -1027,7 +1020,7 @@ pymethods_with_getters! {
         #[getter]
         fn log_classes(&self, py: Python<'_>) -> Vec<String> {
             let st = self.lock(py);
-            match &st.sim.model.dem {
+            match st.sim.driftwood() {
                 None => vec![],
                 Some(d) => LogLayoutData::new(d).layout().class_name.to_vec(),
             }
@@ -1054,7 +1047,7 @@ pymethods_with_getters! {
             let velocity = |v, name| extract_arg::<f64>(v, name, "a velocity [m/s or rad/s]");
             let (vx, vy) = (velocity(vx, "vx")?, velocity(vy, "vy")?);
             let omega = omega.map_or(Ok(0.0), |w| velocity(w, "omega"))?;
-            let Some(d) = st.sim.model.dem.as_mut() else {
+            let Some(d) = st.sim.driftwood_mut() else {
                 return Err(to_py(Error::arg(
                     "log",
                     log,
@@ -1093,13 +1086,13 @@ pymethods_with_getters! {
 
         fn __repr__(&self, py: Python<'_>) -> String {
             let st = self.lock(py);
-            let g = &st.sim.model.grid;
+            let g = st.sim.grid();
             format!(
                 "Simulation({:?}: {} × {} cells, t = {:.3} / {:.3} s, {} steps, {} logs{})",
                 st.sim.scene.source,
                 g.ni,
                 g.nj,
-                st.sim.model.time_s,
+                st.sim.time_s(),
                 st.sim.end_s,
                 st.sim.steps,
                 st.n_logs(),

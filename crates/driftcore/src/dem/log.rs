@@ -543,30 +543,14 @@ pub fn sphere_draft_fraction(s: f64) -> f64 {
     if s >= 1.0 {
         return 1.0;
     }
-    let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
-    let mut x = 0.5;
-    for _ in 0..100 {
-        let f = x * x * (3.0 - 2.0 * x) - s;
-        if f > 0.0 {
-            hi = x;
-        } else {
-            lo = x;
-        }
-        let df = 6.0 * x * (1.0 - x);
-        let mut xn = if df > 0.0 {
-            x - f / df
-        } else {
-            0.5 * (lo + hi)
-        };
-        if !(xn > lo && xn < hi) {
-            xn = 0.5 * (lo + hi);
-        }
-        if (xn - x).abs() <= 1e-15 {
-            return xn;
-        }
-        x = xn;
-    }
-    x
+    // On [0, 1] the slope 6x(1 − x) is ≥ 0: the root's bracket rises.
+    crate::roots::bracketed_newton(
+        |x| (x * x * (3.0 - 2.0 * x) - s, 6.0 * x * (1.0 - x)),
+        false,
+        0.0,
+        1.0,
+        |_| 1e-15,
+    )
 }
 
 #[cfg(test)]

@@ -181,6 +181,11 @@ impl SampleHint {
         xi: 0.5,
         eta: 0.5,
     };
+
+    /// The last cell, if there is one.
+    pub fn known_cell(&self) -> Option<usize> {
+        (self.cell != SampleHint::NONE.cell).then_some(self.cell)
+    }
 }
 
 /// The water as the DEM sees it.

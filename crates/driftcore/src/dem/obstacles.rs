@@ -45,6 +45,39 @@ pub enum Obstacle {
     },
 }
 
+/// The own frame of a rectangle centred at `centre`, turned by `angle_rad` from the x axis
+/// (the oriented-box obstacles and the rectangular supply regions).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BoxFrame {
+    centre: [f64; 2],
+    sin: f64,
+    cos: f64,
+}
+
+impl BoxFrame {
+    #[inline(always)]
+    pub(crate) fn new(centre: [f64; 2], angle_rad: f64) -> BoxFrame {
+        let (sin, cos) = angle_rad.sin_cos();
+        BoxFrame { centre, sin, cos }
+    }
+
+    /// The world point `p` in the box's coordinates (along, across).
+    #[inline(always)]
+    pub(crate) fn local(&self, p: [f64; 2]) -> [f64; 2] {
+        let (s, c) = (self.sin, self.cos);
+        let wx = p[0] - self.centre[0];
+        let wy = p[1] - self.centre[1];
+        [c * wx + s * wy, -s * wx + c * wy]
+    }
+
+    /// A direction in the box's coordinates turned back to the world.
+    #[inline(always)]
+    pub(crate) fn world_direction(&self, d: [f64; 2]) -> [f64; 2] {
+        let (s, c) = (self.sin, self.cos);
+        [c * d[0] - s * d[1], s * d[0] + c * d[1]]
+    }
+}
+
 /// Axis-aligned bounding box (min, max) of the box of half extents `half` [m] centred at
 /// `centre`, turned by `angle_rad` from the x axis.
 #[inline]
@@ -197,12 +230,8 @@ impl Obstacle {
                 half_extents,
                 angle_rad,
             } => {
-                let (s, c) = angle_rad.sin_cos();
-                let wx = p[0] - centre[0];
-                let wy = p[1] - centre[1];
-                // box frame
-                let qx = c * wx + s * wy;
-                let qy = -s * wx + c * wy;
+                let frame = BoxFrame::new(centre, angle_rad);
+                let [qx, qy] = frame.local(p);
                 let (hx, hy) = (half_extents[0], half_extents[1]);
                 let kx = qx.clamp(-hx, hx);
                 let ky = qy.clamp(-hy, hy);
@@ -234,7 +263,7 @@ impl Obstacle {
                     }
                 }
                 Some(Touch {
-                    n: [c * nbx - s * nby, s * nbx + c * nby],
+                    n: frame.world_direction([nbx, nby]),
                     overlap,
                 })
             }

@@ -17,7 +17,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use super::obstacles::STATIC_WALL;
+use super::obstacles::{BoxFrame, STATIC_WALL};
 use super::state::{LogState, Pose, Twist};
 use super::system::DemSystem;
 use super::FluidField;
@@ -151,10 +151,8 @@ impl Region {
                 half_size,
                 angle_rad,
             } => {
-                let (s, c) = angle_rad.sin_cos();
-                let wx = p[0] - centre[0];
-                let wy = p[1] - centre[1];
-                (c * wx + s * wy).abs() <= half_size[0] && (-s * wx + c * wy).abs() <= half_size[1]
+                let [along, across] = BoxFrame::new(*centre, *angle_rad).local(p);
+                along.abs() <= half_size[0] && across.abs() <= half_size[1]
             }
             Region::Polygon(v) => {
                 let mut inside = false;

@@ -555,25 +555,8 @@ pub fn inflow_depth(q: f64, h_i: f64, u_i: f64, g: f64) -> f64 {
         lo = hi;
         hi *= 2.0;
     }
-    let mut h = 0.5 * (lo + hi);
-    for _ in 0..100 {
-        let fh = f(h);
-        if fh > 0.0 {
-            lo = h;
-        } else {
-            hi = h;
-        }
-        let df = -q / (h * h) - (g / h).sqrt();
-        let mut next = h - fh / df;
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        if (next - h).abs() <= 1e-15 * h {
-            return next;
-        }
-        h = next;
-    }
-    h
+    let f_df = |h: f64| (f(h), -q / (h * h) - (g / h).sqrt());
+    crate::roots::bracketed_newton(f_df, true, lo, hi, |h| 1e-15 * h)
 }
 
 #[cfg(test)]
