@@ -857,10 +857,7 @@ fn two_thousand_logs_jam_against_piers() {
     // the piers; by default 4 s, in which its front packs against them. (With k_n = 1e6 N/m,
     // a third of the sub-steps, the full jam compressed to overlaps of 19 % of d between logs
     // and 9.6 % at the piers: too soft a spring for the drag of 2,000 logs.)
-    let seconds: f64 = std::env::var("STABILITY_JAM_SECONDS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(4.0);
+    let seconds: f64 = common::env_or("STABILITY_JAM_SECONDS", 4.0);
     let piers: String = (0..11)
         .map(|k| {
             format!(

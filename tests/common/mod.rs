@@ -6,6 +6,15 @@ use driftcore::{Scene, Simulation};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
 
+/// The number the environment variable `name` holds, or `default` when it is unset or not a
+/// number (the tests' optional durations).
+pub fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name)
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
 pub fn scene_path(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("scenes")

@@ -50,7 +50,7 @@ pub fn run(args: VerifyArgs) -> Result<(), Error> {
         path: png_path.clone(),
         message: e.to_string(),
     })?;
-    let total: f64 = rows.iter().map(|r| r.wall_s).sum();
+    let total: f64 = rows.iter().map(|r| r.measured.wall_s).sum();
     println!(
         "{} rows, {total:.1} s of runs; wrote {} and {}",
         rows.len(),
@@ -77,8 +77,8 @@ pub fn work_precision_chart(cases: &[Case], rows: &[Row]) -> LineChart {
         let pts: Vec<(f64, f64)> = rows
             .iter()
             .filter(|r| r.case == c.name && r.scheme == c.scheme)
-            .filter(|r| r.wall_s > 0.0 && r.l1 > 0.0 && r.l1.is_finite())
-            .map(|r| (r.wall_s, r.l1))
+            .filter(|r| r.measured.wall_s > 0.0 && r.measured.l1 > 0.0 && r.measured.l1.is_finite())
+            .map(|r| (r.measured.wall_s, r.measured.l1))
             .collect();
         if pts.is_empty() {
             continue;

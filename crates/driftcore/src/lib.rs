@@ -45,6 +45,17 @@ pub(crate) mod test_util {
         (*s >> 11) as f64 / (1u64 << 53) as f64
     }
 
+    /// The number the environment variable `name` holds, or `default` when it is unset or
+    /// not a number (the tests' optional durations and counts).
+    pub(crate) fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+        env_number(name).unwrap_or(default)
+    }
+
+    /// The number the environment variable `name` holds, if any.
+    pub(crate) fn env_number<T: std::str::FromStr>(name: &str) -> Option<T> {
+        std::env::var(name).ok().and_then(|s| s.parse().ok())
+    }
+
     /// Seeded uniform numbers in [0, 1) (xorshift64).
     pub(crate) fn xorshift(seed: u64) -> impl FnMut() -> f64 {
         let mut s = seed;

@@ -40,15 +40,15 @@ fn verify(py: Python<'_>, quick: bool, cases: Option<Vec<String>>) -> PyResult<V
             d.set_item("scheme", r.scheme)?;
             d.set_item("level", r.level)?;
             d.set_item("resolution", r.resolution)?;
-            d.set_item("cells_or_elements", r.cells_or_elements)?;
-            d.set_item("steps", r.steps)?;
-            d.set_item("wall_s", r.wall_s)?;
-            d.set_item("l1", r.l1)?;
-            d.set_item("linf", r.linf)?;
+            d.set_item("cells_or_elements", r.measured.cells_or_elements)?;
+            d.set_item("steps", r.measured.steps)?;
+            d.set_item("wall_s", r.measured.wall_s)?;
+            d.set_item("l1", r.measured.l1)?;
+            d.set_item("linf", r.measured.linf)?;
             d.set_item("order_l1", r.order_l1)?;
             d.set_item("order_linf", r.order_linf)?;
             let extra = PyDict::new(py);
-            for (k, v) in &r.extra {
+            for (k, v) in &r.measured.extra {
                 extra.set_item(*k, *v)?;
             }
             d.set_item("extra", extra)?;

@@ -76,24 +76,23 @@ impl SolidCells {
                     .collect()
             })
             .collect();
-        let flat_xi = (0..ni)
-            .map(|r| {
-                (0..nj)
-                    .filter(|&j| {
-                        !at(r, j) && ((r > 0 && at(r - 1, j)) || (r + 1 < ni && at(r + 1, j)))
-                    })
-                    .collect()
-            })
-            .collect();
-        let flat_eta = (0..ni)
-            .map(|r| {
-                (0..nj)
-                    .filter(|&j| {
-                        !at(r, j) && ((j > 0 && at(r, j - 1)) || (j + 1 < nj && at(r, j + 1)))
-                    })
-                    .collect()
-            })
-            .collect();
+        // Water cells of each row with a solid neighbour one step (dr, dj) before or after.
+        let beside_solid = |(dr, dj): (usize, usize)| -> Vec<Vec<usize>> {
+            let solid_at = |r: usize, j: usize| r < ni && j < nj && at(r, j);
+            (0..ni)
+                .map(|r| {
+                    (0..nj)
+                        .filter(|&j| {
+                            !at(r, j)
+                                && ((r >= dr && j >= dj && at(r - dr, j - dj))
+                                    || solid_at(r + dr, j + dj))
+                        })
+                        .collect()
+                })
+                .collect()
+        };
+        let flat_xi = beside_solid((1, 0));
+        let flat_eta = beside_solid((0, 1));
         let solid_in_row = (0..ni)
             .map(|r| (0..nj).filter(|&j| at(r, j)).collect())
             .collect();

@@ -57,16 +57,11 @@ pub struct LevelOutcome {
 impl LevelOutcome {
     /// The extra quantity `name` (NaN when the case does not measure it).
     pub fn get(&self, name: &str) -> f64 {
-        extra_value(&self.extra, name)
+        self.extra
+            .iter()
+            .find(|(k, _)| *k == name)
+            .map_or(f64::NAN, |&(_, v)| v)
     }
-}
-
-/// The value of the extra quantity `name` in `extra` (NaN when it is not there).
-fn extra_value(extra: &[(&'static str, f64)], name: &str) -> f64 {
-    extra
-        .iter()
-        .find(|(k, _)| *k == name)
-        .map_or(f64::NAN, |&(_, v)| v)
 }
 
 /// One analytic case: how to build, run and measure one level.
@@ -121,8 +116,8 @@ impl Case {
     }
 }
 
-/// One row of the verification table: one level of one case. It repeats the fields of
-/// [`LevelOutcome`] flat, beside the order, as the CLI and Python read them.
+/// One row of the verification table: one level of one case, what it measured and the
+/// observed order from the level before.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
     pub case: &'static str,
@@ -131,24 +126,13 @@ pub struct Row {
     pub level: usize,
     /// Resolution number (cells along, t_c/dt, ...; see `Case::resolution`).
     pub resolution: usize,
-    pub cells_or_elements: usize,
-    pub steps: u64,
-    pub wall_s: f64,
-    pub l1: f64,
-    pub linf: f64,
+    /// What the level measured.
+    pub measured: LevelOutcome,
     /// Observed order of the L1 error from the level before (NaN on the first level and for
     /// cases without an order).
     pub order_l1: f64,
     /// The same of the L∞ error.
     pub order_linf: f64,
-    pub extra: Vec<(&'static str, f64)>,
-}
-
-impl Row {
-    /// The extra quantity `name` (NaN when not measured).
-    pub fn get(&self, name: &str) -> f64 {
-        extra_value(&self.extra, name)
-    }
 }
 
 /// Every case, in the order of the table: flow, DEM, coupled.
@@ -210,14 +194,9 @@ pub fn run(cases: &[Case], quick: bool, mut on_row: impl FnMut(&Row) -> bool) ->
                 scheme: case.scheme,
                 level,
                 resolution,
-                cells_or_elements: out.cells_or_elements,
-                steps: out.steps,
-                wall_s: out.wall_s,
-                l1: out.l1,
-                linf: out.linf,
+                measured: out,
                 order_l1,
                 order_linf,
-                extra: out.extra,
             };
             let go_on = on_row(&row);
             rows.push(row);
@@ -255,7 +234,12 @@ pub fn csv(rows: &[Row]) -> String {
         }
     };
     for r in rows {
-        let extra: Vec<String> = r.extra.iter().map(|(k, v)| format!("{k}={v:e}")).collect();
+        let extra: Vec<String> = r
+            .measured
+            .extra
+            .iter()
+            .map(|(k, v)| format!("{k}={v:e}"))
+            .collect();
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{:.6},{},{},{},{},{}",
@@ -263,11 +247,11 @@ pub fn csv(rows: &[Row]) -> String {
             csv_field(r.scheme),
             r.level,
             r.resolution,
-            r.cells_or_elements,
-            r.steps,
-            r.wall_s,
-            num(r.l1),
-            num(r.linf),
+            r.measured.cells_or_elements,
+            r.measured.steps,
+            r.measured.wall_s,
+            num(r.measured.l1),
+            num(r.measured.linf),
             num(r.order_l1),
             num(r.order_linf),
             extra.join(" ")
@@ -297,11 +281,11 @@ pub fn table_line(r: &Row) -> String {
         r.scheme,
         r.level,
         r.resolution,
-        r.cells_or_elements,
-        r.steps,
-        r.wall_s,
-        r.l1,
-        r.linf,
+        r.measured.cells_or_elements,
+        r.measured.steps,
+        r.measured.wall_s,
+        r.measured.l1,
+        r.measured.linf,
         order
     )
 }

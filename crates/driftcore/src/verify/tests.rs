@@ -30,8 +30,12 @@ fn quick_macdonald_second_order_has_observed_order_of_at_least_1_8() {
         "first order: {o1:?}"
     );
     for r in &rows {
-        assert!(r.steps > 0 && r.wall_s > 0.0 && r.cells_or_elements == r.resolution);
-        assert_eq!(r.get("converged"), 1.0, "{r:?}");
+        assert!(
+            r.measured.steps > 0
+                && r.measured.wall_s > 0.0
+                && r.measured.cells_or_elements == r.resolution
+        );
+        assert_eq!(r.measured.get("converged"), 1.0, "{r:?}");
     }
 }
 
@@ -44,17 +48,23 @@ fn collision_errors_fall_when_the_time_step_halves() {
     assert_eq!(duration.len(), 4);
     for w in duration.windows(2) {
         assert!(
-            w[1].l1 < 0.9 * w[0].l1,
+            w[1].measured.l1 < 0.9 * w[0].measured.l1,
             "duration error must fall: {duration:?}"
         );
     }
     let restitution = quick("collision_restitution");
     for rows in [&duration, &restitution] {
         let (first, last) = (&rows[0], rows.last().unwrap());
-        assert!(last.l1 < 0.25 * first.l1, "{rows:?}");
+        assert!(last.measured.l1 < 0.25 * first.measured.l1, "{rows:?}");
     }
     // At the default dt_dem = t_c/20: restitution within 1 %, duration within 5 %.
-    let at_20 = |rows: &[Row]| rows.iter().find(|r| r.resolution == 20).unwrap().l1;
+    let at_20 = |rows: &[Row]| {
+        rows.iter()
+            .find(|r| r.resolution == 20)
+            .unwrap()
+            .measured
+            .l1
+    };
     assert!(at_20(&restitution) < 1e-2, "{restitution:?}");
     assert!(at_20(&duration) < 5e-2, "{duration:?}");
 }
@@ -69,15 +79,18 @@ fn exact_cases_are_exact_to_round_off() {
         let rows = quick(name);
         assert!(!rows.is_empty());
         for r in &rows {
-            assert!(r.linf < bound, "{name}: {r:?}");
+            assert!(r.measured.linf < bound, "{name}: {r:?}");
             assert!(r.order_l1.is_nan(), "no order for a round-off case");
         }
     }
     let r = &quick("rigid_rotation")[0];
-    assert!(r.get("turned_rad") > 0.3, "the tree must turn: {r:?}");
+    assert!(
+        r.measured.get("turned_rad") > 0.3,
+        "the tree must turn: {r:?}"
+    );
     let r = &quick("coupled_momentum")[0];
     assert!(
-        r.get("log_momentum_ratio") < 0.5 && r.get("water_uptake") > 0.3,
+        r.measured.get("log_momentum_ratio") < 0.5 && r.measured.get("water_uptake") > 0.3,
         "{r:?}"
     );
 }
@@ -139,5 +152,8 @@ fn csv_has_a_header_and_one_row_per_level() {
         assert!(f[11].starts_with("front_cells="), "{l}");
     }
     // the dam break converges
-    assert!(rows[2].l1 < 0.75 * rows[1].l1 && rows[1].l1 < 0.75 * rows[0].l1);
+    assert!(
+        rows[2].measured.l1 < 0.75 * rows[1].measured.l1
+            && rows[1].measured.l1 < 0.75 * rows[0].measured.l1
+    );
 }

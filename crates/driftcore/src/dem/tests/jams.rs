@@ -23,10 +23,7 @@ fn five_hundred_logs_jam_against_piers_without_passing_through() {
     // The full minute the issue asks for (61 s of wall time on one thread of a loaded 2-core
     // box: 234,000 sub-steps, max overlap 0.032 d between elements, 0.023 d at piers and
     // walls); DEM_JAM_SECONDS sets another duration.
-    let t_end: f64 = std::env::var("DEM_JAM_SECONDS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(60.0);
+    let t_end: f64 = crate::test_util::env_or("DEM_JAM_SECONDS", 60.0);
     let start = std::time::Instant::now();
     let mut reaction = vec![[0.0; 2]; field.n_cells()];
     let (mut max_ee, mut max_eb) = (0.0f64, 0.0f64);

@@ -120,9 +120,7 @@ fn dem_speed() {
             let start = std::time::Instant::now();
             let cpu0 = process_cpu_seconds();
             let mut steps = 0;
-            let fixed: Option<usize> = std::env::var("DEM_SPEED_STEPS")
-                .ok()
-                .and_then(|s| s.parse().ok());
+            let fixed: Option<usize> = crate::test_util::env_number("DEM_SPEED_STEPS");
             while fixed.map_or(start.elapsed().as_secs_f64() < 3.0, |n| steps < n) {
                 steps += dem
                     .advance(100.0 * dem.dt_dem(), &field, &mut reaction)
@@ -155,10 +153,7 @@ fn dem_speed() {
 #[test]
 #[ignore]
 fn paper_scene_time_split() {
-    let t_end: f64 = std::env::var("PAPER_SCENE_SECONDS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(5.0);
+    let t_end: f64 = crate::test_util::env_or("PAPER_SCENE_SECONDS", 5.0);
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../scenes/paper/meander_piers.toml");
     let scene = crate::Scene::from_path(&path)
