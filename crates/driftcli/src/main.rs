@@ -184,7 +184,7 @@ fn run(
             eprintln!(
                 "resuming {} at t = {:.3} s ({} saved steps)",
                 out.display(),
-                sim.model.time_s,
+                sim.time_s(),
                 sim.saved_steps
             );
         }
