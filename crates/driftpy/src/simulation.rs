@@ -323,11 +323,6 @@ impl PySimulation {
 }
 
 impl State {
-    /// Logs of the scene: all that it will ever supply (0 without driftwood).
-    fn n_logs(&self) -> usize {
-        self.sim.n_log_slots()
-    }
-
     fn changed(&mut self) {
         self.fields = FieldCache::default();
     }
@@ -568,7 +563,7 @@ pymethods_with_getters! {
             // and state 4. Without [driftwood] there are no logs and the arrays are empty.
 
             /// Number of driftwood logs: all that the scene will ever supply (0 without driftwood).
-            n_logs -> usize = self.lock(py).n_logs();
+            n_logs -> usize = self.lock(py).sim.n_log_slots();
             /// Log poses, shape (n_logs, 3): centre of mass x [m], y [m], orientation θ [rad,
             /// counter-clockwise from x]. NaN for logs not supplied yet.
             log_pose -> PyResult<Bound<'py, PyAny>> = self.lock(py).log_array(py, LogField::Pose);
@@ -1038,7 +1033,7 @@ pymethods_with_getters! {
             omega: Option<&Bound<'_, PyAny>>,
         ) -> PyResult<()> {
             let mut st = self.lock(py);
-            let n = st.n_logs();
+            let n = st.sim.n_log_slots();
             let log: usize = extract_arg(
                 log,
                 "log",
@@ -1095,7 +1090,7 @@ pymethods_with_getters! {
                 st.sim.time_s(),
                 st.sim.end_s,
                 st.sim.steps,
-                st.n_logs(),
+                st.sim.n_log_slots(),
                 if st.sim.saved_steps > 0 {
                     format!(", {} steps saved", st.sim.saved_steps)
                 } else {
