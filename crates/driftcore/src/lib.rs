@@ -17,6 +17,7 @@ pub mod grid;
 pub mod model;
 pub mod output;
 pub mod output_layout;
+pub(crate) mod roots;
 pub mod scene;
 pub(crate) mod simd;
 pub mod simulation;
@@ -42,6 +43,17 @@ pub(crate) mod test_util {
         *s ^= *s >> 7;
         *s ^= *s << 17;
         (*s >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The number the environment variable `name` holds, or `default` when it is unset or
+    /// not a number (the tests' optional durations and counts).
+    pub(crate) fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+        env_number(name).unwrap_or(default)
+    }
+
+    /// The number the environment variable `name` holds, if any.
+    pub(crate) fn env_number<T: std::str::FromStr>(name: &str) -> Option<T> {
+        std::env::var(name).ok().and_then(|s| s.parse().ok())
     }
 
     /// Seeded uniform numbers in [0, 1) (xorshift64).
