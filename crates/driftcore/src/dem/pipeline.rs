@@ -792,7 +792,7 @@ impl DemSystem {
                 mu_b: self.setup.params.bed_friction,
                 forces: self.setup.params.forces,
                 simd: self.schedule.simd,
-                timed: self.scratch.passes % TIMED_EVERY == 0,
+                timed: self.scratch.passes.is_multiple_of(TIMED_EVERY),
             };
             self.scratch.passes += 1;
             let m = PassMut {

@@ -26,7 +26,9 @@ use crate::dem::state::LogState;
 use crate::dem::system::DemSystem;
 
 /// Largest stable step of symplectic Euler on `ẍ = −w2 x − c ẋ`: the positive root of
-/// `w2 dt² + 2 c dt = 4` (`2/c` without a spring, `2/√w2` without a dashpot).
+/// `w2 dt² + 2 c dt = 4` (`2/c` without a spring, `2/√w2` without a dashpot). One contact
+/// (`c = 2ζω₀`, `w2 = ω₀²`) gives [`super::stability_limit`], which keeps its own arithmetic
+/// because the automatic `dt_dem` is derived from it.
 pub fn damped_step_limit(c: f64, w2: f64) -> f64 {
     if w2 > 0.0 {
         (-c + (c * c + 4.0 * w2).sqrt()) / w2
@@ -134,5 +136,11 @@ mod tests {
             assert!(grows(1.01 * dt), "c {c} w2 {w2}: stable above {dt}");
         }
         assert_eq!(damped_step_limit(0.0, 0.0), f64::INFINITY);
+        // one contact: the single-contact limit of `contact`
+        let (k, m, zeta) = (1.0e7f64, 12.9f64, 0.2f64);
+        let w0 = (k / m).sqrt();
+        let one = damped_step_limit(2.0 * zeta * w0, w0 * w0);
+        let want = super::super::stability_limit(k, m, zeta);
+        assert!((one - want).abs() < 1e-12 * want, "{one} against {want}");
     }
 }
