@@ -19,7 +19,9 @@
 //! callgrind), `DRIFTWOOD_BENCH_SCENE` other scene files (comma-separated),
 //! `DRIFTWOOD_BENCH_REFERENCE=0` skips the reference runs, `DRIFTWOOD_BENCH_SET` overrides
 //! scene keys as `--set` does (`;`-separated `key=value`, e.g. the reduced scenes of
-//! `tests/paper_scenes.rs`).
+//! `tests/paper_scenes.rs`), `DRIFTWOOD_BENCH_WINDOW_S` prints where the run goes per window of
+//! that many simulated seconds (wall, element sub-steps, the sub-step, logs taking the contact
+//! sub-steps, free and asleep).
 use driftcore::{Scene, Simulation};
 use std::time::Instant;
 
@@ -135,6 +137,9 @@ fn one_run(
         scene = scene
             .with_override("dem.step_mass", "\"element\"")
             .expect("dem.step_mass");
+        scene = scene
+            .with_override("dem.bounded_damping", "false")
+            .expect("dem.bounded_damping");
     }
     let setup = Instant::now();
     let mut sim = Simulation::new(scene).unwrap_or_else(|e| panic!("{path}: {e}"));
@@ -151,6 +156,10 @@ fn one_run(
     let t_start = sim.model.time_s;
     // logs per flow step: live (floating or grounded), free (long steps), asleep
     let (mut live, mut free, mut asleep, mut steps) = (0usize, 0usize, 0usize, 0usize);
+    let window: Option<f64> = std::env::var("DRIFTWOOD_BENCH_WINDOW_S")
+        .ok()
+        .map(|w| w.parse().expect("DRIFTWOOD_BENCH_WINDOW_S: seconds"));
+    let mut win = Window::start(&sim, t_start);
     while sim.model.time_s < end - 1e-9 {
         sim.step().unwrap_or_else(|e| panic!("{path}: {e}"));
         if let Some(d) = sim.model.dem.as_ref() {
@@ -159,6 +168,13 @@ fn one_run(
             free += r.free_logs;
             asleep += r.asleep_logs;
             steps += 1;
+            win.add(r);
+        }
+        if let Some(w) = window {
+            if sim.model.time_s >= win.t0 + w - 1e-9 || sim.model.time_s >= end - 1e-9 {
+                win.print(&sim);
+                win = Window::start(&sim, sim.model.time_s);
+            }
         }
     }
     let wall = wall0.elapsed().as_secs_f64();
@@ -222,5 +238,77 @@ fn one_run(
         wall_per_s: wall / sim_s,
         cpu_per_s: cpu / sim_s,
         diagnostics,
+    }
+}
+
+/// What the DEM did over a window of simulated time (`DRIFTWOOD_BENCH_WINDOW_S`).
+struct Window {
+    t0: f64,
+    wall0: Instant,
+    substeps0: u64,
+    free0: u64,
+    steps: usize,
+    contact: usize,
+    free: usize,
+    asleep: usize,
+    dt_min: f64,
+    dt_max: f64,
+}
+
+impl Window {
+    fn start(sim: &Simulation, t0: f64) -> Window {
+        let t = sim
+            .model
+            .dem
+            .as_ref()
+            .map(|d| d.timings())
+            .unwrap_or_default();
+        Window {
+            t0,
+            wall0: Instant::now(),
+            substeps0: t.element_substeps,
+            free0: t.free_element_steps,
+            steps: 0,
+            contact: 0,
+            free: 0,
+            asleep: 0,
+            dt_min: f64::INFINITY,
+            dt_max: 0.0,
+        }
+    }
+
+    fn add(&mut self, r: &driftcore::dem::StepReport) {
+        self.steps += 1;
+        let live = r.floating + r.grounded;
+        self.contact += live.saturating_sub(r.free_logs + r.asleep_logs);
+        self.free += r.free_logs;
+        self.asleep += r.asleep_logs;
+        if r.substeps > 0 {
+            self.dt_min = self.dt_min.min(r.dt_sub);
+            self.dt_max = self.dt_max.max(r.dt_sub);
+        }
+    }
+
+    fn print(&self, sim: &Simulation) {
+        let t = sim
+            .model
+            .dem
+            .as_ref()
+            .map(|d| d.timings())
+            .unwrap_or_default();
+        let per = |v: usize| v as f64 / self.steps.max(1) as f64;
+        eprintln!(
+            "  window {:.0}-{:.0} s: wall {:.2} s, {:.3e} element sub-steps, {:.3e} long element steps, sub-step {:.3e}-{:.3e} s, logs per flow step {:.1} contact, {:.1} free, {:.1} asleep",
+            self.t0,
+            sim.model.time_s,
+            self.wall0.elapsed().as_secs_f64(),
+            (t.element_substeps - self.substeps0) as f64,
+            (t.free_element_steps - self.free0) as f64,
+            self.dt_min,
+            self.dt_max,
+            per(self.contact),
+            per(self.free),
+            per(self.asleep)
+        );
     }
 }

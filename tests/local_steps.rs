@@ -1,8 +1,9 @@
 //! The DEM's savings — local time steps (`dem.local_steps`, `driftcore::dem` `schedule`),
-//! sleeping islands (`dem.sleep`), kept fluid samples (`dem.resample_cells`) and the
-//! sub-step from the lightest body pair (`dem.step_mass`) — against the uniform sub-step
-//! reference they replace (all off, the element pair's sub-step): the same scene run both
-//! ways in the same test, with the bounds of the coupled-speed issue.
+//! sleeping islands (`dem.sleep`), kept fluid samples (`dem.resample_cells`), the
+//! sub-step from the lightest body pair (`dem.step_mass`) and the dashpots bounded to the
+//! sub-step (`dem.bounded_damping`) — against the uniform sub-step reference they replace
+//! (all off, the element pair's sub-step): the same scene run both ways in the same test,
+//! with the bounds of the coupled-speed issue.
 mod common;
 
 use driftcore::Simulation;
@@ -96,12 +97,13 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
     let (count, from, to, end) = (20, 10.0, 100.0, 60.0);
     let o = common::reduced_straight(count, end, (from, to));
     let rel = "paper/straight_piers_no_branches.toml";
-    let with = |local: bool, sleep: bool, resample: f64, step: &str| {
+    let with = |local: bool, sleep: bool, resample: f64, step: &str, bounded: bool| {
         let mut o = o.clone();
         o.push(("dem.local_steps", local.to_string()));
         o.push(("dem.sleep", sleep.to_string()));
         o.push(("dem.resample_cells", format!("{resample:?}")));
         o.push(("dem.step_mass", format!("{step:?}")));
+        o.push(("dem.bounded_damping", bounded.to_string()));
         common::run(rel, &o)
     };
     let names = [
@@ -110,7 +112,7 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
         "backwater_rise",
         "logs_passed",
     ];
-    let reference = with(false, false, 0.0, "element");
+    let reference = with(false, false, 0.0, "element", false);
     let r: Vec<f64> = names
         .iter()
         .map(|n| common::diagnostic(&reference, n))
@@ -121,22 +123,23 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
         tr.element_substeps
     );
     assert!(r[0] >= 2.0, "the reference traps only {} logs", r[0]);
-    for (local, sleep, resample, step) in [
-        (true, false, 0.0, "element"),
-        (false, false, 0.0, "body"),
-        (true, true, 0.01, "body"),
+    for (local, sleep, resample, step, bounded) in [
+        (true, false, 0.0, "element", false),
+        (false, false, 0.0, "body", false),
+        (false, false, 0.0, "body", true),
+        (true, true, 0.01, "body", true),
     ] {
-        let sim = with(local, sleep, resample, step);
+        let sim = with(local, sleep, resample, step, bounded);
         let l: Vec<f64> = names.iter().map(|n| common::diagnostic(&sim, n)).collect();
         let t = sim.model.dem.as_ref().unwrap().timings();
         eprintln!(
-            "  local steps {local}, sleep {sleep}, resample_cells {resample}, step_mass {step}: {l:?} ({} element sub-steps + {} long steps, {} element samples)",
+            "  local steps {local}, sleep {sleep}, resample_cells {resample}, step_mass {step}, bounded_damping {bounded}: {l:?} ({} element sub-steps + {} long steps, {} element samples)",
             t.element_substeps, t.free_element_steps, t.element_samples
         );
         for k in 0..3 {
             assert!(
                 (l[k] - r[k]).abs() <= 0.02 * r[k].abs(),
-                "{}: {} with local steps {local}, sleep {sleep}, resample_cells {resample}, step_mass {step}; {} in the reference (bound 2 %)",
+                "{}: {} with local steps {local}, sleep {sleep}, resample_cells {resample}, step_mass {step}, bounded_damping {bounded}; {} in the reference (bound 2 %)",
                 names[k],
                 l[k],
                 r[k]
@@ -156,6 +159,7 @@ fn reference_overrides() -> Vec<(String, String)> {
         ("dem.resample_cells", "0"),
         ("dem.cell_forms", "false"),
         ("dem.step_mass", "\"element\""),
+        ("dem.bounded_damping", "false"),
     ]
     .iter()
     .map(|(k, v)| (k.to_string(), v.to_string()))

@@ -50,6 +50,7 @@ fn check_lists_the_dem_savings_and_their_switches() {
             "sleeping islands on",
             "calm logs without their whole cluster off",
             "samples kept on (within 0.01 cell",
+            "bounded to the sub-step on (dem.bounded_damping)",
         ],
     );
     // the switch that is off by default, on
@@ -69,6 +70,8 @@ fn check_lists_the_dem_savings_and_their_switches() {
         "dem.resample_cells=0",
         "--set",
         "dem.step_mass=\"element\"",
+        "--set",
+        "dem.bounded_damping=false",
     ]);
     assert_lists(
         &off,
@@ -78,6 +81,7 @@ fn check_lists_the_dem_savings_and_their_switches() {
             "sleeping islands off",
             "calm logs without their whole cluster off",
             "samples kept off",
+            "bounded to the sub-step off",
         ],
     );
 }

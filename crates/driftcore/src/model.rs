@@ -314,7 +314,7 @@ impl Model {
             let p = sys.params();
             let on = |b: bool| if b { "on" } else { "off" };
             t.push(format!(
-                "  DEM savings: sub-step from the lightest {} pair (dem.step_mass), local time steps {} (long steps of at most {:.3} m, dem.local_steps; piers, trees and banks judged {}, dem.split_exact_static), sleeping islands {} (below {} m/s for {} s, dem.sleep; calm logs without their whole cluster {}, woken by logs faster than {} m/s, dem.sleep_calm_logs), samples kept {} (within {} cell, dem.resample_cells); element pair and all off = the uniform sub-step reference; cached cell velocity forms {} (dem.cell_forms); sub-step within {} of the contacts' stability limit (dem.contact_stability)",
+                "  DEM savings: sub-step from the lightest {} pair (dem.step_mass), local time steps {} (long steps of at most {:.3} m, dem.local_steps; piers, trees and banks judged {}, dem.split_exact_static), sleeping islands {} (below {} m/s for {} s, dem.sleep; calm logs without their whole cluster {}, woken by logs faster than {} m/s, dem.sleep_calm_logs), samples kept {} (within {} cell, dem.resample_cells); element pair and all off = the uniform sub-step reference; cached cell velocity forms {} (dem.cell_forms); sub-step within {} of the contacts' stability limit (dem.contact_stability), dashpots of logs pressed along their length bounded to the sub-step {} (dem.bounded_damping)",
                 match p.step_mass {
                     crate::dem::ContactMass::Body => "body",
                     crate::dem::ContactMass::Element => "element",
@@ -330,7 +330,8 @@ impl Model {
                 on(p.resample_cells > 0.0),
                 p.resample_cells,
                 on(p.cell_forms),
-                p.contact_stability
+                p.contact_stability,
+                on(p.bounded_damping)
             ));
             let f = p.forces;
             t.push(format!(

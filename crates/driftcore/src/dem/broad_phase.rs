@@ -350,6 +350,9 @@ pub(crate) struct NeighbourList {
     /// Contact force \[N\] of each pair on its lower element in the current sub-step (the
     /// higher one gets exactly −f); the spare entry at the end stays zero.
     pub force: Vec<[f64; 2]>,
+    /// √m* of each touching pair's damping in the current sub-step, 0 when open (read by
+    /// the implicit contact damping, `pipeline`); the spare entry at the end stays zero.
+    pub damp: Vec<f64>,
     /// CSR offsets into `mirror`.
     pub mirror_start: Vec<u32>,
     /// Index in `own` of each pair listed by the partner.
@@ -386,6 +389,7 @@ impl NeighbourList {
             own_start: vec![0],
             own: vec![Pair::default()],
             force: vec![[0.0, 0.0]],
+            damp: vec![0.0],
             mirror_start: vec![0],
             mirror: Vec::new(),
             owner: Vec::new(),
@@ -472,6 +476,8 @@ impl NeighbourList {
         // the spare force at the end stays zero: a mirror that found no pair points to it
         self.force.clear();
         self.force.resize(n_own + 1, [0.0, 0.0]);
+        self.damp.clear();
+        self.damp.resize(n_own + 1, 0.0);
         self.mirror.clear();
         self.mirror
             .resize(self.mirror_start[n] as usize, n_own as u32);

@@ -106,7 +106,7 @@ packed_struct! {
     PartnerConst { r, m_el, inv_mb, inv_ib }
     BodyScratch {
         old, cos, sin, q_star, bed_impulse, boundary_impulse, grounded, flags, free, asleep,
-        island, held_by_bed, calm_s,
+        island, held_by_bed, calm_s, damp_rate,
     }
     ElemStatic { bx, by, log }
     ElemKin { x, y, ux, uy, ox, oy }
@@ -171,7 +171,7 @@ impl DemSystem {
                     dry_scratch: _,
                     fluid_share: _,
                     passes: _,
-                    step_sums: _,
+                    network: _,
                 },
             schedule: Chunks { chunks, simd: _ },
             timings: t,
@@ -281,6 +281,8 @@ impl DemSystem {
         nbr.own_start = u.seq(4, |u| u.u32())?;
         nbr.own = u.seq(16, Pair::load)?;
         nbr.force = u.seq(16, |u| Ok([u.f64()?, u.f64()?]))?;
+        // written by the pair pass before the log pass reads it
+        nbr.damp = vec![0.0; nbr.force.len()];
         nbr.mirror_start = u.seq(4, |u| u.u32())?;
         nbr.mirror = u.seq(4, |u| u.u32())?;
         nbr.owner = u.seq(8, |u| Ok([u.u32()?, u.u32()?]))?;

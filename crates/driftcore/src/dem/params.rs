@@ -197,10 +197,25 @@ pub struct DemParams {
     /// the lightest log pair's sub-step such a log in the paper meander's jam rattled at
     /// ±0.025 m/s, reversing every sub-step, and kept its island awake.
     pub contact_stability: f64,
+    /// Dashpots bounded to the sub-step (`pipeline`): where the contacts' dashpots of both
+    /// logs of a pair would take more than [`BOUNDED_DAMPING_ABOVE`] (= all) of their velocity
+    /// in one explicit sub-step (logs pressed by a jam along their length), the pair's are
+    /// scaled so that they take about just that — the backward-Euler limit of an overdamped
+    /// mode — and the sub-step is limited by the contacts' springs, not by their dashpots
+    /// (`contact::step_limit`). Every collision of a log with fewer contacts keeps the law
+    /// as it is. Default on; off = the law everywhere (the reference).
+    pub bounded_damping: bool,
     /// The forces on logs beyond eqs. (1)–(2); default all ([`LogForces::PHYSICAL`]),
     /// [`LogForces::PAPER`] is the paper's.
     pub forces: LogForces,
 }
+
+/// The share of a log's velocity its contacts' dashpots may take in one sub-step before
+/// [`DemParams::bounded_damping`] scales them: `dt Σ 2η (1/M + r²/I)` over its element
+/// contacts (a pair's dashpot counted twice: its partner moves too; once against a pier, a
+/// tree or a bank), a bound of the largest damping rate of its modes times dt. Half the
+/// explicit limit of 2; a collision of two of the paper's logs is at about 0.05.
+pub const BOUNDED_DAMPING_ABOVE: f64 = 1.0;
 
 impl Default for DemParams {
     fn default() -> Self {
@@ -231,6 +246,7 @@ impl Default for DemParams {
             wake_speed_ms: 0.3,
             cell_forms: false,
             contact_stability: 0.9,
+            bounded_damping: true,
             forces: LogForces::PHYSICAL,
         }
     }

@@ -12,7 +12,17 @@
 //!    the list's skin since it was built (`broad_phase`; rare);
 //! 3. **pairs**, in parallel over fixed chunks of logs: the element–element contact force of
 //!    every listed pair, once per pair, with its tangential spring (eqs. 3–5, `contact`);
-//!    pairs are evaluated in batches so that their long dependent chains overlap;
+//!    pairs are evaluated in batches so that their long dependent chains overlap. With
+//!    `dem.bounded_damping` a pair's dashpots are scaled by `1/max(1, dt r)`, r the smaller
+//!    of its two logs' damping rates `Σ 2η (1/M + r²/I)` of the last sub-step, so that the
+//!    dashpots between logs pressed at dozens of elements take about their whole relative
+//!    velocity in one sub-step and no more (the backward-Euler limit of an overdamped mode),
+//!    while a log arriving at a jam collides with the law as it is (the smaller rate is its
+//!    own: a collision of two of the paper's logs is at dt r ≈ 0.05). One scale per pair
+//!    keeps its forces opposite, so momentum stays exact; against piers, trees and banks the
+//!    log's own rate scales. (The larger rate of the two, which bounds every log's sum,
+//!    raised the largest overlap in the paper meander's forming jam from 0.025 to 0.045 d;
+//!    the smaller gives 0.033 d against 0.025 d for the explicit law at 7e-5 s.)
 //! 4. **logs**, in parallel over the same chunks, each log on its own data only (reading the
 //!    start-of-step state of the others, writing the next-step buffers):
 //!    * its elements' contact forces: their pairs' forces (the lower element of a pair gets
@@ -49,7 +59,7 @@ use super::drag::{
 };
 use super::grounding::{bed_friction_on_log, went_dry};
 use super::log::LogShape;
-use super::params::ContactMass;
+use super::params::{ContactMass, BOUNDED_DAMPING_ABOVE};
 use super::rigid_body::{advance_pose, element_on_body, rigid_velocity_update, BodyAccum};
 use super::schedule::PassMode;
 use super::state::{Body, BodyScratch, ElemFluid, ElemKin, ElemStatic, LogState, PartnerConst};
@@ -73,8 +83,8 @@ pub(crate) struct Scratch {
     pub(crate) fluid_share: f64,
     /// Passes run (which of them are timed).
     pub(crate) passes: usize,
-    /// Per log, the sums of `contact::step_limit`.
-    pub(crate) step_sums: Vec<[f64; 4]>,
+    /// The contact network of `contact::step_limit`.
+    pub(crate) network: super::contact::step_limit::Network,
 }
 
 /// What one call of [`DemSystem::advance`] did.
@@ -200,6 +210,10 @@ pub(crate) struct Shared<'a, F: FluidField> {
     pub(crate) fluid_cur: &'a [ElemFluid],
     pub(crate) own_start: &'a [u32],
     pub(crate) force: &'a [[f64; 2]],
+    /// √m* of each pair's damping (`NeighbourList::damp`).
+    pub(crate) damp: &'a [f64],
+    /// `DemParams::bounded_damping`.
+    pub(crate) bounded_damping: bool,
     pub(crate) mirror_start: &'a [u32],
     pub(crate) mirror: &'a [u32],
     pub(crate) chunks: &'a [(u32, u32)],
@@ -336,6 +350,15 @@ fn step_log<F: FluidField>(
     // a free log's pairs are out of reach: their forces are not read (the pair pass does
     // not run during the long steps)
     let pairs = sh.pass != PassMode::Free;
+    // the dashpots of the log's contacts: scaled by the share they took last sub-step
+    // (`dem.bounded_damping`, module docs); their rate summed for the next one
+    let bounded = pairs && sh.bounded_damping;
+    let damp_scale = if bounded {
+        1.0 / (sh.dt * sc.damp_rate).max(BOUNDED_DAMPING_ABOVE)
+    } else {
+        1.0
+    };
+    let mut damp_rate = 0.0f64;
     stats.elements += n;
     let shape = &sh.shapes[b.class as usize];
     let own = &sh.partner[k];
@@ -392,17 +415,22 @@ fn step_log<F: FluidField>(
         } else {
             (0..0, 0..0)
         };
-        let (f, fb) = element_contacts(
+        let (f, fb, sqrt_m) = element_contacts(
             own_pairs,
             mirrored,
             me,
             own,
             near_static,
+            bounded,
+            damp_scale,
             sh,
             &mut hist_n[i],
             &mut history[i],
             stats,
         );
+        if sqrt_m > 0.0 {
+            damp_rate += sqrt_m * (own.inv_mb + (me.ox * me.ox + me.oy * me.oy) * own.inv_ib);
+        }
         boundary[0] += fb[0];
         boundary[1] += fb[1];
         acc.add_force([me.ox, me.oy], f);
@@ -431,6 +459,9 @@ fn step_log<F: FluidField>(
     }
     sc.boundary_impulse[0] += dt * boundary[0];
     sc.boundary_impulse[1] += dt * boundary[1];
+    if bounded {
+        sc.damp_rate = sh.law.eta_n_per_sqrt_m * damp_rate;
+    }
     // the body
     let q0 = [b.twist.vx, b.twist.vy, b.twist.omega];
     let q_star = rigid_velocity_update(q0, shape.body_mass, shape.inertia, &acc, dt);
@@ -753,6 +784,7 @@ impl DemSystem {
                 simd: self.schedule.simd,
                 bsc: &self.logs.bscratch,
                 sleeping: self.logs.bscratch.iter().any(|sc| sc.asleep),
+                bounded: self.setup.params.bounded_damping,
             };
             let n_own = self.contacts.nbr.own.len() - 1;
             super::schedule::pair_chunks(
@@ -762,6 +794,7 @@ impl DemSystem {
                 0,
                 &mut self.contacts.nbr.own[..n_own],
                 &mut self.contacts.nbr.force[..n_own],
+                &mut self.contacts.nbr.damp[..n_own],
             )
         };
         let t2 = std::time::Instant::now();
@@ -775,6 +808,8 @@ impl DemSystem {
                 fluid_cur: &self.samples.fluid_cur,
                 own_start: &self.contacts.nbr.own_start,
                 force: &self.contacts.nbr.force,
+                damp: &self.contacts.nbr.damp,
+                bounded_damping: self.setup.params.bounded_damping,
                 mirror_start: &self.contacts.nbr.mirror_start,
                 mirror: &self.contacts.nbr.mirror,
                 chunks: &self.schedule.chunks,

@@ -178,6 +178,9 @@ pub(crate) struct BodyScratch {
     pub held_by_bed: bool,
     /// Time it has stayed below the sleep speed \[s\].
     pub calm_s: f64,
+    /// Damping rate of its contacts in the last contact sub-step, `Σ 2η (1/M + r²/I)`
+    /// (`dem.bounded_damping`, `pipeline`) \[1/s\].
+    pub damp_rate: f64,
 }
 
 /// Per-element data that does not change.

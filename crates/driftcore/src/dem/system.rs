@@ -184,7 +184,7 @@ impl DemSystem {
                 dry_scratch: Vec::new(),
                 fluid_share: 0.0,
                 passes: 0,
-                step_sums: Vec::new(),
+                network: Default::default(),
             },
             schedule: Chunks::default(),
             timings: Default::default(),

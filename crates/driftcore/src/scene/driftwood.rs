@@ -193,6 +193,7 @@ fn dem_params(d: &DemSection, rho: f64, g: f64, grid: &Grid) -> Result<DemParams
         wake_speed_ms: d.wake_speed_ms,
         cell_forms: d.cell_forms,
         contact_stability: d.contact_stability,
+        bounded_damping: d.bounded_damping,
         forces,
         ..DemParams::default()
     })

@@ -1085,6 +1085,14 @@ pub struct DemSection {
     /// 0 = off (`dt_s` / `dt_fraction` alone).
     #[serde(default = "d_contact_stability")]
     pub contact_stability: f64,
+    /// Where the contacts' dashpots of both logs of a pair would take more than their whole
+    /// velocity in one sub-step (logs pressed by a jam along their length), the pair's are
+    /// scaled so that they take about just that (the backward-Euler limit of an overdamped
+    /// mode), and the sub-step is limited by the contacts' springs, not by their dashpots;
+    /// every collision of a log with fewer contacts keeps the law as it is; true (false: the
+    /// law everywhere, the reference).
+    #[serde(default = "d_true")]
+    pub bounded_damping: bool,
     /// The water-surface-slope (Froude–Krylov) force −ρ g V_sub ∇η on the submerged volume
     /// of each element; true (the paper: false).
     #[serde(default = "d_true")]

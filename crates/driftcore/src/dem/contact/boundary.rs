@@ -19,20 +19,32 @@ pub(crate) fn element_contacts(
     me: &ElemKin,
     own: &PartnerConst,
     near_static: bool,
+    damping: bool,
+    damp_scale: f64,
     sh: &Shared<'_, impl FluidField>,
     hist_n: &mut u8,
     hist: &mut History,
     stats: &mut PassStats,
-) -> ([f64; 2], [f64; 2]) {
+) -> ([f64; 2], [f64; 2], f64) {
     let (mut fx, mut fy) = (0.0f64, 0.0f64);
-    for f in &sh.force[own_pairs.start as usize..own_pairs.end as usize] {
+    let own_pairs = own_pairs.start as usize..own_pairs.end as usize;
+    for f in &sh.force[own_pairs.clone()] {
         fx += f[0];
         fy += f[1];
     }
-    for &k in &sh.mirror[mirrored.start as usize..mirrored.end as usize] {
+    let mirrored = &sh.mirror[mirrored.start as usize..mirrored.end as usize];
+    for &k in mirrored {
         let f = &sh.force[k as usize];
         fx -= f[0];
         fy -= f[1];
+    }
+    // with `damping`: Σ w √m* of its contacts, w = 2 for a pair (the partner moves too), 1
+    // against a pier, a tree or a bank (`dem.bounded_damping`, `pipeline`)
+    let mut sqrt_m = 0.0f64;
+    if damping {
+        let pairs: f64 = sh.damp[own_pairs].iter().sum::<f64>()
+            + mirrored.iter().map(|&k| sh.damp[k as usize]).sum::<f64>();
+        sqrt_m = 2.0 * pairs;
     }
     let items = if near_static {
         sh.grid.query([me.x, me.y])
@@ -40,10 +52,11 @@ pub(crate) fn element_contacts(
         &[]
     };
     if items.is_empty() && *hist_n == 0 {
-        return ([fx, fy], [0.0, 0.0]);
+        return ([fx, fy], [0.0, 0.0], sqrt_m);
     }
-    let [bx, by] = static_contacts(items, me, own, sh, hist_n, hist, stats);
-    ([fx + bx, fy + by], [bx, by])
+    let ([bx, by], s) = static_contacts(items, me, own, damp_scale, sh, hist_n, hist, stats);
+    let s = if damping { s } else { 0.0 };
+    ([fx + bx, fy + by], [bx, by], sqrt_m + s)
 }
 
 /// The obstacle and wall part of [`element_contacts`]: the force of the `items` touching
@@ -55,11 +68,12 @@ fn static_contacts(
     items: &[u32],
     me: &ElemKin,
     own: &PartnerConst,
+    damp_scale: f64,
     sh: &Shared<'_, impl FluidField>,
     hist_n: &mut u8,
     hist: &mut History,
     stats: &mut PassStats,
-) -> [f64; 2] {
+) -> ([f64; 2], f64) {
     let law = sh.law;
     let dt = sh.dt;
     let a_self = |nx: f64, ny: f64| -> f64 {
@@ -67,6 +81,7 @@ fn static_contacts(
         own.inv_mb + c * c * own.inv_ib
     };
     let (mut bx, mut by) = (0.0f64, 0.0f64);
+    let mut sum_sqrt_m = 0.0f64;
     let n_old = *hist_n as usize;
     // the old history is read in place; the new one is built here and written back at the end
     let mut np = [0u32; super::HISTORY_CAP];
@@ -90,7 +105,15 @@ fn static_contacts(
             ContactMass::Element => own.m_el.sqrt(),
             ContactMass::Body => 1.0 / a_self(nx, ny).sqrt(),
         };
-        let cf = law.force_sqrt_m(t.overlap, vn, vt, sqrt_m, hist.spring_of(n_old, pid), dt);
+        let cf = law.force_sqrt_m(
+            t.overlap,
+            vn,
+            vt,
+            sqrt_m * damp_scale,
+            hist.spring_of(n_old, pid),
+            dt,
+        );
+        sum_sqrt_m += sqrt_m;
         bx += -cf.f_n * nx + cf.f_s * ny;
         by += -cf.f_n * ny - cf.f_s * nx;
         if nn < super::HISTORY_CAP {
@@ -106,5 +129,5 @@ fn static_contacts(
     hist.partner[..nn].copy_from_slice(&np[..nn]);
     hist.spring[..nn].copy_from_slice(&ns[..nn]);
     *hist_n = nn as u8;
-    [bx, by]
+    ([bx, by], sum_sqrt_m)
 }

@@ -24,17 +24,35 @@ pub(crate) struct PairShared<'a> {
     pub(crate) bsc: &'a [crate::dem::state::BodyScratch],
     /// Whether any log sleeps.
     pub(crate) sleeping: bool,
+    /// `dem.bounded_damping`: each pair's dashpots scaled by the scale of the less pressed of
+    /// its two logs (`pipeline`).
+    pub(crate) bounded: bool,
+}
+
+/// The scale of the dashpots of a pair between logs `li` and `lj` (`dem.bounded_damping`,
+/// `pipeline`): 1 unless both logs' contacts took more than their whole velocity in the last
+/// sub-step; the same for both ends, so that the pair's forces stay opposite.
+#[inline(always)]
+fn damp_scale(sh: &PairShared<'_>, li: usize, lj: usize) -> f64 {
+    if !sh.bounded {
+        return 1.0;
+    }
+    let rate = sh.bsc[li].damp_rate.min(sh.bsc[lj].damp_rate);
+    1.0 / (sh.dt * rate).max(crate::dem::params::BOUNDED_DAMPING_ABOVE)
 }
 
 /// Element–element contact of a listed pair (i, p.j), i < j, at the start of the
-/// sub-step (eqs. 3–5): stores the force on i in `force` (j gets −f) and updates the spring
-/// and the contact flag. Pure apart from reading the shared state.
+/// sub-step (eqs. 3–5): stores the force on i in `force` (j gets −f) and the √m* of its
+/// damping in `damp` (0 when open), and updates the spring and the contact flag. Pure apart
+/// from reading the shared state.
 #[inline(always)]
 fn pair_force(
     me: &ElemKin,
     own: &PartnerConst,
     p: &mut Pair,
     force: &mut [f64; 2],
+    damp: &mut f64,
+    scale: f64,
     sh: &PairShared<'_>,
     stats: &mut PassStats,
 ) {
@@ -54,6 +72,7 @@ fn pair_force(
             log: log_j as u32,
         };
         *force = [0.0, 0.0];
+        *damp = 0.0;
         return;
     }
     // Body damping mass: 1/m* = Σ (1/M + (r × n)²/I) = A + B/|d|² with r × d unnormalised,
@@ -89,8 +108,11 @@ fn pair_force(
     let vy = me.uy - pj.uy;
     let vn = vx * nx + vy * ny;
     let vt = -vx * ny + vy * nx;
-    let cf = sh.law.force_sqrt_m(delta, vn, vt, sqrt_m, p.spring, sh.dt);
+    let cf = sh
+        .law
+        .force_sqrt_m(delta, vn, vt, sqrt_m * scale, p.spring, sh.dt);
     *force = [-cf.f_n * nx + cf.f_s * ny, -cf.f_n * ny - cf.f_s * nx];
+    *damp = sqrt_m;
     p.spring = cf.spring;
     p.log = log_j as u32 | TOUCHING;
     stats.ee += 1;
@@ -116,6 +138,8 @@ struct PairBatch {
     spring: [f64; PAIR_BATCH],
     /// Body mode: A|d|² + B (see [`pair_force`]); element mode: √m*.
     mass: [f64; PAIR_BATCH],
+    /// Scale of the dashpots ([`damp_scale`]).
+    scale: [f64; PAIR_BATCH],
 }
 
 impl PairBatch {
@@ -131,6 +155,7 @@ impl PairBatch {
             vy: [0.0; B],
             spring: [0.0; B],
             mass: [1.0; B],
+            scale: [1.0; B],
         }
     }
 
@@ -179,6 +204,7 @@ impl PairBatch {
         first: usize,
         own: &mut [Pair],
         force: &mut [[f64; 2]],
+        damp: &mut [f64],
         stats: &mut PassStats,
         best: &mut (f64, f64),
     ) {
@@ -225,7 +251,7 @@ impl PairBatch {
                 self.rs[b] - dist[b],
                 vn,
                 vt,
-                sqrt_m[b],
+                sqrt_m[b] * self.scale[b],
                 self.spring[b],
                 sh.dt,
             );
@@ -233,7 +259,12 @@ impl PairBatch {
             fy[b] = -cf.f_n * ny - cf.f_s * nx;
             es[b] = cf.spring;
         }
-        for (b, (p, f)) in own.iter_mut().zip(force.iter_mut()).enumerate() {
+        for (b, ((p, f), dm)) in own
+            .iter_mut()
+            .zip(force.iter_mut())
+            .zip(damp.iter_mut())
+            .enumerate()
+        {
             let log_j = p.log & !TOUCHING;
             if self.d2[b] >= self.rs[b] * self.rs[b] {
                 // open: the history is dropped
@@ -243,6 +274,7 @@ impl PairBatch {
                     log: log_j,
                 };
                 *f = [0.0, 0.0];
+                *dm = 0.0;
             } else if dist[b] > 0.0 {
                 *p = Pair {
                     spring: es[b],
@@ -250,6 +282,7 @@ impl PairBatch {
                     log: log_j | TOUCHING,
                 };
                 *f = [fx[b], fy[b]];
+                *dm = sqrt_m[b];
                 stats.ee += 1;
                 let delta = self.rs[b] - dist[b];
                 if delta * best.1 > best.0 * self.rs[b] {
@@ -259,7 +292,8 @@ impl PairBatch {
                 // coincident centres: the scalar path picks a direction
                 let [i, li] = sh.owner[first + b];
                 let (i, li) = (i as usize, li as usize);
-                pair_force(&sh.kin[i], &sh.partner[li], p, f, sh, stats);
+                let scale = self.scale[b];
+                pair_force(&sh.kin[i], &sh.partner[li], p, f, dm, scale, sh, stats);
             }
         }
     }
@@ -272,6 +306,7 @@ pub(crate) fn pair_leaf(
     k0: usize,
     own: &mut [Pair],
     force: &mut [[f64; 2]],
+    damp: &mut [f64],
 ) -> PassStats {
     let mut stats = PassStats::default();
     let body = sh.mode == ContactMass::Body;
@@ -284,8 +319,9 @@ pub(crate) fn pair_leaf(
     let batches = own
         .chunks_mut(PAIR_BATCH)
         .zip(force.chunks_mut(PAIR_BATCH))
+        .zip(damp.chunks_mut(PAIR_BATCH))
         .zip(owner.chunks(PAIR_BATCH));
-    for (k, ((own_b, force_b), owner_b)) in batches.enumerate() {
+    for (k, (((own_b, force_b), damp_b), owner_b)) in batches.enumerate() {
         if sh.sleeping
             && own_b.iter().zip(owner_b).all(|(p, &[_, li])| {
                 sh.bsc[li as usize].asleep && sh.bsc[(p.log & !TOUCHING) as usize].asleep
@@ -296,15 +332,17 @@ pub(crate) fn pair_leaf(
             // sleeping logs book as held (`pipeline`) is a function of the state alone
             stats.ee += own_b.iter().filter(|p| p.log & TOUCHING != 0).count();
             force_b.fill([0.0, 0.0]);
+            damp_b.fill(0.0);
             continue;
         }
         for (b, (p, &[i, li])) in own_b.iter().zip(owner_b).enumerate() {
             let bj = &sh.partner[(p.log & !TOUCHING) as usize];
             let (me, mine) = (&sh.kin[i as usize], &sh.partner[li as usize]);
             batch.set(b, p, me, mine, &sh.kin[p.j as usize], bj, body);
+            batch.scale[b] = damp_scale(sh, li as usize, (p.log & !TOUCHING) as usize);
         }
         let first = k0 + k * PAIR_BATCH;
-        batch.run(sh, first, own_b, force_b, &mut stats, &mut best);
+        batch.run(sh, first, own_b, force_b, damp_b, &mut stats, &mut best);
     }
     stats.max_ee = stats.max_ee.max(best.0 / best.1);
     stats

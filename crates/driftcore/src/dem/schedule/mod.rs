@@ -104,22 +104,24 @@ pub(crate) fn pair_chunks(
     k0: usize,
     own: &mut [Pair],
     force: &mut [[f64; 2]],
+    damp: &mut [f64],
 ) -> PassStats {
     if c1 - c0 <= 1 {
         #[cfg(target_arch = "x86_64")]
         if sh.simd.wide() {
             // SAFETY: `Simd::wide` is true only where the CPU has AVX2.
-            return unsafe { pair_leaf_avx2(sh, k0, own, force) };
+            return unsafe { pair_leaf_avx2(sh, k0, own, force, damp) };
         }
-        return pair_leaf(sh, k0, own, force);
+        return pair_leaf(sh, k0, own, force, damp);
     }
     let mid = (c0 + c1) / 2;
     let km = sh.own_start[sh.chunks[mid].1 as usize] as usize;
     let (left, right) = own.split_at_mut(km - k0);
     let (fl, fr) = force.split_at_mut(km - k0);
+    let (dl, dr) = damp.split_at_mut(km - k0);
     let (a, b) = rayon::join(
-        || pair_chunks(sh, c0, mid, k0, left, fl),
-        || pair_chunks(sh, mid, c1, km, right, fr),
+        || pair_chunks(sh, c0, mid, k0, left, fl, dl),
+        || pair_chunks(sh, mid, c1, km, right, fr, dr),
     );
     PassStats::merge(a, b)
 }
@@ -132,8 +134,9 @@ fn pair_leaf_avx2(
     k0: usize,
     own: &mut [Pair],
     force: &mut [[f64; 2]],
+    damp: &mut [f64],
 ) -> PassStats {
-    pair_leaf(sh, k0, own, force)
+    pair_leaf(sh, k0, own, force, damp)
 }
 
 impl<'a> PassMut<'a> {

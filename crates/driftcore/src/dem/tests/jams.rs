@@ -153,16 +153,19 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
     );
 }
 
-/// Four of the paper's logs (10 m × 0.2 m, 50 elements) side by side across a 2 m/s current,
+/// Six of the paper's logs (10 m × 0.2 m, 50 elements) side by side across a 2 m/s current,
 /// the first held by two piers at its ends: the logs behind press on it along their whole
 /// length (dozens of element contacts each). Returns the largest speed |v| + |ω| r_max over
-/// the four logs at the end of each of the last ten flow steps, after 8 s.
-fn pressed_raft_speed(contact_stability: f64) -> f64 {
+/// the six logs at the end of each of the last ten flow steps, after 8 s, and the system.
+/// The last flow step's sub-step is in `StepReport::dt_sub` of the system's last advance: it is
+/// returned too.
+fn pressed_raft(contact_stability: f64, bounded_damping: bool) -> (f64, DemSystem, f64) {
     const N_RAFT: usize = 6;
     let class = LogClass::stem("stem", 10.0, 0.2, 0.7);
     // (awake: a sleeping island would stop whatever it does)
     let params = DemParams {
         contact_stability,
+        bounded_damping,
         sleep: false,
         ..DemParams::default()
     };
@@ -186,24 +189,76 @@ fn pressed_raft_speed(contact_stability: f64) -> f64 {
     run(&mut dem, &field, 0.05, 7.5);
     let mut worst = 0.0f64;
     let mut reaction = vec![[0.0; 2]; field.n_cells()];
+    let mut dt_sub = 0.0;
     for _ in 0..10 {
-        dem.advance(0.05, &field, &mut reaction).unwrap();
+        dt_sub = dem.advance(0.05, &field, &mut reaction).unwrap().dt_sub;
         for k in 0..N_RAFT {
             let t = dem.twist(k);
             worst = worst.max(t.vx.hypot(t.vy) + t.omega.abs() * 5.0);
         }
     }
-    worst
+    (worst, dem, dt_sub)
+}
+
+#[test]
+fn the_contact_networks_largest_eigenvalues_are_found_within_the_margin() {
+    // the pressed raft at rest: hundreds of element contacts between six logs and two piers
+    // (the explicit law: the limit of its dashpots)
+    let (_, mut dem, _) = pressed_raft(DemParams::default().contact_stability, false);
+    let limit = dem.contact_step_limit();
+    let links = dem.scratch.network.links.len();
+    assert!(links > 200, "the raft has only {links} contacts");
+    let (c, w2) = dem.network_eigenvalues();
+    let law = dem.setup.law;
+    let net = &mut dem.scratch.network;
+    let c_dense = net.dense_largest_eigenvalue(law.eta_n_per_sqrt_m, law.eta_s_per_sqrt_m, true);
+    let w2_dense = net.dense_largest_eigenvalue(law.k_n, law.k_s, false);
+    eprintln!(
+        "raft: {links} contacts; c {c:.4e} (dense {c_dense:.4e}), w2 {w2:.4e} (dense {w2_dense:.4e}); limit {limit:.3e} s, dt_dem {:.3e} s",
+        dem.setup.dt_dem
+    );
+    let margin = crate::dem::contact::step_limit::EIGEN_MARGIN;
+    for (est, dense) in [(c, c_dense), (w2, w2_dense)] {
+        // never below the largest eigenvalue, at most the margin above it
+        assert!(
+            est >= dense,
+            "estimate {est} below the largest eigenvalue {dense}"
+        );
+        assert!(
+            est <= dense / margin * (1.0 + 1e-9),
+            "{est} against {dense}"
+        );
+    }
+    // the raft's contacts bring the limit below the lone pair's sub-step
+    assert!(
+        limit < dem.setup.dt_dem,
+        "{limit} against {}",
+        dem.setup.dt_dem
+    );
 }
 
 #[test]
 fn logs_pressed_along_their_length_come_to_rest_within_the_contacts_stability_limit() {
-    let kept = pressed_raft_speed(DemParams::default().contact_stability);
-    let alone = pressed_raft_speed(0.0);
-    eprintln!("pressed raft: largest speed {kept:.3e} m/s within the contacts' limit, {alone:.3e} m/s at dt_dem alone");
+    let limit = DemParams::default().contact_stability;
+    let (implicit, _, dt_implicit) = pressed_raft(limit, true);
+    let (kept, dem, dt_kept) = pressed_raft(limit, false);
+    let (alone, _, _) = pressed_raft(0.0, false);
+    let dt_dem = dem.setup.dt_dem;
+    eprintln!(
+        "pressed raft: largest speed {implicit:.3e} m/s with the dashpots bounded to the sub-step (sub-step {dt_implicit:.3e} s), {kept:.3e} m/s within the explicit law's limit ({dt_kept:.3e} s), {alone:.3e} m/s at dt_dem alone ({dt_dem:.3e} s)"
+    );
     assert!(kept < 1e-3, "held logs still move at {kept} m/s");
     assert!(
         alone > 10.0 * kept.max(1e-4),
         "the set-up does not rattle without the limit: {alone} m/s"
     );
+    // the dashpots bounded to the sub-step: at rest at the whole dt_dem, at which the law as
+    // it is rattles
+    assert!(implicit < 1e-3, "held logs still move at {implicit} m/s");
+    // (the flow step in whole sub-steps of at most dt_dem)
+    assert!(
+        dt_implicit > 0.99 * dt_dem,
+        "{dt_implicit} against {dt_dem}"
+    );
+    assert!(dt_kept < 0.5 * dt_dem, "{dt_kept} against {dt_dem}");
 }
