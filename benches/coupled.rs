@@ -145,12 +145,7 @@ fn one_run(
     let mut sim = Simulation::new(scene).unwrap_or_else(|e| panic!("{path}: {e}"));
     let setup_s = setup.elapsed().as_secs_f64();
     let end = sim.end_s;
-    let dem0 = sim
-        .model
-        .dem
-        .as_ref()
-        .map(|d| d.timings())
-        .unwrap_or_default();
+    let dem0 = dem_timings(&sim);
     let flow0 = sim.model.timing.flow_s;
     let (cpu0, wall0) = (process_cpu_seconds(), Instant::now());
     let t_start = sim.model.time_s;
@@ -180,13 +175,7 @@ fn one_run(
     let wall = wall0.elapsed().as_secs_f64();
     let cpu = process_cpu_seconds() - cpu0;
     let sim_s = sim.model.time_s - t_start;
-    let dem = sim
-        .model
-        .dem
-        .as_ref()
-        .map(|d| d.timings())
-        .unwrap_or_default()
-        - dem0;
+    let dem = dem_timings(&sim) - dem0;
     let flow = sim.model.timing.flow_s - flow0;
     let n_el = sim.model.dem.as_ref().map_or(0, |d| d.system.n_elements());
     let tag = if savings { "savings" } else { "reference" };
@@ -241,6 +230,15 @@ fn one_run(
     }
 }
 
+/// The DEM's counts so far (zero without logs).
+fn dem_timings(sim: &Simulation) -> driftcore::dem::DemTimings {
+    sim.model
+        .dem
+        .as_ref()
+        .map(|d| d.timings())
+        .unwrap_or_default()
+}
+
 /// What the DEM did over a window of simulated time (`DRIFTWOOD_BENCH_WINDOW_S`).
 struct Window {
     t0: f64,
@@ -257,12 +255,7 @@ struct Window {
 
 impl Window {
     fn start(sim: &Simulation, t0: f64) -> Window {
-        let t = sim
-            .model
-            .dem
-            .as_ref()
-            .map(|d| d.timings())
-            .unwrap_or_default();
+        let t = dem_timings(sim);
         Window {
             t0,
             wall0: Instant::now(),
@@ -290,12 +283,7 @@ impl Window {
     }
 
     fn print(&self, sim: &Simulation) {
-        let t = sim
-            .model
-            .dem
-            .as_ref()
-            .map(|d| d.timings())
-            .unwrap_or_default();
+        let t = dem_timings(sim);
         let per = |v: usize| v as f64 / self.steps.max(1) as f64;
         eprintln!(
             "  window {:.0}-{:.0} s: wall {:.2} s, {:.3e} element sub-steps, {:.3e} long element steps, sub-step {:.3e}-{:.3e} s, logs per flow step {:.1} contact, {:.1} free, {:.1} asleep",

@@ -63,6 +63,7 @@ pub(crate) fn element_contacts(
 /// the element, with the tangential springs of its history (rebuilt in the order found).
 /// Few elements get here: kept out of line so that the hot loop over the elements stays
 /// small (fewer spilled registers).
+#[allow(clippy::too_many_arguments)]
 #[inline(never)]
 fn static_contacts(
     items: &[u32],

@@ -45,6 +45,7 @@ fn damp_scale(sh: &PairShared<'_>, li: usize, lj: usize) -> f64 {
 /// sub-step (eqs. 3–5): stores the force on i in `force` (j gets −f) and the √m* of its
 /// damping in `damp` (0 when open), and updates the spring and the contact flag. Pure apart
 /// from reading the shared state.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn pair_force(
     me: &ElemKin,
@@ -197,6 +198,7 @@ impl PairBatch {
     /// go through [`pair_force`]. The largest overlap ratio δ/(r_i + r_j) of the touching
     /// pairs is tracked as the pair (δ, r_i + r_j) in `best`, compared by cross
     /// multiplication, so that no lane divides for a statistic.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn run(
         &mut self,
