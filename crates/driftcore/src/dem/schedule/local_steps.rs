@@ -12,9 +12,10 @@
 //!   axis through its body box with radius the box's half width; every element is inside)
 //!   stays further than `2 S dt_flow + skin` from every other live log's cover (pairs are
 //!   found by a sweep over the capsules' boxes and measured on the covers), its cover stays
-//!   further than `S dt_flow + skin` plus half an element diameter from every pier and tree
-//!   and plus one diameter from every bank the static grid lists around it
-//!   (`dem.split_exact_static`; off: its box enlarged by `S dt_flow + skin` overlaps no coarse
+//!   further than `(|v| + W) dt_flow + skin` (its own reach if it stays free: it then touches
+//!   nothing, see W below) plus half an element diameter from every pier and tree and plus
+//!   one diameter from every bank the static grid lists around it
+//!   (`dem.split_exact_static`; off: its box enlarged by that reach overlaps no coarse
 //!   block of the static grid that lists one), and it is not near a rate supply that may
 //!   place a log during the step. `S` bounds the speed of every element
 //!   during the step: twice the largest of the logs' speeds (|v| + |ω| r_max) and 1.25 times
@@ -281,18 +282,23 @@ impl DemSystem {
         let covers: Vec<Vec<Segment>> = (0..n)
             .map(|k| caps[k].map_or(vec![], |c| self.cover(k, &c)))
             .collect();
-        // static obstacles, walls and supplies: a log that may reach one takes the sub-steps
-        let reach_static = s_any * dt_flow + skin;
+        // static obstacles, walls and supplies: a log that may reach one takes the sub-steps.
+        // A log that stays free touches nothing, so its elements move at most
+        // (|v| + W) dt_flow (the pairs' rule below); one that does not takes the sub-steps
+        // anyway. Supplies may place a log anywhere near: S.
+        let reach_supply = s_any * dt_flow + skin;
         let mut free = vec![false; n];
         let mut items = vec![];
         for k in 0..n {
             let Some(c) = caps[k] else { continue };
-            let lo = [c.lo[0] - reach_static, c.lo[1] - reach_static];
-            let hi = [c.hi[0] + reach_static, c.hi[1] + reach_static];
+            let reach_static = (vel[k][0].hypot(vel[k][1]) + w_free[k]) * dt_flow + skin;
+            let grown = |r: f64| ([c.lo[0] - r, c.lo[1] - r], [c.hi[0] + r, c.hi[1] + r]);
+            let (lo, hi) = grown(reach_supply);
             let overlaps = |(slo, shi): &([f64; 2], [f64; 2])| {
                 lo[0] <= shi[0] && slo[0] <= hi[0] && lo[1] <= shi[1] && slo[1] <= hi[1]
             };
-            let near = (self.setup.static_grid.may_touch_box(lo, hi)
+            let (slo, shi) = grown(reach_static);
+            let near = (self.setup.static_grid.may_touch_box(slo, shi)
                 && (!self.setup.params.split_exact_static
                     || self.cover_near_static(&covers[k], reach_static, &mut items)))
                 || supply_boxes.iter().any(overlaps);
