@@ -678,6 +678,7 @@ impl DemSystem {
             }
             if split.contact > 0 || split.supply_due {
                 self.sync_skipped(contact_pass);
+                self.chunk_for(contact_pass);
                 for s in s_done..s_end {
                     rep.supplied += self.run_rate_supplies(fluid)?;
                     if self.run.n_passed_total == self.logs.bodies.len()
@@ -697,6 +698,7 @@ impl DemSystem {
             if split.free > 0 {
                 // the free logs' long steps, ending with the block's contact sub-steps
                 self.sync_skipped(PassMode::Free);
+                self.chunk_for(PassMode::Free);
                 let dt_free = dt_block / split.free_steps as f64;
                 for _ in 0..split.free_steps {
                     self.substep(dt_free, fluid, &mut rep, PassMode::Free)?;
@@ -940,6 +942,21 @@ impl DemSystem {
             .map(|e| self.contacts.hist_n[e] as usize)
             .sum();
         (ee, eb)
+    }
+
+    /// Cuts the chunks of the passes for `mode` (`schedule::chunk_active`), once the logs
+    /// are final for the block (a rebuild of the neighbour list after logs were added cuts
+    /// them anew by all logs).
+    fn chunk_for(&mut self, mode: PassMode) {
+        if self.schedule.chunks.last()
+            == Some(&(
+                self.logs.bodies.len() as u32,
+                self.elements.stat.len() as u32,
+            ))
+        {
+            self.schedule.chunks =
+                super::schedule::chunk_active(&self.logs.bodies, &self.logs.bscratch, mode);
+        }
     }
 
     /// Rebuilds the cell list and the neighbour list from the current positions (and the

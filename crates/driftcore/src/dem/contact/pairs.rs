@@ -141,6 +141,9 @@ struct PairBatch {
     mass: [f64; PAIR_BATCH],
     /// Scale of the dashpots ([`damp_scale`]).
     scale: [f64; PAIR_BATCH],
+    /// Both logs asleep: held as it is, left out of the largest overlap (which would
+    /// otherwise depend on whether the batch also holds awake pairs, i.e. on the chunks).
+    held: [bool; PAIR_BATCH],
 }
 
 impl PairBatch {
@@ -157,6 +160,7 @@ impl PairBatch {
             spring: [0.0; B],
             mass: [1.0; B],
             scale: [1.0; B],
+            held: [false; B],
         }
     }
 
@@ -287,7 +291,7 @@ impl PairBatch {
                 *dm = sqrt_m[b];
                 stats.ee += 1;
                 let delta = self.rs[b] - dist[b];
-                if delta * best.1 > best.0 * self.rs[b] {
+                if !self.held[b] && delta * best.1 > best.0 * self.rs[b] {
                     *best = (delta, self.rs[b]);
                 }
             } else {
@@ -341,7 +345,9 @@ pub(crate) fn pair_leaf(
             let bj = &sh.partner[(p.log & !TOUCHING) as usize];
             let (me, mine) = (&sh.kin[i as usize], &sh.partner[li as usize]);
             batch.set(b, p, me, mine, &sh.kin[p.j as usize], bj, body);
-            batch.scale[b] = damp_scale(sh, li as usize, (p.log & !TOUCHING) as usize);
+            let lj = (p.log & !TOUCHING) as usize;
+            batch.scale[b] = damp_scale(sh, li as usize, lj);
+            batch.held[b] = sh.sleeping && sh.bsc[li as usize].asleep && sh.bsc[lj].asleep;
         }
         let first = k0 + k * PAIR_BATCH;
         batch.run(sh, first, own_b, force_b, damp_b, &mut stats, &mut best);
