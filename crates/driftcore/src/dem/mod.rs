@@ -69,8 +69,8 @@
 //!   of threads: each pair's force is computed once and applied to both elements with
 //!   opposite signs, every sum over contacts is taken per element in a fixed order (the
 //!   neighbour list's, a function of the positions at its build), every sum over the
-//!   elements of a log sequentially; logs are updated in parallel over fixed chunks (a
-//!   function of the logs, not of the threads), and only order-independent reductions (max,
+//!   elements of a log sequentially; logs are updated in parallel over chunks (a function
+//!   of the logs and of which of them the pass advances, not of the threads), and only order-independent reductions (max,
 //!   integer counts, bit OR) are taken across them (`broad_phase`, `schedule`).
 //! * **Cost**: a sub-step is two parallel passes (pairs, then logs) over chunks of ~512
 //!   elements, so small scenes fork little. Nothing is allocated in a sub-step once the

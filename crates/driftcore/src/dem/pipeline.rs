@@ -10,7 +10,7 @@
 //! 1. supplies the logs that are due (rate supplies), samples their elements;
 //! 2. rebuilds the cell list and the neighbour list if some element may have moved half
 //!    the list's skin since it was built (`broad_phase`; rare);
-//! 3. **pairs**, in parallel over fixed chunks of logs: the element–element contact force of
+//! 3. **pairs**, in parallel over chunks of logs: the element–element contact force of
 //!    every listed pair, once per pair, with its tangential spring (eqs. 3–5, `contact`);
 //!    pairs are evaluated in batches so that their long dependent chains overlap. With
 //!    `dem.bounded_damping` a pair's dashpots are scaled by `1/max(1, dt r)`, r the smaller
@@ -40,9 +40,10 @@
 //! 5. logs that stepped an element onto a dry cell, whose elements left the domain or whose
 //!    pose is not finite are dealt with (sequentially, in log order; rare).
 //!
-//! Each pass is one fork–join tree over the chunks (about 512 elements each, fixed by the
-//! logs): a scene of a few thousand elements forks a handful of times per sub-step, and a
-//! scene below 1 024 elements runs sequentially.
+//! Each pass is one fork–join tree over the chunks (at least 256 elements each of the logs
+//! the pass advances, `schedule::chunk_active`; cut anew for each block, and by all logs
+//! when logs were added): the few logs in contact of a drifting lump still share the
+//! threads, and a pass that advances fewer than 512 elements runs sequentially.
 //!
 //! **Exit.** A log with an element outside the domain has its centre tested: when
 //! `FluidField::sample` is `None` there, the exit predicate decides between the downstream

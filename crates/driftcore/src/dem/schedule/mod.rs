@@ -2,8 +2,9 @@
 //! apart from the physics, which it calls (`pipeline` runs the stages of a sub-step, the
 //! laws are in `contact`, `drag`, `rigid_body` and `grounding`). This module alone knows
 //!
-//! * the **chunks**: the logs cut into fixed runs of about [`CHUNK_ELEMENTS`] elements, a
-//!   function of the logs only, never of the number of threads;
+//! * the **chunks**: the logs cut into runs of about equal counts of the elements a pass
+//!   advances ([`chunk_active`]; by all logs, [`chunk_logs`], when logs were added), a
+//!   function of the state only, never of the number of threads;
 //! * the **fork–join** trees over the chunks (`rayon::join` in halves down to single chunks,
 //!   so the work of each log and the order-independent reductions are the same for any
 //!   number of threads), running a flow step inside the rayon pool, and the parallel loops
@@ -54,8 +55,7 @@ impl PassMode {
 /// little, and enough chunks for two threads to balance on the paper's 5 000 elements.
 pub(crate) const CHUNK_ELEMENTS: usize = 512;
 
-/// The logs cut into fixed chunks of about [`CHUNK_ELEMENTS`] elements for the parallel
-/// sub-step.
+/// The logs cut into chunks for the parallel sub-step ([`chunk_active`], [`chunk_logs`]).
 #[derive(Debug)]
 pub(crate) struct Chunks {
     /// (first log, first element) of each chunk, then (n_logs, n_elements). A function of
