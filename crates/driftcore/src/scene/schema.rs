@@ -1080,9 +1080,10 @@ pub struct DemSection {
     #[serde(default)]
     pub cell_forms: bool,
     /// The sub-step is also kept within this fraction of the explicit stability limit of the
-    /// contacts in force, judged once per flow step from the log with the stiffest and most
-    /// damped set of contacts (a log pressed by a jam along its length carries dozens); 0.9,
-    /// 0 = off (`dt_s` / `dt_fraction` alone).
+    /// contacts in force, judged once per flow step from the largest eigenvalues of the
+    /// contact network's springs and dashpots (a log pressed by a jam along its length
+    /// carries dozens of contacts; with `bounded_damping` the springs alone); 0.9, 0 = off
+    /// (`dt_s` / `dt_fraction` alone).
     #[serde(default = "d_contact_stability")]
     pub contact_stability: f64,
     /// Where the contacts' dashpots of both logs of a pair would take more than their whole
