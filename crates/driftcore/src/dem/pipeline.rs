@@ -955,8 +955,12 @@ impl DemSystem {
                 self.elements.stat.len() as u32,
             ))
         {
-            self.schedule.chunks =
-                super::schedule::chunk_active(&self.logs.bodies, &self.logs.bscratch, mode);
+            super::schedule::chunk_active(
+                &self.logs.bodies,
+                &self.logs.bscratch,
+                mode,
+                &mut self.schedule.chunks,
+            );
         }
     }
 
@@ -967,7 +971,7 @@ impl DemSystem {
         if self.schedule.chunks.last() != Some(&(n_logs as u32, n_el as u32))
             || self.schedule.chunks.len() < 2
         {
-            self.schedule.chunks = super::schedule::chunk_logs(&self.logs.bodies, n_el);
+            super::schedule::chunk_logs(&self.logs.bodies, &mut self.schedule.chunks);
         }
         let stat = &self.elements.stat;
         let kin = &self.elements.kin;

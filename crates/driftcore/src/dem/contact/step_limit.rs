@@ -31,7 +31,7 @@
 //! `pipeline`), so the springs are left to bound the step: for `u' = g u − β x` (u = v dt,
 //! g = 1 − c dt ∈ [0, 1], β = ω² dt²) symplectic Euler is stable while β < 2 (1 + g), which
 //! `ω² dt² < 2` keeps for any g: the limit is `√(2/ω²)` (3.9e-4 s in that raft, above the
-//! 1.947e-4 s of `dt_dem`; the raft comes to rest at 1.946e-4 s, 1e-13 m/s).
+//! 1.947e-4 s of `dt_dem`; the raft comes to rest at 1.946e-4 s, 1.5e-13 m/s).
 use crate::dem::broad_phase::TOUCHING;
 use crate::dem::params::ContactMass;
 use crate::dem::state::LogState;
@@ -69,7 +69,7 @@ pub(crate) struct Link {
     pub(crate) rb: [f64; 2],
     /// Unit normal; `[0, 0]`: isotropic (`c_n I`).
     pub(crate) n: [f64; 2],
-    /// `√m*` of the contact's damping times its count.
+    /// `√m*` of the contact's damping.
     pub(crate) sqrt_m: f64,
     /// Contacts this link stands for (an element's contacts with piers, trees and banks).
     pub(crate) count: f64,
@@ -259,38 +259,35 @@ impl DemSystem {
                 });
             }
         }
+        let w2 = self.network_eigenvalue(false);
         if self.setup.params.bounded_damping {
-            // every log's dashpots take at most `BOUNDED_DAMPING_ABOVE` = 1 of its velocity
-            // per sub-step (c dt ≤ 1, `pipeline`): the springs then keep symplectic Euler
-            // stable while w2 dt² < 2 (module docs)
-            let w2 = self.network_stiffness();
+            // the dashpots between pressed logs take about their whole relative velocity per
+            // sub-step and no more (c dt ≲ 1, `pipeline`): the springs then keep symplectic
+            // Euler stable while w2 dt² < 2 (module docs)
             return if w2 > 0.0 {
                 (2.0 / w2).sqrt()
             } else {
                 f64::INFINITY
             };
         }
-        let (c, w2) = self.network_eigenvalues();
-        damped_step_limit(c, w2)
+        damped_step_limit(self.network_eigenvalue(true), w2)
     }
 
-    /// The largest eigenvalue of `M⁻¹K` of the network last built.
-    fn network_stiffness(&mut self) -> f64 {
+    /// The coefficients `(c_n, c_s)` of the network's C (`damping`: per √m*) or K.
+    pub(crate) fn network_coefficients(&self, damping: bool) -> (f64, f64) {
         let law = self.setup.law;
-        self.scratch
-            .network
-            .largest_eigenvalue(law.k_n, law.k_s, false)
+        if damping {
+            (law.eta_n_per_sqrt_m, law.eta_s_per_sqrt_m)
+        } else {
+            (law.k_n, law.k_s)
+        }
     }
 
-    /// The largest eigenvalues of `M⁻¹C` and `M⁻¹K` of the network last built by
+    /// The largest eigenvalue of `M⁻¹C` (`damping`) or `M⁻¹K` of the network last built by
     /// [`Self::contact_step_limit`] (module docs).
-    pub(crate) fn network_eigenvalues(&mut self) -> (f64, f64) {
-        let law = self.setup.law;
-        let net = &mut self.scratch.network;
-        (
-            net.largest_eigenvalue(law.eta_n_per_sqrt_m, law.eta_s_per_sqrt_m, true),
-            net.largest_eigenvalue(law.k_n, law.k_s, false),
-        )
+    pub(crate) fn network_eigenvalue(&mut self, damping: bool) -> f64 {
+        let (cn, cs) = self.network_coefficients(damping);
+        self.scratch.network.largest_eigenvalue(cn, cs, damping)
     }
 }
 
@@ -350,8 +347,9 @@ mod tests {
         let want = c * (1.0 / m + 25.0 / i) * m.sqrt();
         let got = net.largest_eigenvalue(c, 0.0, true) * EIGEN_MARGIN;
         assert!((got - want).abs() < 1e-6 * want, "{got} against {want}");
-        // more than either part alone: the old per-mode bound missed the sum
-        assert!(want > 1.3 * c * m.sqrt() * (25.0 / i));
+        // more than either part alone (a bound of translation and rotation apart misses it)
+        let rotation_alone = c * m.sqrt() * (25.0 / i);
+        assert!(got > 1.3 * rotation_alone, "{got} against {rotation_alone}");
         let dense = net.dense_largest_eigenvalue(c, 0.0, true);
         assert!((dense - want).abs() < 1e-9 * want, "{dense} against {want}");
     }

@@ -79,12 +79,52 @@ const MAX_CHUNKS: usize = 256;
 
 /// Cuts the logs into consecutive chunks of about equal element counts (whole logs):
 /// (first log, first element) of each chunk, then (n_logs, n_elements).
-pub(crate) fn chunk_logs(bodies: &[Body], n_elements: usize) -> Vec<(u32, u32)> {
-    let n_chunks = (n_elements / CHUNK_ELEMENTS).clamp(1, MAX_CHUNKS);
-    let target = n_elements.div_ceil(n_chunks).max(1);
-    let mut out = vec![(0u32, 0u32)];
+pub(crate) fn chunk_logs(bodies: &[Body], out: &mut Vec<(u32, u32)>) {
+    cut_chunks(bodies, |_| true, CHUNK_ELEMENTS, out);
+}
+
+/// Elements per chunk of a pass, counting only the logs it advances ([`chunk_active`]).
+const ACTIVE_CHUNK_ELEMENTS: usize = 256;
+
+/// The same cut, counting only the elements of the logs a pass in `mode` advances (the logs
+/// it skips cost next to nothing there), at least [`ACTIVE_CHUNK_ELEMENTS`] each, so that the
+/// few logs in contact of a drifting lump spread over the threads. A function of the state,
+/// never of the number of threads; per log and per pair nothing depends on the chunks, so
+/// the results are the same bits for any cut.
+pub(crate) fn chunk_active(
+    bodies: &[Body],
+    bsc: &[BodyScratch],
+    mode: PassMode,
+    out: &mut Vec<(u32, u32)>,
+) {
+    let active =
+        |k: usize| bodies[k].state != super::state::LogState::Passed && !mode.skips(&bsc[k]);
+    cut_chunks(bodies, active, ACTIVE_CHUNK_ELEMENTS, out);
+}
+
+/// Chunks of whole logs with about equal counts of the elements of the `counted` logs, at
+/// least `per_chunk` each (at most [`MAX_CHUNKS`]), each starting at a counted log, into
+/// `out`: (first log, first element) of each chunk, then (n_logs, n_elements).
+fn cut_chunks(
+    bodies: &[Body],
+    counted: impl Fn(usize) -> bool,
+    per_chunk: usize,
+    out: &mut Vec<(u32, u32)>,
+) {
+    let n_elements: usize = bodies.iter().map(|b| b.n as usize).sum();
+    let n_counted: usize = (0..bodies.len())
+        .filter(|&k| counted(k))
+        .map(|k| bodies[k].n as usize)
+        .sum();
+    let n_chunks = (n_counted / per_chunk).clamp(1, MAX_CHUNKS);
+    let target = n_counted.div_ceil(n_chunks).max(1);
+    out.clear();
+    out.push((0, 0));
     let mut filled = 0usize;
     for (k, b) in bodies.iter().enumerate() {
+        if !counted(k) {
+            continue;
+        }
         if filled >= target {
             out.push((k as u32, b.first));
             filled = 0;
@@ -92,46 +132,6 @@ pub(crate) fn chunk_logs(bodies: &[Body], n_elements: usize) -> Vec<(u32, u32)> 
         filled += b.n as usize;
     }
     out.push((bodies.len() as u32, n_elements as u32));
-    out
-}
-
-/// Elements per chunk of a pass, counting only the logs it advances ([`chunk_active`]).
-const ACTIVE_CHUNK_ELEMENTS: usize = 256;
-
-/// Cuts the logs into consecutive chunks of about equal counts of the elements a pass in
-/// `mode` advances (the logs it skips cost next to nothing there), at least
-/// [`ACTIVE_CHUNK_ELEMENTS`] each: (first log, first element) of each chunk, then (n_logs,
-/// n_elements). A function of the state, never of the number of threads; per log and per
-/// pair nothing depends on the chunks, so the results are the same bits for any cut. With
-/// fixed chunks the ten logs drifting in contact in a scene of a hundred sat in one or two
-/// chunks, and the second thread had nothing to do.
-pub(crate) fn chunk_active(
-    bodies: &[Body],
-    bsc: &[BodyScratch],
-    mode: PassMode,
-) -> Vec<(u32, u32)> {
-    let active =
-        |k: usize| bodies[k].state != super::state::LogState::Passed && !mode.skips(&bsc[k]);
-    let n_elements: usize = bodies.iter().map(|b| b.n as usize).sum();
-    let n_active: usize = (0..bodies.len())
-        .filter(|&k| active(k))
-        .map(|k| bodies[k].n as usize)
-        .sum();
-    let n_chunks = (n_active / ACTIVE_CHUNK_ELEMENTS).clamp(1, MAX_CHUNKS);
-    let target = n_active.div_ceil(n_chunks).max(1);
-    let mut out = vec![(0u32, 0u32)];
-    let mut filled = 0usize;
-    for (k, b) in bodies.iter().enumerate() {
-        if filled >= target && active(k) {
-            out.push((k as u32, b.first));
-            filled = 0;
-        }
-        if active(k) {
-            filled += b.n as usize;
-        }
-    }
-    out.push((bodies.len() as u32, n_elements as u32));
-    out
 }
 
 /// The pair pass over chunks `c0..c1` (their pairs start at pair `k0`), forked in halves

@@ -208,11 +208,14 @@ fn the_contact_networks_largest_eigenvalues_are_found_within_the_margin() {
     let limit = dem.contact_step_limit();
     let links = dem.scratch.network.links.len();
     assert!(links > 200, "the raft has only {links} contacts");
-    let (c, w2) = dem.network_eigenvalues();
-    let law = dem.setup.law;
+    let (c, w2) = (dem.network_eigenvalue(true), dem.network_eigenvalue(false));
+    let ((cn, cs), (kn, ks)) = (
+        dem.network_coefficients(true),
+        dem.network_coefficients(false),
+    );
     let net = &mut dem.scratch.network;
-    let c_dense = net.dense_largest_eigenvalue(law.eta_n_per_sqrt_m, law.eta_s_per_sqrt_m, true);
-    let w2_dense = net.dense_largest_eigenvalue(law.k_n, law.k_s, false);
+    let c_dense = net.dense_largest_eigenvalue(cn, cs, true);
+    let w2_dense = net.dense_largest_eigenvalue(kn, ks, false);
     eprintln!(
         "raft: {links} contacts; c {c:.4e} (dense {c_dense:.4e}), w2 {w2:.4e} (dense {w2_dense:.4e}); limit {limit:.3e} s, dt_dem {:.3e} s",
         dem.setup.dt_dem
