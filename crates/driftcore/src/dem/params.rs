@@ -150,6 +150,13 @@ pub struct DemParams {
     /// `S dt_block` in element diameters (`schedule`); default 1. Shorter blocks free more
     /// logs that drift close together, at the cost of a split and a long step per block.
     pub split_reach_diameters: f64,
+    /// Margin of the split (`schedule`) in element diameters, added to each log's reach (the
+    /// bound of how far it and its neighbours may move in the block): a log further than its
+    /// reach plus this from every other log, pier, tree and bank takes long steps; default
+    /// 0.05. Logs supplied side by side drift a few cm apart for minutes: on the first 200 s
+    /// of `meander_piers` (seed 1) 0.2 (the neighbour list's margin) took 7.43e8 element
+    /// sub-steps, 0.05 took 6.05e8 and 0 took 5.72e8.
+    pub split_margin_diameters: f64,
     /// How the split judges piers, trees and banks (`schedule`): measured from each log's
     /// cover to the items around it; default on. Off, any item listed in the coarse blocks
     /// (8 element diameters) around the log's box keeps it in the contact sub-steps.
@@ -236,6 +243,7 @@ impl Default for DemParams {
             free_step_m: 0.5,
             resample_cells: 0.01,
             split_reach_diameters: 1.0,
+            split_margin_diameters: 0.05,
             split_exact_static: true,
             free_step_drag_time: 0.02,
             sleep: true,
@@ -305,6 +313,7 @@ impl DemParams {
             "a fraction of a cell in [0, 0.5] (0: sample at every sub-step)",
         )?;
         pos("dem.split_reach_diameters", self.split_reach_diameters)?;
+        nonneg("dem.split_margin_diameters", self.split_margin_diameters)?;
         pos("dem.free_step_drag_time", self.free_step_drag_time)?;
         nonneg("dem.sleep_speed_ms", self.sleep_speed_ms)?;
         nonneg("dem.sleep_after_s", self.sleep_after_s)?;

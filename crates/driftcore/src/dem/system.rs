@@ -17,13 +17,13 @@ use super::state::{
 use super::FluidField;
 use crate::error::{Error, Result};
 
-/// Margin of the split of local time steps and of waking islands, as a fraction of the
-/// largest element diameter: a log further than its reach plus this margin from every
-/// other takes long steps (`schedule`).
+/// Margin of waking islands with local steps off, as a fraction of the largest element
+/// diameter: a sleeping island further than any log's reach plus this margin from every awake
+/// log sleeps on (`schedule::islands`; the split of local steps has its own,
+/// `DemParams::split_margin_diameters`).
 pub(crate) const NEIGHBOUR_SKIN: f64 = 0.2;
 
-/// Skin of the neighbour list itself, as a fraction of the largest element diameter (the
-/// split of local time steps keeps [`NEIGHBOUR_SKIN`] as its margin). 2d/5 still lists no
+/// Skin of the neighbour list itself, as a fraction of the largest element diameter. 2d/5 still lists no
 /// second neighbour in a packed jam (the diagonal of a square packing is at 1.41 d, the
 /// next shell of a hexagonal one at 1.73 d) and halves the rebuilds of d/5: the paper
 /// meander's 360 s ran in 50.3 s against 57.0 s (0.6 d: 57.4 s), the same host and program.

@@ -10,14 +10,15 @@
 //!   contact reach of it: its cover (the segments of its shape's hull — stem and each
 //!   branch — with radius d/2, or for a shape without one its capsule, the segment along its
 //!   axis through its body box with radius the box's half width; every element is inside)
-//!   stays further than `2 S dt_flow + skin` from every other live log's cover (pairs are
+//!   stays further than `2 S dt_flow + m` from every other live log's cover (pairs are
 //!   found by a sweep over the capsules' boxes and measured on the covers), its cover stays
-//!   further than `(|v| + W) dt_flow + skin` (its own reach if it stays free: it then touches
+//!   further than `(|v| + W) dt_flow + m` (its own reach if it stays free: it then touches
 //!   nothing, see W below) plus half an element diameter from every pier and tree and plus
 //!   one diameter from every bank the static grid lists around it
 //!   (`dem.split_exact_static`; off: its box enlarged by that reach overlaps no coarse
 //!   block of the static grid that lists one), and it is not near a rate supply that may
-//!   place a log during the step. `S` bounds the speed of every element
+//!   place a log during the step. `m` is the split's margin,
+//!   `DemParams::split_margin_diameters` element diameters. `S` bounds the speed of every element
 //!   during the step: twice the largest of the logs' speeds (|v| + |ω| r_max) and 1.25 times
 //!   the fluid speed sampled at any element (drag relaxes a log towards the water, contacts
 //!   redistribute momentum between logs; the factor 2 covers a light log struck by a heavy
@@ -39,7 +40,7 @@ use super::PassMode;
 pub(super) use crate::dem::obstacles::segment_distance2;
 use crate::dem::obstacles::STATIC_WALL;
 use crate::dem::state::{Body, LogState};
-use crate::dem::system::{DemSystem, NEIGHBOUR_SKIN};
+use crate::dem::system::DemSystem;
 
 /// Most blocks a flow step is cut into.
 const MAX_BLOCKS: usize = 64;
@@ -248,7 +249,7 @@ impl DemSystem {
             split.contact = n_live;
             return split;
         }
-        let skin = NEIGHBOUR_SKIN * self.setup.d_max;
+        let skin = self.setup.params.split_margin_diameters * self.setup.d_max;
         // supply regions that may receive a log during the step, enlarged by the largest log
         let mut supply_boxes: Vec<([f64; 2], [f64; 2])> = vec![];
         if supply_due {
