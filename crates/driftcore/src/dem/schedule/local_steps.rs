@@ -10,15 +10,22 @@
 //!   contact reach of it: its cover (the segments of its shape's hull — stem and each
 //!   branch — with radius d/2, or for a shape without one its capsule, the segment along its
 //!   axis through its body box with radius the box's half width; every element is inside)
-//!   stays further than `2 S dt_flow + m` from every other live log's cover (pairs are
+//!   stays further than `2 S dt_flow + δ` from every other live log's cover (pairs are
 //!   found by a sweep over the capsules' boxes and measured on the covers), its cover stays
-//!   further than `(|v| + W) dt_flow + m` (its own reach if it stays free: it then touches
+//!   further than `(|v| + W) dt_flow + δ` (its own reach if it stays free: it then touches
 //!   nothing, see W below) plus half an element diameter from every pier and tree and plus
 //!   one diameter from every bank the static grid lists around it
 //!   (`dem.split_exact_static`; off: its box enlarged by that reach overlaps no coarse
 //!   block of the static grid that lists one), and it is not near a rate supply that may
-//!   place a log during the step. `m` is the split's margin,
-//!   `DemParams::split_margin_diameters` element diameters. `S` bounds the speed of every element
+//!   place a log during the step. `δ` is the split's margin,
+//!   `DemParams::split_margin_diameters` element diameters. `W dt` bounds how far an element
+//!   of a log that touches nothing departs from the straight line of the log's centre over
+//!   a block `dt`: `W = |ω| r_max + ½ a dt + 0.02 m/s` with `a = (1 + M r_max²/I)
+//!   (c w²/m + μ_b g + 0.1 g per optional force)` the largest acceleration of an element
+//!   point (drag `c w²` on the element of mass `m`, at the log's end, through the
+//!   body; `w` the largest slip at its elements plus a tenth of the largest water speed
+//!   and 0.02 m/s; bed friction for a log grounded or within 0.1 m of its draft; 0.1 g
+//!   each for the surface-slope and fluid-acceleration forces). `S` bounds the speed of every element
 //!   during the step: twice the largest of the logs' speeds (|v| + |ω| r_max) and 1.25 times
 //!   the fluid speed sampled at any element (drag relaxes a log towards the water, contacts
 //!   redistribute momentum between logs; the factor 2 covers a light log struck by a heavy
@@ -41,6 +48,10 @@ pub(super) use crate::dem::obstacles::segment_distance2;
 use crate::dem::obstacles::STATIC_WALL;
 use crate::dem::state::{Body, LogState};
 use crate::dem::system::DemSystem;
+
+/// Depth above its draft below which a log is taken as one that may ground during a block
+/// (bed friction in its bound W, module docs) \[m\].
+const SHALLOW_MARGIN_M: f64 = 0.1;
 
 /// Most blocks a flow step is cut into.
 const MAX_BLOCKS: usize = 64;
@@ -216,17 +227,22 @@ impl DemSystem {
             return split;
         }
         let s_any = self.speed_bound();
-        // per log: centre velocity, and the bound W of how far any element's velocity may
-        // depart from it during the step if the log touches nothing (its spin, and drag
-        // pulling it towards the water at its elements, with a margin for the water it
-        // moves into); the bound S of any element's speed whatever happens
+        // per log: centre velocity, and the bound W (module docs) of how far any element may
+        // depart from the centre's straight line, per second of the block, if the log touches
+        // nothing; the bound S of any element's speed whatever happens
+        let p = &self.setup.params;
+        let g = p.gravity;
+        let a_forces =
+            0.1 * g * (p.forces.surface_slope as u8 + p.forces.fluid_acceleration as u8) as f64;
         let mut vel = vec![[0.0f64; 2]; n];
         let mut w_free = vec![0.0f64; n];
         for (k, b) in self.logs.bodies.iter().enumerate().filter(|(_, b)| live(b)) {
             let t = b.twist;
             vel[k] = [t.vx, t.vy];
+            let shape = &self.setup.shapes[b.class as usize];
             let spin = t.omega.abs() * b.r_max;
-            let (mut slip, mut u_max) = (0.0f64, 0.0f64);
+            let (mut slip, mut u_max, mut shallow) =
+                (0.0f64, 0.0f64, b.state == LogState::Grounded);
             let els = b.first as usize..(b.first + b.n) as usize;
             for (f, kin) in self.samples.fluid_cur[els.clone()]
                 .iter()
@@ -236,8 +252,20 @@ impl DemSystem {
                     slip = slip.max((f.u - kin.ux).hypot(f.v - kin.uy));
                     u_max = u_max.max(f.u.hypot(f.v));
                 }
+                shallow |= !(f.inside && f.h > shape.draft_m + SHALLOW_MARGIN_M);
             }
-            w_free[k] = 1.5 * (spin + slip) + 0.1 * u_max + 0.02;
+            // the slip the log may meet: its own, a tenth of the water's speed for the water
+            // it moves into and the surface offset of bends, and 0.02 m/s
+            let w = slip + 0.1 * u_max + 0.02;
+            let a_bed = if shallow { p.bed_friction * g } else { 0.0 };
+            let a_el = shape.drag_factor * w * w / shape.element_mass + a_bed + a_forces;
+            // a force at one element moves an element at r_max by (1/M + r_max^2/I) F
+            let amp = if shape.inertia > 0.0 {
+                1.0 + shape.body_mass * b.r_max * b.r_max / shape.inertia
+            } else {
+                1.0
+            };
+            w_free[k] = spin + 0.5 * amp * a_el * dt_flow + 0.02;
         }
         if !(s_any.is_finite() && w_free.iter().all(|w| w.is_finite())) {
             self.mark_free(&vec![false; n]);
