@@ -364,6 +364,12 @@ pub(crate) struct NeighbourList {
     old_own: Vec<Pair>,
     /// Scratch of the rebuild's scan, one per block of [`SCAN_BLOCK`] elements.
     blocks: Vec<BlockScan>,
+    /// For each pair, the end of the run of consecutive pairs from it whose two logs both
+    /// sleep (its own index when its logs do not both sleep; one entry more than the pairs):
+    /// the pair pass skips a batch in such a run in one test ([`NeighbourList::mark_held`]).
+    pub held_end: Vec<u32>,
+    /// Set when `held_end` may be out of date (a rebuild, a log falling asleep or waking).
+    pub held_stale: bool,
     /// Upper bound of the distance any element has moved since the build \[m\].
     pub moved: f64,
     /// Set when elements were added, removed or moved outside the sub-step update.
@@ -396,9 +402,24 @@ impl NeighbourList {
             old_start: Vec::new(),
             old_own: Vec::new(),
             blocks: Vec::new(),
+            held_end: Vec::new(),
+            held_stale: true,
             moved: 0.0,
             stale: true,
         }
+    }
+
+    /// Recomputes `held_end` from `asleep(log)`.
+    pub(crate) fn mark_held(&mut self, asleep: impl Fn(usize) -> bool) {
+        let n = self.own.len() - 1;
+        self.held_end.clear();
+        self.held_end.resize(n + 1, n as u32);
+        for k in (0..n).rev() {
+            let held =
+                asleep(self.owner[k][1] as usize) && asleep((self.own[k].log & !TOUCHING) as usize);
+            self.held_end[k] = if held { self.held_end[k + 1] } else { k as u32 };
+        }
+        self.held_stale = false;
     }
 
     /// Whether the list may miss a contact now.
@@ -537,6 +558,7 @@ impl NeighbourList {
         }
         self.moved = 0.0;
         self.stale = false;
+        self.held_stale = true;
     }
 }
 

@@ -772,6 +772,11 @@ impl DemSystem {
         let t1 = std::time::Instant::now();
         self.timings.neighbours_s += (t1 - t0).as_secs_f64();
         // 3. pairs: element–element contact forces, once per pair
+        let sleeping = self.logs.bscratch.iter().any(|sc| sc.asleep);
+        if contacts && sleeping && self.contacts.nbr.held_stale {
+            let bsc = &self.logs.bscratch;
+            self.contacts.nbr.mark_held(|log| bsc[log].asleep);
+        }
         let pair_stats = if !contacts {
             PassStats::default()
         } else {
@@ -786,7 +791,8 @@ impl DemSystem {
                 dt,
                 simd: self.schedule.simd,
                 bsc: &self.logs.bscratch,
-                sleeping: self.logs.bscratch.iter().any(|sc| sc.asleep),
+                sleeping,
+                held_end: &self.contacts.nbr.held_end,
                 bounded: self.setup.params.bounded_damping,
             };
             let n_own = self.contacts.nbr.own.len() - 1;

@@ -24,6 +24,8 @@ pub(crate) struct PairShared<'a> {
     pub(crate) bsc: &'a [crate::dem::state::BodyScratch],
     /// Whether any log sleeps.
     pub(crate) sleeping: bool,
+    /// With `sleeping`: `NeighbourList::held_end`, up to date.
+    pub(crate) held_end: &'a [u32],
     /// `dem.bounded_damping`: each pair's dashpots scaled by the scale of the less pressed of
     /// its two logs (`pipeline`).
     pub(crate) bounded: bool,
@@ -328,11 +330,8 @@ pub(crate) fn pair_leaf(
         .zip(damp.chunks_mut(PAIR_BATCH))
         .zip(owner.chunks(PAIR_BATCH));
     for (k, (((own_b, force_b), damp_b), owner_b)) in batches.enumerate() {
-        if sh.sleeping
-            && own_b.iter().zip(owner_b).all(|(p, &[_, li])| {
-                sh.bsc[li as usize].asleep && sh.bsc[(p.log & !TOUCHING) as usize].asleep
-            })
-        {
+        let first = k0 + k * PAIR_BATCH;
+        if sh.sleeping && sh.held_end[first] as usize >= first + own_b.len() {
             // held as they are (springs and contact flags); still counted as contacts. Their
             // forces act on sleeping logs only, which do not move: zero, so that what the
             // sleeping logs book as held (`pipeline`) is a function of the state alone
@@ -349,7 +348,6 @@ pub(crate) fn pair_leaf(
             batch.scale[b] = damp_scale(sh, li as usize, lj);
             batch.held[b] = sh.sleeping && sh.bsc[li as usize].asleep && sh.bsc[lj].asleep;
         }
-        let first = k0 + k * PAIR_BATCH;
         batch.run(sh, first, own_b, force_b, damp_b, &mut stats, &mut best);
     }
     stats.max_ee = stats.max_ee.max(best.0 / best.1);

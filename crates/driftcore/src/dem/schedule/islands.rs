@@ -14,6 +14,7 @@ impl DemSystem {
         for sc in self.logs.bscratch.iter_mut() {
             if sc.asleep && sc.island == id {
                 sc.asleep = false;
+                self.contacts.nbr.held_stale = true;
                 sc.calm_s = 0.0;
             }
         }
@@ -164,6 +165,7 @@ impl DemSystem {
             }
             let sc = &mut self.logs.bscratch[k];
             sc.asleep = true;
+            self.contacts.nbr.held_stale = true;
             sc.island = island_of[c];
             sc.held_by_bed = !held;
             let b = &mut self.logs.bodies[k];
