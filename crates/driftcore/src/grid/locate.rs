@@ -37,6 +37,9 @@ pub(crate) struct Locator {
     /// Bilinear map of each cell, `p(a, b) = p₀₀ + a e + b f + a b g`:
     /// [x₀₀, y₀₀, e_x, e_y, f_x, f_y, g_x, g_y].
     quads: Vec<[f64; 8]>,
+    /// Corners of each cell as [`Locator::room`] measures them, p₀₀, p₁₀, p₁₁, p₀₁, and the
+    /// lengths of its four edges between them (in that order, closing at p₀₀).
+    edges: Vec<([[f64; 2]; 4], [f64; 4])>,
 }
 
 impl Locator {
@@ -122,6 +125,27 @@ impl Locator {
                     (y[k11] - y[k10]) - (y[k01] - y[k00]),
                 ]
             })
+            .collect::<Vec<_>>();
+        let edges = quads
+            .iter()
+            .map(|&[x00, y00, ex, ey, fx, fy, gx, gy]| {
+                let p = [
+                    [x00, y00],
+                    [x00 + ex, y00 + ey],
+                    [x00 + ex + fx + gx, y00 + ey + fy + gy],
+                    [x00 + fx, y00 + fy],
+                ];
+                let len = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]).hypot(b[1] - a[1]);
+                (
+                    p,
+                    [
+                        len(p[0], p[1]),
+                        len(p[1], p[2]),
+                        len(p[2], p[3]),
+                        len(p[3], p[0]),
+                    ],
+                )
+            })
             .collect();
         Locator {
             x0: xmin,
@@ -132,6 +156,7 @@ impl Locator {
             start: count,
             cells,
             quads,
+            edges,
         }
     }
 
@@ -218,16 +243,11 @@ impl Locator {
     /// disk crosses no edge). 0 for a cell out of range or a degenerate edge.
     #[inline]
     pub(crate) fn room(&self, c: usize, x: f64, y: f64) -> f64 {
-        let Some(&[x00, y00, ex, ey, fx, fy, gx, gy]) = self.quads.get(c) else {
+        let Some((p, len)) = self.edges.get(c) else {
             return 0.0;
         };
-        let p00 = [x00, y00];
-        let p10 = [x00 + ex, y00 + ey];
-        let p01 = [x00 + fx, y00 + fy];
-        let p11 = [x00 + ex + fx + gx, y00 + ey + fy + gy];
-        let line = |a: [f64; 2], b: [f64; 2]| {
+        let line = |a: [f64; 2], b: [f64; 2], l: f64| {
             let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let l = dx.hypot(dy);
             let d = ((x - a[0]) * dy - (y - a[1]) * dx).abs() / l;
             if d.is_finite() {
                 d
@@ -235,10 +255,10 @@ impl Locator {
                 0.0
             }
         };
-        line(p00, p10)
-            .min(line(p10, p11))
-            .min(line(p11, p01))
-            .min(line(p01, p00))
+        line(p[0], p[1], len[0])
+            .min(line(p[1], p[2], len[1]))
+            .min(line(p[2], p[3], len[2]))
+            .min(line(p[3], p[0], len[3]))
     }
 
     pub(crate) fn locate(

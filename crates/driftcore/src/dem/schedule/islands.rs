@@ -2,7 +2,7 @@
 //! sub-steps, its contact springs held, the drag of the water on it handed to the flow once
 //! per flow step — and wakes as a whole when an awake log may reach it, the water at its
 //! elements changes, a supply may land on it or it is moved (rapier's island manager).
-use super::local_steps::{segment_distance2, Capsule};
+use super::local_steps::{norm, segment_distance2, Capsule};
 use crate::dem::state::{LogState, Twist};
 use crate::dem::system::{DemSystem, NEIGHBOUR_SKIN};
 use crate::dem::FluidField;
@@ -91,9 +91,7 @@ impl DemSystem {
                 );
                 let f0 = self.samples.fluid_at_sleep[e];
                 changed |= !f.inside
-                    || !(f.u - f0.u)
-                        .hypot(f.v - f0.v)
-                        .le(&(tol * f0.u.hypot(f0.v).max(0.1)))
+                    || !norm(f.u - f0.u, f.v - f0.v).le(&(tol * norm(f0.u, f0.v).max(0.1)))
                     || !(f.h - f0.h).abs().le(&(tol * f0.h.max(0.01)))
                     || (f.h >= dry) != (f0.h >= dry);
                 self.samples.fluid_cur[e] = f;
@@ -112,7 +110,7 @@ impl DemSystem {
                 continue;
             }
             let t = b.twist;
-            let speed = t.vx.hypot(t.vy) + t.omega.abs() * b.r_max;
+            let speed = norm(t.vx, t.vy) + t.omega.abs() * b.r_max;
             sc.calm_s = if speed < v_rest {
                 sc.calm_s + dt_flow
             } else {

@@ -53,6 +53,13 @@ use crate::dem::system::DemSystem;
 /// (bed friction in its bound W, module docs) \[m\].
 const SHALLOW_MARGIN_M: f64 = 0.1;
 
+/// |(x, y)| for the bounds of the split: speeds, far from overflow, so without `hypot`'s
+/// guard (a libm call per element and block, 5 % of the drift of the paper's meander).
+#[inline(always)]
+pub(super) fn norm(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
+
 /// Most blocks a flow step is cut into.
 const MAX_BLOCKS: usize = 64;
 
@@ -174,10 +181,10 @@ impl DemSystem {
             .filter(|b| b.state != LogState::Passed)
         {
             let t = b.twist;
-            s = s.max(t.vx.hypot(t.vy) + t.omega.abs() * b.r_max);
+            s = s.max(norm(t.vx, t.vy) + t.omega.abs() * b.r_max);
             for f in &self.samples.fluid_cur[b.first as usize..(b.first + b.n) as usize] {
                 if f.inside {
-                    s = s.max(1.25 * f.u.hypot(f.v));
+                    s = s.max(1.25 * norm(f.u, f.v));
                 }
             }
         }
@@ -249,8 +256,8 @@ impl DemSystem {
                 .zip(&self.elements.kin[els])
             {
                 if f.inside {
-                    slip = slip.max((f.u - kin.ux).hypot(f.v - kin.uy));
-                    u_max = u_max.max(f.u.hypot(f.v));
+                    slip = slip.max(norm(f.u - kin.ux, f.v - kin.uy));
+                    u_max = u_max.max(norm(f.u, f.v));
                 }
                 shallow |= !(f.inside && f.h > shape.draft_m + SHALLOW_MARGIN_M);
             }
@@ -320,7 +327,7 @@ impl DemSystem {
         let mut items = vec![];
         for k in 0..n {
             let Some(c) = caps[k] else { continue };
-            let reach_static = (vel[k][0].hypot(vel[k][1]) + w_free[k]) * dt_flow + skin;
+            let reach_static = (norm(vel[k][0], vel[k][1]) + w_free[k]) * dt_flow + skin;
             let grown = |r: f64| ([c.lo[0] - r, c.lo[1] - r], [c.hi[0] + r, c.hi[1] + r]);
             let (lo, hi) = grown(reach_supply);
             let overlaps = |(slo, shi): &([f64; 2], [f64; 2])| {
@@ -385,7 +392,7 @@ impl DemSystem {
                     // (`sleep_calm_logs`) takes them against the island, which holds it
                     let (a, o) = if asleep[i] { (i, j) } else { (j, i) };
                     let wo = if free[o] { w_free[o] } else { s_any };
-                    let reach = (vel[o][0].hypot(vel[o][1]) + wo) * dt_flow + skin;
+                    let reach = (norm(vel[o][0], vel[o][1]) + wo) * dt_flow + skin;
                     if !(gap > reach) {
                         if self.presses_without_waking(o) {
                             changed |= free[o];
@@ -403,7 +410,7 @@ impl DemSystem {
                 if !free[i] && !free[j] {
                     continue;
                 }
-                let dv = (vel[i][0] - vel[j][0]).hypot(vel[i][1] - vel[j][1]);
+                let dv = norm(vel[i][0] - vel[j][0], vel[i][1] - vel[j][1]);
                 let wi = if free[i] { w_free[i] } else { s_any };
                 let wj = if free[j] { w_free[j] } else { s_any };
                 let reach = (dv + wi + wj) * dt_flow + skin;
@@ -424,7 +431,7 @@ impl DemSystem {
         for k in (0..n).filter(|&k| free[k]) {
             let b = &self.logs.bodies[k];
             let t = b.twist;
-            s_free = s_free.max(t.vx.hypot(t.vy) + w_free[k]);
+            s_free = s_free.max(norm(t.vx, t.vy) + w_free[k]);
             let shape = &self.setup.shapes[b.class as usize];
             let els = b.first as usize..(b.first + b.n) as usize;
             for (f, kin) in self.samples.fluid_cur[els.clone()]
@@ -432,7 +439,7 @@ impl DemSystem {
                 .zip(&self.elements.kin[els])
             {
                 if f.inside {
-                    let w = (f.u - kin.ux).hypot(f.v - kin.uy);
+                    let w = norm(f.u - kin.ux, f.v - kin.uy);
                     inv_tau = inv_tau.max(shape.drag_factor * w / shape.element_mass);
                 }
             }
