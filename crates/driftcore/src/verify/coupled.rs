@@ -2,7 +2,7 @@
 //! closed_basin_logs.toml`, compiled in). Six logs are thrown through still water; drag moves
 //! momentum from the logs to the water (eqs. 19–20) and the walls are not reached in the 5 s,
 //! so the total momentum of water + logs is conserved: its relative drift is round-off.
-use super::{Case, CaseKind, LevelOutcome};
+use super::{Case, CaseKind, CaseRow, LevelOutcome};
 use crate::dem::Twist;
 use crate::error::Result;
 use crate::{Scene, Simulation};
@@ -88,15 +88,9 @@ pub fn momentum_balance(n: usize) -> Result<LevelOutcome> {
 
 /// The coupled cases of the table.
 pub fn cases() -> Vec<Case> {
-    vec![Case {
-        name: "coupled_momentum",
-        scheme: "order 2",
-        kind: CaseKind::Coupled,
-        measures: "relative drift of water + logs momentum in a closed basin (round-off) [-]",
-        resolution: "cells along",
-        levels: &[80, 160],
-        quick_levels: &[80],
-        has_order: false,
-        run_level: momentum_balance,
-    }]
+    #[rustfmt::skip]
+    let rows: &[CaseRow] = &[
+        ("coupled_momentum", "order 2", "cells along", &[80, 160], &[80], false, momentum_balance, "relative drift of water + logs momentum in a closed basin (round-off) [-]"),
+    ];
+    Case::table(CaseKind::Coupled, rows)
 }

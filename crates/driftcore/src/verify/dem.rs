@@ -3,7 +3,7 @@
 //! against the input e and the analytic duration, halving dt_dem), a log released in uniform
 //! flow (velocity against the solution of the drag ODE, halving dt_dem) and a rotating
 //! branched log (its shape, exact to round-off).
-use super::{Case, CaseKind, LevelOutcome};
+use super::{Case, CaseKind, CaseRow, LevelOutcome};
 use crate::dem::{
     contact, BranchPosition, ContactMass, DemParams, DemSystem, FluidField, FluidSample, LogClass,
     LogForces, Pose, RootWadShape, Twist,
@@ -336,55 +336,14 @@ pub fn rigid_rotation(per_contact: usize) -> Result<LevelOutcome> {
     })
 }
 
-/// The DEM cases of the table.
+/// The DEM cases of the table, one row per case.
 pub fn cases() -> Vec<Case> {
-    let dem = |name, measures, resolution, levels, quick_levels, has_order, run_level| Case {
-        name,
-        scheme: "dt halving",
-        kind: CaseKind::Dem,
-        measures,
-        resolution,
-        levels,
-        quick_levels,
-        has_order,
-        run_level,
-    };
-    vec![
-        dem(
-            "collision_restitution",
-            "relative error of the restitution of a head-on collision [-]",
-            "t_c/dt",
-            &[10, 20, 40, 80, 160, 320, 640],
-            &[10, 20, 40, 80],
-            true,
-            collision_restitution,
-        ),
-        dem(
-            "collision_duration",
-            "relative error of the contact duration of a head-on collision [-]",
-            "t_c/dt",
-            &[10, 20, 40, 80, 160, 320, 640],
-            &[10, 20, 40, 80],
-            true,
-            collision_duration,
-        ),
-        dem(
-            "drag_relaxation",
-            "log velocity against the drag ODE, relative to U (exact update: round-off) [-]",
-            "tau/dt",
-            &[4, 8, 16, 32],
-            &[4, 8],
-            false,
-            drag_relaxation,
-        ),
-        dem(
-            "rigid_rotation",
-            "relative change of element distances of a spinning tree (round-off) [-]",
-            "t_c/dt",
-            &[20, 40],
-            &[20],
-            false,
-            rigid_rotation,
-        ),
-    ]
+    #[rustfmt::skip]
+    let rows: &[CaseRow] = &[
+        ("collision_restitution", "dt halving", "t_c/dt", &[10, 20, 40, 80, 160, 320, 640], &[10, 20, 40, 80], true, collision_restitution, "relative error of the restitution of a head-on collision [-]"),
+        ("collision_duration", "dt halving", "t_c/dt", &[10, 20, 40, 80, 160, 320, 640], &[10, 20, 40, 80], true, collision_duration, "relative error of the contact duration of a head-on collision [-]"),
+        ("drag_relaxation", "dt halving", "tau/dt", &[4, 8, 16, 32], &[4, 8], false, drag_relaxation, "log velocity against the drag ODE, relative to U (exact update: round-off) [-]"),
+        ("rigid_rotation", "dt halving", "t_c/dt", &[20, 40], &[20], false, rigid_rotation, "relative change of element distances of a spinning tree (round-off) [-]"),
+    ];
+    Case::table(CaseKind::Dem, rows)
 }

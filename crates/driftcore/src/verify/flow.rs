@@ -4,7 +4,7 @@
 //!
 //! The set-ups are public so that `tests/flow_validation.rs` runs exactly these levels and
 //! asserts its bounds on what they measure.
-use super::{Case, CaseKind, LevelOutcome};
+use super::{Case, CaseKind, CaseRow, LevelOutcome};
 use crate::analytic;
 use crate::error::Result;
 use crate::{Scene, Simulation};
@@ -15,67 +15,27 @@ use std::time::Instant;
 pub const G: f64 = 9.81;
 
 /// The verification scenes, compiled in: (file name, text).
-const SCENES: &[(&str, &str)] = &[
-    (
-        "lake_at_rest.toml",
-        include_str!("../../../../scenes/verification/lake_at_rest.toml"),
-    ),
-    (
-        "stoker.toml",
-        include_str!("../../../../scenes/verification/stoker.toml"),
-    ),
-    (
-        "ritter.toml",
-        include_str!("../../../../scenes/verification/ritter.toml"),
-    ),
-    (
-        "bump_subcritical.toml",
-        include_str!("../../../../scenes/verification/bump_subcritical.toml"),
-    ),
-    (
-        "bump_transcritical.toml",
-        include_str!("../../../../scenes/verification/bump_transcritical.toml"),
-    ),
-    (
-        "macdonald.toml",
-        include_str!("../../../../scenes/verification/macdonald.toml"),
-    ),
-    (
-        "macdonald_supercritical.toml",
-        include_str!("../../../../scenes/verification/macdonald_supercritical.toml"),
-    ),
-    (
-        "macdonald_jump.toml",
-        include_str!("../../../../scenes/verification/macdonald_jump.toml"),
-    ),
-    (
-        "macdonald_near_critical.toml",
-        include_str!("../../../../scenes/verification/macdonald_near_critical.toml"),
-    ),
-    (
-        "dam_break_step.toml",
-        include_str!("../../../../scenes/verification/dam_break_step.toml"),
-    ),
-    (
-        "thacker.toml",
-        include_str!("../../../../scenes/verification/thacker.toml"),
-    ),
-    (
-        "thacker_1d.toml",
-        include_str!("../../../../scenes/verification/thacker_1d.toml"),
-    ),
-    (
-        "thacker_radial.toml",
-        include_str!("../../../../scenes/verification/thacker_radial.toml"),
-    ),
-    (
-        "uniform_straight.toml",
-        include_str!("../../../../scenes/verification/uniform_straight.toml"),
-    ),
-    (
-        "uniform_meander.toml",
-        include_str!("../../../../scenes/verification/uniform_meander.toml"),
-    ),
+macro_rules! scenes {
+    ($($file:literal),* $(,)?) => {
+        &[$(($file, include_str!(concat!("../../../../scenes/verification/", $file)))),*]
+    };
+}
+const SCENES: &[(&str, &str)] = scenes![
+    "lake_at_rest.toml",
+    "stoker.toml",
+    "ritter.toml",
+    "bump_subcritical.toml",
+    "bump_transcritical.toml",
+    "macdonald.toml",
+    "macdonald_supercritical.toml",
+    "macdonald_jump.toml",
+    "macdonald_near_critical.toml",
+    "dam_break_step.toml",
+    "thacker.toml",
+    "thacker_1d.toml",
+    "thacker_radial.toml",
+    "uniform_straight.toml",
+    "uniform_meander.toml",
 ];
 
 /// The verification scene `file` (e.g. `stoker.toml`) with `key = value` overrides.
@@ -712,191 +672,27 @@ pub fn uniform_flow(file: &str, n: usize, across: usize) -> Result<LevelOutcome>
     ))
 }
 
-/// The flow cases of the table. One record per row, alike by design (cases of one family
-/// share their levels): a table, not repeated logic.
+/// The flow cases of the table: one row per case (cases of one family share their levels).
 pub fn cases() -> Vec<Case> {
-    let flow =
-        |name, scheme, measures, resolution, levels, quick_levels, has_order, run_level| Case {
-            name,
-            scheme,
-            kind: CaseKind::Flow,
-            measures,
-            resolution,
-            levels,
-            quick_levels,
-            has_order,
-            run_level,
-        };
-    vec![
-        flow(
-            "lake_at_rest",
-            "order 2",
-            "change of the free-surface level after 1000 steps [m], wet cells (round-off)",
-            "cells along",
-            &[80, 160],
-            &[80],
-            false,
-            lake_at_rest,
-        ),
-        flow(
-            "stoker",
-            "order 2",
-            "depth at t = 6 s [m]",
-            "cells along",
-            &[100, 200, 400, 800],
-            &[100, 200, 400],
-            true,
-            |n| dam_break(n, STOKER_H_RIGHT),
-        ),
-        flow(
-            "ritter",
-            "order 2",
-            "depth at t = 6 s [m]",
-            "cells along",
-            &[100, 200, 400, 800],
-            &[100, 200, 400],
-            true,
-            |n| dam_break(n, 0.0),
-        ),
-        flow(
-            "bump_subcritical",
-            "order 2",
-            "steady depth [m]",
-            "cells along",
-            &[50, 100, 200],
-            &[25, 50, 100],
-            true,
-            subcritical_bump,
-        ),
-        flow(
-            "bump_transcritical",
-            "order 2",
-            "steady depth more than 3 cells from the jump [m]",
-            "cells along",
-            &[50, 100, 200, 400],
-            &[50, 100, 200],
-            true,
-            transcritical_bump,
-        ),
-        flow(
-            "macdonald",
-            "order 1",
-            "steady depth [m]",
-            "cells along",
-            &[25, 50, 100, 200],
-            &[25, 50, 100],
-            true,
-            macdonald_1,
-        ),
-        flow(
-            "macdonald",
-            "order 2",
-            "steady depth [m]",
-            "cells along",
-            &[25, 50, 100, 200],
-            &[25, 50, 100],
-            true,
-            macdonald_2,
-        ),
-        flow(
-            "macdonald_supercritical",
-            "order 2",
-            "steady depth [m] (supercritical, depth and discharge in, free out)",
-            "cells along",
-            &[50, 100, 200, 400],
-            &[50, 100, 200],
-            true,
-            macdonald_supercritical,
-        ),
-        flow(
-            "macdonald_near_critical",
-            "order 2",
-            "steady depth [m] (both ends at Froude 0.987, stage out)",
-            "cells along",
-            &[50, 100, 200, 400],
-            &[50, 100, 200],
-            true,
-            macdonald_near_critical,
-        ),
-        flow(
-            "macdonald_jump",
-            "order 2",
-            "steady depth more than 3 cells from the jump [m] (sub, super, jump, sub)",
-            "cells along",
-            &[100, 200, 400],
-            &[50, 100],
-            true,
-            macdonald_jump,
-        ),
-        flow(
-            "dam_break_step",
-            "order 2",
-            "depth at t = 1.5 s [m] (dam break over a 0.1 m step, energy contact at the step)",
-            "cells along",
-            &[100, 200, 400, 800],
-            &[100, 200, 400],
-            true,
-            |n| step_dam_break(n, "energy"),
-        ),
-        flow(
-            "dam_break_step",
-            "order 2, bed_steps hydrostatic",
-            "depth at t = 1.5 s [m] (dam break over a 0.1 m step, hydrostatic reconstruction)",
-            "cells along",
-            &[100, 200, 400, 800],
-            &[100, 200, 400],
-            true,
-            |n| step_dam_break(n, "hydrostatic"),
-        ),
-        flow(
-            "thacker",
-            "order 2",
-            "depth after one period [m]",
-            "cells along (and across)",
-            &[25, 50, 100],
-            &[25, 50],
-            true,
-            thacker,
-        ),
-        flow(
-            "thacker_1d",
-            "order 2",
-            "depth after one period [m] (1-D parabola, moving shorelines)",
-            "cells along",
-            &[100, 200, 400, 800],
-            &[50, 100, 200],
-            true,
-            thacker_1d,
-        ),
-        flow(
-            "thacker_radial",
-            "order 2",
-            "depth after one period [m] (curved surface, initial.kind = surface)",
-            "cells along (and across)",
-            &[25, 50, 100],
-            &[25, 50],
-            true,
-            thacker_radial,
-        ),
-        flow(
-            "uniform_straight",
-            "order 2",
-            "relative deviation of section-mean depth from normal depth [-]",
-            "cells along",
-            &[100, 200],
-            &[50],
-            false,
-            |n| uniform_flow("uniform_straight.toml", n, n / 10),
-        ),
-        flow(
-            "uniform_meander",
-            "order 2",
-            "relative deviation of section-mean depth from normal depth [-]",
-            "cells along",
-            &[200, 400],
-            &[100],
-            false,
-            |n| uniform_flow("uniform_meander.toml", n, n / 20),
-        ),
-    ]
+    #[rustfmt::skip]
+    let rows: &[CaseRow] = &[
+        ("lake_at_rest", "order 2", "cells along", &[80, 160], &[80], false, lake_at_rest, "change of the free-surface level after 1000 steps [m], wet cells (round-off)"),
+        ("stoker", "order 2", "cells along", &[100, 200, 400, 800], &[100, 200, 400], true, |n| dam_break(n, STOKER_H_RIGHT), "depth at t = 6 s [m]"),
+        ("ritter", "order 2", "cells along", &[100, 200, 400, 800], &[100, 200, 400], true, |n| dam_break(n, 0.0), "depth at t = 6 s [m]"),
+        ("bump_subcritical", "order 2", "cells along", &[50, 100, 200], &[25, 50, 100], true, subcritical_bump, "steady depth [m]"),
+        ("bump_transcritical", "order 2", "cells along", &[50, 100, 200, 400], &[50, 100, 200], true, transcritical_bump, "steady depth more than 3 cells from the jump [m]"),
+        ("macdonald", "order 1", "cells along", &[25, 50, 100, 200], &[25, 50, 100], true, macdonald_1, "steady depth [m]"),
+        ("macdonald", "order 2", "cells along", &[25, 50, 100, 200], &[25, 50, 100], true, macdonald_2, "steady depth [m]"),
+        ("macdonald_supercritical", "order 2", "cells along", &[50, 100, 200, 400], &[50, 100, 200], true, macdonald_supercritical, "steady depth [m] (supercritical, depth and discharge in, free out)"),
+        ("macdonald_near_critical", "order 2", "cells along", &[50, 100, 200, 400], &[50, 100, 200], true, macdonald_near_critical, "steady depth [m] (both ends at Froude 0.987, stage out)"),
+        ("macdonald_jump", "order 2", "cells along", &[100, 200, 400], &[50, 100], true, macdonald_jump, "steady depth more than 3 cells from the jump [m] (sub, super, jump, sub)"),
+        ("dam_break_step", "order 2", "cells along", &[100, 200, 400, 800], &[100, 200, 400], true, |n| step_dam_break(n, "energy"), "depth at t = 1.5 s [m] (dam break over a 0.1 m step, energy contact at the step)"),
+        ("dam_break_step", "order 2, bed_steps hydrostatic", "cells along", &[100, 200, 400, 800], &[100, 200, 400], true, |n| step_dam_break(n, "hydrostatic"), "depth at t = 1.5 s [m] (dam break over a 0.1 m step, hydrostatic reconstruction)"),
+        ("thacker", "order 2", "cells along (and across)", &[25, 50, 100], &[25, 50], true, thacker, "depth after one period [m]"),
+        ("thacker_1d", "order 2", "cells along", &[100, 200, 400, 800], &[50, 100, 200], true, thacker_1d, "depth after one period [m] (1-D parabola, moving shorelines)"),
+        ("thacker_radial", "order 2", "cells along (and across)", &[25, 50, 100], &[25, 50], true, thacker_radial, "depth after one period [m] (curved surface, initial.kind = surface)"),
+        ("uniform_straight", "order 2", "cells along", &[100, 200], &[50], false, |n| uniform_flow("uniform_straight.toml", n, n / 10), "relative deviation of section-mean depth from normal depth [-]"),
+        ("uniform_meander", "order 2", "cells along", &[200, 400], &[100], false, |n| uniform_flow("uniform_meander.toml", n, n / 20), "relative deviation of section-mean depth from normal depth [-]"),
+    ];
+    Case::table(CaseKind::Flow, rows)
 }

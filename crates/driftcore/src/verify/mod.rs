@@ -95,7 +95,50 @@ impl std::fmt::Debug for Case {
     }
 }
 
+/// One row of a case table: (name, scheme, resolution, levels, quick levels, has order,
+/// run level, measures), the fields of [`Case`] but its kind.
+pub type CaseRow = (
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static [usize],
+    &'static [usize],
+    bool,
+    fn(usize) -> Result<LevelOutcome>,
+    &'static str,
+);
+
 impl Case {
+    /// The cases of `kind` of a table, one per row.
+    pub fn table(kind: CaseKind, rows: &[CaseRow]) -> Vec<Case> {
+        rows.iter()
+            .map(
+                |&(
+                    name,
+                    scheme,
+                    resolution,
+                    levels,
+                    quick_levels,
+                    has_order,
+                    run_level,
+                    measures,
+                )| {
+                    Case {
+                        name,
+                        scheme,
+                        kind,
+                        measures,
+                        resolution,
+                        levels,
+                        quick_levels,
+                        has_order,
+                        run_level,
+                    }
+                },
+            )
+            .collect()
+    }
+
     /// The resolutions of the full or the quick run.
     pub fn levels(&self, quick: bool) -> &'static [usize] {
         if quick {
