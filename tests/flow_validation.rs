@@ -7,7 +7,7 @@
 //! cases of `driftwood verify`); this file holds the bounds.
 mod common;
 use common::*;
-use driftcore::verify::flow;
+use driftcore::verify::{flow, LevelOutcome};
 use driftcore::Simulation;
 
 #[test]
@@ -39,42 +39,35 @@ fn dam_break_errors(h_right: f64) -> Vec<(usize, f64, f64, f64)> {
     out
 }
 
-#[test]
-fn stoker_dam_break_converges_and_places_the_shock() {
-    let e = dam_break_errors(flow::STOKER_H_RIGHT);
+/// Asserts that the L1 error of each level of `e` is below `fall` times the one before, and
+/// that the `front` is within 2 cells of the analytic one at every level.
+fn assert_dam_break_converges(e: &[(usize, f64, f64, f64)], fall: f64, front: &str) {
     for w in e.windows(2) {
         assert!(
-            w[1].1 < 0.75 * w[0].1,
+            w[1].1 < fall * w[0].1,
             "L1 must fall with resolution: {:?}",
             e
         );
     }
-    for &(n, _, f, _) in &e {
+    for &(n, _, f, _) in e {
         assert!(
             f <= 2.0,
-            "shock {f:.2} cells from the analytic one at n = {n}"
+            "{front} {f:.2} cells from the analytic one at n = {n}"
         );
     }
+}
+
+#[test]
+fn stoker_dam_break_converges_and_places_the_shock() {
+    let e = dam_break_errors(flow::STOKER_H_RIGHT);
+    assert_dam_break_converges(&e, 0.75, "shock");
     assert!(e[3].1 < 2e-5, "L1 at 800 cells {:.3e}", e[3].1);
 }
 
 #[test]
 fn ritter_dam_break_converges_and_places_the_dry_front() {
-    let e = dam_break_errors(0.0);
-    for w in e.windows(2) {
-        assert!(
-            w[1].1 < 0.85 * w[0].1,
-            "L1 must fall with resolution: {:?}",
-            e
-        );
-    }
     // The 1 %-depth front (measured 1.77, 1.37, 0.61, 0.65 cells behind with superbee).
-    for &(n, _, f, _) in &e {
-        assert!(
-            f <= 2.0,
-            "wet/dry front {f:.2} cells from the analytic one at n = {n}"
-        );
-    }
+    assert_dam_break_converges(&dam_break_errors(0.0), 0.85, "wet/dry front");
 }
 
 /// Runs a steady case at doubling resolutions (a `driftwood verify` case set-up); returns
@@ -164,19 +157,26 @@ fn macdonald_manning_subcritical_second_order() {
     );
 }
 
-#[test]
-fn thacker_planar_bowl_after_one_period() {
+/// The L1 depth errors of a Thacker bowl case (`run`, printed as `what`) at its levels, each
+/// level's closed-basin volume asserted to round-off.
+fn thacker_errors(what: &str, run: fn(usize) -> driftcore::Result<LevelOutcome>) -> Vec<f64> {
     let mut errs = vec![];
     for n in levels(&[25, 50], &[25, 50, 100]) {
-        let r = flow::thacker(n).unwrap();
+        let r = run(n).unwrap();
         let rel_mass = r.get("mass_error");
-        println!("thacker n = {n}x{n}: steps {} wall {:.3} s L1(h) = {:.3e} Linf(h) = {:.3e} mass error {rel_mass:.1e}", r.steps, r.wall_s, r.l1, r.linf);
+        println!("{what} n = {n}x{n}: steps {} wall {:.3} s L1(h) = {:.3e} Linf(h) = {:.3e} mass error {rel_mass:.1e}", r.steps, r.wall_s, r.l1, r.linf);
         assert!(
             rel_mass.abs() < 1e-12,
             "closed basin volume error {rel_mass:e}"
         );
         errs.push(r.l1);
     }
+    errs
+}
+
+#[test]
+fn thacker_planar_bowl_after_one_period() {
+    let errs = thacker_errors("thacker", flow::thacker);
     assert!(
         errs.windows(2).all(|w| w[1] < 0.5 * w[0]),
         "L1 must fall by half a level at least: {errs:?}"
@@ -211,12 +211,23 @@ fn uniform_flow_at_normal_depth_meander() {
     uniform_flow("uniform_meander.toml", 200, 10);
 }
 
+/// The lake-at-rest scene (the distorted meander, walls all round) with `overrides`, built
+/// and stepped `steps` times.
+fn lake_after_steps(overrides: &[(&str, String)], steps: usize) -> Simulation {
+    let mut sim = Simulation::new(scene("verification/lake_at_rest.toml", overrides)).unwrap();
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    sim
+}
+
 #[test]
 fn uniform_state_on_distorted_grid_stays_uniform_to_round_off() {
     // Flat frictionless bed, walls far away in time: a uniform state has zero flux divergence
-    // in every cell however distorted the grid (metric identity).
-    let mut sim = Simulation::new(scene(
-        "verification/lake_at_rest.toml",
+    // in every cell however distorted the grid (metric identity). A cell's update depends on
+    // cells up to 2 away per RK stage: after 3 steps the walls have influenced 12 cells; look
+    // at the cells further in.
+    let sim = lake_after_steps(
         &[
             ("bed.slope", "0.0".into()),
             ("bed.features", "[]".into()),
@@ -227,13 +238,8 @@ fn uniform_state_on_distorted_grid_stays_uniform_to_round_off() {
             ("grid.cells_along", "160".into()),
             ("grid.cells_across", "48".into()),
         ],
-    ))
-    .unwrap();
-    // A cell's update depends on cells up to 2 away per RK stage: after 3 steps the walls have
-    // influenced 12 cells; look at the cells further in.
-    for _ in 0..3 {
-        sim.step().unwrap();
-    }
+        3,
+    );
     let m = &sim.model;
     let (ni, nj) = (m.grid.ni, m.grid.nj);
     let mut dev: f64 = 0.0;
@@ -253,19 +259,15 @@ fn uniform_state_on_distorted_grid_stays_uniform_to_round_off() {
 #[test]
 fn closed_basin_conserves_volume() {
     // The dam break in a closed, sloping, frictional meander: volume to 1e-12 relative.
-    let mut sim = Simulation::new(scene(
-        "verification/lake_at_rest.toml",
+    let sim = lake_after_steps(
         &[
             ("initial.kind", "\"dam_break\"".into()),
             ("initial.dam_s_m", "150.0".into()),
             ("initial.level_left_m", "4.0".into()),
             ("initial.level_right_m", "1.0".into()),
         ],
-    ))
-    .unwrap();
-    for _ in 0..500 {
-        sim.step().unwrap();
-    }
+        500,
+    );
     let err = sim.model.mass_error();
     println!("closed basin: 500 steps, relative volume error {err:.2e}");
     assert!(err.abs() <= 1e-12, "{err:e}");
@@ -565,17 +567,7 @@ fn the_step_limit_per_direction_takes_half_the_steps_for_the_same_error() {
 
 #[test]
 fn thacker_radial_bowl_from_a_curved_surface_after_one_period() {
-    let mut errs = vec![];
-    for n in levels(&[25, 50], &[25, 50, 100]) {
-        let r = flow::thacker_radial(n).unwrap();
-        let rel_mass = r.get("mass_error");
-        println!("thacker radial n = {n}x{n}: steps {} wall {:.3} s L1(h) = {:.3e} Linf(h) = {:.3e} mass error {rel_mass:.1e}", r.steps, r.wall_s, r.l1, r.linf);
-        assert!(
-            rel_mass.abs() < 1e-12,
-            "closed basin volume error {rel_mass:e}"
-        );
-        errs.push(r.l1);
-    }
+    let errs = thacker_errors("thacker radial", flow::thacker_radial);
     let o = orders(&errs);
     println!("thacker radial observed L1(h) orders {o:?}");
     assert!(o.iter().all(|&p| p > 1.0), "orders {o:?}: {errs:?}");

@@ -38,17 +38,14 @@ fn with_the_forces_beyond_the_paper_a_lone_log_stays_within_a_thousandth_of_its_
 fn lone_log_in_the_meander(forces: &[(&str, String)]) {
     // One 10 m stem released along the flow on the centreline of the paper's meander, no
     // piers: 60 s of drift through the first bend.
-    let mut o: Vec<(&str, String)> = vec![
+    let mut o = common::supply_until(1, (100.0, 100.5), 60.0);
+    o.extend([
         ("initial.spinup_s", "200.0".into()),
-        ("time.end_s", "60.0".into()),
         ("piers", "[]".into()),
-        ("driftwood.supply[0].count", "1".into()),
-        ("driftwood.supply[0].s_from_m", "100.0".into()),
-        ("driftwood.supply[0].s_to_m", "100.5".into()),
         ("driftwood.supply[0].n_from_m", "-0.5".into()),
         ("driftwood.supply[0].n_to_m", "0.5".into()),
         ("driftwood.supply[0].orientation", "\"along_flow\"".into()),
-    ];
+    ]);
     o.extend_from_slice(forces);
     let reference = run("paper/meander_piers.toml", &o, false);
     let local = run("paper/meander_piers.toml", &o, true);
@@ -136,18 +133,27 @@ fn logs_caught_at_the_piers_trap_and_back_up_the_water_as_in_the_reference() {
             "  local steps {local}, sleep {sleep}, resample_cells {resample}, step_mass {step}, bounded_damping {bounded}: {l:?} ({} element sub-steps + {} long steps, {} element samples)",
             t.element_substeps, t.free_element_steps, t.element_samples
         );
-        for k in 0..3 {
-            assert!(
-                (l[k] - r[k]).abs() <= 0.02 * r[k].abs(),
-                "{}: {} with local steps {local}, sleep {sleep}, resample_cells {resample}, step_mass {step}, bounded_damping {bounded}; {} in the reference (bound 2 %)",
-                names[k],
-                l[k],
-                r[k]
-            );
-        }
+        within_two_percent(
+            &names[..3],
+            &l,
+            &r,
+            &format!("local steps {local}, sleep {sleep}, resample_cells {resample}, step_mass {step}, bounded_damping {bounded}"),
+        );
         assert!(!local || t.free_steps > 0, "no log took long steps");
         assert!(t.element_substeps < tr.element_substeps, "no saving");
         common::assert_physical(&sim);
+    }
+}
+
+/// Asserts that each diagnostic `names[k]` of a run `with` something, `got[k]`, is within 2 %
+/// of the reference's `reference[k]`.
+fn within_two_percent(names: &[&str], got: &[f64], reference: &[f64], with: &str) {
+    for (k, name) in names.iter().enumerate() {
+        let (g, r) = (got[k], reference[k]);
+        assert!(
+            (g - r).abs() <= 0.02 * r.abs(),
+            "{name}: {g} with {with}; {r} in the reference (bound 2 %)"
+        );
     }
 }
 
@@ -231,13 +237,8 @@ fn reduced_paper_scenes_over_eight_seeds_agree_with_the_reference_within_a_stand
 fn a_jam_of_hundreds_of_logs_agrees_with_the_reference_within_two_percent() {
     // Long (ignored by default): the paper's straight channel (600 m x
     // 50 m, four piers at s = 400 m) with 500 stems supplied over s = 10-350 m, 150 s.
-    let o: Vec<(&str, String)> = vec![
-        ("driftwood.supply[0].count", "500".into()),
-        ("driftwood.supply[0].s_from_m", "10.0".into()),
-        ("driftwood.supply[0].s_to_m", "350.0".into()),
-        ("time.end_s", "150.0".into()),
-        ("output.interval_s", "30.0".into()),
-    ];
+    let mut o = common::supply_until(500, (10.0, 350.0), 150.0);
+    o.push(("output.interval_s", "30.0".into()));
     let names = ["logs_trapped", "largest_jam", "backwater_rise"];
     let mut results = vec![];
     let mut sims = vec![];
@@ -275,13 +276,5 @@ fn a_jam_of_hundreds_of_logs_agrees_with_the_reference_within_two_percent() {
         "the reference's largest jam is only {} logs",
         r[1]
     );
-    for k in 0..3 {
-        assert!(
-            (s[k] - r[k]).abs() <= 0.02 * r[k].abs(),
-            "{}: {} with the savings, {} in the reference (bound 2 %)",
-            names[k],
-            s[k],
-            r[k]
-        );
-    }
+    within_two_percent(&names, s, r, "the savings");
 }

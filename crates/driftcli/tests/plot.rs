@@ -66,6 +66,13 @@ fn run_file() -> &'static Path {
     path
 }
 
+/// The run file (as text), a fresh temporary directory and the figure path `name` in it.
+fn figure(name: &str) -> (&'static str, tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let fig = dir.path().join(name);
+    (run_file().to_str().unwrap(), dir, fig)
+}
+
 fn driftwood<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
     common::driftwood().args(args).output().unwrap()
 }
@@ -74,9 +81,11 @@ fn plot(args: &[&str]) -> Output {
     common::driftwood().arg("plot").args(args).output().unwrap()
 }
 
-/// `driftwood plot` with `args`, which must succeed; its stdout.
-fn plotted(args: &[&str]) -> String {
-    common::success_stdout(&plot(args))
+/// `driftwood plot` with `args` and `-o figure`, which must succeed; its stdout.
+fn plotted(figure: &Path, args: &[&str]) -> String {
+    let mut args = args.to_vec();
+    args.extend(["-o", figure.to_str().unwrap()]);
+    common::success_stdout(&plot(&args))
 }
 
 /// (width, height, rgb) of a PNG file.
@@ -112,20 +121,8 @@ fn fails_with(o: &Output, needles: &[&str]) {
 
 #[test]
 fn plan_view_of_two_times_with_logs_and_pier() {
-    let run = run_file();
-    let dir = tempfile::tempdir().unwrap();
-    let fig = dir.path().join("plan.png");
-    let fig_s = fig.to_str().unwrap();
-    let out = plotted(&[
-        "plan",
-        run.to_str().unwrap(),
-        "--time",
-        "1.2",
-        "--time",
-        "4",
-        "-o",
-        fig_s,
-    ]);
+    let (run, dir, fig) = figure("plan.png");
+    let out = plotted(&fig, &["plan", run, "--time", "1.2", "--time", "4"]);
     assert!(
         out.contains("--time 1.2 s: saved step 1 at t = 1 s, 2 logs in the channel"),
         "{out}"
@@ -146,63 +143,39 @@ fn plan_view_of_two_times_with_logs_and_pier() {
     assert!(count(&rgb, lo) >= 20 && count(&rgb, hi) >= 20);
 
     let speed = dir.path().join("speed.png");
-    plotted(&[
-        "plan",
-        run.to_str().unwrap(),
-        "--field",
-        "speed",
-        "--width",
-        "900",
-        "-o",
-        speed.to_str().unwrap(),
-    ]);
+    plotted(&speed, &["plan", run, "--field", "speed", "--width", "900"]);
     assert_eq!(decode(&speed).0, 900);
 }
 
 #[test]
 fn accumulation_and_profile_figures() {
-    let run = run_file().to_str().unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let fig = dir.path().join("acc.png");
-    plotted(&[
-        "accumulation",
-        run,
-        run,
-        "--label",
-        "A",
-        "--label",
-        "B",
-        "-o",
-        fig.to_str().unwrap(),
-    ]);
+    let (run, dir, fig) = figure("acc.png");
+    plotted(
+        &fig,
+        &["accumulation", run, run, "--label", "A", "--label", "B"],
+    );
     assert_eq!(decode(&fig).0, 1000);
     // Any diagnostic series by name.
-    plotted(&[
-        "accumulation",
-        run,
-        "--diagnostic",
-        "logs_floating",
-        "-o",
-        fig.to_str().unwrap(),
-    ]);
+    plotted(
+        &fig,
+        &["accumulation", run, "--diagnostic", "logs_floating"],
+    );
 
     let prof = dir.path().join("profile.png");
-    let out = plotted(&["profile", run, "--bed", "-o", prof.to_str().unwrap()]);
+    let out = plotted(&prof, &["profile", run, "--bed"]);
     assert!(out.contains("with and without driftwood"), "{out}");
     let (w, h, rgb) = decode(&prof);
     assert_eq!((w, h), (1000, 650));
     assert!(count(&rgb, (120, 80, 40)) > 100, "bed line drawn");
 
-    let out = plotted(&["profile", run, "--rise", "-o", prof.to_str().unwrap()]);
+    let out = plotted(&prof, &["profile", run, "--rise"]);
     assert!(out.contains("largest rise"), "{out}");
     assert_eq!(decode(&prof).0, 1000);
 }
 
 #[test]
 fn bad_inputs_exit_2_and_name_the_problem() {
-    let run = run_file().to_str().unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let fig = dir.path().join("fig.png");
+    let (run, dir, fig) = figure("fig.png");
     let fig_s = fig.to_str().unwrap();
     let missing = dir.path().join("absent.h5");
     let missing_s = missing.to_str().unwrap();
@@ -259,15 +232,13 @@ fn bad_inputs_exit_2_and_name_the_problem() {
 
 #[test]
 fn a_failure_keeps_the_existing_figure() {
-    let run = run_file().to_str().unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let fig = dir.path().join("keep.png");
+    let (run, dir, fig) = figure("keep.png");
     std::fs::write(&fig, b"previous figure").unwrap();
     let o = plot(&["plan", run, "--time", "-50", "-o", fig.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(std::fs::read(&fig).unwrap(), b"previous figure");
     // A successful plot replaces it, and leaves no temporary file behind.
-    plotted(&["plan", run, "-o", fig.to_str().unwrap()]);
+    plotted(&fig, &["plan", run]);
     assert_eq!(decode(&fig).0, 1400);
     let names: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()

@@ -108,17 +108,22 @@ fn the_white_river_checks_with_its_grid_and_surveyed_bed() {
     );
 }
 
-/// A copy of the example in a temporary directory with `edit` applied to its scene text.
-fn variant(dir: &Path, edit: impl Fn(String) -> String, files: &[(&str, &str)]) -> PathBuf {
+/// A copy of the example in a temporary directory, its scene text with `from` replaced by `to`
+/// (`None`: unchanged) and the further `files` written next to it.
+fn variant(dir: &Path, replace: Option<(&str, &str)>, files: &[(&str, &str)]) -> PathBuf {
     for f in ["banks.geojson", "sections.csv"] {
         std::fs::copy(reach_dir().join(f), dir.join(f)).unwrap();
     }
     for (name, text) in files {
         std::fs::write(dir.join(name), text).unwrap();
     }
-    let text = std::fs::read_to_string(reach_dir().join("reach.toml")).unwrap();
+    let mut text = std::fs::read_to_string(reach_dir().join("reach.toml")).unwrap();
+    if let Some((from, to)) = replace {
+        assert!(text.contains(from), "no `{from}` in reach.toml");
+        text = text.replace(from, to);
+    }
     let p = dir.join("reach.toml");
-    std::fs::write(&p, edit(text)).unwrap();
+    std::fs::write(&p, text).unwrap();
     p
 }
 
@@ -139,12 +144,10 @@ fn bad_reach_input_is_a_scene_error_naming_the_file_and_the_place() {
     // Banks that cross.
     let s = variant(
         d,
-        |t| {
-            t.replace(
-                "left_bank = \"banks.geojson\"\nright_bank = \"banks.geojson\"",
-                "left_bank = \"left.csv\"\nright_bank = \"right.csv\"",
-            )
-        },
+        Some((
+            "left_bank = \"banks.geojson\"\nright_bank = \"banks.geojson\"",
+            "left_bank = \"left.csv\"\nright_bank = \"right.csv\"",
+        )),
         &[
             ("left.csv", "x,y\n0,10\n300,-10\n600,10\n"),
             ("right.csv", "x,y\n0,-10\n300,10\n600,-10\n"),
@@ -159,34 +162,26 @@ fn bad_reach_input_is_a_scene_error_naming_the_file_and_the_place() {
     std::fs::write(d.join("left.csv"), "x,y\n0,10\n").unwrap();
     fails_with(&s, &["left.csv", "too few points"]);
     // Limits that bound the work of building the grid (the scene fuzzer found a hang).
-    let s = variant(
-        d,
-        |t| {
-            t.replace(
-                "smoothing_iterations = 2000",
-                "smoothing_iterations = 2000000000",
-            )
-        },
-        &[],
-    );
+    let edited = |from, to| variant(d, Some((from, to)), &[]);
     fails_with(
-        &s,
+        &edited(
+            "smoothing_iterations = 2000",
+            "smoothing_iterations = 2000000000",
+        ),
         &["grid.smoothing_iterations", "2000000000", "at most 100000"],
     );
-    let s = variant(d, |t| t.replace("cell_m = 1.0", "cell_m = 1e-300"), &[]);
-    fails_with(&s, &["grid.cluster_along.cell_m", "at least"]);
-    // A CRS in degrees.
-    let s = variant(
-        d,
-        |t| {
-            t.replace(
-                "[bed.cross_sections]\npath = \"sections.csv\"",
-                "[bed.raster]\npath = \"bed.tif\"\ncrs = \"EPSG:4326\"",
-            )
-        },
-        &[],
+    fails_with(
+        &edited("cell_m = 1.0", "cell_m = 1e-300"),
+        &["grid.cluster_along.cell_m", "at least"],
     );
-    fails_with(&s, &["bed.raster.crs", "EPSG:4326", "degrees", "line"]);
+    // A CRS in degrees.
+    fails_with(
+        &edited(
+            "[bed.cross_sections]\npath = \"sections.csv\"",
+            "[bed.raster]\npath = \"bed.tif\"\ncrs = \"EPSG:4326\"",
+        ),
+        &["bed.raster.crs", "EPSG:4326", "degrees", "line"],
+    );
     // Cross-sections that stop half way down the reach.
     let half: String = std::fs::read_to_string(reach_dir().join("sections.csv"))
         .unwrap()
@@ -199,6 +194,6 @@ fn bad_reach_input_is_a_scene_error_naming_the_file_and_the_place() {
         })
         .map(|l| format!("{l}\n"))
         .collect();
-    let s = variant(d, |t| t, &[("sections.csv", &half)]);
+    let s = variant(d, None, &[("sections.csv", &half)]);
     fails_with(&s, &["sections.csv", "cover stations 0 .. 300", "cell i="]);
 }

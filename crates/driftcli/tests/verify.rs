@@ -51,20 +51,11 @@ fn quick_verify_writes_one_csv_row_per_level_and_a_work_precision_png() {
     let csv = std::fs::read_to_string(out.join("verify.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 1 + 3 + 2, "{csv}");
+    assert_eq!(
+        lines[0],
+        "case,scheme,level,resolution,cells_or_elements,steps,wall_s,l1,linf,order_l1,order_linf,extra"
+    );
     let header: Vec<&str> = lines[0].split(',').collect();
-    for col in [
-        "case",
-        "scheme",
-        "level",
-        "cells_or_elements",
-        "steps",
-        "wall_s",
-        "l1",
-        "linf",
-        "order_l1",
-    ] {
-        assert!(header.contains(&col), "no column {col}: {}", lines[0]);
-    }
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     // errors fall with resolution within each case; the order is measured from level 1 on
     for case in ["stoker", "thacker"] {
