@@ -446,6 +446,30 @@ fn straight(length_m: f64, width_m: f64, cells: (usize, usize), slope: f64, n: f
     )
 }
 
+/// The `[driftwood]` of a scene with `seed`: `count` stems of (length, diameter) `size` [m]
+/// supplied over s = `s.0` … `s.1` and n = `n.0` … `n.1` [m], along the flow or (false) at the
+/// supply's default orientation.
+fn stems(
+    seed: u64,
+    size: (f64, f64),
+    count: usize,
+    s: (f64, f64),
+    n: (f64, f64),
+    along_flow: bool,
+) -> String {
+    let ((length, diameter), (s_from, s_to), (n_from, n_to)) = (size, s, n);
+    let orientation = if along_flow {
+        "orientation = \"along_flow\"\n"
+    } else {
+        ""
+    };
+    format!(
+        "[driftwood]\nseed = {seed}\n[[driftwood.classes]]\nname = \"stem\"\nlength_m = {length:?}\n\
+         diameter_m = {diameter:?}\n[[driftwood.supply]]\nclass = \"stem\"\ncount = {count}\n\
+         s_from_m = {s_from:?}\ns_to_m = {s_to:?}\nn_from_m = {n_from:?}\nn_to_m = {n_to:?}\n{orientation}"
+    )
+}
+
 /// The paper's straight channel reduced to 300 m (W = 50 m, S = 1/100, 60 × 10 cells).
 fn straight_channel(n: f64, hydrograph: &str, extra: &str, end_s: f64) -> String {
     format!(
@@ -573,24 +597,12 @@ n_m = 2.0
 [[piers]]
 s_m = 60.0
 n_m = 6.0
-[driftwood]
-seed = 3
-[[driftwood.classes]]
-name = "stem"
-length_m = {length:?}
-diameter_m = 0.2
-[[driftwood.supply]]
-class = "stem"
-count = {count}
-s_from_m = {from:?}
-s_to_m = {to:?}
-n_from_m = -9.0
-n_to_m = 9.0
-orientation = "along_flow"
+{stems}
 [dem]
 {dem}
 "#,
-        channel = straight(100.0, 20.0, (50, 10), 0.002, 0.03)
+        channel = straight(100.0, 20.0, (50, 10), 0.002, 0.03),
+        stems = stems(3, (length, 0.2), count, (from, to), (-9.0, 9.0), true),
     )
 }
 
@@ -880,21 +892,10 @@ kind = "normal_depth"
 [time]
 end_s = {seconds:?}
 {piers}
-[driftwood]
-seed = 11
-[[driftwood.classes]]
-name = "stem"
-length_m = 3.0
-diameter_m = 0.3
-[[driftwood.supply]]
-class = "stem"
-count = 2000
-s_from_m = 20.0
-s_to_m = 195.0
-n_from_m = -14.5
-n_to_m = 14.5
+{stems}
 "#,
-        channel = straight(300.0, 30.0, (150, 15), 0.001, 0.03)
+        channel = straight(300.0, 30.0, (150, 15), 0.001, 0.03),
+        stems = stems(11, (3.0, 0.3), 2000, (20.0, 195.0), (-14.5, 14.5), false),
     );
     let started = Instant::now();
     let mut sim = build("jam", &text);
@@ -963,22 +964,10 @@ discharge_m3s = 45.0
 kind = "normal_depth"
 [time]
 end_s = 20.0
-[driftwood]
-seed = 5
-[[driftwood.classes]]
-name = "stem"
-length_m = 4.0
-diameter_m = 0.2
-[[driftwood.supply]]
-class = "stem"
-count = 15
-s_from_m = 35.0
-s_to_m = 58.0
-n_from_m = -4.0
-n_to_m = 4.0
-orientation = "along_flow"
+{stems}
 "#,
-        channel = straight(120.0, 30.0, (60, 15), 0.002, 0.03)
+        channel = straight(120.0, 30.0, (60, 15), 0.002, 0.03),
+        stems = stems(5, (4.0, 0.2), 15, (35.0, 58.0), (-4.0, 4.0), true),
     );
     let mut sim = build("island", &text);
     let dry = sim.model.solver.params.dry_depth;

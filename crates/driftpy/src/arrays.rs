@@ -5,8 +5,16 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// A new C-ordered (rows, cols) array holding a copy of `data`.
-pub fn array_2d<'py>(
+/// Marks an array read-only (numpy `setflags(write=False)`).
+pub fn freeze<'py, A>(a: Bound<'py, A>) -> PyResult<Bound<'py, A>> {
+    let kwargs = PyDict::new(a.py());
+    kwargs.set_item("write", false)?;
+    a.as_any().call_method("setflags", (), Some(&kwargs))?;
+    Ok(a)
+}
+
+/// A read-only, C-ordered (rows, cols) copy of `data`.
+pub fn readonly_2d<'py>(
     py: Python<'py>,
     data: &[f64],
     rows: usize,
@@ -18,25 +26,7 @@ pub fn array_2d<'py>(
             data.len()
         ))
     })?;
-    Ok(PyArray2::from_owned_array(py, a))
-}
-
-/// Marks an array read-only (numpy `setflags(write=False)`).
-pub fn freeze<'py, A>(a: Bound<'py, A>) -> PyResult<Bound<'py, A>> {
-    let kwargs = PyDict::new(a.py());
-    kwargs.set_item("write", false)?;
-    a.as_any().call_method("setflags", (), Some(&kwargs))?;
-    Ok(a)
-}
-
-/// A read-only (rows, cols) copy of `data`.
-pub fn readonly_2d<'py>(
-    py: Python<'py>,
-    data: &[f64],
-    rows: usize,
-    cols: usize,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    freeze(array_2d(py, data, rows, cols)?)
+    freeze(PyArray2::from_owned_array(py, a))
 }
 
 /// A read-only 1-D copy of `data`.

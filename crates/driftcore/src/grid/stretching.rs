@@ -10,6 +10,7 @@
 //! count of the scene: Φ(L) = N, solved by bisection (Φ(L) falls as H grows). Node k sits
 //! where Φ = k.
 use crate::error::{Error, Result};
+use crate::scene::limits::positive_below;
 
 /// Clustering of the nodes of one direction around stations.
 #[derive(Clone, Debug, PartialEq)]
@@ -94,15 +95,14 @@ impl Stretching {
             }
         }
         let uniform = length / cells as f64;
-        if !(self.cell_m.is_finite() && self.cell_m > 0.0 && self.cell_m < uniform) {
-            return Err(Error::arg(
-                &k("cell_m"),
-                self.cell_m,
-                &format!(
-                    "a cell size [m] > 0 and below the uniform spacing {uniform:.4} m of {cells} cells over {length:.3} m"
-                ),
-            ));
-        }
+        positive_below(
+            &k("cell_m"),
+            self.cell_m,
+            uniform,
+            &format!(
+                "a cell size [m] > 0 and below the uniform spacing {uniform:.4} m of {cells} cells over {length:.3} m"
+            ),
+        )?;
         let finest = SAMPLES_PER_FINE_CELL * length / MAX_SAMPLES;
         if self.cell_m < finest {
             return Err(Error::arg(

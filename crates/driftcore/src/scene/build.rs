@@ -1,5 +1,5 @@
 //! Scene → model: every value is checked here, once, with the key that holds it.
-use super::limits::{self, in_range, positive_up_to};
+use super::limits::{self, in_range, positive_below, positive_up_to};
 use super::schema::*;
 use super::Scene;
 use crate::error::{Error, Result};
@@ -963,15 +963,14 @@ fn piers(p: &[PierSection], grid: &Grid) -> Result<PierBuild> {
         finite(&key("n_m"), s.n_m)?;
         let (left, right) = (grid.n_cols[0], grid.n_cols[grid.nj]);
         let width = left - right;
-        if !(s.width_m.is_finite() && s.width_m > 0.0 && s.width_m < width) {
-            return Err(Error::arg(
-                &key("width_m"),
-                s.width_m,
-                &format!(
-                    "a pier width across the flow > 0 and narrower than the channel ({width:.3} m)"
-                ),
-            ));
-        }
+        positive_below(
+            &key("width_m"),
+            s.width_m,
+            width,
+            &format!(
+                "a pier width across the flow > 0 and narrower than the channel ({width:.3} m)"
+            ),
+        )?;
         positive_up_to(
             &key("length_m"),
             s.length_m,

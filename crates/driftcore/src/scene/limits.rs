@@ -146,6 +146,15 @@ pub(crate) fn positive_up_to(key: &str, v: f64, hi: f64, what: &str) -> Result<f
     }
 }
 
+/// A value in (0, hi), finite; `allowed` is what the error says is allowed.
+pub(crate) fn positive_below(key: &str, v: f64, hi: f64, allowed: &str) -> Result<f64> {
+    if v.is_finite() && v > 0.0 && v < hi {
+        Ok(v)
+    } else {
+        Err(Error::arg(key, v, allowed))
+    }
+}
+
 /// Elements of a log class, counted as [`crate::dem::LogClass`] places them, in f64.
 pub(crate) fn elements_per_log(
     length_m: f64,

@@ -383,6 +383,13 @@ mod tests {
         }
     }
 
+    /// Asserts that the scene edited `from` → `to` is refused with the value error `want`:
+    /// (line, key, value, allowed).
+    fn assert_value_error(from: &str, to: &str, want: (usize, &str, &str, &str)) {
+        let e = scene_error(from, to);
+        assert_eq!(value_error(&e), want, "{e}");
+    }
+
     #[test]
     fn unknown_keys_name_key_value_allowed_and_the_nearest_key() {
         let e = scene_error("length_m = 100.0", "length_m = 100.0\ncells_acros = 12");
@@ -408,12 +415,10 @@ mod tests {
 
     #[test]
     fn wrong_types_and_kinds_name_what_is_allowed() {
-        let e = scene_error("end_s = 1.0", "end_s = \"long\"");
-        let (line, key, value, allowed) = value_error(&e);
-        assert_eq!(
-            (line, key, value, allowed),
+        assert_value_error(
+            "end_s = 1.0",
+            "end_s = \"long\"",
             (19, "time.end_s", "\"long\"", "a number, not a string"),
-            "{e}"
         );
         let e = scene_error("kind = \"straight\"", "kind = \"strait\"");
         let (line, key, value, allowed) = value_error(&e);
@@ -433,12 +438,10 @@ mod tests {
             ("time.end_s", "missing", "required"),
             "{e}"
         );
-        let e = scene_error("[time]\nend_s = 1.0\n", "");
-        let (line, key, value, allowed) = value_error(&e);
-        assert_eq!(
-            (line, key, value, allowed),
+        assert_value_error(
+            "[time]\nend_s = 1.0\n",
+            "",
             (0, "time", "missing", "required"),
-            "{e}"
         );
     }
 }

@@ -179,26 +179,34 @@ pub fn collision(steps_per_contact: usize) -> Result<Collision> {
 /// `restitution` and `duration_error`.
 pub fn collision_restitution(steps_per_contact: usize) -> Result<LevelOutcome> {
     let c = collision(steps_per_contact)?;
-    Ok(c.outcome(
-        c.restitution_error(),
-        vec![
-            ("restitution", c.restitution),
-            ("duration_error", c.duration_error()),
-        ],
-    ))
+    let extra = vec![
+        ("restitution", c.restitution),
+        ("duration_error", c.duration_error()),
+    ];
+    Ok(c.outcome(c.restitution_error(), extra))
 }
 
 /// Relative error of the contact duration |t/t_c − 1|; extras `duration_s` and
 /// `restitution_error`.
 pub fn collision_duration(steps_per_contact: usize) -> Result<LevelOutcome> {
     let c = collision(steps_per_contact)?;
-    Ok(c.outcome(
-        c.duration_error(),
-        vec![
-            ("duration_s", c.duration_s),
-            ("restitution_error", c.restitution_error()),
-        ],
-    ))
+    let extra = vec![
+        ("duration_s", c.duration_s),
+        ("restitution_error", c.restitution_error()),
+    ];
+    Ok(c.outcome(c.duration_error(), extra))
+}
+
+/// A DEM of one log of `class` at `pose` moving at `twist`, under `params` with the forces of
+/// eqs. 1–10 alone (those of the analytic solutions).
+fn one_log(params: DemParams, class: LogClass, pose: Pose, twist: Twist) -> Result<DemSystem> {
+    let params = DemParams {
+        forces: LogForces::PAPER,
+        ..params
+    };
+    let mut dem = DemSystem::new(params, vec![class], vec![], vec![])?;
+    dem.add_log(0, pose, twist)?;
+    Ok(dem)
 }
 
 // ----- drag relaxation ------------------------------------------------------------------------
@@ -233,20 +241,14 @@ pub fn drag_relaxation(per_tau: usize) -> Result<LevelOutcome> {
     let params = DemParams {
         k_n: 1.0,
         dt_dem: Some(dt),
-        // the analytic solutions are those of eqs. 1–10 alone
-        forces: LogForces::PAPER,
         ..DemParams::default()
     };
-    let mut dem = DemSystem::new(params, vec![class], vec![], vec![])?;
-    dem.add_log(
-        0,
-        Pose {
-            x: 0.0,
-            y: 0.0,
-            theta: 0.5,
-        },
-        Twist::default(),
-    )?;
+    let pose = Pose {
+        x: 0.0,
+        y: 0.0,
+        theta: 0.5,
+    };
+    let mut dem = one_log(params, class, pose, Twist::default())?;
     let mut reaction = vec![[0.0; 2]; 1];
     let n_steps = 5 * per_tau;
     let (mut sum, mut worst) = (0.0, 0.0f64);
@@ -285,24 +287,19 @@ pub fn rigid_rotation(per_contact: usize) -> Result<LevelOutcome> {
     let shape = class.build(1000.0, 9.81)?;
     let params = DemParams {
         dt_fraction: 1.0 / per_contact as f64,
-        // the analytic solutions are those of eqs. 1–10 alone
-        forces: LogForces::PAPER,
         ..DemParams::default()
     };
-    let mut dem = DemSystem::new(params, vec![class], vec![], vec![])?;
-    dem.add_log(
-        0,
-        Pose {
-            x: 1.0,
-            y: -2.0,
-            theta: 0.3,
-        },
-        Twist {
-            vx: 0.2,
-            vy: -0.1,
-            omega: 3.0,
-        },
-    )?;
+    let pose = Pose {
+        x: 1.0,
+        y: -2.0,
+        theta: 0.3,
+    };
+    let twist = Twist {
+        vx: 0.2,
+        vy: -0.1,
+        omega: 3.0,
+    };
+    let mut dem = one_log(params, class, pose, twist)?;
     let field = still_water(3.0);
     let n = shape.n_elements;
     let body_dist = |i: usize, j: usize| {
