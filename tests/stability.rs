@@ -446,6 +446,17 @@ fn straight(length_m: f64, width_m: f64, cells: (usize, usize), slope: f64, n: f
     )
 }
 
+/// `[initial]` at the normal depth (spun up for `spinup_s` when given, else the default), the
+/// `inflow` line of the upstream discharge (`discharge_m3s = …` or `hydrograph = …`), the
+/// normal depth downstream and `[time]` to `end_s`.
+fn normal_flow(inflow: &str, spinup_s: Option<f64>, end_s: f64) -> String {
+    let spinup = spinup_s.map_or(String::new(), |t| format!("spinup_s = {t:?}\n"));
+    format!(
+        "[initial]\nkind = \"normal_depth\"\n{spinup}[boundaries.upstream]\nkind = \"discharge\"\n\
+         {inflow}\n[boundaries.downstream]\nkind = \"normal_depth\"\n[time]\nend_s = {end_s:?}\n"
+    )
+}
+
 /// The `[driftwood]` of a scene with `seed`: `count` stems of (length, diameter) `size` [m]
 /// supplied over s = `s.0` … `s.1` and n = `n.0` … `n.1` [m], along the flow or (false) at the
 /// supply's default orientation.
@@ -477,18 +488,11 @@ fn straight_channel(n: f64, hydrograph: &str, extra: &str, end_s: f64) -> String
 {channel}
 [flow.eddy_viscosity]
 alpha = 0.07
-[initial]
-kind = "normal_depth"
-[boundaries.upstream]
-kind = "discharge"
-{hydrograph}
-[boundaries.downstream]
-kind = "normal_depth"
-[time]
-end_s = {end_s:?}
+{flow}
 {extra}
 "#,
-        channel = straight(300.0, 50.0, (60, 10), 0.01, n)
+        channel = straight(300.0, 50.0, (60, 10), 0.01, n),
+        flow = normal_flow(hydrograph, None, end_s),
     )
 }
 
@@ -576,15 +580,7 @@ fn log_channel(count: usize, length: f64, from: f64, to: f64, dem: &str, end_s: 
     format!(
         r#"
 {channel}
-[initial]
-kind = "normal_depth"
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 40.0
-[boundaries.downstream]
-kind = "normal_depth"
-[time]
-end_s = {end_s:?}
+{flow}
 [[piers]]
 s_m = 60.0
 n_m = -6.0
@@ -602,6 +598,7 @@ n_m = 6.0
 {dem}
 "#,
         channel = straight(100.0, 20.0, (50, 10), 0.002, 0.03),
+        flow = normal_flow("discharge_m3s = 40.0", None, end_s),
         stems = stems(3, (length, 0.2), count, (from, to), (-9.0, 9.0), true),
     )
 }
@@ -881,20 +878,12 @@ fn two_thousand_logs_jam_against_piers() {
     let text = format!(
         r#"
 {channel}
-[initial]
-kind = "normal_depth"
-spinup_s = 200.0
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 60.0
-[boundaries.downstream]
-kind = "normal_depth"
-[time]
-end_s = {seconds:?}
+{flow}
 {piers}
 {stems}
 "#,
         channel = straight(300.0, 30.0, (150, 15), 0.001, 0.03),
+        flow = normal_flow("discharge_m3s = 60.0", Some(200.0), seconds),
         stems = stems(11, (3.0, 0.3), 2000, (20.0, 195.0), (-14.5, 14.5), false),
     );
     let started = Instant::now();
@@ -954,19 +943,11 @@ s_m = 70.0
 n_m = 0.0
 radius_m = 6.0
 height_m = 3.0
-[initial]
-kind = "normal_depth"
-spinup_s = 300.0
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 45.0
-[boundaries.downstream]
-kind = "normal_depth"
-[time]
-end_s = 20.0
+{flow}
 {stems}
 "#,
         channel = straight(120.0, 30.0, (60, 15), 0.002, 0.03),
+        flow = normal_flow("discharge_m3s = 45.0", Some(300.0), 20.0),
         stems = stems(5, (4.0, 0.2), 15, (35.0, 58.0), (-4.0, 4.0), true),
     );
     let mut sim = build("island", &text);
