@@ -111,32 +111,21 @@ pub type CaseRow = (
 impl Case {
     /// The cases of `kind` of a table, one per row.
     pub fn table(kind: CaseKind, rows: &[CaseRow]) -> Vec<Case> {
-        rows.iter()
-            .map(
-                |&(
-                    name,
-                    scheme,
-                    resolution,
-                    levels,
-                    quick_levels,
-                    has_order,
-                    run_level,
-                    measures,
-                )| {
-                    Case {
-                        name,
-                        scheme,
-                        kind,
-                        measures,
-                        resolution,
-                        levels,
-                        quick_levels,
-                        has_order,
-                        run_level,
-                    }
-                },
-            )
-            .collect()
+        let case = |row: &CaseRow| {
+            let &(name, scheme, resolution, levels, quick, has_order, run, measures) = row;
+            Case {
+                name,
+                scheme,
+                kind,
+                measures,
+                resolution,
+                levels,
+                quick_levels: quick,
+                has_order,
+                run_level: run,
+            }
+        };
+        rows.iter().map(case).collect()
     }
 
     /// The resolutions of the full or the quick run.
