@@ -446,6 +446,41 @@ fn straight(length_m: f64, width_m: f64, cells: (usize, usize), slope: f64, n: f
     )
 }
 
+/// `[initial]` at the normal depth (spun up for `spinup_s` when given, else the default), the
+/// `inflow` line of the upstream discharge (`discharge_m3s = …` or `hydrograph = …`), the
+/// normal depth downstream and `[time]` to `end_s`.
+fn normal_flow(inflow: &str, spinup_s: Option<f64>, end_s: f64) -> String {
+    let spinup = spinup_s.map_or(String::new(), |t| format!("spinup_s = {t:?}\n"));
+    format!(
+        "[initial]\nkind = \"normal_depth\"\n{spinup}[boundaries.upstream]\nkind = \"discharge\"\n\
+         {inflow}\n[boundaries.downstream]\nkind = \"normal_depth\"\n[time]\nend_s = {end_s:?}\n"
+    )
+}
+
+/// The `[driftwood]` of a scene with `seed`: `count` stems of (length, diameter) `size` [m]
+/// supplied over s = `s.0` … `s.1` and n = `n.0` … `n.1` [m], along the flow or (false) at the
+/// supply's default orientation.
+fn stems(
+    seed: u64,
+    size: (f64, f64),
+    count: usize,
+    s: (f64, f64),
+    n: (f64, f64),
+    along_flow: bool,
+) -> String {
+    let ((length, diameter), (s_from, s_to), (n_from, n_to)) = (size, s, n);
+    let orientation = if along_flow {
+        "orientation = \"along_flow\"\n"
+    } else {
+        ""
+    };
+    format!(
+        "[driftwood]\nseed = {seed}\n[[driftwood.classes]]\nname = \"stem\"\nlength_m = {length:?}\n\
+         diameter_m = {diameter:?}\n[[driftwood.supply]]\nclass = \"stem\"\ncount = {count}\n\
+         s_from_m = {s_from:?}\ns_to_m = {s_to:?}\nn_from_m = {n_from:?}\nn_to_m = {n_to:?}\n{orientation}"
+    )
+}
+
 /// The paper's straight channel reduced to 300 m (W = 50 m, S = 1/100, 60 × 10 cells).
 fn straight_channel(n: f64, hydrograph: &str, extra: &str, end_s: f64) -> String {
     format!(
@@ -453,18 +488,11 @@ fn straight_channel(n: f64, hydrograph: &str, extra: &str, end_s: f64) -> String
 {channel}
 [flow.eddy_viscosity]
 alpha = 0.07
-[initial]
-kind = "normal_depth"
-[boundaries.upstream]
-kind = "discharge"
-{hydrograph}
-[boundaries.downstream]
-kind = "normal_depth"
-[time]
-end_s = {end_s:?}
+{flow}
 {extra}
 "#,
-        channel = straight(300.0, 50.0, (60, 10), 0.01, n)
+        channel = straight(300.0, 50.0, (60, 10), 0.01, n),
+        flow = normal_flow(hydrograph, None, end_s),
     )
 }
 
@@ -552,15 +580,7 @@ fn log_channel(count: usize, length: f64, from: f64, to: f64, dem: &str, end_s: 
     format!(
         r#"
 {channel}
-[initial]
-kind = "normal_depth"
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 40.0
-[boundaries.downstream]
-kind = "normal_depth"
-[time]
-end_s = {end_s:?}
+{flow}
 [[piers]]
 s_m = 60.0
 n_m = -6.0
@@ -573,24 +593,13 @@ n_m = 2.0
 [[piers]]
 s_m = 60.0
 n_m = 6.0
-[driftwood]
-seed = 3
-[[driftwood.classes]]
-name = "stem"
-length_m = {length:?}
-diameter_m = 0.2
-[[driftwood.supply]]
-class = "stem"
-count = {count}
-s_from_m = {from:?}
-s_to_m = {to:?}
-n_from_m = -9.0
-n_to_m = 9.0
-orientation = "along_flow"
+{stems}
 [dem]
 {dem}
 "#,
-        channel = straight(100.0, 20.0, (50, 10), 0.002, 0.03)
+        channel = straight(100.0, 20.0, (50, 10), 0.002, 0.03),
+        flow = normal_flow("discharge_m3s = 40.0", None, end_s),
+        stems = stems(3, (length, 0.2), count, (from, to), (-9.0, 9.0), true),
     )
 }
 
@@ -869,32 +878,13 @@ fn two_thousand_logs_jam_against_piers() {
     let text = format!(
         r#"
 {channel}
-[initial]
-kind = "normal_depth"
-spinup_s = 200.0
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 60.0
-[boundaries.downstream]
-kind = "normal_depth"
-[time]
-end_s = {seconds:?}
+{flow}
 {piers}
-[driftwood]
-seed = 11
-[[driftwood.classes]]
-name = "stem"
-length_m = 3.0
-diameter_m = 0.3
-[[driftwood.supply]]
-class = "stem"
-count = 2000
-s_from_m = 20.0
-s_to_m = 195.0
-n_from_m = -14.5
-n_to_m = 14.5
+{stems}
 "#,
-        channel = straight(300.0, 30.0, (150, 15), 0.001, 0.03)
+        channel = straight(300.0, 30.0, (150, 15), 0.001, 0.03),
+        flow = normal_flow("discharge_m3s = 60.0", Some(200.0), seconds),
+        stems = stems(11, (3.0, 0.3), 2000, (20.0, 195.0), (-14.5, 14.5), false),
     );
     let started = Instant::now();
     let mut sim = build("jam", &text);
@@ -953,32 +943,12 @@ s_m = 70.0
 n_m = 0.0
 radius_m = 6.0
 height_m = 3.0
-[initial]
-kind = "normal_depth"
-spinup_s = 300.0
-[boundaries.upstream]
-kind = "discharge"
-discharge_m3s = 45.0
-[boundaries.downstream]
-kind = "normal_depth"
-[time]
-end_s = 20.0
-[driftwood]
-seed = 5
-[[driftwood.classes]]
-name = "stem"
-length_m = 4.0
-diameter_m = 0.2
-[[driftwood.supply]]
-class = "stem"
-count = 15
-s_from_m = 35.0
-s_to_m = 58.0
-n_from_m = -4.0
-n_to_m = 4.0
-orientation = "along_flow"
+{flow}
+{stems}
 "#,
-        channel = straight(120.0, 30.0, (60, 15), 0.002, 0.03)
+        channel = straight(120.0, 30.0, (60, 15), 0.002, 0.03),
+        flow = normal_flow("discharge_m3s = 45.0", Some(300.0), 20.0),
+        stems = stems(5, (4.0, 0.2), 15, (35.0, 58.0), (-4.0, 4.0), true),
     );
     let mut sim = build("island", &text);
     let dry = sim.model.solver.params.dry_depth;
