@@ -362,6 +362,12 @@ pub(crate) struct NeighbourList {
     pub owner: Vec<[u32; 2]>,
     old_start: Vec<u32>,
     old_own: Vec<Pair>,
+    old_mirror_start: Vec<u32>,
+    old_mirror: Vec<u32>,
+    old_owner: Vec<[u32; 2]>,
+    /// Per log: asleep at the last build and not woken since (a sleeping log does not move:
+    /// its pairs with other such logs are those of that build; [`NeighbourList::build`]).
+    pub asleep_at_build: Vec<bool>,
     /// Scratch of the rebuild's scan, one per block of [`SCAN_BLOCK`] elements.
     blocks: Vec<BlockScan>,
     /// For each pair, the end of the run of consecutive pairs from it whose two logs both
@@ -401,6 +407,10 @@ impl NeighbourList {
             owner: Vec::new(),
             old_start: Vec::new(),
             old_own: Vec::new(),
+            old_mirror_start: Vec::new(),
+            old_mirror: Vec::new(),
+            old_owner: Vec::new(),
+            asleep_at_build: Vec::new(),
             blocks: Vec::new(),
             held_end: Vec::new(),
             held_stale: true,
@@ -435,13 +445,31 @@ impl NeighbourList {
     }
 
     /// Rebuilds from a freshly built cell list; `pos(e)` as for [`CellList::build`]. The
-    /// springs of pairs already listed are kept.
-    pub(crate) fn build<P>(&mut self, cells: &CellList, n: usize, pos: P)
-    where
+    /// springs of pairs already listed are kept. With `frozen = (awake, frozen)`:
+    /// `frozen[log]` marks the logs asleep now and at the last build of this list (of the
+    /// same `n` elements), and `awake` is a cell list of the other elements alone. A frozen
+    /// element's pairs with frozen partners are then those of the last build (neither moved)
+    /// and its scan runs over `awake` only; every other element scans `cells` as without.
+    /// The pairs are the same either way, and so is every list of a non-frozen element
+    /// (its scan); a frozen element lists its old pairs first.
+    pub(crate) fn build<P>(
+        &mut self,
+        cells: &CellList,
+        n: usize,
+        pos: P,
+        frozen: Option<(&CellList, &[bool])>,
+    ) where
         P: Fn(usize) -> Option<(f64, f64, f64, u32)> + Sync,
     {
         std::mem::swap(&mut self.own_start, &mut self.old_start);
         std::mem::swap(&mut self.own, &mut self.old_own);
+        std::mem::swap(&mut self.mirror_start, &mut self.old_mirror_start);
+        std::mem::swap(&mut self.mirror, &mut self.old_mirror);
+        std::mem::swap(&mut self.owner, &mut self.old_owner);
+        let frozen = frozen.filter(|_| self.old_start.len() == n + 1);
+        let (old_start, old_own) = (&self.old_start, &self.old_own);
+        let (old_mirror_start, old_mirror, old_owner) =
+            (&self.old_mirror_start, &self.old_mirror, &self.old_owner);
         let skin = self.skin;
         // one scan per element: its candidates within reach, in the cell list's order (a
         // symmetric relation: the squared distance and the reach are the same numbers from
@@ -465,16 +493,42 @@ impl NeighbourList {
                     let e = e0 + i;
                     let (a, b) = (blk.own.len(), blk.mirror.len());
                     if let Some((x, y, r, log)) = pos(e) {
-                        let runs = cells.candidate_runs(x, y);
+                        let mut list = cells;
+                        if let Some((awake, fz)) = frozen {
+                            if fz[log as usize] {
+                                // the pairs with frozen partners of the last build
+                                let old =
+                                    &old_own[old_start[e] as usize..old_start[e + 1] as usize];
+                                for p in old {
+                                    let lj = p.log & !TOUCHING;
+                                    if fz[lj as usize] {
+                                        blk.own.push([p.j, lj]);
+                                    }
+                                }
+                                let (a, b) = (
+                                    old_mirror_start[e] as usize,
+                                    old_mirror_start[e + 1] as usize,
+                                );
+                                for &q in &old_mirror[a..b] {
+                                    if let Some(&[i, li]) = old_owner.get(q as usize) {
+                                        if fz[li as usize] {
+                                            blk.mirror.push(i);
+                                        }
+                                    }
+                                }
+                                list = awake;
+                            }
+                        }
+                        let runs = list.candidate_runs(x, y);
                         for &(ra, rb) in &runs.run[..runs.n] {
                             for k in ra as usize..rb as usize {
-                                let dx = cells.sx[k] - x;
-                                let dy = cells.sy[k] - y;
-                                let reach = r + cells.sr[k] + skin;
-                                if dx * dx + dy * dy < reach * reach && cells.slog[k] != log {
-                                    let j = cells.sorted[k];
+                                let dx = list.sx[k] - x;
+                                let dy = list.sy[k] - y;
+                                let reach = r + list.sr[k] + skin;
+                                if dx * dx + dy * dy < reach * reach && list.slog[k] != log {
+                                    let j = list.sorted[k];
                                     if j as usize > e {
-                                        blk.own.push([j, cells.slog[k]]);
+                                        blk.own.push([j, list.slog[k]]);
                                     } else {
                                         blk.mirror.push(j);
                                     }
@@ -643,7 +697,7 @@ mod tests {
         let active = |e: usize| e % 13 != 7;
         for round in 0..2 {
             cl.build(n, None, |e| active(e).then(|| xs[e]));
-            nl.build(&cl, n, |e| active(e).then(|| xs[e]));
+            nl.build(&cl, n, |e| active(e).then(|| xs[e]), None);
             let mut want = Vec::new();
             for i in 0..n {
                 for j in i + 1..n {

@@ -168,6 +168,8 @@ impl DemSystem {
             scratch:
                 Scratch {
                     cells: _,
+                    cells_awake: _,
+                    frozen: _,
                     dry_scratch: _,
                     fluid_share: _,
                     passes: _,
@@ -288,6 +290,10 @@ impl DemSystem {
         nbr.owner = u.seq(8, |u| Ok([u.u32()?, u.u32()?]))?;
         nbr.moved = u.f64()?;
         nbr.stale = u.bool()?;
+        // not saved: the next rebuild scans every element afresh (the same pairs; a
+        // sleeping element's list in scan order), and the held runs are found again
+        nbr.asleep_at_build.clear();
+        nbr.held_stale = true;
         self.schedule.chunks = u.seq(8, |u| Ok((u.u32()?, u.u32()?)))?;
         self.samples.sampled_upto = u.usize()?;
         let n_supplies = u.usize()?;

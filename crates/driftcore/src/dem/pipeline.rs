@@ -78,6 +78,11 @@ const FLAG_NONFINITE: u8 = 8;
 pub(crate) struct Scratch {
     /// The cell list the neighbour list is built from (`broad_phase`).
     pub(crate) cells: CellList,
+    /// The cell list of the elements whose logs are not frozen (asleep since the last
+    /// build), which frozen elements scan (`NeighbourList::build`).
+    pub(crate) cells_awake: CellList,
+    /// Per log: frozen for the rebuild (scratch of `rebuild_neighbours`).
+    pub(crate) frozen: Vec<bool>,
     /// Scratch of the dry-cell rule: (element, offset, normal).
     pub(crate) dry_scratch: Vec<(usize, [f64; 2], [f64; 2])>,
     /// The fluid's share of the pass's time when it was last timed ([`TIMED_EVERY`]).
@@ -995,7 +1000,29 @@ impl DemSystem {
             }
         };
         self.scratch.cells.build(n_el, None, pos);
-        self.contacts.nbr.build(&self.scratch.cells, n_el, pos);
+        // a sleeping island that slept at the last build has not moved: its pairs among
+        // itself stand, and its elements look only for the others (`broad_phase`)
+        let nbr = &mut self.contacts.nbr;
+        nbr.asleep_at_build.resize(n_logs, false);
+        let frozen = &mut self.scratch.frozen;
+        frozen.clear();
+        frozen.extend(
+            bsc.iter()
+                .zip(&nbr.asleep_at_build)
+                .map(|(sc, &was)| sc.asleep && was),
+        );
+        let any_frozen = frozen.iter().any(|f| *f);
+        if any_frozen {
+            let frozen = &self.scratch.frozen;
+            self.scratch
+                .cells_awake
+                .build(n_el, None, |e| pos(e).filter(|p| !frozen[p.3 as usize]));
+        }
+        let frozen = any_frozen.then_some((&self.scratch.cells_awake, &self.scratch.frozen[..]));
+        nbr.build(&self.scratch.cells, n_el, pos, frozen);
+        for (was, sc) in nbr.asleep_at_build.iter_mut().zip(bsc) {
+            *was = sc.asleep;
+        }
     }
 
     /// Exit test for log `k` (an element is outside the domain).

@@ -181,6 +181,8 @@ impl DemSystem {
             run: RunState::default(),
             scratch: Scratch {
                 cells: CellList::new(d_max + list_skin),
+                cells_awake: CellList::new(d_max + list_skin),
+                frozen: Vec::new(),
                 dry_scratch: Vec::new(),
                 fluid_share: 0.0,
                 passes: 0,

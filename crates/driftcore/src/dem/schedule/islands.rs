@@ -11,10 +11,14 @@ impl DemSystem {
     /// Wakes every log of island `id`: it takes steps again, at rest, with its contact
     /// springs as they were held.
     pub(crate) fn wake_island(&mut self, id: u32) {
-        for sc in self.logs.bscratch.iter_mut() {
+        for (k, sc) in self.logs.bscratch.iter_mut().enumerate() {
             if sc.asleep && sc.island == id {
                 sc.asleep = false;
                 self.contacts.nbr.held_stale = true;
+                // it may move before it sleeps again: its pairs are found afresh
+                if let Some(was) = self.contacts.nbr.asleep_at_build.get_mut(k) {
+                    *was = false;
+                }
                 sc.calm_s = 0.0;
             }
         }
