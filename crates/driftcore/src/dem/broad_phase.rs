@@ -695,9 +695,26 @@ mod tests {
         let mut cl = CellList::new(0.2 + skin);
         let mut nl = NeighbourList::new(skin);
         let active = |e: usize| e % 13 != 7;
-        for round in 0..2 {
+        // round 2: the logs of every third id did not move since round 1 (asleep then and
+        // now): built from their old pairs and a cell list of the others, the same pairs
+        let n_logs = n / 4;
+        let frozen: Vec<bool> = (0..n_logs).map(|l| l % 3 == 0).collect();
+        let mut cl_awake = CellList::new(0.2 + skin);
+        for round in 0..3 {
             cl.build(n, None, |e| active(e).then(|| xs[e]));
-            nl.build(&cl, n, |e| active(e).then(|| xs[e]), None);
+            if round == 2 {
+                cl_awake.build(n, None, |e| {
+                    (active(e) && !frozen[xs[e].3 as usize]).then(|| xs[e])
+                });
+                nl.build(
+                    &cl,
+                    n,
+                    |e| active(e).then(|| xs[e]),
+                    Some((&cl_awake, &frozen)),
+                );
+            } else {
+                nl.build(&cl, n, |e| active(e).then(|| xs[e]), None);
+            }
             let mut want = Vec::new();
             for i in 0..n {
                 for j in i + 1..n {
@@ -718,8 +735,8 @@ mod tests {
                     assert!(p.j as usize > i);
                     assert_eq!(p.log & !TOUCHING, xs[p.j as usize].3);
                     got.push((i, p.j as usize));
-                    if round == 1 {
-                        // set in round 0 for the pairs that were listed then
+                    if round >= 1 {
+                        // set in the round before for the pairs that were listed then
                         let was = p.spring != 0.0;
                         assert_eq!(was, p.log & TOUCHING != 0);
                         if was {
@@ -751,10 +768,33 @@ mod tests {
                 }
             }
             for x in xs.iter_mut() {
-                x.0 += 0.05 * (rnd() - 0.5);
-                x.1 += 0.05 * (rnd() - 0.5);
+                let (dx, dy) = (0.05 * (rnd() - 0.5), 0.05 * (rnd() - 0.5));
+                if !(round == 1 && frozen[x.3 as usize]) {
+                    x.0 += dx;
+                    x.1 += dy;
+                }
             }
         }
+    }
+
+    #[test]
+    fn held_runs_end_where_a_pair_has_an_awake_log() {
+        let mut nl = NeighbourList::new(0.04);
+        // pairs of (owner log, partner log); logs 1 and 2 asleep
+        let logs = [(1, 2), (2, 1), (0, 1), (1, 2), (1, 2), (2, 3)];
+        nl.own = logs
+            .iter()
+            .map(|&(_, lj)| Pair {
+                spring: 0.0,
+                j: 0,
+                log: lj | TOUCHING,
+            })
+            .chain([Pair::default()])
+            .collect();
+        nl.owner = logs.iter().map(|&(li, _)| [0, li]).collect();
+        nl.mark_held(|l| l == 1 || l == 2);
+        assert_eq!(nl.held_end, vec![2, 2, 2, 5, 5, 5, 6]);
+        assert!(!nl.held_stale);
     }
 
     #[test]
