@@ -50,7 +50,9 @@ pub struct RunSummary {
     pub spinup: Option<SpinupReport>,
     /// Where the model's steps spent their wall time.
     pub timing: StepTiming,
-    /// Wall time of the reference run without driftwood (backwater), if any [s].
+    /// Wall time the reference run without driftwood (backwater) added to the steps, if
+    /// any: it runs beside the coupled step, so this is the part the coupled step did not
+    /// cover (all of it on one thread) [s].
     pub reference_wall_s: Option<f64>,
     /// The driftwood's own phases (sampling, neighbour list, contacts, bodies, ...), if any.
     pub dem: Option<crate::dem::DemTimings>,
@@ -99,7 +101,7 @@ impl std::fmt::Display for RunSummary {
         if let Some(r) = self.reference_wall_s {
             write!(
                 f,
-                ", reference run without logs {:.3} s ({:.0} %)",
+                ", reference run without logs (beside the coupled step) +{:.3} s ({:.0} %)",
                 r,
                 pct(r)
             )?;
@@ -161,7 +163,7 @@ pub struct Simulation {
     pub wall_s: f64,
     pub saved_steps: usize,
     pub spinup: Option<SpinupReport>,
-    /// Wall time spent on the reference run [s].
+    /// Wall time the reference run added to the steps ([`RunSummary::reference_wall_s`]) [s].
     pub reference_wall_s: f64,
     pub(crate) last_dt: f64,
     derived: DerivedFields,
@@ -371,15 +373,14 @@ impl Simulation {
         Ok(r)
     }
 
-    /// Brings the reference run to the model's time with its own stable steps.
-    fn advance_reference(&mut self) -> Result<()> {
-        let Some(r) = self.reference.as_mut() else {
+    /// Brings the reference run without driftwood to `target` \[s\] with its own stable
+    /// steps (each no longer than `max_dt_s`).
+    fn advance_reference(reference: Option<&mut Model>, target: f64, max_dt_s: f64) -> Result<()> {
+        let Some(r) = reference else {
             return Ok(());
         };
-        let started = Instant::now();
-        let target = self.model.time_s;
         while r.time_s < target {
-            let dt = r.stable_dt().min(self.max_dt_s).min(target - r.time_s);
+            let dt = r.stable_dt().min(max_dt_s).min(target - r.time_s);
             if !(dt > 0.0 && dt.is_finite()) {
                 break;
             }
@@ -401,7 +402,6 @@ impl Simulation {
                 r.time_s = target;
             }
         }
-        self.reference_wall_s += started.elapsed().as_secs_f64();
         Ok(())
     }
 
@@ -693,9 +693,24 @@ impl Simulation {
             dt = self.end_s - t;
         }
         let started = Instant::now();
-        self.model.step(dt)?;
-        self.advance_reference()?;
-        self.wall_s += started.elapsed().as_secs_f64();
+        // The reference run without driftwood does not depend on the coupled step: it takes
+        // its steps to the same time beside it (on one thread after it), on the cores the
+        // DEM's fork-join leaves idle. Either takes the same steps as one after the other.
+        let target = t + dt;
+        let max_dt_s = self.max_dt_s;
+        let ((stepped, coupled_s), reference) = rayon::join(
+            || {
+                let started = Instant::now();
+                (self.model.step(dt), started.elapsed().as_secs_f64())
+            },
+            || Self::advance_reference(self.reference.as_mut(), target, max_dt_s),
+        );
+        stepped?;
+        reference?;
+        let wall = started.elapsed().as_secs_f64();
+        // what the reference added to the step's wall time (all of it on one thread)
+        self.reference_wall_s += (wall - coupled_s).max(0.0);
+        self.wall_s += wall;
         self.steps += 1;
         self.last_dt = dt;
         if self.writer.is_some() && self.model.time_s >= self.next_output_s - 1e-9 {
