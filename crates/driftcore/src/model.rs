@@ -49,7 +49,8 @@ pub struct DerivedFields {
 /// [`crate::flow::SourceWork`]; [`Model::term_work`] puts both together.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepTiming {
-    /// The flow solver (all stages, sources, boundaries).
+    /// The flow solver (all stages, sources, boundaries); with driftwood, the wall time its
+    /// step adds to the logs' advance, beside which it runs (all of it on one thread).
     pub flow_s: f64,
     /// The DEM sub-steps of the driftwood, drag sampling included.
     pub dem_s: f64,
@@ -140,16 +141,34 @@ impl Model {
                     self.time_s,
                 ));
             }
+            // The logs sample the flow at t while the flow computes its step from the same
+            // state into its own buffers (neither writes what the other reads; on one thread
+            // one after the other): the same bits as one after the other.
+            let (grid, state, solver, time_s) =
+                (&self.grid, &self.state, &mut self.solver, self.time_s);
             let t0 = Instant::now();
-            d.advance(&self.grid, &self.state, dt, dry)?;
-            self.timing.dem_s += t0.elapsed().as_secs_f64();
+            let ((logs, dem_s), flow) = rayon::join(
+                || {
+                    let t0 = Instant::now();
+                    (d.advance(grid, state, dt, dry), t0.elapsed().as_secs_f64())
+                },
+                || solver.step_from(grid, state, dt, time_s),
+            );
+            let both_s = t0.elapsed().as_secs_f64();
+            logs?;
+            self.timing.dem_s += dem_s;
             self.timing.dem_calls += 1;
+            flow?;
+            self.solver.take_step(&mut self.state);
+            self.timing.flow_s += (both_s - dem_s).max(0.0);
+            self.timing.flow_calls += 1;
+        } else {
+            let t0 = Instant::now();
+            self.solver
+                .step(&self.grid, &mut self.state, dt, self.time_s)?;
+            self.timing.flow_s += t0.elapsed().as_secs_f64();
+            self.timing.flow_calls += 1;
         }
-        let t0 = Instant::now();
-        self.solver
-            .step(&self.grid, &mut self.state, dt, self.time_s)?;
-        self.timing.flow_s += t0.elapsed().as_secs_f64();
-        self.timing.flow_calls += 1;
         if let Some(d) = self.dem.as_mut() {
             let t0 = Instant::now();
             d.apply_reaction(&self.grid, &mut self.state, self.rho, dry);

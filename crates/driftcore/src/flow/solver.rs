@@ -111,6 +111,9 @@ pub struct FlowSolver {
     /// or `flow.bed_steps = "hydrostatic"`.
     pub steps: Option<StepFaces>,
     pub volumes: BoundaryVolumes,
+    /// Inflow and outflow volumes of a step computed by [`FlowSolver::step_from`] and not
+    /// yet taken \[m³\].
+    pending_volumes: Option<(f64, f64)>,
     /// What the optional terms did ([`SourceWork`]).
     pub work: SourceWork,
     /// Which build of the stage kernels runs ([`crate::simd`]; the same results).
@@ -159,6 +162,7 @@ impl FlowSolver {
             solid: None,
             steps: None,
             volumes: BoundaryVolumes::default(),
+            pending_volumes: None,
             work: SourceWork::default(),
             simd: Simd::detect(),
             scratch,
@@ -230,13 +234,26 @@ impl FlowSolver {
     /// [`crate::Error::Numerical`] with the cell and time, leaving `state` as it was before the
     /// step.
     pub fn step(&mut self, grid: &Grid, state: &mut FlowState, dt: f64, time_s: f64) -> Result<()> {
-        match self.params.order {
+        self.step_from(grid, state, dt, time_s)?;
+        self.take_step(state);
+        Ok(())
+    }
+
+    /// The step of [`FlowSolver::step`] from `state` into the solver's own buffers, `state`
+    /// only read (the coupled step samples it for the logs meanwhile); [`FlowSolver::take_step`]
+    /// then makes it the state.
+    pub(crate) fn step_from(
+        &mut self,
+        grid: &Grid,
+        state: &FlowState,
+        dt: f64,
+        time_s: f64,
+    ) -> Result<()> {
+        let (inflow, outflow) = match self.params.order {
             Order::First => {
-                let rates =
+                let r =
                     self.stage::<false>(grid, Stage::Predictor, state, dt, time_s, time_s + dt)?;
-                std::mem::swap(state, &mut self.scratch.q1);
-                self.volumes.inflow_m3 += dt * rates.0;
-                self.volumes.outflow_m3 += dt * rates.1;
+                (dt * r.0, dt * r.1)
             }
             Order::Second => {
                 let r1 =
@@ -249,12 +266,26 @@ impl FlowSolver {
                     time_s + dt,
                     time_s + dt,
                 )?;
-                std::mem::swap(state, &mut self.scratch.q2);
-                self.volumes.inflow_m3 += 0.5 * dt * (r1.0 + r2.0);
-                self.volumes.outflow_m3 += 0.5 * dt * (r1.1 + r2.1);
+                (0.5 * dt * (r1.0 + r2.0), 0.5 * dt * (r1.1 + r2.1))
             }
-        }
+        };
+        self.pending_volumes = Some((inflow, outflow));
         Ok(())
+    }
+
+    /// Makes the step computed by [`FlowSolver::step_from`] the state (swapping buffers) and
+    /// books its boundary volumes; without one pending it does nothing.
+    pub(crate) fn take_step(&mut self, state: &mut FlowState) {
+        let Some((inflow, outflow)) = self.pending_volumes.take() else {
+            return;
+        };
+        let out = match self.params.order {
+            Order::First => &mut self.scratch.q1,
+            Order::Second => &mut self.scratch.q2,
+        };
+        std::mem::swap(state, out);
+        self.volumes.inflow_m3 += inflow;
+        self.volumes.outflow_m3 += outflow;
     }
 
     /// One stage over all blocks, with boundary values at `time_s`; `state` is q at the start
