@@ -281,7 +281,6 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
             })
         }
     };
-    let mut features = vec![];
     for (k, f) in b.features.iter().enumerate() {
         let key = |n: &str| format!("bed.features[{k}].{n}");
         let (length, elevation, xy) = (
@@ -294,76 +293,76 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
         let coordinate = |n: &str, v| in_range(&key(n), v, -xy, xy, "coordinate [m]");
         let extent = |n: &str, v, what| positive_up_to(&key(n), v, length, what);
         let positive = |n: &str, v, max, what| positive_up_to(&key(n), v, max, what);
-        // The parsed feature, its values checked.
-        features.push(match *f {
+        // Each feature is kept as parsed (`BedSpec::features`), once its values pass.
+        match *f {
             BedFeature::ParabolicBump {
                 centre_s_m,
                 half_width_m,
                 height_m,
-            } => BedFeature::ParabolicBump {
-                centre_s_m: position("centre_s_m", centre_s_m)?,
-                half_width_m: extent("half_width_m", half_width_m, "half width [m]")?,
-                height_m: height("height_m", height_m)?,
-            },
+            } => {
+                position("centre_s_m", centre_s_m)?;
+                extent("half_width_m", half_width_m, "half width [m]")?;
+                height("height_m", height_m)?;
+            }
             BedFeature::Parabola {
                 centre_s_m,
                 rise_m,
                 over_m,
-            } => BedFeature::Parabola {
-                centre_s_m: position("centre_s_m", centre_s_m)?,
-                rise_m: height("rise_m", rise_m)?,
-                over_m: extent("over_m", over_m, "distance from the vertex [m]")?,
-            },
+            } => {
+                position("centre_s_m", centre_s_m)?;
+                height("rise_m", rise_m)?;
+                extent("over_m", over_m, "distance from the vertex [m]")?;
+            }
             BedFeature::GaussianHill {
                 s_m,
                 n_m,
                 radius_m,
                 height_m,
-            } => BedFeature::GaussianHill {
-                s_m: position("s_m", s_m)?,
-                n_m: position("n_m", n_m)?,
-                radius_m: extent("radius_m", radius_m, "radius [m]")?,
-                height_m: height("height_m", height_m)?,
-            },
+            } => {
+                position("s_m", s_m)?;
+                position("n_m", n_m)?;
+                extent("radius_m", radius_m, "radius [m]")?;
+                height("height_m", height_m)?;
+            }
+            // `profile` is one of the names serde accepts: nothing to check.
             BedFeature::Macdonald {
                 length_m,
                 unit_discharge_m2s,
                 manning_n,
                 depth_scale,
-                profile,
-            } => BedFeature::Macdonald {
-                profile,
-                depth_scale: positive("depth_scale", depth_scale, 1e3, "depth scale [-]")?,
-                length_m: extent("length_m", length_m, "reach length [m]")?,
-                unit_discharge_m2s: positive(
+                ..
+            } => {
+                positive("depth_scale", depth_scale, 1e3, "depth scale [-]")?;
+                extent("length_m", length_m, "reach length [m]")?;
+                positive(
                     "unit_discharge_m2s",
                     unit_discharge_m2s,
                     limits::MAX_DISCHARGE_M3S,
                     "unit discharge [m²/s]",
-                )?,
-                manning_n: positive(
+                )?;
+                positive(
                     "manning_n",
                     manning_n,
                     limits::MAX_MANNING_N,
                     "Manning n [s m^-1/3]",
-                )?,
-            },
-            BedFeature::Step { s_m, height_m } => BedFeature::Step {
-                s_m: finite(&key("s_m"), s_m)?,
-                height_m: finite(&key("height_m"), height_m)?,
-            },
+                )?;
+            }
+            BedFeature::Step { s_m, height_m } => {
+                finite(&key("s_m"), s_m)?;
+                finite(&key("height_m"), height_m)?;
+            }
             BedFeature::Paraboloid {
                 x_m,
                 y_m,
                 a_m,
                 h0_m,
-            } => BedFeature::Paraboloid {
-                x_m: coordinate("x_m", x_m)?,
-                y_m: coordinate("y_m", y_m)?,
-                a_m: extent("a_m", a_m, "radius [m]")?,
-                h0_m: in_range(&key("h0_m"), h0_m, -elevation, elevation, "depth [m]")?,
-            },
-        });
+            } => {
+                coordinate("x_m", x_m)?;
+                coordinate("y_m", y_m)?;
+                extent("a_m", a_m, "radius [m]")?;
+                in_range(&key("h0_m"), h0_m, -elevation, elevation, "depth [m]")?;
+            }
+        }
     }
     Ok(BedSpec {
         slope: in_range(
@@ -381,7 +380,7 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
             "elevation [m]",
         )?,
         point_bar,
-        features,
+        features: b.features.clone(),
         surface: surface(b)?,
     })
 }
