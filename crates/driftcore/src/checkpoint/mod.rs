@@ -108,21 +108,8 @@ impl Simulation {
         p.f64(self.last_dt);
         p.f64(self.next_output_s);
         p.bool(self.spinup.is_some());
-        if let Some(s) = self.spinup {
-            let SpinupReport {
-                simulated_s,
-                steps,
-                converged,
-                max_dhdt_ms,
-                discharge_imbalance,
-                wall_s,
-            } = s;
-            p.f64(simulated_s);
-            p.u64(steps);
-            p.bool(converged);
-            p.f64(max_dhdt_ms);
-            p.f64(discharge_imbalance);
-            p.f64(wall_s);
+        if let Some(s) = &self.spinup {
+            save_spinup(&mut p, s);
         }
         save_model(&mut p, &self.model);
         p.bool(self.reference.is_some());
@@ -150,14 +137,7 @@ impl Simulation {
         self.last_dt = u.f64()?;
         self.next_output_s = u.f64()?;
         self.spinup = if u.bool()? {
-            Some(SpinupReport {
-                simulated_s: u.f64()?,
-                steps: u.u64()?,
-                converged: u.bool()?,
-                max_dhdt_ms: u.f64()?,
-                discharge_imbalance: u.f64()?,
-                wall_s: u.f64()?,
-            })
+            Some(load_spinup(&mut u)?)
         } else {
             None
         };
@@ -229,20 +209,7 @@ fn save_model(p: &mut Pack, m: &Model) {
     p.tag("model");
     p.f64(m.time_s);
     p.f64(m.initial_volume_m3);
-    let StepTiming {
-        flow_s,
-        dem_s,
-        reaction_s,
-        flow_calls,
-        dem_calls,
-        reaction_calls,
-    } = m.timing;
-    for x in [flow_s, dem_s, reaction_s] {
-        p.f64(x);
-    }
-    for x in [flow_calls, dem_calls, reaction_calls] {
-        p.u64(x);
-    }
+    save_timing(p, &m.timing);
     p.f64s(&m.state.h);
     p.f64s(&m.state.hu);
     p.f64s(&m.state.hv);
@@ -268,14 +235,7 @@ fn load_model(u: &mut Unpack, m: &mut Model) -> Result<()> {
     u.tag("model")?;
     m.time_s = u.f64()?;
     m.initial_volume_m3 = u.f64()?;
-    m.timing = StepTiming {
-        flow_s: u.f64()?,
-        dem_s: u.f64()?,
-        reaction_s: u.f64()?,
-        flow_calls: u.u64()?,
-        dem_calls: u.u64()?,
-        reaction_calls: u.u64()?,
-    };
+    m.timing = load_timing(u)?;
     u.f64s_into("the depth", &mut m.state.h)?;
     u.f64s_into("the discharge hu", &mut m.state.hu)?;
     u.f64s_into("the discharge hv", &mut m.state.hv)?;
@@ -334,17 +294,12 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
         initial_supply: _,
     } = d;
     p.tag("driftwood");
-    p.seq(reaction, |p, r| {
-        p.f64(r[0]);
-        p.f64(r[1]);
-    });
+    p.seq(reaction, |p, &r| p.f64x2(r));
     p.f64(*pack_s);
     p.f64(*apply_s);
     save_report(p, last_report);
-    for x in [drag_impulse_total, rejected_impulse] {
-        p.f64(x[0]);
-        p.f64(x[1]);
-    }
+    p.f64x2(*drag_impulse_total);
+    p.f64x2(*rejected_impulse);
     // The slot of each DEM log (usize::MAX: none), then whether each slot is taken: the
     // layout of the checkpoints before `LogSlots`, kept so that they resume.
     p.seq(slots.slot_of_logs(), |p, s| {
@@ -355,17 +310,14 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
         .collect();
     p.seq(&taken, |p, &t| p.bool(t));
     p.seq(held_s, |p, &h| p.f64(h));
-    p.seq(prev_velocity, |p, v| {
-        p.f64(v[0]);
-        p.f64(v[1]);
-    });
+    p.seq(prev_velocity, |p, &v| p.f64x2(v));
     p.f64(*prev_time_s);
     system.save_state(p);
 }
 
 fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
     u.tag("driftwood")?;
-    let reaction = u.seq(16, |u| Ok([u.f64()?, u.f64()?]))?;
+    let reaction = u.seq(16, |u| u.f64x2())?;
     if reaction.len() != d.reaction.len() {
         return Err(u.error(format!(
             "its reaction has {} cells, the scene {}",
@@ -377,8 +329,8 @@ fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
     d.pack_s = u.f64()?;
     d.apply_s = u.f64()?;
     d.last_report = load_report(u)?;
-    d.drag_impulse_total = [u.f64()?, u.f64()?];
-    d.rejected_impulse = [u.f64()?, u.f64()?];
+    d.drag_impulse_total = u.f64x2()?;
+    d.rejected_impulse = u.f64x2()?;
     let slot_of_log = u.seq(8, |u| u.usize())?;
     let taken = u.seq(1, |u| u.bool())?;
     if taken.len() != d.slots.len() {
@@ -389,7 +341,7 @@ fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
         )));
     }
     d.trapping.held_s = u.seq(8, |u| u.f64())?;
-    let prev = u.seq(16, |u| Ok([u.f64()?, u.f64()?]))?;
+    let prev = u.seq(16, |u| u.f64x2())?;
     if !prev.is_empty() && prev.len() != d.reaction.len() {
         return Err(u.error(format!(
             "its last flow velocity has {} cells, the scene {}",
@@ -417,49 +369,77 @@ fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
     Ok(())
 }
 
-/// `save_report` and `load_report` from one field list, in the order of the bytes: the `f64`
-/// fields, the `[f64; 2]` ones, then the `usize` ones. The save side destructures every field
-/// without `..`, so a field added to [`StepReport`] does not compile until it is listed here.
-macro_rules! report_packing {
-    (f64: [$($f:ident),*], f64x2: [$($a:ident),*], usize: [$($n:ident),*]) => {
-        fn save_report(p: &mut Pack, r: &StepReport) {
-            let StepReport { $($f,)* $($a,)* $($n,)* } = r;
-            $(p.f64(*$f);)*
-            $(p.f64($a[0]);
-            p.f64($a[1]);)*
-            $(p.usize(*$n);)*
+/// A save and a load function (`$save`, `$load`) of a plain record from one list of its
+/// fields, in the order of the bytes, each with the [`Pack`] / [`Unpack`] method of its type.
+/// The save side destructures every field without `..`, so a field added to the record does
+/// not compile until it is listed here.
+macro_rules! record_packing {
+    ($save:ident, $load:ident, $record:ident { $($f:ident: $kind:ident),* $(,)? }) => {
+        fn $save(p: &mut Pack, r: &$record) {
+            let $record { $($f,)* } = *r;
+            $(p.$kind($f);)*
         }
 
-        fn load_report(u: &mut Unpack) -> Result<StepReport> {
-            $(let $f = u.f64()?;)*
-            $(let $a = [u.f64()?, u.f64()?];)*
-            $(let $n = u.usize()?;)*
-            Ok(StepReport { $($f,)* $($a,)* $($n,)* })
+        fn $load(u: &mut Unpack) -> Result<$record> {
+            $(let $f = u.$kind()?;)*
+            Ok($record { $($f,)* })
         }
     };
 }
 
-report_packing! {
-    f64: [dt_sub, max_overlap_ratio, max_boundary_overlap_ratio],
-    f64x2: [drag_impulse, boundary_impulse, bed_impulse],
-    usize: [
-        substeps,
-        contacts,
-        boundary_contacts,
-        floating,
-        grounded,
-        passed,
-        newly_passed,
-        supplied,
-        history_overflow,
-        reaction_overflow,
-        dry_stops,
-        neighbour_rebuilds,
-        free_logs,
-        free_steps,
-        asleep_logs
-    ]
-}
+record_packing!(
+    save_spinup,
+    load_spinup,
+    SpinupReport {
+        simulated_s: f64,
+        steps: u64,
+        converged: bool,
+        max_dhdt_ms: f64,
+        discharge_imbalance: f64,
+        wall_s: f64,
+    }
+);
+
+record_packing!(
+    save_timing,
+    load_timing,
+    StepTiming {
+        flow_s: f64,
+        dem_s: f64,
+        reaction_s: f64,
+        flow_calls: u64,
+        dem_calls: u64,
+        reaction_calls: u64,
+    }
+);
+
+record_packing!(
+    save_report,
+    load_report,
+    StepReport {
+        dt_sub: f64,
+        max_overlap_ratio: f64,
+        max_boundary_overlap_ratio: f64,
+        drag_impulse: f64x2,
+        boundary_impulse: f64x2,
+        bed_impulse: f64x2,
+        substeps: usize,
+        contacts: usize,
+        boundary_contacts: usize,
+        floating: usize,
+        grounded: usize,
+        passed: usize,
+        newly_passed: usize,
+        supplied: usize,
+        history_overflow: usize,
+        reaction_overflow: usize,
+        dry_stops: usize,
+        neighbour_rebuilds: usize,
+        free_logs: usize,
+        free_steps: usize,
+        asleep_logs: usize,
+    }
+);
 
 /// Every leaf of a TOML document by dotted key (`grid.cells_along`, `piers[1].s_m`), with its
 /// value as TOML text.

@@ -34,6 +34,10 @@ impl Pack {
     pub(crate) fn f64(&mut self, v: f64) {
         self.u64(v.to_bits());
     }
+    pub(crate) fn f64x2(&mut self, v: [f64; 2]) {
+        self.f64(v[0]);
+        self.f64(v[1]);
+    }
     pub(crate) fn f64s(&mut self, v: &[f64]) {
         self.usize(v.len());
         for &x in v {
@@ -135,6 +139,9 @@ impl<'a> Unpack<'a> {
     pub(crate) fn f64(&mut self) -> Result<f64> {
         Ok(f64::from_bits(self.u64()?))
     }
+    pub(crate) fn f64x2(&mut self) -> Result<[f64; 2]> {
+        Ok([self.f64()?, self.f64()?])
+    }
     /// A length of items of at least `item_bytes` each, checked against the bytes left (so a
     /// damaged length never allocates more than the checkpoint holds).
     fn len(&mut self, item_bytes: usize) -> Result<usize> {
@@ -189,6 +196,7 @@ mod tests {
         p.f64(-0.0);
         p.f64(f64::from_bits(0x7ff8_0000_dead_beef));
         p.f64s(&[1.0 / 3.0, 1e-310]);
+        p.f64x2([2.5, -1e300]);
         p.seq(&[7u32, 9], |p, &x| p.u32(x));
         p.bool(true);
         let buf = p.buf;
@@ -197,6 +205,7 @@ mod tests {
         assert_eq!(u.f64().unwrap().to_bits(), (-0.0f64).to_bits());
         assert_eq!(u.f64().unwrap().to_bits(), 0x7ff8_0000_dead_beef);
         assert_eq!(u.f64s().unwrap(), vec![1.0 / 3.0, 1e-310]);
+        assert_eq!(u.f64x2().unwrap(), [2.5, -1e300]);
         assert_eq!(u.seq(4, |u| u.u32()).unwrap(), vec![7, 9]);
         assert!(u.bool().unwrap());
         u.done().unwrap();
