@@ -90,19 +90,10 @@ pub fn to_py(e: Error) -> PyErr {
         let message = e.to_string();
         let none = || py.None();
         let (err, attrs): (PyErr, Vec<(&str, PyObject)>) = match e {
-            Error::SceneSyntax {
-                file,
-                line,
-                message: _,
-            } => (
+            // Both scene errors have the same attributes; a syntax error names no key.
+            Error::SceneSyntax { file, line, .. } => (
                 SceneError::new_err(message.clone()),
-                vec![
-                    ("file", obj(py, file)),
-                    ("line", line_or_none(py, line)),
-                    ("key", none()),
-                    ("value", none()),
-                    ("allowed", none()),
-                ],
+                scene_attrs(py, file, line, [none(), none(), none()]),
             ),
             Error::SceneValue {
                 file,
@@ -112,13 +103,7 @@ pub fn to_py(e: Error) -> PyErr {
                 allowed,
             } => (
                 SceneError::new_err(message.clone()),
-                vec![
-                    ("file", obj(py, file)),
-                    ("line", line_or_none(py, line)),
-                    ("key", obj(py, key)),
-                    ("value", obj(py, value)),
-                    ("allowed", obj(py, allowed)),
-                ],
+                scene_attrs(py, file, line, [key, value, allowed].map(|v| obj(py, v))),
             ),
             Error::Io { path, .. } => (
                 InputError::new_err(message.clone()),
@@ -169,6 +154,22 @@ pub fn to_py(e: Error) -> PyErr {
 
 fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> PyObject {
     v.into_py_any(py).unwrap_or_else(|_| py.None())
+}
+
+/// The attributes of a `SceneError`: file, line (None when unknown), key, value, allowed.
+fn scene_attrs(
+    py: Python<'_>,
+    file: String,
+    line: usize,
+    [key, value, allowed]: [PyObject; 3],
+) -> Vec<(&'static str, PyObject)> {
+    vec![
+        ("file", obj(py, file)),
+        ("line", line_or_none(py, line)),
+        ("key", key),
+        ("value", value),
+        ("allowed", allowed),
+    ]
 }
 
 fn line_or_none(py: Python<'_>, line: usize) -> PyObject {
