@@ -15,6 +15,8 @@ use pyo3::prelude::*;
 
 #[macro_use]
 mod getters;
+#[macro_use]
+mod py_dict;
 
 mod analytic;
 mod arrays;

@@ -35,7 +35,7 @@ use crate::interrupt::interruptible;
 use crate::scene::PyScene;
 use crate::threads::{on_pool, thread_pool};
 use driftcore::dem::Twist;
-use driftcore::model::DerivedFields;
+use driftcore::model::{DerivedFields, Pier, TreeZone};
 use driftcore::output_layout::{LogFrameData, LogLayoutData};
 use driftcore::{Error, Progress, RunSummary, Simulation};
 use numpy::{PyArray1, PyArray2};
@@ -194,13 +194,14 @@ fn spinup_dict(
     s: Option<driftcore::simulation::SpinupReport>,
 ) -> PyResult<Option<Bound<'_, PyDict>>> {
     let Some(s) = s else { return Ok(None) };
-    let d = PyDict::new(py);
-    d.set_item("simulated_time", s.simulated_s)?;
-    d.set_item("steps", s.steps)?;
-    d.set_item("converged", s.converged)?;
-    d.set_item("max_dhdt", s.max_dhdt_ms)?;
-    d.set_item("discharge_imbalance", s.discharge_imbalance)?;
-    Ok(Some(d))
+    py_dict!(py, {
+        "simulated_time" => s.simulated_s,
+        "steps" => s.steps,
+        "converged" => s.converged,
+        "max_dhdt" => s.max_dhdt_ms,
+        "discharge_imbalance" => s.discharge_imbalance,
+    })
+    .map(Some)
 }
 
 /// Flow fields and log arrays, each made on first access after the state changed.
@@ -913,23 +914,18 @@ pymethods_with_getters! {
         #[getter]
         fn piers<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
             let st = self.lock(py);
-            st.sim
-                .piers()
-                .iter()
-                .map(|p| {
-                    let d = PyDict::new(py);
-                    d.set_item("x", p.x)?;
-                    d.set_item("y", p.y)?;
-                    d.set_item("angle", p.angle_rad)?;
-                    d.set_item("width", p.width_m)?;
-                    d.set_item("length", p.length_m)?;
-                    d.set_item("s", p.s_m)?;
-                    d.set_item("n", p.n_m)?;
-                    d.set_item("model", p.model.name())?;
-                    d.set_item("shape", p.shape.name())?;
-                    Ok(d)
-                })
-                .collect()
+            let dict = |p: &Pier| py_dict!(py, {
+                "x" => p.x,
+                "y" => p.y,
+                "angle" => p.angle_rad,
+                "width" => p.width_m,
+                "length" => p.length_m,
+                "s" => p.s_m,
+                "n" => p.n_m,
+                "model" => p.model.name(),
+                "shape" => p.shape.name(),
+            });
+            st.sim.piers().iter().map(dict).collect()
         }
 
         /// The riparian tree zones: dicts with s_from, s_to, n_from, n_to [m] (channel
@@ -937,21 +933,15 @@ pymethods_with_getters! {
         #[getter]
         fn trees<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
             let st = self.lock(py);
-            st.sim
-                .trees()
-                .iter()
-                .map(|zone| {
-                    let t = &zone.section;
-                    let d = PyDict::new(py);
-                    d.set_item("s_from", t.s_from_m)?;
-                    d.set_item("s_to", t.s_to_m)?;
-                    d.set_item("n_from", t.n_from_m)?;
-                    d.set_item("n_to", t.n_to_m)?;
-                    d.set_item("stem_diameter", t.stem_diameter_m)?;
-                    d.set_item("density", t.density_per_m2)?;
-                    Ok(d)
-                })
-                .collect()
+            let dict = |zone: &TreeZone| py_dict!(py, {
+                "s_from" => zone.section.s_from_m,
+                "s_to" => zone.section.s_to_m,
+                "n_from" => zone.section.n_from_m,
+                "n_to" => zone.section.n_to_m,
+                "stem_diameter" => zone.section.stem_diameter_m,
+                "density" => zone.section.density_per_m2,
+            });
+            st.sim.trees().iter().map(dict).collect()
         }
 
         /// The run summary now.

@@ -35,18 +35,19 @@ fn verify(py: Python<'_>, quick: bool, cases: Option<Vec<String>>) -> PyResult<V
     };
     rows.iter()
         .map(|r| {
-            let d = PyDict::new(py);
-            d.set_item("case", r.case)?;
-            d.set_item("scheme", r.scheme)?;
-            d.set_item("level", r.level)?;
-            d.set_item("resolution", r.resolution)?;
-            d.set_item("cells_or_elements", r.measured.cells_or_elements)?;
-            d.set_item("steps", r.measured.steps)?;
-            d.set_item("wall_s", r.measured.wall_s)?;
-            d.set_item("l1", r.measured.l1)?;
-            d.set_item("linf", r.measured.linf)?;
-            d.set_item("order_l1", r.order_l1)?;
-            d.set_item("order_linf", r.order_linf)?;
+            let d = py_dict!(py, {
+                "case" => r.case,
+                "scheme" => r.scheme,
+                "level" => r.level,
+                "resolution" => r.resolution,
+                "cells_or_elements" => r.measured.cells_or_elements,
+                "steps" => r.measured.steps,
+                "wall_s" => r.measured.wall_s,
+                "l1" => r.measured.l1,
+                "linf" => r.measured.linf,
+                "order_l1" => r.order_l1,
+                "order_linf" => r.order_linf,
+            })?;
             let extra = PyDict::new(py);
             for (k, v) in &r.measured.extra {
                 extra.set_item(*k, *v)?;
