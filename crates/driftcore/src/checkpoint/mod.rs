@@ -318,13 +318,8 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
 fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
     u.tag("driftwood")?;
     let reaction = u.seq(16, |u| u.f64x2())?;
-    if reaction.len() != d.reaction.len() {
-        return Err(u.error(format!(
-            "its reaction has {} cells, the scene {}",
-            reaction.len(),
-            d.reaction.len()
-        )));
-    }
+    let cells = d.reaction.len();
+    u.same_count("its reaction has", reaction.len(), cells, "cells")?;
     d.reaction = reaction;
     d.pack_s = u.f64()?;
     d.apply_s = u.f64()?;
@@ -333,21 +328,11 @@ fn load_driftwood(u: &mut Unpack, d: &mut Driftwood) -> Result<()> {
     d.rejected_impulse = u.f64x2()?;
     let slot_of_log = u.seq(8, |u| u.usize())?;
     let taken = u.seq(1, |u| u.bool())?;
-    if taken.len() != d.slots.len() {
-        return Err(u.error(format!(
-            "it has {} log slots, the scene {}",
-            taken.len(),
-            d.slots.len()
-        )));
-    }
+    u.same_count("it has", taken.len(), d.slots.len(), "log slots")?;
     d.trapping.held_s = u.seq(8, |u| u.f64())?;
     let prev = u.seq(16, |u| u.f64x2())?;
-    if !prev.is_empty() && prev.len() != d.reaction.len() {
-        return Err(u.error(format!(
-            "its last flow velocity has {} cells, the scene {}",
-            prev.len(),
-            d.reaction.len()
-        )));
+    if !prev.is_empty() {
+        u.same_count("its last flow velocity has", prev.len(), cells, "cells")?;
     }
     d.water.prev_velocity = prev;
     d.water.prev_time_s = u.f64()?;

@@ -173,15 +173,23 @@ impl<'a> Unpack<'a> {
     /// A sequence read into `out`, which must have the same length (a per-cell array).
     pub(crate) fn f64s_into(&mut self, what: &str, out: &mut [f64]) -> Result<()> {
         let v = self.f64s()?;
-        if v.len() != out.len() {
-            return Err(self.error(format!(
-                "{what} has {} values, the scene {}",
-                v.len(),
-                out.len()
-            )));
-        }
+        self.same_count(&format!("{what} has"), v.len(), out.len(), "values")?;
         out.copy_from_slice(&v);
         Ok(())
+    }
+    /// An error unless a count of the checkpoint (`found` `items`) is the scene's (`scene`):
+    /// "`{what}` `{found}` `{items}`, the scene `{scene}`".
+    pub(crate) fn same_count(
+        &self,
+        what: &str,
+        found: usize,
+        scene: usize,
+        items: &str,
+    ) -> Result<()> {
+        if found == scene {
+            return Ok(());
+        }
+        Err(self.error(format!("{what} {found} {items}, the scene {scene}")))
     }
 }
 
