@@ -9,17 +9,12 @@
 //! scenes like any other.
 use crate::analytic;
 
-/// A point bar on the inner bank of each bend (DESIGN §2).
+/// A point bar on the inner bank of each bend (DESIGN §2): the `[bed.point_bar]` of the
+/// scene as parsed (one type, documented in the schema), checked by `scene::build`.
 ///
 /// Its height scales with the local curvature |κ(s)| / κ_max and falls linearly from the
 /// inner bank to zero at `extent × width` from it. On a straight reach (κ = 0) there is no bar.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PointBar {
-    /// Bar height above the plane bed at the inner bank of the sharpest bend [m].
-    pub height_m: f64,
-    /// Fraction of the width the bar covers from the inner bank (0, 1].
-    pub extent: f64,
-}
+pub use crate::scene::schema::PointBarSection as PointBar;
 
 /// A bed feature added to the plane bed: the `[[bed.features]]` of the scene as parsed (one
 /// type, documented in the schema), checked by `scene::build`.

@@ -12,18 +12,9 @@
 use crate::error::{Error, Result};
 use crate::scene::limits::positive_below;
 
-/// Clustering of the nodes of one direction around stations.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Stretching {
-    /// Stations where the cells are finest [m] (s along the centreline, or n across, + = left).
-    pub stations_m: Vec<f64>,
-    /// Cell size at the stations [m].
-    pub cell_m: f64,
-    /// Ratio of neighbouring cell sizes away from the stations [-], > 1.
-    pub growth: f64,
-    /// Half-width of the zone of uniform fine cells around each station [m].
-    pub uniform_m: f64,
-}
+/// Clustering of the nodes of one direction around stations: the `[grid.cluster_along]` /
+/// `[grid.cluster_across]` of the scene as parsed (one type, documented in the schema).
+pub use crate::scene::schema::ClusterSection as Stretching;
 
 /// Samples of Φ per cell of the finest spacing (and at least this many in all): the node
 /// positions are exact to a small fraction of the finest cell.

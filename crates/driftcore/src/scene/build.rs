@@ -12,8 +12,7 @@ use crate::flow::{
     Order, Regime, Upstream,
 };
 use crate::grid::generators::Planform;
-use crate::grid::stretching::Stretching;
-use crate::grid::{BedFeature, BedSpec, Clustering, Grid, GridSpec, PointBar};
+use crate::grid::{BedFeature, BedSpec, Clustering, Grid, GridSpec};
 use crate::model::{Model, Pier, TreeZone};
 
 fn finite_pos(key: &str, v: f64, what: &str) -> Result<f64> {
@@ -38,17 +37,9 @@ fn required<T: Copy>(key: &str, v: Option<T>, when: &str) -> Result<T> {
 
 /// Node clustering of `[grid.cluster_along]` / `[grid.cluster_across]`.
 fn clustering(s: &GridSection) -> Clustering {
-    let stretching = |c: &Option<ClusterSection>| {
-        c.as_ref().map(|c| Stretching {
-            stations_m: c.stations_m.clone(),
-            cell_m: c.cell_m,
-            growth: c.growth,
-            uniform_m: c.uniform_m,
-        })
-    };
     Clustering {
-        along: stretching(&s.cluster_along),
-        across: stretching(&s.cluster_across),
+        along: s.cluster_along.clone(),
+        across: s.cluster_across.clone(),
     }
 }
 
@@ -258,29 +249,23 @@ pub fn grid_spec(s: &GridSection, scene: &Scene) -> Result<GridSpec> {
 
 /// The bed spec of a scene.
 pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
-    let point_bar = match &b.point_bar {
-        None => None,
-        Some(p) => {
-            in_range(
-                "bed.point_bar.height_m",
-                p.height_m,
-                0.0,
-                limits::MAX_DEPTH_M,
-                "bar height [m]",
-            )?;
-            if !(p.extent > 0.0 && p.extent <= 1.0) {
-                return Err(Error::arg(
-                    "bed.point_bar.extent",
-                    p.extent,
-                    "a fraction of the width in (0, 1]",
-                ));
-            }
-            Some(PointBar {
-                height_m: p.height_m,
-                extent: p.extent,
-            })
+    // The point bar and the features are kept as parsed, once their values pass.
+    if let Some(p) = &b.point_bar {
+        in_range(
+            "bed.point_bar.height_m",
+            p.height_m,
+            0.0,
+            limits::MAX_DEPTH_M,
+            "bar height [m]",
+        )?;
+        if !(p.extent > 0.0 && p.extent <= 1.0) {
+            return Err(Error::arg(
+                "bed.point_bar.extent",
+                p.extent,
+                "a fraction of the width in (0, 1]",
+            ));
         }
-    };
+    }
     for (k, f) in b.features.iter().enumerate() {
         let key = |n: &str| format!("bed.features[{k}].{n}");
         let (length, elevation, xy) = (
@@ -293,7 +278,6 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
         let coordinate = |n: &str, v| in_range(&key(n), v, -xy, xy, "coordinate [m]");
         let extent = |n: &str, v, what| positive_up_to(&key(n), v, length, what);
         let positive = |n: &str, v, max, what| positive_up_to(&key(n), v, max, what);
-        // Each feature is kept as parsed (`BedSpec::features`), once its values pass.
         match *f {
             BedFeature::ParabolicBump {
                 centre_s_m,
@@ -379,7 +363,7 @@ pub fn bed_spec(b: &BedSection) -> Result<BedSpec> {
             limits::MAX_ELEVATION_M,
             "elevation [m]",
         )?,
-        point_bar,
+        point_bar: b.point_bar.clone(),
         features: b.features.clone(),
         surface: surface(b)?,
     })

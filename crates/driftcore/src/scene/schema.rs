@@ -287,10 +287,11 @@ pub struct GridSection {
 /// `[grid.cluster_along]` / `[grid.cluster_across]`: fine cells around stations, growing by a
 /// smooth ratio away from them; the cell count stays `cells_along` / `cells_across`
 /// (`grid::stretching`).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClusterSection {
-    /// Stations where the cells are finest [m]: s along the centreline, or n across.
+    /// Stations where the cells are finest [m]: s along the centreline, or n across (+ = left
+    /// bank).
     pub stations_m: Vec<f64>,
     /// Cell size at the stations [m].
     pub cell_m: f64,
@@ -358,7 +359,7 @@ pub struct RasterSection {
 /// `[bed.point_bar]`: a bar on the inner bank of each bend, its height proportional to the
 /// local curvature of the centreline and falling linearly from the inner bank to zero at
 /// `extent` × the width.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PointBarSection {
     /// Height at the inner bank of the sharpest bend [m].
