@@ -155,9 +155,15 @@ fn check_state(sim: &Simulation, speed_bound: f64, m: &mut Measured, name: &str)
     }
 }
 
-/// Runs `sim` to its end time (or `until`), checking the state after every step; `bound(t)` is
-/// the speed bound at time t. `each` sees the simulation after every checked step.
-fn drive(
+/// Runs `sim` to its end time, checking the state after every step against the speed bound
+/// `bound` [m/s]. `each` sees the simulation after every checked step.
+fn drive(sim: &mut Simulation, name: &str, bound: f64, each: impl FnMut(&Simulation)) -> Measured {
+    drive_until(sim, name, f64::INFINITY, |_| bound, each)
+}
+
+/// As [`drive`], to its end time or `until`, whichever comes first, with the speed bound
+/// `bound(t)` at time t.
+fn drive_until(
     sim: &mut Simulation,
     name: &str,
     until: f64,
@@ -177,6 +183,16 @@ fn drive(
     m.wall_s = started.elapsed().as_secs_f64();
     m.steps = sim.steps;
     m
+}
+
+/// Asserts the end state physical ([`common::assert_physical`]) and says its worst overlaps
+/// over the diameter, `obstacles` naming what the logs touch besides each other.
+fn end_overlaps(sim: &Simulation, obstacles: &str) -> String {
+    let o = common::assert_physical(sim);
+    format!(
+        "overlaps at the end {:.2e} d (logs), {:.2e} d ({obstacles})",
+        o.pair, o.obstacle
+    )
 }
 
 fn diagnostic(sim: &Simulation, name: &str) -> f64 {
@@ -230,7 +246,7 @@ end_s = 40.0
         let mut sim = build(&name, &text);
         let (h0, slope) = (2.0, 0.1);
         let v0 = sim.model.initial_volume_m3;
-        let m = drive(
+        let m = drive_until(
             &mut sim,
             &name,
             f64::INFINITY,
@@ -280,7 +296,7 @@ end_s = 600.0
     );
     let mut sim = build("film", &text);
     // A film of depth ≤ h_max cannot run faster than its terminal (normal) velocity; allow 2×.
-    let m = drive(&mut sim, "film", f64::INFINITY, |_| 2.0 * u_n, |_| {});
+    let m = drive(&mut sim, "film", 2.0 * u_n, |_| {});
     m.print(
         "1 mm film, slope 1/10, n = 0.1, 100×5 cells, 600 s",
         &format!("bound 2 u_n = {:.4} m/s", 2.0 * u_n),
@@ -335,7 +351,7 @@ end_s = 600.0
     let h_b = (q * q / (4.0 * G)).cbrt();
     let bound = q / h_b + 2.0 * (G * h_b).sqrt() + (2.0 * G * drop).sqrt();
     let mut sim = build("jump", &text);
-    let m = drive(&mut sim, "jump", f64::INFINITY, |_| bound, |_| {});
+    let m = drive(&mut sim, "jump", bound, |_| {});
     m.print(
         "hydraulic jump, 400×2 cells, 600 s",
         &format!("bound {bound:.2} m/s"),
@@ -419,13 +435,7 @@ end_s = 120.0
     );
     // Bound: the inflow's u_b + 2 c_b plus the drop of the bed in free fall, √(2 g Δz).
     let bound = 3.0 * (G * h_b).sqrt() + (2.0 * G * 2.0).sqrt();
-    let m = drive(
-        &mut sim,
-        "dry channel inflow",
-        f64::INFINITY,
-        |_| bound,
-        |_| {},
-    );
+    let m = drive(&mut sim, "dry channel inflow", bound, |_| {});
     m.print(
         "10 m³/s into a dry 1/100 channel, 100×5 cells, 120 s",
         &format!("bound {bound:.2} m/s"),
@@ -512,7 +522,7 @@ fn transcritical_flow_between_piers() {
     let text = straight_channel(n, "discharge_m3s = 200.0", &piers, 300.0);
     let mut sim = build("piers", &text);
     let bound = u_n + 2.0 * (G * h_n).sqrt();
-    let m = drive(&mut sim, "piers", f64::INFINITY, |_| bound, |_| {});
+    let m = drive(&mut sim, "piers", bound, |_| {});
     m.print(
         "transcritical flow between piers, 60×10 cells, 300 s",
         &format!("bound u_n + 2 c_n = {bound:.2} m/s"),
@@ -551,17 +561,11 @@ fn sudden_hydrograph_rise_from_20_to_400_m3s() {
     let mut sim = build("hydrograph", &text);
     let mut last = (0.0, 0.0);
     let mut q_out = 0.0;
-    let m = drive(
-        &mut sim,
-        "hydrograph",
-        f64::INFINITY,
-        |_| bound,
-        |sim| {
-            let (t, v) = (sim.model.time_s, sim.model.solver.volumes.outflow_m3);
-            q_out = (v - last.1) / (t - last.0);
-            last = (t, v);
-        },
-    );
+    let m = drive(&mut sim, "hydrograph", bound, |sim| {
+        let (t, v) = (sim.model.time_s, sim.model.solver.volumes.outflow_m3);
+        q_out = (v - last.1) / (t - last.0);
+        last = (t, v);
+    });
     m.print(
         "hydrograph 20 → 400 m³/s in 10 s, 60×10 cells, 200 s",
         &format!("bound {bound:.2} m/s"),
@@ -639,18 +643,15 @@ fn contact_stiffness_1e9_with_automatic_dt_dem() {
     // Bound: the approach flow runs at 1.7 m/s and the piers only slow it; 3 m/s allows the
     // acceleration through the gaps (the contraction of 4 m of 20 m) twice over.
     let bound = 3.0;
-    let m = drive(&mut stiff, "k 1e9", f64::INFINITY, |_| bound, |_| {});
+    let m = drive(&mut stiff, "k 1e9", bound, |_| {});
     m.print(
         "contact stiffness 1e9 N/m, 12 logs against piers, 2.5 s",
         &format!("bound {bound} m/s"),
     );
     let d = stiff.model.dem.as_ref().unwrap();
     let sub = d.last_report.substeps;
-    let o = common::assert_physical(&stiff);
-    eprintln!(
-        "  {sub} DEM sub-steps per flow step; overlaps at the end {:.2e} d (logs), {:.2e} d (piers)",
-        o.pair, o.obstacle
-    );
+    let overlaps = end_overlaps(&stiff, "piers");
+    eprintln!("  {sub} DEM sub-steps per flow step; {overlaps}");
     // The piers were hit: there were contacts with them.
     assert!(
         m.max_boundary_overlap > 0.0,
@@ -721,23 +722,17 @@ fn logs_supplied_over_a_dry_bar() {
     let placed = assert_no_log_on_dry_cells(&sim, "dry bar, at supply");
     let bound = 3.0 * (G * 3.0).sqrt();
     let mut checked = 0;
-    let m = drive(
-        &mut sim,
-        "dry bar",
-        f64::INFINITY,
-        |_| bound,
-        |sim| {
-            checked += assert_no_log_on_dry_cells(sim, "dry bar");
-        },
-    );
+    let m = drive(&mut sim, "dry bar", bound, |sim| {
+        checked += assert_no_log_on_dry_cells(sim, "dry bar");
+    });
     m.print(
         "20 logs supplied over a dry point bar, meander 110×10 cells, 30 s",
         &format!("bound 3 √(g · 3 m) = {bound:.1} m/s"),
     );
-    let o = common::assert_physical(&sim);
+    let overlaps = end_overlaps(&sim, "obstacles");
     eprintln!(
-        "  {dry_in_region} dry cells in the supply region; {placed} elements placed, all on wet cells; {checked} element-steps checked; dry-cell stops {}; overlaps at the end {:.2e} d (logs), {:.2e} d (obstacles)",
-        m.dry_stops, o.pair, o.obstacle
+        "  {dry_in_region} dry cells in the supply region; {placed} elements placed, all on wet cells; {checked} element-steps checked; dry-cell stops {}; {overlaps}",
+        m.dry_stops
     );
 }
 
@@ -750,7 +745,7 @@ fn logs_leave_through_the_outflow_boundary() {
     let supplied = diagnostic(&sim, "logs_supplied");
     assert_eq!(supplied, 30.0);
     // Bound: the normal flow's 1.7 m/s, with room for the outlet's drawdown (3 m/s).
-    let m = drive(&mut sim, "outflow", f64::INFINITY, |_| 3.0, |_| {});
+    let m = drive(&mut sim, "outflow", 3.0, |_| {});
     m.print(
         "30 logs leaving through the outlet, 50×10 cells, 30 s",
         "bound 3 m/s",
@@ -793,7 +788,7 @@ fn a_step_above_the_stability_limit_is_a_scene_error() {
         &format!("end_s = 10.0\nfixed_dt_s = {:?}", 0.5 * stable),
     );
     let mut sim = build("fixed dt ok", &ok);
-    let m = drive(&mut sim, "fixed dt ok", 2.0, |_| 10.0, |_| {});
+    let m = drive_until(&mut sim, "fixed dt ok", 2.0, |_| 10.0, |_| {});
     assert!(m.steps > 0);
     // dem.dt_s above the explicit limit for k_n = 1e9: refused with the limit.
     let text = log_channel(
@@ -899,7 +894,7 @@ fn two_thousand_logs_jam_against_piers() {
     // Bound: the approach flow runs at 1.36 m/s and the jam only slows it; 3 m/s is more than
     // twice that (room for the acceleration through the gaps between the piers).
     let bound = 3.0;
-    let m = drive(&mut sim, "jam", f64::INFINITY, |_| bound, |_| {});
+    let m = drive(&mut sim, "jam", bound, |_| {});
     m.print(
         &format!("2,000 logs jammed against piers, 150×15 cells, {seconds} s"),
         &format!("bound {bound} m/s"),
@@ -913,11 +908,7 @@ fn two_thousand_logs_jam_against_piers() {
         d.last_report.contacts,
         diagnostic(&sim, "backwater_rise")
     );
-    let o = common::assert_physical(&sim);
-    eprintln!(
-        "  overlaps at the end {:.2e} d (logs), {:.2e} d (piers)",
-        o.pair, o.obstacle
-    );
+    eprintln!("  {}", end_overlaps(&sim, "piers"));
     // In the full case the supply ends up as one jam (1,992 of 2,000 logs, 8 passed, largest
     // overlap 2.5 % of d); in the short default only its front has reached the piers.
     let need = if seconds >= 60.0 { 1000.0 } else { 3.0 };
@@ -962,24 +953,18 @@ height_m = 3.0
     // runs off the island's flanks is faster than the stream but cannot outrun that.
     let h_n = normal_depth(1.5, 0.03, 0.002);
     let bound = 1.5 / h_n + 2.0 * (G * h_n).sqrt();
-    let m = drive(
-        &mut sim,
-        "island",
-        f64::INFINITY,
-        |_| bound,
-        |sim| {
-            assert_no_log_on_dry_cells(sim, "island");
-            grounded = grounded.max(diagnostic(sim, "logs_grounded"));
-        },
-    );
+    let m = drive(&mut sim, "island", bound, |sim| {
+        assert_no_log_on_dry_cells(sim, "island");
+        grounded = grounded.max(diagnostic(sim, "logs_grounded"));
+    });
     m.print(
         "15 logs driven onto an island, 60×15 cells, 20 s",
         &format!("bound u_n + 2 c_n = {bound:.2} m/s"),
     );
-    let o = common::assert_physical(&sim);
+    let overlaps = end_overlaps(&sim, "obstacles");
     eprintln!(
-        "  {island} dry cells; at most {grounded} logs grounded at once; dry-cell stops {}; overlaps at the end {:.2e} d (logs), {:.2e} d (obstacles)",
-        m.dry_stops, o.pair, o.obstacle
+        "  {island} dry cells; at most {grounded} logs grounded at once; dry-cell stops {}; {overlaps}",
+        m.dry_stops
     );
     assert!(
         m.dry_stops > 0 || grounded > 0.0,
