@@ -49,6 +49,9 @@ impl<'a> Canvas<'a> {
 
 type Error = <BitMapBackend<'static> as DrawingBackend>::ErrorType;
 
+/// The primitives `BitMapBackend` implements itself are handed on to it; paths, circles and
+/// polygons keep the trait's default rasterisation, which draws through those primitives (as
+/// it does inside `BitMapBackend`); text is drawn by [`crate::font`].
 impl DrawingBackend for Canvas<'_> {
     type ErrorType = Error;
 
@@ -89,32 +92,6 @@ impl DrawingBackend for Canvas<'_> {
         fill: bool,
     ) -> Result<(), DrawingErrorKind<Error>> {
         self.inner.draw_rect(upper_left, bottom_right, style, fill)
-    }
-
-    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-        &mut self,
-        path: I,
-        style: &S,
-    ) -> Result<(), DrawingErrorKind<Error>> {
-        self.inner.draw_path(path, style)
-    }
-
-    fn draw_circle<S: BackendStyle>(
-        &mut self,
-        center: BackendCoord,
-        radius: u32,
-        style: &S,
-        fill: bool,
-    ) -> Result<(), DrawingErrorKind<Error>> {
-        self.inner.draw_circle(center, radius, style, fill)
-    }
-
-    fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-        &mut self,
-        vert: I,
-        style: &S,
-    ) -> Result<(), DrawingErrorKind<Error>> {
-        self.inner.fill_polygon(vert, style)
     }
 
     fn blit_bitmap(
