@@ -82,9 +82,15 @@ impl std::fmt::Display for RunSummary {
         )?;
         let t = &self.timing;
         let pct = |x: f64| 100.0 * x / self.wall_s.max(1e-300);
+        // with driftwood the flow steps beside the logs: its share is what it adds
+        let beside = if t.dem_calls > 0 {
+            " (beside the driftwood) +"
+        } else {
+            " "
+        };
         write!(
             f,
-            "\nwall time: flow {:.3} s ({:.0} %)",
+            "\nwall time: flow{beside}{:.3} s ({:.0} %)",
             t.flow_s,
             pct(t.flow_s)
         )?;
