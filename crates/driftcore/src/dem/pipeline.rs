@@ -801,15 +801,13 @@ impl DemSystem {
                 bounded: self.setup.params.bounded_damping,
             };
             let n_own = self.contacts.nbr.own.len() - 1;
-            super::schedule::pair_chunks(
-                &sh,
-                0,
-                self.schedule.chunks.len() - 1,
-                0,
-                &mut self.contacts.nbr.own[..n_own],
-                &mut self.contacts.nbr.force[..n_own],
-                &mut self.contacts.nbr.damp[..n_own],
-            )
+            let m = super::contact::pairs::PairMut {
+                k0: 0,
+                own: &mut self.contacts.nbr.own[..n_own],
+                force: &mut self.contacts.nbr.force[..n_own],
+                damp: &mut self.contacts.nbr.damp[..n_own],
+            };
+            super::schedule::pair_chunks(&sh, 0, self.schedule.chunks.len() - 1, m)
         };
         let t2 = std::time::Instant::now();
         self.timings.contacts_s += (t2 - t1).as_secs_f64();

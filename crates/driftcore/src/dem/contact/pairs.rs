@@ -31,6 +31,15 @@ pub(crate) struct PairShared<'a> {
     pub(crate) bounded: bool,
 }
 
+/// What the pair pass writes, for the pairs from pair `k0` on (the global index of the
+/// first item of each slice): the pairs' springs and flags, their forces and dashpot rates.
+pub(crate) struct PairMut<'a> {
+    pub(crate) k0: usize,
+    pub(crate) own: &'a mut [Pair],
+    pub(crate) force: &'a mut [[f64; 2]],
+    pub(crate) damp: &'a mut [f64],
+}
+
 /// The scale of the dashpots of a pair between logs `li` and `lj` (`dem.bounded_damping`,
 /// `pipeline`): 1 unless both logs' contacts took more than their whole velocity in the last
 /// sub-step; the same for both ends, so that the pair's forces stay opposite.
@@ -307,15 +316,15 @@ impl PairBatch {
     }
 }
 
-/// The pair pass of one chunk, whose pairs start at pair `k0`.
+/// The pair pass of one chunk.
 #[inline(always)]
-pub(crate) fn pair_leaf(
-    sh: &PairShared<'_>,
-    k0: usize,
-    own: &mut [Pair],
-    force: &mut [[f64; 2]],
-    damp: &mut [f64],
-) -> PassStats {
+pub(crate) fn pair_leaf(sh: &PairShared<'_>, m: PairMut<'_>) -> PassStats {
+    let PairMut {
+        k0,
+        own,
+        force,
+        damp,
+    } = m;
     let mut stats = PassStats::default();
     let body = sh.mode == ContactMass::Body;
     let mut batch = PairBatch::new();

@@ -18,8 +18,7 @@
 mod islands;
 mod local_steps;
 
-use super::broad_phase::Pair;
-use super::contact::pairs::{pair_leaf, PairShared};
+use super::contact::pairs::{pair_leaf, PairMut, PairShared};
 use super::pipeline::{pass_leaf, PassMut, PassStats, Shared};
 use super::state::{Body, BodyScratch};
 use super::FluidField;
@@ -134,33 +133,43 @@ fn cut_chunks(
     out.push((bodies.len() as u32, n_elements as u32));
 }
 
-/// The pair pass over chunks `c0..c1` (their pairs start at pair `k0`), forked in halves
-/// like [`pass_chunks`].
-pub(crate) fn pair_chunks(
-    sh: &PairShared<'_>,
+/// The pair pass over chunks `c0..c1` (their pairs start at pair `m.k0`), forked like
+/// [`pass_chunks`].
+pub(crate) fn pair_chunks(sh: &PairShared<'_>, c0: usize, c1: usize, m: PairMut<'_>) -> PassStats {
+    fork_chunks(
+        c0,
+        c1,
+        m,
+        &|m: PairMut<'_>, mid| m.split_at(sh.own_start[sh.chunks[mid].1 as usize] as usize),
+        &|m| {
+            #[cfg(target_arch = "x86_64")]
+            if sh.simd.wide() {
+                // SAFETY: `Simd::wide` is true only where the CPU has AVX2.
+                return unsafe { pair_leaf_avx2(sh, m) };
+            }
+            pair_leaf(sh, m)
+        },
+    )
+}
+
+/// The fork–join of both passes over chunks `c0..c1`: one chunk runs `leaf`; more are cut
+/// in halves before chunk `mid` by `split`, run side by side and their stats merged (a fixed
+/// tree, so the work of each log and the reductions are the same for any number of threads).
+fn fork_chunks<M: Send>(
     c0: usize,
     c1: usize,
-    k0: usize,
-    own: &mut [Pair],
-    force: &mut [[f64; 2]],
-    damp: &mut [f64],
+    m: M,
+    split: &(impl Fn(M, usize) -> (M, M) + Sync),
+    leaf: &(impl Fn(M) -> PassStats + Sync),
 ) -> PassStats {
     if c1 - c0 <= 1 {
-        #[cfg(target_arch = "x86_64")]
-        if sh.simd.wide() {
-            // SAFETY: `Simd::wide` is true only where the CPU has AVX2.
-            return unsafe { pair_leaf_avx2(sh, k0, own, force, damp) };
-        }
-        return pair_leaf(sh, k0, own, force, damp);
+        return leaf(m);
     }
     let mid = (c0 + c1) / 2;
-    let km = sh.own_start[sh.chunks[mid].1 as usize] as usize;
-    let (left, right) = own.split_at_mut(km - k0);
-    let (fl, fr) = force.split_at_mut(km - k0);
-    let (dl, dr) = damp.split_at_mut(km - k0);
+    let (left, right) = split(m, mid);
     let (a, b) = rayon::join(
-        || pair_chunks(sh, c0, mid, k0, left, fl, dl),
-        || pair_chunks(sh, mid, c1, km, right, fr, dr),
+        || fork_chunks(c0, mid, left, split, leaf),
+        || fork_chunks(mid, c1, right, split, leaf),
     );
     PassStats::merge(a, b)
 }
@@ -168,14 +177,32 @@ pub(crate) fn pair_chunks(
 /// [`pair_leaf`] compiled with AVX2 ([`crate::simd`]; the same bits).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn pair_leaf_avx2(
-    sh: &PairShared<'_>,
-    k0: usize,
-    own: &mut [Pair],
-    force: &mut [[f64; 2]],
-    damp: &mut [f64],
-) -> PassStats {
-    pair_leaf(sh, k0, own, force, damp)
+fn pair_leaf_avx2(sh: &PairShared<'_>, m: PairMut<'_>) -> PassStats {
+    pair_leaf(sh, m)
+}
+
+impl<'a> PairMut<'a> {
+    /// Splits before global pair `k`.
+    fn split_at(self, k: usize) -> (PairMut<'a>, PairMut<'a>) {
+        let at = k - self.k0;
+        let (own_l, own_r) = self.own.split_at_mut(at);
+        let (force_l, force_r) = self.force.split_at_mut(at);
+        let (damp_l, damp_r) = self.damp.split_at_mut(at);
+        (
+            PairMut {
+                k0: self.k0,
+                own: own_l,
+                force: force_l,
+                damp: damp_l,
+            },
+            PairMut {
+                k0: k,
+                own: own_r,
+                force: force_r,
+                damp: damp_r,
+            },
+        )
+    }
 }
 
 impl<'a> PassMut<'a> {
@@ -219,30 +246,31 @@ impl<'a> PassMut<'a> {
     }
 }
 
-/// The sub-step of chunks `c0..c1`: forks in halves down to single chunks (a fixed tree, so
-/// the work of each log and the reductions are the same for any number of threads).
+/// The sub-step of chunks `c0..c1`: forks in halves down to single chunks
+/// ([`fork_chunks`]).
 pub(crate) fn pass_chunks<F: FluidField>(
     sh: &Shared<'_, F>,
     c0: usize,
     c1: usize,
     m: PassMut<'_>,
 ) -> PassStats {
-    if c1 - c0 <= 1 {
-        #[cfg(target_arch = "x86_64")]
-        if sh.simd.wide() {
-            // SAFETY: `Simd::wide` is true only where the CPU has AVX2.
-            return unsafe { pass_leaf_avx2(sh, m) };
-        }
-        return pass_leaf(sh, m);
-    }
-    let mid = (c0 + c1) / 2;
-    let (log, e) = sh.chunks[mid];
-    let (left, right) = m.split(log as usize, e as usize);
-    let (a, b) = rayon::join(
-        || pass_chunks(sh, c0, mid, left),
-        || pass_chunks(sh, mid, c1, right),
-    );
-    PassStats::merge(a, b)
+    fork_chunks(
+        c0,
+        c1,
+        m,
+        &|m: PassMut<'_>, mid| {
+            let (log, e) = sh.chunks[mid];
+            m.split(log as usize, e as usize)
+        },
+        &|m| {
+            #[cfg(target_arch = "x86_64")]
+            if sh.simd.wide() {
+                // SAFETY: `Simd::wide` is true only where the CPU has AVX2.
+                return unsafe { pass_leaf_avx2(sh, m) };
+            }
+            pass_leaf(sh, m)
+        },
+    )
 }
 
 /// [`pass_leaf`] compiled with AVX2 ([`crate::simd`]; the same bits).
