@@ -23,8 +23,12 @@ pub struct FlowParams {
     /// A cell inside a standing hydraulic jump takes zero slopes (`reconstruction`), so that
     /// a steady jump settles under any limiter; true. False: the limiter's slopes there too.
     pub first_order_at_jumps: bool,
-    /// Depth below which a cell is dry and its momentum is zeroed [m]; 1e-6.
+    /// Depth below which a cell is dry and its momentum is zeroed [m]; 1e-9.
     pub dry_depth: f64,
+    /// Depth ε below which a cell's velocity is desingularised after each stage
+    /// ([`super::sources::desingularise_films`], Kurganov & Petrova 2007) [m]; 1e-7. 0 (or
+    /// anything ≤ `dry_depth`): off.
+    pub film_depth: f64,
     /// A velocity above this stops the run as a blow-up [m/s]; 1000.
     pub max_speed: f64,
 }
@@ -38,7 +42,8 @@ impl Default for FlowParams {
             order: Order::Second,
             limiter: Limiter::VanLeer,
             first_order_at_jumps: true,
-            dry_depth: 1e-6,
+            dry_depth: 1e-9,
+            film_depth: 1e-7,
             max_speed: 1000.0,
         }
     }

@@ -49,7 +49,9 @@ use super::reconstruction::{limited, FaceSide, Limiter};
 use super::riemann::{lane_group, LANES};
 use super::solid::SolidCells;
 use super::sources::turbulence::Stress;
-use super::sources::{apply_implicit_drag, zero_dry, DragTerm, EddyViscosity, SourceWork};
+use super::sources::{
+    apply_implicit_drag, desingularise_films, zero_dry, DragTerm, EddyViscosity, SourceWork,
+};
 use super::state::{invalid_state_error, step_error, FlowState};
 use super::step::StepFaces;
 use crate::error::Result;
@@ -71,7 +73,10 @@ const MAX_BLOCKS: usize = 64;
 /// 10–50 µs, more than it saves on a grid that takes a few hundred µs per stage.
 const PARALLEL_MIN_CELLS: usize = 4096;
 /// Round-off can leave −1e-17 where a cell has just dried; depths above −this [m] are clipped
-/// to 0 (a real negative depth is reported by the check).
+/// to 0 (a real negative depth is reported by the check). The corrector clips only its RK
+/// average: its Euler part may dip below zero where a film sped up in the predictor (the step
+/// limit is of q^n), while the average with q^n stays positive, and clipping the part would add
+/// water (1.3e-11 of the volume in Thacker's radial bowl at 25², dry depth 1e-9 m).
 const DEPTH_ROUNDOFF_M: f64 = 1e-10;
 
 /// Reusable buffers: after construction a step does not allocate (STYLE §1).
@@ -306,6 +311,7 @@ impl FlowSolver {
             g: p.g,
             dry: p.dry_depth,
             max_speed: p.max_speed,
+            film: p.film_depth,
             limiter: p.limiter,
             jumps: p.first_order_at_jumps,
             open_up: inflow_q.is_some(),
@@ -377,6 +383,8 @@ struct StageCtx<'a> {
     g: f64,
     dry: f64,
     max_speed: f64,
+    /// `FlowParams::film_depth`.
+    film: f64,
     limiter: Limiter,
     /// `FlowParams::first_order_at_jumps`.
     jumps: bool,
@@ -942,10 +950,13 @@ impl Block {
             &q.hv[cells.clone()],
             &s.inv_area[cells.clone()],
         );
+        let base_none = s.base.is_none();
         for j in 0..nj {
             let (rate, dt_a) = (&residual[j], dt * inv_area[j]);
             let mut depth = h0[j] + dt_a * rate[0];
-            if depth < 0.0 && depth > -DEPTH_ROUNDOFF_M {
+            // The predictor's output is the corrector's input, so it is clipped here; the
+            // corrector's Euler part is only averaged with q^n, and its sum is clipped below.
+            if base_none && depth < 0.0 && depth > -DEPTH_ROUNDOFF_M {
                 depth = 0.0;
             }
             h[j] = depth;
@@ -972,9 +983,13 @@ impl Block {
                 h[j] = 0.5 * (h[j] + hn[j]);
                 hu[j] = 0.5 * (hu[j] + hun[j]);
                 hv[j] = 0.5 * (hv[j] + hvn[j]);
+                if h[j] < 0.0 && h[j] > -DEPTH_ROUNDOFF_M {
+                    h[j] = 0.0;
+                }
             }
             zero_dry(h, hu, hv, dry);
         }
+        desingularise_films(h, hu, hv, dry, s.film);
         if let Some(solid) = s.solid {
             // Their faces carry nothing into them; the banks and the eddy stresses may.
             for &j in &solid.solid_in_row[r] {

@@ -595,6 +595,13 @@ fn flow_params(f: &FlowSection) -> Result<FlowParams> {
             limits::MAX_DRY_DEPTH_M,
             "dry depth threshold [m]",
         )?,
+        film_depth: in_range(
+            "flow.film_depth_m",
+            f.film_depth_m,
+            0.0,
+            limits::MAX_DRY_DEPTH_M,
+            "thin-film depth [m] (0: off)",
+        )?,
         max_speed: positive_up_to(
             "flow.max_speed_ms",
             f.max_speed_ms,

@@ -95,7 +95,10 @@ fn d_cfl() -> f64 {
     0.45
 }
 fn d_dry() -> f64 {
-    1e-6
+    1e-9
+}
+fn d_film() -> f64 {
+    1e-7
 }
 fn d_max_speed() -> f64 {
     1000.0
@@ -485,10 +488,16 @@ pub struct FlowSection {
     /// directions.
     #[serde(default)]
     pub cfl_rule: Option<crate::flow::CflRule>,
-    /// Dry-cell depth threshold [m]: below it a cell is dry and its momentum is zeroed; 1e-6
-    /// (docs/validation.md on choosing it).
+    /// Dry-cell depth threshold [m]: below it a cell is dry and its momentum is zeroed; 1e-9
+    /// (docs/validation.md on choosing it and `film_depth_m`).
     #[serde(default = "d_dry")]
     pub dry_depth_m: f64,
+    /// Thin-film depth ε [m]: after each stage a cell shallower than this keeps the
+    /// desingularised velocity u = √2 h q / √(h⁴ + ε⁴) (Kurganov & Petrova 2007), so films at a
+    /// moving shoreline do not race and set the time step; deeper cells are untouched; 1e-7.
+    /// 0 turns it off (then films thinner than a few dry depths may race: raise `dry_depth_m`).
+    #[serde(default = "d_film")]
+    pub film_depth_m: f64,
     /// A velocity above this stops the run as a blow-up [m/s]; 1000.
     #[serde(default = "d_max_speed")]
     pub max_speed_ms: f64,

@@ -567,8 +567,15 @@ pub fn thacker_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> 
 /// "surface"`) on n × n cells after one period: L1 and L∞ of the depth [m]; extra
 /// `mass_error`.
 pub fn thacker_radial(n: usize) -> Result<LevelOutcome> {
+    thacker_radial_with(n, &[])
+}
+
+/// [`thacker_radial`] with further scene overrides.
+pub fn thacker_radial_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let th = analytic::ThackerRadial::default_swashes(G);
-    bowl("thacker_radial.toml", n, &[], |x, y, t| th.state(x, y, t).0)
+    bowl("thacker_radial.toml", n, extra, |x, y, t| {
+        th.state(x, y, t).0
+    })
 }
 
 /// Where the depth `depth` is reached along the first row of cells, interpolated between cell
@@ -599,7 +606,12 @@ pub fn depth_contours(grid: &crate::grid::Grid, h: &[f64], depth: f64) -> (f64, 
 /// distance of the left and right 1 %-of-h0 contours of the first row from the exact ones, in
 /// cells; the positions of the moving shorelines).
 pub fn thacker_1d(n: usize) -> Result<LevelOutcome> {
-    let run = run_scene("thacker_1d.toml", &[along(n)])?;
+    thacker_1d_with(n, &[])
+}
+
+/// [`thacker_1d`] with further scene overrides.
+pub fn thacker_1d_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
+    let run = run_scene_with("thacker_1d.toml", vec![along(n)], extra)?;
     let th = analytic::ThackerParabola::default_swashes(G);
     let m = &run.sim.model;
     let t = m.time_s;

@@ -124,9 +124,65 @@ pub(crate) fn zero_dry(h: &[f64], hu: &mut [f64], hv: &mut [f64], dry: f64) {
     }
 }
 
+/// Kurganov & Petrova's (2007) velocity desingularisation of thin films, applied to the state:
+/// in a cell with `dry` < h < `eps` the discharge becomes h u with
+/// u = √2 h q / √(h⁴ + max(h⁴, ε⁴)) = √2 h q / √(h⁴ + ε⁴), so q ← q · √2 h² / √(h⁴ + ε⁴).
+/// The velocity q/h of a film tends to zero with h instead of growing as 1/h with the round-off
+/// of its momentum, and every later use of the state (fluxes, the step limit, the output) sees
+/// that velocity. At h ≥ ε the formula is q/h itself, so deeper cells are left bit for bit;
+/// `eps` ≤ `dry` (0 among them) does nothing.
+pub(crate) fn desingularise_films(h: &[f64], hu: &mut [f64], hv: &mut [f64], dry: f64, eps: f64) {
+    if eps <= dry {
+        return;
+    }
+    let e4 = (eps * eps) * (eps * eps);
+    for ((&h, qx), qy) in h.iter().zip(hu.iter_mut()).zip(hv.iter_mut()) {
+        if h > dry && h < eps {
+            let h2 = h * h;
+            let f = std::f64::consts::SQRT_2 * h2 / (h2 * h2 + e4).sqrt();
+            *qx *= f;
+            *qy *= f;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn films_keep_the_desingularised_velocity_and_deeper_cells_their_bits() {
+        let (dry, eps) = (1e-9, 1e-7);
+        let h = [0.0, 5e-10, 1e-8, 5e-8, 1e-7, 2e-7, 0.5];
+        let (q0x, q0y): (Vec<f64>, Vec<f64>) = h.iter().map(|&h| (3.0 * h, -4.0 * h)).unzip();
+        let (mut qx, mut qy) = (q0x.clone(), q0y.clone());
+        desingularise_films(&h, &mut qx, &mut qy, dry, eps);
+        for k in 0..h.len() {
+            if h[k] <= dry || h[k] >= eps {
+                assert_eq!(
+                    (qx[k].to_bits(), qy[k].to_bits()),
+                    (q0x[k].to_bits(), q0y[k].to_bits())
+                );
+            } else {
+                // u = √2 h q / √(h⁴ + ε⁴): at speed 5 m/s, h = ε/10 keeps 1.41 % of it.
+                let want =
+                    std::f64::consts::SQRT_2 * h[k].powi(2) / (h[k].powi(4) + eps.powi(4)).sqrt();
+                assert!(
+                    (qx[k] / q0x[k] - want).abs() < 1e-14 && (qy[k] / q0y[k] - want).abs() < 1e-14
+                );
+                assert!(qx[k].abs() < q0x[k].abs(), "a film is slowed");
+            }
+        }
+        let speed = |k: usize| qx[k].hypot(qy[k]) / h[k];
+        assert!(
+            (speed(2) - 5.0 * 0.01 * std::f64::consts::SQRT_2 / (1.0 + 1e-4f64).sqrt()).abs()
+                < 1e-12
+        );
+        // Off when ε is not above the dry depth.
+        let (mut qx, mut qy) = (q0x.clone(), q0y.clone());
+        desingularise_films(&h, &mut qx, &mut qy, 1e-6, 1e-7);
+        assert_eq!((qx, qy), (q0x, q0y));
+    }
 
     #[test]
     fn implicit_drag_solves_backward_euler_exactly() {
