@@ -516,13 +516,30 @@ pub struct BoundaryVolumes {
 }
 
 /// Ghost depth at a discharge inflow: the given depth `given` [m] where it makes the inflow of
-/// `q` [m²/s] supercritical, else the invariant depth [`inflow_depth`].
+/// `q` [m²/s] supercritical and the inlet is not drowned, else the invariant depth
+/// [`inflow_depth`].
+///
+/// Drowned: the interior (depth `h_i`, inward normal velocity `u_i`) is subcritical and its
+/// momentum flux h_i u_i² + ½ g h_i² exceeds the inflow's q²/h_d + ½ g h_d². A hydraulic jump
+/// between the two then moves upstream, out of the domain (Bélanger: the tailwater is above
+/// the conjugate depth of the inflow), so only the discharge enters as a condition. Imposing
+/// both there pushed the stability suite's jump, arriving at the inlet, into a pile of 15.3 m
+/// with 11.2 m/s against the inflow in the inlet cell.
 #[inline]
 pub fn inflow_ghost_depth(q: f64, h_i: f64, u_i: f64, g: f64, given: Option<f64>) -> f64 {
     match given {
-        Some(d) if d > 0.0 && q > d * (g * d).sqrt() => d,
+        Some(d) if d > 0.0 && q > d * (g * d).sqrt() && !drowned(q, d, h_i, u_i, g) => d,
         _ => inflow_depth(q, h_i, u_i, g),
     }
+}
+
+/// Whether a supercritical inflow (unit discharge `q`, depth `d`) is drowned by the interior
+/// state (`h_i`, `u_i`): see [`inflow_ghost_depth`].
+#[inline]
+fn drowned(q: f64, d: f64, h_i: f64, u_i: f64, g: f64) -> bool {
+    let h_i = h_i.max(0.0);
+    let subcritical = u_i * u_i < g * h_i;
+    subcritical && h_i * u_i * u_i + 0.5 * g * h_i * h_i > q * q / d + 0.5 * g * d * d
 }
 
 /// Ghost (depth, normal velocity) at an outflow face from the interior side (depth `h_i`,
@@ -605,6 +622,15 @@ mod tests {
         // d = 1.5: subcritical, the depth is not imposed.
         let h = inflow_ghost_depth(2.0, 1.0, 1.0, g, Some(1.5));
         assert_eq!(h, inflow_depth(2.0, 1.0, 1.0, g));
+        // Drowned: q = 2, d = 0.4 (q²/d + ½ g d² = 10.78) against still water 1.5 m deep
+        // (½ g h² = 11.04): the jump leaves upstream and only the discharge is imposed; 1.45 m
+        // (10.31) does not drown it, nor does a supercritical interior of any depth.
+        assert_eq!(
+            inflow_ghost_depth(2.0, 1.5, 0.0, g, Some(0.4)),
+            inflow_depth(2.0, 1.5, 0.0, g)
+        );
+        assert_eq!(inflow_ghost_depth(2.0, 1.45, 0.0, g, Some(0.4)), 0.4);
+        assert_eq!(inflow_ghost_depth(2.0, 1.5, 4.0, g, Some(0.4)), 0.4);
         assert!(matches!(
             Regime::of(0.5, 2.0, g),
             Regime::Supercritical { .. }
