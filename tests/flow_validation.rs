@@ -66,7 +66,7 @@ fn stoker_dam_break_converges_and_places_the_shock() {
 
 #[test]
 fn ritter_dam_break_converges_and_places_the_dry_front() {
-    // The 1 %-depth front (measured 1.77, 1.37, 0.61, 0.65 cells behind with superbee).
+    // The 1 %-depth front (measured 1.69, 1.19, 0.65, 0.66 cells behind with superbee).
     assert_dam_break_converges(&dam_break_errors(0.0), 0.85, "wet/dry front");
 }
 
@@ -694,8 +694,76 @@ fn thacker_1d_parabola_after_one_period() {
     }
     let o = orders(&errs);
     println!("thacker 1-D observed L1(h) orders {o:?}");
-    // Measured 1.63, 1.57, 1.62 from 100 to 800 cells (dry depth 1e-5 m; docs/validation.md).
+    // Measured 1.59, 1.50, 1.65 from 100 to 800 cells (dry depth 1e-9 m, film depth 1e-7 m;
+    // docs/validation.md).
     assert!(o.iter().all(|&p| p > 1.3), "orders {o:?}: {errs:?}");
     let last = *errs.last().unwrap();
     assert!(last < 7e-5, "L1 at the finest level: {last:.3e} m");
+}
+
+#[test]
+fn a_supercritical_inflow_drowned_by_the_jump_takes_the_discharge_alone() {
+    // The stability suite's standing jump (q = 2 m²/s onto a dry 1/500 slope, n = 0.005, the
+    // outlet held at level 1.8 m) with the normal depth given at the inlet: the backwater
+    // reaches the inlet after some 140 s and drowns it before the jump settles downstream.
+    // Imposing depth and discharge there regardless piled 15.3 m of water at 11.2 m/s against
+    // the inflow into the inlet cell; drowned, the inlet takes the discharge alone.
+    let (q, w, slope, n) = (2.0, 5.0, 0.002, 0.005);
+    let h_n = driftcore::analytic::normal_depth_rectangular(q * w, w, slope, n, true);
+    let text = format!(
+        "[grid]\nkind = \"straight\"\nlength_m = 400.0\nwidth_m = {w:?}\ncells_along = 400\n\
+         cells_across = 2\n[bed]\nslope = {slope:?}\n[flow]\nmanning_n = {n:?}\n[initial]\n\
+         kind = \"dam_break\"\ndam_s_m = 100.0\nlevel_left_m = -100.0\nlevel_right_m = 1.8\n\
+         [boundaries.upstream]\nkind = \"discharge\"\ndischarge_m3s = {:?}\ndepth_m = {h_n:?}\n\
+         [boundaries.downstream]\nkind = \"stage\"\nlevel_m = 1.8\n[time]\nend_s = 1200.0\n",
+        q * w
+    );
+    let scene = driftcore::Scene::from_toml(&text, "drowned_inlet.toml", std::path::Path::new("."))
+        .unwrap();
+    let mut sim = Simulation::new(scene).unwrap();
+    let mut max_h: f64 = 0.0;
+    while sim.is_running() {
+        sim.step().unwrap();
+        max_h = sim.flow_state().h.iter().fold(max_h, |a, &h| a.max(h));
+    }
+    let (ni, nj) = (sim.grid().ni, sim.grid().nj);
+    let st = sim.flow_state();
+    let rows: Vec<(f64, f64)> = (0..ni)
+        .map(|i| {
+            let c = i * nj..(i + 1) * nj;
+            let k = nj as f64;
+            (
+                st.h[c.clone()].iter().sum::<f64>() / k,
+                st.hu[c].iter().sum::<f64>() / k,
+            )
+        })
+        .collect();
+    let jump = (1..ni)
+        .max_by(|&a, &b| (rows[a].0 - rows[a - 1].0).total_cmp(&(rows[b].0 - rows[b - 1].0)))
+        .unwrap();
+    let ((h1, q1), (h2, _)) = (rows[jump - 4], rows[jump + 3]);
+    let fr1 = q1 / (h1 * (9.81 * h1).sqrt());
+    let belanger = 0.5 * ((1.0 + 8.0 * fr1 * fr1).sqrt() - 1.0);
+    println!(
+        "drowned inlet: max depth {max_h:.3} m; inlet depth {:.4} m (normal {h_n:.4}); jump at row \
+         {jump}: h2/h1 = {:.4}, Bélanger {belanger:.4}",
+        rows[0].0,
+        h2 / h1
+    );
+    // The deepest water is the outlet pool (2.36 m, in the surge at t ≈ 105 s).
+    assert!(max_h < 3.0, "the water piled up to {max_h} m");
+    assert!(
+        (rows[0].0 / h_n - 1.0).abs() < 1e-3,
+        "inlet depth {} m",
+        rows[0].0
+    );
+    assert!(
+        (jump > 10) && (jump + 10 < ni),
+        "the jump sits at row {jump}"
+    );
+    assert!(
+        (h2 / h1 / belanger - 1.0).abs() < 0.02,
+        "h2/h1 = {} against Bélanger {belanger}",
+        h2 / h1
+    );
 }
