@@ -53,7 +53,7 @@
 use super::broad_phase::{CellList, TOUCHING};
 use super::contact::boundary::element_contacts;
 use super::contact::pairs::PairShared;
-use super::contact::{ContactLaw, History};
+use super::contact::{ContactLaw, History, OBSTACLE_ID, WALL_ID};
 use super::drag::{
     book_drag_impulse, book_fluid_impulse, drag_beta, hand_back_reaction, log_element_water,
     ElemDrag, ReactionAcc,
@@ -750,6 +750,11 @@ impl DemSystem {
             // sleeping logs hold
             self.contacts.last_contacts = self.held_contacts();
         }
+        if self.logs.bscratch.iter().any(|sc| sc.asleep) {
+            let (ee, eb) = self.held_overlaps();
+            rep.max_overlap_ratio = rep.max_overlap_ratio.max(ee);
+            rep.max_boundary_overlap_ratio = rep.max_boundary_overlap_ratio.max(eb);
+        }
         rep.contacts = self.contacts.last_contacts.0;
         rep.boundary_contacts = self.contacts.last_contacts.1;
         let (f, g, p) = self.counts();
@@ -951,6 +956,44 @@ impl DemSystem {
             .filter(|&e| asleep(e))
             .map(|e| self.contacts.hist_n[e] as usize)
             .sum();
+        (ee, eb)
+    }
+
+    /// Largest overlaps the sleeping logs hold, which no sub-step measures while they sleep
+    /// (they do not move): element–element between two sleeping logs over the pair's summed
+    /// radii, and element–obstacle/wall over the element's diameter (`StepReport`).
+    fn held_overlaps(&self) -> (f64, f64) {
+        let bsc = &self.logs.bscratch;
+        let log_of = |e: usize| self.elements.stat[e].log as usize;
+        let nbr = &self.contacts.nbr;
+        let (mut ee, mut eb) = (0.0f64, 0.0f64);
+        for e in 0..nbr.own_start.len().saturating_sub(1) {
+            let li = log_of(e);
+            if !bsc[li].asleep {
+                continue;
+            }
+            let (me, ri) = (&self.elements.kin[e], self.logs.partner[li].r);
+            for p in nbr.own_of(e) {
+                let lj = (p.log & !TOUCHING) as usize;
+                if bsc[lj].asleep {
+                    let o = &self.elements.kin[p.j as usize];
+                    let rs = ri + self.logs.partner[lj].r;
+                    let delta = rs - (o.x - me.x).hypot(o.y - me.y);
+                    ee = ee.max(delta / rs);
+                }
+            }
+            let hist = &self.contacts.history[e];
+            for &id in &hist.partner[..self.contacts.hist_n[e] as usize] {
+                let touch = if id >= WALL_ID {
+                    self.setup.walls[(id - WALL_ID) as usize].contact([me.x, me.y], ri)
+                } else {
+                    self.setup.obstacles[(id - OBSTACLE_ID) as usize].contact([me.x, me.y], ri)
+                };
+                if let Some(t) = touch {
+                    eb = eb.max(t.overlap / (2.0 * ri));
+                }
+            }
+        }
         (ee, eb)
     }
 

@@ -51,11 +51,15 @@ fn a_log_at_rest_against_a_pier_sleeps_keeps_loading_the_flow_and_wakes_when_the
     let mut reaction = vec![[0.0; 2]; field.n_cells()];
     let mut asleep_at = None;
     let mut last = StepReport::default();
+    let mut awake_overlap = 0.0;
     for k in 0..600 {
         reaction.iter_mut().for_each(|r| *r = [0.0; 2]);
         last = dem.advance(0.05, &field, &mut reaction).unwrap();
         if last.asleep_logs == 1 && asleep_at.is_none() {
             asleep_at = Some(k);
+        }
+        if asleep_at.is_none() {
+            awake_overlap = last.max_boundary_overlap_ratio;
         }
         if asleep_at.is_some_and(|a| k > a + 20) {
             break;
@@ -69,6 +73,13 @@ fn a_log_at_rest_against_a_pier_sleeps_keeps_loading_the_flow_and_wakes_when_the
     // its contacts with the pier are held, and counted, while no sub-step runs
     assert!(last.boundary_contacts > 0, "{last:?}");
     assert_eq!(last.contacts, 0);
+    // and so is their overlap, which no sub-step measures while it sleeps
+    assert!(awake_overlap > 0.0);
+    assert!(
+        (last.max_boundary_overlap_ratio - awake_overlap).abs() < 0.05 * awake_overlap,
+        "overlap held while asleep {}, {awake_overlap} in the last step awake",
+        last.max_boundary_overlap_ratio
+    );
     let held = dem.pose(0);
     let shape = dem.shapes()[0].clone();
     let expected = 0.05 * shape.drag_factor * 1.0 * shape.n_elements as f64;
