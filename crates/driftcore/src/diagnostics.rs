@@ -275,6 +275,12 @@ pub(crate) fn record(model: &Model, reference: Option<&Model>, last_dt: f64) -> 
             ),
             D::new("dem_substeps", "1", r.substeps as f64),
             D::new("max_overlap_ratio", "1", r.max_overlap_ratio),
+            // over the element's diameter: how far the contact stiffness lets a jam into a pier
+            D::new(
+                "max_boundary_overlap_ratio",
+                "1",
+                r.max_boundary_overlap_ratio,
+            ),
             D::new("drag_impulse_x", "N s", d.drag_impulse_total[0]),
             D::new("drag_impulse_y", "N s", d.drag_impulse_total[1]),
             D::new("log_momentum_x", "kg m s-1", p[0]),
