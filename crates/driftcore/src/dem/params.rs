@@ -264,74 +264,121 @@ impl DemParams {
     /// Checks every value (the time-step limit, which needs the log classes, is checked by
     /// `DemSystem::new`).
     pub fn validate(&self) -> Result<()> {
-        // `v` must be finite and `ok`, else the error names `name` and what is `allowed`.
-        let check = |name: &str, v: f64, ok: bool, allowed: &str| -> Result<()> {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(Error::arg(name, v, allowed))
-            }
+        let (pos, nonneg) = ("a finite number > 0", "a finite number >= 0");
+        let (r, e, f, c) = (
+            self.k_s_ratio,
+            self.restitution,
+            self.dt_fraction,
+            self.resample_cells,
+        );
+        let dt = self.dt_dem.unwrap_or(1.0);
+        let axial = match self.forces.drag {
+            DragModel::NormalAxial { axial_ratio } => axial_ratio,
+            _ => 1.0,
         };
-        let pos = |name: &str, v: f64| check(name, v, v > 0.0, "a finite number > 0");
-        let nonneg = |name: &str, v: f64| check(name, v, v >= 0.0, "a finite number >= 0");
-        pos("dem.k_n", self.k_n)?;
-        let r = self.k_s_ratio;
-        check(
-            "dem.k_s_ratio",
-            r,
-            (0.0..=1.0).contains(&r),
-            "a ratio k_s/k_n in [0, 1]",
-        )?;
-        let e = self.restitution;
-        check(
-            "dem.restitution",
-            e,
-            e > 0.0 && e <= 1.0,
-            "a coefficient of restitution in (0, 1]",
-        )?;
-        nonneg("dem.friction", self.friction)?;
-        nonneg("dem.bed_friction", self.bed_friction)?;
-        pos("dem.rho", self.rho)?;
-        pos("dem.gravity", self.gravity)?;
-        if let Some(dt) = self.dt_dem {
-            pos("dem.dt_s", dt)?;
-        }
-        let f = self.dt_fraction;
-        check(
-            "dem.dt_fraction",
-            f,
-            f > 0.0 && f <= 0.2,
-            "a fraction of the contact duration in (0, 0.2]",
-        )?;
-        pos("dem.dry_depth", self.dry_depth)?;
-        pos("dem.free_step_m", self.free_step_m)?;
-        let c = self.resample_cells;
-        check(
-            "dem.resample_cells",
-            c,
-            (0.0..=0.5).contains(&c),
-            "a fraction of a cell in [0, 0.5] (0: sample at every sub-step)",
-        )?;
-        pos("dem.split_reach_diameters", self.split_reach_diameters)?;
-        nonneg("dem.split_margin_diameters", self.split_margin_diameters)?;
-        pos("dem.free_step_drag_time", self.free_step_drag_time)?;
-        nonneg("dem.sleep_speed_ms", self.sleep_speed_ms)?;
-        nonneg("dem.sleep_after_s", self.sleep_after_s)?;
-        pos("dem.wake_flow_change", self.wake_flow_change)?;
-        nonneg("dem.wake_speed_ms", self.wake_speed_ms)?;
-        check(
-            "dem.contact_stability",
-            self.contact_stability,
-            (0.0..1.0).contains(&self.contact_stability),
-            "a fraction in [0, 1) of the contacts' stability limit (0 = off)",
-        )?;
-        if let DragModel::NormalAxial { axial_ratio: a } = self.forces.drag {
-            check(
+        // (name, value, whether it is allowed, what is allowed); the value must be finite too
+        let rows = [
+            ("dem.k_n", self.k_n, self.k_n > 0.0, pos),
+            (
+                "dem.k_s_ratio",
+                r,
+                (0.0..=1.0).contains(&r),
+                "a ratio k_s/k_n in [0, 1]",
+            ),
+            (
+                "dem.restitution",
+                e,
+                e > 0.0 && e <= 1.0,
+                "a coefficient of restitution in (0, 1]",
+            ),
+            ("dem.friction", self.friction, self.friction >= 0.0, nonneg),
+            (
+                "dem.bed_friction",
+                self.bed_friction,
+                self.bed_friction >= 0.0,
+                nonneg,
+            ),
+            ("dem.rho", self.rho, self.rho > 0.0, pos),
+            ("dem.gravity", self.gravity, self.gravity > 0.0, pos),
+            ("dem.dt_s", dt, dt > 0.0, pos),
+            (
+                "dem.dt_fraction",
+                f,
+                f > 0.0 && f <= 0.2,
+                "a fraction of the contact duration in (0, 0.2]",
+            ),
+            ("dem.dry_depth", self.dry_depth, self.dry_depth > 0.0, pos),
+            (
+                "dem.free_step_m",
+                self.free_step_m,
+                self.free_step_m > 0.0,
+                pos,
+            ),
+            (
+                "dem.resample_cells",
+                c,
+                (0.0..=0.5).contains(&c),
+                "a fraction of a cell in [0, 0.5] (0: sample at every sub-step)",
+            ),
+            (
+                "dem.split_reach_diameters",
+                self.split_reach_diameters,
+                self.split_reach_diameters > 0.0,
+                pos,
+            ),
+            (
+                "dem.split_margin_diameters",
+                self.split_margin_diameters,
+                self.split_margin_diameters >= 0.0,
+                nonneg,
+            ),
+            (
+                "dem.free_step_drag_time",
+                self.free_step_drag_time,
+                self.free_step_drag_time > 0.0,
+                pos,
+            ),
+            (
+                "dem.sleep_speed_ms",
+                self.sleep_speed_ms,
+                self.sleep_speed_ms >= 0.0,
+                nonneg,
+            ),
+            (
+                "dem.sleep_after_s",
+                self.sleep_after_s,
+                self.sleep_after_s >= 0.0,
+                nonneg,
+            ),
+            (
+                "dem.wake_flow_change",
+                self.wake_flow_change,
+                self.wake_flow_change > 0.0,
+                pos,
+            ),
+            (
+                "dem.wake_speed_ms",
+                self.wake_speed_ms,
+                self.wake_speed_ms >= 0.0,
+                nonneg,
+            ),
+            (
+                "dem.contact_stability",
+                self.contact_stability,
+                (0.0..1.0).contains(&self.contact_stability),
+                "a fraction in [0, 1) of the contacts' stability limit (0 = off)",
+            ),
+            (
                 "dem.axial_drag_ratio",
-                a,
-                a > 0.0 && a <= 1.0,
+                axial,
+                axial > 0.0 && axial <= 1.0,
                 "axial over normal drag coefficient in (0, 1]",
-            )?;
+            ),
+        ];
+        for (name, v, ok, allowed) in rows {
+            if !(v.is_finite() && ok) {
+                return Err(Error::arg(name, v, allowed));
+            }
         }
         Ok(())
     }
