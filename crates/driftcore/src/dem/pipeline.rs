@@ -268,6 +268,19 @@ pub(crate) struct PassMut<'a> {
     pub(crate) history: &'a mut [History],
 }
 
+/// What the sleeping logs hold (`DemSystem::held_contacts`).
+#[derive(Clone, Copy, Debug, Default)]
+struct HeldContacts {
+    /// Touching element–element pairs between two sleeping logs.
+    ee: usize,
+    /// Element–obstacle/wall contacts of sleeping elements.
+    eb: usize,
+    /// Largest element–element overlap over the pair's summed radii.
+    max_ee: f64,
+    /// Largest element–obstacle/wall overlap over the element's diameter.
+    max_eb: f64,
+}
+
 /// Elements per log whose water (velocity and force beyond eqs. 1–2) a sub-step keeps
 /// between its force sums and its booking of the impulse on the flow (4 KiB on the stack).
 const WATER_KEPT: usize = 128;
@@ -745,15 +758,17 @@ impl DemSystem {
         rep.drag_impulse = drag;
         rep.boundary_impulse = bnd;
         rep.bed_impulse = bed;
-        if rep.substeps == 0 {
-            // no contact sub-step ran (every awake log free): the contacts are those the
-            // sleeping logs hold
-            self.contacts.last_contacts = self.held_contacts();
-        }
         if self.logs.bscratch.iter().any(|sc| sc.asleep) {
-            let (ee, eb) = self.held_overlaps();
-            rep.max_overlap_ratio = rep.max_overlap_ratio.max(ee);
-            rep.max_boundary_overlap_ratio = rep.max_boundary_overlap_ratio.max(eb);
+            let held = self.held_contacts();
+            if rep.substeps == 0 {
+                // no contact sub-step ran (every awake log free): the contacts are those the
+                // sleeping logs hold
+                self.contacts.last_contacts = (held.ee, held.eb);
+            }
+            rep.max_overlap_ratio = rep.max_overlap_ratio.max(held.max_ee);
+            rep.max_boundary_overlap_ratio = rep.max_boundary_overlap_ratio.max(held.max_eb);
+        } else if rep.substeps == 0 {
+            self.contacts.last_contacts = (0, 0);
         }
         rep.contacts = self.contacts.last_contacts.0;
         rep.boundary_contacts = self.contacts.last_contacts.1;
@@ -936,65 +951,46 @@ impl DemSystem {
         Ok(())
     }
 
-    /// (element–element, element–obstacle/wall) contacts held by sleeping logs: the touching
-    /// pairs of the neighbour list between two of them, and their static contacts.
-    fn held_contacts(&self) -> (usize, usize) {
+    /// The contacts sleeping logs hold, which no sub-step measures while they sleep (they do
+    /// not move): the touching pairs of the neighbour list between two of them and their
+    /// static contacts, and the largest overlaps of each — element–element over the pair's
+    /// summed radii, element–obstacle/wall over the element's diameter (`StepReport`).
+    fn held_contacts(&self) -> HeldContacts {
         let bsc = &self.logs.bscratch;
-        let asleep = |e: usize| bsc[self.elements.stat[e].log as usize].asleep;
         let nbr = &self.contacts.nbr;
-        let mut ee = 0;
-        for e in 0..nbr.own_start.len().saturating_sub(1) {
-            if asleep(e) {
-                ee += nbr
-                    .own_of(e)
-                    .iter()
-                    .filter(|p| p.log & TOUCHING != 0 && bsc[(p.log & !TOUCHING) as usize].asleep)
-                    .count();
-            }
-        }
-        let eb = (0..self.contacts.hist_n.len())
-            .filter(|&e| asleep(e))
-            .map(|e| self.contacts.hist_n[e] as usize)
-            .sum();
-        (ee, eb)
-    }
-
-    /// Largest overlaps the sleeping logs hold, which no sub-step measures while they sleep
-    /// (they do not move): element–element between two sleeping logs over the pair's summed
-    /// radii, and element–obstacle/wall over the element's diameter (`StepReport`).
-    fn held_overlaps(&self) -> (f64, f64) {
-        let bsc = &self.logs.bscratch;
-        let log_of = |e: usize| self.elements.stat[e].log as usize;
-        let nbr = &self.contacts.nbr;
-        let (mut ee, mut eb) = (0.0f64, 0.0f64);
-        for e in 0..nbr.own_start.len().saturating_sub(1) {
-            let li = log_of(e);
+        let mut held = HeldContacts::default();
+        for e in 0..self.elements.stat.len() {
+            let li = self.elements.stat[e].log as usize;
             if !bsc[li].asleep {
                 continue;
             }
             let (me, ri) = (&self.elements.kin[e], self.logs.partner[li].r);
-            for p in nbr.own_of(e) {
-                let lj = (p.log & !TOUCHING) as usize;
-                if bsc[lj].asleep {
-                    let o = &self.elements.kin[p.j as usize];
-                    let rs = ri + self.logs.partner[lj].r;
-                    let delta = rs - (o.x - me.x).hypot(o.y - me.y);
-                    ee = ee.max(delta / rs);
+            if e + 1 < nbr.own_start.len() {
+                for p in nbr.own_of(e) {
+                    let lj = (p.log & !TOUCHING) as usize;
+                    if bsc[lj].asleep {
+                        held.ee += (p.log & TOUCHING != 0) as usize;
+                        let o = &self.elements.kin[p.j as usize];
+                        let rs = ri + self.logs.partner[lj].r;
+                        let delta = rs - (o.x - me.x).hypot(o.y - me.y);
+                        held.max_ee = held.max_ee.max(delta / rs);
+                    }
                 }
             }
-            let hist = &self.contacts.history[e];
-            for &id in &hist.partner[..self.contacts.hist_n[e] as usize] {
+            let n = self.contacts.hist_n[e] as usize;
+            held.eb += n;
+            for &id in &self.contacts.history[e].partner[..n] {
                 let touch = if id >= WALL_ID {
                     self.setup.walls[(id - WALL_ID) as usize].contact([me.x, me.y], ri)
                 } else {
                     self.setup.obstacles[(id - OBSTACLE_ID) as usize].contact([me.x, me.y], ri)
                 };
                 if let Some(t) = touch {
-                    eb = eb.max(t.overlap / (2.0 * ri));
+                    held.max_eb = held.max_eb.max(t.overlap / (2.0 * ri));
                 }
             }
         }
-        (ee, eb)
+        held
     }
 
     /// Cuts the chunks of the passes for `mode` (`schedule::chunk_active`), once the logs
