@@ -239,6 +239,9 @@ fn a_jam_of_hundreds_of_logs_agrees_with_the_reference_within_two_percent() {
     // 50 m, four piers at s = 400 m) with 500 stems supplied over s = 10-350 m, 150 s.
     let mut o = common::supply_until(500, (10.0, 350.0), 150.0);
     o.push(("output.interval_s", "30.0".into()));
+    // At the paper's k_n = 1e7 N/m the jam of 500 pushes 10-12 % of an element's
+    // diameter into a pier; 4e7 holds it near 4 % (dt_dem halves with it).
+    o.push(("dem.normal_stiffness_n_per_m", "4e7".into()));
     let names = ["logs_trapped", "largest_jam", "backwater_rise"];
     let mut results = vec![];
     let mut sims = vec![];
