@@ -259,12 +259,18 @@ pub struct Raster {
     pub source: String,
 }
 
-// GeoKeys (GeoTIFF 1.1, OGC 19-008).
-const GT_MODEL_TYPE: u16 = 1024;
-const GT_RASTER_TYPE: u16 = 1025;
-const GEOGRAPHIC_TYPE: u16 = 2048;
-const PROJECTED_CS_TYPE: u16 = 3072;
-const PROJ_LINEAR_UNITS: u16 = 3076;
+/// The GeoKeys a raster is read by, with their ids (GeoTIFF 1.1, OGC 19-008).
+#[derive(Clone, Copy)]
+#[repr(u16)]
+enum GeoKey {
+    ModelType = 1024,
+    RasterType = 1025,
+    GeographicType = 2048,
+    ProjectedCsType = 3072,
+    ProjLinearUnits = 3076,
+}
+
+/// ProjLinearUnitsGeoKey of the metre (EPSG:9001).
 const METRE: u16 = 9001;
 
 impl Raster {
@@ -287,20 +293,20 @@ impl Raster {
             .ok()
             .flatten()
             .and_then(|v| v.into_u16_vec().ok());
-        let key = |id: u16| -> Option<u16> {
+        let key = |id: GeoKey| -> Option<u16> {
             let k = keys.as_ref()?;
             // Header of 4 shorts, then (KeyID, TIFFTagLocation, Count, Value) entries; a
             // location of 0 holds the value in place.
             k.get(4..)?
                 .chunks_exact(4)
-                .find(|e| e[0] == id && e[1] == 0)
+                .find(|e| e[0] == id as u16 && e[1] == 0)
                 .map(|e| e[3])
         };
-        match key(GT_MODEL_TYPE) {
+        match key(GeoKey::ModelType) {
             Some(2) => {
                 return Err(fail(format!(
                     "the raster's CRS is geographic (GTModelTypeGeoKey = 2{}): its coordinates are degrees; reproject it to a projected CRS in metres",
-                    key(GEOGRAPHIC_TYPE)
+                    key(GeoKey::GeographicType)
                         .map(|c| format!(", EPSG:{c}"))
                         .unwrap_or_default()
                 )))
@@ -312,14 +318,14 @@ impl Raster {
                 )))
             }
         }
-        if let Some(u) = key(PROJ_LINEAR_UNITS) {
+        if let Some(u) = key(GeoKey::ProjLinearUnits) {
             if u != METRE {
                 return Err(fail(format!(
                     "the raster's linear unit is EPSG:{u}, not the metre (9001)"
                 )));
             }
         }
-        match (key(PROJECTED_CS_TYPE), crs.epsg) {
+        match (key(GeoKey::ProjectedCsType), crs.epsg) {
             (Some(f), Some(s)) if f != 32767 && u32::from(f) != s => {
                 return Err(fail(format!(
                     "the raster is in EPSG:{f} and the scene states EPSG:{s} (bed.raster.crs): reproject the raster or state its CRS"
@@ -354,7 +360,7 @@ impl Raster {
         }
         // PixelIsArea (1, the default): pixel (c, r) covers [c, c + 1) × [r, r + 1), its centre
         // at c + ½; PixelIsPoint (2): the pixel is at (c, r).
-        let half = if key(GT_RASTER_TYPE) == Some(2) {
+        let half = if key(GeoKey::RasterType) == Some(2) {
             0.0
         } else {
             0.5
