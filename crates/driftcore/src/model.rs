@@ -64,16 +64,21 @@ pub struct StepTiming {
     pub reaction_calls: u64,
 }
 
+/// The coupled model of a scene: the flow on its grid, the piers and trees in it and the
+/// driftwood, stepped together by [`Model::step`].
 #[derive(Debug)]
 pub struct Model {
     pub grid: Grid,
+    /// The conserved flow variables per cell (h, hu, hv).
     pub state: FlowState,
     pub solver: FlowSolver,
     /// Simulated time [s].
     pub time_s: f64,
     /// Water density ρ [kg/m³].
     pub rho: f64,
+    /// Bridge piers (`[[piers]]`): drag on the flow and obstacles to the logs.
     pub piers: Vec<Pier>,
+    /// Riparian tree zones (`[[trees]]`) and the cells they cover.
     pub trees: Vec<TreeZone>,
     /// Water volume at t = 0 [m³], for the mass budget.
     pub initial_volume_m3: f64,

@@ -264,11 +264,6 @@ impl Placement {
         self.orientation = o;
         self
     }
-    /// Sets the initial velocity.
-    pub fn with_velocity(mut self, v: SupplyVelocity) -> Self {
-        self.velocity = v;
-        self
-    }
 }
 
 /// A supply at a constant rate: logs due at `t_start + k / rate`, `k = 0 .. total_logs()`.
