@@ -35,8 +35,10 @@ pub struct TreeZone {
 /// Flow fields derived from the state, for output and bindings.
 #[derive(Clone, Debug, Default)]
 pub struct DerivedFields {
+    /// Velocity (u, v) = (hu, hv) / h [m/s], zero in dry cells.
     pub u: Vec<f64>,
     pub v: Vec<f64>,
+    /// Water level z_b + h [m].
     pub level: Vec<f64>,
     /// Contravariant velocities U = ξ_x u + ξ_y v, V = η_x u + η_y v (eq. 14) [cells/s].
     pub u_contra: Vec<f64>,

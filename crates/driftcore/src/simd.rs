@@ -16,7 +16,7 @@
 //! body is inlined and so compiled with AVX2; the caller picks one with [`Simd::wide`]. Which
 //! build runs is a setting of each model ([`crate::Model::set_simd`]), handed down to the
 //! flow stages and the DEM sub-steps, not a process-wide switch: by default the widest the
-//! CPU has ([`Simd::detect`]), [`Simd::BASELINE`] to compare the two builds.
+//! CPU has ([`Simd::detect`]), `Simd::BASELINE` (tests) to compare the two builds.
 
 /// Which build of the hot kernels runs. Only [`Simd::detect`] gives the AVX2 build, and only
 /// on a CPU that has AVX2, so a kernel may call its AVX2 entry point whenever
@@ -28,7 +28,8 @@ pub struct Simd {
 
 impl Simd {
     /// The baseline build (SSE2 on x86-64): the same results as the AVX2 one.
-    pub const BASELINE: Simd = Simd { wide: false };
+    #[cfg(any(test, not(target_arch = "x86_64")))]
+    pub(crate) const BASELINE: Simd = Simd { wide: false };
 
     /// The widest build this CPU runs: AVX2 where it has it.
     pub(crate) fn detect() -> Simd {

@@ -120,22 +120,27 @@ impl LogClass {
         }
     }
     /// Sets the element spacing \[m\].
-    pub fn with_spacing(mut self, spacing_m: f64) -> Self {
+    pub(crate) fn with_spacing(mut self, spacing_m: f64) -> Self {
         self.spacing_m = Some(spacing_m);
         self
     }
     /// Sets C_D.
-    pub fn with_drag_coefficient(mut self, c_d: f64) -> Self {
+    pub(crate) fn with_drag_coefficient(mut self, c_d: f64) -> Self {
         self.drag_coefficient = c_d;
         self
     }
     /// Sets C_M.
-    pub fn with_added_mass_coefficient(mut self, c_m: f64) -> Self {
+    pub(crate) fn with_added_mass_coefficient(mut self, c_m: f64) -> Self {
         self.added_mass_coefficient = c_m;
         self
     }
     /// Adds a branch.
-    pub fn with_branch(mut self, position: BranchPosition, angle_deg: f64, length_m: f64) -> Self {
+    pub(crate) fn with_branch(
+        mut self,
+        position: BranchPosition,
+        angle_deg: f64,
+        length_m: f64,
+    ) -> Self {
         self.branches.push(Branch {
             position,
             angle_deg,
@@ -144,7 +149,7 @@ impl LogClass {
         self
     }
     /// Adds a root wad at the base end.
-    pub fn with_root_wad(mut self, radius_m: f64, shape: RootWadShape) -> Self {
+    pub(crate) fn with_root_wad(mut self, radius_m: f64, shape: RootWadShape) -> Self {
         self.root_wad = Some(RootWad { radius_m, shape });
         self
     }
@@ -364,7 +369,7 @@ impl LogClass {
 
 /// Most segments of a [`LogShape::hull`]: a shape with more straight runs (a root wad's
 /// rings) is covered by one segment through its box instead.
-pub const MAX_HULL_SEGMENTS: usize = 8;
+pub(crate) const MAX_HULL_SEGMENTS: usize = 8;
 
 /// Segments through the element centres `offsets` that, with radius `d/2`, cover every
 /// element: consecutive elements less than 1.5 d apart with the same step between them form
@@ -372,7 +377,7 @@ pub const MAX_HULL_SEGMENTS: usize = 8;
 /// round-off; users add a margin of `d` · 10⁻⁹); any other element is a segment of its own.
 /// Empty when there are more than [`MAX_HULL_SEGMENTS`] (a root wad's rings): the users
 /// take the capsule of the body box then.
-pub fn hull_segments(offsets: &[[f64; 2]], d: f64) -> Vec<[[f64; 2]; 2]> {
+pub(crate) fn hull_segments(offsets: &[[f64; 2]], d: f64) -> Vec<[[f64; 2]; 2]> {
     let n = offsets.len();
     let mut segs: Vec<[[f64; 2]; 2]> = vec![];
     let tol = 1e-9 * d;
@@ -408,7 +413,7 @@ pub fn hull_segments(offsets: &[[f64; 2]], d: f64) -> Vec<[[f64; 2]; 2]> {
 }
 
 /// Refuse shapes above this many elements: a sign of a unit error (mm for m).
-pub const MAX_ELEMENTS_PER_LOG: usize = 100_000;
+pub(crate) const MAX_ELEMENTS_PER_LOG: usize = 100_000;
 
 /// Derived rigid-body data of a [`LogClass`]. Offsets are relative to the centre of mass, in
 /// the body frame (x along the stem towards the tip).
@@ -471,7 +476,7 @@ impl LogShape {
     /// weight, weight minus the buoyancy of the part below the water surface), zero when the
     /// element floats (`h ≥ draft`). `h ≤ 0` gives the full weight.
     #[inline]
-    pub fn bed_normal_force(&self, h: f64) -> f64 {
+    pub(crate) fn bed_normal_force(&self, h: f64) -> f64 {
         if h >= self.draft_m {
             return 0.0;
         }
@@ -483,7 +488,7 @@ impl LogShape {
     /// floats (Archimedes), the volume below the surface `f(h/d) A₃d³` when it rests on the
     /// bed, 0 for `h ≤ 0`.
     #[inline]
-    pub fn submerged_volume(&self, h: f64) -> f64 {
+    pub(crate) fn submerged_volume(&self, h: f64) -> f64 {
         if h >= self.draft_m {
             self.element_volume * self.wood_density / self.rho
         } else {
@@ -494,7 +499,7 @@ impl LogShape {
     /// Added mass of an element, `C_M ρ A₃d³` \[kg\] (the part of `element_mass` that is
     /// not wood).
     #[inline]
-    pub fn added_mass(&self) -> f64 {
+    pub(crate) fn added_mass(&self) -> f64 {
         self.element_mass - self.wood_density * self.element_volume
     }
 
@@ -503,7 +508,7 @@ impl LogShape {
     /// floating draft (a circular segment), so the drag vanishes continuously as the water
     /// leaves. (The paper applies A₂d² to every element; it has no grounded logs.)
     #[inline]
-    pub fn drag_depth_factor(&self, h: f64) -> f64 {
+    pub(crate) fn drag_depth_factor(&self, h: f64) -> f64 {
         // h ≥ min(draft, d), without the NaN-aware min on this path of every element
         if h >= self.draft_m || h >= self.diameter_m {
             return 1.0;
@@ -519,13 +524,13 @@ impl LogShape {
 
 /// Fraction of a sphere's volume below a plane at height `x·d` above its bottom:
 /// `x² (3 − 2x)`, clamped to `[0, 1]`.
-pub fn submerged_volume_fraction(x: f64) -> f64 {
+pub(crate) fn submerged_volume_fraction(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
     x * x * (3.0 - 2.0 * x)
 }
 
 /// Fraction of a circle's area (diameter 1) below a chord at height `x` above its bottom.
-pub fn circle_segment_fraction(x: f64) -> f64 {
+pub(crate) fn circle_segment_fraction(x: f64) -> f64 {
     let x = x.clamp(0.0, 1.0);
     let r = 0.5;
     let a = r * r * ((r - x) / r).clamp(-1.0, 1.0).acos()
@@ -536,7 +541,7 @@ pub fn circle_segment_fraction(x: f64) -> f64 {
 /// Draft over diameter of a floating sphere of density ratio `s` ∈ (0, 1): the root `x` of
 /// `x² (3 − 2x) = s` in `[0, 1]`. Newton's method from `x = 0.5`, kept inside a bisection
 /// bracket; converges to round-off in a few iterations.
-pub fn sphere_draft_fraction(s: f64) -> f64 {
+pub(crate) fn sphere_draft_fraction(s: f64) -> f64 {
     if s <= 0.0 {
         return 0.0;
     }

@@ -176,14 +176,15 @@ pub struct SampleHint {
 
 impl SampleHint {
     /// No known location.
-    pub const NONE: SampleHint = SampleHint {
+    pub(crate) const NONE: SampleHint = SampleHint {
         cell: usize::MAX,
         xi: 0.5,
         eta: 0.5,
     };
 
     /// The last cell, if there is one.
-    pub fn known_cell(&self) -> Option<usize> {
+    #[cfg(test)]
+    pub(crate) fn known_cell(&self) -> Option<usize> {
         (self.cell != SampleHint::NONE.cell).then_some(self.cell)
     }
 }
@@ -241,4 +242,4 @@ pub trait FluidField: Sync {
 }
 
 /// Most points the DEM passes to one [`FluidField::sample_many`].
-pub const SAMPLE_BATCH: usize = 16;
+pub(crate) const SAMPLE_BATCH: usize = 16;

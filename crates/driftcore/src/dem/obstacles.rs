@@ -157,7 +157,7 @@ impl Obstacle {
     }
 
     /// Axis-aligned bounding box (min, max).
-    pub fn bbox(&self) -> ([f64; 2], [f64; 2]) {
+    pub(crate) fn bbox(&self) -> ([f64; 2], [f64; 2]) {
         match *self {
             Obstacle::Circle { centre, radius } => (
                 [centre[0] - radius, centre[1] - radius],
@@ -352,7 +352,8 @@ impl Wall {
         }
     }
     /// A one-sided segment on its own: logs belong on `side` of a→b.
-    pub fn one_sided(a: [f64; 2], b: [f64; 2], side: WallSide) -> Self {
+    #[cfg(test)]
+    pub(crate) fn one_sided(a: [f64; 2], b: [f64; 2], side: WallSide) -> Self {
         Wall {
             a,
             b,

@@ -63,7 +63,7 @@ impl LogForces {
         surface_velocity: false,
     };
     /// All the forces (the default).
-    pub const PHYSICAL: LogForces = LogForces {
+    pub(crate) const PHYSICAL: LogForces = LogForces {
         surface_slope: true,
         fluid_acceleration: true,
         drag: DragModel::NormalAxial { axial_ratio: 0.1 },
@@ -75,7 +75,7 @@ impl LogForces {
     }
     /// Whether the flow must provide water-level gradients, accelerations or surface
     /// velocities (`FluidField::forcing`).
-    pub fn needs_forcing(&self) -> bool {
+    pub(crate) fn needs_forcing(&self) -> bool {
         self.surface_slope || self.fluid_acceleration || self.surface_velocity
     }
 }
@@ -222,7 +222,7 @@ pub struct DemParams {
 /// contacts (a pair's dashpot counted twice: its partner moves too; once against a pier, a
 /// tree or a bank), a bound of the largest damping rate of its modes times dt. Half the
 /// explicit limit of 2; a collision of two of the paper's logs is at about 0.05.
-pub const BOUNDED_DAMPING_ABOVE: f64 = 1.0;
+pub(crate) const BOUNDED_DAMPING_ABOVE: f64 = 1.0;
 
 impl Default for DemParams {
     fn default() -> Self {

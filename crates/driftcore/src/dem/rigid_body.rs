@@ -33,14 +33,14 @@ pub struct BodyAccum {
 impl BodyAccum {
     /// Adds an explicit force `F` \[N\] at offset `r` \[m\] from the centre of mass.
     #[inline]
-    pub fn add_force(&mut self, r: [f64; 2], f: [f64; 2]) {
+    pub(crate) fn add_force(&mut self, r: [f64; 2], f: [f64; 2]) {
         self.f[0] += f[0];
         self.f[1] += f[1];
         self.f[2] += r[0] * f[1] - r[1] * f[0];
     }
     /// Adds an implicit drag `β (u_fluid − u_element')` at offset `r`.
     #[inline]
-    pub fn add_drag(&mut self, r: [f64; 2], beta: f64, u_fluid: [f64; 2]) {
+    pub(crate) fn add_drag(&mut self, r: [f64; 2], beta: f64, u_fluid: [f64; 2]) {
         self.add_force(r, [beta * u_fluid[0], beta * u_fluid[1]]);
         self.sb += beta;
         self.sbr[0] += beta * r[0];

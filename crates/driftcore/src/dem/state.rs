@@ -230,7 +230,7 @@ impl ElemFluid {
     /// not fit 32 bits (4·10⁹ cells) is kept as `u32::MAX − 1` and fails the reaction's
     /// index check at the end of the flow step.
     #[inline]
-    pub fn from_sample(s: Option<super::FluidSample>, hint: super::SampleHint) -> Self {
+    pub(crate) fn from_sample(s: Option<super::FluidSample>, hint: super::SampleHint) -> Self {
         match s {
             Some(s) => ElemFluid {
                 u: s.u,
@@ -275,7 +275,7 @@ impl ElemFluid {
     }
     /// This element's last location as the start of the next search.
     #[inline]
-    pub fn sample_hint(&self) -> super::SampleHint {
+    pub(crate) fn sample_hint(&self) -> super::SampleHint {
         super::SampleHint {
             cell: self.hint(),
             xi: self.xi,

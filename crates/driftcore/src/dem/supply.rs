@@ -52,7 +52,7 @@ impl Rng {
         }
     }
     /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
+    pub(crate) fn next_u64(&mut self) -> u64 {
         let result = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
         let t = self.s[1] << 17;
         self.s[2] ^= self.s[0];
@@ -64,7 +64,7 @@ impl Rng {
         result
     }
     /// Uniform in [0, 1) with 53 random bits.
-    pub fn next_f64(&mut self) -> f64 {
+    pub(crate) fn next_f64(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
     /// Uniform in [a, b).
@@ -123,7 +123,7 @@ impl std::fmt::Debug for Region {
 
 impl Region {
     /// Axis-aligned bounding box.
-    pub fn bbox(&self) -> ([f64; 2], [f64; 2]) {
+    pub(crate) fn bbox(&self) -> ([f64; 2], [f64; 2]) {
         match self {
             Region::Rectangle {
                 centre,
@@ -260,7 +260,7 @@ impl Placement {
         }
     }
     /// Sets the orientation.
-    pub fn with_orientation(mut self, o: Orientation) -> Self {
+    pub(crate) fn with_orientation(mut self, o: Orientation) -> Self {
         self.orientation = o;
         self
     }
@@ -302,7 +302,7 @@ impl RateSupply {
         }
     }
     /// Number of logs this supply delivers: `round(rate · (t_end − t_start))`.
-    pub fn total_logs(&self) -> usize {
+    pub(crate) fn total_logs(&self) -> usize {
         (self.rate_per_s * (self.t_end_s - self.t_start_s))
             .round()
             .max(0.0) as usize
@@ -505,7 +505,7 @@ impl DemSystem {
     }
 
     /// Registers a supply at a constant rate; it runs inside `advance`.
-    pub fn add_rate_supply(&mut self, supply: RateSupply) -> Result<()> {
+    pub(crate) fn add_rate_supply(&mut self, supply: RateSupply) -> Result<()> {
         self.validate_placement(&supply.placement)?;
         if !(supply.rate_per_s.is_finite() && supply.rate_per_s > 0.0) {
             return Err(Error::arg(
@@ -604,7 +604,8 @@ impl DemSystem {
     }
 
     /// Logs still due from the rate supplies (placed later when there is room or time).
-    pub fn supply_backlog(&self) -> usize {
+    #[cfg(test)]
+    pub(crate) fn supply_backlog(&self) -> usize {
         let t = self.run.time_s;
         self.run
             .supplies

@@ -357,7 +357,8 @@ impl DemSystem {
     }
     /// Which build of the sub-step kernels runs ([`crate::simd`]; the same results): by
     /// default the widest the CPU has.
-    pub fn set_simd(&mut self, simd: crate::simd::Simd) {
+    #[cfg(test)]
+    pub(crate) fn set_simd(&mut self, simd: crate::simd::Simd) {
         self.schedule.simd = simd;
     }
 
@@ -378,7 +379,7 @@ impl DemSystem {
         self.run.time_s
     }
     /// Sets the simulated time \[s\] (e.g. to match the flow clock at start).
-    pub fn set_time(&mut self, t: f64) {
+    pub(crate) fn set_time(&mut self, t: f64) {
         self.run.time_s = t;
     }
     /// Number of logs ever added (passed ones included).
@@ -407,7 +408,7 @@ impl DemSystem {
         self.logs.bodies[k].r_max
     }
     /// Class index of log `k`.
-    pub fn class_of(&self, k: usize) -> usize {
+    pub(crate) fn class_of(&self, k: usize) -> usize {
         self.logs.bodies[k].class as usize
     }
     /// Element index range of log `k`.
@@ -432,7 +433,8 @@ impl DemSystem {
         [self.elements.kin[e].ux, self.elements.kin[e].uy]
     }
     /// Positions of all elements, in element order.
-    pub fn element_positions(&self) -> impl ExactSizeIterator<Item = [f64; 2]> + '_ {
+    #[cfg(test)]
+    pub(crate) fn element_positions(&self) -> impl ExactSizeIterator<Item = [f64; 2]> + '_ {
         self.elements.kin.iter().map(|k| [k.x, k.y])
     }
     /// Element diameter \[m\] of element `e`.
@@ -440,7 +442,8 @@ impl DemSystem {
         2.0 * self.logs.bodies[self.elements.stat[e].log as usize].r
     }
     /// Water depth \[m\] last sampled at element `e` (`None` outside the domain).
-    pub fn element_depth(&self, e: usize) -> Option<f64> {
+    #[cfg(test)]
+    pub(crate) fn element_depth(&self, e: usize) -> Option<f64> {
         let f = &self.samples.fluid_cur[e];
         f.inside.then_some(f.h)
     }
@@ -499,7 +502,7 @@ impl DemSystem {
     /// element–element contacts of the neighbour list), and which clusters touch an
     /// obstacle or a wall. Diagnostics call a log *trapped* when its cluster touches an
     /// obstacle and it is slow. Cluster ids are numbered in order of their lowest log index.
-    pub fn contact_clusters(&self) -> Clusters {
+    pub(crate) fn contact_clusters(&self) -> Clusters {
         self.clusters_where(|_| true, |_| None).0
     }
 

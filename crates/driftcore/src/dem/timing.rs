@@ -55,7 +55,7 @@ impl DemTimings {
     }
 
     /// Element sub-steps per wall second of the whole DEM (0 before any).
-    pub fn element_substeps_per_s(&self) -> f64 {
+    pub(crate) fn element_substeps_per_s(&self) -> f64 {
         let t = self.total_s();
         if t > 0.0 {
             self.element_substeps as f64 / t

@@ -67,7 +67,7 @@ pub struct RunOutcome {
 }
 
 /// Names of the numbers of a [`RunOutcome`] ([`RunOutcome::numbers`]), in their order.
-pub const OUTCOME_NUMBERS: [&str; 10] = [
+pub(crate) const OUTCOME_NUMBERS: [&str; 10] = [
     "accumulation_rate",
     "logs_supplied",
     "logs_trapped",

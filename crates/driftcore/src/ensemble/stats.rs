@@ -35,7 +35,7 @@ impl Spread {
 
     /// Half-width of the 95 % confidence interval of the mean, t₀.₉₇₅(n − 1) sd / √n (Student's
     /// t: the runs are independent draws with an unknown spread); NaN for n < 2.
-    pub fn ci95_half(&self) -> f64 {
+    pub(crate) fn ci95_half(&self) -> f64 {
         if self.n < 2 {
             return f64::NAN;
         }

@@ -222,24 +222,24 @@ pub fn normal_depth(q: f64, slope: f64, manning_n: f64) -> f64 {
 /// Manning unit discharge h^{5/3} √S / n [m²/s] of a wide strip of depth `h` [m] on the energy
 /// slope `slope` [-] with roughness `manning_n` [s m^-1/3] (its inverse is [`normal_depth`]).
 #[inline]
-pub fn manning_unit_discharge(h: f64, slope: f64, manning_n: f64) -> f64 {
+pub(crate) fn manning_unit_discharge(h: f64, slope: f64, manning_n: f64) -> f64 {
     h.powf(5.0 / 3.0) * slope.sqrt() / manning_n
 }
 
 /// Manning velocity h^{2/3} √S / n [m/s] of a wide strip (see [`manning_unit_discharge`]).
 #[inline]
-pub fn manning_velocity(h: f64, slope: f64, manning_n: f64) -> f64 {
+pub(crate) fn manning_velocity(h: f64, slope: f64, manning_n: f64) -> f64 {
     h.powf(2.0 / 3.0) * slope.sqrt() / manning_n
 }
 
 /// Depth [m] below which an inlet cell's conveyance weight is taken at this depth: a dry inlet
 /// cell still receives its share of the discharge.
-pub const MIN_CONVEYANCE_DEPTH_M: f64 = 1e-3;
+pub(crate) const MIN_CONVEYANCE_DEPTH_M: f64 = 1e-3;
 
 /// The unit discharges q_j = Q K_j / Σ_k K_k L_k [m²/s] of the inlet faces (the conveyance split
 /// of the module docs): `q_total` Q [m³/s], the inlet cells' `depth` h_j [m] and their inlet
 /// faces' lengths `face_len` L_j [m]; K_j = max(h_j, [`MIN_CONVEYANCE_DEPTH_M`])^{5/3} / n.
-pub fn inflow_unit_discharges<'a>(
+pub(crate) fn inflow_unit_discharges<'a>(
     q_total: f64,
     manning_n: f64,
     depth: &'a [f64],
@@ -257,20 +257,20 @@ pub fn inflow_unit_discharges<'a>(
 /// Bed [m] at an open boundary face of a cell with bed `z_cell`: linearly extrapolated from the
 /// cell and its inner neighbour's bed `z_inner` (the cell's own bed on a grid one row long).
 #[inline(always)]
-pub fn extrapolated_face_bed(z_cell: f64, z_inner: Option<f64>) -> f64 {
+pub(crate) fn extrapolated_face_bed(z_cell: f64, z_inner: Option<f64>) -> f64 {
     z_inner.map_or(z_cell, |zi| z_cell + 0.5 * (z_cell - zi))
 }
 
 /// Bed [m] at the inlet face of column `j` ([`extrapolated_face_bed`]).
 #[inline]
-pub fn inlet_face_bed(grid: &Grid, j: usize) -> f64 {
+pub(crate) fn inlet_face_bed(grid: &Grid, j: usize) -> f64 {
     let z = &grid.z_bed;
     extrapolated_face_bed(z[j], (grid.ni > 1).then(|| z[j + grid.nj]))
 }
 
 /// Bed [m] at the outlet face of column `j` ([`extrapolated_face_bed`]).
 #[inline]
-pub fn outlet_face_bed(grid: &Grid, j: usize) -> f64 {
+pub(crate) fn outlet_face_bed(grid: &Grid, j: usize) -> f64 {
     let (z, c) = (&grid.z_bed, (grid.ni - 1) * grid.nj + j);
     extrapolated_face_bed(z[c], (grid.ni > 1).then(|| z[c - grid.nj]))
 }
@@ -526,7 +526,7 @@ pub struct BoundaryVolumes {
 /// both there pushed the stability suite's jump, arriving at the inlet, into a pile of 15.3 m
 /// with 11.2 m/s against the inflow in the inlet cell.
 #[inline]
-pub fn inflow_ghost_depth(q: f64, h_i: f64, u_i: f64, g: f64, given: Option<f64>) -> f64 {
+pub(crate) fn inflow_ghost_depth(q: f64, h_i: f64, u_i: f64, g: f64, given: Option<f64>) -> f64 {
     match given {
         Some(d) if d > 0.0 && q > d * (g * d).sqrt() && !drowned(q, d, h_i, u_i, g) => d,
         _ => inflow_depth(q, h_i, u_i, g),
@@ -546,7 +546,7 @@ fn drowned(q: f64, d: f64, h_i: f64, u_i: f64, g: f64) -> bool {
 /// normal velocity `u_i`): `given` is the imposed depth (None: the critical condition);
 /// see the module docs.
 #[inline]
-pub fn outflow_ghost(given: Option<f64>, h_i: f64, u_i: f64, g: f64) -> (f64, f64) {
+pub(crate) fn outflow_ghost(given: Option<f64>, h_i: f64, u_i: f64, g: f64) -> (f64, f64) {
     let c_i = (g * h_i).sqrt();
     if u_i >= c_i {
         return (h_i, u_i);
@@ -560,7 +560,7 @@ pub fn outflow_ghost(given: Option<f64>, h_i: f64, u_i: f64, g: f64) -> (f64, f6
 
 /// Ghost depth at a discharge inflow for unit discharge `q` [m²/s] against an interior state
 /// with depth `h_i` and inward normal velocity `u_i` (see the module docs).
-pub fn inflow_depth(q: f64, h_i: f64, u_i: f64, g: f64) -> f64 {
+pub(crate) fn inflow_depth(q: f64, h_i: f64, u_i: f64, g: f64) -> f64 {
     if q <= 0.0 {
         return h_i.max(0.0);
     }

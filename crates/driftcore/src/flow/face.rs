@@ -28,7 +28,7 @@ use super::step::lifted_state;
 /// Face result: [mass flux × L into the right cell, left-cell momentum (x, y), right-cell
 /// momentum (x, y)] — contributions to A dq/dt [m³/s, m⁴/s²]. A side that is a ghost (`None`
 /// for its cell) gets zeros.
-pub type FaceRecord = [f64; 5];
+pub(crate) type FaceRecord = [f64; 5];
 
 /// [`LANES`] faces between sides `a` and `b` (normal (nx, ny) from a to b, length `len`);
 /// `cl`/`cr` are the cell-centre states of the cells on each side, None for a ghost.

@@ -79,7 +79,7 @@ impl Limiter {
     // Always inlined: called once per cell and direction, where an out-of-line call (with its
     // arrays through memory) cost more than the limiter itself.
     #[inline(always)]
-    pub fn slopes<const N: usize>(self, backward: [f64; N], forward: [f64; N]) -> [f64; N] {
+    pub(crate) fn slopes<const N: usize>(self, backward: [f64; N], forward: [f64; N]) -> [f64; N] {
         let limited: [f64; N] = match self {
             Limiter::Minmod => std::array::from_fn(|k| {
                 if backward[k].abs() < forward[k].abs() {
@@ -243,7 +243,7 @@ fn depth_slope_on_a_slope(s_h: f64, s_eta: f64, a: &FaceSide, q: &FaceSide, b: &
 
 /// Below this ratio of the depth's to the bed's centred difference the depth's slope is the
 /// surface's minus the bed's ([`depth_slope_on_a_slope`]).
-pub const SURFACE_RHO: f64 = 0.1;
+pub(crate) const SURFACE_RHO: f64 = 0.1;
 
 /// Hydrostatic reconstruction: depths h*_L, h*_R at the face.
 #[inline(always)]

@@ -21,20 +21,21 @@
 /// result does not depend on which faces share a call. Four lanes fill an AVX2 register (or
 /// two SSE2 ones; see [`crate::simd`]): 2000 × 100 meander, 2nd order, one core, 4.7e6 → 5.3e6
 /// cell updates/s with eddy viscosity and 5.6e6 → 6.7e6 without, against two lanes.
-pub const LANES: usize = 4;
+pub(crate) const LANES: usize = 4;
 /// One value per lane.
-pub type Lanes = [f64; LANES];
+pub(crate) type Lanes = [f64; LANES];
 
 /// Indices of a group of [`LANES`] consecutive items from `start` among `n`, the last repeated
 /// past the end (its result is then computed twice and stored once).
 #[inline]
-pub fn lane_group(start: usize, n: usize) -> [usize; LANES] {
+pub(crate) fn lane_group(start: usize, n: usize) -> [usize; LANES] {
     std::array::from_fn(|k| (start + k).min(n - 1))
 }
 
 /// Numerical flux through a face: [mass, normal momentum, tangential momentum] [m²/s, m³/s²].
 #[inline]
-pub fn hllc(hl: f64, unl: f64, utl: f64, hr: f64, unr: f64, utr: f64, g: f64) -> [f64; 3] {
+#[cfg(test)]
+pub(crate) fn hllc(hl: f64, unl: f64, utl: f64, hr: f64, unr: f64, utr: f64, g: f64) -> [f64; 3] {
     let f = hllc_lanes(
         [hl; LANES],
         [unl; LANES],
@@ -55,7 +56,7 @@ pub fn hllc(hl: f64, unl: f64, utl: f64, hr: f64, unr: f64, utr: f64, g: f64) ->
 /// the contact speed s_* is needed, so it is not divided out. Where a case does not apply its
 /// values may be NaN (e.g. both sides dry); they are never selected.
 #[inline(always)]
-pub fn hllc_lanes(
+pub(crate) fn hllc_lanes(
     hl: Lanes,
     unl: Lanes,
     utl: Lanes,

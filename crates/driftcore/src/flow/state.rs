@@ -31,13 +31,13 @@ impl FlowState {
 
     /// Whether cell `c` holds a usable state: finite h ≥ 0 and finite discharges.
     #[inline]
-    pub fn is_valid(&self, c: usize) -> bool {
+    pub(crate) fn is_valid(&self, c: usize) -> bool {
         let h = self.h[c];
         h >= 0.0 && h < f64::INFINITY && self.hu[c].is_finite() && self.hv[c].is_finite()
     }
 
     /// The first cell with a NaN, an infinity or a negative depth, if any.
-    pub fn first_invalid(&self) -> Option<usize> {
+    pub(crate) fn first_invalid(&self) -> Option<usize> {
         (0..self.h.len()).find(|&c| !self.is_valid(c))
     }
 

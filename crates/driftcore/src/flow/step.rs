@@ -116,7 +116,7 @@ const NEWTON_MAX: usize = 60;
 /// docs); `h_hydrostatic` is the hydrostatic reconstruction's depth there, taken at rest and
 /// when it is dry.
 #[inline]
-pub fn lifted_state(h: f64, un: f64, h_hydrostatic: f64, rise: f64, g: f64) -> (f64, f64) {
+pub(crate) fn lifted_state(h: f64, un: f64, h_hydrostatic: f64, rise: f64, g: f64) -> (f64, f64) {
     let q = h * un;
     if q == 0.0 || h_hydrostatic <= 0.0 {
         return (h_hydrostatic, un);

@@ -12,7 +12,7 @@ use std::time::Instant;
 const CLOSED_BASIN_LOGS: &str = include_str!("../../../../scenes/tests/closed_basin_logs.toml");
 
 /// The closed basin with logs at `n` cells along and 0.6 n across (the scene: 80 × 48).
-pub fn closed_basin_scene(n: usize) -> Result<Scene> {
+pub(crate) fn closed_basin_scene(n: usize) -> Result<Scene> {
     Scene::from_toml(
         CLOSED_BASIN_LOGS,
         "scenes/tests/closed_basin_logs.toml",
@@ -52,7 +52,7 @@ pub fn throw_logs(sim: &mut Simulation) {
 /// momentum of the water at the end over that of the logs at the start) and
 /// `rejected_impulse` (|impulse the water could not give|, N s; 0 expected), `logs` and
 /// `elements`. The work column counts the flow cells.
-pub fn momentum_balance(n: usize) -> Result<LevelOutcome> {
+pub(crate) fn momentum_balance(n: usize) -> Result<LevelOutcome> {
     let started = Instant::now();
     let mut sim = Simulation::new(closed_basin_scene(n)?)?;
     let n_logs = sim.model.dem.as_ref().map_or(0, |d| d.system.n_logs());

@@ -50,13 +50,13 @@ fn still_water(depth: f64) -> Uniform {
 // ----- head-on collision ----------------------------------------------------------------------
 
 /// Input restitution of the collision case [-].
-pub const COLLISION_RESTITUTION: f64 = 0.5;
+pub(crate) const COLLISION_RESTITUTION: f64 = 0.5;
 /// Normal stiffness of the collision case [N/m].
-pub const COLLISION_K_N: f64 = 1e6;
+pub(crate) const COLLISION_K_N: f64 = 1e6;
 
 /// A measured head-on collision.
 #[derive(Clone, Copy, Debug)]
-pub struct Collision {
+pub(crate) struct Collision {
     /// Measured restitution −v_after/v_before [-].
     pub restitution: f64,
     /// Measured contact duration [s].
@@ -97,7 +97,7 @@ impl Collision {
 /// damping so that the input e is exact; dt_dem = t_c / `steps_per_contact`. The contact
 /// begins and ends where the interpolated overlap changes sign (positions move linearly
 /// within a sub-step).
-pub fn collision(steps_per_contact: usize) -> Result<Collision> {
+pub(crate) fn collision(steps_per_contact: usize) -> Result<Collision> {
     let started = Instant::now();
     let e = COLLISION_RESTITUTION;
     let class = LogClass::stem("ball", 0.2, 0.2, 0.7).with_drag_coefficient(0.0);
@@ -188,7 +188,7 @@ pub fn collision_restitution(steps_per_contact: usize) -> Result<LevelOutcome> {
 
 /// Relative error of the contact duration |t/t_c − 1|; extras `duration_s` and
 /// `restitution_error`.
-pub fn collision_duration(steps_per_contact: usize) -> Result<LevelOutcome> {
+pub(crate) fn collision_duration(steps_per_contact: usize) -> Result<LevelOutcome> {
     let c = collision(steps_per_contact)?;
     let extra = vec![
         ("duration_s", c.duration_s),
@@ -212,7 +212,7 @@ fn one_log(params: DemParams, class: LogClass, pose: Pose, twist: Twist) -> Resu
 // ----- drag relaxation ------------------------------------------------------------------------
 
 /// Flow velocity of the drag case [m/s].
-pub const DRAG_U: f64 = 1.5;
+pub(crate) const DRAG_U: f64 = 1.5;
 
 /// A 2 m log (d = 0.2 m, σ/ρ = 0.7) released at rest, oblique, in uniform flow U: each element
 /// obeys m dv/dt = c (U − v)², so v(t) = U − U / (1 + U k t), k = c/m; dt_dem = τ / `per_tau`

@@ -107,7 +107,7 @@ fn run_scene_with<'a>(
 }
 
 /// Builds (and spins up) the scene and runs it to its end time.
-pub fn run_scene(file: &str, overrides: &[(&str, String)]) -> Result<Run> {
+pub(crate) fn run_scene(file: &str, overrides: &[(&str, String)]) -> Result<Run> {
     let started = Instant::now();
     let mut sim = Simulation::new(scene(file, overrides)?)?;
     sim.run(|_| true)?;
@@ -120,7 +120,7 @@ pub fn run_scene(file: &str, overrides: &[(&str, String)]) -> Result<Run> {
 }
 
 /// Area-weighted L1 and L∞ of numeric − exact over the cells where `mask` holds.
-pub fn l1_linf(
+pub(crate) fn l1_linf(
     numeric: &[f64],
     exact: &[f64],
     area: &[f64],
@@ -209,7 +209,7 @@ pub fn lake_at_rest(n: usize) -> Result<LevelOutcome> {
 // ----- dam breaks ---------------------------------------------------------------------------
 
 /// Depths of the dam breaks [m]: left, and right (Stoker; Ritter's is 0), dam at 5 m in 10 m.
-pub const DAM_H_LEFT: f64 = 0.005;
+pub(crate) const DAM_H_LEFT: f64 = 0.005;
 pub const STOKER_H_RIGHT: f64 = 0.001;
 const DAM_X: f64 = 5.0;
 const DAM_LENGTH: f64 = 10.0;
@@ -271,7 +271,7 @@ pub fn step_dam_break_solution() -> analytic::StepDamBreak {
 }
 
 /// Position of the step and the dam of `dam_break_step.toml` [m].
-pub const STEP_X: f64 = 10.0;
+pub(crate) const STEP_X: f64 = 10.0;
 
 /// The dam break over a step at `n` cells, t = 1.5 s, with the step faces' flux `bed_steps`
 /// (`flow.bed_steps`: "energy" or "hydrostatic"): L1 and L∞ of the depth [m]; extras
@@ -320,11 +320,11 @@ pub fn step_dam_break_with(
 
 /// Unit discharges of the steady cases [m²/s].
 pub const SUBCRITICAL_Q: f64 = 4.42;
-pub const SUBCRITICAL_H_OUT: f64 = 2.0;
+pub(crate) const SUBCRITICAL_H_OUT: f64 = 2.0;
 pub const MACDONALD_Q: f64 = 2.0;
 
 /// The MacDonald case of `macdonald.toml`: L = 1000 m, q = 2 m²/s, n = 0.033, depth × 1.5.
-pub fn macdonald_solution() -> analytic::MacDonald {
+pub(crate) fn macdonald_solution() -> analytic::MacDonald {
     analytic::MacDonald::with_depth_scale(1000.0, MACDONALD_Q, 0.033, G, 1.5)
 }
 
@@ -383,7 +383,7 @@ pub fn macdonald_supercritical_solution() -> analytic::MacDonald {
 
 /// The MacDonald case with a jump of `macdonald_jump.toml`: L = 100 m, q = 2 m²/s,
 /// n = 0.0328, jump at 200/3 m.
-pub fn macdonald_jump_solution() -> analytic::MacDonald {
+pub(crate) fn macdonald_jump_solution() -> analytic::MacDonald {
     analytic::MacDonald::with_profile(
         100.0,
         MACDONALD_Q,
@@ -395,7 +395,7 @@ pub fn macdonald_jump_solution() -> analytic::MacDonald {
 }
 
 /// The SWASHES long channel itself (depth scale 1, both ends at Froude 0.987).
-pub fn macdonald_near_critical_solution() -> analytic::MacDonald {
+pub(crate) fn macdonald_near_critical_solution() -> analytic::MacDonald {
     analytic::MacDonald::new(1000.0, MACDONALD_Q, 0.033, G)
 }
 
@@ -511,7 +511,7 @@ pub fn macdonald_1(n: usize) -> Result<LevelOutcome> {
 
 /// Unit discharge and outlet depth of the transcritical bump [m²/s, m].
 pub const TRANSCRITICAL_Q: f64 = 0.18;
-pub const TRANSCRITICAL_H_OUT: f64 = 0.33;
+pub(crate) const TRANSCRITICAL_H_OUT: f64 = 0.33;
 
 /// Transcritical flow over a bump with a shock (SWASHES 3.1.3) at `n` cells. The error of a
 /// shock concentrates in the cell that straddles it and does not converge in L1; so L1 and L∞
@@ -523,7 +523,7 @@ pub fn transcritical_bump(n: usize) -> Result<LevelOutcome> {
 }
 
 /// [`transcritical_bump`] with further scene overrides.
-pub fn transcritical_bump_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
+pub(crate) fn transcritical_bump_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let tb = analytic::TranscriticalBump::new(TRANSCRITICAL_Q, TRANSCRITICAL_H_OUT, G);
     let xs = tb.jump_position();
     let (h1, h2) = tb.jump_depths();
@@ -571,7 +571,7 @@ pub fn thacker_radial(n: usize) -> Result<LevelOutcome> {
 }
 
 /// [`thacker_radial`] with further scene overrides.
-pub fn thacker_radial_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
+pub(crate) fn thacker_radial_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let th = analytic::ThackerRadial::default_swashes(G);
     bowl("thacker_radial.toml", n, extra, |x, y, t| {
         th.state(x, y, t).0
@@ -610,7 +610,7 @@ pub fn thacker_1d(n: usize) -> Result<LevelOutcome> {
 }
 
 /// [`thacker_1d`] with further scene overrides.
-pub fn thacker_1d_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
+pub(crate) fn thacker_1d_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let run = run_scene_with("thacker_1d.toml", vec![along(n)], extra)?;
     let th = analytic::ThackerParabola::default_swashes(G);
     let m = &run.sim.model;

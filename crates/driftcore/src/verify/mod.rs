@@ -97,7 +97,7 @@ impl std::fmt::Debug for Case {
 
 /// One row of a case table: (name, scheme, resolution, levels, quick levels, has order,
 /// run level, measures), the fields of [`Case`] but its kind.
-pub type CaseRow = (
+pub(crate) type CaseRow = (
     &'static str,
     &'static str,
     &'static str,
@@ -241,7 +241,7 @@ pub fn run(cases: &[Case], quick: bool, mut on_row: impl FnMut(&Row) -> bool) ->
 }
 
 /// Column names of [`csv`].
-pub const CSV_HEADER: &str =
+pub(crate) const CSV_HEADER: &str =
     "case,scheme,level,resolution,cells_or_elements,steps,wall_s,l1,linf,order_l1,order_linf,extra";
 
 /// A CSV field: quoted (RFC 4180) when it holds a comma, a quote or a line break.

@@ -44,7 +44,7 @@ pub(crate) mod step_limit;
 
 /// Restitution of the linear spring–dashpot contact *with* the no-tension clip, as a function
 /// of the damping ratio ζ = η / (2√(m* k)).
-pub fn restitution_no_tension(zeta: f64) -> f64 {
+pub(crate) fn restitution_no_tension(zeta: f64) -> f64 {
     if zeta <= 0.0 {
         return 1.0;
     }
@@ -68,7 +68,8 @@ pub fn restitution_no_tension(zeta: f64) -> f64 {
 
 /// Restitution of the linear spring–dashpot *without* the clip: `exp(−ζπ/√(1−ζ²))` (the
 /// textbook relation behind DESIGN's formula; kept for comparison and tests).
-pub fn restitution_with_tension(zeta: f64) -> f64 {
+#[cfg(test)]
+pub(crate) fn restitution_with_tension(zeta: f64) -> f64 {
     if zeta >= 1.0 {
         return 0.0;
     }
@@ -77,7 +78,7 @@ pub fn restitution_with_tension(zeta: f64) -> f64 {
 
 /// Damping ratio ζ for which a no-tension spring–dashpot contact rebounds with restitution
 /// `e` ∈ (0, 1] (bisection on the monotone [`restitution_no_tension`]).
-pub fn damping_ratio_for_restitution(e: f64) -> f64 {
+pub(crate) fn damping_ratio_for_restitution(e: f64) -> f64 {
     if e >= 1.0 {
         return 0.0;
     }
@@ -105,7 +106,7 @@ pub fn damping_ratio_for_restitution(e: f64) -> f64 {
 /// Contact duration `π / √(k/m* − (η/2m*)²)` \[s\] of a spring–dashpot contact of stiffness `k`
 /// [N/m], reduced mass `m_star` \[kg\] and damping ratio ζ (η = 2ζ√(m* k)); for ζ ≥ 1 there is no
 /// oscillation and the undamped half period `π√(m*/k)` is returned as the time scale.
-pub fn contact_duration(k: f64, m_star: f64, zeta: f64) -> f64 {
+pub(crate) fn contact_duration(k: f64, m_star: f64, zeta: f64) -> f64 {
     let w0 = (k / m_star).sqrt();
     if zeta < 1.0 {
         std::f64::consts::PI / (w0 * (1.0 - zeta * zeta).sqrt())
@@ -116,19 +117,19 @@ pub fn contact_duration(k: f64, m_star: f64, zeta: f64) -> f64 {
 
 /// Largest stable explicit time step \[s\] for a contact of stiffness `k`, reduced mass
 /// `m_star` and damping ratio ζ: `2(√(1+ζ²) − ζ) √(m*/k)`.
-pub fn stability_limit(k: f64, m_star: f64, zeta: f64) -> f64 {
+pub(crate) fn stability_limit(k: f64, m_star: f64, zeta: f64) -> f64 {
     2.0 * ((1.0 + zeta * zeta).sqrt() - zeta) * (m_star / k).sqrt()
 }
 
 /// Number of contact-history slots per element. In 2D an element touches at most six
 /// elements of equal size; with spacing < d, walls and obstacles a few more. Contacts beyond
 /// this keep their normal force but lose their tangential history (counted in the report).
-pub const HISTORY_CAP: usize = 12;
+pub(crate) const HISTORY_CAP: usize = 12;
 
 /// Partner ids ≥ this are obstacles (`OBSTACLE_ID + k`).
-pub const OBSTACLE_ID: u32 = 0x8000_0000;
+pub(crate) const OBSTACLE_ID: u32 = 0x8000_0000;
 /// Partner ids ≥ this are walls (`WALL_ID + k`).
-pub const WALL_ID: u32 = 0xC000_0000;
+pub(crate) const WALL_ID: u32 = 0xC000_0000;
 
 /// The contact history of one element: partner ids (element index, `OBSTACLE_ID + k` or
 /// `WALL_ID + k`) and the tangential spring force e_s \[N\], in the order the contacts were
@@ -136,7 +137,7 @@ pub const WALL_ID: u32 = 0xC000_0000;
 /// element), so an element without contacts does not touch its history at all.
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]
-pub struct History {
+pub(crate) struct History {
     /// Partner ids.
     pub partner: [u32; HISTORY_CAP],
     /// Tangential spring e_s \[N\] along the tangent seen from this element.
@@ -155,7 +156,7 @@ impl Default for History {
 impl History {
     /// Tangential spring of the contact with `partner` among the first `n` entries, 0 if new.
     #[inline]
-    pub fn spring_of(&self, n: usize, partner: u32) -> f64 {
+    pub(crate) fn spring_of(&self, n: usize, partner: u32) -> f64 {
         for k in 0..n {
             if self.partner[k] == partner {
                 return self.spring[k];
@@ -171,7 +172,7 @@ impl History {
 
 /// The contact law's constants, derived once from the parameters.
 #[derive(Clone, Copy, Debug)]
-pub struct ContactLaw {
+pub(crate) struct ContactLaw {
     /// k_n [N/m].
     pub k_n: f64,
     /// k_s [N/m].
@@ -188,7 +189,7 @@ pub struct ContactLaw {
 
 /// Result of one contact evaluation.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ContactForce {
+pub(crate) struct ContactForce {
     /// Normal force f_n ≥ 0 \[N\] (pushes the element away from the partner).
     pub f_n: f64,
     /// Tangential force f_s \[N\] along t (resists the slip v_t).
@@ -216,6 +217,7 @@ impl ContactLaw {
     /// slip rate `vt` [m/s], reduced mass `m_star` \[kg\], previous tangential spring
     /// `spring` \[N\], time step `dt` \[s\]. A pure function of its arguments.
     #[inline]
+    #[cfg(test)]
     pub fn force(
         &self,
         delta: f64,
@@ -231,7 +233,7 @@ impl ContactLaw {
     /// [`ContactLaw::force`] with `√m*` given (the sub-step computes it as `1/√(1/m*)`, one
     /// square root and one division instead of two divisions and a square root).
     #[inline]
-    pub fn force_sqrt_m(
+    pub(crate) fn force_sqrt_m(
         &self,
         delta: f64,
         vn: f64,

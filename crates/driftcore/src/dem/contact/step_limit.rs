@@ -41,7 +41,7 @@ use crate::dem::system::DemSystem;
 /// `w2 dt² + 2 c dt = 4` (`2/c` without a spring, `2/√w2` without a dashpot). One contact
 /// (`c = 2ζω₀`, `w2 = ω₀²`) gives [`super::stability_limit`], which keeps its own arithmetic
 /// because the automatic `dt_dem` is derived from it.
-pub fn damped_step_limit(c: f64, w2: f64) -> f64 {
+pub(crate) fn damped_step_limit(c: f64, w2: f64) -> f64 {
     if w2 > 0.0 {
         (-c + (c * c + 4.0 * w2).sqrt()) / w2
     } else if c > 0.0 {

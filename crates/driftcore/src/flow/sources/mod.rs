@@ -62,7 +62,7 @@ pub trait DragTerm: Send + Sync + std::fmt::Debug {
 /// Applies the combined implicit drag to the discharges of a run of cells (see module docs):
 /// `k`, `depth`, `hu` and `hv` are the same cells. Dry cells lose their momentum.
 #[inline(always)]
-pub fn apply_implicit_drag(
+pub(crate) fn apply_implicit_drag(
     k: &[f64],
     depth: &[f64],
     hu: &mut [f64],

@@ -24,7 +24,7 @@ use crate::flow::state::FlowState;
 use crate::grid::Grid;
 
 /// Depth-integrated turbulent stress of a cell, [T_xx, T_xy, T_yy] [m³/s²].
-pub type Stress = [f64; 3];
+pub(crate) type Stress = [f64; 3];
 
 #[derive(Clone, Debug)]
 pub struct EddyViscosity {
@@ -128,7 +128,7 @@ impl EddyViscosity {
     /// (u, v) [m/s] (0 for a dry cell, h ≤ `dry`): the explicit step is stable for
     /// dt ≤ 1 / rate.
     #[inline(always)]
-    pub fn diffusion_rate(&self, c: usize, h: f64, u: f64, v: f64, dry: f64) -> f64 {
+    pub(crate) fn diffusion_rate(&self, c: usize, h: f64, u: f64, v: f64, dry: f64) -> f64 {
         let (d, _) = self.viscosity(self.g_n2[c], h, u, v);
         if h > dry {
             d * self.geometry.rate_per_nu[c]
@@ -160,7 +160,7 @@ impl EddyViscosity {
     /// outflow end); dry cells (h ≤ `dry`) have none. `inv_area` is 1/A of the row's cells.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub fn stress_row(
+    pub(crate) fn stress_row(
         &self,
         i: usize,
         inv_area: &[f64],
@@ -218,7 +218,7 @@ impl EddyViscosity {
     /// Adds the stress divergence Σ_f T_f n_f L_f of the cells of row `i` to their momentum
     /// residuals (A dq/dt, `res[j][1]` and `res[j][2]`), from the stresses of rows i−1, i, i+1.
     #[inline(always)]
-    pub fn add_divergence_row(
+    pub(crate) fn add_divergence_row(
         &self,
         i: usize,
         west: Option<&[Stress]>,
