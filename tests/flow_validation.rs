@@ -330,6 +330,32 @@ fn macdonald_near_critical_ends_settle_and_converge_at_second_order() {
 }
 
 #[test]
+fn swashes_supercritical_profile_spun_up_from_its_inflow_state_converges_at_second_order() {
+    // The SWASHES depth itself (Froude 1.00004 at both ends), spun up for 600 s from the inflow
+    // state everywhere. With `flow.surface_slope_depth_change = 0` a weak bore of the start
+    // froze into two cells 1.3 and 1.5 cm too deep (L1 7.6e-4 / 5.4e-4 m at 200 / 400 cells,
+    // order 0.5; at 100 cells no steady state).
+    let mut l1 = vec![];
+    for n in levels(&[100, 200, 400], &[100, 200, 400, 800]) {
+        let r = flow::macdonald_steep(n).unwrap();
+        let residual = r.get("residual_ms");
+        println!(
+            "SWASHES supercritical from its inflow state: n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  Linf(h) = {:.3e}  L1(q) = {:.3e}  residual {residual:.2e} m/s",
+            r.steps, r.wall_s, r.l1, r.linf, r.get("l1_q")
+        );
+        assert!(
+            r.get("converged") == 1.0,
+            "n = {n}: max |dh/dt| {residual:e} m/s, not settled"
+        );
+        l1.push(r.l1);
+    }
+    let o = orders(&l1);
+    println!("SWASHES supercritical from its inflow state: observed L1(h) orders {o:?}");
+    assert!(o.iter().all(|&p| p > 1.8), "orders {o:?}");
+    assert!(l1[2] < 1e-5, "L1(h) at 400 cells {:.3e}", l1[2]);
+}
+
+#[test]
 fn macdonald_jump_settles_with_the_jump_in_place() {
     let mut away = vec![];
     for n in levels(&[100, 200], &[100, 200, 400, 800]) {

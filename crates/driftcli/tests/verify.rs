@@ -111,6 +111,7 @@ fn quick_verify_of_the_steep_cases_gives_orders_where_smooth_and_positions_where
     let cases = [
         "macdonald_supercritical",
         "macdonald_near_critical",
+        "macdonald_froude_one",
         "macdonald_jump",
         "bump_transcritical",
         "dam_break_step",
@@ -152,6 +153,7 @@ fn quick_verify_of_the_steep_cases_gives_orders_where_smooth_and_positions_where
     for (case, min_order) in [
         ("macdonald_supercritical", 1.7),
         ("macdonald_near_critical", 1.9),
+        ("macdonald_froude_one", 1.7),
         ("thacker_1d", 1.3),
         ("bump_transcritical", 1.7),
         ("macdonald_jump", 1.7),

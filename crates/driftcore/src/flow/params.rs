@@ -23,6 +23,10 @@ pub struct FlowParams {
     /// A cell inside a standing hydraulic jump takes zero slopes (`reconstruction`), so that
     /// a steady jump settles under any limiter; true. False: the limiter's slopes there too.
     pub first_order_at_jumps: bool,
+    /// Where the depth's centred change across a cell is at most this fraction of its depth
+    /// (linearly less up to twice it), its slope is the surface's minus the bed's
+    /// (`reconstruction`); 0.03. 0: only the depth's change against the bed's decides.
+    pub surface_slope_depth_change: f64,
     /// Depth below which a cell is dry and its momentum is zeroed [m]; 1e-9.
     pub dry_depth: f64,
     /// Depth ε below which a cell's velocity is desingularised after each stage
@@ -42,6 +46,7 @@ impl Default for FlowParams {
             order: Order::Second,
             limiter: Limiter::VanLeer,
             first_order_at_jumps: true,
+            surface_slope_depth_change: 0.03,
             dry_depth: 1e-9,
             film_depth: 1e-7,
             max_speed: 1000.0,

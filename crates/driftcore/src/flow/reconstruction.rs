@@ -32,6 +32,17 @@
 //! everywhere, the surface's rule put the transcritical bump into a limit cycle at its jump
 //! (max |∂h/∂t| 2.1e-2 m/s at 50 cells).
 //!
+//! The depth's change against itself decides too (`flow.surface_slope_depth_change` = δ₀,
+//! 0.03): where δ = |h_{k+1} − h_{k−1}| / h_k ≤ δ₀ the surface's rule holds whatever ρ, linear
+//! to none at δ = 2δ₀ (the larger of the two weights). By ρ alone, the SWASHES supercritical
+//! profile (both ends at Froude 1.00004) spun up from its uniform inflow state froze a weak
+//! bore of the start into two cells 1.3 and 1.5 cm too deep at ρ ≈ 0.5 (each an extremum of h
+//! and η, so zero slopes and a staircase bed, whose O(S₀ Δx) error near Froude 1 kept them too
+//! deep): L1 order 0.5 from 200 to 400 cells; with δ₀ = 0.03, 1.92 (docs/validation.md). Raising
+//! [`SURFACE_RHO`] to 0.3 instead mends that case too but keeps the transcritical bump in a limit
+//! cycle at 50 cells (8.4e-4 m/s), whose cells on the lee before the jump (ρ ≈ 0.7) change their
+//! depth by 46 % across a cell.
+//!
 //! The hydrostatic reconstruction then sets, at each face, z* = max(z_L, z_R) and
 //! h*_{L,R} = max(0, η_{L,R} − z*): the Riemann problem sees depths that are equal at rest, and
 //! the depth can never be driven negative by the bed slope (positivity).
@@ -178,7 +189,8 @@ pub(crate) fn standing_jump(a: &FaceSide, b: &FaceSide, dir: [f64; 2], g: f64, d
 
 /// Limited slopes [h, η, u, v] of cell `q` between its neighbours `a` (backward) and `b`, the
 /// grid direction being `dir` (unit vector from `a` towards `b`); zero across a standing jump
-/// when `jumps` ([`standing_jump`], see the module docs; `flow.first_order_at_jumps`).
+/// when `jumps` ([`standing_jump`], see the module docs; `flow.first_order_at_jumps`);
+/// `depth_change` is `flow.surface_slope_depth_change` ([`depth_slope_on_a_slope`]).
 ///
 /// A dry neighbour's velocity is no velocity (it is set to zero), so next to one the velocity
 /// slopes are the one-sided differences towards the wet neighbour, or zero if both are dry.
@@ -187,6 +199,7 @@ pub(crate) fn standing_jump(a: &FaceSide, b: &FaceSide, dir: [f64; 2], g: f64, d
 /// instead of the higher one towards the front (measured: the Ritter front moved from 2.56 to
 /// 2.25 cells behind at 100 cells).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn limited(
     lim: Limiter,
     a: &FaceSide,
@@ -196,6 +209,7 @@ pub(crate) fn limited(
     g: f64,
     dry: f64,
     jumps: bool,
+    depth_change: f64,
 ) -> [f64; 4] {
     if jumps && standing_jump(a, b, dir, g, dry) {
         return [0.0; 4];
@@ -206,7 +220,7 @@ pub(crate) fn limited(
     );
     let (a_dry, b_dry) = (a.h <= dry, b.h <= dry);
     if !(a_dry || b_dry) && q.h > dry {
-        s[0] = depth_slope_on_a_slope(s[0], s[1], a, q, b);
+        s[0] = depth_slope_on_a_slope(s[0], s[1], a, q, b, depth_change);
     }
     if (a_dry || b_dry) && q.h > dry {
         [s[2], s[3]] = match (a_dry, b_dry) {
@@ -220,12 +234,20 @@ pub(crate) fn limited(
 
 /// The depth's slope of cell `q` between its wet neighbours `a` and `b`, from its own limited
 /// slope `s_h` and the surface's `s_eta` (module docs): on a smooth sloping bed where the
-/// depth varies little against the bed, ρ = |h_b − h_a| / |z_b − z_a| ≤ [`SURFACE_RHO`], the
-/// surface's slope minus the bed's centred slope (clipped to ±2h); where ρ ≥ 3 ×
-/// [`SURFACE_RHO`], or next to a bed step (one bed difference more than twice the other),
-/// `s_h`; linear in ρ in between.
+/// depth varies little against the bed, ρ = |h_b − h_a| / |z_b − z_a| ≤ [`SURFACE_RHO`], or
+/// little against itself, δ = |h_b − h_a| / h_q ≤ `depth_change` (> 0), the surface's slope
+/// minus the bed's centred slope (clipped to ±2h); where ρ ≥ 3 × [`SURFACE_RHO`] and δ ≥ 2 ×
+/// `depth_change`, or next to a bed step (one bed difference more than twice the other), `s_h`;
+/// in between the larger of the two weights, each linear in its ratio.
 #[inline(always)]
-fn depth_slope_on_a_slope(s_h: f64, s_eta: f64, a: &FaceSide, q: &FaceSide, b: &FaceSide) -> f64 {
+fn depth_slope_on_a_slope(
+    s_h: f64,
+    s_eta: f64,
+    a: &FaceSide,
+    q: &FaceSide,
+    b: &FaceSide,
+    depth_change: f64,
+) -> f64 {
     let zq = q.eta - q.h;
     let (dzb, dzf) = (zq - (a.eta - a.h), (b.eta - b.h) - zq);
     if dzb.abs() > 2.0 * dzf.abs() || dzf.abs() > 2.0 * dzb.abs() {
@@ -233,7 +255,11 @@ fn depth_slope_on_a_slope(s_h: f64, s_eta: f64, a: &FaceSide, q: &FaceSide, b: &
     }
     let dz = dzb + dzf;
     let rho = (b.h - a.h).abs() / dz.abs().max(f64::MIN_POSITIVE);
-    let w = ((3.0 * SURFACE_RHO - rho) / (2.0 * SURFACE_RHO)).clamp(0.0, 1.0);
+    let mut w = ((3.0 * SURFACE_RHO - rho) / (2.0 * SURFACE_RHO)).clamp(0.0, 1.0);
+    if depth_change > 0.0 {
+        let delta = (b.h - a.h).abs() / q.h;
+        w = w.max(((2.0 * depth_change - delta) / depth_change).clamp(0.0, 1.0));
+    }
     if w == 0.0 {
         return s_h;
     }
@@ -326,13 +352,13 @@ mod tests {
         // Across a standing jump the slopes are zero, elsewhere the limiter's.
         let mid = state(0.144, 0.18 / 0.144);
         assert_eq!(
-            limited(Limiter::VanLeer, &a, &mid, &b, east, g, dry, true),
+            limited(Limiter::VanLeer, &a, &mid, &b, east, g, dry, true, 0.0),
             [0.0; 4]
         );
-        let s = limited(Limiter::VanLeer, &b, &mid, &a, east, g, dry, true);
+        let s = limited(Limiter::VanLeer, &b, &mid, &a, east, g, dry, true, 0.0);
         assert!(s[0] != 0.0);
         // switched off, the limiter's slopes across the jump too
-        assert!(limited(Limiter::VanLeer, &a, &mid, &b, east, g, dry, false)[0] != 0.0);
+        assert!(limited(Limiter::VanLeer, &a, &mid, &b, east, g, dry, false, 0.0)[0] != 0.0);
     }
 
     #[test]
@@ -354,8 +380,8 @@ mod tests {
         let c = cells([0.750, 0.752, 0.749, 0.751]);
         let half = |s: [f64; 4]| s.map(|x| 0.5 * x);
         for lim in [Limiter::Minmod, Limiter::VanLeer, Limiter::Superbee] {
-            let s1 = limited(lim, &c[0], &c[1], &c[2], east, g, dry, true);
-            let s2 = limited(lim, &c[1], &c[2], &c[3], east, g, dry, true);
+            let s1 = limited(lim, &c[0], &c[1], &c[2], east, g, dry, true, 0.0);
+            let s2 = limited(lim, &c[1], &c[2], &c[3], east, g, dry, true, 0.0);
             assert!(s1[1] < 0.0 && s2[1] < 0.0, "{lim:?}: the surface's slopes");
             let l = c[1].towards(&half(s1), true);
             let r = c[2].towards(&half(s2), false);
@@ -377,6 +403,7 @@ mod tests {
             g,
             dry,
             true,
+            0.0,
         );
         let own = Limiter::VanLeer.slope(steep[1].h - steep[0].h, steep[2].h - steep[1].h);
         assert_eq!(s[0], own);
@@ -396,9 +423,70 @@ mod tests {
             g,
             dry,
             true,
+            0.0,
         );
         assert_eq!(s[0], Limiter::VanLeer.slope(c[1].h, c[2].h - c[1].h));
     }
+
+    #[test]
+    fn where_the_depth_changes_little_against_itself_the_faces_see_one_bed() {
+        // A bed falling 1.4 cm per cell, a depth maximum at cell 1 whose neighbours differ by
+        // 0.5 |Δz| (ρ = 0.5) and 2 % of its depth; the surface has its maximum there too (the
+        // SWASHES supercritical profile's frozen bore at 200 cells).
+        let (g, dry, east) = (9.81, 1e-6, [1.0, 0.0]);
+        let z = |k: usize| -0.014 * k as f64;
+        let c: Vec<FaceSide> = [0.674, 0.695, 0.688, 0.700]
+            .iter()
+            .enumerate()
+            .map(|(k, &h)| FaceSide {
+                h,
+                eta: h + z(k),
+                u: 2.0 / h,
+                v: 0.0,
+            })
+            .collect();
+        let half = |s: [f64; 4]| s.map(|x| 0.5 * x);
+        let face_beds = |depth_change: f64| {
+            let s1 = limited(
+                VAN_LEER,
+                &c[0],
+                &c[1],
+                &c[2],
+                east,
+                g,
+                dry,
+                true,
+                depth_change,
+            );
+            let s2 = limited(
+                VAN_LEER,
+                &c[1],
+                &c[2],
+                &c[3],
+                east,
+                g,
+                dry,
+                true,
+                depth_change,
+            );
+            let (l, r) = (
+                c[1].towards(&half(s1), true),
+                c[2].towards(&half(s2), false),
+            );
+            (l.eta - l.h, r.eta - r.h)
+        };
+        // ρ alone: the extremum's zero slopes, a staircase (the face bed of cell 1 is its own).
+        let (zl, zr) = face_beds(0.0);
+        assert!((zl - z(1)).abs() < 1e-15, "face bed {zl}");
+        assert!(zl - zr > 5e-3, "face beds {zl} and {zr}");
+        // δ = 2 % ≤ 3 %: the bed's centred slope on both sides, one bed at the face.
+        let (zl, zr) = face_beds(0.03);
+        assert!((zl - zr).abs() < 1e-15, "face beds {zl} and {zr}");
+        // δ ≥ 2 δ₀: as without it.
+        assert_eq!(face_beds(0.003), face_beds(0.0));
+    }
+
+    const VAN_LEER: Limiter = Limiter::VanLeer;
 
     /// A side of depth `h` [m] and level `eta` [m] at rest.
     fn at_rest(h: f64, eta: f64) -> FaceSide {

@@ -345,6 +345,7 @@ impl FlowSolver {
             film: p.film_depth,
             limiter: p.limiter,
             jumps: p.first_order_at_jumps,
+            depth_change: p.surface_slope_depth_change,
             open_up: inflow_q.is_some(),
             open_down: !matches!(self.downstream, Downstream::Wall),
             inflow_q,
@@ -419,6 +420,8 @@ struct StageCtx<'a> {
     limiter: Limiter,
     /// `FlowParams::first_order_at_jumps`.
     jumps: bool,
+    /// `FlowParams::surface_slope_depth_change`.
+    depth_change: f64,
     open_up: bool,
     open_down: bool,
     inflow_q: Option<&'a [f64]>,
@@ -651,7 +654,17 @@ impl Block {
             let (a, b) = (&self.centre[(r - 1) % 3], &self.centre[(r + 1) % 3]);
             for j in 0..nj {
                 let dir = [m.xi_nx[r * nj + j], m.xi_ny[r * nj + j]];
-                out[j] = half(limited(lim, &a[j], &q[j], &b[j], dir, g, s.dry, s.jumps));
+                out[j] = half(limited(
+                    lim,
+                    &a[j],
+                    &q[j],
+                    &b[j],
+                    dir,
+                    g,
+                    s.dry,
+                    s.jumps,
+                    s.depth_change,
+                ));
             }
         } else if ni > 1 && r == 0 && s.open_up {
             let nb = &self.centre[1];
@@ -864,9 +877,18 @@ impl Block {
             for j in 1..nj.saturating_sub(1) {
                 let face = r * (nj + 1) + j;
                 let dir = [m.eta_nx[face], m.eta_ny[face]];
-                half_slope_j[j] =
-                    limited(s.limiter, &p[j - 1], &p[j], &p[j + 1], dir, g, dry, s.jumps)
-                        .map(|x| 0.5 * x);
+                half_slope_j[j] = limited(
+                    s.limiter,
+                    &p[j - 1],
+                    &p[j],
+                    &p[j + 1],
+                    dir,
+                    g,
+                    dry,
+                    s.jumps,
+                    s.depth_change,
+                )
+                .map(|x| 0.5 * x);
             }
             if let Some(solid) = s.solid {
                 for &j in &solid.flat_eta[r] {

@@ -572,6 +572,13 @@ fn flow_params(f: &FlowSection) -> Result<FlowParams> {
         order,
         limiter: f.limiter.unwrap_or(Limiter::VanLeer),
         first_order_at_jumps: f.first_order_at_jumps,
+        surface_slope_depth_change: in_range(
+            "flow.surface_slope_depth_change",
+            f.surface_slope_depth_change,
+            0.0,
+            1.0,
+            "fraction of the depth (0: off)",
+        )?,
         dry_depth: positive_up_to(
             "flow.dry_depth_m",
             f.dry_depth_m,

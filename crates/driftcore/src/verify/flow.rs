@@ -409,6 +409,50 @@ pub fn macdonald_supercritical(n: usize) -> Result<LevelOutcome> {
     )
 }
 
+/// The SWASHES supercritical profile itself (depth scale 1, Froude 1.00004 at both ends).
+pub fn macdonald_steep_solution() -> analytic::MacDonald {
+    analytic::MacDonald::with_profile(
+        100.0,
+        MACDONALD_Q,
+        0.033,
+        G,
+        1.0,
+        analytic::MacDonaldProfile::Supercritical,
+    )
+}
+
+/// `macdonald_supercritical.toml` at depth scale 1 ([`macdonald_steep_solution`]), spun up
+/// for 600 s from the uniform inflow state h(0) everywhere (discharge and h(0) given at the
+/// inflow), scheme order 2, with further scene overrides `extra`.
+pub fn macdonald_steep_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
+    let mac = macdonald_steep_solution();
+    let h0 = mac.depth(0.0);
+    let mut overrides = vec![
+        ("bed.features[0].depth_scale", "1.0".to_string()),
+        ("initial.depth_m", format!("{h0:e}")),
+        (
+            "initial.velocity_ms",
+            format!("[{:e}, 0.0]", MACDONALD_Q / h0),
+        ),
+        ("boundaries.upstream.depth_m", format!("{h0:e}")),
+        ("initial.spinup_s", "600.0".to_string()),
+    ];
+    overrides.extend_from_slice(extra);
+    steady_with(
+        "macdonald_supercritical.toml",
+        n,
+        2,
+        |x| mac.depth(x),
+        MACDONALD_Q,
+        &overrides,
+    )
+}
+
+/// [`macdonald_steep_with`] without further overrides.
+pub fn macdonald_steep(n: usize) -> Result<LevelOutcome> {
+    macdonald_steep_with(n, &[])
+}
+
 /// MacDonald flow with both ends at Froude 0.987, scheme order 2.
 pub fn macdonald_near_critical(n: usize) -> Result<LevelOutcome> {
     steady_macdonald(
@@ -697,6 +741,7 @@ pub fn cases() -> Vec<Case> {
         ("macdonald", "order 2", "cells along", &[25, 50, 100, 200], &[25, 50, 100], true, macdonald_2, "steady depth [m]"),
         ("macdonald_supercritical", "order 2", "cells along", &[50, 100, 200, 400], &[50, 100, 200], true, macdonald_supercritical, "steady depth [m] (supercritical, depth and discharge in, free out)"),
         ("macdonald_near_critical", "order 2", "cells along", &[50, 100, 200, 400], &[50, 100, 200], true, macdonald_near_critical, "steady depth [m] (both ends at Froude 0.987, stage out)"),
+        ("macdonald_froude_one", "order 2", "cells along", &[100, 200, 400], &[100, 200], true, macdonald_steep, "steady depth [m] (the SWASHES supercritical profile, Froude 1.00004 at both ends, spun up from its inflow state)"),
         ("macdonald_jump", "order 2", "cells along", &[100, 200, 400], &[50, 100], true, macdonald_jump, "steady depth more than 3 cells from the jump [m] (sub, super, jump, sub)"),
         ("dam_break_step", "order 2", "cells along", &[100, 200, 400, 800], &[100, 200, 400], true, |n| step_dam_break(n, "energy"), "depth at t = 1.5 s [m] (dam break over a 0.1 m step, energy contact at the step)"),
         ("dam_break_step", "order 2, bed_steps hydrostatic", "cells along", &[100, 200, 400, 800], &[100, 200, 400], true, |n| step_dam_break(n, "hydrostatic"), "depth at t = 1.5 s [m] (dam break over a 0.1 m step, hydrostatic reconstruction)"),
