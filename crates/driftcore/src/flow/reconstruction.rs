@@ -33,15 +33,17 @@
 //! (max |∂h/∂t| 2.1e-2 m/s at 50 cells).
 //!
 //! The depth's change against itself decides too (`flow.surface_slope_depth_change` = δ₀,
-//! 0.03): where δ = |h_{k+1} − h_{k−1}| / h_k ≤ δ₀ the surface's rule holds whatever ρ, linear
-//! to none at δ = 2δ₀ (the larger of the two weights). By ρ alone, the SWASHES supercritical
+//! 0.03): where δ = |h_{k+1} − h_{k−1}| / h_k ≤ δ₀ and ρ ≤ 1 the surface's rule holds, linear
+//! to none at δ = 2δ₀ or ρ = 2 (the larger of this weight and ρ's). By ρ alone, the SWASHES supercritical
 //! profile (both ends at Froude 1.00004) spun up from its uniform inflow state froze a weak
 //! bore of the start into two cells 1.3 and 1.5 cm too deep at ρ ≈ 0.5 (each an extremum of h
 //! and η, so zero slopes and a staircase bed, whose O(S₀ Δx) error near Froude 1 kept them too
 //! deep): L1 order 0.5 from 200 to 400 cells; with δ₀ = 0.03, 1.92 (docs/validation.md). Raising
 //! [`SURFACE_RHO`] to 0.3 instead mends that case too but keeps the transcritical bump in a limit
 //! cycle at 50 cells (8.4e-4 m/s), whose cells on the lee before the jump (ρ ≈ 0.7) change their
-//! depth by 46 % across a cell.
+//! depth by 46 % across a cell. Without the bound ρ ≤ 1 the rule reached the crest at 400 cells,
+//! where the bed is flat and the depth falls by 6 % across a cell (ρ ≈ 4), and the bump
+//! chattered there (1.5e-7 m/s after the 1500 s spin-up, against 9.6e-10 without the rule).
 //!
 //! The hydrostatic reconstruction then sets, at each face, z* = max(z_L, z_R) and
 //! h*_{L,R} = max(0, η_{L,R} − z*): the Riemann problem sees depths that are equal at rest, and
@@ -235,10 +237,11 @@ pub(crate) fn limited(
 /// The depth's slope of cell `q` between its wet neighbours `a` and `b`, from its own limited
 /// slope `s_h` and the surface's `s_eta` (module docs): on a smooth sloping bed where the
 /// depth varies little against the bed, ρ = |h_b − h_a| / |z_b − z_a| ≤ [`SURFACE_RHO`], or
-/// little against itself, δ = |h_b − h_a| / h_q ≤ `depth_change` (> 0), the surface's slope
-/// minus the bed's centred slope (clipped to ±2h); where ρ ≥ 3 × [`SURFACE_RHO`] and δ ≥ 2 ×
-/// `depth_change`, or next to a bed step (one bed difference more than twice the other), `s_h`;
-/// in between the larger of the two weights, each linear in its ratio.
+/// no faster than the bed (ρ ≤ 1) and little against itself, δ = |h_b − h_a| / h_q ≤
+/// `depth_change` (> 0), the surface's slope minus the bed's centred slope (clipped to ±2h);
+/// where ρ ≥ 3 × [`SURFACE_RHO`] and (δ ≥ 2 × `depth_change` or ρ ≥ 2), or next to a bed step
+/// (one bed difference more than twice the other), `s_h`; in between the larger of the two
+/// weights, each linear in its ratios.
 #[inline(always)]
 fn depth_slope_on_a_slope(
     s_h: f64,
@@ -258,7 +261,8 @@ fn depth_slope_on_a_slope(
     let mut w = ((3.0 * SURFACE_RHO - rho) / (2.0 * SURFACE_RHO)).clamp(0.0, 1.0);
     if depth_change > 0.0 {
         let delta = (b.h - a.h).abs() / q.h;
-        w = w.max(((2.0 * depth_change - delta) / depth_change).clamp(0.0, 1.0));
+        let w_delta = ((2.0 * depth_change - delta) / depth_change).min(2.0 - rho);
+        w = w.max(w_delta.clamp(0.0, 1.0));
     }
     if w == 0.0 {
         return s_h;
