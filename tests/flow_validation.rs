@@ -302,29 +302,44 @@ fn macdonald_supercritical_converges_at_second_order() {
     );
 }
 
+/// The L1 errors of the depth of a steady case (a `driftwood verify` case set-up) at `levels`,
+/// each asserted settled to its scene's spin-up tolerance of 1e-11 m/s.
+fn settled_l1(
+    what: &str,
+    levels: &[usize],
+    level: fn(usize) -> driftcore::Result<LevelOutcome>,
+) -> Vec<f64> {
+    let mut l1 = vec![];
+    for &n in levels {
+        let r = level(n).unwrap();
+        let residual = r.get("residual_ms");
+        println!(
+            "{what}: n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  Linf(h) = {:.3e}  L1(q) = {:.3e}  residual {residual:.2e} m/s",
+            r.steps, r.wall_s, r.l1, r.linf, r.get("l1_q")
+        );
+        assert!(
+            residual < 1e-11,
+            "{what}, n = {n}: max |dh/dt| {residual:e} m/s, not settled"
+        );
+        l1.push(r.l1);
+    }
+    let o = orders(&l1);
+    println!("{what}: observed L1(h) orders {o:?}");
+    l1
+}
+
 #[test]
 fn macdonald_near_critical_ends_settle_and_converge_at_second_order() {
     // The SWASHES depth itself: both ends at Froude 0.987, a stage outlet. Where the depth
     // varies little against the bed its slope is the surface's minus the bed's
     // (flow::reconstruction); limited on its own, the last tenth before the outlet (Froude
     // 0.95-0.98) kept a limit cycle of 4.7e-5 m/s from 200 cells on and the order fell to 0.47.
-    let mut l1 = vec![];
-    for n in levels(&[50, 100, 200], &[50, 100, 200, 400]) {
-        let r = flow::macdonald_near_critical(n).unwrap();
-        let residual = r.get("residual_ms");
-        println!(
-            "MacDonald Froude 0.987 at both ends: n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  Linf(h) = {:.3e}  L1(q) = {:.3e}  residual {residual:.2e} m/s",
-            r.steps, r.wall_s, r.l1, r.linf, r.get("l1_q")
-        );
-        // the spin-up tolerance of the scene
-        assert!(
-            residual < 1e-11,
-            "n = {n}: max |dh/dt| {residual:e} m/s, not settled"
-        );
-        l1.push(r.l1);
-    }
+    let l1 = settled_l1(
+        "MacDonald Froude 0.987 at both ends",
+        &levels(&[50, 100, 200], &[50, 100, 200, 400]),
+        flow::macdonald_near_critical,
+    );
     let o = orders(&l1);
-    println!("MacDonald near-critical observed L1(h) orders {o:?}");
     assert!(o.iter().all(|&p| p > 1.9), "orders {o:?}");
     assert!(l1[2] < 2.5e-5, "L1(h) at 200 cells {:.3e}", l1[2]);
 }
@@ -335,22 +350,12 @@ fn swashes_supercritical_profile_spun_up_from_its_inflow_state_converges_at_seco
     // state everywhere. With `flow.surface_slope_depth_change = 0` a weak bore of the start
     // froze into two cells 1.3 and 1.5 cm too deep (L1 7.6e-4 / 5.4e-4 m at 200 / 400 cells,
     // order 0.5; at 100 cells no steady state).
-    let mut l1 = vec![];
-    for n in levels(&[100, 200, 400], &[100, 200, 400, 800]) {
-        let r = flow::macdonald_steep(n).unwrap();
-        let residual = r.get("residual_ms");
-        println!(
-            "SWASHES supercritical from its inflow state: n = {n:4} steps {} wall {:.3} s  L1(h) = {:.3e}  Linf(h) = {:.3e}  L1(q) = {:.3e}  residual {residual:.2e} m/s",
-            r.steps, r.wall_s, r.l1, r.linf, r.get("l1_q")
-        );
-        assert!(
-            r.get("converged") == 1.0,
-            "n = {n}: max |dh/dt| {residual:e} m/s, not settled"
-        );
-        l1.push(r.l1);
-    }
+    let l1 = settled_l1(
+        "SWASHES supercritical from its inflow state",
+        &levels(&[100, 200, 400], &[100, 200, 400, 800]),
+        flow::macdonald_steep,
+    );
     let o = orders(&l1);
-    println!("SWASHES supercritical from its inflow state: observed L1(h) orders {o:?}");
     assert!(o.iter().all(|&p| p > 1.8), "orders {o:?}");
     assert!(l1[2] < 1e-5, "L1(h) at 400 cells {:.3e}", l1[2]);
 }

@@ -34,16 +34,17 @@
 //!
 //! The depth's change against itself decides too (`flow.surface_slope_depth_change` = δ₀,
 //! 0.03): where δ = |h_{k+1} − h_{k−1}| / h_k ≤ δ₀ and ρ ≤ 1 the surface's rule holds, linear
-//! to none at δ = 2δ₀ or ρ = 2 (the larger of this weight and ρ's). By ρ alone, the SWASHES supercritical
-//! profile (both ends at Froude 1.00004) spun up from its uniform inflow state froze a weak
-//! bore of the start into two cells 1.3 and 1.5 cm too deep at ρ ≈ 0.5 (each an extremum of h
-//! and η, so zero slopes and a staircase bed, whose O(S₀ Δx) error near Froude 1 kept them too
-//! deep): L1 order 0.5 from 200 to 400 cells; with δ₀ = 0.03, 1.92 (docs/validation.md). Raising
-//! [`SURFACE_RHO`] to 0.3 instead mends that case too but keeps the transcritical bump in a limit
-//! cycle at 50 cells (8.4e-4 m/s), whose cells on the lee before the jump (ρ ≈ 0.7) change their
-//! depth by 46 % across a cell. Without the bound ρ ≤ 1 the rule reached the crest at 400 cells,
-//! where the bed is flat and the depth falls by 6 % across a cell (ρ ≈ 4), and the bump
-//! chattered there (1.5e-7 m/s after the 1500 s spin-up, against 9.6e-10 without the rule).
+//! to none at δ = 2δ₀ or ρ = 2 (the larger of this weight and ρ's). By ρ alone, the SWASHES
+//! supercritical profile (both ends at Froude 1.00004) spun up from its uniform inflow state
+//! froze a weak bore of the start into two cells 1.3 and 1.5 cm too deep at ρ ≈ 0.5 (each an
+//! extremum of h and η, so zero slopes and a staircase bed, whose O(S₀ Δx) error near Froude 1
+//! kept them too deep): L1 order 0.5 from 200 to 400 cells; with δ₀ = 0.03, 1.92
+//! (docs/validation.md). Raising [`SURFACE_RHO`] to 0.3 instead mends that case too but keeps
+//! the transcritical bump in a limit cycle at 50 cells (2.6e-4 to 8.4e-4 m/s), whose cells on
+//! the lee before the jump (ρ ≈ 0.7) change their depth by 46 % across a cell. Without the
+//! bound ρ ≤ 1 the rule reached the crest at 400 cells, where the bed is flat and the depth
+//! falls by 6 % across a cell (ρ ≈ 4), and the bump chattered there (1.5e-7 m/s after the
+//! 1500 s spin-up; 9.4e-10 with the bound, 9.6e-10 without the rule).
 //!
 //! The hydrostatic reconstruction then sets, at each face, z* = max(z_L, z_R) and
 //! h*_{L,R} = max(0, η_{L,R} − z*): the Riemann problem sees depths that are equal at rest, and

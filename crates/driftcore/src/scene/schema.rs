@@ -513,12 +513,13 @@ pub struct FlowSection {
     /// `paper/meander_bar_trees.toml` sets false, the scheme its results were measured with.
     #[serde(default = "d_true")]
     pub first_order_at_jumps: bool,
-    /// On a sloping bed, where the depth changes across a cell (|h_{k+1} − h_{k−1}|) by at
-    /// most this fraction of its depth (linearly less up to twice it), the depth's slope is the
-    /// surface's minus the bed's, so both sides of each face see one bed (as where the depth
-    /// changes little against the bed, `flow::reconstruction`); 0.03. 0: only the change
-    /// against the bed decides (the SWASHES supercritical profile, both ends at Froude 1, then
-    /// settles to a state 2 % too deep in two cells, docs/validation.md).
+    /// On a sloping bed, where the depth changes across a cell (|h_{k+1} − h_{k−1}|) no faster
+    /// than the bed and by at most this fraction of its depth (linearly less up to twice it, or
+    /// twice the bed's change), the depth's slope is the surface's minus the bed's, so both
+    /// sides of each face see one bed (as where the depth changes little against the bed,
+    /// `flow::reconstruction`); 0.03. 0: only the change against the bed decides (the SWASHES
+    /// supercritical profile, both ends at Froude 1, then settles to a state 2 % too deep in two
+    /// cells, docs/validation.md).
     #[serde(default = "d_surface_slope_depth_change")]
     pub surface_slope_depth_change: f64,
     /// Eddy viscosity (eq. 21), on when the section is present.

@@ -371,12 +371,18 @@ pub fn steady_with(
 /// The supercritical MacDonald case of `macdonald_supercritical.toml`: L = 100 m, q = 2 m²/s,
 /// n = 0.033, the SWASHES short-domain profile with the depth × 0.8 (Froude 1.40 to 1.95).
 pub fn macdonald_supercritical_solution() -> analytic::MacDonald {
+    supercritical_profile(0.8)
+}
+
+/// The SWASHES short-domain supercritical profile (L = 100 m, q = 2 m²/s, n = 0.033) with its
+/// depth × `depth_scale`.
+fn supercritical_profile(depth_scale: f64) -> analytic::MacDonald {
     analytic::MacDonald::with_profile(
         100.0,
         MACDONALD_Q,
         0.033,
         G,
-        0.8,
+        depth_scale,
         analytic::MacDonaldProfile::Supercritical,
     )
 }
@@ -411,14 +417,7 @@ pub fn macdonald_supercritical(n: usize) -> Result<LevelOutcome> {
 
 /// The SWASHES supercritical profile itself (depth scale 1, Froude 1.00004 at both ends).
 pub fn macdonald_steep_solution() -> analytic::MacDonald {
-    analytic::MacDonald::with_profile(
-        100.0,
-        MACDONALD_Q,
-        0.033,
-        G,
-        1.0,
-        analytic::MacDonaldProfile::Supercritical,
-    )
+    supercritical_profile(1.0)
 }
 
 /// `macdonald_supercritical.toml` at depth scale 1 ([`macdonald_steep_solution`]), spun up
