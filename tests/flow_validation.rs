@@ -444,6 +444,15 @@ fn boundaries_that_give_the_wrong_number_of_conditions_are_refused() {
             "{e}"
         );
     }
+    // A fraction outside [0, 1] names the key, the value and what is allowed.
+    let e = scene_error(
+        "verification/macdonald_supercritical.toml",
+        &[("flow.surface_slope_depth_change", "-0.5".into())],
+    );
+    assert!(
+        e.contains("flow.surface_slope_depth_change") && e.contains("-0.5") && e.contains("[0, 1]"),
+        "{e}"
+    );
     // And `driftwood check` states both regimes.
     let sim = Simulation::new(scene(
         "verification/macdonald_supercritical.toml",
