@@ -27,11 +27,10 @@ mod macdonald;
 mod step;
 mod thacker;
 
-pub use bridge::{momentum_cd, momentum_upstream_depth, yarnell_afflux, yarnell_k};
+pub(crate) use bridge::{momentum_cd, momentum_upstream_depth, yarnell_afflux, yarnell_k};
+pub(crate) use bump::BUMP_CHANNEL_LENGTH_M;
 pub use bump::{
-    bernoulli_depth, bump_bed, specific_energy, subcritical_bump, transcritical_bump_jump_position,
-    transcritical_bump_shock, FlowBranch, TranscriticalBump, BUMP_CHANNEL_LENGTH_M,
-    BUMP_CREST_HEIGHT_M, BUMP_CREST_X_M,
+    bump_bed, subcritical_bump, transcritical_bump_shock, FlowBranch, TranscriticalBump,
 };
 pub use channel::{critical_depth, normal_depth_rectangular};
 pub use dam_break::{ritter, ritter_front, stoker, stoker_state, StokerState};

@@ -17,7 +17,7 @@ use crate::scene::schema::PierShape;
 
 /// Yarnell's pier shape coefficient K [-] (HEC-RAS Table 5-1): 1.25 for square nose and tail,
 /// 0.90 for semicircular nose and tail.
-pub fn yarnell_k(shape: PierShape) -> f64 {
+pub(crate) fn yarnell_k(shape: PierShape) -> f64 {
     match shape {
         PierShape::Rectangular => 1.25,
         PierShape::RoundNosed => 0.90,
@@ -26,7 +26,7 @@ pub fn yarnell_k(shape: PierShape) -> f64 {
 
 /// The pier drag coefficient C_D [-] of the momentum method (HEC-RAS Table 5-2): 2.00 for a
 /// square nose, 1.33 for an elongated pier with semicircular ends.
-pub fn momentum_cd(shape: PierShape) -> f64 {
+pub(crate) fn momentum_cd(shape: PierShape) -> f64 {
     match shape {
         PierShape::Rectangular => 2.0,
         PierShape::RoundNosed => 1.33,
@@ -35,7 +35,7 @@ pub fn momentum_cd(shape: PierShape) -> f64 {
 
 /// Yarnell's afflux y₁ − y₃ [m] for shape coefficient `k`, blockage `alpha` [-], downstream
 /// velocity `v3` [m/s] and depth `y3` [m].
-pub fn yarnell_afflux(k: f64, alpha: f64, v3: f64, y3: f64, g: f64) -> f64 {
+pub(crate) fn yarnell_afflux(k: f64, alpha: f64, v3: f64, y3: f64, g: f64) -> f64 {
     let head = v3 * v3 / (2.0 * g);
     let omega = head / y3;
     2.0 * k * (k + 10.0 * omega - 0.6) * (alpha + 15.0 * alpha.powi(4)) * head
@@ -44,7 +44,7 @@ pub fn yarnell_afflux(k: f64, alpha: f64, v3: f64, y3: f64, g: f64) -> f64 {
 /// The subcritical upstream depth y₁ [m] of the momentum balance (module docs) for unit
 /// discharge `q` [m²/s], downstream depth `y3` [m], blockage `alpha` and drag coefficient
 /// `cd`. NaN when no subcritical depth balances (the piers choke the flow).
-pub fn momentum_upstream_depth(q: f64, y3: f64, alpha: f64, cd: f64, g: f64) -> f64 {
+pub(crate) fn momentum_upstream_depth(q: f64, y3: f64, alpha: f64, cd: f64, g: f64) -> f64 {
     let m3 = 0.5 * g * y3 * y3 + q * q / y3;
     let a = (1.0 - 0.5 * cd * alpha) * q * q;
     let f = |y: f64| (0.5 * g * y * y + a / y - m3, g * y - a / (y * y));

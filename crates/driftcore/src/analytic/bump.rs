@@ -18,11 +18,11 @@
 use super::{critical_depth, find_root_bracketed, ROOT_RELATIVE_TOLERANCE};
 
 /// Length of the SWASHES bump channel (m).
-pub const BUMP_CHANNEL_LENGTH_M: f64 = 25.0;
+pub(crate) const BUMP_CHANNEL_LENGTH_M: f64 = 25.0;
 /// Abscissa of the bump crest (m).
-pub const BUMP_CREST_X_M: f64 = 10.0;
+pub(crate) const BUMP_CREST_X_M: f64 = 10.0;
 /// Height of the bump crest above the flat bed (m).
-pub const BUMP_CREST_HEIGHT_M: f64 = 0.2;
+pub(crate) const BUMP_CREST_HEIGHT_M: f64 = 0.2;
 
 /// Bed elevation (m) of the SWASHES bump at `x` (m):
 /// `z = 0.2 − 0.05 (x − 10)²` for 8 < x < 12, else 0. Continuous, with kinks
@@ -47,7 +47,7 @@ pub enum FlowBranch {
 
 /// Specific energy `E = h + q²/(2 g h²)` (m) of depth `h` (m) carrying `q`
 /// (m²/s).
-pub fn specific_energy(h: f64, q: f64, g: f64) -> f64 {
+pub(crate) fn specific_energy(h: f64, q: f64, g: f64) -> f64 {
     h + q * q / (2.0 * g * h * h)
 }
 
@@ -63,7 +63,7 @@ pub fn specific_energy(h: f64, q: f64, g: f64) -> f64 {
 ///
 /// Near critical the two roots merge, so there h is only accurate to about
 /// √ε relative (≈ 1e-8); elsewhere to a few ulps.
-pub fn bernoulli_depth(specific_energy_m: f64, q: f64, g: f64, branch: FlowBranch) -> f64 {
+pub(crate) fn bernoulli_depth(specific_energy_m: f64, q: f64, g: f64, branch: FlowBranch) -> f64 {
     let target = specific_energy_m;
     if q == 0.0 {
         return match branch {
@@ -264,7 +264,8 @@ pub fn transcritical_bump_shock(x: f64, q: f64, h_out: f64, g: f64) -> f64 {
 
 /// Jump position x_s (m) of the transcritical flow with shock (NaN if none on
 /// the lee face of the bump); see [`TranscriticalBump`].
-pub fn transcritical_bump_jump_position(q: f64, h_out: f64, g: f64) -> f64 {
+#[cfg(test)]
+pub(crate) fn transcritical_bump_jump_position(q: f64, h_out: f64, g: f64) -> f64 {
     TranscriticalBump::new(q, h_out, g).jump_position()
 }
 

@@ -118,7 +118,8 @@ impl StokerState {
     ///
     /// (deep side on the left). For the mirrored case the same waves are
     /// reflected about x0, so the order becomes x_B < x_C < x_A.
-    pub fn wave_positions(&self, t: f64, x0: f64) -> [f64; 3] {
+    #[cfg(test)]
+    pub(crate) fn wave_positions(&self, t: f64, x0: f64) -> [f64; 3] {
         let (h_deep, mirror) = self.orientation();
         let c_deep = (self.g * h_deep).sqrt();
         let c_m = (self.g * self.h_m).sqrt();

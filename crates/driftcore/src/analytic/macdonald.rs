@@ -133,7 +133,7 @@ impl MacDonald {
 
     /// The member `profile` of the family ([`MacDonaldProfile`]) with depth scale
     /// `depth_scale` (1 = SWASHES).
-    pub fn with_profile(
+    pub(crate) fn with_profile(
         length_m: f64,
         q: f64,
         manning_n: f64,
@@ -193,7 +193,8 @@ impl MacDonald {
 
     /// The SWASHES long-channel subcritical case: L = 1000 m, q = 2 m²/s,
     /// n = 0.033 s/m^{1/3}.
-    pub fn swashes_long_subcritical(g: f64) -> Self {
+    #[cfg(test)]
+    pub(crate) fn swashes_long_subcritical(g: f64) -> Self {
         Self::new(1000.0, 2.0, 0.033, g)
     }
 
@@ -239,7 +240,7 @@ impl MacDonald {
 
     /// Analytic derivative h'(x) [m/m] of [`MacDonald::depth`] (one-sided at the jump: the
     /// upstream branch at x_s).
-    pub fn depth_slope(&self, x: f64) -> f64 {
+    pub(crate) fn depth_slope(&self, x: f64) -> f64 {
         let l = self.length_m;
         let r = x / l;
         let hc = self.critical_depth;

@@ -119,7 +119,8 @@ impl ThackerPlanar {
     /// Shoreline crossings along the line `y` at time `t`: the wet interval
     /// `(x_left, x_right)` in m, or `None` if the line misses the wet disc (or
     /// only touches it).
-    pub fn shoreline_x(&self, t: f64, y: f64) -> Option<(f64, f64)> {
+    #[cfg(test)]
+    pub(crate) fn shoreline_x(&self, t: f64, y: f64) -> Option<(f64, f64)> {
         let (cx, cy, radius) = self.wet_disc(t);
         let half_chord_sq = radius * radius - (y - cy) * (y - cy);
         if half_chord_sq > 0.0 {
@@ -341,7 +342,8 @@ impl ThackerRadial {
     }
 
     /// The surface at t = 0 as (η₀ [m], κ [1/m]): η = η₀ + κ r².
-    pub fn initial_surface(&self) -> (f64, f64) {
+    #[cfg(test)]
+    pub(crate) fn initial_surface(&self) -> (f64, f64) {
         let a = self.big_a();
         let level = self.h0 * ((1.0 - a * a).sqrt() / (1.0 - a) - 1.0);
         let k = -self.h0 / (self.a * self.a) * ((1.0 - a * a) / (1.0 - a).powi(2) - 1.0);
@@ -504,13 +506,15 @@ impl ThackerParabola {
     }
 
     /// Water volume per unit width 4 a h0/3 (m²), constant in time.
-    pub fn volume_per_width(&self) -> f64 {
+    #[cfg(test)]
+    pub(crate) fn volume_per_width(&self) -> f64 {
         4.0 * self.a * self.h0 / 3.0
     }
 
     /// The surface at t = 0 (water at rest) as (η at x = 0 [m], ∂η/∂x [-]):
     /// η = −(h0/a²)(2 s0 X + s0²), s0 = B/ω.
-    pub fn initial_surface(&self) -> (f64, f64) {
+    #[cfg(test)]
+    pub(crate) fn initial_surface(&self) -> (f64, f64) {
         let s0 = self.excursion(0.0);
         let gradient = -2.0 * self.h0 * s0 / (self.a * self.a);
         (self.free_surface(0.0, 0.0), gradient)

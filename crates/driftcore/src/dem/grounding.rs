@@ -61,7 +61,7 @@ static DIRECTIONS_16: [(f64, f64); 16] = {
 /// `elems(i)` gives the offset r_i and the bed normal force N_i of element i < n.
 /// Returns the new velocity.
 #[inline(always)]
-pub fn bed_friction_update(
+pub(crate) fn bed_friction_update(
     q: [f64; 3],
     mass: f64,
     inertia: f64,

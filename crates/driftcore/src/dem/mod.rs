@@ -112,12 +112,11 @@ pub mod timing;
 #[cfg(test)]
 mod tests;
 
-pub use grounding::bed_friction_update;
 pub use log::{Branch, BranchPosition, LogClass, LogShape, RootWad, RootWadShape};
-pub use obstacles::{bank_walls, polyline_walls, Obstacle, Wall, WallSide};
+pub use obstacles::{bank_walls, Obstacle, Wall, WallSide};
 pub use params::{ContactMass, DemParams, DragModel, LogForces};
 pub use pipeline::StepReport;
-pub use rigid_body::{rigid_velocity_update, BodyAccum};
+pub use rigid_body::BodyAccum;
 pub use state::{LogState, Pose, Twist};
 pub use supply::{Orientation, Placement, RateSupply, Region, Rng, SupplyVelocity};
 pub use system::{Clusters, DemSystem, ExitPredicate};

@@ -453,7 +453,7 @@ impl Wall {
 }
 
 /// One-sided walls along a polyline (consecutive points); the logs belong on `side`.
-pub fn polyline_walls(points: &[[f64; 2]], side: WallSide) -> Vec<Wall> {
+pub(crate) fn polyline_walls(points: &[[f64; 2]], side: WallSide) -> Vec<Wall> {
     let mut pts: Vec<[f64; 2]> = Vec::with_capacity(points.len());
     for p in points {
         if pts.last() != Some(p) {

@@ -54,7 +54,7 @@ impl BodyAccum {
 /// is `T' = T + dt ΣF/M`, `ω' = ω + dt Σ r×F / I`. A single-element body (`I = 0`) does not
 /// rotate. Pure function.
 #[inline(always)]
-pub fn rigid_velocity_update(
+pub(crate) fn rigid_velocity_update(
     q: [f64; 3],
     mass: f64,
     inertia: f64,

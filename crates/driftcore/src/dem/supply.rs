@@ -466,7 +466,7 @@ impl DemSystem {
     /// Supplies `count` logs at once, placed without overlap by an RNG seeded with `seed`.
     /// All or nothing: on failure no log is added and the error says how many could be
     /// placed. Returns the indices of the new logs.
-    pub fn supply_now(
+    pub(crate) fn supply_now(
         &mut self,
         placement: &Placement,
         count: usize,

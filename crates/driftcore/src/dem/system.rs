@@ -196,7 +196,7 @@ impl DemSystem {
     /// Sets the test for "this point, where the flow domain ends, is the downstream
     /// boundary". A log whose centre leaves the domain where it returns `true` is Passed;
     /// elsewhere (through a bank) it is an error. Without it every exit counts as downstream.
-    pub fn set_downstream_exit(
+    pub(crate) fn set_downstream_exit(
         &mut self,
         is_downstream: impl Fn(f64, f64) -> bool + Send + Sync + 'static,
     ) {

@@ -15,11 +15,10 @@ pub(crate) mod sweep;
 pub(crate) mod table;
 
 pub use stats::{
-    normal_quantile, probability_curves, ratio_of_means, student_t_975, summarise, wilson, Curve,
-    PointSummary, Spread,
+    probability_curves, ratio_of_means, summarise, wilson, Curve, PointSummary, Spread,
 };
-pub use sweep::{split_values, Sweep};
-pub use table::{csv_columns, write_csv, write_summary_csv, SUMMARY_COLUMNS};
+pub use sweep::Sweep;
+pub use table::{csv_columns, write_csv, write_summary_csv};
 
 use crate::error::{Error, Result};
 use crate::scene::{OverrideFrom, Scene};

@@ -45,7 +45,7 @@ impl Spread {
 
 /// The 0.975 quantile of Student's t with `df` degrees of freedom: tabulated to df = 10, the
 /// Cornish-Fisher expansion about the normal quantile beyond (error < 2e-4 at df = 11).
-pub fn student_t_975(df: usize) -> f64 {
+pub(crate) fn student_t_975(df: usize) -> f64 {
     const TABLE: [f64; 10] = [
         12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622, 2.2281,
     ];
@@ -99,7 +99,7 @@ impl std::fmt::Display for Spread {
 
 /// The standard normal quantile Φ⁻¹(p), 0 < p < 1 (Acklam's rational approximation, relative
 /// error < 1.2e-9).
-pub fn normal_quantile(p: f64) -> f64 {
+pub(crate) fn normal_quantile(p: f64) -> f64 {
     const A: [f64; 6] = [
         -3.969683028665376e1,
         2.209460984245205e2,

@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 
 /// The values of `v1,v2,...`: split at the commas outside brackets, braces and quotes, so
 /// that a TOML array (`[1.0, 2.0]`) or a string with a comma stays one value.
-pub fn split_values(text: &str) -> Vec<String> {
+pub(crate) fn split_values(text: &str) -> Vec<String> {
     let (mut out, mut cur) = (Vec::new(), String::new());
     let (mut depth, mut quote) = (0i32, None::<char>);
     for c in text.chars() {

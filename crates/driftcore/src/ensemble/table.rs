@@ -15,7 +15,7 @@ pub fn csv_columns() -> Vec<&'static str> {
 }
 
 /// Column names of [`write_summary_csv`], after the `label` column.
-pub const SUMMARY_COLUMNS: &[&str] = &[
+pub(crate) const SUMMARY_COLUMNS: &[&str] = &[
     "overrides",
     "runs",
     "failed",

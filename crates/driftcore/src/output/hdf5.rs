@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 
 /// Version of the file layout, stored as the root attribute `layout_version`. Bump it when a
 /// dataset is renamed, removed or changes meaning (adding one is compatible).
-pub const LAYOUT_VERSION: u32 = 2;
+pub(crate) const LAYOUT_VERSION: u32 = 2;
 
 /// A time series of `/flow` or `/logs`: its dataset name, the field of the frame that holds
 /// it, its units and long name.

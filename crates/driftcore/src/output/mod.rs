@@ -125,9 +125,8 @@ mod read;
 mod xdmf;
 
 pub use self::csv::CsvWriter;
-pub use self::hdf5::{
-    FlowFrame, GridData, KeptSteps, LogFrame, LogLayout, OutputWriter, LAYOUT_VERSION,
-};
+pub(crate) use self::hdf5::LAYOUT_VERSION;
+pub use self::hdf5::{FlowFrame, GridData, KeptSteps, LogFrame, LogLayout, OutputWriter};
 pub use self::paths::{check_output_files, check_output_paths, OutputPaths};
 pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep, RunFile, Series};
 

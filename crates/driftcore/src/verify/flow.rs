@@ -416,14 +416,14 @@ pub fn macdonald_supercritical(n: usize) -> Result<LevelOutcome> {
 }
 
 /// The SWASHES supercritical profile itself (depth scale 1, Froude 1.00004 at both ends).
-pub fn macdonald_steep_solution() -> analytic::MacDonald {
+pub(crate) fn macdonald_steep_solution() -> analytic::MacDonald {
     supercritical_profile(1.0)
 }
 
 /// `macdonald_supercritical.toml` at depth scale 1 ([`macdonald_steep_solution`]), spun up
 /// for 600 s from the uniform inflow state h(0) everywhere (discharge and h(0) given at the
 /// inflow), scheme order 2, with further scene overrides `extra`.
-pub fn macdonald_steep_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
+pub(crate) fn macdonald_steep_with(n: usize, extra: &[(&str, String)]) -> Result<LevelOutcome> {
     let mac = macdonald_steep_solution();
     let h0 = mac.depth(0.0);
     let mut overrides = vec![

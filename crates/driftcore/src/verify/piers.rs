@@ -32,8 +32,8 @@ use crate::scene::schema::{PierModel, PierShape};
 use crate::{Scene, Simulation};
 
 /// Downstream depth y₃ [m] and pier spacing b [m] of every case.
-pub const DEPTH_M: f64 = 1.0;
-pub const SPACING_M: f64 = 4.0;
+pub(crate) const DEPTH_M: f64 = 1.0;
+pub(crate) const SPACING_M: f64 = 4.0;
 const G: f64 = 9.81;
 /// Time of the spin-up and of the averaging window, in transit times L / √(g y₃). The
 /// frictionless channel keeps a slow seiche between the discharge inlet (a node of velocity)
@@ -42,7 +42,7 @@ const G: f64 = 9.81;
 const SPINUP_SPANS: f64 = 8.0;
 const AVERAGE_SPANS: f64 = 4.0;
 /// Manning n of [`Channel::Mixing`] [s m^-1/3]: a concrete or smooth gravel channel.
-pub const MIXING_MANNING_N: f64 = 0.02;
+pub(crate) const MIXING_MANNING_N: f64 = 0.02;
 
 /// The channel around the pier.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,7 +112,7 @@ impl AffluxCase {
         (centre, up + self.length_m() + down * SPACING_M)
     }
     /// Unit discharge q = V₃ y₃ [m²/s].
-    pub fn unit_discharge(&self) -> f64 {
+    pub(crate) fn unit_discharge(&self) -> f64 {
         self.froude * (G * DEPTH_M).sqrt() * DEPTH_M
     }
 
@@ -340,10 +340,12 @@ struct Measured {
 }
 
 /// The CSV header of [`AffluxResult::csv_row`].
-pub const CSV_HEADER: &str = "froude,blockage,shape,model,channel,cells_across_pier,cells,steps,spinup_dhdt_ms,blockage_cells,y1_m,y3_m,y1_without_m,y3_without_m,afflux_m,yarnell_m,momentum_m,afflux_over_momentum,afflux_over_yarnell";
+#[cfg(test)]
+pub(crate) const CSV_HEADER: &str = "froude,blockage,shape,model,channel,cells_across_pier,cells,steps,spinup_dhdt_ms,blockage_cells,y1_m,y3_m,y1_without_m,y3_without_m,afflux_m,yarnell_m,momentum_m,afflux_over_momentum,afflux_over_yarnell";
 
 impl AffluxResult {
-    pub fn csv_row(&self) -> String {
+    #[cfg(test)]
+    pub(crate) fn csv_row(&self) -> String {
         let c = &self.case;
         format!(
             "{},{},{:?},{:?},{:?},{},{},{},{:.1e},{:.4},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.3},{:.3}",

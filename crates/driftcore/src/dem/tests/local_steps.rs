@@ -3,6 +3,7 @@
 //! so two branched logs whose body-box capsules overlap are free while their elements are
 //! far apart, and not free once an element of one comes within contact reach of the other.
 use super::*;
+use crate::dem::obstacles::polyline_walls;
 
 /// The paper's branched log: 10 m × 0.2 m, branches of 3 m at 0.4 and 0.7 of the length at
 /// ±35°.

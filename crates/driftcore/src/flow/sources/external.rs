@@ -8,7 +8,7 @@
 
 /// Applies impulses `impulse[c]` [N s] taken *from* the water; returns the impulse that could
 /// not be applied because the cell was dry [N s].
-pub fn apply_impulses(
+pub(crate) fn apply_impulses(
     impulse: &[[f64; 2]],
     area: &[f64],
     depth: &[f64],

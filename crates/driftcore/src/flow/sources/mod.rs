@@ -15,7 +15,7 @@ pub mod piers;
 pub mod turbulence;
 pub mod vegetation;
 
-pub use external::apply_impulses;
+pub(crate) use external::apply_impulses;
 pub use friction::ManningFriction;
 pub use piers::{PierDrag, PierFootprint};
 pub use turbulence::EddyViscosity;
