@@ -29,14 +29,15 @@ mod thacker;
 
 pub(crate) use bridge::{momentum_cd, momentum_upstream_depth, yarnell_afflux, yarnell_k};
 pub(crate) use bump::BUMP_CHANNEL_LENGTH_M;
-pub use bump::{
-    bump_bed, subcritical_bump, transcritical_bump_shock, FlowBranch, TranscriticalBump,
-};
+pub use bump::{bump_bed, subcritical_bump, transcritical_bump_shock, TranscriticalBump};
 pub use channel::{critical_depth, normal_depth_rectangular};
-pub use dam_break::{ritter, ritter_front, stoker, stoker_state, StokerState};
-pub use macdonald::{MacDonald, MacDonaldProfile};
+pub use dam_break::StokerState;
+pub use dam_break::{ritter, ritter_front, stoker, stoker_state};
+pub use macdonald::MacDonald;
+pub use macdonald::MacDonaldProfile;
 pub use step::StepDamBreak;
-pub use thacker::{ThackerParabola, ThackerPlanar, ThackerRadial};
+pub(crate) use thacker::ThackerRadial;
+pub use thacker::{ThackerParabola, ThackerPlanar};
 
 /// Depth of a lake at rest: `h = max(0, level − z)`.
 ///

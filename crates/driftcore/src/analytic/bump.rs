@@ -38,7 +38,7 @@ pub fn bump_bed(x: f64) -> f64 {
 
 /// Which root of the Bernoulli equation to take.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FlowBranch {
+pub(crate) enum FlowBranch {
     /// h ≥ h_c, Froude ≤ 1 (the larger positive root).
     Subcritical,
     /// h ≤ h_c, Froude ≥ 1 (the smaller positive root).

@@ -303,7 +303,7 @@ mod tests {
 /// sets as `initial.kind = "surface"` ([`ThackerRadial::initial_surface`]); the shoreline
 /// breathes with period 2π/ω. SWASHES: a = 1 m, r0 = 0.8 m, h0 = 0.1 m, domain [0, 4]².
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ThackerRadial {
+pub(crate) struct ThackerRadial {
     /// Radius (m) at which the bed crosses z = 0.
     pub a: f64,
     /// Radius (m) of the shoreline when the surface is flat (η = 0).
@@ -337,6 +337,7 @@ impl ThackerRadial {
     }
 
     /// Period 2π/ω [s].
+    #[cfg(test)]
     pub fn period(&self) -> f64 {
         2.0 * PI / self.omega()
     }

@@ -112,14 +112,20 @@ pub mod timing;
 #[cfg(test)]
 mod tests;
 
-pub use log::{Branch, BranchPosition, LogClass, LogShape, RootWad, RootWadShape};
-pub use obstacles::{bank_walls, Obstacle, Wall, WallSide};
-pub use params::{ContactMass, DemParams, DragModel, LogForces};
+pub use log::{Branch, BranchPosition, RootWad, RootWadShape};
+pub use log::{LogClass, LogShape};
+pub use obstacles::WallSide;
+pub use obstacles::{bank_walls, Obstacle, Wall};
+pub use params::{ContactMass, DragModel};
+pub use params::{DemParams, LogForces};
 pub use pipeline::StepReport;
-pub use rigid_body::BodyAccum;
-pub use state::{LogState, Pose, Twist};
-pub use supply::{Orientation, Placement, RateSupply, Region, Rng, SupplyVelocity};
-pub use system::{Clusters, DemSystem, ExitPredicate};
+pub use state::LogState;
+pub use state::{Pose, Twist};
+pub(crate) use supply::RateSupply;
+pub use supply::Rng;
+pub use supply::{Orientation, Placement, Region, SupplyVelocity};
+pub(crate) use system::Clusters;
+pub use system::DemSystem;
 pub use timing::DemTimings;
 
 /// What the DEM needs to know about the water at a point.

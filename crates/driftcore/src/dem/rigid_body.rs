@@ -19,7 +19,7 @@ use super::state::{Body, BodyScratch, ElemKin, Pose, Twist};
 /// Sums for the velocity update of one log: generalized force `f = Σ G_iᵀ F_i` (Fx, Fy, torque)
 /// and the implicit-drag moments Σβ, Σβ r, Σβ|r|².
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct BodyAccum {
+pub(crate) struct BodyAccum {
     /// Σ F_x, Σ F_y, Σ r × F (explicit forces plus β u_fluid).
     pub f: [f64; 3],
     /// Σ β_i [kg/s].

@@ -268,7 +268,7 @@ impl Placement {
 
 /// A supply at a constant rate: logs due at `t_start + k / rate`, `k = 0 .. total_logs()`.
 #[derive(Clone, Debug)]
-pub struct RateSupply {
+pub(crate) struct RateSupply {
     /// What and where.
     pub placement: Placement,
     /// Logs per second [1/s].

@@ -30,7 +30,7 @@ pub(crate) const NEIGHBOUR_SKIN: f64 = 0.2;
 pub(crate) const LIST_SKIN: f64 = 0.4;
 
 /// Decides whether a point where the flow domain ends is the downstream boundary.
-pub type ExitPredicate = Box<dyn Fn(f64, f64) -> bool + Send + Sync>;
+pub(crate) type ExitPredicate = Box<dyn Fn(f64, f64) -> bool + Send + Sync>;
 
 /// What the model is built from, and what is derived from it once (never written by a step;
 /// the exit predicate may be set after construction).
@@ -599,7 +599,7 @@ impl DemSystem {
 
 /// Contact clusters of logs (see [`DemSystem::contact_clusters`]).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct Clusters {
+pub(crate) struct Clusters {
     /// Cluster id of each log; `usize::MAX` for passed logs.
     pub cluster_of: Vec<usize>,
     /// Number of logs in each cluster.

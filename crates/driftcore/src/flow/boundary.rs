@@ -174,7 +174,7 @@ pub enum Downstream {
 
 /// Flow regime at a boundary, with the Froude number it was judged from.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Regime {
+pub(crate) enum Regime {
     Subcritical {
         froude: f64,
     },

@@ -23,7 +23,9 @@ pub mod sources;
 pub mod state;
 pub mod step;
 
-pub use boundary::{BoundaryVolumes, Downstream, Hydrograph, InflowDepth, Regime, Upstream};
+pub(crate) use boundary::Regime;
+pub use boundary::Upstream;
+pub use boundary::{BoundaryVolumes, Downstream, Hydrograph, InflowDepth};
 pub use cfl::CflRule;
 pub use params::{FlowParams, Order};
 pub use reconstruction::Limiter;

@@ -13,7 +13,7 @@
 
 /// The grid-quality numbers of a grid (see the module docs).
 #[derive(Clone, Debug, PartialEq)]
-pub struct GridQuality {
+pub(crate) struct GridQuality {
     pub orthogonality_max_deg: f64,
     pub orthogonality_mean_deg: f64,
     /// Cell (i, j) of the largest orthogonality deviation.

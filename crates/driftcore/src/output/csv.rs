@@ -8,7 +8,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug)]
-pub struct CsvWriter {
+pub(crate) struct CsvWriter {
     path: PathBuf,
     file: BufWriter<File>,
     columns: usize,

@@ -111,7 +111,7 @@ const MAX_STEPS_PER_CHUNK: usize = 1024;
 /// The grid, written once to `/grid`. Node arrays have `(ni+1)*(nj+1)` values, index
 /// `i*(nj+1)+j`; cell arrays have `ni*nj` values, index `i*nj+j`.
 #[derive(Debug, Clone, Copy)]
-pub struct GridData<'a> {
+pub(crate) struct GridData<'a> {
     /// Number of cells along ξ (downstream).
     pub ni: usize,
     /// Number of cells along η (across, left bank to right bank).
@@ -132,7 +132,7 @@ pub struct GridData<'a> {
 
 /// One saved flow step: cell values, `ni*nj` each, index `i*nj+j`.
 #[derive(Debug, Clone, Copy)]
-pub struct FlowFrame<'a> {
+pub(crate) struct FlowFrame<'a> {
     /// Simulated time (s).
     pub time_s: f64,
     /// Water depth h (m).
@@ -181,7 +181,7 @@ pub struct LogLayout<'a> {
 
 /// One saved driftwood step: `n_logs` values per pose field, `n_elements` world positions.
 #[derive(Debug, Clone, Copy)]
-pub struct LogFrame<'a> {
+pub(crate) struct LogFrame<'a> {
     /// Simulated time (s).
     pub time_s: f64,
     /// Centre of mass x (m).
@@ -214,7 +214,7 @@ impl LogFrame<'_> {
 /// Steps of an output file that a resumed run keeps ([`OutputWriter::reopen`]): the numbers
 /// of saved flow steps, log steps and diagnostics rows of the checkpoint it resumes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct KeptSteps {
+pub(crate) struct KeptSteps {
     pub flow: usize,
     pub logs: usize,
     pub diagnostics: usize,
@@ -225,7 +225,7 @@ pub struct KeptSteps {
 /// See the [module docs](crate::output) for the layout. Every `write_*` call flushes the file
 /// before it returns; dropping the writer closes the file (use [`OutputWriter::close`] to see
 /// errors from the final close).
-pub struct OutputWriter {
+pub(crate) struct OutputWriter {
     path: PathBuf,
     xmf_path: PathBuf,
     file: h5::File,

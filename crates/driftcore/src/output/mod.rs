@@ -124,11 +124,14 @@ mod paths;
 mod read;
 mod xdmf;
 
-pub use self::csv::CsvWriter;
+pub(crate) use self::csv::CsvWriter;
+pub use self::hdf5::LogLayout;
 pub(crate) use self::hdf5::LAYOUT_VERSION;
-pub use self::hdf5::{FlowFrame, GridData, KeptSteps, LogFrame, LogLayout, OutputWriter};
-pub use self::paths::{check_output_files, check_output_paths, OutputPaths};
-pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep, RunFile, Series};
+pub(crate) use self::hdf5::{FlowFrame, GridData, KeptSteps, LogFrame, OutputWriter};
+pub use self::paths::OutputPaths;
+pub use self::paths::{check_output_files, check_output_paths};
+pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep};
+pub use self::read::{RunFile, Series};
 
 #[cfg(test)]
 mod tests {

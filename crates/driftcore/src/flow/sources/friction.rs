@@ -4,7 +4,7 @@ use crate::simd::Simd;
 
 /// Manning friction, uniform or per cell.
 #[derive(Clone, Debug)]
-pub struct ManningFriction {
+pub(crate) struct ManningFriction {
     /// g n² [m s⁻² · s² m^{-2/3}] per cell.
     g_n2: Vec<f64>,
     /// Below this depth the coefficient is that of this depth (momentum is zeroed anyway).

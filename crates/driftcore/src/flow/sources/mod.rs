@@ -16,10 +16,10 @@ pub mod turbulence;
 pub mod vegetation;
 
 pub(crate) use external::apply_impulses;
-pub use friction::ManningFriction;
-pub use piers::{PierDrag, PierFootprint};
+pub(crate) use friction::ManningFriction;
+pub(crate) use piers::{PierDrag, PierFootprint};
 pub use turbulence::EddyViscosity;
-pub use vegetation::{VegetationDrag, VegetationZone};
+pub(crate) use vegetation::{VegetationDrag, VegetationZone};
 
 use crate::simd::Simd;
 

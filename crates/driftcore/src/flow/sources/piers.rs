@@ -6,14 +6,14 @@ use crate::simd::Simd;
 
 /// The part of one pier in one cell.
 #[derive(Clone, Debug)]
-pub struct PierFootprint {
+pub(crate) struct PierFootprint {
     pub cell: usize,
     /// ½ C_Db × (share of the pier width) / A_f [1/m].
     pub half_cd_width_over_area: f64,
 }
 
 #[derive(Clone, Debug)]
-pub struct PierDrag {
+pub(crate) struct PierDrag {
     pub footprints: Vec<PierFootprint>,
 }
 

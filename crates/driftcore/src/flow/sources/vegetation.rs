@@ -6,7 +6,7 @@ use crate::simd::Simd;
 
 /// One vegetated zone, resolved to cells.
 #[derive(Clone, Debug)]
-pub struct VegetationZone {
+pub(crate) struct VegetationZone {
     /// Cells of the zone, in any order (the solver sorts them once, [`DragTerm::prepare`]).
     pub cells: Vec<usize>,
     /// ½ C_Dv λ [1/m] in each cell of the zone.
@@ -14,7 +14,7 @@ pub struct VegetationZone {
 }
 
 #[derive(Clone, Debug)]
-pub struct VegetationDrag {
+pub(crate) struct VegetationDrag {
     pub zones: Vec<VegetationZone>,
 }
 
