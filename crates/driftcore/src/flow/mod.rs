@@ -16,7 +16,7 @@ pub mod cfl;
 pub mod face;
 pub mod params;
 pub mod reconstruction;
-pub mod riemann;
+pub(crate) mod riemann;
 pub mod solid;
 pub mod solver;
 pub mod sources;

@@ -12,8 +12,8 @@
 pub mod external;
 pub mod friction;
 pub mod piers;
-pub mod turbulence;
-pub mod vegetation;
+pub(crate) mod turbulence;
+pub(crate) mod vegetation;
 
 pub(crate) use external::apply_impulses;
 pub(crate) use friction::ManningFriction;
