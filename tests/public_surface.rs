@@ -114,20 +114,31 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The `.rs` files under `dir`, recursively, sorted.
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    paths.sort();
-    for p in paths {
-        if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "rs") {
-            out.push(p);
+/// The texts of the `.rs` files under `dirs` of the workspace (recursively), but `except`;
+/// at least `least` of them, or the walk went wrong.
+fn rust_texts(dirs: &[&str], except: &Path, least: usize) -> Vec<String> {
+    let mut stack: Vec<PathBuf> = dirs.iter().map(|d| root().join(d)).collect();
+    let mut texts = vec![];
+    while let Some(dir) = stack.pop() {
+        for path in std::fs::read_dir(&dir)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .map(|e| e.path())
+        {
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|x| x == "rs") && path != except {
+                texts.push(std::fs::read_to_string(&path).unwrap());
+            }
         }
     }
+    assert!(
+        texts.len() >= least,
+        "read {} .rs files under {dirs:?}",
+        texts.len()
+    );
+    texts
 }
 
 /// The names of the `pub` items declared in `text` (lines `pub KIND NAME`, any indentation).
@@ -165,39 +176,22 @@ fn identifiers(text: &str, out: &mut BTreeSet<String>) {
 
 #[test]
 fn every_pub_item_of_the_core_is_named_outside_it_or_carried_by_a_public_signature() {
-    let root = root();
-    let mut core = vec![];
-    rust_files(&root.join("crates/driftcore/src"), &mut core);
-    assert!(
-        core.len() > 50,
-        "read {} files of crates/driftcore/src",
-        core.len()
-    );
+    let this = root().join("tests/public_surface.rs");
     let mut declared = BTreeSet::new();
-    for p in &core {
-        declared.extend(pub_items(&std::fs::read_to_string(p).unwrap()));
+    for text in rust_texts(&["crates/driftcore/src"], &this, 50) {
+        declared.extend(pub_items(&text));
     }
-    let this = root.join("tests/public_surface.rs");
-    let mut outside_files = vec![];
-    for dir in [
+    let outside = [
         "crates/driftcli",
         "crates/driftpy/src",
         "crates/driftplot",
         "crates/driftcore/tests",
         "tests",
         "benches",
-    ] {
-        rust_files(&root.join(dir), &mut outside_files);
-    }
-    outside_files.retain(|p| *p != this);
-    assert!(
-        outside_files.len() > 20,
-        "read {} files outside the core",
-        outside_files.len()
-    );
+    ];
     let mut named = BTreeSet::new();
-    for p in &outside_files {
-        identifiers(&std::fs::read_to_string(p).unwrap(), &mut named);
+    for text in rust_texts(&outside, &this, 20) {
+        identifiers(&text, &mut named);
     }
     let unnamed: BTreeSet<&String> = declared.iter().filter(|n| !named.contains(*n)).collect();
     let carried: BTreeSet<&str> = CARRIED.iter().copied().collect();
