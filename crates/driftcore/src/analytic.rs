@@ -31,10 +31,8 @@ pub(crate) use bridge::{momentum_cd, momentum_upstream_depth, yarnell_afflux, ya
 pub(crate) use bump::BUMP_CHANNEL_LENGTH_M;
 pub use bump::{bump_bed, subcritical_bump, transcritical_bump_shock, TranscriticalBump};
 pub use channel::{critical_depth, normal_depth_rectangular};
-pub use dam_break::StokerState;
-pub use dam_break::{ritter, ritter_front, stoker, stoker_state};
-pub use macdonald::MacDonald;
-pub use macdonald::MacDonaldProfile;
+pub use dam_break::{ritter, ritter_front, stoker, stoker_state, StokerState};
+pub use macdonald::{MacDonald, MacDonaldProfile};
 pub use step::StepDamBreak;
 pub(crate) use thacker::ThackerRadial;
 pub use thacker::{ThackerParabola, ThackerPlanar};

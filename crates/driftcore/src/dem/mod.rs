@@ -112,18 +112,13 @@ pub mod timing;
 #[cfg(test)]
 mod tests;
 
-pub use log::{Branch, BranchPosition, RootWad, RootWadShape};
-pub use log::{LogClass, LogShape};
-pub use obstacles::WallSide;
-pub use obstacles::{bank_walls, Obstacle, Wall};
-pub use params::{ContactMass, DragModel};
-pub use params::{DemParams, LogForces};
+pub use log::{Branch, BranchPosition, LogClass, LogShape, RootWad, RootWadShape};
+pub use obstacles::{bank_walls, Obstacle, Wall, WallSide};
+pub use params::{ContactMass, DemParams, DragModel, LogForces};
 pub use pipeline::StepReport;
-pub use state::LogState;
-pub use state::{Pose, Twist};
+pub use state::{LogState, Pose, Twist};
 pub(crate) use supply::RateSupply;
-pub use supply::Rng;
-pub use supply::{Orientation, Placement, Region, SupplyVelocity};
+pub use supply::{Orientation, Placement, Region, Rng, SupplyVelocity};
 pub(crate) use system::Clusters;
 pub use system::DemSystem;
 pub use timing::DemTimings;

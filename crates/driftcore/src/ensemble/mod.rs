@@ -14,8 +14,9 @@ pub(crate) mod stats;
 pub(crate) mod sweep;
 pub(crate) mod table;
 
-pub use stats::Curve;
-pub use stats::{probability_curves, ratio_of_means, summarise, wilson, PointSummary, Spread};
+pub use stats::{
+    probability_curves, ratio_of_means, summarise, wilson, Curve, PointSummary, Spread,
+};
 pub use sweep::Sweep;
 pub use table::{csv_columns, write_csv, write_summary_csv};
 

@@ -24,8 +24,7 @@ pub mod state;
 pub mod step;
 
 pub(crate) use boundary::Regime;
-pub use boundary::Upstream;
-pub use boundary::{BoundaryVolumes, Downstream, Hydrograph, InflowDepth};
+pub use boundary::{BoundaryVolumes, Downstream, Hydrograph, InflowDepth, Upstream};
 pub use cfl::CflRule;
 pub use params::{FlowParams, Order};
 pub use reconstruction::Limiter;

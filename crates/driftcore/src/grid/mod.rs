@@ -28,10 +28,8 @@ pub(crate) mod quality;
 pub(crate) mod stretching;
 pub(crate) mod survey;
 
-pub use bed::BedSpec;
-pub use bed::{BedFeature, PointBar};
+pub use bed::{BedFeature, BedSpec, PointBar};
 pub use curvilinear::Grid;
-pub use generators::Centreline;
-pub use generators::{Clustering, GridSpec};
+pub use generators::{Centreline, Clustering, GridSpec};
 pub use metrics::Metrics;
 pub(crate) use quality::GridQuality;

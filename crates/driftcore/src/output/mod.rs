@@ -126,12 +126,11 @@ mod xdmf;
 
 pub(crate) use self::csv::CsvWriter;
 pub use self::hdf5::LogLayout;
-pub(crate) use self::hdf5::LAYOUT_VERSION;
-pub(crate) use self::hdf5::{FlowFrame, GridData, KeptSteps, LogFrame, OutputWriter};
-pub use self::paths::OutputPaths;
-pub use self::paths::{check_output_files, check_output_paths};
-pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep};
-pub use self::read::{RunFile, Series};
+pub(crate) use self::hdf5::{
+    FlowFrame, GridData, KeptSteps, LogFrame, OutputWriter, LAYOUT_VERSION,
+};
+pub use self::paths::{check_output_files, check_output_paths, OutputPaths};
+pub use self::read::{FlowStep, GridNodes, LogInfo, LogStep, RunFile, Series};
 
 #[cfg(test)]
 mod tests {
