@@ -8,6 +8,9 @@
 //! lint and E0364/E0365 decided each, by making it `pub(crate)`), and when an entry of
 //! [`CARRIED`] is no longer such an item (it became `pub(crate)`, is named outside, or went).
 //!
+//! A name counts as named outside when the identifier appears anywhere in an outside file,
+//! so the test judges distinctive names only (a method called `new` or `run` always passes).
+//!
 //! A new `pub` item that nothing outside names: make it `pub(crate)`; one the compiler then
 //! refuses (a public signature needs it): add it to [`CARRIED`].
 use std::collections::BTreeSet;
