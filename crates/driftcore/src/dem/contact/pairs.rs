@@ -138,6 +138,18 @@ fn pair_force(
 /// two in SIMD registers).
 const PAIR_BATCH: usize = 8;
 
+/// An open pair (its elements apart): the history is dropped, no force, no dashpot.
+#[inline(always)]
+fn open_pair(p: &mut Pair, f: &mut [f64; 2], dm: &mut f64) {
+    *p = Pair {
+        spring: 0.0,
+        j: p.j,
+        log: p.log & !TOUCHING,
+    };
+    *f = [0.0, 0.0];
+    *dm = 0.0;
+}
+
 /// Inputs of up to [`PAIR_BATCH`] consecutive listed pairs (i, j): i's offset from j, radii
 /// sum, relative velocity, spring, damping-mass terms.
 struct PairBatch {
@@ -284,14 +296,7 @@ impl PairBatch {
         {
             let log_j = p.log & !TOUCHING;
             if self.d2[b] >= self.rs[b] * self.rs[b] {
-                // open: the history is dropped
-                *p = Pair {
-                    spring: 0.0,
-                    j: p.j,
-                    log: log_j,
-                };
-                *f = [0.0, 0.0];
-                *dm = 0.0;
+                open_pair(p, f, dm);
             } else if dist[b] > 0.0 {
                 *p = Pair {
                     spring: es[b],
@@ -347,6 +352,25 @@ pub(crate) fn pair_leaf(sh: &PairShared<'_>, m: PairMut<'_>) -> PassStats {
             stats.ee += own_b.iter().filter(|p| p.log & TOUCHING != 0).count();
             force_b.fill([0.0, 0.0]);
             damp_b.fill(0.0);
+            continue;
+        }
+        // a batch whose pairs are all apart (most of the list's, which holds the pairs within
+        // the skin) ends as `run` would end it, without its square roots, divisions and law:
+        // the same test on the same numbers
+        let apart = own_b.iter().zip(owner_b).all(|(p, &[i, li])| {
+            let (me, pj) = (&sh.kin[i as usize], &sh.kin[p.j as usize]);
+            let (dx, dy) = (pj.x - me.x, pj.y - me.y);
+            let rs = sh.partner[li as usize].r + sh.partner[(p.log & !TOUCHING) as usize].r;
+            dx * dx + dy * dy >= rs * rs
+        });
+        if apart {
+            for ((p, f), dm) in own_b
+                .iter_mut()
+                .zip(force_b.iter_mut())
+                .zip(damp_b.iter_mut())
+            {
+                open_pair(p, f, dm);
+            }
             continue;
         }
         for (b, (p, &[i, li])) in own_b.iter().zip(owner_b).enumerate() {
