@@ -1563,10 +1563,15 @@ pub(crate) fn normal_depth_state(
         }
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
+            let was = (lo, hi);
             if discharge(mid) < q {
                 lo = mid
             } else {
                 hi = mid
+            }
+            if (lo, hi) == was {
+                // a halving that changes nothing: every later one is the same (~60 in all)
+                break;
             }
         }
         let level = 0.5 * (lo + hi);
