@@ -302,13 +302,16 @@ fn macdonald_supercritical_converges_at_second_order() {
     );
 }
 
-/// The L1 errors of the depth of a steady case (a `driftwood verify` case set-up) at `levels`,
-/// each asserted settled to its scene's spin-up tolerance of 1e-11 m/s.
-fn settled_l1(
+/// Asserts that a steady case (a `driftwood verify` case set-up) settles at every one of
+/// `levels` to its scene's spin-up tolerance of 1e-11 m/s, that every observed L1(h) order
+/// between them exceeds `min_order`, and that L1(h) at `levels[at]` is below `l1_max` [m].
+fn assert_settles_and_converges(
     what: &str,
     levels: &[usize],
     level: fn(usize) -> driftcore::Result<LevelOutcome>,
-) -> Vec<f64> {
+    min_order: f64,
+    (at, l1_max): (usize, f64),
+) {
     let mut l1 = vec![];
     for &n in levels {
         let r = level(n).unwrap();
@@ -325,7 +328,13 @@ fn settled_l1(
     }
     let o = orders(&l1);
     println!("{what}: observed L1(h) orders {o:?}");
-    l1
+    assert!(o.iter().all(|&p| p > min_order), "{what}: orders {o:?}");
+    assert!(
+        l1[at] < l1_max,
+        "{what}: L1(h) at {} cells {:.3e}",
+        levels[at],
+        l1[at]
+    );
 }
 
 #[test]
@@ -334,14 +343,13 @@ fn macdonald_near_critical_ends_settle_and_converge_at_second_order() {
     // varies little against the bed its slope is the surface's minus the bed's
     // (flow::reconstruction); limited on its own, the last tenth before the outlet (Froude
     // 0.95-0.98) kept a limit cycle of 4.7e-5 m/s from 200 cells on and the order fell to 0.47.
-    let l1 = settled_l1(
+    assert_settles_and_converges(
         "MacDonald Froude 0.987 at both ends",
         &levels(&[50, 100, 200], &[50, 100, 200, 400]),
         flow::macdonald_near_critical,
+        1.9,
+        (2, 2.5e-5),
     );
-    let o = orders(&l1);
-    assert!(o.iter().all(|&p| p > 1.9), "orders {o:?}");
-    assert!(l1[2] < 2.5e-5, "L1(h) at 200 cells {:.3e}", l1[2]);
 }
 
 #[test]
@@ -350,14 +358,13 @@ fn swashes_supercritical_profile_spun_up_from_its_inflow_state_converges_at_seco
     // state everywhere. With `flow.surface_slope_depth_change = 0` a weak bore of the start
     // froze into two cells 1.3 and 1.5 cm too deep (L1 7.6e-4 / 5.4e-4 m at 200 / 400 cells,
     // order 0.5; at 100 cells no steady state).
-    let l1 = settled_l1(
+    assert_settles_and_converges(
         "SWASHES supercritical from its inflow state",
         &levels(&[100, 200, 400], &[100, 200, 400, 800]),
         flow::macdonald_steep,
+        1.8,
+        (2, 1e-5),
     );
-    let o = orders(&l1);
-    assert!(o.iter().all(|&p| p > 1.8), "orders {o:?}");
-    assert!(l1[2] < 1e-5, "L1(h) at 400 cells {:.3e}", l1[2]);
 }
 
 #[test]

@@ -1570,7 +1570,7 @@ pub(crate) fn normal_depth_state(
                 hi = mid
             }
             if (lo, hi) == was {
-                // a halving that changes nothing: every later one is the same (~60 in all)
+                // a halving that changes nothing: every later one is the same
                 break;
             }
         }
