@@ -35,7 +35,7 @@
 //! The candidate order of an element, and so the order of its force sum, is a function of
 //! the positions only — never of the number of threads — which is what makes the force sums
 //! bitwise reproducible. All buffers are kept between sub-steps.
-use super::obstacles::floor_i64;
+use super::obstacles::{floor_i64, item_may_touch, Obstacle, StaticGrid, Wall};
 use super::schedule::{fill_blocks, fold_elements, for_each_element, gather_elements, scan_blocks};
 
 /// Bounding box of the active elements and their number (min/max: order-independent, so a
@@ -376,6 +376,13 @@ pub(crate) struct NeighbourList {
     pub held_end: Vec<u32>,
     /// Set when `held_end` may be out of date (a rebuild, a log falling asleep or waking).
     pub held_stale: bool,
+    /// CSR offsets into `static_items`, one more than the number of elements (after
+    /// [`NeighbourList::build_statics`]).
+    pub static_start: Vec<u32>,
+    /// For each element of the list, the static-grid ids (obstacles and walls) that may touch
+    /// it before the next rebuild, in increasing id: the order a grid query gives them.
+    pub static_items: Vec<u32>,
+    static_scratch: Vec<u32>,
     /// Upper bound of the distance any element has moved since the build \[m\].
     pub moved: f64,
     /// Set when elements were added, removed or moved outside the sub-step update.
@@ -414,6 +421,9 @@ impl NeighbourList {
             blocks: Vec::new(),
             held_end: Vec::new(),
             held_stale: true,
+            static_start: vec![0],
+            static_items: Vec::new(),
+            static_scratch: Vec::new(),
             moved: 0.0,
             stale: true,
         }
@@ -442,6 +452,40 @@ impl NeighbourList {
     #[inline]
     pub(crate) fn own_of(&self, e: usize) -> &[Pair] {
         &self.own[self.own_start[e] as usize..self.own_start[e + 1] as usize]
+    }
+
+    /// The static candidates of the elements `pos(e)` places (as for [`CellList::build`];
+    /// the others get none): the items of `grid` that [`item_may_touch`] an element anywhere
+    /// within `skin` of its position, twice the distance it may move before the list is
+    /// rebuilt. Every obstacle or wall a grid query at its position during that time finds
+    /// touching is listed, in the query's order (increasing id), so a sub-step reading these
+    /// lists sums the same contacts in the same order as one querying the grid.
+    pub(crate) fn build_statics<P>(
+        &mut self,
+        n: usize,
+        grid: &StaticGrid,
+        obstacles: &[Obstacle],
+        walls: &[Wall],
+        pos: P,
+    ) where
+        P: Fn(usize) -> Option<(f64, f64, f64, u32)>,
+    {
+        let m = self.skin;
+        self.static_start.clear();
+        self.static_start.push(0);
+        self.static_items.clear();
+        for e in 0..n {
+            if let Some((x, y, r, _)) = pos(e) {
+                let (lo, hi) = ([x - m, y - m], [x + m, y + m]);
+                if grid.may_touch_box(lo, hi) && grid.items_in_box(lo, hi, &mut self.static_scratch)
+                {
+                    let near = |&&id: &&u32| item_may_touch(id, obstacles, walls, [x, y], r, m);
+                    self.static_items
+                        .extend(self.static_scratch.iter().filter(near));
+                }
+            }
+            self.static_start.push(self.static_items.len() as u32);
+        }
     }
 
     /// Rebuilds from a freshly built cell list; `pos(e)` as for [`CellList::build`]. The
@@ -619,6 +663,86 @@ impl NeighbourList {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The touching items of a grid query at `p`, in the query's order.
+    fn touching(
+        items: &[u32],
+        obstacles: &[Obstacle],
+        walls: &[Wall],
+        p: [f64; 2],
+        r: f64,
+    ) -> Vec<u32> {
+        use crate::dem::obstacles::STATIC_WALL;
+        items
+            .iter()
+            .copied()
+            .filter(|&id| {
+                if id & STATIC_WALL != 0 {
+                    walls[(id & !STATIC_WALL) as usize].contact(p, r).is_some()
+                } else {
+                    obstacles[id as usize].contact(p, r).is_some()
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn static_lists_hold_every_item_a_query_finds_touching_until_the_rebuild() {
+        use crate::dem::obstacles::bank_walls;
+        let obstacles = vec![
+            Obstacle::circle([3.0, 3.0], 0.5),
+            Obstacle::rectangle([8.0, 2.0], 3.0, 1.0, 0.7),
+            Obstacle::circle([8.5, 2.2], 0.15),
+        ];
+        let walls = bank_walls(
+            &[[0.0, 0.0], [5.0, 1.0], [12.0, 0.0]],
+            &[[0.0, 6.0], [12.0, 7.0]],
+        );
+        let (r, skin) = (0.1, 0.04);
+        let grid = StaticGrid::build(&obstacles, &walls, 2.0 * r + skin, 4.0 * r);
+        let mut next = crate::test_util::lcg(777);
+        // elements of 3 per log, every fifth log left out of the list (free)
+        let pts: Vec<[f64; 2]> = (0..30000)
+            .map(|_| [next() * 14.0 - 1.0, next() * 9.0 - 1.5])
+            .collect();
+        let pos = |e: usize| {
+            let log = (e / 3) as u32;
+            (log % 5 != 4).then_some((pts[e][0], pts[e][1], r, log))
+        };
+        let mut nbr = NeighbourList::new(skin);
+        nbr.build_statics(pts.len(), &grid, &obstacles, &walls, pos);
+        assert_eq!(nbr.static_start.len(), pts.len() + 1);
+        let (mut touching_seen, mut listed) = (0, 0);
+        for (e, p0) in pts.iter().enumerate() {
+            let list =
+                &nbr.static_items[nbr.static_start[e] as usize..nbr.static_start[e + 1] as usize];
+            listed += list.len();
+            if pos(e).is_none() {
+                assert!(list.is_empty());
+                continue;
+            }
+            assert!(list.windows(2).all(|w| w[0] < w[1]), "{list:?}");
+            for _ in 0..4 {
+                // anywhere within skin / 2 of where the list was built
+                let (a, d) = (next() * std::f64::consts::TAU, 0.5 * skin * next().sqrt());
+                let p = [p0[0] + d * a.cos(), p0[1] + d * a.sin()];
+                let want = touching(grid.query(p), &obstacles, &walls, p, r);
+                touching_seen += want.len();
+                assert_eq!(
+                    touching(list, &obstacles, &walls, p, r),
+                    want,
+                    "element {e} at {p:?}"
+                );
+            }
+        }
+        // the case is not empty, and the lists are far shorter than the grid's cells
+        assert!(touching_seen > 1000, "{touching_seen}");
+        let queried: usize = pts.iter().map(|&p| grid.query(p).len()).sum();
+        assert!(
+            2 * listed < queried,
+            "{listed} listed against {queried} in the cells"
+        );
+    }
 
     fn brute(xs: &[(f64, f64, f64, u32)]) -> Vec<(usize, usize)> {
         let mut out = Vec::new();

@@ -170,6 +170,7 @@ impl DemSystem {
                     cells: _,
                     cells_awake: _,
                     frozen: _,
+                    near_static: _,
                     dry_scratch: _,
                     fluid_share: _,
                     passes: _,
@@ -294,6 +295,9 @@ impl DemSystem {
         // sleeping element's list in scan order), and the held runs are found again
         nbr.asleep_at_build.clear();
         nbr.held_stale = true;
+        // nor the static candidates: the next contact sub-step finds them from the positions
+        // (`DemSystem::build_statics`)
+        nbr.static_start.clear();
         self.schedule.chunks = u.seq(8, |u| Ok((u.u32()?, u.u32()?)))?;
         self.samples.sampled_upto = u.usize()?;
         let n_supplies = u.usize()?;

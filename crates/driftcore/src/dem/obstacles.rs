@@ -269,6 +269,26 @@ impl Obstacle {
             }
         }
     }
+
+    /// Distance \[m\] from `p` to the obstacle, 0 inside it: an element of radius `r`
+    /// centred at `p` touches it ([`Obstacle::contact`]) only when this is below `r`.
+    pub(crate) fn distance(&self, p: [f64; 2]) -> f64 {
+        match *self {
+            Obstacle::Circle { centre, radius } => {
+                ((centre[0] - p[0]).hypot(centre[1] - p[1]) - radius).max(0.0)
+            }
+            Obstacle::OrientedBox {
+                centre,
+                half_extents,
+                angle_rad,
+            } => {
+                let [qx, qy] = BoxFrame::new(centre, angle_rad).local(p);
+                let dx = qx.abs() - half_extents[0];
+                let dy = qy.abs() - half_extents[1];
+                dx.max(0.0).hypot(dy.max(0.0))
+            }
+        }
+    }
 }
 
 /// Squared distance between the segments `a0 a1` and `b0 b1` (2-D).
@@ -444,6 +464,12 @@ impl Wall {
         }
     }
 
+    /// Distance \[m\] from `p` to the segment: an element of radius `r` centred at `p`
+    /// touches the wall ([`Wall::contact`]) only when this is at most `2 r`.
+    pub(crate) fn distance(&self, p: [f64; 2]) -> f64 {
+        segment_distance2(p, p, self.a, self.b).sqrt()
+    }
+
     fn bbox(&self) -> ([f64; 2], [f64; 2]) {
         (
             [self.a[0].min(self.b[0]), self.a[1].min(self.b[1])],
@@ -483,6 +509,26 @@ pub fn bank_walls(left_bank: &[[f64; 2]], right_bank: &[[f64; 2]]) -> Vec<Wall> 
 
 /// Item ids in the static grid: obstacle `k` is `k`, wall `k` is `STATIC_WALL | k`.
 pub(crate) const STATIC_WALL: u32 = 0x8000_0000;
+
+/// Whether static item `id` (obstacle `id`, or wall `id & !STATIC_WALL`) may touch an
+/// element of radius `r` whose centre is anywhere within `m` of `p`: `contact` finds a touch
+/// only within `r` of an obstacle ([`Obstacle::distance`] below `r`) and within `2 r` of a
+/// wall (a one-sided wall pushes from behind its line down to `s = −2 r`), and the distance
+/// changes by at most `m` over the disc (the per-element candidates of `StaticList`).
+pub(crate) fn item_may_touch(
+    id: u32,
+    obstacles: &[Obstacle],
+    walls: &[Wall],
+    p: [f64; 2],
+    r: f64,
+    m: f64,
+) -> bool {
+    if id & STATIC_WALL != 0 {
+        walls[(id & !STATIC_WALL) as usize].distance(p) <= 2.0 * r + m
+    } else {
+        obstacles[id as usize].distance(p) <= r + m
+    }
+}
 
 /// A static grid of obstacles and walls: for every grid cell that an item's bounding box
 /// (inflated by the contact reach) overlaps, the item's id. Built once; queried with the

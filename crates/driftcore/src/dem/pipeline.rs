@@ -63,7 +63,9 @@ use super::log::LogShape;
 use super::params::{ContactMass, BOUNDED_DAMPING_ABOVE};
 use super::rigid_body::{advance_pose, element_on_body, rigid_velocity_update, BodyAccum};
 use super::schedule::PassMode;
-use super::state::{Body, BodyScratch, ElemFluid, ElemKin, ElemStatic, LogState, PartnerConst};
+use super::state::{
+    Body, BodyScratch, ElemFluid, ElemKin, ElemStatic, Elements, LogState, PartnerConst,
+};
 use super::system::DemSystem;
 use super::FluidField;
 use crate::error::{Error, Result};
@@ -83,6 +85,9 @@ pub(crate) struct Scratch {
     pub(crate) cells_awake: CellList,
     /// Per log: frozen for the rebuild (scratch of `rebuild_neighbours`).
     pub(crate) frozen: Vec<bool>,
+    /// Per log: whether its elements may come near a pier, tree or bank before the next
+    /// rebuild (scratch of `build_statics`).
+    pub(crate) near_static: Vec<bool>,
     /// Scratch of the dry-cell rule: (element, offset, normal).
     pub(crate) dry_scratch: Vec<(usize, [f64; 2], [f64; 2])>,
     /// The fluid's share of the pass's time when it was last timed ([`TIMED_EVERY`]).
@@ -224,6 +229,10 @@ pub(crate) struct Shared<'a, F: FluidField> {
     pub(crate) mirror: &'a [u32],
     pub(crate) chunks: &'a [(u32, u32)],
     pub(crate) grid: &'a super::obstacles::StaticGrid,
+    /// Each element's obstacles and walls that may touch it (`NeighbourList::static_start`,
+    /// `static_items`): read by the contact passes, which never query `grid`.
+    pub(crate) static_start: &'a [u32],
+    pub(crate) static_items: &'a [u32],
     pub(crate) obstacles: &'a [super::obstacles::Obstacle],
     pub(crate) walls: &'a [super::obstacles::Wall],
     pub(crate) fluid: &'a F,
@@ -386,15 +395,13 @@ fn step_log<F: FluidField>(
     let mut acc = BodyAccum::default();
     let mut n_bed = 0.0;
     let mut boundary = [0.0f64; 2];
-    // one coarse look-up for the whole log instead of a grid query per element when it is
-    // nowhere near a pier, tree or bank
-    let (c, s) = (sc.cos.abs(), sc.sin.abs());
-    let hx = c * b.half_extent[0] + s * b.half_extent[1];
-    let hy = s * b.half_extent[0] + c * b.half_extent[1];
-    let near_static = sh.grid.may_touch_box(
-        [b.pose.x - hx, b.pose.y - hy],
-        [b.pose.x + hx, b.pose.y + hy],
-    );
+    // the piers, trees and banks that may touch an element: in the contact passes its list
+    // of them (`NeighbourList::build_statics`); in the long steps a grid query per element,
+    // after one coarse look-up for the whole log, which is then nowhere near one
+    let near_static = !pairs && {
+        let (lo, hi) = b.elements_box(sc.cos, sc.sin, 0.0);
+        sh.grid.may_touch_box(lo, hi)
+    };
     // this log's elements (slices of length n: no bounds checks inside the loops)
     let els = first..first + n;
     let kin = &mut m.kin[le..le + n];
@@ -416,13 +423,14 @@ fn step_log<F: FluidField>(
         &mut []
     };
     // (during the long steps the neighbour list may not list these elements at all)
-    let (own_start, mirror_start): (&[u32], &[u32]) = if pairs {
+    let (own_start, mirror_start, static_start): (&[u32], &[u32], &[u32]) = if pairs {
         (
             &sh.own_start[first..=first + n],
             &sh.mirror_start[first..=first + n],
+            &sh.static_start[first..=first + n],
         )
     } else {
-        (&[], &[])
+        (&[], &[], &[])
     };
     for i in 0..n {
         let me = &kin[i];
@@ -434,12 +442,19 @@ fn step_log<F: FluidField>(
         } else {
             (0..0, 0..0)
         };
+        let statics: &[u32] = if pairs {
+            &sh.static_items[static_start[i] as usize..static_start[i + 1] as usize]
+        } else if near_static {
+            sh.grid.query([me.x, me.y])
+        } else {
+            &[]
+        };
         let (f, fb, sqrt_m) = element_contacts(
             own_pairs,
             mirrored,
             me,
             own,
-            near_static,
+            statics,
             bounded,
             damp_scale,
             sh,
@@ -618,6 +633,26 @@ fn sample_log<F: FluidField>(
     stats.flags |= flags;
 }
 
+/// The neighbour list's position of element `e` (centre, radius, log), `None` for the
+/// elements it leaves out: those of passed logs and of free logs, which are out of every
+/// contact's reach for the flow step (`schedule`) and join the list when they stop being
+/// free, which marks it stale.
+fn listed<'a>(
+    elements: &'a Elements,
+    bodies: &'a [Body],
+    bsc: &'a [BodyScratch],
+) -> impl Fn(usize) -> Option<(f64, f64, f64, u32)> + Sync + Copy + 'a {
+    move |e: usize| {
+        let s = &elements.stat[e];
+        let b = &bodies[s.log as usize];
+        if b.state == LogState::Passed || bsc[s.log as usize].free {
+            None
+        } else {
+            Some((elements.kin[e].x, elements.kin[e].y, b.r, s.log))
+        }
+    }
+}
+
 impl DemSystem {
     /// Advances the logs by one flow step `dt_flow` \[s\] with the flow frozen (see the module
     /// docs), adding to `reaction[cell]` the drag impulse [N s] the fluid gave the logs in
@@ -793,6 +828,9 @@ impl DemSystem {
         if contacts && self.contacts.nbr.needs_rebuild(self.elements.stat.len()) {
             self.rebuild_neighbours();
             rep.neighbour_rebuilds += 1;
+        } else if contacts && self.contacts.nbr.static_start.len() != self.elements.stat.len() + 1 {
+            // a list restored from a checkpoint
+            self.build_statics();
         }
         let t1 = std::time::Instant::now();
         self.timings.neighbours_s += (t1 - t0).as_secs_f64();
@@ -846,6 +884,8 @@ impl DemSystem {
                 mirror: &self.contacts.nbr.mirror,
                 chunks: &self.schedule.chunks,
                 grid: &self.setup.static_grid,
+                static_start: &self.contacts.nbr.static_start,
+                static_items: &self.contacts.nbr.static_items,
                 obstacles: &self.setup.obstacles,
                 walls: &self.setup.walls,
                 fluid,
@@ -1021,21 +1061,8 @@ impl DemSystem {
         {
             super::schedule::chunk_logs(&self.logs.bodies, &mut self.schedule.chunks);
         }
-        let stat = &self.elements.stat;
-        let kin = &self.elements.kin;
-        let bodies = &self.logs.bodies;
         let bsc = &self.logs.bscratch;
-        // free logs are out of every contact's reach for the flow step (`schedule`): they
-        // join the list when they stop being free, which marks it stale
-        let pos = |e: usize| {
-            let s = &stat[e];
-            let b = &bodies[s.log as usize];
-            if b.state == LogState::Passed || bsc[s.log as usize].free {
-                None
-            } else {
-                Some((kin[e].x, kin[e].y, b.r, s.log))
-            }
-        };
+        let pos = listed(&self.elements, &self.logs.bodies, bsc);
         self.scratch.cells.build(n_el, None, pos);
         // a sleeping island that slept at the last build has not moved: its pairs among
         // itself stand, and its elements look only for the others (`broad_phase`)
@@ -1060,6 +1087,35 @@ impl DemSystem {
         for (was, sc) in nbr.asleep_at_build.iter_mut().zip(bsc) {
             *was = sc.asleep;
         }
+        self.build_statics();
+    }
+
+    /// The listed elements' obstacles and walls from their current positions
+    /// (`NeighbourList::build_statics`): after each rebuild, and when a restored checkpoint
+    /// brought the list without them (an element has moved less than `skin / 2` since the
+    /// list was built and moves less than that until the next rebuild, so candidates within
+    /// `skin` of where it is now serve as well as those of the build).
+    fn build_statics(&mut self) {
+        let (bodies, bsc) = (&self.logs.bodies, &self.logs.bscratch);
+        let listed = listed(&self.elements, bodies, bsc);
+        let setup = &self.setup;
+        // one coarse look-up per log: a log nowhere near a pier, tree or bank lists none
+        let skin = self.contacts.nbr.skin;
+        let near = &mut self.scratch.near_static;
+        near.clear();
+        near.extend(bodies.iter().zip(bsc).map(|(b, sc)| {
+            let (lo, hi) = b.elements_box(sc.cos, sc.sin, skin);
+            setup.static_grid.may_touch_box(lo, hi)
+        }));
+        let near = &self.scratch.near_static;
+        let pos = |e: usize| listed(e).filter(|p| near[p.3 as usize]);
+        self.contacts.nbr.build_statics(
+            self.elements.stat.len(),
+            &setup.static_grid,
+            &setup.obstacles,
+            &setup.walls,
+            pos,
+        );
     }
 
     /// Exit test for log `k` (an element is outside the domain).

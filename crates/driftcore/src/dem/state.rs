@@ -136,6 +136,22 @@ pub(crate) struct Body {
     pub n: u32,
 }
 
+impl Body {
+    /// The axis-aligned box `pose ± (|c| a + |s| b, |s| a + |c| b)` of the elements
+    /// (`half_extent` (a, b) at the angle of cosine `c` and sine `s`), grown by `margin` \[m\].
+    #[inline(always)]
+    pub(crate) fn elements_box(&self, c: f64, s: f64, margin: f64) -> ([f64; 2], [f64; 2]) {
+        let (c, s) = (c.abs(), s.abs());
+        let [a, b] = self.half_extent;
+        let hx = c * a + s * b + margin;
+        let hy = s * a + c * b + margin;
+        (
+            [self.pose.x - hx, self.pose.y - hy],
+            [self.pose.x + hx, self.pose.y + hy],
+        )
+    }
+}
+
 /// Per-log constants read by contact partners (never written after the log is added).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PartnerConst {

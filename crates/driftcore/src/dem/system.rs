@@ -183,6 +183,7 @@ impl DemSystem {
                 cells: CellList::new(d_max + list_skin),
                 cells_awake: CellList::new(d_max + list_skin),
                 frozen: Vec::new(),
+                near_static: Vec::new(),
                 dry_scratch: Vec::new(),
                 fluid_share: 0.0,
                 passes: 0,

@@ -9,8 +9,8 @@ use crate::dem::FluidField;
 
 /// Contact forces on an element at the start of the sub-step: its pairs' forces (the pairs
 /// `own_pairs` it lists, then the pairs `mirrored` its partners list, those with the sign
-/// reversed, in list order), then obstacles and walls from the static grid (history in
-/// `hist`). Returns (total force, obstacle/wall part).
+/// reversed, in list order), then the obstacles and walls `items` that may touch it, in
+/// the static grid's order (history in `hist`). Returns (total force, obstacle/wall part).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn element_contacts(
@@ -18,7 +18,7 @@ pub(crate) fn element_contacts(
     mirrored: std::ops::Range<u32>,
     me: &ElemKin,
     own: &PartnerConst,
-    near_static: bool,
+    items: &[u32],
     damping: bool,
     damp_scale: f64,
     sh: &Shared<'_, impl FluidField>,
@@ -46,11 +46,6 @@ pub(crate) fn element_contacts(
             + mirrored.iter().map(|&k| sh.damp[k as usize]).sum::<f64>();
         sqrt_m = 2.0 * pairs;
     }
-    let items = if near_static {
-        sh.grid.query([me.x, me.y])
-    } else {
-        &[]
-    };
     if items.is_empty() && *hist_n == 0 {
         return ([fx, fy], [0.0, 0.0], sqrt_m);
     }

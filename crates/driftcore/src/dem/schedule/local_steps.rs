@@ -109,14 +109,13 @@ impl DemSystem {
         let (s, c) = b.pose.theta.sin_cos();
         let [ha, hb] = b.half_extent;
         let (ax, ay) = (c * ha, s * ha);
-        let ex = c.abs() * ha + s.abs() * hb;
-        let ey = s.abs() * ha + c.abs() * hb;
+        let (lo, hi) = b.elements_box(c, s, 0.0);
         Capsule {
             a: [b.pose.x - ax, b.pose.y - ay],
             b: [b.pose.x + ax, b.pose.y + ay],
             r: hb,
-            lo: [b.pose.x - ex, b.pose.y - ey],
-            hi: [b.pose.x + ex, b.pose.y + ey],
+            lo,
+            hi,
         }
     }
 
