@@ -166,10 +166,12 @@ impl CellList {
         let dense_bins = (nx as f64) * (ny as f64);
         self.nx = nx;
         self.ny = ny;
-        // Dense costs a clear and a prefix sum over its bins per sub-step (~1 ns a bin); the
-        // folded table costs cache misses when unrelated cells share bins: dense pays up to
-        // ~16 bins an element.
-        if dense_bins <= (16 * bb.n + 65_536) as f64 {
+        // Dense costs a clear and a prefix sum over its bins per build, the folded table (4
+        // bins an element) a remainder per key and unrelated elements sharing bins: dense up
+        // to as many bins as the folded table has. (Up to 16 an element plus 65 536 was
+        // dearer: the prefix sums of a jam with logs arriving from upstream were a fifth of
+        // its cell-list builds' instructions.) The lists are the same either way.
+        if dense_bins <= (4 * bb.n + 1024) as f64 {
             self.mode = Mode::Dense;
             self.n_bins = (nx * ny) as usize;
         } else {
