@@ -32,6 +32,12 @@
 //! (parallel over fixed blocks of elements), springs carried over from the old list, then
 //! the mirrors.
 //!
+//! **Static candidates.** Each rebuild also lists, for every listed element, the obstacles
+//! and walls of the static grid that may touch it before the next rebuild (within `2 r + skin`
+//! of a wall, `r + skin` of an obstacle: twice what it may move meanwhile), in increasing id
+//! as a grid query returns them, so the contact passes read that short list instead of a grid
+//! query per element and sub-step, and find the same contacts in the same order.
+//!
 //! The candidate order of an element, and so the order of its force sum, is a function of
 //! the positions only — never of the number of threads — which is what makes the force sums
 //! bitwise reproducible. All buffers are kept between sub-steps.

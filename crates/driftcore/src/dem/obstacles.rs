@@ -21,7 +21,8 @@
 //!
 //! Obstacles and walls are found through a static grid built once (`StaticGrid`: dense, or
 //! hashed for a long reach),
-//! so a bank of 10⁴ segments or a forest of 10⁴ trees costs a lookup per element, not a loop.
+//! so a bank of 10⁴ segments or a forest of 10⁴ trees costs a lookup per element, not a loop
+//! (the contact sub-steps look up each element once per neighbour-list rebuild, `broad_phase`).
 use crate::error::{Error, Result};
 
 /// A fixed obstacle.
