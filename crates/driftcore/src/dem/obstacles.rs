@@ -515,7 +515,8 @@ pub(crate) const STATIC_WALL: u32 = 0x8000_0000;
 /// element of radius `r` whose centre is anywhere within `m` of `p`: `contact` finds a touch
 /// only within `r` of an obstacle ([`Obstacle::distance`] below `r`) and within `2 r` of a
 /// wall (a one-sided wall pushes from behind its line down to `s = −2 r`), and the distance
-/// changes by at most `m` over the disc (the per-element candidates of `StaticList`).
+/// changes by at most `m` over the disc (the per-element candidates of
+/// `NeighbourList::build_statics`).
 pub(crate) fn item_may_touch(
     id: u32,
     obstacles: &[Obstacle],

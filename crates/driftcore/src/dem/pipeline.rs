@@ -397,7 +397,7 @@ fn step_log<F: FluidField>(
     let mut boundary = [0.0f64; 2];
     // the piers, trees and banks that may touch an element: in the contact passes its list
     // of them (`NeighbourList::build_statics`); in the long steps a grid query per element,
-    // after one coarse look-up for the whole log, which is then nowhere near one
+    // unless one coarse look-up finds the whole log nowhere near one
     let near_static = !pairs && {
         let (lo, hi) = b.elements_box(sc.cos, sc.sin, 0.0);
         sh.grid.may_touch_box(lo, hi)
