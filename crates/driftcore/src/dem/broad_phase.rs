@@ -398,8 +398,11 @@ pub(crate) struct NeighbourList {
 }
 
 /// Elements per block of the rebuild's scan (fixed: the blocks are a function of the
-/// element count only).
-const SCAN_BLOCK: usize = 1024;
+/// element count only). Small enough that two threads share a scan whose listed elements are
+/// a few of the logs (1024: the rebuilds' share of `meander_bar_trees`' DEM on 2 threads
+/// 0.338 and 0.347 of the bodies' against 0.320 and 0.314 with 256, with `MIN_LEN` and
+/// `FILL_BLOCK` 2048 and 1024 against 512 and 256; the coupled bench, 240 s, two rounds).
+const SCAN_BLOCK: usize = 256;
 
 /// What the rebuild's scan found for a block of elements, element by element in candidate
 /// order: the higher partners (with their logs) and the lower ones.

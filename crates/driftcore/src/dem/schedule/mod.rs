@@ -281,10 +281,10 @@ fn pass_leaf_avx2<F: FluidField>(sh: &Shared<'_, F>, m: PassMut<'_>) -> PassStat
 }
 
 /// Fewest elements one task of a parallel loop of the broad phase takes.
-const MIN_LEN: usize = 2048;
+const MIN_LEN: usize = 512;
 
 /// Elements per block of the parallel list fill ([`fill_blocks`]).
-const FILL_BLOCK: usize = 1024;
+const FILL_BLOCK: usize = 256;
 
 /// The broad phase's reduction over elements `0..n` (`fold` from `identity` within blocks of
 /// at least [`MIN_LEN`], blocks merged with `merge`), in parallel: for order-independent
