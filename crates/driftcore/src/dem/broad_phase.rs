@@ -175,8 +175,9 @@ impl CellList {
         // Dense costs a clear and a prefix sum over its bins per build, the folded table (4
         // bins an element) a remainder per key and unrelated elements sharing bins: dense up
         // to as many bins as the folded table has. (Up to 16 an element plus 65 536 was
-        // dearer: the prefix sums of a jam with logs arriving from upstream were a fifth of
-        // its cell-list builds' instructions.) The lists are the same either way.
+        // dearer: a jam with logs arriving from upstream spent 3.54e8 instructions a simulated
+        // second in its cell-list builds against 2.79e8, callgrind.) The lists are the same
+        // either way.
         if dense_bins <= (4 * bb.n + 1024) as f64 {
             self.mode = Mode::Dense;
             self.n_bins = (nx * ny) as usize;
