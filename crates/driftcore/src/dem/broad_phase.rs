@@ -381,8 +381,11 @@ pub(crate) struct NeighbourList {
     blocks: Vec<BlockScan>,
     /// For each pair, the end of the run of consecutive pairs from it whose two logs both
     /// sleep (its own index when its logs do not both sleep; one entry more than the pairs):
-    /// the pair pass skips a batch in such a run in one test ([`NeighbourList::mark_held`]).
+    /// the pair pass skips such a run in one step ([`NeighbourList::mark_held`]).
     pub held_end: Vec<u32>,
+    /// For each pair of such a run, how many pairs from it to the run's end touch (0 for the
+    /// others; one entry more than the pairs): the contacts a skipped part of a run holds.
+    pub held_touching: Vec<u32>,
     /// Set when `held_end` may be out of date (a rebuild, a log falling asleep or waking).
     pub held_stale: bool,
     /// CSR offsets into `static_items`, one more than the number of elements (after
@@ -432,6 +435,7 @@ impl NeighbourList {
             asleep_at_build: Vec::new(),
             blocks: Vec::new(),
             held_end: Vec::new(),
+            held_touching: Vec::new(),
             held_stale: true,
             static_start: vec![0],
             static_items: Vec::new(),
@@ -441,15 +445,29 @@ impl NeighbourList {
         }
     }
 
-    /// Recomputes `held_end` from `asleep(log)`.
+    /// Recomputes `held_end` and `held_touching` from `asleep(log)`, and sets the force and
+    /// dashpot of each held pair (both its logs asleep) to zero: the pair pass does not
+    /// evaluate a held pair, so its spring and contact flag stay as they were when its logs
+    /// fell asleep, and its force, which acts on sleeping logs only (they do not move), stays
+    /// zero, so that what they book as held (`pipeline`) is a function of the state alone.
     pub(crate) fn mark_held(&mut self, asleep: impl Fn(usize) -> bool) {
         let n = self.own.len() - 1;
         self.held_end.clear();
         self.held_end.resize(n + 1, n as u32);
+        self.held_touching.clear();
+        self.held_touching.resize(n + 1, 0);
         for k in (0..n).rev() {
             let held =
                 asleep(self.owner[k][1] as usize) && asleep((self.own[k].log & !TOUCHING) as usize);
-            self.held_end[k] = if held { self.held_end[k + 1] } else { k as u32 };
+            if held {
+                self.held_end[k] = self.held_end[k + 1];
+                self.held_touching[k] =
+                    self.held_touching[k + 1] + (self.own[k].log & TOUCHING != 0) as u32;
+                self.force[k] = [0.0, 0.0];
+                self.damp[k] = 0.0;
+            } else {
+                self.held_end[k] = k as u32;
+            }
         }
         self.held_stale = false;
     }
@@ -928,8 +946,18 @@ mod tests {
             .chain([Pair::default()])
             .collect();
         nl.owner = logs.iter().map(|&(li, _)| [0, li]).collect();
+        // the third held pair is open
+        nl.own[3].log = 2;
+        nl.force = vec![[1.0, 2.0]; 7];
+        nl.damp = vec![3.0; 7];
         nl.mark_held(|l| l == 1 || l == 2);
         assert_eq!(nl.held_end, vec![2, 2, 2, 5, 5, 5, 6]);
+        assert_eq!(nl.held_touching, vec![2, 1, 0, 1, 1, 0, 0]);
+        let held = [true, true, false, true, true, false];
+        for (k, &h) in held.iter().enumerate() {
+            let (f, d) = if h { ([0.0, 0.0], 0.0) } else { ([1.0, 2.0], 3.0) };
+            assert_eq!((nl.force[k], nl.damp[k]), (f, d), "pair {k}");
+        }
         assert!(!nl.held_stale);
     }
 

@@ -856,6 +856,7 @@ impl DemSystem {
                 bsc: &self.logs.bscratch,
                 sleeping,
                 held_end: &self.contacts.nbr.held_end,
+                held_touching: &self.contacts.nbr.held_touching,
                 bounded: self.setup.params.bounded_damping,
             };
             let n_own = self.contacts.nbr.own.len() - 1;

@@ -19,13 +19,14 @@ pub(crate) struct PairShared<'a> {
     pub(crate) dt: f64,
     /// Which build of the kernels runs (`schedule`).
     pub(crate) simd: crate::simd::Simd,
-    /// Per log: asleep (`schedule`); with `sleeping`, a batch of pairs whose logs all sleep
-    /// is not evaluated again (nothing in it moves; its springs stay as held).
+    /// Per log: asleep (`schedule`); with `sleeping`, a pair whose two logs sleep is not
+    /// evaluated again (nothing in it moves; its spring stays as held, its force zero).
     pub(crate) bsc: &'a [crate::dem::state::BodyScratch],
     /// Whether any log sleeps.
     pub(crate) sleeping: bool,
-    /// With `sleeping`: `NeighbourList::held_end`, up to date.
+    /// With `sleeping`: `NeighbourList::held_end` and `held_touching`, up to date.
     pub(crate) held_end: &'a [u32],
+    pub(crate) held_touching: &'a [u32],
     /// `dem.bounded_damping`: each pair's dashpots scaled by the scale of the less pressed of
     /// its two logs (`pipeline`).
     pub(crate) bounded: bool,
@@ -150,7 +151,7 @@ fn open_pair(p: &mut Pair, f: &mut [f64; 2], dm: &mut f64) {
     *dm = 0.0;
 }
 
-/// Inputs of up to [`PAIR_BATCH`] consecutive listed pairs (i, j): i's offset from j, radii
+/// Inputs of up to [`PAIR_BATCH`] listed pairs (i, j): i's offset from j, radii
 /// sum, relative velocity, spring, damping-mass terms.
 struct PairBatch {
     dx: [f64; PAIR_BATCH],
@@ -164,9 +165,6 @@ struct PairBatch {
     mass: [f64; PAIR_BATCH],
     /// Scale of the dashpots ([`damp_scale`]).
     scale: [f64; PAIR_BATCH],
-    /// Both logs asleep: held as it is, left out of the largest overlap (which would
-    /// otherwise depend on whether the batch also holds awake pairs, i.e. on the chunks).
-    held: [bool; PAIR_BATCH],
 }
 
 impl PairBatch {
@@ -183,7 +181,6 @@ impl PairBatch {
             spring: [0.0; B],
             mass: [1.0; B],
             scale: [1.0; B],
-            held: [false; B],
         }
     }
 
@@ -307,7 +304,7 @@ impl PairBatch {
                 *dm = sqrt_m[b];
                 stats.ee += 1;
                 let delta = self.rs[b] - dist[b];
-                if !self.held[b] && delta * best.1 > best.0 * self.rs[b] {
+                if delta * best.1 > best.0 * self.rs[b] {
                     *best = (delta, self.rs[b]);
                 }
             } else {
@@ -321,7 +318,10 @@ impl PairBatch {
     }
 }
 
-/// The pair pass of one chunk.
+/// The pair pass of one chunk: its pairs in batches of up to [`PAIR_BATCH`] consecutive
+/// pairs that are not held, each run of held pairs (`NeighbourList::mark_held`) skipped in
+/// one step. A pair's result does not depend on the batch it is in, so the cut into batches
+/// (and chunks) changes no bits.
 #[inline(always)]
 pub(crate) fn pair_leaf(sh: &PairShared<'_>, m: PairMut<'_>) -> PassStats {
     let PairMut {
@@ -335,25 +335,28 @@ pub(crate) fn pair_leaf(sh: &PairShared<'_>, m: PairMut<'_>) -> PassStats {
     let mut batch = PairBatch::new();
     let mut best = (0.0f64, 1.0f64);
     // the chunks' pairs are one run of the flat list (pairs are listed by their lower
-    // element, elements by log): walk it in batches of consecutive pairs, each pair with
-    // its owner (passed logs have no pairs: the list is rebuilt when a log passes)
-    let owner = &sh.owner[k0..k0 + own.len()];
-    let batches = own
-        .chunks_mut(PAIR_BATCH)
-        .zip(force.chunks_mut(PAIR_BATCH))
-        .zip(damp.chunks_mut(PAIR_BATCH))
-        .zip(owner.chunks(PAIR_BATCH));
-    for (k, (((own_b, force_b), damp_b), owner_b)) in batches.enumerate() {
-        let first = k0 + k * PAIR_BATCH;
-        if sh.sleeping && sh.held_end[first] as usize >= first + own_b.len() {
-            // held as they are (springs and contact flags); still counted as contacts. Their
-            // forces act on sleeping logs only, which do not move: zero, so that what the
-            // sleeping logs book as held (`pipeline`) is a function of the state alone
-            stats.ee += own_b.iter().filter(|p| p.log & TOUCHING != 0).count();
-            force_b.fill([0.0, 0.0]);
-            damp_b.fill(0.0);
+    // element, elements by log): walk it, each pair with its owner (passed logs have no
+    // pairs: the list is rebuilt when a log passes)
+    let n = own.len();
+    let owner = &sh.owner[k0..k0 + n];
+    let held = |k: usize| sh.sleeping && sh.held_end[k0 + k] as usize > k0 + k;
+    let mut k = 0;
+    while k < n {
+        if held(k) {
+            // held as they are (springs, contact flags, zero forces); still counted as contacts
+            let end = (sh.held_end[k0 + k] as usize - k0).min(n);
+            stats.ee += (sh.held_touching[k0 + k] - sh.held_touching[k0 + end]) as usize;
+            k = end;
             continue;
         }
+        let mut end = k + 1;
+        while end < n && end - k < PAIR_BATCH && !held(end) {
+            end += 1;
+        }
+        let (own_b, force_b, damp_b) = (&mut own[k..end], &mut force[k..end], &mut damp[k..end]);
+        let owner_b = &owner[k..end];
+        let first = k0 + k;
+        k = end;
         // a batch whose pairs are all apart (most of the list's, which holds the pairs within
         // the skin) ends as `run` would end it, without its square roots, divisions and law:
         // the same test on the same numbers
@@ -379,7 +382,6 @@ pub(crate) fn pair_leaf(sh: &PairShared<'_>, m: PairMut<'_>) -> PassStats {
             batch.set(b, p, me, mine, &sh.kin[p.j as usize], bj, body);
             let lj = (p.log & !TOUCHING) as usize;
             batch.scale[b] = damp_scale(sh, li as usize, lj);
-            batch.held[b] = sh.sleeping && sh.bsc[li as usize].asleep && sh.bsc[lj].asleep;
         }
         batch.run(sh, first, own_b, force_b, damp_b, &mut stats, &mut best);
     }
