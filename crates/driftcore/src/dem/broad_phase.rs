@@ -955,7 +955,11 @@ mod tests {
         assert_eq!(nl.held_touching, vec![2, 1, 0, 1, 1, 0, 0]);
         let held = [true, true, false, true, true, false];
         for (k, &h) in held.iter().enumerate() {
-            let (f, d) = if h { ([0.0, 0.0], 0.0) } else { ([1.0, 2.0], 3.0) };
+            let (f, d) = if h {
+                ([0.0, 0.0], 0.0)
+            } else {
+                ([1.0, 2.0], 3.0)
+            };
             assert_eq!((nl.force[k], nl.damp[k]), (f, d), "pair {k}");
         }
         assert!(!nl.held_stale);

@@ -78,6 +78,35 @@ fn five_hundred_logs_jam_against_piers_without_passing_through() {
 
 #[test]
 fn results_are_bitwise_identical_for_one_and_two_threads() {
+    bitwise_for_one_and_two_threads(
+        DemParams {
+            k_n: 1e6,
+            ..DemParams::default()
+        },
+        false,
+    );
+}
+
+/// The same with calm logs asleep early, so that the pair pass steps over runs of held pairs
+/// (both logs asleep) between pairs of awake logs pressing on them and of the supplied logs.
+#[test]
+fn results_with_held_pairs_beside_awake_ones_are_bitwise_identical_for_one_and_two_threads() {
+    bitwise_for_one_and_two_threads(
+        DemParams {
+            k_n: 1e6,
+            sleep_calm_logs: true,
+            sleep_after_s: 0.2,
+            sleep_speed_ms: 0.2,
+            ..DemParams::default()
+        },
+        true,
+    );
+}
+
+/// 200 logs against the piers and a rate supply from upstream for 3 s (with `sleeping`, 6 s,
+/// in which islands of the jam fall asleep and wake while other logs are awake), on one and
+/// two threads and with the AVX2 kernels on and off: the same bits.
+fn bitwise_for_one_and_two_threads(params: DemParams, sleeping: bool) {
     let ch = CHANNEL;
     let run_with = |threads: usize, simd: crate::simd::Simd| {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -85,10 +114,7 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
             .build()
             .unwrap();
         pool.install(|| {
-            let params = DemParams {
-                k_n: 1e6,
-                ..DemParams::default()
-            };
+            let params = params.clone();
             let mut dem = jam_scene(&ch, params);
             dem.set_simd(simd);
             let field = jam_field(&ch, 1.2);
@@ -114,9 +140,19 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
             ))
             .unwrap();
             let mut reaction = vec![[0.0; 2]; field.n_cells()];
-            let mut contacts = 0;
-            while dem.time_s() < 3.0 - 1e-9 {
-                contacts = dem.advance(0.05, &field, &mut reaction).unwrap().contacts;
+            let (mut contacts, mut most_asleep) = (0, 0);
+            while dem.time_s() < if sleeping { 6.0 } else { 3.0 } - 1e-9 {
+                let r = dem.advance(0.05, &field, &mut reaction).unwrap();
+                contacts = r.contacts;
+                most_asleep = most_asleep.max(r.asleep_logs);
+            }
+            if sleeping {
+                // (islands fall asleep and wake again as the supplied logs arrive)
+                assert!(
+                    most_asleep >= 20 && most_asleep + 10 <= dem.n_logs(),
+                    "the test needs logs asleep beside awake ones: at most {most_asleep} of {} asleep",
+                    dem.n_logs()
+                );
             }
             let mut bits: Vec<u64> = Vec::new();
             for k in 0..dem.n_logs() {
