@@ -19,13 +19,15 @@ pub(crate) struct PairShared<'a> {
     pub(crate) dt: f64,
     /// Which build of the kernels runs (`schedule`).
     pub(crate) simd: crate::simd::Simd,
-    /// Per log: asleep (`schedule`); with `sleeping`, a pair whose two logs sleep is not
-    /// evaluated again (nothing in it moves; its spring stays as held, its force zero).
+    /// Per log: the dashpots' rate for `bounded` ([`damp_scale`]).
     pub(crate) bsc: &'a [crate::dem::state::BodyScratch],
-    /// Whether any log sleeps.
+    /// Whether any log sleeps: then a pair whose two logs sleep (held) is not evaluated again
+    /// (nothing in it moves; its spring stays as held, its force zero).
     pub(crate) sleeping: bool,
-    /// With `sleeping`: `NeighbourList::held_end` and `held_touching`, up to date.
+    /// With `sleeping`: `NeighbourList::held_end`, up to date (where each held run ends).
     pub(crate) held_end: &'a [u32],
+    /// With `sleeping`: `NeighbourList::held_touching`, up to date (the touching pairs from
+    /// each held pair to its run's end).
     pub(crate) held_touching: &'a [u32],
     /// `dem.bounded_damping`: each pair's dashpots scaled by the scale of the less pressed of
     /// its two logs (`pipeline`).
