@@ -78,36 +78,41 @@ fn five_hundred_logs_jam_against_piers_without_passing_through() {
 
 #[test]
 fn results_are_bitwise_identical_for_one_and_two_threads() {
-    bitwise_for_one_and_two_threads(
-        DemParams {
-            k_n: 1e6,
-            ..DemParams::default()
-        },
-        false,
-    );
+    bitwise_for_one_and_two_threads(DemParams {
+        k_n: 1e6,
+        ..DemParams::default()
+    });
 }
 
 /// The same with calm logs asleep early, so that the pair pass steps over runs of held pairs
 /// (both logs asleep) between pairs of awake logs pressing on them and of the supplied logs.
 #[test]
 fn results_with_held_pairs_beside_awake_ones_are_bitwise_identical_for_one_and_two_threads() {
-    bitwise_for_one_and_two_threads(
-        DemParams {
-            k_n: 1e6,
-            sleep_calm_logs: true,
-            sleep_after_s: 0.2,
-            sleep_speed_ms: 0.2,
-            ..DemParams::default()
-        },
-        true,
-    );
+    bitwise_for_one_and_two_threads(DemParams {
+        k_n: 1e6,
+        sleep_calm_logs: true,
+        sleep_after_s: 0.2,
+        sleep_speed_ms: 0.2,
+        ..DemParams::default()
+    });
 }
 
-/// 200 logs against the piers and a rate supply from upstream for 3 s (with `sleeping`, 6 s,
-/// in which islands of the jam fall asleep and wake while other logs are awake), on one and
-/// two threads and with the AVX2 kernels on and off: the same bits.
-fn bitwise_for_one_and_two_threads(params: DemParams, sleeping: bool) {
+/// 200 logs against the piers and a rate supply from upstream for 3 s (with
+/// `sleep_calm_logs`, 6 s, in which islands of the jam fall asleep and wake while other logs
+/// are awake), on one and two threads and with the AVX2 kernels on and off: the same bits.
+fn bitwise_for_one_and_two_threads(params: DemParams) {
     let ch = CHANNEL;
+    let sleeping = params.sleep_calm_logs;
+    // listed pairs whose two logs sleep (held) and the others, after a flow step
+    let held_and_awake_pairs = |dem: &DemSystem| {
+        let nbr = &dem.contacts.nbr;
+        let asleep = |l: u32| dem.logs.bscratch[l as usize].asleep;
+        let partner = |k: usize| nbr.own[k].log & !broad_phase::TOUCHING;
+        let held = (0..nbr.owner.len())
+            .filter(|&k| asleep(nbr.owner[k][1]) && asleep(partner(k)))
+            .count();
+        (held, nbr.owner.len() - held)
+    };
     let run_with = |threads: usize, simd: crate::simd::Simd| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -140,18 +145,24 @@ fn bitwise_for_one_and_two_threads(params: DemParams, sleeping: bool) {
             ))
             .unwrap();
             let mut reaction = vec![[0.0; 2]; field.n_cells()];
-            let (mut contacts, mut most_asleep) = (0, 0);
+            let (mut contacts, mut most_asleep, mut most_held) = (0, 0, (0, 0));
             while dem.time_s() < if sleeping { 6.0 } else { 3.0 } - 1e-9 {
                 let r = dem.advance(0.05, &field, &mut reaction).unwrap();
                 contacts = r.contacts;
-                most_asleep = most_asleep.max(r.asleep_logs);
+                if r.asleep_logs > most_asleep {
+                    most_asleep = r.asleep_logs;
+                    most_held = held_and_awake_pairs(&dem);
+                }
             }
             if sleeping {
-                // (islands fall asleep and wake again as the supplied logs arrive)
+                // (islands fall asleep and wake again as the supplied logs arrive: at most 54
+                // of the 220 logs asleep, with 319 listed pairs held and 611 not)
+                let (held, awake) = most_held;
+                let n = dem.n_logs();
                 assert!(
-                    most_asleep >= 20 && most_asleep + 10 <= dem.n_logs(),
-                    "the test needs logs asleep beside awake ones: at most {most_asleep} of {} asleep",
-                    dem.n_logs()
+                    most_asleep >= 20 && most_asleep + 10 <= n && held >= 200 && awake >= 200,
+                    "the test needs held pairs beside awake ones: at most {most_asleep} of {n} \
+                     logs asleep, then {held} pairs held and {awake} not"
                 );
             }
             let mut bits: Vec<u64> = Vec::new();
