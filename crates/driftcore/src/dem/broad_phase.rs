@@ -394,6 +394,10 @@ pub(crate) struct NeighbourList {
     /// For each element of the list, the static-grid ids (obstacles and walls) that may touch
     /// it before the next rebuild, in increasing id: the order a grid query gives them.
     pub static_items: Vec<u32>,
+    /// For each element of the list: it lists no pair, mirrors none and has no static
+    /// candidate, so that its contact sum is of nothing until the next rebuild (after
+    /// [`NeighbourList::build_statics`]).
+    pub lone: Vec<bool>,
     static_scratch: Vec<u32>,
     /// Upper bound of the distance any element has moved since the build \[m\].
     pub moved: f64,
@@ -439,6 +443,7 @@ impl NeighbourList {
             held_stale: true,
             static_start: vec![0],
             static_items: Vec::new(),
+            lone: Vec::new(),
             static_scratch: Vec::new(),
             moved: 0.0,
             stale: true,
@@ -504,7 +509,10 @@ impl NeighbourList {
         self.static_start.clear();
         self.static_start.push(0);
         self.static_items.clear();
+        self.lone.clear();
+        let lists = self.own_start.len() == n + 1 && self.mirror_start.len() == n + 1;
         for e in 0..n {
+            let before = self.static_items.len();
             if let Some((x, y, r, _)) = pos(e) {
                 let (lo, hi) = ([x - m, y - m], [x + m, y + m]);
                 if grid.may_touch_box(lo, hi) && grid.items_in_box(lo, hi, &mut self.static_scratch)
@@ -515,6 +523,10 @@ impl NeighbourList {
                 }
             }
             self.static_start.push(self.static_items.len() as u32);
+            let (o, m) = (&self.own_start, &self.mirror_start);
+            self.lone.push(
+                lists && o[e] == o[e + 1] && m[e] == m[e + 1] && self.static_items.len() == before,
+            );
         }
     }
 
@@ -929,6 +941,35 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// `lone`: an element with no pair of its own, none mirrored and no pier within reach;
+    /// one of each kind, the mirrored one on the higher index of a pair.
+    #[test]
+    fn lone_elements_have_nothing_within_reach() {
+        let skin = 0.04;
+        // elements 0-1 log 0 and 2-3 log 1: 1 and 2 within reach; 4 (log 2) beside the pier;
+        // 5 (log 3) far from all; 6 (log 4) left out of the list
+        let xs = [
+            (0.0, 0.0, 0.1, 0),
+            (0.2, 0.0, 0.1, 0),
+            (0.42, 0.0, 0.1, 1),
+            (0.62, 0.0, 0.1, 1),
+            (3.0, 3.62, 0.1, 2),
+            (5.0, 0.0, 0.1, 3),
+            (0.4, 0.1, 0.1, 4),
+        ];
+        let pos = |e: usize| (e != 6).then_some(xs[e]);
+        let obstacles = vec![Obstacle::circle([3.0, 3.0], 0.5)];
+        let grid = StaticGrid::build(&obstacles, &[], 0.2 + skin, 0.4);
+        let mut cl = CellList::new(0.2 + skin);
+        let mut nl = NeighbourList::new(skin);
+        cl.build(xs.len(), None, pos);
+        nl.build(&cl, xs.len(), pos, None);
+        nl.build_statics(xs.len(), &grid, &obstacles, &[], pos);
+        assert_eq!(nl.own_of(1).len(), 1);
+        assert_eq!(nl.static_start[5] - nl.static_start[4], 1);
+        assert_eq!(nl.lone, [true, false, false, true, false, true, true]);
     }
 
     #[test]

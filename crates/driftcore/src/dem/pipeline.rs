@@ -233,6 +233,8 @@ pub(crate) struct Shared<'a, F: FluidField> {
     /// `static_items`): read by the contact passes, which never query `grid`.
     pub(crate) static_start: &'a [u32],
     pub(crate) static_items: &'a [u32],
+    /// Each element's `NeighbourList::lone`.
+    pub(crate) lone: &'a [bool],
     pub(crate) obstacles: &'a [super::obstacles::Obstacle],
     pub(crate) walls: &'a [super::obstacles::Wall],
     pub(crate) fluid: &'a F,
@@ -423,45 +425,53 @@ fn step_log<F: FluidField>(
         &mut []
     };
     // (during the long steps the neighbour list may not list these elements at all)
-    let (own_start, mirror_start, static_start): (&[u32], &[u32], &[u32]) = if pairs {
+    let (own_start, mirror_start, static_start, lone): (&[u32], &[u32], &[u32], &[bool]) = if pairs
+    {
         (
             &sh.own_start[first..=first + n],
             &sh.mirror_start[first..=first + n],
             &sh.static_start[first..=first + n],
+            &sh.lone[els.clone()],
         )
     } else {
-        (&[], &[], &[])
+        (&[], &[], &[], &[])
     };
     for i in 0..n {
         let me = &kin[i];
-        let (own_pairs, mirrored) = if pairs {
-            (
-                own_start[i]..own_start[i + 1],
-                mirror_start[i]..mirror_start[i + 1],
+        let (f, fb, sqrt_m) = if pairs && lone[i] && hist_n[i] == 0 {
+            // nothing within reach (about half the element sub-steps of a scene): the sums
+            // of `element_contacts` of nothing
+            ([0.0, 0.0], [0.0, 0.0], 0.0)
+        } else {
+            let (own_pairs, mirrored) = if pairs {
+                (
+                    own_start[i]..own_start[i + 1],
+                    mirror_start[i]..mirror_start[i + 1],
+                )
+            } else {
+                (0..0, 0..0)
+            };
+            let statics: &[u32] = if pairs {
+                &sh.static_items[static_start[i] as usize..static_start[i + 1] as usize]
+            } else if near_static {
+                sh.grid.query([me.x, me.y])
+            } else {
+                &[]
+            };
+            element_contacts(
+                own_pairs,
+                mirrored,
+                me,
+                own,
+                statics,
+                bounded,
+                damp_scale,
+                sh,
+                &mut hist_n[i],
+                &mut history[i],
+                stats,
             )
-        } else {
-            (0..0, 0..0)
         };
-        let statics: &[u32] = if pairs {
-            &sh.static_items[static_start[i] as usize..static_start[i + 1] as usize]
-        } else if near_static {
-            sh.grid.query([me.x, me.y])
-        } else {
-            &[]
-        };
-        let (f, fb, sqrt_m) = element_contacts(
-            own_pairs,
-            mirrored,
-            me,
-            own,
-            statics,
-            bounded,
-            damp_scale,
-            sh,
-            &mut hist_n[i],
-            &mut history[i],
-            stats,
-        );
         if sqrt_m > 0.0 {
             damp_rate += sqrt_m * (own.inv_mb + (me.ox * me.ox + me.oy * me.oy) * own.inv_ib);
         }
@@ -886,6 +896,7 @@ impl DemSystem {
                 chunks: &self.schedule.chunks,
                 grid: &self.setup.static_grid,
                 static_start: &self.contacts.nbr.static_start,
+                lone: &self.contacts.nbr.lone,
                 static_items: &self.contacts.nbr.static_items,
                 obstacles: &self.setup.obstacles,
                 walls: &self.setup.walls,

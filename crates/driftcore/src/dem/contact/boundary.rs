@@ -26,6 +26,11 @@ pub(crate) fn element_contacts(
     hist: &mut History,
     stats: &mut PassStats,
 ) -> ([f64; 2], [f64; 2], f64) {
+    if own_pairs.is_empty() && mirrored.is_empty() && items.is_empty() && *hist_n == 0 {
+        // nothing to sum (a free log's long step away from piers, trees and banks; the
+        // contact passes skip their lone elements before this)
+        return ([0.0, 0.0], [0.0, 0.0], 0.0);
+    }
     let (mut fx, mut fy) = (0.0f64, 0.0f64);
     let own_pairs = own_pairs.start as usize..own_pairs.end as usize;
     for f in &sh.force[own_pairs.clone()] {
