@@ -438,11 +438,10 @@ fn step_log<F: FluidField>(
     };
     for i in 0..n {
         let me = &kin[i];
-        let (f, fb, sqrt_m) = if pairs && lone[i] && hist_n[i] == 0 {
-            // nothing within reach (about half the element sub-steps of a scene): the sums
-            // of `element_contacts` of nothing
-            ([0.0, 0.0], [0.0, 0.0], 0.0)
-        } else {
+        // an element with nothing within reach (about half the element sub-steps of a scene)
+        // adds nothing: its sums of `element_contacts` are of nothing, and a zero added to
+        // these sums (which start at +0 and so are never −0) leaves them as they are
+        if !(pairs && lone[i] && hist_n[i] == 0) {
             let (own_pairs, mirrored) = if pairs {
                 (
                     own_start[i]..own_start[i + 1],
@@ -458,7 +457,7 @@ fn step_log<F: FluidField>(
             } else {
                 &[]
             };
-            element_contacts(
+            let (f, fb, sqrt_m) = element_contacts(
                 own_pairs,
                 mirrored,
                 me,
@@ -470,14 +469,14 @@ fn step_log<F: FluidField>(
                 &mut hist_n[i],
                 &mut history[i],
                 stats,
-            )
-        };
-        if sqrt_m > 0.0 {
-            damp_rate += sqrt_m * (own.inv_mb + (me.ox * me.ox + me.oy * me.oy) * own.inv_ib);
+            );
+            if sqrt_m > 0.0 {
+                damp_rate += sqrt_m * (own.inv_mb + (me.ox * me.ox + me.oy * me.oy) * own.inv_ib);
+            }
+            boundary[0] += fb[0];
+            boundary[1] += fb[1];
+            acc.add_force([me.ox, me.oy], f);
         }
-        boundary[0] += fb[0];
-        boundary[1] += fb[1];
-        acc.add_force([me.ox, me.oy], f);
         let fl = &fluid[i];
         if beyond_paper {
             let (beta, uf, f_ex) =

@@ -31,26 +31,29 @@ pub(crate) fn element_contacts(
         // contact passes skip their lone elements before this)
         return ([0.0, 0.0], [0.0, 0.0], 0.0);
     }
+    // with `damping`: Σ w √m* of its contacts, w = 2 for a pair (the partner moves too), 1
+    // against a pier, a tree or a bank (`dem.bounded_damping`, `pipeline`); its pairs' part
+    // summed beside their forces, own pairs then mirrored ones
     let (mut fx, mut fy) = (0.0f64, 0.0f64);
+    let (mut d_own, mut d_mirrored) = (0.0f64, 0.0f64);
     let own_pairs = own_pairs.start as usize..own_pairs.end as usize;
-    for f in &sh.force[own_pairs.clone()] {
+    for (f, d) in sh.force[own_pairs.clone()].iter().zip(&sh.damp[own_pairs]) {
         fx += f[0];
         fy += f[1];
+        d_own += d;
     }
     let mirrored = &sh.mirror[mirrored.start as usize..mirrored.end as usize];
     for &k in mirrored {
         let f = &sh.force[k as usize];
         fx -= f[0];
         fy -= f[1];
+        d_mirrored += sh.damp[k as usize];
     }
-    // with `damping`: Σ w √m* of its contacts, w = 2 for a pair (the partner moves too), 1
-    // against a pier, a tree or a bank (`dem.bounded_damping`, `pipeline`)
-    let mut sqrt_m = 0.0f64;
-    if damping {
-        let pairs: f64 = sh.damp[own_pairs].iter().sum::<f64>()
-            + mirrored.iter().map(|&k| sh.damp[k as usize]).sum::<f64>();
-        sqrt_m = 2.0 * pairs;
-    }
+    let sqrt_m = if damping {
+        2.0 * (d_own + d_mirrored)
+    } else {
+        0.0
+    };
     if items.is_empty() && *hist_n == 0 {
         return ([fx, fy], [0.0, 0.0], sqrt_m);
     }
