@@ -438,7 +438,7 @@ fn step_log<F: FluidField>(
     };
     for i in 0..n {
         let me = &kin[i];
-        // an element with nothing within reach (about half the element sub-steps of a scene)
+        // an element with nothing within reach (half the element sub-steps of meander_bar_trees)
         // adds nothing: its sums of `element_contacts` are of nothing, and a zero added to
         // these sums (which start at +0 and so are never −0) leaves them as they are
         if !(pairs && lone[i] && hist_n[i] == 0) {
