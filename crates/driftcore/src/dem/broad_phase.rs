@@ -399,7 +399,8 @@ pub(crate) struct NeighbourList {
     /// [`NeighbourList::build_statics`]).
     pub lone: Vec<bool>,
     static_scratch: Vec<u32>,
-    /// Upper bound of the distance any element has moved since the build \[m\].
+    /// Upper bound of the distance any element has moved since the static candidates were
+    /// listed (at each build and between them, [`NeighbourList::statics_aged`]) \[m\].
     pub moved: f64,
     /// Set when elements were added, removed or moved outside the sub-step update.
     pub stale: bool,
@@ -477,10 +478,18 @@ impl NeighbourList {
         self.held_stale = false;
     }
 
-    /// Whether the list may miss a contact now.
+    /// Whether the list may miss a contact now, with the listed elements moved by at most
+    /// `spread` against one another since the build (`pipeline::list_spread`) \[m\].
     #[inline]
-    pub(crate) fn needs_rebuild(&self, n_elements: usize) -> bool {
-        self.stale || 2.0 * self.moved > self.skin || self.own_start.len() != n_elements + 1
+    pub(crate) fn needs_rebuild(&self, n_elements: usize, spread: f64) -> bool {
+        self.stale || 2.0 * spread > self.skin || self.own_start.len() != n_elements + 1
+    }
+
+    /// Whether the static candidates may miss a pier, tree or bank now: an element may
+    /// have moved half the skin since they were listed.
+    #[inline]
+    pub(crate) fn statics_aged(&self) -> bool {
+        2.0 * self.moved > self.skin
     }
 
     /// Pairs listed by element `e` (its partners have higher indices).

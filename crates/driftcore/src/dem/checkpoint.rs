@@ -106,7 +106,7 @@ packed_struct! {
     PartnerConst { r, m_el, inv_mb, inv_ib }
     BodyScratch {
         old, cos, sin, q_star, bed_impulse, boundary_impulse, grounded, flags, free, asleep,
-        island, held_by_bed, calm_s, damp_rate,
+        island, held_by_bed, calm_s, damp_rate, list_pose,
     }
     ElemStatic { bx, by, log }
     ElemKin { x, y, ux, uy, ox, oy }

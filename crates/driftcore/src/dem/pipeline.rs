@@ -8,8 +8,11 @@
 //! step (`contact::step_limit`). Each sub-step:
 //!
 //! 1. supplies the logs that are due (rate supplies), samples their elements;
-//! 2. rebuilds the cell list and the neighbour list if some element may have moved half
-//!    the list's skin since it was built (`broad_phase`; rare);
+//! 2. rebuilds the cell list and the neighbour list if the listed elements may have moved
+//!    half the list's skin against one another since it was built (`list_spread`: logs
+//!    drifting alike do not age it), and only the piers, trees and banks each element may
+//!    touch if an element may have moved half the skin since they were listed
+//!    (`broad_phase`; rare);
 //! 3. **pairs**, in parallel over chunks of logs: the element–element contact force of
 //!    every listed pair, once per pair, with its tangential spring (eqs. 3–5, `contact`);
 //!    pairs are evaluated in batches so that their long dependent chains overlap. With
@@ -424,81 +427,95 @@ fn step_log<F: FluidField>(
     } else {
         &mut []
     };
-    // (during the long steps the neighbour list may not list these elements at all)
-    let (own_start, mirror_start, static_start, lone): (&[u32], &[u32], &[u32], &[bool]) = if pairs
-    {
-        (
-            &sh.own_start[first..=first + n],
-            &sh.mirror_start[first..=first + n],
-            &sh.static_start[first..=first + n],
-            &sh.lone[els.clone()],
-        )
+    // The loop over the elements, written once and expanded twice: for the contact passes
+    // and for the long steps. `$contacts` (code of element `$i`, its kinematics `$me` and
+    // history count `$h`; inline code, as a closure is not inlined into the AVX2 copy of
+    // the pass) gives the element's own pairs, mirrored pairs and static candidates, or
+    // `None` for an element with nothing within reach (half the element sub-steps of
+    // meander_bar_trees), which adds nothing: its sums of `element_contacts` are of nothing,
+    // and a zero added to these sums (which start at +0 and so are never −0) leaves them
+    // as they are. In the contact passes it reads the neighbour list through slices of the
+    // log's own length, which the compiler then indexes without bounds checks (−2.2 % of
+    // the instructions of meander_bar_trees while the jam forms, against one loop for both).
+    macro_rules! element_loop {
+        ($i:ident, $me:ident, $h:ident => $contacts:expr) => {
+            for i in 0..n {
+                let me = &kin[i];
+                let contacts = {
+                    let ($i, $me, $h) = (i, me, hist_n[i]);
+                    $contacts
+                };
+                if let Some((own_pairs, mirrored, statics)) = contacts {
+                    let (f, fb, sqrt_m) = element_contacts(
+                        own_pairs,
+                        mirrored,
+                        me,
+                        own,
+                        statics,
+                        bounded,
+                        damp_scale,
+                        sh,
+                        &mut hist_n[i],
+                        &mut history[i],
+                        stats,
+                    );
+                    if sqrt_m > 0.0 {
+                        damp_rate +=
+                            sqrt_m * (own.inv_mb + (me.ox * me.ox + me.oy * me.oy) * own.inv_ib);
+                    }
+                    boundary[0] += fb[0];
+                    boundary[1] += fb[1];
+                    acc.add_force([me.ox, me.oy], f);
+                }
+                let fl = &fluid[i];
+                if beyond_paper {
+                    let (beta, uf, f_ex) =
+                        log_element_water(shape, i, cs0, fl, me, sh.fluid, &sh.forces, dry);
+                    drag[i].beta = beta;
+                    if keep {
+                        water[i] = (uf, f_ex);
+                    }
+                    acc.add_force([me.ox, me.oy], f_ex);
+                    if beta > 0.0 {
+                        acc.add_drag([me.ox, me.oy], beta, uf);
+                    }
+                } else {
+                    let beta = drag_beta(shape, fl, me, dry);
+                    drag[i].beta = beta;
+                    if beta > 0.0 {
+                        acc.add_drag([me.ox, me.oy], beta, [fl.u, fl.v]);
+                    }
+                }
+                if fl.inside {
+                    n_bed += shape.bed_normal_force(fl.h);
+                }
+            }
+        };
+    }
+    if pairs {
+        let own_start = &sh.own_start[first..=first + n];
+        let mirror_start = &sh.mirror_start[first..=first + n];
+        let static_start = &sh.static_start[first..=first + n];
+        let lone = &sh.lone[els.clone()];
+        element_loop!(i, _me, h => if lone[i] && h == 0 {
+            None
+        } else {
+            Some((
+                own_start[i]..own_start[i + 1],
+                mirror_start[i]..mirror_start[i + 1],
+                &sh.static_items[static_start[i] as usize..static_start[i + 1] as usize],
+            ))
+        });
     } else {
-        (&[], &[], &[], &[])
-    };
-    for i in 0..n {
-        let me = &kin[i];
-        // an element with nothing within reach (half the element sub-steps of meander_bar_trees)
-        // adds nothing: its sums of `element_contacts` are of nothing, and a zero added to
-        // these sums (which start at +0 and so are never −0) leaves them as they are
-        if !(pairs && lone[i] && hist_n[i] == 0) {
-            let (own_pairs, mirrored) = if pairs {
-                (
-                    own_start[i]..own_start[i + 1],
-                    mirror_start[i]..mirror_start[i + 1],
-                )
-            } else {
-                (0..0, 0..0)
-            };
-            let statics: &[u32] = if pairs {
-                &sh.static_items[static_start[i] as usize..static_start[i + 1] as usize]
-            } else if near_static {
+        // (the neighbour list may not list these elements at all)
+        element_loop!(_i, me, _h => {
+            let statics: &[u32] = if near_static {
                 sh.grid.query([me.x, me.y])
             } else {
                 &[]
             };
-            let (f, fb, sqrt_m) = element_contacts(
-                own_pairs,
-                mirrored,
-                me,
-                own,
-                statics,
-                bounded,
-                damp_scale,
-                sh,
-                &mut hist_n[i],
-                &mut history[i],
-                stats,
-            );
-            if sqrt_m > 0.0 {
-                damp_rate += sqrt_m * (own.inv_mb + (me.ox * me.ox + me.oy * me.oy) * own.inv_ib);
-            }
-            boundary[0] += fb[0];
-            boundary[1] += fb[1];
-            acc.add_force([me.ox, me.oy], f);
-        }
-        let fl = &fluid[i];
-        if beyond_paper {
-            let (beta, uf, f_ex) =
-                log_element_water(shape, i, cs0, fl, me, sh.fluid, &sh.forces, dry);
-            drag[i].beta = beta;
-            if keep {
-                water[i] = (uf, f_ex);
-            }
-            acc.add_force([me.ox, me.oy], f_ex);
-            if beta > 0.0 {
-                acc.add_drag([me.ox, me.oy], beta, uf);
-            }
-        } else {
-            let beta = drag_beta(shape, fl, me, dry);
-            drag[i].beta = beta;
-            if beta > 0.0 {
-                acc.add_drag([me.ox, me.oy], beta, [fl.u, fl.v]);
-            }
-        }
-        if fl.inside {
-            n_bed += shape.bed_normal_force(fl.h);
-        }
+            Some((0..0, 0..0, statics))
+        });
     }
     sc.boundary_impulse[0] += dt * boundary[0];
     sc.boundary_impulse[1] += dt * boundary[1];
@@ -640,6 +657,42 @@ fn sample_log<F: FluidField>(
     }
     m.bsc[l].flags |= flags;
     stats.flags |= flags;
+}
+
+/// How far the elements of the listed logs (neither free nor passed) may have moved against
+/// one another since the neighbour list was built \[m\]: the largest `|D − U| + |Δθ| r_max`
+/// over those logs, with `D` a log's displacement since the build, `Δθ` its turn and `U` the
+/// middle of the box of their displacements. Two elements that were further apart than
+/// their radii and the skin at the build can touch only once their displacements differ by
+/// the skin, so only after this has grown to half the skin: what moves all the listed logs
+/// alike (a raft drifting down the river) does not age the list. The piers, trees and banks
+/// do not drift with them: their lists age by the elements' own moves (`moved`).
+fn list_spread(bodies: &[Body], bsc: &[BodyScratch]) -> f64 {
+    let listed = || {
+        bodies
+            .iter()
+            .zip(bsc)
+            .filter(|(b, sc)| b.state != LogState::Passed && !sc.free)
+    };
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for (b, sc) in listed() {
+        let d = [b.pose.x - sc.list_pose.x, b.pose.y - sc.list_pose.y];
+        for a in 0..2 {
+            lo[a] = lo[a].min(d[a]);
+            hi[a] = hi[a].max(d[a]);
+        }
+    }
+    let u = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+    listed().fold(0.0, |m: f64, (b, sc)| {
+        let d = [
+            b.pose.x - sc.list_pose.x - u[0],
+            b.pose.y - sc.list_pose.y - u[1],
+        ];
+        m.max(
+            (d[0] * d[0] + d[1] * d[1]).sqrt()
+                + (b.pose.theta - sc.list_pose.theta).abs() * b.r_max,
+        )
+    })
 }
 
 /// The neighbour list's position of element `e` (centre, radius, log), `None` for the
@@ -834,9 +887,19 @@ impl DemSystem {
         // out of every contact's reach, need neither)
         let t0 = std::time::Instant::now();
         let contacts = pass != PassMode::Free;
-        if contacts && self.contacts.nbr.needs_rebuild(self.elements.stat.len()) {
+        if contacts
+            && self.contacts.nbr.needs_rebuild(
+                self.elements.stat.len(),
+                list_spread(&self.logs.bodies, &self.logs.bscratch),
+            )
+        {
             self.rebuild_neighbours();
             rep.neighbour_rebuilds += 1;
+        } else if contacts && self.contacts.nbr.statics_aged() {
+            // the elements may have moved half the skin since their piers, trees and banks
+            // were listed (whatever they did against one another)
+            self.build_statics();
+            self.contacts.nbr.moved = 0.0;
         } else if contacts && self.contacts.nbr.static_start.len() != self.elements.stat.len() + 1 {
             // a list restored from a checkpoint
             self.build_statics();
@@ -1067,6 +1130,9 @@ impl DemSystem {
     /// chunks of the parallel pass when logs were added).
     fn rebuild_neighbours(&mut self) {
         let (n_logs, n_el) = (self.logs.bodies.len(), self.elements.stat.len());
+        for (b, sc) in self.logs.bodies.iter().zip(self.logs.bscratch.iter_mut()) {
+            sc.list_pose = b.pose;
+        }
         if self.schedule.chunks.last() != Some(&(n_logs as u32, n_el as u32))
             || self.schedule.chunks.len() < 2
         {

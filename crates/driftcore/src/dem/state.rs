@@ -197,6 +197,9 @@ pub(crate) struct BodyScratch {
     /// Damping rate of its contacts in the last contact sub-step, `Σ 2η (1/M + r²/I)`
     /// (`dem.bounded_damping`, `pipeline`) \[1/s\].
     pub damp_rate: f64,
+    /// Its pose at the last build of the neighbour list: how far it has moved since,
+    /// against the other listed logs, says when the list must be built again (`pipeline`).
+    pub list_pose: Pose,
 }
 
 /// Per-element data that does not change.

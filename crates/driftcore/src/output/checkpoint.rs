@@ -24,7 +24,7 @@ use h5::Extent;
 use std::path::Path;
 
 /// Version of the checkpoint format (the frame and the payload); bump it when either changes.
-pub(crate) const CHECKPOINT_VERSION: u16 = 1;
+pub(crate) const CHECKPOINT_VERSION: u16 = 2;
 const MAGIC: &[u8; 6] = b"DWCKPT";
 const GROUP: &str = "checkpoint";
 const SLOTS: [&str; 2] = ["slot_0", "slot_1"];

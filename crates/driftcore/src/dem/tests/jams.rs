@@ -98,7 +98,7 @@ fn results_with_held_pairs_beside_awake_ones_are_bitwise_identical_for_one_and_t
 }
 
 /// 200 logs against the piers and a rate supply from upstream for 3 s (with
-/// `sleep_calm_logs`, 6 s, in which islands of the jam fall asleep and wake while other logs
+/// `sleep_calm_logs`, 8 s, in which islands of the jam fall asleep and wake while other logs
 /// are awake), on one and two threads and with the AVX2 kernels on and off: the same bits.
 fn bitwise_for_one_and_two_threads(params: DemParams) {
     let ch = CHANNEL;
@@ -145,24 +145,27 @@ fn bitwise_for_one_and_two_threads(params: DemParams) {
             ))
             .unwrap();
             let mut reaction = vec![[0.0; 2]; field.n_cells()];
-            let (mut contacts, mut most_asleep, mut most_held) = (0, 0, (0, 0));
-            while dem.time_s() < if sleeping { 6.0 } else { 3.0 } - 1e-9 {
+            // the flow step with the most pairs held beside as many awake ones
+            let (mut contacts, mut best) = (0, (0, 0, 0));
+            while dem.time_s() < if sleeping { 8.0 } else { 3.0 } - 1e-9 {
                 let r = dem.advance(0.05, &field, &mut reaction).unwrap();
                 contacts = r.contacts;
-                if r.asleep_logs > most_asleep {
-                    most_asleep = r.asleep_logs;
-                    most_held = held_and_awake_pairs(&dem);
+                if sleeping {
+                    let (held, awake) = held_and_awake_pairs(&dem);
+                    if held.min(awake) > best.1.min(best.2) {
+                        best = (r.asleep_logs, held, awake);
+                    }
                 }
             }
             if sleeping {
-                // (islands fall asleep and wake again as the supplied logs arrive: at most 54
-                // of the 220 logs asleep, with 319 listed pairs held and 611 not)
-                let (held, awake) = most_held;
+                // (islands fall asleep and wake again as the supplied logs arrive: at best 76
+                // of the 220 logs asleep, with 419 listed pairs held and 737 not)
+                let (asleep, held, awake) = best;
                 let n = dem.n_logs();
                 assert!(
-                    most_asleep >= 20 && most_asleep + 10 <= n && held >= 200 && awake >= 200,
-                    "the test needs held pairs beside awake ones: at most {most_asleep} of {n} \
-                     logs asleep, then {held} pairs held and {awake} not"
+                    asleep >= 20 && asleep + 10 <= n && held >= 200 && awake >= 200,
+                    "the test needs held pairs beside awake ones: at best {asleep} of {n} \
+                     logs asleep, with {held} pairs held and {awake} not"
                 );
             }
             let mut bits: Vec<u64> = Vec::new();
