@@ -4,7 +4,7 @@
 //!
 //! | bytes | content |
 //! |---|---|
-//! | 8 | magic `DWCKPT` and the format version as two bytes (`\0\x01`) |
+//! | 8 | magic `DWCKPT` and the format version as two bytes (`\0\x02` for format 2) |
 //! | 8 | sequence number (u64 little-endian; 0 for the first checkpoint of a run, then +1) |
 //! | 8 | payload length n |
 //! | n | payload ([`crate::checkpoint`]) |
