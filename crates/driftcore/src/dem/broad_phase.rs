@@ -22,13 +22,14 @@
 //! centres are closer than `r_i + r_j + skin`, in the cell list's candidate order, as half
 //! lists: a pair is kept by its lower element index, with the tangential spring of the
 //! contact (eq. 5, so the history is read in place) and the pair's force of the sub-step;
-//! the higher element keeps the pair's index. The list stays valid while no element
-//! has moved more than `skin / 2` since it was built (two elements then cannot have closed
-//! more than `skin`); the sub-steps add up the largest displacement of each step and
-//! rebuild when the sum passes `skin / 2`, and after anything that moves elements outside
-//! the sub-step's update (new logs, a log leaving, the dry-cell rule). Logs drifting at
-//! 2 m/s with the default skin (d/5) and sub-step (~8·10⁻⁵ s) rebuild about every 120 steps;
-//! a settled jam almost never. Rebuild: count per element (parallel), prefix sum, fill
+//! the higher element keeps the pair's index. The list stays valid while no two elements
+//! have closed by more than `skin` since it was built: the sub-steps rebuild it once the
+//! listed logs may have moved `skin / 2` against one another (`pipeline::list_spread`; logs
+//! drifting alike do not age it), and after anything that moves elements outside the
+//! sub-step's update (new logs, a log leaving, the dry-cell rule). The static candidates
+//! (below) age by each element's own moves instead: the sub-steps add up the largest
+//! displacement of each step in `moved` and list them again when it passes `skin / 2`. A
+//! settled jam almost never rebuilds. Rebuild: count per element (parallel), prefix sum, fill
 //! (parallel over fixed blocks of elements), springs carried over from the old list, then
 //! the mirrors.
 //!
@@ -395,12 +396,13 @@ pub(crate) struct NeighbourList {
     /// it before the next rebuild, in increasing id: the order a grid query gives them.
     pub static_items: Vec<u32>,
     /// For each element of the list: it lists no pair, mirrors none and has no static
-    /// candidate, so that its contact sum is of nothing until the next rebuild (after
-    /// [`NeighbourList::build_statics`]).
+    /// candidate, so that its contact sum is of nothing until
+    /// [`NeighbourList::build_statics`] runs again (at each rebuild and between them).
     pub lone: Vec<bool>,
     static_scratch: Vec<u32>,
     /// Upper bound of the distance any element has moved since the static candidates were
-    /// listed (at each build and between them, [`NeighbourList::statics_aged`]) \[m\].
+    /// listed ([`NeighbourList::build_statics`] starts it at 0; [`NeighbourList::statics_aged`])
+    /// \[m\].
     pub moved: f64,
     /// Set when elements were added, removed or moved outside the sub-step update.
     pub stale: bool,
@@ -500,8 +502,8 @@ impl NeighbourList {
 
     /// The static candidates of the elements `pos(e)` places (as for [`CellList::build`];
     /// the others get none): the items of `grid` that [`item_may_touch`] an element anywhere
-    /// within `skin` of its position, twice the distance it may move before the list is
-    /// rebuilt. Every obstacle or wall a grid query at its position during that time finds
+    /// within `skin` of its position, twice the distance it may move before they are listed
+    /// again ([`NeighbourList::statics_aged`]; `moved` starts at 0 here). Every obstacle or wall a grid query at its position during that time finds
     /// touching is listed, in the query's order (increasing id), so a sub-step reading these
     /// lists sums the same contacts in the same order as one querying the grid.
     pub(crate) fn build_statics<P>(
@@ -515,6 +517,7 @@ impl NeighbourList {
         P: Fn(usize) -> Option<(f64, f64, f64, u32)>,
     {
         let m = self.skin;
+        self.moved = 0.0;
         self.static_start.clear();
         self.static_start.push(0);
         self.static_items.clear();
@@ -705,7 +708,6 @@ impl NeighbourList {
                 self.owner[a..b].fill([e as u32, log]);
             }
         }
-        self.moved = 0.0;
         self.stale = false;
         self.held_stale = true;
     }

@@ -899,7 +899,6 @@ impl DemSystem {
             // the elements may have moved half the skin since their piers, trees and banks
             // were listed (whatever they did against one another)
             self.build_statics();
-            self.contacts.nbr.moved = 0.0;
         } else if contacts && self.contacts.nbr.static_start.len() != self.elements.stat.len() + 1 {
             // a list restored from a checkpoint
             self.build_statics();
@@ -1168,10 +1167,9 @@ impl DemSystem {
     }
 
     /// The listed elements' obstacles and walls from their current positions
-    /// (`NeighbourList::build_statics`): after each rebuild, and when a restored checkpoint
-    /// brought the list without them (an element has moved less than `skin / 2` since the
-    /// list was built and moves less than that until the next rebuild, so candidates within
-    /// `skin` of where it is now serve as well as those of the build).
+    /// (`NeighbourList::build_statics`, which starts `moved` again): after each rebuild, once
+    /// an element may have moved `skin / 2` since they were listed, and when a restored
+    /// checkpoint brought the list without them.
     fn build_statics(&mut self) {
         let (bodies, bsc) = (&self.logs.bodies, &self.logs.bscratch);
         let listed = listed(&self.elements, bodies, bsc);
