@@ -287,6 +287,7 @@ fn save_driftwood(p: &mut Pack, d: &Driftwood) {
                 prev_velocity,
                 prev_time_s,
                 adv: _,
+                columns: _,
                 weights: _,
                 weights_wet: _,
             },

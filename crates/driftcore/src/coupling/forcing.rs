@@ -31,6 +31,7 @@
 use crate::coupling::CellFlow;
 use crate::dem::{CellForcing, LogForces};
 use crate::grid::Grid;
+use rayon::prelude::*;
 
 /// von Kármán's constant.
 const KAPPA: f64 = 0.4;
@@ -40,6 +41,9 @@ const ZETA3: f64 = 1.202_056_903_159_594_3;
 const MAX_OFFSET_RATIO: f64 = 0.3;
 /// Speed below which a cell has no streamline (no curvature, no helical flow) [m/s].
 const MIN_SPEED: f64 = 1e-3;
+/// Fewest cells one task of the per-cell loops of a flow step's packing takes (each cell
+/// costs some 10–100 ns, a task some µs).
+pub(crate) const MIN_CELLS_PER_TASK: usize = 512;
 
 /// The forcing of the frozen flow and what it needs from one flow step to the next.
 #[derive(Debug)]
@@ -57,6 +61,8 @@ pub struct WaterForcing {
     pub(crate) prev_time_s: f64,
     /// Scratch: (u·∇)u per cell.
     pub(crate) adv: Vec<[f64; 2]>,
+    /// Scratch: the surface offsets grid line by grid line ([`WaterForcing::helical_offsets`]).
+    pub(crate) columns: Vec<[f64; 2]>,
     /// The least-squares gradient weights of each cell ([`lsq_weights`]), a function of the
     /// grid and of which cells are wet: kept from one flow step to the next and made again
     /// only around cells whose wetness changed (`weights_wet`: the wetness they were made
@@ -78,6 +84,7 @@ impl WaterForcing {
             prev_velocity: Vec::new(),
             prev_time_s: f64::NAN,
             adv: Vec::new(),
+            columns: Vec::new(),
             weights: Vec::new(),
             weights_wet: Vec::new(),
         }
@@ -100,32 +107,37 @@ impl WaterForcing {
         let mut adv = std::mem::take(&mut self.adv);
         adv.clear();
         adv.resize(n, [0.0; 2]);
-        for c in 0..n {
-            if !wet(c) {
-                continue;
-            }
-            let (w, nw) = &self.weights[c];
-            let w = &w[..*nw];
-            let level = |k: usize| table[k][3] + grid.z_bed[k];
-            // ∇u, ∇v, ∇η in one pass over the neighbours (each sum in neighbour order)
-            let (u, v, eta) = (table[c][0], table[c][1], level(c));
-            let (mut gu, mut gv, mut ge) = ([0.0f64; 2], [0.0f64; 2], [0.0f64; 2]);
-            for &(k, wx, wy) in w {
-                let (du, dv, de) = (table[k][0] - u, table[k][1] - v, level(k) - eta);
-                gu = [gu[0] + wx * du, gu[1] + wy * du];
-                gv = [gv[0] + wx * dv, gv[1] + wy * dv];
-                ge = [ge[0] + wx * de, ge[1] + wy * de];
-            }
-            adv[c] = [u * gu[0] + v * gu[1], u * gv[0] + v * gv[1]];
-            let f = &mut self.cells[c];
-            f.grad_level = ge;
-            f.accel = adv[c];
-            if has_prev {
-                let p = self.prev_velocity[c];
-                f.accel[0] += (u - p[0]) / dt_prev;
-                f.accel[1] += (v - p[1]) / dt_prev;
-            }
-        }
+        let (weights, prev) = (&self.weights, &self.prev_velocity);
+        self.cells
+            .par_iter_mut()
+            .zip(adv.par_iter_mut())
+            .with_min_len(MIN_CELLS_PER_TASK)
+            .enumerate()
+            .for_each(|(c, (f, adv_c))| {
+                if !wet(c) {
+                    return;
+                }
+                let (w, nw) = &weights[c];
+                let w = &w[..*nw];
+                let level = |k: usize| table[k][3] + grid.z_bed[k];
+                // ∇u, ∇v, ∇η in one pass over the neighbours (each sum in neighbour order)
+                let (u, v, eta) = (table[c][0], table[c][1], level(c));
+                let (mut gu, mut gv, mut ge) = ([0.0f64; 2], [0.0f64; 2], [0.0f64; 2]);
+                for &(k, wx, wy) in w {
+                    let (du, dv, de) = (table[k][0] - u, table[k][1] - v, level(k) - eta);
+                    gu = [gu[0] + wx * du, gu[1] + wy * du];
+                    gv = [gv[0] + wx * dv, gv[1] + wy * dv];
+                    ge = [ge[0] + wx * de, ge[1] + wy * de];
+                }
+                *adv_c = [u * gu[0] + v * gu[1], u * gv[0] + v * gv[1]];
+                f.grad_level = ge;
+                f.accel = *adv_c;
+                if has_prev {
+                    let p = prev[c];
+                    f.accel[0] += (u - p[0]) / dt_prev;
+                    f.accel[1] += (v - p[1]) / dt_prev;
+                }
+            });
         if self.forces.surface_velocity && self.manning_n > 0.0 {
             self.helical_offsets(grid, table, &adv);
         }
@@ -170,47 +182,63 @@ impl WaterForcing {
         }
     }
 
-    /// The surface offsets of the helical flow (module docs), given (u·∇)u per cell.
+    /// The surface offsets of the helical flow (module docs), given (u·∇)u per cell: each
+    /// grid line j on its own (the intensity is carried downstream along it), the lines in
+    /// parallel into `columns` (line by line), then into the cells.
     fn helical_offsets(&mut self, grid: &Grid, table: &[CellFlow], adv: &[[f64; 2]]) {
         let (ni, nj) = (grid.ni, grid.nj);
         let m = &grid.metrics;
-        let g = self.gravity;
-        for j in 0..nj {
-            let mut intensity = f64::NAN;
-            for i in 0..ni {
-                let c = i * nj + j;
-                let [u, v, wet, h] = table[c];
-                let speed = u.hypot(v);
-                if wet == 0.0 || speed < MIN_SPEED {
-                    intensity = f64::NAN;
-                    continue;
+        let (g, manning_n) = (self.gravity, self.manning_n);
+        let mut columns = std::mem::take(&mut self.columns);
+        columns.clear();
+        columns.resize(ni * nj, [0.0; 2]);
+        columns
+            .par_chunks_mut(ni)
+            .with_min_len(MIN_CELLS_PER_TASK.div_ceil(ni.max(1)))
+            .enumerate()
+            .for_each(|(j, line)| {
+                let mut intensity = f64::NAN;
+                for (i, offset) in line.iter_mut().enumerate() {
+                    let c = i * nj + j;
+                    let [u, v, wet, h] = table[c];
+                    let speed = u.hypot(v);
+                    if wet == 0.0 || speed < MIN_SPEED {
+                        intensity = f64::NAN;
+                        continue;
+                    }
+                    let curvature = (u * adv[c][1] - v * adv[c][0]) / (speed * speed * speed);
+                    let i_eq = h * speed * curvature;
+                    let chezy = h.powf(1.0 / 6.0) / manning_n;
+                    let alpha = (g.sqrt() / (KAPPA * chezy)).min(0.45);
+                    let l_adapt = (1.0 - 2.0 * alpha) * h / (2.0 * KAPPA * KAPPA * alpha);
+                    let along = if i > 0 {
+                        let p = c - nj;
+                        [m.xc[c] - m.xc[p], m.yc[c] - m.yc[p]]
+                    } else {
+                        [0.0, 0.0]
+                    };
+                    let downstream = along[0] * u + along[1] * v > 0.0;
+                    intensity = if intensity.is_nan() || !downstream {
+                        i_eq
+                    } else {
+                        let ds = along[0].hypot(along[1]);
+                        i_eq + (intensity - i_eq) * (-ds / l_adapt).exp()
+                    };
+                    let a_s = (std::f64::consts::PI.powi(2) / 3.0 - 2.0
+                        + (2.0 * ZETA3 - 2.0) * alpha)
+                        / (KAPPA * KAPPA);
+                    let v_s = (a_s * intensity)
+                        .clamp(-MAX_OFFSET_RATIO * speed, MAX_OFFSET_RATIO * speed);
+                    // towards the right of the flow for a left turn (I > 0)
+                    *offset = [v_s * v / speed, -v_s * u / speed];
                 }
-                let curvature = (u * adv[c][1] - v * adv[c][0]) / (speed * speed * speed);
-                let i_eq = h * speed * curvature;
-                let chezy = h.powf(1.0 / 6.0) / self.manning_n;
-                let alpha = (g.sqrt() / (KAPPA * chezy)).min(0.45);
-                let l_adapt = (1.0 - 2.0 * alpha) * h / (2.0 * KAPPA * KAPPA * alpha);
-                let along = if i > 0 {
-                    let p = c - nj;
-                    [m.xc[c] - m.xc[p], m.yc[c] - m.yc[p]]
-                } else {
-                    [0.0, 0.0]
-                };
-                let downstream = along[0] * u + along[1] * v > 0.0;
-                intensity = if intensity.is_nan() || !downstream {
-                    i_eq
-                } else {
-                    let ds = along[0].hypot(along[1]);
-                    i_eq + (intensity - i_eq) * (-ds / l_adapt).exp()
-                };
-                let a_s = (std::f64::consts::PI.powi(2) / 3.0 - 2.0 + (2.0 * ZETA3 - 2.0) * alpha)
-                    / (KAPPA * KAPPA);
-                let v_s =
-                    (a_s * intensity).clamp(-MAX_OFFSET_RATIO * speed, MAX_OFFSET_RATIO * speed);
-                // towards the right of the flow for a left turn (I > 0)
-                self.cells[c].surface_offset = [v_s * v / speed, -v_s * u / speed];
+            });
+        for (j, line) in columns.chunks(ni).enumerate() {
+            for (i, offset) in line.iter().enumerate() {
+                self.cells[i * nj + j].surface_offset = *offset;
             }
         }
+        self.columns = columns;
     }
 }
 

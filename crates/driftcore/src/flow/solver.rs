@@ -69,9 +69,14 @@ const MIN_BLOCK_ROWS: usize = 4;
 /// At most this many blocks: each holds about 50 values per cell of a row as workspace, so this
 /// bounds their memory on wide grids (64 × 50 × nj values).
 const MAX_BLOCKS: usize = 64;
-/// Below this many cells a stage runs on the calling thread: a rayon fork-join costs some
-/// 10–50 µs, more than it saves on a grid that takes a few hundred µs per stage.
-const PARALLEL_MIN_CELLS: usize = 4096;
+/// From this many cells on, a grid is cut into at least two blocks and its stages run them on
+/// the rayon pool; below it a stage runs on the calling thread. A stage takes some 100 ns a
+/// cell, a parallel loop of three blocks some 10 µs from outside the pool and 2 µs from
+/// inside it (2-core host), so two blocks of 256 cells about break even. The cut gives the same
+/// bits (the test below). On 2 threads, whole runs of 1,000 / 1,280 / 2,000-cell grids take
+/// 0.35–0.40 / 0.43–0.52 / 1.06–1.22 s against 0.61 / 0.75–0.76 / 1.91–1.94 s run on the
+/// calling thread (`scenes/verification/uniform_straight`, `lake_at_rest`, `uniform_meander`).
+const PARALLEL_MIN_CELLS: usize = 512;
 /// Round-off can leave −1e-17 where a cell has just dried; depths above −this [m] are clipped
 /// to 0 (a real negative depth is reported by the check). The corrector clips only its RK
 /// average: its Euler part may dip below zero where a film sped up in the predictor (the step
@@ -172,7 +177,8 @@ impl FlowSolver {
             simd: Simd::detect(),
             scratch,
         };
-        let blocks = (grid.n_cells().div_ceil(BLOCK_CELLS)).clamp(1, MAX_BLOCKS);
+        let min_blocks = if nc >= PARALLEL_MIN_CELLS { 2 } else { 1 };
+        let blocks = (nc.div_ceil(BLOCK_CELLS)).clamp(min_blocks, MAX_BLOCKS);
         solver.partition(grid, grid.ni.div_ceil(blocks).max(MIN_BLOCK_ROWS));
         solver.scratch.parallel &= solver.scratch.blocks.len() > 1;
         solver
