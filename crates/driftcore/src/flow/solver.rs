@@ -72,11 +72,14 @@ const MAX_BLOCKS: usize = 64;
 /// From this many cells on, a grid is cut into at least two blocks and its stages run them on
 /// the rayon pool; below it a stage runs on the calling thread. A stage takes some 100 ns a
 /// cell, a parallel loop of three blocks some 10 µs from outside the pool and 2 µs from
-/// inside it (2-core host), so two blocks of 256 cells about break even. The cut gives the same
-/// bits (the test below). On 2 threads, whole runs of 1,000 / 1,280 / 2,000-cell grids take
-/// 0.35–0.40 / 0.43–0.52 / 1.06–1.22 s against 0.61 / 0.75–0.76 / 1.91–1.94 s run on the
-/// calling thread (`scenes/verification/uniform_straight`, `lake_at_rest`, `uniform_meander`).
-const PARALLEL_MIN_CELLS: usize = 512;
+/// inside it (2-core host). The cut gives the same bits (the test below). On 2 threads,
+/// against the stages on the calling thread (`driftwood verify`, wall of the case's run; the
+/// same errors): MacDonald's jump at 200 cells 3.86 s against 4.46–4.67 s, at 400 cells
+/// 8.0–8.9 s against 13.6 s, the transcritical bump at 400 cells 6.6–6.7 s against 10.3 s,
+/// the 1,000-cell uniform straight channel 0.35–0.40 s against 0.61 s, the 1,600-cell
+/// Thacker parabola 1.19 s against 1.89 s, the 2,000-cell uniform meander 0.84–1.22 s
+/// against 1.32–1.94 s.
+const PARALLEL_MIN_CELLS: usize = 192;
 /// Round-off can leave −1e-17 where a cell has just dried; depths above −this [m] are clipped
 /// to 0 (a real negative depth is reported by the check). The corrector clips only its RK
 /// average: its Euler part may dip below zero where a film sped up in the predictor (the step
