@@ -73,12 +73,12 @@ const MAX_BLOCKS: usize = 64;
 /// the rayon pool; below it a stage runs on the calling thread. A stage takes some 100 ns a
 /// cell, a parallel loop of three blocks some 10 µs from outside the pool and 2 µs from
 /// inside it (2-core host). The cut gives the same bits (the test below). On 2 threads,
-/// against the stages on the calling thread (`driftwood verify`, wall of the case's run; the
-/// same errors): MacDonald's jump at 200 cells 3.86 s against 4.46–4.67 s, at 400 cells
+/// against the stages on the calling thread (the same errors): `driftwood verify`, wall of a
+/// case's run, MacDonald's jump at 200 cells 3.86 s against 4.46–4.67 s and at 400 cells
 /// 8.0–8.9 s against 13.6 s, the transcritical bump at 400 cells 6.6–6.7 s against 10.3 s,
-/// the 1,000-cell uniform straight channel 0.35–0.40 s against 0.61 s, the 1,600-cell
-/// Thacker parabola 1.19 s against 1.89 s, the 2,000-cell uniform meander 0.84–1.22 s
-/// against 1.32–1.94 s.
+/// the 1,600-cell Thacker parabola 1.19 s against 1.89 s, the 2,000-cell uniform meander
+/// 0.84 s against 1.32 s; `driftwood run`, the 1,000-cell `uniform_straight` 0.35–0.40 s
+/// against 0.61 s and the 2,000-cell `uniform_meander` 1.06–1.22 s against 1.91–1.94 s.
 const PARALLEL_MIN_CELLS: usize = 192;
 /// Round-off can leave −1e-17 where a cell has just dried; depths above −this [m] are clipped
 /// to 0 (a real negative depth is reported by the check). The corrector clips only its RK
