@@ -34,7 +34,6 @@ use crate::grid::locate::{
 };
 use crate::grid::Grid;
 use crate::output_layout::LogSlots;
-use rayon::prelude::*;
 use std::time::Instant;
 
 /// The flow as the DEM sees it, sampled point by point: the reference the tests hold
@@ -76,22 +75,15 @@ pub(crate) type CellFlow = [f64; 4];
 /// Packs the flow into `table` (one [`CellFlow`] per cell).
 pub(crate) fn pack_flow(state: &FlowState, dry: f64, table: &mut Vec<CellFlow>) {
     table.clear();
-    table.resize(state.h.len(), [0.0; 4]);
-    // cell by cell, so in parallel blocks (the DEM's step runs beside the flow's, and the
-    // flow's blocks and these share the threads)
-    table
-        .par_iter_mut()
-        .with_min_len(forcing::MIN_CELLS_PER_TASK)
-        .enumerate()
-        .for_each(|(c, t)| {
-            let h = state.h[c];
-            let (u, v) = state.velocity(c, dry);
-            *t = if h > dry {
-                [u, v, 1.0, h]
-            } else {
-                [0.0, 0.0, 0.0, h]
-            };
-        });
+    table.extend((0..state.h.len()).map(|c| {
+        let h = state.h[c];
+        let (u, v) = state.velocity(c, dry);
+        if h > dry {
+            [u, v, 1.0, h]
+        } else {
+            [0.0, 0.0, 0.0, h]
+        }
+    }));
 }
 
 /// The velocity of one cell's four quadrants as bilinear forms in the local coordinates

@@ -41,9 +41,9 @@ const ZETA3: f64 = 1.202_056_903_159_594_3;
 const MAX_OFFSET_RATIO: f64 = 0.3;
 /// Speed below which a cell has no streamline (no curvature, no helical flow) [m/s].
 const MIN_SPEED: f64 = 1e-3;
-/// Fewest cells one task of the per-cell loops of a flow step's packing takes (each cell
-/// costs some 10–100 ns, a task some µs).
-pub(crate) const MIN_CELLS_PER_TASK: usize = 512;
+/// Fewest cells one task of the parallel per-cell loops takes (a cell costs some 100 ns of
+/// gradients, exponentials and powers, a task some µs).
+const MIN_CELLS_PER_TASK: usize = 512;
 
 /// The forcing of the frozen flow and what it needs from one flow step to the next.
 #[derive(Debug)]
