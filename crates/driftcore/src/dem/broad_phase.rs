@@ -503,9 +503,10 @@ impl NeighbourList {
     /// The static candidates of the elements `pos(e)` places (as for [`CellList::build`];
     /// the others get none): the items of `grid` that [`item_may_touch`] an element anywhere
     /// within `skin` of its position, twice the distance it may move before they are listed
-    /// again ([`NeighbourList::statics_aged`]; `moved` starts at 0 here). Every obstacle or wall a grid query at its position during that time finds
-    /// touching is listed, in the query's order (increasing id), so a sub-step reading these
-    /// lists sums the same contacts in the same order as one querying the grid.
+    /// again ([`NeighbourList::statics_aged`]; `moved` starts at 0 here). Every obstacle or
+    /// wall a grid query at its position during that time finds touching is listed, in the
+    /// query's order (increasing id), so a sub-step reading these lists sums the same
+    /// contacts in the same order as one querying the grid.
     pub(crate) fn build_statics<P>(
         &mut self,
         n: usize,

@@ -71,7 +71,7 @@ const MIN_BLOCK_ROWS: usize = 4;
 const MAX_BLOCKS: usize = 64;
 /// From this many cells on, a grid is cut into at least two blocks and its stages run them on
 /// the rayon pool; below it a stage runs on the calling thread. A stage takes some 100 ns a
-/// cell, a parallel loop of three blocks some 10 µs from outside the pool and 2 µs from
+/// cell, a parallel loop of three blocks some 10 µs from outside the pool and 2–4 µs from
 /// inside it (2-core host). The cut gives the same bits (the test below). On 2 threads,
 /// against the stages on the calling thread (the same errors): `driftwood verify`, wall of a
 /// case's run, MacDonald's jump at 200 cells 3.86 s against 4.46–4.67 s and at 400 cells
@@ -104,10 +104,9 @@ struct Scratch {
     /// bed slope alone accelerates water across the cell (see [`FlowSolver::stable_dt`]).
     inv_dt_gravity: Vec<f64>,
     blocks: Vec<Block>,
-    /// Rows per block (the last one may have fewer).
+    /// Rows per block (the last one may have fewer). More than one block: the stages and the
+    /// CFL step run them on the rayon pool.
     block_rows: usize,
-    /// Whether stages and the CFL step run their blocks on the rayon pool.
-    parallel: bool,
 }
 
 #[derive(Debug)]
@@ -164,7 +163,6 @@ impl FlowSolver {
             inv_dt_gravity: cfl::inverse_gravity_times(grid, params.g),
             blocks: vec![],
             block_rows: 0,
-            parallel: nc >= PARALLEL_MIN_CELLS,
         };
         let mut solver = FlowSolver {
             params,
@@ -183,7 +181,6 @@ impl FlowSolver {
         let min_blocks = if nc >= PARALLEL_MIN_CELLS { 2 } else { 1 };
         let blocks = (nc.div_ceil(BLOCK_CELLS)).clamp(min_blocks, MAX_BLOCKS);
         solver.partition(grid, grid.ni.div_ceil(blocks).max(MIN_BLOCK_ROWS));
-        solver.scratch.parallel &= solver.scratch.blocks.len() > 1;
         solver
     }
 
@@ -213,7 +210,7 @@ impl FlowSolver {
             eddy: self.eddy.as_ref(),
         };
         let rates = |b: &Block| cells.of_rows(b.rows.clone());
-        let cells_rates = if sc.parallel {
+        let cells_rates = if sc.blocks.len() > 1 {
             sc.blocks
                 .par_iter()
                 .map(rates)
@@ -323,7 +320,6 @@ impl FlowSolver {
             inv_area,
             blocks,
             block_rows,
-            parallel,
             ..
         } = &mut self.scratch;
         let (input, base, out): (&FlowState, Option<&FlowState>, &mut FlowState) = match stage {
@@ -374,7 +370,7 @@ impl FlowSolver {
             simd: self.simd,
         };
         let cells = *block_rows * nj;
-        if *parallel {
+        if blocks.len() > 1 {
             blocks
                 .par_iter_mut()
                 .zip(out.h.par_chunks_mut(cells))
@@ -1133,7 +1129,7 @@ length_m = 5.0
 "#;
 
     /// Runs 20 steps of the meander at `order` on a pool of `threads`, the stages cut into
-    /// blocks of `block_rows` rows and run through the parallel path.
+    /// blocks of `block_rows` rows (more than one: run on the pool).
     fn run(order: u8, threads: usize, block_rows: usize) -> FlowState {
         run_with(order, threads, block_rows, Simd::detect())
     }
@@ -1146,7 +1142,6 @@ length_m = 5.0
         let m = &mut sim.model;
         m.set_simd(simd);
         m.solver.partition(&m.grid, block_rows);
-        m.solver.scratch.parallel = true;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
